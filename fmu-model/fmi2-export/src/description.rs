@@ -1,0 +1,449 @@
+//! modelDescription.xml, generated from a model's declarations.
+//!
+//! The GUID is a name-based UUID (v5) of the description itself with a placeholder GUID,
+//! so it changes exactly when the interface changes and the binary can compute the same
+//! value to check `fmi2Instantiate`'s `fmuGUID` without a build step. No generation date is
+//! written, so the committed files are reproducible.
+
+use serde::Serialize;
+
+use crate::model::Model;
+use crate::units;
+use crate::variable::{Causality, Initial, Kind, Start, Variable};
+
+/// Log categories every FMU of ours declares; `fmi2SetDebugLogging` accepts these names.
+pub const LOG_CATEGORIES: &[(&str, &str)] = &[
+    ("logEvents", "Model events: initialization, route changes, clamped inputs"),
+    ("logStatusWarning", "Calls that returned fmi2Warning"),
+    ("logStatusDiscard", "Calls that returned fmi2Discard"),
+    ("logStatusError", "Calls that returned fmi2Error"),
+    ("logStatusFatal", "Calls that returned fmi2Fatal"),
+    ("logAll", "Every message"),
+];
+
+const GUID_PLACEHOLDER: &str = "{00000000-0000-0000-0000-000000000000}";
+const GUID_NAMESPACE: uuid::Uuid = uuid::Uuid::from_u128(0x6d1f_55b2_8a57_4c6e_9b0e_5f3a_c1d2_7e40);
+
+#[derive(Serialize)]
+#[serde(rename = "fmiModelDescription")]
+struct Fmd {
+    #[serde(rename = "@fmiVersion")]
+    fmi_version: &'static str,
+    #[serde(rename = "@modelName")]
+    model_name: &'static str,
+    #[serde(rename = "@guid")]
+    guid: String,
+    #[serde(rename = "@description")]
+    description: &'static str,
+    #[serde(rename = "@generationTool")]
+    generation_tool: &'static str,
+    #[serde(rename = "@variableNamingConvention")]
+    naming: &'static str,
+    #[serde(rename = "@numberOfEventIndicators")]
+    event_indicators: u32,
+    #[serde(rename = "CoSimulation")]
+    co_simulation: CoSimulation,
+    #[serde(rename = "UnitDefinitions", skip_serializing_if = "UnitDefinitions::is_empty")]
+    unit_definitions: UnitDefinitions,
+    #[serde(rename = "TypeDefinitions", skip_serializing_if = "TypeDefinitions::is_empty")]
+    type_definitions: TypeDefinitions,
+    #[serde(rename = "LogCategories")]
+    log_categories: LogCategories,
+    #[serde(rename = "DefaultExperiment")]
+    default_experiment: DefaultExperiment,
+    #[serde(rename = "ModelVariables")]
+    model_variables: ModelVariables,
+    #[serde(rename = "ModelStructure")]
+    model_structure: ModelStructure,
+}
+
+#[derive(Serialize)]
+struct CoSimulation {
+    #[serde(rename = "@modelIdentifier")]
+    model_identifier: &'static str,
+    #[serde(rename = "@needsExecutionTool")]
+    needs_execution_tool: bool,
+    #[serde(rename = "@canHandleVariableCommunicationStepSize")]
+    variable_step: bool,
+    #[serde(rename = "@canInterpolateInputs")]
+    interpolate_inputs: bool,
+    #[serde(rename = "@maxOutputDerivativeOrder")]
+    max_output_derivative_order: u32,
+    #[serde(rename = "@canRunAsynchronuously")]
+    asynchronous: bool,
+    #[serde(rename = "@canBeInstantiatedOnlyOncePerProcess")]
+    once_per_process: bool,
+    #[serde(rename = "@canNotUseMemoryManagementFunctions")]
+    no_memory_management: bool,
+    #[serde(rename = "@canGetAndSetFMUstate")]
+    get_set_state: bool,
+    #[serde(rename = "@canSerializeFMUstate")]
+    serialize_state: bool,
+    #[serde(rename = "@providesDirectionalDerivative")]
+    directional_derivative: bool,
+}
+
+#[derive(Serialize)]
+struct UnitDefinitions {
+    #[serde(rename = "Unit")]
+    units: Vec<UnitXml>,
+}
+
+impl UnitDefinitions {
+    fn is_empty(&self) -> bool {
+        self.units.is_empty()
+    }
+}
+
+#[derive(Serialize)]
+struct UnitXml {
+    #[serde(rename = "@name")]
+    name: &'static str,
+    #[serde(rename = "BaseUnit")]
+    base: BaseUnit,
+}
+
+#[derive(Serialize)]
+struct BaseUnit {
+    #[serde(rename = "@m", skip_serializing_if = "is_zero")]
+    m: i32,
+    #[serde(rename = "@s", skip_serializing_if = "is_zero")]
+    s: i32,
+    #[serde(rename = "@kg", skip_serializing_if = "is_zero")]
+    kg: i32,
+    #[serde(rename = "@rad", skip_serializing_if = "is_zero")]
+    rad: i32,
+}
+
+fn is_zero(x: &i32) -> bool {
+    *x == 0
+}
+
+#[derive(Serialize)]
+struct TypeDefinitions {
+    #[serde(rename = "SimpleType")]
+    types: Vec<SimpleType>,
+}
+
+impl TypeDefinitions {
+    fn is_empty(&self) -> bool {
+        self.types.is_empty()
+    }
+}
+
+#[derive(Serialize)]
+struct SimpleType {
+    #[serde(rename = "@name")]
+    name: &'static str,
+    #[serde(rename = "@description")]
+    description: &'static str,
+    #[serde(rename = "Enumeration")]
+    enumeration: EnumerationXml,
+}
+
+#[derive(Serialize)]
+struct EnumerationXml {
+    #[serde(rename = "Item")]
+    items: Vec<ItemXml>,
+}
+
+#[derive(Serialize)]
+struct ItemXml {
+    #[serde(rename = "@name")]
+    name: &'static str,
+    #[serde(rename = "@value")]
+    value: i32,
+    #[serde(rename = "@description")]
+    description: &'static str,
+}
+
+#[derive(Serialize)]
+struct LogCategories {
+    #[serde(rename = "Category")]
+    categories: Vec<CategoryXml>,
+}
+
+#[derive(Serialize)]
+struct CategoryXml {
+    #[serde(rename = "@name")]
+    name: &'static str,
+    #[serde(rename = "@description")]
+    description: &'static str,
+}
+
+#[derive(Serialize)]
+struct DefaultExperiment {
+    #[serde(rename = "@startTime")]
+    start_time: f64,
+    #[serde(rename = "@stopTime")]
+    stop_time: f64,
+    #[serde(rename = "@stepSize")]
+    step_size: f64,
+}
+
+#[derive(Serialize)]
+struct ModelVariables {
+    #[serde(rename = "ScalarVariable")]
+    variables: Vec<ScalarVariable>,
+}
+
+#[derive(Serialize)]
+struct ScalarVariable {
+    #[serde(rename = "@name")]
+    name: &'static str,
+    #[serde(rename = "@valueReference")]
+    value_reference: u32,
+    #[serde(rename = "@description")]
+    description: &'static str,
+    #[serde(rename = "@causality")]
+    causality: &'static str,
+    #[serde(rename = "@variability")]
+    variability: &'static str,
+    #[serde(rename = "@initial", skip_serializing_if = "Option::is_none")]
+    initial: Option<&'static str>,
+    #[serde(rename = "$value")]
+    type_element: TypeElement,
+}
+
+#[derive(Serialize)]
+enum TypeElement {
+    Real {
+        #[serde(rename = "@unit", skip_serializing_if = "Option::is_none")]
+        unit: Option<&'static str>,
+        #[serde(rename = "@min", skip_serializing_if = "Option::is_none")]
+        min: Option<f64>,
+        #[serde(rename = "@max", skip_serializing_if = "Option::is_none")]
+        max: Option<f64>,
+        #[serde(rename = "@start", skip_serializing_if = "Option::is_none")]
+        start: Option<f64>,
+    },
+    Integer {
+        #[serde(rename = "@min", skip_serializing_if = "Option::is_none")]
+        min: Option<i32>,
+        #[serde(rename = "@max", skip_serializing_if = "Option::is_none")]
+        max: Option<i32>,
+        #[serde(rename = "@start", skip_serializing_if = "Option::is_none")]
+        start: Option<i32>,
+    },
+    Boolean {
+        #[serde(rename = "@start", skip_serializing_if = "Option::is_none")]
+        start: Option<bool>,
+    },
+    String {
+        #[serde(rename = "@start", skip_serializing_if = "Option::is_none")]
+        start: Option<&'static str>,
+    },
+    Enumeration {
+        #[serde(rename = "@declaredType")]
+        declared_type: &'static str,
+        #[serde(rename = "@start", skip_serializing_if = "Option::is_none")]
+        start: Option<i32>,
+    },
+}
+
+#[derive(Serialize)]
+struct ModelStructure {
+    #[serde(rename = "Outputs", skip_serializing_if = "Unknowns::is_empty")]
+    outputs: Unknowns,
+    #[serde(rename = "InitialUnknowns", skip_serializing_if = "Unknowns::is_empty")]
+    initial_unknowns: Unknowns,
+}
+
+#[derive(Serialize)]
+struct Unknowns {
+    #[serde(rename = "Unknown")]
+    unknowns: Vec<Unknown>,
+}
+
+impl Unknowns {
+    fn is_empty(&self) -> bool {
+        self.unknowns.is_empty()
+    }
+}
+
+#[derive(Serialize)]
+struct Unknown {
+    #[serde(rename = "@index")]
+    index: usize,
+    #[serde(rename = "@dependencies", skip_serializing_if = "Option::is_none")]
+    dependencies: Option<&'static str>,
+}
+
+fn type_element(v: &Variable) -> TypeElement {
+    let int_bound = |b: Option<f64>| b.map(|x| x as i32);
+    match (v.kind, v.start) {
+        (Kind::Real, s) => TypeElement::Real {
+            unit: v.unit,
+            min: v.min,
+            max: v.max,
+            start: if let Start::Real(x) = s { Some(x) } else { None },
+        },
+        (Kind::Integer, s) => TypeElement::Integer {
+            min: int_bound(v.min),
+            max: int_bound(v.max),
+            start: if let Start::Integer(x) = s { Some(x) } else { None },
+        },
+        (Kind::Boolean, s) => TypeElement::Boolean { start: if let Start::Boolean(x) = s { Some(x) } else { None } },
+        (Kind::String, s) => TypeElement::String { start: if let Start::String(x) = s { Some(x) } else { None } },
+        (Kind::Enumeration(t), s) => TypeElement::Enumeration {
+            declared_type: t,
+            start: if let Start::Integer(x) = s { Some(x) } else { None },
+        },
+    }
+}
+
+fn build<M: Model>(guid: String) -> Fmd {
+    let vars = M::VARIABLES;
+    let mut unit_names: Vec<&'static str> = vars.iter().filter_map(|v| v.unit).collect();
+    unit_names.sort_unstable();
+    unit_names.dedup();
+    let units = unit_names
+        .iter()
+        .map(|n| {
+            let u = units::lookup(n).unwrap_or_else(|| panic!("unit {n} has no definition"));
+            UnitXml { name: u.name, base: BaseUnit { m: u.m, s: u.s, kg: u.kg, rad: u.rad } }
+        })
+        .collect();
+    // Our co-simulation outputs change only in fmi2DoStep / initialization: none depends
+    // directly on an input, so every Output has dependencies="" and coupling our FMUs in
+    // a loop never forms an algebraic loop. InitialUnknowns lists every output (initial
+    // calculated) without `dependencies`, i.e. depending on all exact inputs and parameters.
+    let outputs: Vec<Unknown> = vars
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Output)
+        .map(|(i, _)| Unknown { index: i + 1, dependencies: Some("") })
+        .collect();
+    let initial_unknowns = vars
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| {
+            (v.causality == Causality::Output && v.initial != Some(Initial::Exact))
+                || v.causality == Causality::CalculatedParameter
+        })
+        .map(|(i, _)| Unknown { index: i + 1, dependencies: None })
+        .collect();
+    Fmd {
+        fmi_version: "2.0",
+        model_name: M::INFO.identifier,
+        guid,
+        description: M::INFO.description,
+        generation_tool: concat!("fmi2-export ", env!("CARGO_PKG_VERSION")),
+        naming: "flat",
+        event_indicators: 0,
+        co_simulation: CoSimulation {
+            model_identifier: M::INFO.identifier,
+            needs_execution_tool: false,
+            variable_step: true,
+            interpolate_inputs: false,
+            max_output_derivative_order: 0,
+            asynchronous: false,
+            once_per_process: false,
+            no_memory_management: true,
+            get_set_state: true,
+            serialize_state: true,
+            directional_derivative: false,
+        },
+        unit_definitions: UnitDefinitions { units },
+        type_definitions: TypeDefinitions {
+            types: M::ENUMERATIONS
+                .iter()
+                .map(|e| SimpleType {
+                    name: e.name,
+                    description: e.description,
+                    enumeration: EnumerationXml {
+                        items: e
+                            .items
+                            .iter()
+                            .enumerate()
+                            .map(|(i, (name, description))| ItemXml { name, value: i as i32 + 1, description })
+                            .collect(),
+                    },
+                })
+                .collect(),
+        },
+        log_categories: LogCategories {
+            categories: LOG_CATEGORIES.iter().map(|(name, description)| CategoryXml { name, description }).collect(),
+        },
+        default_experiment: DefaultExperiment {
+            start_time: M::INFO.start_time,
+            stop_time: M::INFO.stop_time,
+            step_size: M::INFO.step_size,
+        },
+        model_variables: ModelVariables {
+            variables: vars
+                .iter()
+                .map(|v| ScalarVariable {
+                    name: v.name,
+                    value_reference: v.vr,
+                    description: v.description,
+                    causality: v.causality.as_str(),
+                    variability: v.variability.as_str(),
+                    initial: v.initial.filter(|_| v.causality != Causality::Input).map(Initial::as_str),
+                    type_element: type_element(v),
+                })
+                .collect(),
+        },
+        model_structure: ModelStructure {
+            outputs: Unknowns { unknowns: outputs },
+            initial_unknowns: Unknowns { unknowns: initial_unknowns },
+        },
+    }
+}
+
+fn render(fmd: &Fmd) -> String {
+    let mut body = String::new();
+    let mut ser = quick_xml::se::Serializer::new(&mut body);
+    ser.indent(' ', 2);
+    fmd.serialize(ser).expect("modelDescription serializes");
+    format!("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n{body}\n")
+}
+
+/// The GUID of model `M`: UUID v5 of its description with a placeholder GUID.
+pub fn guid<M: Model>() -> String {
+    let template = render(&build::<M>(GUID_PLACEHOLDER.to_owned()));
+    format!("{{{}}}", uuid::Uuid::new_v5(&GUID_NAMESPACE, template.as_bytes()))
+}
+
+/// The complete modelDescription.xml of model `M`.
+pub fn model_description<M: Model>() -> String {
+    render(&build::<M>(guid::<M>()))
+}
+
+/// A plain-text table of the variables, for the FMU's `documentation/` folder.
+pub fn variable_table<M: Model>() -> String {
+    let mut out = format!("# {}\n\n{}\n\n| name | causality | variability | type | unit | start | min | max | description |\n|---|---|---|---|---|---|---|---|---|\n", M::INFO.identifier, M::INFO.description);
+    for v in M::VARIABLES {
+        let start = match v.start {
+            Start::None => String::new(),
+            Start::Real(x) => x.to_string(),
+            Start::Integer(x) => x.to_string(),
+            Start::Boolean(x) => x.to_string(),
+            Start::String(x) => format!("\"{x}\""),
+        };
+        let kind = match v.kind {
+            Kind::Enumeration(t) => t,
+            k => k.store().name(),
+        };
+        let opt = |x: Option<f64>| x.map(|x| x.to_string()).unwrap_or_default();
+        out.push_str(&format!(
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+            v.name,
+            v.causality.as_str(),
+            v.variability.as_str(),
+            kind,
+            v.unit.unwrap_or(""),
+            start,
+            opt(v.min),
+            opt(v.max),
+            v.description
+        ));
+    }
+    for e in M::ENUMERATIONS {
+        out.push_str(&format!("\n{}: ", e.name));
+        let items: Vec<String> = e.items.iter().enumerate().map(|(i, (n, _))| format!("{} = {n}", i + 1)).collect();
+        out.push_str(&items.join(", "));
+        out.push('\n');
+    }
+    out
+}

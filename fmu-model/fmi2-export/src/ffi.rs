@@ -1,0 +1,565 @@
+//! The C boundary: FMI 2.0 types and one generic function per entry point.
+//!
+//! Every function here is total: NULL pointers, bad lengths, invalid UTF-8 and panics all
+//! end in a status code and a logged message. [`crate::export_fmu!`] turns these generics
+//! into the `#[no_mangle]` symbols of one FMU's shared library.
+
+use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::PathBuf;
+
+use crate::description::guid;
+use crate::instance::{CallResult, Instance, Phase, Snapshot};
+use crate::logger::{Category, Logger};
+use crate::model::Model;
+
+pub type Component = *mut c_void;
+pub type FmuState = *mut c_void;
+pub type LoggerFn = unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, ...);
+
+/// `fmi2CallbackFunctions`, field for field.
+#[repr(C)]
+pub struct CallbackFunctions {
+    pub logger: Option<LoggerFn>,
+    pub allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
+    pub free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
+    pub step_finished: Option<unsafe extern "C" fn(*mut c_void, c_int)>,
+    pub component_environment: *mut c_void,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(i32)]
+pub enum Status {
+    Ok = 0,
+    Warning = 1,
+    Discard = 2,
+    Error = 3,
+    Fatal = 4,
+    Pending = 5,
+}
+
+pub const MODEL_EXCHANGE: c_int = 0;
+pub const CO_SIMULATION: c_int = 1;
+
+pub const DO_STEP_STATUS: c_int = 0;
+pub const PENDING_STATUS: c_int = 1;
+pub const LAST_SUCCESSFUL_TIME: c_int = 2;
+pub const TERMINATED: c_int = 3;
+
+pub static TYPES_PLATFORM: &CStr = c"default";
+pub static VERSION: &CStr = c"2.0";
+
+fn panic_text(payload: Box<dyn std::any::Any + Send>) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".to_owned())
+}
+
+/// Runs `body` on the instance behind `c`, with the state's bookkeeping: errors are logged
+/// and enter the Error state, a panic is logged and enters the Fatal state.
+///
+/// # Safety
+/// `c` must be NULL or a pointer returned by [`instantiate`] for the same `M` and not yet
+/// freed, and not in use on another thread.
+pub unsafe fn with_instance<M: Model>(c: Component, call: &str, body: impl FnOnce(&mut Instance<M>) -> CallResult) -> c_int {
+    if c.is_null() {
+        return Status::Error as c_int;
+    }
+    let instance = c as *mut Instance<M>;
+    if (*instance).phase() == Phase::Fatal {
+        (*instance).error(&format!("{call}: the instance is in state fatal after an internal error; only fmi2FreeInstance is allowed"));
+        return Status::Fatal as c_int;
+    }
+    match catch_unwind(AssertUnwindSafe(|| body(&mut *instance))) {
+        Ok(result) => (*instance).finish(result) as c_int,
+        Err(payload) => {
+            (*instance).fatal(&format!("{call}: internal error: {}", panic_text(payload)));
+            Status::Fatal as c_int
+        }
+    }
+}
+
+/// A C array as a slice, or an error naming the argument when it is NULL with n > 0.
+unsafe fn slice<'a, T>(call: &str, what: &str, ptr: *const T, n: usize) -> Result<&'a [T], String> {
+    if n == 0 {
+        Ok(&[])
+    } else if ptr.is_null() {
+        Err(format!("{call}: argument {what} is NULL but its length is {n}"))
+    } else {
+        Ok(std::slice::from_raw_parts(ptr, n))
+    }
+}
+
+unsafe fn slice_mut<'a, T>(call: &str, what: &str, ptr: *mut T, n: usize) -> Result<&'a mut [T], String> {
+    if n == 0 {
+        Ok(&mut [])
+    } else if ptr.is_null() {
+        Err(format!("{call}: argument {what} is NULL but its length is {n}"))
+    } else {
+        Ok(std::slice::from_raw_parts_mut(ptr, n))
+    }
+}
+
+unsafe fn string_arg(ptr: *const c_char) -> Option<String> {
+    if ptr.is_null() {
+        None
+    } else {
+        CStr::from_ptr(ptr).to_str().ok().map(str::to_owned)
+    }
+}
+
+/// Turns `fmuResourceLocation` into a folder. Tools send `file:///p`, `file:////p`,
+/// `file:/p` or `file://localhost/p`, percent-encoded; a plain path is accepted too.
+pub fn resource_path(location: &str) -> Option<PathBuf> {
+    let rest = match location.strip_prefix("file:") {
+        Some(rest) => rest.strip_prefix("//localhost").unwrap_or(rest),
+        None => location,
+    };
+    if rest.is_empty() {
+        return None;
+    }
+    let trimmed = rest.trim_start_matches('/');
+    let path = if rest.starts_with('/') { format!("/{trimmed}") } else { trimmed.to_owned() };
+    let decoded = percent_encoding::percent_decode_str(&path).decode_utf8().ok()?;
+    Some(PathBuf::from(decoded.as_ref()))
+}
+
+/// `fmi2Instantiate`: NULL, with the reason logged when a logger exists, for a wrong
+/// GUID, an empty instance name, Model Exchange or missing callbacks.
+///
+/// # Safety
+/// Pointer arguments must be NULL or valid as FMI 2.0 specifies.
+pub unsafe fn instantiate<M: Model>(
+    instance_name: *const c_char,
+    fmu_type: c_int,
+    fmu_guid: *const c_char,
+    resource_location: *const c_char,
+    functions: *const CallbackFunctions,
+    _visible: c_int,
+    logging_on: c_int,
+) -> Component {
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        let callbacks = functions.as_ref();
+        let callback = callbacks.and_then(|f| f.logger);
+        let environment = callbacks.map_or(std::ptr::null_mut(), |f| f.component_environment);
+        let name = string_arg(instance_name).unwrap_or_default();
+        let logger = Logger::new(callback, environment, if name.is_empty() { M::INFO.identifier } else { &name }, logging_on != 0);
+        let refuse = |why: String| {
+            logger.log(Category::StatusError, &format!("fmi2Instantiate: {why}"));
+            std::ptr::null_mut()
+        };
+        if callback.is_none() {
+            return refuse("the callback functions or their logger are missing".into());
+        }
+        if name.is_empty() {
+            return refuse("instanceName is NULL or empty".into());
+        }
+        if fmu_type != CO_SIMULATION {
+            return refuse(format!(
+                "{} supports co-simulation only (fmuType {fmu_type} requested)",
+                M::INFO.identifier
+            ));
+        }
+        let expected = guid::<M>();
+        match string_arg(fmu_guid) {
+            Some(g) if g == expected => {}
+            other => {
+                return refuse(format!(
+                    "fmuGUID {:?} does not match this binary's GUID {expected}; the modelDescription.xml belongs to another build",
+                    other.unwrap_or_default()
+                ))
+            }
+        }
+        let resources = string_arg(resource_location).and_then(|l| resource_path(&l));
+        let instance: Instance<M> = Instance::new(logger, resources);
+        Box::into_raw(Box::new(instance)) as Component
+    }));
+    result.unwrap_or(std::ptr::null_mut())
+}
+
+/// # Safety
+/// As [`with_instance`]; `c` is invalid afterwards.
+pub unsafe fn free_instance<M: Model>(c: Component) {
+    if c.is_null() {
+        return;
+    }
+    let _ = catch_unwind(AssertUnwindSafe(|| drop(Box::from_raw(c as *mut Instance<M>))));
+}
+
+/// # Safety
+/// As [`with_instance`]; `categories` holds `n` C strings.
+pub unsafe fn set_debug_logging<M: Model>(c: Component, on: c_int, n: usize, categories: *const *const c_char) -> c_int {
+    with_instance::<M>(c, "fmi2SetDebugLogging", |inst| {
+        let ptrs = slice("fmi2SetDebugLogging", "categories", categories, n)?;
+        let mut names = Vec::with_capacity(n);
+        for &p in ptrs {
+            names.push(string_arg(p).ok_or("fmi2SetDebugLogging: a category is NULL or not UTF-8")?);
+        }
+        let names: Vec<&str> = names.iter().map(String::as_str).collect();
+        inst.set_debug_logging(on != 0, &names)
+    })
+}
+
+/// # Safety
+/// As [`with_instance`].
+pub unsafe fn setup_experiment<M: Model>(c: Component, _tol_defined: c_int, _tol: f64, start: f64, stop_defined: c_int, stop: f64) -> c_int {
+    with_instance::<M>(c, "fmi2SetupExperiment", |inst| inst.setup_experiment(start, (stop_defined != 0).then_some(stop)))
+}
+
+macro_rules! simple_call {
+    ($(#[$doc:meta])* $fn_name:ident, $c_name:literal, $method:ident) => {
+        $(#[$doc])*
+        /// # Safety
+        /// As [`with_instance`].
+        pub unsafe fn $fn_name<M: Model>(c: Component) -> c_int {
+            with_instance::<M>(c, $c_name, |inst| inst.$method())
+        }
+    };
+}
+
+simple_call!(enter_initialization_mode, "fmi2EnterInitializationMode", enter_initialization_mode);
+simple_call!(exit_initialization_mode, "fmi2ExitInitializationMode", exit_initialization_mode);
+simple_call!(terminate, "fmi2Terminate", terminate);
+simple_call!(reset, "fmi2Reset", reset);
+
+/// # Safety
+/// As [`with_instance`]; arrays hold `n` elements.
+pub unsafe fn get_real<M: Model>(c: Component, vr: *const c_uint, n: usize, value: *mut f64) -> c_int {
+    with_instance::<M>(c, "fmi2GetReal", |inst| {
+        let vrs = slice("fmi2GetReal", "vr", vr, n)?;
+        let out = slice_mut("fmi2GetReal", "value", value, n)?;
+        inst.get_real(vrs, out)
+    })
+}
+
+/// # Safety
+/// As [`with_instance`]; arrays hold `n` elements.
+pub unsafe fn get_integer<M: Model>(c: Component, vr: *const c_uint, n: usize, value: *mut c_int) -> c_int {
+    with_instance::<M>(c, "fmi2GetInteger", |inst| {
+        let vrs = slice("fmi2GetInteger", "vr", vr, n)?;
+        let out = slice_mut("fmi2GetInteger", "value", value, n)?;
+        inst.get_integer(vrs, out)
+    })
+}
+
+/// # Safety
+/// As [`with_instance`]; arrays hold `n` elements.
+pub unsafe fn get_boolean<M: Model>(c: Component, vr: *const c_uint, n: usize, value: *mut c_int) -> c_int {
+    with_instance::<M>(c, "fmi2GetBoolean", |inst| {
+        let vrs = slice("fmi2GetBoolean", "vr", vr, n)?;
+        let out = slice_mut("fmi2GetBoolean", "value", value, n)?;
+        let mut bools = vec![false; n];
+        let status = inst.get_boolean(vrs, &mut bools)?;
+        for (o, b) in out.iter_mut().zip(bools) {
+            *o = b as c_int;
+        }
+        Ok(status)
+    })
+}
+
+/// # Safety
+/// As [`with_instance`]; arrays hold `n` elements. The returned strings stay valid until
+/// the next `fmi2GetString` on this instance.
+pub unsafe fn get_string<M: Model>(c: Component, vr: *const c_uint, n: usize, value: *mut *const c_char) -> c_int {
+    with_instance::<M>(c, "fmi2GetString", |inst| {
+        let vrs = slice("fmi2GetString", "vr", vr, n)?;
+        let out = slice_mut("fmi2GetString", "value", value, n)?;
+        let strings = inst.get_string(vrs)?;
+        inst.string_out = strings.into_iter().map(|s| CString::new(s.replace('\0', "")).unwrap_or_default()).collect();
+        for (o, s) in out.iter_mut().zip(&inst.string_out) {
+            *o = s.as_ptr();
+        }
+        Ok(Status::Ok)
+    })
+}
+
+/// # Safety
+/// As [`with_instance`]; arrays hold `n` elements.
+pub unsafe fn set_real<M: Model>(c: Component, vr: *const c_uint, n: usize, value: *const f64) -> c_int {
+    with_instance::<M>(c, "fmi2SetReal", |inst| {
+        let vrs = slice("fmi2SetReal", "vr", vr, n)?;
+        let values = slice("fmi2SetReal", "value", value, n)?;
+        inst.set_real(vrs, values)
+    })
+}
+
+/// # Safety
+/// As [`with_instance`]; arrays hold `n` elements.
+pub unsafe fn set_integer<M: Model>(c: Component, vr: *const c_uint, n: usize, value: *const c_int) -> c_int {
+    with_instance::<M>(c, "fmi2SetInteger", |inst| {
+        let vrs = slice("fmi2SetInteger", "vr", vr, n)?;
+        let values = slice("fmi2SetInteger", "value", value, n)?;
+        inst.set_integer(vrs, values)
+    })
+}
+
+/// # Safety
+/// As [`with_instance`]; arrays hold `n` elements.
+pub unsafe fn set_boolean<M: Model>(c: Component, vr: *const c_uint, n: usize, value: *const c_int) -> c_int {
+    with_instance::<M>(c, "fmi2SetBoolean", |inst| {
+        let vrs = slice("fmi2SetBoolean", "vr", vr, n)?;
+        let values = slice("fmi2SetBoolean", "value", value, n)?;
+        let bools: Vec<bool> = values.iter().map(|&b| b != 0).collect();
+        inst.set_boolean(vrs, &bools)
+    })
+}
+
+/// # Safety
+/// As [`with_instance`]; arrays hold `n` elements.
+pub unsafe fn set_string<M: Model>(c: Component, vr: *const c_uint, n: usize, value: *const *const c_char) -> c_int {
+    with_instance::<M>(c, "fmi2SetString", |inst| {
+        let vrs = slice("fmi2SetString", "vr", vr, n)?;
+        let ptrs = slice("fmi2SetString", "value", value, n)?;
+        let mut strings = Vec::with_capacity(n);
+        for (&p, &r) in ptrs.iter().zip(vrs) {
+            strings.push(string_arg(p).ok_or_else(|| format!("fmi2SetString: value for value reference {r} is NULL or not UTF-8"))?);
+        }
+        inst.set_string(vrs, strings)
+    })
+}
+
+/// # Safety
+/// As [`with_instance`].
+pub unsafe fn do_step<M: Model>(c: Component, current: f64, step: f64, no_set_prior: c_int) -> c_int {
+    with_instance::<M>(c, "fmi2DoStep", |inst| inst.do_step(current, step, no_set_prior != 0))
+}
+
+/// Entry points for capabilities the modelDescription declares absent: they exist
+/// because importers resolve every symbol, and answer fmi2Error with the reason.
+///
+/// # Safety
+/// As [`with_instance`].
+pub unsafe fn unsupported<M: Model>(c: Component, call: &str, reason: &str) -> c_int {
+    with_instance::<M>(c, call, |_| Err(format!("{call}: {reason}")))
+}
+
+/// # Safety
+/// As [`with_instance`]; `value` points to one element.
+pub unsafe fn get_status<M: Model>(c: Component, kind: c_int, value: *mut c_int) -> c_int {
+    with_instance::<M>(c, "fmi2GetStatus", |inst| {
+        inst.require("fmi2GetStatus", &[Phase::StepComplete, Phase::StepFailed, Phase::Terminated])?;
+        let out = slice_mut("fmi2GetStatus", "value", value, 1)?;
+        match kind {
+            DO_STEP_STATUS => {
+                out[0] = Status::Ok as c_int;
+                Ok(Status::Ok)
+            }
+            _ => Err(format!("fmi2GetStatus: status kind {kind} is not available (fmi2DoStep never returns fmi2Pending)")),
+        }
+    })
+}
+
+/// # Safety
+/// As [`with_instance`]; `value` points to one element.
+pub unsafe fn get_real_status<M: Model>(c: Component, kind: c_int, value: *mut f64) -> c_int {
+    with_instance::<M>(c, "fmi2GetRealStatus", |inst| {
+        inst.require("fmi2GetRealStatus", &[Phase::StepComplete, Phase::StepFailed, Phase::Terminated])?;
+        let out = slice_mut("fmi2GetRealStatus", "value", value, 1)?;
+        match kind {
+            LAST_SUCCESSFUL_TIME => {
+                out[0] = inst.data.time;
+                Ok(Status::Ok)
+            }
+            _ => Err(format!("fmi2GetRealStatus: status kind {kind} is not available; only fmi2LastSuccessfulTime")),
+        }
+    })
+}
+
+/// # Safety
+/// As [`with_instance`]; `value` points to one element.
+pub unsafe fn get_integer_status<M: Model>(c: Component, kind: c_int, _value: *mut c_int) -> c_int {
+    unsupported::<M>(c, "fmi2GetIntegerStatus", &format!("status kind {kind} is not available; no integer status exists in FMI 2.0 co-simulation"))
+}
+
+/// # Safety
+/// As [`with_instance`]; `value` points to one element.
+pub unsafe fn get_boolean_status<M: Model>(c: Component, kind: c_int, value: *mut c_int) -> c_int {
+    with_instance::<M>(c, "fmi2GetBooleanStatus", |inst| {
+        inst.require("fmi2GetBooleanStatus", &[Phase::StepComplete, Phase::StepFailed, Phase::Terminated])?;
+        let out = slice_mut("fmi2GetBooleanStatus", "value", value, 1)?;
+        match kind {
+            TERMINATED => {
+                // The slave never asks the master to end the simulation.
+                out[0] = 0;
+                Ok(Status::Ok)
+            }
+            _ => Err(format!("fmi2GetBooleanStatus: status kind {kind} is not available; only fmi2Terminated")),
+        }
+    })
+}
+
+/// # Safety
+/// As [`with_instance`]; `value` points to one element.
+pub unsafe fn get_string_status<M: Model>(c: Component, kind: c_int, value: *mut *const c_char) -> c_int {
+    with_instance::<M>(c, "fmi2GetStringStatus", |inst| {
+        inst.require("fmi2GetStringStatus", &[Phase::StepComplete, Phase::StepFailed, Phase::Terminated])?;
+        let out = slice_mut("fmi2GetStringStatus", "value", value, 1)?;
+        match kind {
+            PENDING_STATUS => {
+                out[0] = c"".as_ptr();
+                Ok(Status::Ok)
+            }
+            _ => Err(format!("fmi2GetStringStatus: status kind {kind} is not available; only fmi2PendingStatus")),
+        }
+    })
+}
+
+/// Boxed FMU state. `magic` comes first (repr(C)) so a state from another model or a
+/// dangling garbage pointer is recognised before its contents are touched.
+#[repr(C)]
+struct StateBox<M> {
+    magic: u64,
+    snapshot: Snapshot<M>,
+}
+
+/// FNV-1a of the model identifier: tells our FMUs' states apart.
+fn state_magic<M: Model>() -> u64 {
+    M::INFO.identifier.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3))
+}
+
+const SERIAL_MAGIC: &[u8; 8] = b"FNNFMUST";
+const SERIAL_VERSION: u32 = 1;
+
+unsafe fn state_ref<'a, M: Model>(call: &str, state: FmuState) -> Result<&'a mut StateBox<M>, String> {
+    if state.is_null() {
+        return Err(format!("{call}: FMUstate is NULL"));
+    }
+    let boxed = state as *mut StateBox<M>;
+    if (*boxed).magic != state_magic::<M>() {
+        return Err(format!("{call}: FMUstate was not created by an instance of {}", M::INFO.identifier));
+    }
+    Ok(&mut *boxed)
+}
+
+const STATE_PHASES: &[Phase] = &[Phase::Instantiated, Phase::InitializationMode, Phase::StepComplete, Phase::StepFailed, Phase::Terminated];
+
+/// # Safety
+/// As [`with_instance`]; `state` points to NULL or to a state of this FMU.
+pub unsafe fn get_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> c_int {
+    with_instance::<M>(c, "fmi2GetFMUstate", |inst| {
+        inst.require("fmi2GetFMUstate", STATE_PHASES)?;
+        let slot = slice_mut("fmi2GetFMUstate", "FMUstate", state, 1)?;
+        if slot[0].is_null() {
+            let boxed = Box::new(StateBox { magic: state_magic::<M>(), snapshot: inst.data.clone() });
+            slot[0] = Box::into_raw(boxed) as FmuState;
+        } else {
+            state_ref::<M>("fmi2GetFMUstate", slot[0])?.snapshot = inst.data.clone();
+        }
+        Ok(Status::Ok)
+    })
+}
+
+/// # Safety
+/// As [`with_instance`]; `state` is a state of this FMU.
+pub unsafe fn set_fmu_state<M: Model>(c: Component, state: FmuState) -> c_int {
+    with_instance::<M>(c, "fmi2SetFMUstate", |inst| {
+        let mut allowed = STATE_PHASES.to_vec();
+        allowed.push(Phase::Error);
+        inst.require("fmi2SetFMUstate", &allowed)?;
+        inst.data = state_ref::<M>("fmi2SetFMUstate", state)?.snapshot.clone();
+        Ok(Status::Ok)
+    })
+}
+
+/// # Safety
+/// As [`with_instance`]; `state` points to NULL or to a state of this FMU.
+pub unsafe fn free_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> c_int {
+    with_instance::<M>(c, "fmi2FreeFMUstate", |_| {
+        if state.is_null() || (*state).is_null() {
+            return Ok(Status::Ok);
+        }
+        state_ref::<M>("fmi2FreeFMUstate", *state)?;
+        let boxed = Box::from_raw(*state as *mut StateBox<M>);
+        drop(boxed);
+        *state = std::ptr::null_mut();
+        Ok(Status::Ok)
+    })
+}
+
+/// Byte format: magic, format version (u32 LE), GUID (u32 LE length + UTF-8), then the
+/// snapshot in postcard. A state restores into any instance of the same GUID.
+fn serialize_snapshot<M: Model>(snapshot: &Snapshot<M>) -> Result<Vec<u8>, String> {
+    let guid = guid::<M>();
+    let mut bytes = Vec::with_capacity(256);
+    bytes.extend_from_slice(SERIAL_MAGIC);
+    bytes.extend_from_slice(&SERIAL_VERSION.to_le_bytes());
+    bytes.extend_from_slice(&(guid.len() as u32).to_le_bytes());
+    bytes.extend_from_slice(guid.as_bytes());
+    let body = postcard::to_allocvec(snapshot).map_err(|e| format!("serializing the FMU state failed: {e}"))?;
+    bytes.extend_from_slice(&body);
+    Ok(bytes)
+}
+
+fn deserialize_snapshot<M: Model>(bytes: &[u8]) -> Result<Snapshot<M>, String> {
+    let call = "fmi2DeSerializeFMUstate";
+    let rest = bytes
+        .strip_prefix(SERIAL_MAGIC.as_slice())
+        .ok_or_else(|| format!("{call}: the bytes are not a serialized FMU state of ours (bad magic)"))?;
+    let word = |b: &[u8]| b.get(..4).map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]]));
+    let version = word(rest).ok_or_else(|| format!("{call}: truncated header"))?;
+    if version != SERIAL_VERSION {
+        return Err(format!("{call}: state format version {version}, this binary reads version {SERIAL_VERSION}"));
+    }
+    let len = word(&rest[4..]).ok_or_else(|| format!("{call}: truncated header"))? as usize;
+    let guid_bytes = rest.get(8..8 + len).ok_or_else(|| format!("{call}: truncated header"))?;
+    let expected = guid::<M>();
+    if guid_bytes != expected.as_bytes() {
+        return Err(format!(
+            "{call}: the state belongs to GUID {}, this FMU is {expected}",
+            String::from_utf8_lossy(guid_bytes)
+        ));
+    }
+    let snapshot: Snapshot<M> = postcard::from_bytes(&rest[8 + len..]).map_err(|e| format!("{call}: corrupt state: {e}"))?;
+    if !shape_matches::<M>(&snapshot) {
+        return Err(format!("{call}: the state's variable counts do not match {}", M::INFO.identifier));
+    }
+    Ok(snapshot)
+}
+
+fn shape_matches<M: Model>(s: &Snapshot<M>) -> bool {
+    let fresh = crate::model::Values::from_start(M::VARIABLES);
+    s.values.real.len() == fresh.real.len()
+        && s.values.integer.len() == fresh.integer.len()
+        && s.values.boolean.len() == fresh.boolean.len()
+        && s.values.string.len() == fresh.string.len()
+}
+
+/// # Safety
+/// As [`with_instance`]; `size` points to one element.
+pub unsafe fn serialized_fmu_state_size<M: Model>(c: Component, state: FmuState, size: *mut usize) -> c_int {
+    with_instance::<M>(c, "fmi2SerializedFMUstateSize", |_| {
+        let out = slice_mut("fmi2SerializedFMUstateSize", "size", size, 1)?;
+        let boxed = state_ref::<M>("fmi2SerializedFMUstateSize", state)?;
+        out[0] = serialize_snapshot(&boxed.snapshot)?.len();
+        Ok(Status::Ok)
+    })
+}
+
+/// # Safety
+/// As [`with_instance`]; `bytes` holds `size` bytes.
+pub unsafe fn serialize_fmu_state<M: Model>(c: Component, state: FmuState, bytes: *mut c_char, size: usize) -> c_int {
+    with_instance::<M>(c, "fmi2SerializeFMUstate", |_| {
+        let boxed = state_ref::<M>("fmi2SerializeFMUstate", state)?;
+        let data = serialize_snapshot(&boxed.snapshot)?;
+        if data.len() != size {
+            return Err(format!("fmi2SerializeFMUstate: size {size} given, the state needs {} bytes (fmi2SerializedFMUstateSize)", data.len()));
+        }
+        let out = slice_mut("fmi2SerializeFMUstate", "serializedState", bytes as *mut u8, size)?;
+        out.copy_from_slice(&data);
+        Ok(Status::Ok)
+    })
+}
+
+/// # Safety
+/// As [`with_instance`]; `bytes` holds `size` bytes, `state` points to one element.
+pub unsafe fn deserialize_fmu_state<M: Model>(c: Component, bytes: *const c_char, size: usize, state: *mut FmuState) -> c_int {
+    with_instance::<M>(c, "fmi2DeSerializeFMUstate", |_| {
+        let data = slice("fmi2DeSerializeFMUstate", "serializedState", bytes as *const u8, size)?;
+        let slot = slice_mut("fmi2DeSerializeFMUstate", "FMUstate", state, 1)?;
+        let snapshot = deserialize_snapshot::<M>(data)?;
+        slot[0] = Box::into_raw(Box::new(StateBox { magic: state_magic::<M>(), snapshot })) as FmuState;
+        Ok(Status::Ok)
+    })
+}

@@ -1,0 +1,392 @@
+//! One FMU instance: the FMI 2.0 co-simulation state machine (§4.2.4), argument checks,
+//! time keeping and value-reference dispatch, generic over the [`Model`].
+
+use std::collections::HashSet;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::ffi::Status;
+use crate::logger::{Category, Logger};
+use crate::model::{Host, Model, Values};
+use crate::variable::{Causality, EnumType, Kind, Store, Variable};
+
+/// The states of FMI 2.0 §4.2.4 that a synchronous slave can be in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Phase {
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    Terminated,
+    Error,
+    Fatal,
+}
+
+impl Phase {
+    pub fn name(self) -> &'static str {
+        match self {
+            Phase::Instantiated => "instantiated",
+            Phase::InitializationMode => "initializationMode",
+            Phase::StepComplete => "stepComplete",
+            Phase::StepFailed => "stepFailed",
+            Phase::Terminated => "terminated",
+            Phase::Error => "error",
+            Phase::Fatal => "fatal",
+        }
+    }
+}
+
+use Phase::*;
+
+/// Everything that makes up an FMU state: `fmi2GetFMUstate` clones it, serialization
+/// encodes it with postcard behind a versioned header.
+#[derive(Clone, Serialize, Deserialize)]
+pub struct Snapshot<M> {
+    pub phase: Phase,
+    pub values: Values,
+    pub model: M,
+    /// Communication point the instance is at.
+    pub time: f64,
+    /// `time = anchor + steps·step` while the step size stays the same, so that uniform
+    /// steps never accumulate rounding error.
+    pub anchor: f64,
+    pub steps: u64,
+    pub step: f64,
+    pub start_time: f64,
+    pub stop_time: Option<f64>,
+    /// Initial outputs are stale since the last set in initialization mode.
+    pub initialized: bool,
+}
+
+impl<M: Model> Snapshot<M> {
+    fn fresh() -> Self {
+        Snapshot {
+            phase: Instantiated,
+            values: Values::from_start(M::VARIABLES),
+            model: M::default(),
+            time: 0.0,
+            anchor: 0.0,
+            steps: 0,
+            step: 0.0,
+            start_time: 0.0,
+            stop_time: None,
+            initialized: false,
+        }
+    }
+}
+
+pub struct Instance<M: Model> {
+    pub logger: Logger,
+    pub resource_dir: Option<PathBuf>,
+    pub data: Snapshot<M>,
+    warned: HashSet<&'static str>,
+    /// Strings returned by the last `fmi2GetString`; valid until the next call.
+    pub string_out: Vec<std::ffi::CString>,
+}
+
+/// A failed call: the message is logged at Error and the instance enters the Error state.
+pub type CallResult = Result<Status, String>;
+
+struct InstanceHost<'a> {
+    logger: &'a Logger,
+    warned: &'a mut HashSet<&'static str>,
+    resource_dir: Option<&'a Path>,
+}
+
+impl Host for InstanceHost<'_> {
+    fn warn_once(&mut self, key: &'static str, message: &dyn Fn() -> String) {
+        if self.warned.insert(key) {
+            self.logger.log(Category::StatusWarning, &message());
+        }
+    }
+    fn event(&mut self, message: &dyn Fn() -> String) {
+        self.logger.log(Category::Events, &message());
+    }
+    fn resource_dir(&self) -> Option<&Path> {
+        self.resource_dir
+    }
+}
+
+impl<M: Model> Instance<M> {
+    pub fn new(logger: Logger, resource_dir: Option<PathBuf>) -> Self {
+        Instance { logger, resource_dir, data: Snapshot::fresh(), warned: HashSet::new(), string_out: Vec::new() }
+    }
+
+    pub fn phase(&self) -> Phase {
+        self.data.phase
+    }
+
+    pub fn error(&self, message: &str) {
+        self.logger.log(Category::StatusError, message);
+    }
+
+    pub fn fatal(&mut self, message: &str) {
+        self.data.phase = Fatal;
+        self.logger.log(Category::StatusFatal, message);
+    }
+
+    /// Rejects `call` unless the instance is in one of `allowed`.
+    pub fn require(&self, call: &str, allowed: &[Phase]) -> Result<(), String> {
+        if allowed.contains(&self.data.phase) {
+            return Ok(());
+        }
+        let names: Vec<&str> = allowed.iter().map(|p| p.name()).collect();
+        Err(format!(
+            "{call} is not allowed in state {}; allowed in: {}",
+            self.data.phase.name(),
+            names.join(", ")
+        ))
+    }
+
+    /// Turns a call's result into its status: errors are logged and move the instance to
+    /// the Error state (the importer may then only read values, reset or free it).
+    pub fn finish(&mut self, result: CallResult) -> Status {
+        match result {
+            Ok(status) => status,
+            Err(message) => {
+                self.error(&message);
+                if self.data.phase != Fatal {
+                    self.data.phase = Error;
+                }
+                Status::Error
+            }
+        }
+    }
+
+    fn variable(store: Store, vr: u32) -> Option<&'static Variable> {
+        M::VARIABLES.iter().find(|v| v.kind.store() == store && v.vr == vr)
+    }
+
+    fn lookup(call: &str, store: Store, vr: u32) -> Result<&'static Variable, String> {
+        Self::variable(store, vr)
+            .ok_or_else(|| format!("{call}: unknown value reference {vr} (no {} variable has it)", store.name()))
+    }
+
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> CallResult {
+        self.require("fmi2SetDebugLogging", &[Instantiated, InitializationMode, StepComplete, StepFailed, Terminated, Error])?;
+        self.logger.set_debug_logging(on, categories)?;
+        Ok(Status::Ok)
+    }
+
+    pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> CallResult {
+        self.require("fmi2SetupExperiment", &[Instantiated])?;
+        if !start.is_finite() {
+            return Err(format!("fmi2SetupExperiment: startTime {start} is not finite"));
+        }
+        if let Some(stop) = stop {
+            if !(stop.is_finite() && stop >= start) {
+                return Err(format!("fmi2SetupExperiment: stopTime {stop} is not a finite time >= startTime {start}"));
+            }
+        }
+        let d = &mut self.data;
+        d.start_time = start;
+        d.stop_time = stop;
+        d.time = start;
+        d.anchor = start;
+        d.steps = 0;
+        Ok(Status::Ok)
+    }
+
+    pub fn enter_initialization_mode(&mut self) -> CallResult {
+        self.require("fmi2EnterInitializationMode", &[Instantiated])?;
+        self.data.phase = InitializationMode;
+        self.data.initialized = false;
+        Ok(Status::Ok)
+    }
+
+    /// Runs the model's initialization if a parameter or input changed since the last one.
+    fn ensure_initialized(&mut self) -> Result<(), String> {
+        if self.data.initialized {
+            return Ok(());
+        }
+        let mut host = InstanceHost { logger: &self.logger, warned: &mut self.warned, resource_dir: self.resource_dir.as_deref() };
+        let d = &mut self.data;
+        d.model
+            .initialize(&mut d.values, &mut host)
+            .map_err(|e| format!("initialization failed: {}", e.0))?;
+        d.initialized = true;
+        Ok(())
+    }
+
+    pub fn exit_initialization_mode(&mut self) -> CallResult {
+        self.require("fmi2ExitInitializationMode", &[InitializationMode])?;
+        self.ensure_initialized()?;
+        self.data.phase = StepComplete;
+        self.logger.log(Category::Events, "initialization done");
+        Ok(Status::Ok)
+    }
+
+    pub fn terminate(&mut self) -> CallResult {
+        self.require("fmi2Terminate", &[StepComplete, StepFailed])?;
+        self.data.phase = Terminated;
+        Ok(Status::Ok)
+    }
+
+    pub fn reset(&mut self) -> CallResult {
+        self.require("fmi2Reset", &[Instantiated, InitializationMode, StepComplete, StepFailed, Terminated, Error])?;
+        self.data = Snapshot::fresh();
+        self.warned.clear();
+        self.string_out.clear();
+        Ok(Status::Ok)
+    }
+
+    const READABLE: &'static [Phase] = &[InitializationMode, StepComplete, StepFailed, Terminated, Error];
+
+    /// Common part of every getter: state, NULL/length, value references; brings initial
+    /// outputs up to date in initialization mode.
+    fn prepare_get(&mut self, call: &str, store: Store, vrs: &[u32]) -> Result<(), String> {
+        self.require(call, Self::READABLE)?;
+        for &vr in vrs {
+            Self::lookup(call, store, vr)?;
+        }
+        if self.data.phase == InitializationMode {
+            self.ensure_initialized()?;
+        }
+        Ok(())
+    }
+
+    pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> CallResult {
+        self.prepare_get("fmi2GetReal", Store::Real, vrs)?;
+        for (o, &vr) in out.iter_mut().zip(vrs) {
+            *o = self.data.values.real[vr as usize];
+        }
+        Ok(Status::Ok)
+    }
+
+    pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> CallResult {
+        self.prepare_get("fmi2GetInteger", Store::Integer, vrs)?;
+        for (o, &vr) in out.iter_mut().zip(vrs) {
+            *o = self.data.values.integer[vr as usize];
+        }
+        Ok(Status::Ok)
+    }
+
+    pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> CallResult {
+        self.prepare_get("fmi2GetBoolean", Store::Boolean, vrs)?;
+        for (o, &vr) in out.iter_mut().zip(vrs) {
+            *o = self.data.values.boolean[vr as usize];
+        }
+        Ok(Status::Ok)
+    }
+
+    pub fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>, String> {
+        self.prepare_get("fmi2GetString", Store::String, vrs)?;
+        Ok(vrs.iter().map(|&vr| self.data.values.string[vr as usize].clone()).collect())
+    }
+
+    /// Common part of every setter: state, causality/variability against the phase.
+    fn prepare_set(&mut self, call: &str, store: Store, vrs: &[u32]) -> Result<(), String> {
+        self.require(call, &[Instantiated, InitializationMode, StepComplete])?;
+        let initialized = self.data.phase == StepComplete;
+        for &vr in vrs {
+            let v = Self::lookup(call, store, vr)?;
+            if !v.settable(initialized) {
+                return Err(match (v.causality, initialized) {
+                    (Causality::Parameter, true) => format!(
+                        "{call}: {} is a {} parameter and cannot be set after initialization",
+                        v.name,
+                        v.variability.as_str()
+                    ),
+                    _ => format!(
+                        "{call}: {} has causality {} and variability {}; it cannot be set",
+                        v.name,
+                        v.causality.as_str(),
+                        v.variability.as_str()
+                    ),
+                });
+            }
+        }
+        self.data.initialized = false;
+        Ok(())
+    }
+
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
+        self.prepare_set("fmi2SetReal", Store::Real, vrs)?;
+        for (&vr, &x) in vrs.iter().zip(values) {
+            let v = Self::lookup("fmi2SetReal", Store::Real, vr)?;
+            if !x.is_finite() {
+                return Err(format!("fmi2SetReal: {} = {x} is not a finite number", v.name));
+            }
+            if v.causality == Causality::Parameter && (v.min.is_some_and(|m| x < m) || v.max.is_some_and(|m| x > m)) {
+                return Err(format!(
+                    "fmi2SetReal: parameter {} = {x} is outside its range [{}, {}]",
+                    v.name,
+                    v.min.unwrap_or(f64::NEG_INFINITY),
+                    v.max.unwrap_or(f64::INFINITY)
+                ));
+            }
+        }
+        for (&vr, &x) in vrs.iter().zip(values) {
+            self.data.values.real[vr as usize] = x;
+        }
+        Ok(Status::Ok)
+    }
+
+    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> CallResult {
+        self.prepare_set("fmi2SetInteger", Store::Integer, vrs)?;
+        for (&vr, &x) in vrs.iter().zip(values) {
+            let v = Self::lookup("fmi2SetInteger", Store::Integer, vr)?;
+            if let Kind::Enumeration(t) = v.kind {
+                let e: Option<&EnumType> = M::ENUMERATIONS.iter().find(|e| e.name == t);
+                if e.and_then(|e| e.name_of(x)).is_none() {
+                    return Err(format!("fmi2SetInteger: {x} is no item of enumeration {t} (variable {})", v.name));
+                }
+            } else if v.min.is_some_and(|m| (x as f64) < m) || v.max.is_some_and(|m| (x as f64) > m) {
+                return Err(format!("fmi2SetInteger: {} = {x} is outside its range", v.name));
+            }
+        }
+        for (&vr, &x) in vrs.iter().zip(values) {
+            self.data.values.integer[vr as usize] = x;
+        }
+        Ok(Status::Ok)
+    }
+
+    pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> CallResult {
+        self.prepare_set("fmi2SetBoolean", Store::Boolean, vrs)?;
+        for (&vr, &x) in vrs.iter().zip(values) {
+            self.data.values.boolean[vr as usize] = x;
+        }
+        Ok(Status::Ok)
+    }
+
+    pub fn set_string(&mut self, vrs: &[u32], values: Vec<String>) -> CallResult {
+        self.prepare_set("fmi2SetString", Store::String, vrs)?;
+        for (&vr, x) in vrs.iter().zip(values) {
+            self.data.values.string[vr as usize] = x;
+        }
+        Ok(Status::Ok)
+    }
+
+    /// `fmi2DoStep`. The communication point must match the instance's time to within a
+    /// millionth of the step (masters accumulate `t += h`); uniform steps are counted so
+    /// the instance's own time is `anchor + n·h` and never drifts.
+    pub fn do_step(&mut self, current: f64, step: f64, _no_set_prior: bool) -> CallResult {
+        self.require("fmi2DoStep", &[StepComplete])?;
+        if !(step.is_finite() && step > 0.0) {
+            return Err(format!("fmi2DoStep: communicationStepSize {step} must be a finite number > 0"));
+        }
+        let d = &mut self.data;
+        let tolerance = 1e-6 * step + 4.0 * f64::EPSILON * d.time.abs();
+        if !current.is_finite() || (current - d.time).abs() > tolerance {
+            return Err(format!(
+                "fmi2DoStep: currentCommunicationPoint {current} does not match the instance's time {} (tolerance {tolerance:e})",
+                d.time
+            ));
+        }
+        let uniform = d.steps > 0 && (step - d.step).abs() <= 1e-9 * d.step;
+        if !uniform {
+            d.anchor = d.time;
+            d.steps = 0;
+            d.step = step;
+        }
+        let mut host = InstanceHost { logger: &self.logger, warned: &mut self.warned, resource_dir: self.resource_dir.as_deref() };
+        let (time, h) = (d.time, d.step);
+        if let Err(e) = d.model.step(&mut d.values, time, h, &mut host) {
+            return Err(format!("fmi2DoStep at t = {time}: {}", e.0));
+        }
+        d.steps += 1;
+        d.time = d.anchor + d.steps as f64 * d.step;
+        Ok(Status::Ok)
+    }
+}

@@ -1,0 +1,99 @@
+//! Messages to the importer's logger callback.
+//!
+//! Every message goes out as `logger(componentEnvironment, instanceName, status, category,
+//! "%s", message)`: the importer's format engine never sees our text as a format string,
+//! and the category is one declared in LogCategories. Errors, fatal errors and warnings
+//! are logged unless the importer switched their category off; events only with debug
+//! logging on, as in the Modelica Reference FMUs.
+
+use std::ffi::{c_char, c_int, c_void, CString};
+
+use crate::description::LOG_CATEGORIES;
+use crate::ffi::{Status, LoggerFn};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Category {
+    Events,
+    StatusWarning,
+    StatusDiscard,
+    StatusError,
+    StatusFatal,
+}
+
+impl Category {
+    fn index(self) -> usize {
+        self as usize
+    }
+
+    pub fn name(self) -> &'static str {
+        LOG_CATEGORIES[self.index()].0
+    }
+
+    fn status(self) -> Status {
+        match self {
+            Category::Events => Status::Ok,
+            Category::StatusWarning => Status::Warning,
+            Category::StatusDiscard => Status::Discard,
+            Category::StatusError => Status::Error,
+            Category::StatusFatal => Status::Fatal,
+        }
+    }
+}
+
+pub struct Logger {
+    callback: Option<LoggerFn>,
+    environment: *mut c_void,
+    instance_name: CString,
+    /// Per category (LOG_CATEGORIES order, without logAll): is it logged?
+    enabled: [bool; 5],
+}
+
+impl Logger {
+    pub fn new(callback: Option<LoggerFn>, environment: *mut c_void, instance_name: &str, logging_on: bool) -> Self {
+        let instance_name = CString::new(instance_name.replace('\0', "")).unwrap_or_default();
+        let mut logger = Logger { callback, environment, instance_name, enabled: [true; 5] };
+        logger.enabled[Category::Events.index()] = logging_on;
+        logger
+    }
+
+    /// `fmi2SetDebugLogging`: no categories means all; `logAll` means all.
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<(), String> {
+        if categories.is_empty() {
+            self.enabled = [on; 5];
+            return Ok(());
+        }
+        for name in categories {
+            match LOG_CATEGORIES.iter().position(|(n, _)| n == name) {
+                Some(i) if i < self.enabled.len() => self.enabled[i] = on,
+                Some(_) => self.enabled = [on; 5],
+                None => {
+                    let known: Vec<&str> = LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
+                    return Err(format!("fmi2SetDebugLogging: unknown log category \"{name}\"; known: {}", known.join(", ")));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    pub fn log(&self, category: Category, message: &str) {
+        let Some(callback) = self.callback else { return };
+        if !self.enabled[category.index()] {
+            return;
+        }
+        let message = CString::new(message.replace('\0', " ")).unwrap_or_default();
+        let cat = CString::new(category.name()).unwrap_or_default();
+        const FORMAT: &[u8] = b"%s\0";
+        // SAFETY: the importer gave us this callback in fmi2Instantiate; all strings are
+        // NUL-terminated and live for the call, and "%s" consumes exactly one vararg.
+        unsafe {
+            callback(
+                self.environment,
+                self.instance_name.as_ptr(),
+                category.status() as c_int,
+                cat.as_ptr(),
+                FORMAT.as_ptr() as *const c_char,
+                message.as_ptr(),
+            );
+        }
+    }
+}

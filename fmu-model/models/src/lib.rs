@@ -1,0 +1,7 @@
+//! The three models of the tunnel-inspection robot system, free of FMI plumbing: each file
+//! declares its variables and its step on top of [`fmi2_export::Model`]. The cdylib crates
+//! in `fmu-model/fmus/` export them as FMUs; tests and benchmarks call them directly.
+
+pub mod tracked_robot;
+
+pub use tracked_robot::TrackedRobot;

@@ -1,0 +1,236 @@
+//! TrackedRobot: the plant of SPEC §3, the paper's eq. 1-3 with drive lag and terrain.
+//!
+//! * Drive: `T_m·dω_s/dt = ω_max·u_s − ω_s − ω_load,s`, with `ω_max = 2·v_max/D` and the
+//!   load speed drop `ω_load,s = ω_max·(load_s·tanh(ω_s/ω_ε) + grade_sensitivity·sin(slope))`:
+//!   resistance opposes the sense of rotation (smoothly, so a robot at rest does not
+//!   creep), gravity on a slope (positive uphill along the heading) slows both tracks.
+//! * Ground speed `v_s = (D/2)·ω_s·(1 − i_s)`; body `v = (v_l + v_r)/2`,
+//!   `ω = (v_r − v_l)/(χ·L)`, lateral `v_y = v·tan α`.
+//! * Pose `ẋ = v cosθ − v_y sinθ`, `ẏ = v sinθ + v_y cosθ`, `θ̇ = ω`, integrated by RK4
+//!   in `ceil(h / max_substep)` equal substeps per communication step, so results do not
+//!   depend on the master's step size beyond the integration error.
+//!
+//! Sign convention: θ counter-clockwise from +x, so a faster right track turns left
+//! (ω > 0). The paper's eq. 2 writes `(ṽ − v̄)/L` with the opposite sign; with zero slip,
+//! α = 0 and χ = 1 this model is exactly eq. 1-3 in the usual robotics convention.
+//! Inputs outside their physical range (fmpy's SSP master sends 0 for every input on its
+//! first step, also for `icr_expansion`) are clamped with one warning per input.
+
+use fmi2_export::{Host, Model, ModelError, ModelInfo, Values, Variable};
+use serde::{Deserialize, Serialize};
+
+/// Real value references, grouped as declared.
+pub mod vr {
+    pub const U_LEFT: u32 = 0;
+    pub const U_RIGHT: u32 = 1;
+    pub const SLIP_LEFT: u32 = 2;
+    pub const SLIP_RIGHT: u32 = 3;
+    pub const SIDE_SLIP: u32 = 4;
+    pub const ICR_EXPANSION: u32 = 5;
+    pub const LOAD_LEFT: u32 = 6;
+    pub const LOAD_RIGHT: u32 = 7;
+    pub const SLOPE: u32 = 8;
+    pub const X: u32 = 9;
+    pub const Y: u32 = 10;
+    pub const THETA: u32 = 11;
+    pub const V_LEFT: u32 = 12;
+    pub const V_RIGHT: u32 = 13;
+    pub const V: u32 = 14;
+    pub const YAW_RATE: u32 = 15;
+    pub const OMEGA_LEFT: u32 = 16;
+    pub const OMEGA_RIGHT: u32 = 17;
+    pub const DISTANCE: u32 = 18;
+    pub const TRACK_GAUGE: u32 = 19;
+    pub const SPROCKET_DIAMETER: u32 = 20;
+    pub const MAX_SPEED: u32 = 21;
+    pub const MOTOR_TIME_CONSTANT: u32 = 22;
+    pub const X0: u32 = 23;
+    pub const Y0: u32 = 24;
+    pub const THETA0: u32 = 25;
+    pub const MAX_SUBSTEP: u32 = 26;
+    pub const GRADE_SENSITIVITY: u32 = 27;
+}
+
+/// Physical range each terrain/drive input is clamped to: (vr, name, min, max).
+const INPUT_RANGES: [(u32, &str, f64, f64); 9] = [
+    (vr::U_LEFT, "u_left", -1.0, 1.0),
+    (vr::U_RIGHT, "u_right", -1.0, 1.0),
+    (vr::SLIP_LEFT, "slip_left", 0.0, 1.0),
+    (vr::SLIP_RIGHT, "slip_right", 0.0, 1.0),
+    (vr::SIDE_SLIP, "side_slip", -0.5, 0.5),
+    (vr::ICR_EXPANSION, "icr_expansion", 1.0, 5.0),
+    (vr::LOAD_LEFT, "load_left", 0.0, 1.0),
+    (vr::LOAD_RIGHT, "load_right", 0.0, 1.0),
+    (vr::SLOPE, "slope", -0.8, 0.8),
+];
+
+const fn input(i: usize, start: f64, unit: &'static str, description: &'static str) -> Variable {
+    let (vr, name, min, max) = INPUT_RANGES[i];
+    Variable::input_real(name, vr, start, description).unit(unit).range(min, max)
+}
+
+const VARIABLES: &[Variable] = &[
+    input(0, 0.0, "1", "Left drive command, fraction of full speed (clamped to [-1, 1])"),
+    input(1, 0.0, "1", "Right drive command, fraction of full speed (clamped to [-1, 1])"),
+    input(2, 0.0, "1", "Longitudinal slip ratio of the left track"),
+    input(3, 0.0, "1", "Longitudinal slip ratio of the right track"),
+    input(4, 0.0, "rad", "Side-slip angle alpha: lateral velocity is v*tan(alpha)"),
+    input(5, 1.0, "1", "ICR expansion factor chi >= 1: yaw rate is (v_right - v_left)/(chi*L)"),
+    input(6, 0.0, "1", "Rolling resistance of the left track, as a fraction of top sprocket speed lost"),
+    input(7, 0.0, "1", "Rolling resistance of the right track, as a fraction of top sprocket speed lost"),
+    input(8, 0.0, "rad", "Ground slope along the heading, positive uphill"),
+    Variable::output_real("x", vr::X, "Position x of the body centre").unit("m"),
+    Variable::output_real("y", vr::Y, "Position y of the body centre").unit("m"),
+    Variable::output_real("theta", vr::THETA, "Heading, counter-clockwise from +x, unwrapped").unit("rad"),
+    Variable::output_real("v_left", vr::V_LEFT, "Ground speed of the left track").unit("m/s"),
+    Variable::output_real("v_right", vr::V_RIGHT, "Ground speed of the right track").unit("m/s"),
+    Variable::output_real("v", vr::V, "Longitudinal body speed").unit("m/s"),
+    Variable::output_real("yaw_rate", vr::YAW_RATE, "Yaw rate, counter-clockwise positive").unit("rad/s"),
+    Variable::output_real("omega_left", vr::OMEGA_LEFT, "Left sprocket angular speed").unit("rad/s"),
+    Variable::output_real("omega_right", vr::OMEGA_RIGHT, "Right sprocket angular speed").unit("rad/s"),
+    Variable::output_real("distance", vr::DISTANCE, "Path length travelled by the body centre").unit("m"),
+    Variable::parameter_real("track_gauge", vr::TRACK_GAUGE, 0.55, "Distance L between the track centres").unit("m").range(0.1, 5.0),
+    Variable::parameter_real("sprocket_diameter", vr::SPROCKET_DIAMETER, 0.17, "Diameter D of the track drive wheel").unit("m").range(0.01, 2.0),
+    Variable::parameter_real("max_speed", vr::MAX_SPEED, 1.5, "Track speed at full command (Table 1: 1.5 m/s)").unit("m/s").range(0.01, 20.0),
+    Variable::parameter_real("motor_time_constant", vr::MOTOR_TIME_CONSTANT, 0.1, "First-order lag T_m of each drive").unit("s").range(1e-4, 10.0),
+    Variable::parameter_real("x0", vr::X0, 0.0, "Initial position x").unit("m"),
+    Variable::parameter_real("y0", vr::Y0, 0.0, "Initial position y").unit("m"),
+    Variable::parameter_real("theta0", vr::THETA0, 0.0, "Initial heading").unit("rad"),
+    Variable::parameter_real("max_substep", vr::MAX_SUBSTEP, 1e-3, "Largest internal RK4 substep").unit("s").range(1e-6, 1.0),
+    Variable::parameter_real("grade_sensitivity", vr::GRADE_SENSITIVITY, 1.0, "Fraction of top sprocket speed lost per unit sin(slope)").unit("1").range(0.0, 10.0),
+];
+
+/// Parameters and held inputs of one communication step.
+struct Drive {
+    half_d: f64,
+    gauge: f64,
+    omega_max: f64,
+    time_constant: f64,
+    grade_sensitivity: f64,
+    u: [f64; 2],
+    slip: [f64; 2],
+    load: [f64; 2],
+    tan_alpha: f64,
+    chi: f64,
+    slope: f64,
+}
+
+/// State vector: x, y, θ, ω_l, ω_r, distance.
+type State = [f64; 6];
+
+impl Drive {
+    fn from_values(values: &Values, host: &mut dyn Host) -> Drive {
+        let r = &values.real;
+        let mut held = [0.0; 9];
+        for (slot, &(vr, name, min, max)) in held.iter_mut().zip(&INPUT_RANGES) {
+            let x = r[vr as usize];
+            *slot = x.clamp(min, max);
+            if *slot != x {
+                host.warn_once(name, &|| format!("input {name} = {x} is outside [{min}, {max}]; clamped (further clamps not reported)"));
+            }
+        }
+        let [u_l, u_r, slip_l, slip_r, alpha, chi, load_l, load_r, slope] = held;
+        let d = r[vr::SPROCKET_DIAMETER as usize];
+        Drive {
+            half_d: d / 2.0,
+            gauge: r[vr::TRACK_GAUGE as usize],
+            omega_max: 2.0 * r[vr::MAX_SPEED as usize] / d,
+            time_constant: r[vr::MOTOR_TIME_CONSTANT as usize],
+            grade_sensitivity: r[vr::GRADE_SENSITIVITY as usize],
+            u: [u_l, u_r],
+            slip: [slip_l, slip_r],
+            load: [load_l, load_r],
+            tan_alpha: alpha.tan(),
+            chi,
+            slope,
+        }
+    }
+
+    fn track_speeds(&self, s: &State) -> [f64; 2] {
+        [self.half_d * s[3] * (1.0 - self.slip[0]), self.half_d * s[4] * (1.0 - self.slip[1])]
+    }
+
+    fn derivative(&self, s: &State) -> State {
+        let [v_l, v_r] = self.track_speeds(s);
+        let v = 0.5 * (v_l + v_r);
+        let yaw_rate = (v_r - v_l) / (self.chi * self.gauge);
+        let v_y = v * self.tan_alpha;
+        let (sin, cos) = s[2].sin_cos();
+        let omega_eps = 0.02 * self.omega_max;
+        let grade = self.grade_sensitivity * self.slope.sin();
+        let motor = |k: usize, omega: f64| {
+            let drop = self.omega_max * (self.load[k] * (omega / omega_eps).tanh() + grade);
+            (self.omega_max * self.u[k] - omega - drop) / self.time_constant
+        };
+        [v * cos - v_y * sin, v * sin + v_y * cos, yaw_rate, motor(0, s[3]), motor(1, s[4]), v.hypot(v_y)]
+    }
+
+    fn rk4(&self, s: &State, dt: f64) -> State {
+        let add = |a: &State, k: &State, f: f64| -> State { std::array::from_fn(|i| a[i] + f * k[i]) };
+        let k1 = self.derivative(s);
+        let k2 = self.derivative(&add(s, &k1, dt / 2.0));
+        let k3 = self.derivative(&add(s, &k2, dt / 2.0));
+        let k4 = self.derivative(&add(s, &k3, dt));
+        std::array::from_fn(|i| s[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
+    }
+}
+
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct TrackedRobot {
+    state: State,
+}
+
+impl TrackedRobot {
+    fn write_outputs(&self, drive: &Drive, values: &mut Values) {
+        let s = &self.state;
+        let [v_l, v_r] = drive.track_speeds(s);
+        let r = &mut values.real;
+        r[vr::X as usize] = s[0];
+        r[vr::Y as usize] = s[1];
+        r[vr::THETA as usize] = s[2];
+        r[vr::OMEGA_LEFT as usize] = s[3];
+        r[vr::OMEGA_RIGHT as usize] = s[4];
+        r[vr::DISTANCE as usize] = s[5];
+        r[vr::V_LEFT as usize] = v_l;
+        r[vr::V_RIGHT as usize] = v_r;
+        r[vr::V as usize] = 0.5 * (v_l + v_r);
+        r[vr::YAW_RATE as usize] = (v_r - v_l) / (drive.chi * drive.gauge);
+    }
+}
+
+impl Model for TrackedRobot {
+    const INFO: ModelInfo = ModelInfo {
+        identifier: "TrackedRobot",
+        description: "Tracked tunnel-inspection robot: differential-drive kinematics (paper eq. 1-3) with drive lag, slip, side slip, ICR expansion and terrain load",
+        start_time: 0.0,
+        stop_time: 10.0,
+        step_size: 0.01,
+    };
+    const VARIABLES: &'static [Variable] = VARIABLES;
+
+    fn initialize(&mut self, values: &mut Values, host: &mut dyn Host) -> Result<(), ModelError> {
+        let r = &values.real;
+        self.state = [r[vr::X0 as usize], r[vr::Y0 as usize], r[vr::THETA0 as usize], 0.0, 0.0, 0.0];
+        let drive = Drive::from_values(values, host);
+        self.write_outputs(&drive, values);
+        Ok(())
+    }
+
+    fn step(&mut self, values: &mut Values, _time: f64, step: f64, host: &mut dyn Host) -> Result<(), ModelError> {
+        let drive = Drive::from_values(values, host);
+        let max_substep = values.real[vr::MAX_SUBSTEP as usize];
+        let substeps = (step / max_substep).ceil().max(1.0);
+        if substeps > 1e7 {
+            return Err(format!("step {step} s needs {substeps} substeps of at most {max_substep} s; refusing").into());
+        }
+        let dt = step / substeps;
+        for _ in 0..substeps as u64 {
+            self.state = drive.rk4(&self.state, dt);
+        }
+        if self.state.iter().any(|x| !x.is_finite()) {
+            return Err(format!("the state became non-finite: {:?}", self.state).into());
+        }
+        self.write_outputs(&drive, values);
+        Ok(())
+    }
+}

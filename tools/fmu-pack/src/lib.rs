@@ -1,0 +1,117 @@
+//! Packaging: from the model declarations and the release cdylibs to `.fmu` archives.
+//!
+//! The modelDescription.xml comes from the same `Model` type the binary exports, so the
+//! archive's interface and GUID match the binary by construction.
+
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context, Result};
+use fmi2_export::Model;
+use zip::write::SimpleFileOptions;
+
+/// One FMU of the workspace.
+pub struct FmuSpec {
+    pub identifier: &'static str,
+    /// Cargo package that builds the cdylib.
+    pub package: &'static str,
+    /// File name of the cdylib in the target folder.
+    pub library: &'static str,
+    pub model_description: fn() -> String,
+    pub documentation: fn() -> String,
+    pub check: fn() -> Result<(), String>,
+}
+
+fn spec<M: Model>(package: &'static str, library: &'static str) -> FmuSpec {
+    FmuSpec {
+        identifier: M::INFO.identifier,
+        package,
+        library,
+        model_description: fmi2_export::model_description::<M>,
+        documentation: fmi2_export::variable_table::<M>,
+        check: || fmi2_export::check_declarations(M::VARIABLES, M::ENUMERATIONS),
+    }
+}
+
+/// Every FMU we ship.
+pub fn fmus() -> Vec<FmuSpec> {
+    vec![spec::<robot_models::TrackedRobot>("tracked-robot-fmu", "libtracked_robot_fmu.so")]
+}
+
+/// The workspace root (two levels above this crate).
+pub fn workspace_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().expect("workspace root exists")
+}
+
+/// Where the shipped resources of an FMU live in the source tree.
+pub fn resource_source(identifier: &str) -> PathBuf {
+    workspace_root().join("fmu-model/models/resources").join(identifier)
+}
+
+fn add_tree(zip: &mut zip::ZipWriter<fs::File>, dir: &Path, prefix: &str) -> Result<()> {
+    let options = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+    let mut entries: Vec<_> = fs::read_dir(dir)?.collect::<Result<_, _>>()?;
+    entries.sort_by_key(|e| e.file_name());
+    for entry in entries {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let path = entry.path();
+        if path.is_dir() {
+            zip.add_directory(format!("{prefix}{name}/"), options)?;
+            add_tree(zip, &path, &format!("{prefix}{name}/"))?;
+        } else {
+            zip.start_file(format!("{prefix}{name}"), options)?;
+            zip.write_all(&fs::read(&path)?)?;
+        }
+    }
+    Ok(())
+}
+
+fn documentation_html(spec: &FmuSpec) -> String {
+    let table = (spec.documentation)();
+    let escaped = table.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;");
+    format!("<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{0}</title></head>\n<body><h1>{0}</h1><pre>\n{escaped}</pre></body></html>\n", spec.identifier)
+}
+
+/// Writes `out_dir/<identifier>.fmu` from the built library in `lib_dir`. The archive
+/// is written beside its final name and renamed, so a failure never leaves a partial FMU.
+pub fn package(spec: &FmuSpec, lib_dir: &Path, out_dir: &Path) -> Result<PathBuf> {
+    (spec.check)().map_err(|e| anyhow::anyhow!("{}: {e}", spec.identifier))?;
+    let library = lib_dir.join(spec.library);
+    if !library.is_file() {
+        bail!("{} not found; build it with `cargo build --release -p {}`", library.display(), spec.package);
+    }
+    fs::create_dir_all(out_dir)?;
+    let target = out_dir.join(format!("{}.fmu", spec.identifier));
+    let partial = out_dir.join(format!(".{}.fmu.partial", spec.identifier));
+    let file = fs::File::create(&partial).with_context(|| format!("creating {}", partial.display()))?;
+    let mut zip = zip::ZipWriter::new(file);
+    let options = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+    zip.start_file("modelDescription.xml", options)?;
+    zip.write_all((spec.model_description)().as_bytes())?;
+    zip.add_directory("binaries/", options)?;
+    zip.add_directory("binaries/linux64/", options)?;
+    zip.start_file(format!("binaries/linux64/{}.so", spec.identifier), options.unix_permissions(0o755))?;
+    zip.write_all(&fs::read(&library)?)?;
+    zip.add_directory("documentation/", options)?;
+    zip.start_file("documentation/index.html", options)?;
+    zip.write_all(documentation_html(spec).as_bytes())?;
+    zip.start_file("documentation/variables.md", options)?;
+    zip.write_all((spec.documentation)().as_bytes())?;
+    zip.add_directory("resources/", options)?;
+    let resources = resource_source(spec.identifier);
+    if resources.is_dir() {
+        add_tree(&mut zip, &resources, "resources/")?;
+    }
+    zip.finish()?;
+    fs::rename(&partial, &target)?;
+    Ok(target)
+}
+
+/// Writes the committed copy `modelDescription/<identifier>.xml`.
+pub fn write_model_description(spec: &FmuSpec, dir: &Path) -> Result<PathBuf> {
+    fs::create_dir_all(dir)?;
+    let path = dir.join(format!("{}.xml", spec.identifier));
+    fs::write(&path, (spec.model_description)())?;
+    Ok(path)
+}
