@@ -346,7 +346,7 @@ pub unsafe fn get_status<M: Model>(c: Component, kind: c_int, value: *mut c_int)
                 out[0] = Status::Ok as c_int;
                 Ok(Status::Ok)
             }
-            _ => Err(format!("fmi2GetStatus: status kind {kind} is not available (fmi2DoStep never returns fmi2Pending)")),
+            _ => Ok(discard(inst, &format!("fmi2GetStatus: status kind {kind} is not available (fmi2DoStep never returns fmi2Pending)"))),
         }
     })
 }
@@ -362,7 +362,7 @@ pub unsafe fn get_real_status<M: Model>(c: Component, kind: c_int, value: *mut f
                 out[0] = inst.data.time;
                 Ok(Status::Ok)
             }
-            _ => Err(format!("fmi2GetRealStatus: status kind {kind} is not available; only fmi2LastSuccessfulTime")),
+            _ => Ok(discard(inst, &format!("fmi2GetRealStatus: status kind {kind} is not available; only fmi2LastSuccessfulTime"))),
         }
     })
 }
@@ -370,7 +370,17 @@ pub unsafe fn get_real_status<M: Model>(c: Component, kind: c_int, value: *mut f
 /// # Safety
 /// As [`with_instance`]; `value` points to one element.
 pub unsafe fn get_integer_status<M: Model>(c: Component, kind: c_int, _value: *mut c_int) -> c_int {
-    unsupported::<M>(c, "fmi2GetIntegerStatus", &format!("status kind {kind} is not available; no integer status exists in FMI 2.0 co-simulation"))
+    with_instance::<M>(c, "fmi2GetIntegerStatus", |inst| {
+        inst.require("fmi2GetIntegerStatus", &[Phase::StepComplete, Phase::StepFailed, Phase::Terminated])?;
+        Ok(discard(inst, &format!("fmi2GetIntegerStatus: status kind {kind} is not available; FMI 2.0 defines no integer status")))
+    })
+}
+
+/// A status the FMU cannot report: FMI 2.0 answers fmi2Discard, which leaves the
+/// instance usable.
+fn discard<M: Model>(inst: &Instance<M>, message: &str) -> Status {
+    inst.logger.log(Category::StatusDiscard, message);
+    Status::Discard
 }
 
 /// # Safety
@@ -385,7 +395,7 @@ pub unsafe fn get_boolean_status<M: Model>(c: Component, kind: c_int, value: *mu
                 out[0] = 0;
                 Ok(Status::Ok)
             }
-            _ => Err(format!("fmi2GetBooleanStatus: status kind {kind} is not available; only fmi2Terminated")),
+            _ => Ok(discard(inst, &format!("fmi2GetBooleanStatus: status kind {kind} is not available; only fmi2Terminated"))),
         }
     })
 }
@@ -401,7 +411,7 @@ pub unsafe fn get_string_status<M: Model>(c: Component, kind: c_int, value: *mut
                 out[0] = c"".as_ptr();
                 Ok(Status::Ok)
             }
-            _ => Err(format!("fmi2GetStringStatus: status kind {kind} is not available; only fmi2PendingStatus")),
+            _ => Ok(discard(inst, &format!("fmi2GetStringStatus: status kind {kind} is not available; only fmi2PendingStatus"))),
         }
     })
 }
@@ -562,4 +572,21 @@ pub unsafe fn deserialize_fmu_state<M: Model>(c: Component, bytes: *const c_char
         slot[0] = Box::into_raw(Box::new(StateBox { magic: state_magic::<M>(), snapshot })) as FmuState;
         Ok(Status::Ok)
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::resource_path;
+    use std::path::PathBuf;
+
+    #[test]
+    fn resource_locations_as_tools_send_them() {
+        let want = Some(PathBuf::from("/tmp/fmu dir/resources"));
+        assert_eq!(resource_path("file:///tmp/fmu%20dir/resources"), want);
+        assert_eq!(resource_path("file:////tmp/fmu%20dir/resources"), want);
+        assert_eq!(resource_path("file:/tmp/fmu%20dir/resources"), want);
+        assert_eq!(resource_path("file://localhost/tmp/fmu%20dir/resources"), want);
+        assert_eq!(resource_path("/tmp/fmu dir/resources"), want);
+        assert_eq!(resource_path("file:"), None);
+    }
 }

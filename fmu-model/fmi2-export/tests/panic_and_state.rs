@@ -1,0 +1,64 @@
+//! Behaviour that needs a purpose-built model: a panic inside a step becomes fmi2Fatal
+//! with its message logged, and the instance then refuses everything but freeing.
+
+use std::ffi::{c_char, c_int, c_void, CStr};
+use std::sync::Mutex;
+
+use fmi2_export::ffi::{self, CallbackFunctions, Status};
+use fmi2_export::{Host, Model, ModelError, ModelInfo, Values, Variable};
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Default, Serialize, Deserialize)]
+struct Exploding;
+
+impl Model for Exploding {
+    const INFO: ModelInfo = ModelInfo { identifier: "Exploding", description: "panics in its step", start_time: 0.0, stop_time: 1.0, step_size: 0.1 };
+    const VARIABLES: &'static [Variable] = &[Variable::output_real("y", 0, "output")];
+    fn initialize(&mut self, _: &mut Values, _: &mut dyn Host) -> Result<(), ModelError> {
+        Ok(())
+    }
+    fn step(&mut self, _: &mut Values, _: f64, _: f64, _: &mut dyn Host) -> Result<(), ModelError> {
+        panic!("deliberate test panic")
+    }
+}
+
+static LOG: Mutex<Vec<(c_int, String, String)>> = Mutex::new(Vec::new());
+
+/// Called with exactly the arguments our layer passes ("%s" and one string). On x86-64
+/// System V a variadic call with pointer arguments reaches a non-variadic callee
+/// unchanged; stable Rust cannot define a variadic function.
+unsafe extern "C" fn logger(_env: *mut c_void, _name: *const c_char, status: c_int, category: *const c_char, format: *const c_char, message: *const c_char) {
+    assert_eq!(CStr::from_ptr(format).to_str().unwrap(), "%s");
+    let text = CStr::from_ptr(message).to_string_lossy().into_owned();
+    let cat = CStr::from_ptr(category).to_string_lossy().into_owned();
+    LOG.lock().unwrap().push((status, cat, text));
+}
+
+#[test]
+#[cfg(all(target_arch = "x86_64", target_os = "linux"))]
+fn a_panic_becomes_fatal_with_its_message() {
+    let callbacks = CallbackFunctions {
+        logger: Some(unsafe { std::mem::transmute::<*const (), ffi::LoggerFn>(logger as *const ()) }),
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: std::ptr::null_mut(),
+    };
+    let guid = std::ffi::CString::new(fmi2_export::guid::<Exploding>()).unwrap();
+    unsafe {
+        let c = ffi::instantiate::<Exploding>(c"boom".as_ptr(), 1, guid.as_ptr(), std::ptr::null(), &callbacks, 0, 0);
+        assert!(!c.is_null());
+        assert_eq!(ffi::enter_initialization_mode::<Exploding>(c), Status::Ok as c_int);
+        assert_eq!(ffi::exit_initialization_mode::<Exploding>(c), Status::Ok as c_int);
+        assert_eq!(ffi::do_step::<Exploding>(c, 0.0, 0.1, 1), Status::Fatal as c_int);
+        {
+            let log = LOG.lock().unwrap();
+            let (status, cat, text) = log.last().unwrap();
+            assert_eq!(*status, Status::Fatal as c_int);
+            assert_eq!(cat, "logStatusFatal");
+            assert!(text.contains("deliberate test panic") && text.contains("fmi2DoStep"), "{text}");
+        }
+        assert_eq!(ffi::reset::<Exploding>(c), Status::Fatal as c_int);
+        ffi::free_instance::<Exploding>(c);
+    }
+}

@@ -1,0 +1,21 @@
+use std::path::PathBuf;
+
+/// Everything that can go wrong loading, coupling or running FMUs; each message names the
+/// file, instance, variable or call at fault.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    #[error("binary {0} does not exist")]
+    MissingBinary(PathBuf),
+    #[error("cannot load binary {binary}: {reason}")]
+    LoadBinary { binary: PathBuf, reason: String },
+    #[error("binary {binary} does not export {symbol}")]
+    MissingSymbol { binary: PathBuf, symbol: &'static str },
+    #[error("fmi2Instantiate of {instance} returned NULL: {}", messages.join("; "))]
+    Instantiate { instance: String, messages: Vec<String> },
+    #[error("{instance}: {call} returned {status}: {}", messages.join("; "))]
+    Call { instance: String, call: &'static str, status: &'static str, messages: Vec<String> },
+    #[error("{0}")]
+    Invalid(String),
+    #[error(transparent)]
+    Io(#[from] std::io::Error),
+}

@@ -1,0 +1,144 @@
+//! Loading an FMI 2.0 shared library and resolving every common and co-simulation
+//! function by name, as fmpy and OMSimulator do: a binary that lacks one is refused with
+//! the missing symbol's name.
+
+use std::ffi::{c_char, c_int, c_uint, c_void};
+use std::path::Path;
+
+use crate::Error;
+
+pub type Component = *mut c_void;
+pub type FmuState = *mut c_void;
+pub type Status = c_int;
+
+pub const OK: Status = 0;
+pub const WARNING: Status = 1;
+pub const DISCARD: Status = 2;
+pub const ERROR: Status = 3;
+pub const FATAL: Status = 4;
+pub const PENDING: Status = 5;
+
+pub fn status_name(s: Status) -> &'static str {
+    match s {
+        OK => "fmi2OK",
+        WARNING => "fmi2Warning",
+        DISCARD => "fmi2Discard",
+        ERROR => "fmi2Error",
+        FATAL => "fmi2Fatal",
+        PENDING => "fmi2Pending",
+        _ => "invalid status",
+    }
+}
+
+pub type LoggerFn = unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, ...);
+
+#[repr(C)]
+pub struct CallbackFunctions {
+    pub logger: Option<LoggerFn>,
+    pub allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
+    pub free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
+    pub step_finished: Option<unsafe extern "C" fn(*mut c_void, c_int)>,
+    pub component_environment: *mut c_void,
+}
+
+extern "C" {
+    /// The variadic logger of `logger_shim.c`.
+    pub fn tunnel_cosim_fmi2_logger(env: *mut c_void, instance: *const c_char, status: c_int, category: *const c_char, format: *const c_char, ...);
+}
+
+pub unsafe extern "C" fn calloc_callback(n: usize, size: usize) -> *mut c_void {
+    libc_calloc(n, size)
+}
+
+pub unsafe extern "C" fn free_callback(p: *mut c_void) {
+    libc_free(p)
+}
+
+extern "C" {
+    #[link_name = "calloc"]
+    fn libc_calloc(n: usize, size: usize) -> *mut c_void;
+    #[link_name = "free"]
+    fn libc_free(p: *mut c_void);
+}
+
+macro_rules! functions {
+    ($($field:ident : $sym:literal => fn($($arg:ty),*) $(-> $ret:ty)?;)*) => {
+        /// Every FMI 2.0 common and co-simulation function of one binary.
+        #[allow(non_snake_case)]
+        pub struct Functions {
+            $(pub $field: unsafe extern "C" fn($($arg),*) $(-> $ret)?,)*
+        }
+
+        /// Names of the symbols a co-simulation binary must export.
+        pub const REQUIRED_SYMBOLS: &[&str] = &[$($sym),*];
+
+        impl Functions {
+            unsafe fn resolve(lib: &libloading::Library, path: &Path) -> Result<Functions, Error> {
+                Ok(Functions {
+                    $($field: *lib
+                        .get::<unsafe extern "C" fn($($arg),*) $(-> $ret)?>(concat!($sym, "\0").as_bytes())
+                        .map_err(|_| Error::MissingSymbol { binary: path.to_owned(), symbol: $sym })?,)*
+                })
+            }
+        }
+    };
+}
+
+functions! {
+    get_types_platform: "fmi2GetTypesPlatform" => fn() -> *const c_char;
+    get_version: "fmi2GetVersion" => fn() -> *const c_char;
+    set_debug_logging: "fmi2SetDebugLogging" => fn(Component, c_int, usize, *const *const c_char) -> Status;
+    instantiate: "fmi2Instantiate" => fn(*const c_char, c_int, *const c_char, *const c_char, *const CallbackFunctions, c_int, c_int) -> Component;
+    free_instance: "fmi2FreeInstance" => fn(Component);
+    setup_experiment: "fmi2SetupExperiment" => fn(Component, c_int, f64, f64, c_int, f64) -> Status;
+    enter_initialization_mode: "fmi2EnterInitializationMode" => fn(Component) -> Status;
+    exit_initialization_mode: "fmi2ExitInitializationMode" => fn(Component) -> Status;
+    terminate: "fmi2Terminate" => fn(Component) -> Status;
+    reset: "fmi2Reset" => fn(Component) -> Status;
+    get_real: "fmi2GetReal" => fn(Component, *const c_uint, usize, *mut f64) -> Status;
+    get_integer: "fmi2GetInteger" => fn(Component, *const c_uint, usize, *mut c_int) -> Status;
+    get_boolean: "fmi2GetBoolean" => fn(Component, *const c_uint, usize, *mut c_int) -> Status;
+    get_string: "fmi2GetString" => fn(Component, *const c_uint, usize, *mut *const c_char) -> Status;
+    set_real: "fmi2SetReal" => fn(Component, *const c_uint, usize, *const f64) -> Status;
+    set_integer: "fmi2SetInteger" => fn(Component, *const c_uint, usize, *const c_int) -> Status;
+    set_boolean: "fmi2SetBoolean" => fn(Component, *const c_uint, usize, *const c_int) -> Status;
+    set_string: "fmi2SetString" => fn(Component, *const c_uint, usize, *const *const c_char) -> Status;
+    get_fmu_state: "fmi2GetFMUstate" => fn(Component, *mut FmuState) -> Status;
+    set_fmu_state: "fmi2SetFMUstate" => fn(Component, FmuState) -> Status;
+    free_fmu_state: "fmi2FreeFMUstate" => fn(Component, *mut FmuState) -> Status;
+    serialized_fmu_state_size: "fmi2SerializedFMUstateSize" => fn(Component, FmuState, *mut usize) -> Status;
+    serialize_fmu_state: "fmi2SerializeFMUstate" => fn(Component, FmuState, *mut c_char, usize) -> Status;
+    deserialize_fmu_state: "fmi2DeSerializeFMUstate" => fn(Component, *const c_char, usize, *mut FmuState) -> Status;
+    get_directional_derivative: "fmi2GetDirectionalDerivative" => fn(Component, *const c_uint, usize, *const c_uint, usize, *const f64, *mut f64) -> Status;
+    set_real_input_derivatives: "fmi2SetRealInputDerivatives" => fn(Component, *const c_uint, usize, *const c_int, *const f64) -> Status;
+    get_real_output_derivatives: "fmi2GetRealOutputDerivatives" => fn(Component, *const c_uint, usize, *const c_int, *mut f64) -> Status;
+    do_step: "fmi2DoStep" => fn(Component, f64, f64, c_int) -> Status;
+    cancel_step: "fmi2CancelStep" => fn(Component) -> Status;
+    get_status: "fmi2GetStatus" => fn(Component, c_int, *mut Status) -> Status;
+    get_real_status: "fmi2GetRealStatus" => fn(Component, c_int, *mut f64) -> Status;
+    get_integer_status: "fmi2GetIntegerStatus" => fn(Component, c_int, *mut c_int) -> Status;
+    get_boolean_status: "fmi2GetBooleanStatus" => fn(Component, c_int, *mut c_int) -> Status;
+    get_string_status: "fmi2GetStringStatus" => fn(Component, c_int, *mut *const c_char) -> Status;
+}
+
+/// A loaded FMU binary. The library stays loaded as long as this value (and so every
+/// instance holding an `Arc` of it) lives.
+pub struct Binary {
+    pub functions: Functions,
+    _library: libloading::Library,
+}
+
+impl Binary {
+    /// Loads `path` and resolves every function.
+    pub fn load(path: &Path) -> Result<Binary, Error> {
+        if !path.is_file() {
+            return Err(Error::MissingBinary(path.to_owned()));
+        }
+        // SAFETY: loading a shared library runs its initialisers; an FMU binary is code
+        // the user asked us to run.
+        let library = unsafe { libloading::Library::new(path) }
+            .map_err(|e| Error::LoadBinary { binary: path.to_owned(), reason: e.to_string() })?;
+        let functions = unsafe { Functions::resolve(&library, path)? };
+        Ok(Binary { functions, _library: library })
+    }
+}

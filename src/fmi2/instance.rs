@@ -1,0 +1,264 @@
+//! A safe handle on one FMU instance: owns the component pointer and the logger
+//! environment, frees the instance on drop, and records every message the FMU logs so an
+//! error can carry the FMU's own explanation.
+
+use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::sync::{Arc, Mutex};
+
+use super::binding::{self, Binary, CallbackFunctions, Component, FmuState, Functions, Status};
+use crate::Error;
+
+/// One message from an FMU's logger callback.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LogRecord {
+    pub instance: String,
+    pub status: Status,
+    pub category: String,
+    pub message: String,
+}
+
+/// What the FMU sees as its componentEnvironment; `sink` must stay the first field (the
+/// C shim reads it there).
+#[repr(C)]
+struct LogEnv {
+    sink: unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char),
+    records: Mutex<Vec<LogRecord>>,
+    echo: bool,
+}
+
+unsafe fn lossy(p: *const c_char) -> String {
+    if p.is_null() {
+        String::new()
+    } else {
+        CStr::from_ptr(p).to_string_lossy().into_owned()
+    }
+}
+
+unsafe extern "C" fn sink(env: *mut c_void, instance: *const c_char, status: c_int, category: *const c_char, message: *const c_char) {
+    let _ = std::panic::catch_unwind(|| {
+        let env = &*(env as *const LogEnv);
+        let record = LogRecord { instance: lossy(instance), status, category: lossy(category), message: lossy(message) };
+        if env.echo || status >= binding::WARNING {
+            log_line(&record);
+        }
+        if let Ok(mut records) = env.records.lock() {
+            // Keep the most recent messages; an FMU that logs every step must not grow
+            // the master's memory without bound.
+            if records.len() >= 1000 {
+                records.drain(..500);
+            }
+            records.push(record);
+        }
+    });
+}
+
+fn log_line(r: &LogRecord) {
+    eprintln!("[{}] {} {}: {}", r.instance, binding::status_name(r.status), r.category, r.message);
+}
+
+/// Options for [`Instance::instantiate`].
+#[derive(Clone, Debug, Default)]
+pub struct InstantiateOptions {
+    pub resource_uri: Option<String>,
+    /// Passed as `loggingOn`; debug messages then reach the log too.
+    pub logging_on: bool,
+    /// Print every message to stderr, not only warnings and errors.
+    pub echo: bool,
+}
+
+pub struct Instance {
+    binary: Arc<Binary>,
+    component: Component,
+    env: Box<LogEnv>,
+    _callbacks: Box<CallbackFunctions>,
+    pub name: String,
+}
+
+// SAFETY: our FMUs and every FMU declaring canBeInstantiatedOnlyOncePerProcess="false"
+// keep instances independent; an Instance is used from one thread at a time (&mut self).
+unsafe impl Send for Instance {}
+
+impl Instance {
+    pub fn instantiate(binary: Arc<Binary>, name: &str, guid: &str, options: &InstantiateOptions) -> Result<Instance, Error> {
+        let mut env = Box::new(LogEnv { sink, records: Mutex::new(Vec::new()), echo: options.echo });
+        let callbacks = Box::new(CallbackFunctions {
+            logger: Some(binding::tunnel_cosim_fmi2_logger),
+            allocate_memory: Some(binding::calloc_callback),
+            free_memory: Some(binding::free_callback),
+            step_finished: None,
+            component_environment: &mut *env as *mut LogEnv as *mut c_void,
+        });
+        let c_name = CString::new(name).map_err(|_| Error::Invalid(format!("instance name {name:?} contains NUL")))?;
+        let c_guid = CString::new(guid).map_err(|_| Error::Invalid("GUID contains NUL".into()))?;
+        let c_resources = options.resource_uri.as_deref().map(CString::new).transpose().map_err(|_| Error::Invalid("resource URI contains NUL".into()))?;
+        let component = unsafe {
+            (binary.functions.instantiate)(
+                c_name.as_ptr(),
+                1,
+                c_guid.as_ptr(),
+                c_resources.as_ref().map_or(std::ptr::null(), |c| c.as_ptr()),
+                &*callbacks,
+                0,
+                options.logging_on as c_int,
+            )
+        };
+        if component.is_null() {
+            let messages = env.records.lock().map(|r| r.iter().map(|r| r.message.clone()).collect()).unwrap_or_default();
+            return Err(Error::Instantiate { instance: name.to_owned(), messages });
+        }
+        Ok(Instance { binary, component, env, _callbacks: callbacks, name: name.to_owned() })
+    }
+
+    pub fn functions(&self) -> &Functions {
+        &self.binary.functions
+    }
+
+    /// The raw component, for tests that probe the C interface directly.
+    pub fn component(&self) -> Component {
+        self.component
+    }
+
+    pub fn messages(&self) -> Vec<LogRecord> {
+        self.env.records.lock().map(|r| r.clone()).unwrap_or_default()
+    }
+
+    pub fn clear_messages(&self) {
+        if let Ok(mut r) = self.env.records.lock() {
+            r.clear();
+        }
+    }
+
+    /// Turns a status into a result: Warning passes (it is logged), Discard, Error and
+    /// Fatal become errors that carry the FMU's last messages.
+    pub fn check(&self, call: &'static str, status: Status) -> Result<Status, Error> {
+        if status == binding::OK || status == binding::WARNING {
+            return Ok(status);
+        }
+        let messages = self.messages().into_iter().rev().take(5).rev().map(|r| r.message).collect();
+        Err(Error::Call { instance: self.name.clone(), call, status: binding::status_name(status), messages })
+    }
+
+    pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Status {
+        unsafe { (self.functions().setup_experiment)(self.component, 0, 0.0, start, stop.is_some() as c_int, stop.unwrap_or(0.0)) }
+    }
+
+    pub fn enter_initialization_mode(&mut self) -> Status {
+        unsafe { (self.functions().enter_initialization_mode)(self.component) }
+    }
+
+    pub fn exit_initialization_mode(&mut self) -> Status {
+        unsafe { (self.functions().exit_initialization_mode)(self.component) }
+    }
+
+    pub fn do_step(&mut self, t: f64, h: f64) -> Status {
+        unsafe { (self.functions().do_step)(self.component, t, h, 1) }
+    }
+
+    pub fn terminate(&mut self) -> Status {
+        unsafe { (self.functions().terminate)(self.component) }
+    }
+
+    pub fn reset(&mut self) -> Status {
+        unsafe { (self.functions().reset)(self.component) }
+    }
+
+    pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Status {
+        assert_eq!(vrs.len(), out.len());
+        unsafe { (self.functions().get_real)(self.component, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) }
+    }
+
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
+        assert_eq!(vrs.len(), values.len());
+        unsafe { (self.functions().set_real)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
+    }
+
+    pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
+        assert_eq!(vrs.len(), out.len());
+        unsafe { (self.functions().get_integer)(self.component, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) }
+    }
+
+    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Status {
+        assert_eq!(vrs.len(), values.len());
+        unsafe { (self.functions().set_integer)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
+    }
+
+    pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> Status {
+        assert_eq!(vrs.len(), out.len());
+        let mut raw = vec![0 as c_int; vrs.len()];
+        let s = unsafe { (self.functions().get_boolean)(self.component, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr()) };
+        for (o, r) in out.iter_mut().zip(raw) {
+            *o = r != 0;
+        }
+        s
+    }
+
+    pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Status {
+        assert_eq!(vrs.len(), values.len());
+        let raw: Vec<c_int> = values.iter().map(|&b| b as c_int).collect();
+        unsafe { (self.functions().set_boolean)(self.component, vrs.as_ptr(), vrs.len(), raw.as_ptr()) }
+    }
+
+    pub fn get_string(&mut self, vrs: &[u32]) -> (Status, Vec<String>) {
+        let mut raw = vec![std::ptr::null::<c_char>(); vrs.len()];
+        let s = unsafe { (self.functions().get_string)(self.component, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr()) };
+        let strings = raw.iter().map(|&p| unsafe { lossy(p) }).collect();
+        (s, strings)
+    }
+
+    pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Status {
+        let owned: Vec<CString> = values.iter().map(|v| CString::new(v.replace('\0', "")).unwrap_or_default()).collect();
+        let ptrs: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
+        unsafe { (self.functions().set_string)(self.component, vrs.as_ptr(), vrs.len(), ptrs.as_ptr()) }
+    }
+
+    pub fn get_fmu_state(&mut self, state: &mut FmuState) -> Status {
+        unsafe { (self.functions().get_fmu_state)(self.component, state) }
+    }
+
+    pub fn set_fmu_state(&mut self, state: FmuState) -> Status {
+        unsafe { (self.functions().set_fmu_state)(self.component, state) }
+    }
+
+    pub fn free_fmu_state(&mut self, state: &mut FmuState) -> Status {
+        unsafe { (self.functions().free_fmu_state)(self.component, state) }
+    }
+
+    /// Serializes `state` into bytes (size query, then the copy).
+    pub fn serialize_fmu_state(&mut self, state: FmuState) -> (Status, Vec<u8>) {
+        let mut size = 0usize;
+        let s = unsafe { (self.functions().serialized_fmu_state_size)(self.component, state, &mut size) };
+        if s != binding::OK {
+            return (s, Vec::new());
+        }
+        let mut bytes = vec![0u8; size];
+        let s = unsafe { (self.functions().serialize_fmu_state)(self.component, state, bytes.as_mut_ptr() as *mut c_char, size) };
+        (s, bytes)
+    }
+
+    pub fn deserialize_fmu_state(&mut self, bytes: &[u8], state: &mut FmuState) -> Status {
+        unsafe { (self.functions().deserialize_fmu_state)(self.component, bytes.as_ptr() as *const c_char, bytes.len(), state) }
+    }
+
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Status {
+        let owned: Vec<CString> = categories.iter().map(|c| CString::new(*c).unwrap_or_default()).collect();
+        let ptrs: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
+        unsafe { (self.functions().set_debug_logging)(self.component, on as c_int, ptrs.len(), ptrs.as_ptr()) }
+    }
+
+    pub fn get_real_status(&mut self, kind: c_int, value: &mut f64) -> Status {
+        unsafe { (self.functions().get_real_status)(self.component, kind, value) }
+    }
+
+    pub fn get_boolean_status(&mut self, kind: c_int, value: &mut bool) -> Status {
+        let mut raw: c_int = 0;
+        let s = unsafe { (self.functions().get_boolean_status)(self.component, kind, &mut raw) };
+        *value = raw != 0;
+        s
+    }
+}
+
+impl Drop for Instance {
+    fn drop(&mut self) {
+        unsafe { (self.binary.functions.free_instance)(self.component) }
+    }
+}

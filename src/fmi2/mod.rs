@@ -1,0 +1,7 @@
+//! Importing FMI 2.0 co-simulation binaries: symbol resolution and a safe instance handle.
+
+pub mod binding;
+pub mod instance;
+
+pub use binding::{Binary, Status};
+pub use instance::{Instance, InstantiateOptions, LogRecord};
