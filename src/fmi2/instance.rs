@@ -138,6 +138,12 @@ impl Instance {
         Err(Error::Call { instance: self.name.clone(), call, status: binding::status_name(status), messages })
     }
 
+    /// Runs one raw call and checks its status: `inst.call("fmi2DoStep", |i| i.do_step(t, h))?`.
+    pub fn call(&mut self, name: &'static str, f: impl FnOnce(&mut Self) -> Status) -> Result<Status, Error> {
+        let status = f(self);
+        self.check(name, status)
+    }
+
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Status {
         unsafe { (self.functions().setup_experiment)(self.component, 0, 0.0, start, stop.is_some() as c_int, stop.unwrap_or(0.0)) }
     }
