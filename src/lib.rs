@@ -3,5 +3,11 @@
 
 pub mod error;
 pub mod fmi2;
+pub mod paper_system;
 
 pub use error::Error;
+
+/// The workspace root, for locating the FMU binaries built by `fmu-pack`.
+pub fn workspace_root() -> std::path::PathBuf {
+    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}

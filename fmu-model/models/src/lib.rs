@@ -2,6 +2,14 @@
 //! declares its variables and its step on top of [`fmi2_export::Model`]. The cdylib crates
 //! in `fmu-model/fmus/` export them as FMUs; tests and benchmarks call them directly.
 
+pub mod fnn;
+pub mod fnn_pid_controller;
+pub mod guidance;
+pub mod pid;
+pub mod rng;
+pub mod terrain;
 pub mod tracked_robot;
 
+pub use fnn_pid_controller::FnnPidController;
+pub use terrain::Terrain;
 pub use tracked_robot::TrackedRobot;

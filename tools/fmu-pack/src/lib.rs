@@ -36,7 +36,11 @@ fn spec<M: Model>(package: &'static str, library: &'static str) -> FmuSpec {
 
 /// Every FMU we ship.
 pub fn fmus() -> Vec<FmuSpec> {
-    vec![spec::<robot_models::TrackedRobot>("tracked-robot-fmu", "libtracked_robot_fmu.so")]
+    vec![
+        spec::<robot_models::TrackedRobot>("tracked-robot-fmu", "libtracked_robot_fmu.so"),
+        spec::<robot_models::FnnPidController>("fnn-pid-controller-fmu", "libfnn_pid_controller_fmu.so"),
+        spec::<robot_models::Terrain>("terrain-fmu", "libterrain_fmu.so"),
+    ]
 }
 
 /// The workspace root (two levels above this crate).

@@ -1,0 +1,361 @@
+//! FnnPidController: route guidance, a steering PID and two track-speed PIDs whose gains
+//! the six-layer FNN of [`crate::fnn`] corrects online (SPEC §4, paper §2.2).
+//!
+//! One control update per communication step (dt = the step):
+//! 1. Guidance ([`crate::guidance`]) gives the reference heading `θ_ref` (segment heading
+//!    plus a look-ahead correction of the cross-track error with integral action, so a
+//!    steady side slip leaves no lateral offset) and the reference speed `v_ref` (cruise,
+//!    braking as `√(2·a·d)` towards the next stop, 0 while turning in place).
+//! 2. FNN forward pass on `[e_l, ė_l, e_r, ė_r, e_θ, ė_θ]` (speed errors of the previous
+//!    update, heading error of this one) gives ΔKp, ΔKi, ΔKd; the effective gains
+//!    `K = max(0, K0 + ΔK)`, |ΔK| ≤ K0·`gain_correction_scale`, apply to all three loops.
+//!    With `fnn_enabled = false`, ΔK = 0: the fixed-gain baseline of Fig. 6.
+//! 3. Steering PID on `e_θ = wrap(θ_ref − θ)` gives the track speed difference Δv (plus
+//!    the curvature feed-forward `κ·v_ref·L`, our reading of eq. 20-21's state-feedback
+//!    term); `v_r,ref = v_ref + Δv/2`, `v_l,ref = v_ref − Δv/2`.
+//! 4. Speed PIDs on `e_s = v_s,ref − v_s` add to the feed-forward `v_s,ref/max_speed`
+//!    and give `u_left`, `u_right` in [−1, 1].
+//! 5. The FNN learns from the three loops (gradient of J, see [`crate::fnn`]).
+//!
+//! Loop scalings (the paper's gains are dimensionless): steering `s = 4 (m/s)/rad`,
+//! `τ = 0.5 s`, |Δv| ≤ 0.8 m/s; speed loops `s = 2 /(m/s)`, `τ = 0.1 s`, |u| ≤ 1.
+
+use fmi2_export::{Host, Model, ModelError, ModelInfo, Values, Variable};
+use serde::{Deserialize, Serialize};
+
+use crate::fnn::{Correction, Fnn, FnnConfig, LoopSignals};
+use crate::guidance::{wrap_angle, Route};
+use crate::pid::{Gains, Pid};
+
+pub mod vr {
+    // Real
+    pub const X: u32 = 0;
+    pub const Y: u32 = 1;
+    pub const THETA: u32 = 2;
+    pub const V_LEFT: u32 = 3;
+    pub const V_RIGHT: u32 = 4;
+    pub const U_LEFT: u32 = 5;
+    pub const U_RIGHT: u32 = 6;
+    pub const KP: u32 = 7;
+    pub const KI: u32 = 8;
+    pub const KD: u32 = 9;
+    pub const HEADING_ERROR: u32 = 10;
+    pub const SPEED_ERROR_LEFT: u32 = 11;
+    pub const SPEED_ERROR_RIGHT: u32 = 12;
+    pub const THETA_REF: u32 = 13;
+    pub const V_REF: u32 = 14;
+    pub const CROSS_TRACK_ERROR: u32 = 15;
+    pub const PROGRESS: u32 = 16;
+    pub const DELTA_KP: u32 = 17;
+    pub const DELTA_KI: u32 = 18;
+    pub const DELTA_KD: u32 = 19;
+    pub const KP0: u32 = 20;
+    pub const KI0: u32 = 21;
+    pub const KD0: u32 = 22;
+    pub const LEARNING_RATE: u32 = 23;
+    pub const CRUISE_SPEED: u32 = 24;
+    pub const STRAIGHT_LENGTH: u32 = 25;
+    pub const ARC_RADIUS: u32 = 26;
+    pub const CORNER_THRESHOLD: u32 = 27;
+    pub const MAX_SPEED: u32 = 28;
+    pub const TRACK_GAUGE: u32 = 29;
+    pub const MOMENTUM: u32 = 30;
+    pub const STEERING_WEIGHT: u32 = 31;
+    pub const LOOKAHEAD: u32 = 32;
+    pub const GAIN_CORRECTION_SCALE: u32 = 33;
+    // Boolean
+    pub const FNN_ENABLED: u32 = 0;
+    pub const FINISHED: u32 = 1;
+    // String
+    pub const ROUTE: u32 = 0;
+}
+
+const VARIABLES: &[Variable] = &[
+    Variable::input_real("x", vr::X, 0.0, "Measured position x").unit("m"),
+    Variable::input_real("y", vr::Y, 0.0, "Measured position y").unit("m"),
+    Variable::input_real("theta", vr::THETA, 0.0, "Measured heading (any unwrapping)").unit("rad"),
+    Variable::input_real("v_left", vr::V_LEFT, 0.0, "Measured ground speed of the left track").unit("m/s"),
+    Variable::input_real("v_right", vr::V_RIGHT, 0.0, "Measured ground speed of the right track").unit("m/s"),
+    Variable::output_real("u_left", vr::U_LEFT, "Left drive command").unit("1").range(-1.0, 1.0),
+    Variable::output_real("u_right", vr::U_RIGHT, "Right drive command").unit("1").range(-1.0, 1.0),
+    Variable::output_real("kp", vr::KP, "Effective proportional gain Kp + dKp").unit("1"),
+    Variable::output_real("ki", vr::KI, "Effective integral gain Ki + dKi").unit("1"),
+    Variable::output_real("kd", vr::KD, "Effective derivative gain Kd + dKd").unit("1"),
+    Variable::output_real("heading_error", vr::HEADING_ERROR, "Steering-angle error wrap(theta_ref - theta)").unit("rad"),
+    Variable::output_real("speed_error_left", vr::SPEED_ERROR_LEFT, "Left track speed error").unit("m/s"),
+    Variable::output_real("speed_error_right", vr::SPEED_ERROR_RIGHT, "Right track speed error").unit("m/s"),
+    Variable::output_real("theta_ref", vr::THETA_REF, "Reference heading").unit("rad"),
+    Variable::output_real("v_ref", vr::V_REF, "Reference body speed").unit("m/s"),
+    Variable::output_real("cross_track_error", vr::CROSS_TRACK_ERROR, "Signed distance from the route, positive left").unit("m"),
+    Variable::output_real("progress", vr::PROGRESS, "Fraction of the route length completed").unit("1"),
+    Variable::output_real("delta_kp", vr::DELTA_KP, "FNN correction of Kp").unit("1"),
+    Variable::output_real("delta_ki", vr::DELTA_KI, "FNN correction of Ki").unit("1"),
+    Variable::output_real("delta_kd", vr::DELTA_KD, "FNN correction of Kd").unit("1"),
+    Variable::parameter_real("kp0", vr::KP0, 0.25, "Base proportional gain (Table 2)").unit("1").range(0.0, 10.0),
+    Variable::parameter_real("ki0", vr::KI0, 0.65, "Base integral gain (Table 2)").unit("1").range(0.0, 10.0),
+    Variable::parameter_real("kd0", vr::KD0, 0.55, "Base derivative gain (Table 2)").unit("1").range(0.0, 10.0),
+    Variable::parameter_real("learning_rate", vr::LEARNING_RATE, 0.05, "FNN learning rate").unit("1").range(0.0, 100.0),
+    Variable::parameter_real("cruise_speed", vr::CRUISE_SPEED, 0.5, "Reference speed on the route").unit("m/s").range(0.01, 1.5),
+    Variable::parameter_real("straight_length", vr::STRAIGHT_LENGTH, 30.0, "Length of the built-in straight route").unit("m").range(0.1, 10000.0),
+    Variable::parameter_real("arc_radius", vr::ARC_RADIUS, 5.0, "Radius of the built-in curve route").unit("m").range(0.5, 1000.0),
+    Variable::parameter_real("corner_threshold", vr::CORNER_THRESHOLD, 0.35, "Corners sharper than this are taken by stopping and turning in place").unit("rad").range(0.0, 3.2),
+    Variable::parameter_real("max_speed", vr::MAX_SPEED, 1.5, "Track speed at full command (speed feed-forward)").unit("m/s").range(0.01, 20.0),
+    Variable::parameter_real("track_gauge", vr::TRACK_GAUGE, 0.55, "Track gauge L (curvature feed-forward)").unit("m").range(0.1, 5.0),
+    Variable::parameter_real("momentum", vr::MOMENTUM, 0.5, "Momentum of the FNN weight update").unit("1").range(0.0, 0.99),
+    Variable::parameter_real("steering_weight", vr::STEERING_WEIGHT, 1.0, "Weight lambda of the heading error in the learning cost").unit("1").range(0.0, 100.0),
+    Variable::parameter_real("lookahead", vr::LOOKAHEAD, 0.6, "Look-ahead distance of the cross-track correction").unit("m").range(0.05, 10.0),
+    Variable::parameter_real("gain_correction_scale", vr::GAIN_CORRECTION_SCALE, 1.0, "Bound of |dK| as a multiple of the base gain").unit("1").range(0.0, 10.0),
+    Variable::parameter_boolean("fnn_enabled", vr::FNN_ENABLED, true, "FNN gain tuning on; off gives the fixed-gain PID"),
+    Variable::output_boolean("finished", vr::FINISHED, "The robot reached the end of the route"),
+    Variable::parameter_string("route", vr::ROUTE, "straight", "straight, curve, keypoints, or the path of a CSV file of x,y waypoints"),
+];
+
+const BRAKE_DECELERATION: f64 = 0.5; // m/s²
+const CREEP_SPEED: f64 = 0.02; // m/s
+const ARRIVE_TOLERANCE: f64 = 0.002; // m
+const TURN_TOLERANCE: f64 = 0.002; // rad
+const TURN_RATE_TOLERANCE: f64 = 0.02; // rad/s
+const CROSS_TRACK_INTEGRAL_GAIN: f64 = 0.3; // 1/s
+const CROSS_TRACK_INTEGRAL_LIMIT: f64 = 0.3; // m·s
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub enum Mode {
+    #[default]
+    Start,
+    Drive(usize),
+    Turn(usize),
+    Finished,
+}
+
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct FnnPidController {
+    route: Route,
+    mode: Mode,
+    steering: Pid,
+    speed: [Pid; 2],
+    fnn: Fnn,
+    cross_track_integral: f64,
+    speed_errors: [f64; 2],
+    speed_error_rates: [f64; 2],
+    correction: Correction,
+}
+
+/// What one update computed, written to the outputs.
+struct Report {
+    u: [f64; 2],
+    gains: Gains,
+    heading_error: f64,
+    theta_ref: f64,
+    v_ref: f64,
+    cross_track: f64,
+    progress: f64,
+}
+
+impl FnnPidController {
+    fn param(values: &Values, vr: u32) -> f64 {
+        values.real[vr as usize]
+    }
+
+    fn stop_distance(&self, segment: usize, along: f64, threshold: f64) -> f64 {
+        let mut k = segment;
+        while k + 1 < self.route.segments() && self.route.corner(k).abs() <= threshold {
+            k += 1;
+        }
+        self.route.cumulative[k + 1] - self.route.cumulative[segment] - along
+    }
+
+    /// Guidance: (θ_ref, v_ref, cross-track error, curvature, progress along the route).
+    fn guide(&mut self, values: &Values, dt: f64, host: &mut dyn Host) -> (f64, f64, f64, f64, f64) {
+        let (x, y, theta) = (Self::param(values, vr::X), Self::param(values, vr::Y), Self::param(values, vr::THETA));
+        let threshold = Self::param(values, vr::CORNER_THRESHOLD);
+        let cruise = Self::param(values, vr::CRUISE_SPEED);
+        let lookahead = Self::param(values, vr::LOOKAHEAD);
+        let last = self.route.segments() - 1;
+        if self.mode == Mode::Start {
+            self.mode = Mode::Turn(0);
+        }
+        loop {
+            match self.mode {
+                Mode::Drive(seg) => {
+                    let p = self.route.project(seg, x, y);
+                    if p.along < p.length - ARRIVE_TOLERANCE {
+                        break;
+                    }
+                    if seg == last {
+                        self.mode = Mode::Finished;
+                        host.event(&|| format!("route finished at ({x:.3}, {y:.3})"));
+                    } else if self.route.corner(seg).abs() > threshold {
+                        self.mode = Mode::Turn(seg + 1);
+                        self.steering.reset();
+                        self.cross_track_integral = 0.0;
+                        host.event(&|| format!("corner {} reached at ({x:.3}, {y:.3}); turning in place", seg + 1));
+                    } else {
+                        self.mode = Mode::Drive(seg + 1);
+                    }
+                }
+                Mode::Turn(seg) => {
+                    let error = wrap_angle(self.route.heading(seg) - theta);
+                    if error.abs() < TURN_TOLERANCE && self.steering.derivative.abs() < TURN_RATE_TOLERANCE {
+                        self.mode = Mode::Drive(seg);
+                        self.steering.reset();
+                        continue;
+                    }
+                    break;
+                }
+                Mode::Start | Mode::Finished => break,
+            }
+        }
+        match self.mode {
+            Mode::Drive(seg) => {
+                let p = self.route.project(seg, x, y);
+                self.cross_track_integral = (self.cross_track_integral + p.cross_track * dt).clamp(-CROSS_TRACK_INTEGRAL_LIMIT, CROSS_TRACK_INTEGRAL_LIMIT);
+                let correction = -((p.cross_track + CROSS_TRACK_INTEGRAL_GAIN * self.cross_track_integral) / lookahead).atan();
+                let d = self.stop_distance(seg, p.along, threshold);
+                let v_ref = if d > ARRIVE_TOLERANCE { (2.0 * BRAKE_DECELERATION * d).sqrt().clamp(CREEP_SPEED, cruise) } else { 0.0 };
+                let corner = self.route.corner(seg);
+                let curvature = if corner.abs() <= threshold { corner / p.length } else { 0.0 };
+                let progress = (self.route.cumulative[seg] + p.along.clamp(0.0, p.length)) / self.route.length();
+                (p.heading + correction, v_ref, p.cross_track, curvature, progress)
+            }
+            Mode::Turn(seg) => {
+                let p = self.route.project(seg, x, y);
+                (self.route.heading(seg), 0.0, p.cross_track, 0.0, self.route.cumulative[seg] / self.route.length())
+            }
+            Mode::Start | Mode::Finished => {
+                let p = self.route.project(last, x, y);
+                (self.route.heading(last), 0.0, p.cross_track, 0.0, 1.0)
+            }
+        }
+    }
+
+    fn update(&mut self, values: &Values, dt: f64, host: &mut dyn Host) -> Report {
+        let (theta, v_meas) = (Self::param(values, vr::THETA), [Self::param(values, vr::V_LEFT), Self::param(values, vr::V_RIGHT)]);
+        let (theta_ref, v_ref, cross_track, curvature, progress) = self.guide(values, dt, host);
+        let heading_error = wrap_angle(theta_ref - theta);
+        let heading_rate = self.steering.previous_error.map_or(0.0, |p| wrap_angle(heading_error - p) / dt);
+
+        let fnn_enabled = values.boolean[vr::FNN_ENABLED as usize];
+        let base = Gains { kp: Self::param(values, vr::KP0), ki: Self::param(values, vr::KI0), kd: Self::param(values, vr::KD0) };
+        self.correction = if fnn_enabled {
+            let inputs = [self.speed_errors[0], self.speed_error_rates[0], self.speed_errors[1], self.speed_error_rates[1], heading_error, heading_rate];
+            self.fnn.forward(&inputs)
+        } else {
+            Correction::default()
+        };
+        let d = self.correction.delta;
+        let gains = Gains { kp: (base.kp + d[0]).max(0.0), ki: (base.ki + d[1]).max(0.0), kd: (base.kd + d[2]).max(0.0) };
+
+        let steering_active = matches!(self.mode, Mode::Drive(_) | Mode::Turn(_));
+        let gauge = Self::param(values, vr::TRACK_GAUGE);
+        let delta_v = if steering_active {
+            let feed_forward = curvature * v_ref * gauge;
+            (self.steering.update(heading_error, dt, gains, |e, p| wrap_angle(e - p)) + feed_forward).clamp(-self.steering.limit, self.steering.limit)
+        } else {
+            self.steering.reset();
+            0.0
+        };
+        let references = [v_ref - 0.5 * delta_v, v_ref + 0.5 * delta_v];
+        let max_speed = Self::param(values, vr::MAX_SPEED);
+        let mut u = [0.0; 2];
+        for s in 0..2 {
+            let e = references[s] - v_meas[s];
+            let feedback = self.speed[s].update(e, dt, gains, |e, p| e - p);
+            u[s] = (references[s] / max_speed + feedback).clamp(-1.0, 1.0);
+            self.speed_errors[s] = e;
+            self.speed_error_rates[s] = self.speed[s].derivative;
+        }
+
+        if fnn_enabled {
+            let universe = self.fnn.config.universe;
+            let signal = |pid: &Pid, e: f64, universe: f64, weight: f64| LoopSignals {
+                error: e,
+                integral: pid.integral,
+                derivative: pid.derivative,
+                scale: pid.scale,
+                universe,
+                weight,
+            };
+            let loops = [
+                signal(&self.speed[0], self.speed_errors[0], universe[0], 1.0),
+                signal(&self.speed[1], self.speed_errors[1], universe[2], 1.0),
+                signal(&self.steering, if steering_active { heading_error } else { 0.0 }, universe[4], Self::param(values, vr::STEERING_WEIGHT)),
+            ];
+            self.fnn.learn(&loops);
+        }
+        Report { u, gains, heading_error, theta_ref, v_ref, cross_track, progress }
+    }
+
+    fn write(&self, report: &Report, values: &mut Values) {
+        let r = &mut values.real;
+        r[vr::U_LEFT as usize] = report.u[0];
+        r[vr::U_RIGHT as usize] = report.u[1];
+        r[vr::KP as usize] = report.gains.kp;
+        r[vr::KI as usize] = report.gains.ki;
+        r[vr::KD as usize] = report.gains.kd;
+        r[vr::HEADING_ERROR as usize] = report.heading_error;
+        r[vr::SPEED_ERROR_LEFT as usize] = self.speed_errors[0];
+        r[vr::SPEED_ERROR_RIGHT as usize] = self.speed_errors[1];
+        r[vr::THETA_REF as usize] = report.theta_ref;
+        r[vr::V_REF as usize] = report.v_ref;
+        r[vr::CROSS_TRACK_ERROR as usize] = report.cross_track;
+        r[vr::PROGRESS as usize] = report.progress;
+        r[vr::DELTA_KP as usize] = self.correction.delta[0];
+        r[vr::DELTA_KI as usize] = self.correction.delta[1];
+        r[vr::DELTA_KD as usize] = self.correction.delta[2];
+        values.boolean[vr::FINISHED as usize] = self.mode == Mode::Finished;
+    }
+}
+
+impl Model for FnnPidController {
+    const INFO: ModelInfo = ModelInfo {
+        identifier: "FnnPidController",
+        description: "Route guidance and PID track/steering control with gains tuned online by a six-layer fuzzy neural network",
+        start_time: 0.0,
+        stop_time: 60.0,
+        step_size: 0.01,
+    };
+    const VARIABLES: &'static [Variable] = VARIABLES;
+
+    fn initialize(&mut self, values: &mut Values, host: &mut dyn Host) -> Result<(), ModelError> {
+        let route = Route::load(
+            &values.string[vr::ROUTE as usize],
+            Self::param(values, vr::STRAIGHT_LENGTH),
+            Self::param(values, vr::ARC_RADIUS),
+            host.resource_dir(),
+        )?;
+        let base = [Self::param(values, vr::KP0), Self::param(values, vr::KI0), Self::param(values, vr::KD0)];
+        let scale = Self::param(values, vr::GAIN_CORRECTION_SCALE);
+        let config = FnnConfig {
+            limit: base.map(|k| k * scale),
+            learning_rate: Self::param(values, vr::LEARNING_RATE),
+            momentum: Self::param(values, vr::MOMENTUM),
+            ..FnnConfig::default()
+        };
+        *self = FnnPidController {
+            route,
+            mode: Mode::Start,
+            steering: Pid::new(4.0, 0.5, 0.8),
+            speed: [Pid::new(2.0, 0.1, 1.0), Pid::new(2.0, 0.1, 1.0)],
+            fnn: Fnn::new(config),
+            ..FnnPidController::default()
+        };
+        host.event(&|| format!("route with {} waypoints, {:.2} m", self.route.points.len(), self.route.length()));
+        let report = Report {
+            u: [0.0; 2],
+            gains: Gains { kp: base[0], ki: base[1], kd: base[2] },
+            heading_error: 0.0,
+            theta_ref: self.route.heading(0),
+            v_ref: 0.0,
+            cross_track: self.route.project(0, Self::param(values, vr::X), Self::param(values, vr::Y)).cross_track,
+            progress: 0.0,
+        };
+        self.write(&report, values);
+        Ok(())
+    }
+
+    fn step(&mut self, values: &mut Values, _time: f64, step: f64, host: &mut dyn Host) -> Result<(), ModelError> {
+        let report = self.update(values, step, host);
+        self.write(&report, values);
+        Ok(())
+    }
+}

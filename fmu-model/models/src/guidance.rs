@@ -1,0 +1,189 @@
+//! Route guidance: a route is a polyline of waypoints; the robot follows one segment at a
+//! time. At a corner sharper than the threshold it slows to a stop on the waypoint, turns
+//! in place (Table 1: the robot can rotate in place) and goes on; gentler corners (the
+//! sampled arcs of the `curve` route) are driven through with a curvature feed-forward.
+//!
+//! Built-in routes: `straight` (from the origin along +x, `straight_length` metres),
+//! `curve` (5 m straight, a left quarter circle of `arc_radius`, 5 m straight, the arc
+//! sampled every 5 cm), `keypoints` (`resources/keypoints.csv`: the 10 key positions of
+//! Table 4 read as metres). Any other value is the path of a CSV file of `x,y` waypoints
+//! (a header line and `#` comments are allowed), relative paths resolved against the FMU's
+//! resources folder.
+
+use std::f64::consts::FRAC_PI_2;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+pub fn wrap_angle(a: f64) -> f64 {
+    let two_pi = 2.0 * std::f64::consts::PI;
+    let w = (a + std::f64::consts::PI).rem_euclid(two_pi) - std::f64::consts::PI;
+    if w.is_finite() {
+        w
+    } else {
+        0.0
+    }
+}
+
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Route {
+    pub points: Vec<(f64, f64)>,
+    /// Cumulative length at each point.
+    pub cumulative: Vec<f64>,
+}
+
+/// Where the robot is relative to a segment.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Projection {
+    /// Distance along the segment from its start (may be < 0 or > length).
+    pub along: f64,
+    /// Signed cross-track error, positive when the robot is left of the path.
+    pub cross_track: f64,
+    pub heading: f64,
+    pub length: f64,
+}
+
+impl Route {
+    pub fn new(points: Vec<(f64, f64)>) -> Result<Route, String> {
+        let mut clean: Vec<(f64, f64)> = Vec::with_capacity(points.len());
+        for p in points {
+            if !(p.0.is_finite() && p.1.is_finite()) {
+                return Err(format!("waypoint {p:?} is not finite"));
+            }
+            if clean.last().is_none_or(|q| (p.0 - q.0).hypot(p.1 - q.1) > 1e-9) {
+                clean.push(p);
+            }
+        }
+        if clean.len() < 2 {
+            return Err("a route needs at least two distinct waypoints".into());
+        }
+        let mut cumulative = vec![0.0];
+        for w in clean.windows(2) {
+            cumulative.push(cumulative.last().unwrap() + (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1));
+        }
+        Ok(Route { points: clean, cumulative })
+    }
+
+    pub fn straight(length: f64) -> Result<Route, String> {
+        Route::new(vec![(0.0, 0.0), (length, 0.0)])
+    }
+
+    pub fn curve(radius: f64) -> Result<Route, String> {
+        let lead = 5.0;
+        let mut points = vec![(0.0, 0.0), (lead, 0.0)];
+        let n = ((FRAC_PI_2 * radius) / 0.05).ceil().max(4.0) as usize;
+        for k in 1..=n {
+            let phi = FRAC_PI_2 * k as f64 / n as f64;
+            points.push((lead + radius * phi.sin(), radius * (1.0 - phi.cos())));
+        }
+        points.push((lead + radius, radius + lead));
+        Route::new(points)
+    }
+
+    pub fn parse_csv(text: &str) -> Result<Route, String> {
+        let mut points = Vec::new();
+        for (i, line) in text.lines().enumerate() {
+            let line = line.trim();
+            if line.is_empty() || line.starts_with('#') {
+                continue;
+            }
+            let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+            match fields.as_slice() {
+                [x, y, ..] => match (x.parse::<f64>(), y.parse::<f64>()) {
+                    (Ok(x), Ok(y)) => points.push((x, y)),
+                    _ if points.is_empty() => {} // header line
+                    _ => return Err(format!("line {}: expected two numbers, found {line:?}", i + 1)),
+                },
+                _ => return Err(format!("line {}: expected x,y, found {line:?}", i + 1)),
+            }
+        }
+        Route::new(points)
+    }
+
+    /// Resolves the `route` parameter.
+    pub fn load(route: &str, straight_length: f64, arc_radius: f64, resources: Option<&Path>) -> Result<Route, String> {
+        match route {
+            "straight" => Route::straight(straight_length),
+            "curve" => Route::curve(arc_radius),
+            "keypoints" => {
+                let dir = resources.ok_or("route keypoints needs the FMU's resources folder, and the importer passed no usable fmuResourceLocation")?;
+                let path = dir.join("keypoints.csv");
+                let text = std::fs::read_to_string(&path).map_err(|e| format!("reading {}: {e}", path.display()))?;
+                Route::parse_csv(&text).map_err(|e| format!("{}: {e}", path.display()))
+            }
+            file => {
+                let path = Path::new(file);
+                let path = match resources {
+                    Some(dir) if path.is_relative() && !path.exists() => dir.join(path),
+                    _ => path.to_owned(),
+                };
+                let text = std::fs::read_to_string(&path).map_err(|e| {
+                    format!("route {file:?} is none of straight, curve, keypoints, and reading it as a CSV file failed: {e}")
+                })?;
+                Route::parse_csv(&text).map_err(|e| format!("{}: {e}", path.display()))
+            }
+        }
+    }
+
+    pub fn segments(&self) -> usize {
+        self.points.len() - 1
+    }
+
+    pub fn length(&self) -> f64 {
+        *self.cumulative.last().unwrap()
+    }
+
+    pub fn heading(&self, segment: usize) -> f64 {
+        let (a, b) = (self.points[segment], self.points[segment + 1]);
+        (b.1 - a.1).atan2(b.0 - a.0)
+    }
+
+    /// Turn angle at the end of `segment` (0 at the route's end).
+    pub fn corner(&self, segment: usize) -> f64 {
+        if segment + 1 >= self.segments() {
+            0.0
+        } else {
+            wrap_angle(self.heading(segment + 1) - self.heading(segment))
+        }
+    }
+
+    pub fn project(&self, segment: usize, x: f64, y: f64) -> Projection {
+        let (a, b) = (self.points[segment], self.points[segment + 1]);
+        let length = self.cumulative[segment + 1] - self.cumulative[segment];
+        let (tx, ty) = ((b.0 - a.0) / length, (b.1 - a.1) / length);
+        let (dx, dy) = (x - a.0, y - a.1);
+        Projection { along: dx * tx + dy * ty, cross_track: tx * dy - ty * dx, heading: ty.atan2(tx), length }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn projection_on_each_route_type() {
+        let s = Route::straight(10.0).unwrap();
+        let p = s.project(0, 3.0, 0.2);
+        assert!((p.along - 3.0).abs() < 1e-12 && (p.cross_track - 0.2).abs() < 1e-12);
+        let c = Route::curve(5.0).unwrap();
+        assert!((c.length() - (10.0 + FRAC_PI_2 * 5.0)).abs() < 1e-2);
+        assert!((c.heading(c.segments() - 1) - FRAC_PI_2).abs() < 1e-9);
+        // Every arc corner is gentle; the route bends left.
+        assert!((0..c.segments() - 1).all(|k| c.corner(k).abs() < 0.05 && c.corner(k) >= 0.0));
+        let k = Route::parse_csv("x,y\n# comment\n0,0\n0,1\n1,1\n").unwrap();
+        let p = k.project(1, 0.5, 0.9);
+        assert!((p.along - 0.5).abs() < 1e-12 && (p.cross_track + 0.1).abs() < 1e-12);
+        assert!((k.corner(0) + FRAC_PI_2).abs() < 1e-12);
+        assert!(Route::parse_csv("0,0\nfoo,1\n").is_err());
+        assert!(Route::parse_csv("0,0\n").is_err());
+    }
+
+    #[test]
+    fn wrap_angle_stays_in_range() {
+        for a in [-10.0, -3.2, 0.0, 3.2, 100.0, f64::NAN] {
+            let w = wrap_angle(a);
+            assert!((-std::f64::consts::PI..=std::f64::consts::PI).contains(&w));
+        }
+        assert!((wrap_angle(2.0 * std::f64::consts::PI + 0.1) - 0.1).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,204 @@
+//! Terrain: the paper's interference conditions (none, intermittent, continuous) and its
+//! two scenes (single, complex), as the slip, side slip, ICR expansion, load and slope the
+//! plant takes as inputs (SPEC §5).
+//!
+//! * Scene: `single` is a flat, clean floor (slip 0.02, χ = 1.05); `complex` has higher
+//!   slip (0.05), χ = 1.2, rougher ground (load 0.03), a rolling slope
+//!   `0.08·sin(2π·s/40 m)` along the distance travelled and a steady side slip on the
+//!   cross-road bands every 25 m of travel.
+//! * `continuous`: persistent coloured noise, a first-order Gauss-Markov process per
+//!   channel, discretised exactly (`n ← n·e^(−h/τ) + σ·√(1 − e^(−2h/τ))·N(0,1)`) so its
+//!   statistics do not depend on the communication step.
+//! * `intermittent`: bursts arriving as a Poisson process (rate 0.25/s, checked with the
+//!   exact probability `1 − e^(−rate·h)` each step), each 0.4–1.2 s long, of one kind:
+//!   one-sided resistance, a slip spike on one track, or a side-slip kick.
+//! * `amplitude` scales every interference term (not the scene's base values).
+//!
+//! The noise advances in `fmi2DoStep` from the inputs at the start of the step, so no
+//! output depends directly on an input (ModelStructure: `dependencies=""`) and the
+//! plant-terrain coupling has no algebraic loop. Randomness is SplitMix64 from `seed`.
+
+use fmi2_export::{EnumType, Host, Model, ModelError, ModelInfo, Values, Variable};
+use serde::{Deserialize, Serialize};
+
+use crate::rng::SplitMix64;
+
+pub mod vr {
+    // Real
+    pub const X: u32 = 0;
+    pub const Y: u32 = 1;
+    pub const V: u32 = 2;
+    pub const SLIP_LEFT: u32 = 3;
+    pub const SLIP_RIGHT: u32 = 4;
+    pub const SIDE_SLIP: u32 = 5;
+    pub const ICR_EXPANSION: u32 = 6;
+    pub const LOAD_LEFT: u32 = 7;
+    pub const LOAD_RIGHT: u32 = 8;
+    pub const SLOPE: u32 = 9;
+    pub const AMPLITUDE: u32 = 10;
+    // Integer (enumerations and seed)
+    pub const INTERFERENCE: u32 = 0;
+    pub const SCENE: u32 = 1;
+    pub const SEED: u32 = 2;
+}
+
+pub const INTERFERENCE: EnumType = EnumType {
+    name: "Interference",
+    description: "Disturbance condition of the paper's robustness tests",
+    items: &[
+        ("none", "No interference"),
+        ("intermittent", "Bursts: obstacles, one-sided resistance, slip spikes"),
+        ("continuous", "Persistent coloured noise on slip, side slip and load"),
+    ],
+};
+
+pub const SCENE: EnumType = EnumType {
+    name: "Scene",
+    description: "Inspection scene of the paper's Table 3",
+    items: &[
+        ("single", "Simple, clean, repetitive roadway"),
+        ("complex", "Curved, narrow, cross-roads, slopes, higher slip"),
+    ],
+};
+
+const VARIABLES: &[Variable] = &[
+    Variable::input_real("x", vr::X, 0.0, "Robot position x").unit("m"),
+    Variable::input_real("y", vr::Y, 0.0, "Robot position y").unit("m"),
+    Variable::input_real("v", vr::V, 0.0, "Robot longitudinal speed").unit("m/s"),
+    Variable::output_real("slip_left", vr::SLIP_LEFT, "Longitudinal slip ratio of the left track").unit("1").range(0.0, 1.0),
+    Variable::output_real("slip_right", vr::SLIP_RIGHT, "Longitudinal slip ratio of the right track").unit("1").range(0.0, 1.0),
+    Variable::output_real("side_slip", vr::SIDE_SLIP, "Side-slip angle").unit("rad").range(-0.5, 0.5),
+    Variable::output_real("icr_expansion", vr::ICR_EXPANSION, "ICR expansion factor chi").unit("1").range(1.0, 5.0),
+    Variable::output_real("load_left", vr::LOAD_LEFT, "Rolling resistance of the left track").unit("1").range(0.0, 1.0),
+    Variable::output_real("load_right", vr::LOAD_RIGHT, "Rolling resistance of the right track").unit("1").range(0.0, 1.0),
+    Variable::output_real("slope", vr::SLOPE, "Ground slope along the heading, positive uphill").unit("rad").range(-0.8, 0.8),
+    Variable::parameter_real("amplitude", vr::AMPLITUDE, 1.0, "Scale of every interference term").unit("1").range(0.0, 10.0),
+    Variable::parameter_enumeration("interference", vr::INTERFERENCE, "Interference", 1, "none, intermittent or continuous"),
+    Variable::parameter_enumeration("scene", vr::SCENE, "Scene", 1, "single or complex"),
+    Variable::parameter_integer("seed", vr::SEED, 1, "Seed of the disturbance sequence"),
+];
+
+/// Channels of the disturbance: slip left/right, side slip, load left/right.
+const CHANNELS: usize = 5;
+/// Gauss-Markov (σ, τ [s]) per channel for continuous interference.
+const NOISE: [(f64, f64); CHANNELS] = [(0.03, 0.8), (0.03, 0.8), (0.012, 1.5), (0.04, 1.0), (0.04, 1.0)];
+const BURST_RATE: f64 = 0.25;
+
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
+struct Burst {
+    remaining: f64,
+    /// Added to each channel while the burst lasts.
+    offset: [f64; CHANNELS],
+}
+
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct Terrain {
+    rng: SplitMix64,
+    noise: [f64; CHANNELS],
+    burst: Burst,
+    travelled: f64,
+    last_xy: Option<(f64, f64)>,
+}
+
+#[derive(Clone, Copy, PartialEq)]
+enum Kind {
+    None,
+    Intermittent,
+    Continuous,
+}
+
+impl Terrain {
+    fn kind(values: &Values) -> Kind {
+        match values.integer[vr::INTERFERENCE as usize] {
+            2 => Kind::Intermittent,
+            3 => Kind::Continuous,
+            _ => Kind::None,
+        }
+    }
+
+    fn complex(values: &Values) -> bool {
+        values.integer[vr::SCENE as usize] == 2
+    }
+
+    fn write_outputs(&self, values: &mut Values) {
+        let amplitude = values.real[vr::AMPLITUDE as usize];
+        let complex = Self::complex(values);
+        let (base_slip, chi, base_load) = if complex { (0.05, 1.2, 0.03) } else { (0.02, 1.05, 0.0) };
+        let disturbance: [f64; CHANNELS] = std::array::from_fn(|i| amplitude * (self.noise[i] + self.burst.offset[i]));
+        let (slope, cross_road_slip) = if complex {
+            let s = self.travelled;
+            let band = (s % 25.0) > 20.0;
+            (0.08 * (2.0 * std::f64::consts::PI * s / 40.0).sin(), if band { 0.015 } else { 0.0 })
+        } else {
+            (0.0, 0.0)
+        };
+        let r = &mut values.real;
+        r[vr::SLIP_LEFT as usize] = (base_slip + disturbance[0]).clamp(0.0, 0.6);
+        r[vr::SLIP_RIGHT as usize] = (base_slip + disturbance[1]).clamp(0.0, 0.6);
+        r[vr::SIDE_SLIP as usize] = (cross_road_slip + disturbance[2]).clamp(-0.3, 0.3);
+        r[vr::ICR_EXPANSION as usize] = chi;
+        r[vr::LOAD_LEFT as usize] = (base_load + disturbance[3]).clamp(0.0, 0.6);
+        r[vr::LOAD_RIGHT as usize] = (base_load + disturbance[4]).clamp(0.0, 0.6);
+        r[vr::SLOPE as usize] = slope;
+    }
+
+    fn start_burst(&mut self) {
+        let duration = 0.4 + 0.8 * self.rng.uniform();
+        let side = if self.rng.uniform() < 0.5 { 0 } else { 1 };
+        let strength = 0.5 + 0.5 * self.rng.uniform();
+        let mut offset = [0.0; CHANNELS];
+        match (self.rng.uniform() * 3.0) as u32 {
+            0 => offset[3 + side] = 0.25 * strength,                   // one-sided resistance (obstacle)
+            1 => offset[side] = 0.25 * strength,                       // slip spike on one track
+            _ => offset[2] = 0.04 * strength * if side == 0 { 1.0 } else { -1.0 }, // side-slip kick
+        }
+        self.burst = Burst { remaining: duration, offset };
+    }
+}
+
+impl Model for Terrain {
+    const INFO: ModelInfo = ModelInfo {
+        identifier: "Terrain",
+        description: "Roadway terrain and interference for the tracked robot: slip, side slip, ICR expansion, load and slope",
+        start_time: 0.0,
+        stop_time: 10.0,
+        step_size: 0.01,
+    };
+    const VARIABLES: &'static [Variable] = VARIABLES;
+    const ENUMERATIONS: &'static [EnumType] = &[INTERFERENCE, SCENE];
+
+    fn initialize(&mut self, values: &mut Values, _host: &mut dyn Host) -> Result<(), ModelError> {
+        let seed = values.integer[vr::SEED as usize] as u32 as u64;
+        *self = Terrain { rng: SplitMix64::new(seed ^ 0x5EED_0000_0000), ..Terrain::default() };
+        self.write_outputs(values);
+        Ok(())
+    }
+
+    fn step(&mut self, values: &mut Values, _time: f64, step: f64, _host: &mut dyn Host) -> Result<(), ModelError> {
+        let (x, y) = (values.real[vr::X as usize], values.real[vr::Y as usize]);
+        if let Some((x0, y0)) = self.last_xy {
+            self.travelled += (x - x0).hypot(y - y0);
+        }
+        self.last_xy = Some((x, y));
+        match Self::kind(values) {
+            Kind::None => {}
+            Kind::Continuous => {
+                for (n, &(sigma, tau)) in self.noise.iter_mut().zip(&NOISE) {
+                    let a = (-step / tau).exp();
+                    *n = *n * a + sigma * (1.0 - a * a).sqrt() * self.rng.normal();
+                }
+            }
+            Kind::Intermittent => {
+                self.burst.remaining -= step;
+                if self.burst.remaining <= 0.0 {
+                    self.burst = Burst::default();
+                    if self.rng.uniform() < 1.0 - (-BURST_RATE * step).exp() {
+                        self.start_burst();
+                    }
+                }
+            }
+        }
+        self.write_outputs(values);
+        Ok(())
+    }
+}

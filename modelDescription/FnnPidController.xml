@@ -1,0 +1,178 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="FnnPidController" guid="{a1edf969-45ee-5fe9-b2eb-d5734f4c522d}" description="Route guidance and PID track/steering control with gains tuned online by a six-layer fuzzy neural network" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="FnnPidController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="1">
+      <BaseUnit/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
+    </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+    </Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Model events: initialization, route changes, clamped inputs"/>
+    <Category name="logStatusWarning" description="Calls that returned fmi2Warning"/>
+    <Category name="logStatusDiscard" description="Calls that returned fmi2Discard"/>
+    <Category name="logStatusError" description="Calls that returned fmi2Error"/>
+    <Category name="logStatusFatal" description="Calls that returned fmi2Fatal"/>
+    <Category name="logAll" description="Every message"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="60" stepSize="0.01"/>
+  <ModelVariables>
+    <ScalarVariable name="x" valueReference="0" description="Measured position x" causality="input" variability="continuous">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="y" valueReference="1" description="Measured position y" causality="input" variability="continuous">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="theta" valueReference="2" description="Measured heading (any unwrapping)" causality="input" variability="continuous">
+      <Real unit="rad" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="v_left" valueReference="3" description="Measured ground speed of the left track" causality="input" variability="continuous">
+      <Real unit="m/s" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="v_right" valueReference="4" description="Measured ground speed of the right track" causality="input" variability="continuous">
+      <Real unit="m/s" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="u_left" valueReference="5" description="Left drive command" causality="output" variability="continuous" initial="calculated">
+      <Real unit="1" min="-1" max="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="u_right" valueReference="6" description="Right drive command" causality="output" variability="continuous" initial="calculated">
+      <Real unit="1" min="-1" max="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="kp" valueReference="7" description="Effective proportional gain Kp + dKp" causality="output" variability="continuous" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="ki" valueReference="8" description="Effective integral gain Ki + dKi" causality="output" variability="continuous" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="kd" valueReference="9" description="Effective derivative gain Kd + dKd" causality="output" variability="continuous" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="heading_error" valueReference="10" description="Steering-angle error wrap(theta_ref - theta)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="speed_error_left" valueReference="11" description="Left track speed error" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="speed_error_right" valueReference="12" description="Right track speed error" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="theta_ref" valueReference="13" description="Reference heading" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="v_ref" valueReference="14" description="Reference body speed" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="cross_track_error" valueReference="15" description="Signed distance from the route, positive left" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="progress" valueReference="16" description="Fraction of the route length completed" causality="output" variability="continuous" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="delta_kp" valueReference="17" description="FNN correction of Kp" causality="output" variability="continuous" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="delta_ki" valueReference="18" description="FNN correction of Ki" causality="output" variability="continuous" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="delta_kd" valueReference="19" description="FNN correction of Kd" causality="output" variability="continuous" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="kp0" valueReference="20" description="Base proportional gain (Table 2)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" max="10" start="0.25"/>
+    </ScalarVariable>
+    <ScalarVariable name="ki0" valueReference="21" description="Base integral gain (Table 2)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" max="10" start="0.65"/>
+    </ScalarVariable>
+    <ScalarVariable name="kd0" valueReference="22" description="Base derivative gain (Table 2)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" max="10" start="0.55"/>
+    </ScalarVariable>
+    <ScalarVariable name="learning_rate" valueReference="23" description="FNN learning rate" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" max="100" start="0.05"/>
+    </ScalarVariable>
+    <ScalarVariable name="cruise_speed" valueReference="24" description="Reference speed on the route" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s" min="0.01" max="1.5" start="0.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="straight_length" valueReference="25" description="Length of the built-in straight route" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.1" max="10000" start="30"/>
+    </ScalarVariable>
+    <ScalarVariable name="arc_radius" valueReference="26" description="Radius of the built-in curve route" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.5" max="1000" start="5"/>
+    </ScalarVariable>
+    <ScalarVariable name="corner_threshold" valueReference="27" description="Corners sharper than this are taken by stopping and turning in place" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" min="0" max="3.2" start="0.35"/>
+    </ScalarVariable>
+    <ScalarVariable name="max_speed" valueReference="28" description="Track speed at full command (speed feed-forward)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s" min="0.01" max="20" start="1.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="track_gauge" valueReference="29" description="Track gauge L (curvature feed-forward)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.1" max="5" start="0.55"/>
+    </ScalarVariable>
+    <ScalarVariable name="momentum" valueReference="30" description="Momentum of the FNN weight update" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" max="0.99" start="0.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="steering_weight" valueReference="31" description="Weight lambda of the heading error in the learning cost" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" max="100" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="lookahead" valueReference="32" description="Look-ahead distance of the cross-track correction" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.05" max="10" start="0.6"/>
+    </ScalarVariable>
+    <ScalarVariable name="gain_correction_scale" valueReference="33" description="Bound of |dK| as a multiple of the base gain" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" max="10" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="fnn_enabled" valueReference="0" description="FNN gain tuning on; off gives the fixed-gain PID" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <ScalarVariable name="finished" valueReference="1" description="The robot reached the end of the route" causality="output" variability="discrete" initial="calculated">
+      <Boolean/>
+    </ScalarVariable>
+    <ScalarVariable name="route" valueReference="0" description="straight, curve, keypoints, or the path of a CSV file of x,y waypoints" causality="parameter" variability="fixed" initial="exact">
+      <String start="straight"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="6" dependencies=""/>
+      <Unknown index="7" dependencies=""/>
+      <Unknown index="8" dependencies=""/>
+      <Unknown index="9" dependencies=""/>
+      <Unknown index="10" dependencies=""/>
+      <Unknown index="11" dependencies=""/>
+      <Unknown index="12" dependencies=""/>
+      <Unknown index="13" dependencies=""/>
+      <Unknown index="14" dependencies=""/>
+      <Unknown index="15" dependencies=""/>
+      <Unknown index="16" dependencies=""/>
+      <Unknown index="17" dependencies=""/>
+      <Unknown index="18" dependencies=""/>
+      <Unknown index="19" dependencies=""/>
+      <Unknown index="20" dependencies=""/>
+      <Unknown index="36" dependencies=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="6"/>
+      <Unknown index="7"/>
+      <Unknown index="8"/>
+      <Unknown index="9"/>
+      <Unknown index="10"/>
+      <Unknown index="11"/>
+      <Unknown index="12"/>
+      <Unknown index="13"/>
+      <Unknown index="14"/>
+      <Unknown index="15"/>
+      <Unknown index="16"/>
+      <Unknown index="17"/>
+      <Unknown index="18"/>
+      <Unknown index="19"/>
+      <Unknown index="20"/>
+      <Unknown index="36"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>

@@ -1,0 +1,161 @@
+//! The paper's closed loop (controller + plant + terrain) coupled through the C ABI of
+//! the three FMU binaries, with a fixed-step Jacobi scheme: every FMU steps from the
+//! outputs all of them had at the communication point, and initial outputs propagate
+//! before the first step. The general SSP master builds on the same importer.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use robot_models::{fnn_pid_controller::vr as ctrl, terrain::vr as terr, tracked_robot::vr as plant};
+
+use crate::fmi2::{Binary, Instance, InstantiateOptions};
+use crate::Error;
+
+/// Where the three FMU binaries and the controller's resources are.
+#[derive(Clone)]
+pub struct Binaries {
+    pub controller: Arc<Binary>,
+    pub plant: Arc<Binary>,
+    pub terrain: Arc<Binary>,
+    pub controller_resources: PathBuf,
+}
+
+impl Binaries {
+    /// The release cdylibs of this workspace, as `cargo run -p fmu-pack` builds them.
+    pub fn from_target(target_release: &Path, workspace: &Path) -> Result<Binaries, Error> {
+        let load = |f: &str| Binary::load(&target_release.join(f)).map(Arc::new);
+        Ok(Binaries {
+            controller: load("libfnn_pid_controller_fmu.so")?,
+            plant: load("libtracked_robot_fmu.so")?,
+            terrain: load("libterrain_fmu.so")?,
+            controller_resources: workspace.join("fmu-model/models/resources/FnnPidController"),
+        })
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    pub route: String,
+    /// 1 none, 2 intermittent, 3 continuous.
+    pub interference: i32,
+    /// 1 single, 2 complex.
+    pub scene: i32,
+    pub seed: i32,
+    pub amplitude: f64,
+    pub fnn_enabled: bool,
+    pub stop_time: f64,
+    pub step: f64,
+    /// Start pose; `None` puts the robot on the route's first point, facing along it.
+    pub start: Option<(f64, f64, f64)>,
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        Scenario {
+            route: "straight".into(),
+            interference: 1,
+            scene: 1,
+            seed: 1,
+            amplitude: 1.0,
+            fnn_enabled: true,
+            stop_time: 60.0,
+            step: 0.01,
+            start: None,
+        }
+    }
+}
+
+/// One communication point of the closed loop.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    pub t: f64,
+    pub x: f64,
+    pub y: f64,
+    pub theta: f64,
+    pub v: f64,
+    pub u_left: f64,
+    pub u_right: f64,
+    pub heading_error: f64,
+    pub cross_track_error: f64,
+    pub kp: f64,
+    pub ki: f64,
+    pub kd: f64,
+    pub progress: f64,
+    pub finished: bool,
+}
+
+fn uri(path: &Path) -> String {
+    format!("file://{}", path.display())
+}
+
+/// Runs a scenario until the route is finished or `stop_time`, returning every sample.
+pub fn run(b: &Binaries, s: &Scenario) -> Result<Vec<Sample>, Error> {
+    let guid = |xml_guid: String| xml_guid;
+    let opts = InstantiateOptions { resource_uri: Some(uri(&b.controller_resources)), ..Default::default() };
+    let mut c = Instance::instantiate(b.controller.clone(), "controller", &guid(fmi2_export::guid::<robot_models::FnnPidController>()), &opts)?;
+    let mut p = Instance::instantiate(b.plant.clone(), "plant", &fmi2_export::guid::<robot_models::TrackedRobot>(), &InstantiateOptions::default())?;
+    let mut t = Instance::instantiate(b.terrain.clone(), "terrain", &fmi2_export::guid::<robot_models::Terrain>(), &InstantiateOptions::default())?;
+
+    let route = robot_models::guidance::Route::load(&s.route, 30.0, 5.0, Some(&b.controller_resources)).map_err(Error::Invalid)?;
+    let (x0, y0, theta0) = s.start.unwrap_or((route.points[0].0, route.points[0].1, route.heading(0)));
+
+    for inst in [&mut c, &mut p, &mut t] {
+        inst.call("fmi2SetupExperiment", |i| i.setup_experiment(0.0, Some(s.stop_time)))?;
+    }
+    c.call("fmi2SetString", |i| i.set_string(&[ctrl::ROUTE], &[&s.route]))?;
+    c.call("fmi2SetBoolean", |i| i.set_boolean(&[ctrl::FNN_ENABLED], &[s.fnn_enabled]))?;
+    p.call("fmi2SetReal", |i| i.set_real(&[plant::X0, plant::Y0, plant::THETA0], &[x0, y0, theta0]))?;
+    t.call("fmi2SetInteger", |i| i.set_integer(&[terr::INTERFERENCE, terr::SCENE, terr::SEED], &[s.interference, s.scene, s.seed]))?;
+    t.call("fmi2SetReal", |i| i.set_real(&[terr::AMPLITUDE], &[s.amplitude]))?;
+    for inst in [&mut c, &mut p, &mut t] {
+        inst.call("fmi2EnterInitializationMode", |i| i.enter_initialization_mode())?;
+        inst.call("fmi2ExitInitializationMode", |i| i.exit_initialization_mode())?;
+    }
+
+    let plant_out = [plant::X, plant::Y, plant::THETA, plant::V_LEFT, plant::V_RIGHT, plant::V];
+    let terrain_out = [terr::SLIP_LEFT, terr::SLIP_RIGHT, terr::SIDE_SLIP, terr::ICR_EXPANSION, terr::LOAD_LEFT, terr::LOAD_RIGHT, terr::SLOPE];
+    let plant_terrain_in = [plant::SLIP_LEFT, plant::SLIP_RIGHT, plant::SIDE_SLIP, plant::ICR_EXPANSION, plant::LOAD_LEFT, plant::LOAD_RIGHT, plant::SLOPE];
+    let ctrl_out = [ctrl::U_LEFT, ctrl::U_RIGHT, ctrl::HEADING_ERROR, ctrl::CROSS_TRACK_ERROR, ctrl::KP, ctrl::KI, ctrl::KD, ctrl::PROGRESS];
+
+    let steps = (s.stop_time / s.step).round() as usize;
+    let mut samples = Vec::with_capacity(steps + 1);
+    let (mut po, mut to, mut co) = ([0.0; 6], [0.0; 7], [0.0; 8]);
+    let mut finished = [false];
+    for k in 0..=steps {
+        let time = k as f64 * s.step;
+        p.call("fmi2GetReal", |i| i.get_real(&plant_out, &mut po))?;
+        t.call("fmi2GetReal", |i| i.get_real(&terrain_out, &mut to))?;
+        c.call("fmi2GetReal", |i| i.get_real(&ctrl_out, &mut co))?;
+        c.call("fmi2GetBoolean", |i| i.get_boolean(&[ctrl::FINISHED], &mut finished))?;
+        samples.push(Sample {
+            t: time,
+            x: po[0],
+            y: po[1],
+            theta: po[2],
+            v: po[5],
+            u_left: co[0],
+            u_right: co[1],
+            heading_error: co[2],
+            cross_track_error: co[3],
+            kp: co[4],
+            ki: co[5],
+            kd: co[6],
+            progress: co[7],
+            finished: finished[0],
+        });
+        if finished[0] || k == steps {
+            break;
+        }
+        c.call("fmi2SetReal", |i| i.set_real(&[ctrl::X, ctrl::Y, ctrl::THETA, ctrl::V_LEFT, ctrl::V_RIGHT], &po[..5]))?;
+        t.call("fmi2SetReal", |i| i.set_real(&[terr::X, terr::Y, terr::V], &[po[0], po[1], po[5]]))?;
+        p.call("fmi2SetReal", |i| i.set_real(&[plant::U_LEFT, plant::U_RIGHT], &co[..2]))?;
+        p.call("fmi2SetReal", |i| i.set_real(&plant_terrain_in, &to))?;
+        for inst in [&mut c, &mut p, &mut t] {
+            inst.call("fmi2DoStep", |i| i.do_step(time, s.step))?;
+        }
+    }
+    for inst in [&mut c, &mut p, &mut t] {
+        inst.call("fmi2Terminate", |i| i.terminate())?;
+    }
+    Ok(samples)
+}
