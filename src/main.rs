@@ -1,17 +1,83 @@
-//! `tunnel-cosim`: runs the paper's closed loop (FnnPidController + TrackedRobot + Terrain
-//! FMU binaries, coupled through the C ABI) on the `keypoints` route and prints its
-//! tracking figures; the SSP master and its CLI come with the master issue.
+//! `tunnel-cosim`: a thin CLI over the library. For now it runs the paper's closed loop
+//! (FnnPidController + TrackedRobot + Terrain FMU binaries, coupled through the C ABI);
+//! the SSP master's `simulate`, `info` and `validate` come with the master issue.
 
-use anyhow::{Context, Result};
-use tunnel_cosim::paper_system::{self, Binaries, Scenario};
+use std::io::Write;
 
-fn main() -> Result<()> {
+use anyhow::{bail, Context, Result};
+use clap::{Parser, Subcommand, ValueEnum};
+use tunnel_cosim::paper_system::{self, Binaries, Sample, Scenario};
+
+#[derive(Parser)]
+#[command(version, about = "Co-simulation of the FNN-PID tunnel inspection robot through FMI 2.0")]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Interference {
+    None,
+    Intermittent,
+    Continuous,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Scene {
+    Single,
+    Complex,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// The keypoints route with FNN-PID and with fixed PID: key-position misses and tracking figures.
+    Keypoints,
+    /// One closed-loop run, written as CSV (full precision) to --output or stdout.
+    ClosedLoop {
+        #[arg(long, default_value = "straight")]
+        route: String,
+        #[arg(long, value_enum, default_value = "none")]
+        interference: Interference,
+        #[arg(long, value_enum, default_value = "single")]
+        scene: Scene,
+        #[arg(long, default_value_t = 1)]
+        seed: i32,
+        #[arg(long, default_value_t = 60.0)]
+        stop_time: f64,
+        #[arg(long, default_value_t = 0.01)]
+        step: f64,
+        /// Start pose x,y,theta [m, m, rad]; default: on the route's first point, facing along it.
+        #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+        start: Option<Vec<f64>>,
+        /// The fixed-gain PID baseline (fnn_enabled = false).
+        #[arg(long)]
+        fixed_pid: bool,
+        #[arg(long)]
+        output: Option<std::path::PathBuf>,
+    },
+}
+
+fn binaries() -> Result<Binaries> {
     let root = tunnel_cosim::workspace_root();
-    let binaries = Binaries::from_target(&root.join("target/release"), &root).context("build the FMUs first: cargo run --release -p fmu-pack")?;
-    let keypoints = robot_models::guidance::Route::parse_csv(&std::fs::read_to_string(binaries.controller_resources.join("keypoints.csv"))?)
-        .map_err(anyhow::Error::msg)?;
+    Binaries::from_target(&root.join("target/release"), &root).context("build the FMUs first: cargo run --release -p fmu-pack")
+}
+
+const CSV_HEADER: &str = "t,x,y,theta,v,u_left,u_right,heading_error,cross_track_error,kp,ki,kd,progress,finished";
+
+fn csv_line(s: &Sample) -> String {
+    // `{:e}` prints the shortest representation that round-trips: bit-exact comparisons.
+    format!(
+        "{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{}",
+        s.t, s.x, s.y, s.theta, s.v, s.u_left, s.u_right, s.heading_error, s.cross_track_error, s.kp, s.ki, s.kd, s.progress, s.finished as u8
+    )
+}
+
+fn keypoints() -> Result<()> {
+    let binaries = binaries()?;
+    let text = std::fs::read_to_string(binaries.controller_resources.join("keypoints.csv"))?;
+    let keypoints = robot_models::guidance::Route::parse_csv(&text).map_err(anyhow::Error::msg)?;
     for fnn_enabled in [true, false] {
-        let scenario = Scenario { route: "keypoints".into(), stop_time: 600.0, fnn_enabled, interference: 3, scene: 2, seed: 7, ..Scenario::default() };
+        let scenario = Scenario { route: "keypoints".into(), stop_time: 900.0, fnn_enabled, interference: 3, scene: 2, seed: 7, ..Scenario::default() };
         let samples = paper_system::run(&binaries, &scenario)?;
         let last = samples.last().context("no samples")?;
         println!(
@@ -22,17 +88,54 @@ fn main() -> Result<()> {
         );
         println!("{:>3} {:>16} {:>22} {:>10}", "#", "key position [m]", "closest approach [m]", "miss [cm]");
         for (k, &(kx, ky)) in keypoints.points.iter().enumerate() {
-            let best = samples
-                .iter()
-                .min_by(|a, b| ((a.x - kx).hypot(a.y - ky)).total_cmp(&(b.x - kx).hypot(b.y - ky)))
-                .context("no samples")?;
-            println!("{:>3} {:>16} {:>22} {:>10.3}", k + 1, format!("({kx:.1}, {ky:.1})"), format!("({:.4}, {:.4})", best.x, best.y), 100.0 * (best.x - kx).hypot(best.y - ky));
+            let distance = |s: &Sample| (s.x - kx).hypot(s.y - ky);
+            let best = samples.iter().min_by(|a, b| distance(a).total_cmp(&distance(b))).context("no samples")?;
+            println!("{:>3} {:>16} {:>22} {:>10.3}", k + 1, format!("({kx:.1}, {ky:.1})"), format!("({:.4}, {:.4})", best.x, best.y), 100.0 * distance(best));
         }
-        let driving: Vec<_> = samples.iter().filter(|s| s.v.abs() > 0.1).collect();
+        let driving: Vec<_> = samples.iter().filter(|s| s.v.abs() > 0.2).collect();
         let rms_ct = (driving.iter().map(|s| s.cross_track_error.powi(2)).sum::<f64>() / driving.len().max(1) as f64).sqrt();
         let max_ct = driving.iter().map(|s| s.cross_track_error.abs()).fold(0.0, f64::max);
-        let max_he = driving.iter().map(|s| s.heading_error.abs()).fold(0.0, f64::max).to_degrees();
-        println!("while driving: cross-track RMS {:.2} cm, max {:.2} cm; peak heading error {:.2} deg", 100.0 * rms_ct, 100.0 * max_ct, max_he);
+        println!("while driving (v > 0.2 m/s): cross-track error RMS {:.2} cm, max {:.2} cm", 100.0 * rms_ct, 100.0 * max_ct);
     }
     Ok(())
+}
+
+fn main() -> Result<()> {
+    match Cli::parse().command.unwrap_or(Command::Keypoints) {
+        Command::Keypoints => keypoints(),
+        Command::ClosedLoop { route, interference, scene, seed, stop_time, step, start, fixed_pid, output } => {
+            let start = match start.as_deref() {
+                None => None,
+                Some([x, y, theta]) => Some((*x, *y, *theta)),
+                Some(_) => bail!("--start takes x,y,theta"),
+            };
+            let scenario = Scenario {
+                route,
+                interference: interference as i32 + 1,
+                scene: scene as i32 + 1,
+                seed,
+                stop_time,
+                step,
+                start,
+                fnn_enabled: !fixed_pid,
+                ..Scenario::default()
+            };
+            let samples = paper_system::run(&binaries()?, &scenario)?;
+            let mut text = String::from(CSV_HEADER);
+            text.push('\n');
+            for s in &samples {
+                text.push_str(&csv_line(s));
+                text.push('\n');
+            }
+            match output {
+                Some(path) => {
+                    let partial = path.with_extension("csv.partial");
+                    std::fs::write(&partial, text)?;
+                    std::fs::rename(&partial, &path)?;
+                }
+                None => std::io::stdout().write_all(text.as_bytes())?,
+            }
+            Ok(())
+        }
+    }
 }

@@ -18,7 +18,8 @@
 //! 5. The FNN learns from the three loops (gradient of J, see [`crate::fnn`]).
 //!
 //! Loop scalings (the paper's gains are dimensionless): steering `s = 4 (m/s)/rad`,
-//! `τ = 0.5 s`, |Δv| ≤ 0.8 m/s; speed loops `s = 2 /(m/s)`, `τ = 0.1 s`, |u| ≤ 1.
+//! `τ = 0.3 s`, |Δv| ≤ 0.8 m/s, derivative filter 50 ms; speed loops `s = 2 /(m/s)`,
+//! `τ = 0.1 s`, |u| ≤ 1, derivative filter 20 ms.
 
 use fmi2_export::{Host, Model, ModelError, ModelInfo, Values, Variable};
 use serde::{Deserialize, Serialize};
@@ -334,8 +335,8 @@ impl Model for FnnPidController {
         *self = FnnPidController {
             route,
             mode: Mode::Start,
-            steering: Pid::new(4.0, 0.5, 0.8),
-            speed: [Pid::new(2.0, 0.1, 1.0), Pid::new(2.0, 0.1, 1.0)],
+            steering: Pid::new(4.0, 0.3, 0.8, 0.05),
+            speed: [Pid::new(2.0, 0.1, 1.0, 0.02), Pid::new(2.0, 0.1, 1.0, 0.02)],
             fnn: Fnn::new(config),
             ..FnnPidController::default()
         };

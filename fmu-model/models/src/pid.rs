@@ -5,6 +5,8 @@
 //!
 //! The paper's gains are dimensionless numbers; each loop gives them units with an
 //! output scale `s` and a time scale `τ`: `u = s·(Kp e + (Ki/τ)∫e dt + Kd·τ·de/dt)`.
+//! The derivative is filtered (first order, `derivative_filter` seconds): an unfiltered
+//! difference quotient at 10 ms steps turns the derivative path into a limit cycle.
 
 use serde::{Deserialize, Serialize};
 
@@ -20,6 +22,7 @@ pub struct Pid {
     pub scale: f64,
     pub time_scale: f64,
     pub limit: f64,
+    pub derivative_filter: f64,
     pub integral: f64,
     pub previous_error: Option<f64>,
     /// de/dt of the last update.
@@ -27,8 +30,8 @@ pub struct Pid {
 }
 
 impl Pid {
-    pub fn new(scale: f64, time_scale: f64, limit: f64) -> Pid {
-        Pid { scale, time_scale, limit, ..Pid::default() }
+    pub fn new(scale: f64, time_scale: f64, limit: f64, derivative_filter: f64) -> Pid {
+        Pid { scale, time_scale, limit, derivative_filter, ..Pid::default() }
     }
 
     pub fn reset(&mut self) {
@@ -40,7 +43,8 @@ impl Pid {
     /// One update with error `e` over `dt`; `error_difference` maps (e, e_prev) to the
     /// change of the error (a wrapped difference for angles).
     pub fn update(&mut self, e: f64, dt: f64, gains: Gains, error_difference: impl Fn(f64, f64) -> f64) -> f64 {
-        self.derivative = self.previous_error.map_or(0.0, |p| error_difference(e, p) / dt);
+        let raw = self.previous_error.map_or(0.0, |p| error_difference(e, p) / dt);
+        self.derivative += (raw - self.derivative) * dt / (self.derivative_filter + dt);
         self.previous_error = Some(e);
         let tau = self.time_scale;
         let unclamped = |integral: f64| self.scale * (gains.kp * e + gains.ki / tau * integral + gains.kd * tau * self.derivative);
