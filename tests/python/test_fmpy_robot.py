@@ -3,11 +3,10 @@ and the FMU-state round trip through FMU2Slave."""
 import shutil
 
 import numpy as np
-from fmpy import extract, read_model_description, simulate_fmu
-from fmpy.fmi2 import FMU2Slave
+from fmpy import simulate_fmu
 from fmpy.validation import validate_fmu
 
-from conftest import DIST, fmu_path
+from conftest import DIST, _slave
 
 
 def test_every_fmu_in_dist_validates():
@@ -29,15 +28,6 @@ def test_constant_command_reaches_the_analytic_speed(robot_fmu):
     x_expected = v_steady * (t - 0.1 * (1 - np.exp(-t / 0.1)))
     assert abs(result["x"][-1] - x_expected) < 1e-9
     assert np.all(result["y"] == 0.0)
-
-
-def _slave(fmu, name):
-    md = read_model_description(fmu)
-    unzipdir = extract(fmu)
-    slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
-                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
-    vrs = {v.name: v.valueReference for v in md.modelVariables}
-    return slave, vrs, unzipdir
 
 
 def _steps(slave, vrs, t0, n, h=0.01):
