@@ -161,7 +161,8 @@ def test_fmpy_master_reproduces_the_rust_closed_loop(tmp_path, interference, sce
         k = bad[0]
         cols = [COLUMNS[j] for j in np.flatnonzero(diff[k] > 1e-12)]
         where = (f"; first differing row {k} (t = {rust[k, 0]}): columns {cols}, "
-                 f"python {py[k].tolist()} rust {rust[k].tolist()}")
+                 f"python {py[k].tolist()} rust {rust[k].tolist()} (tunnel-cosim loads "
+                 f"target/release/lib*_fmu.so, fmpy dist/*.fmu: are they from the same build?)")
     for j, name in enumerate(COLUMNS):
         assert diff[:, j].max() <= 1e-12, f"column {name}: max |python - rust| = {diff[:, j].max():.3e}{where}"
     # They are in fact the same binaries with the same calls: bit-identical.
