@@ -90,9 +90,8 @@ fn uri(path: &Path) -> String {
 
 /// Runs a scenario until the route is finished or `stop_time`, returning every sample.
 pub fn run(b: &Binaries, s: &Scenario) -> Result<Vec<Sample>, Error> {
-    let guid = |xml_guid: String| xml_guid;
     let opts = InstantiateOptions { resource_uri: Some(uri(&b.controller_resources)), ..Default::default() };
-    let mut c = Instance::instantiate(b.controller.clone(), "controller", &guid(fmi2_export::guid::<robot_models::FnnPidController>()), &opts)?;
+    let mut c = Instance::instantiate(b.controller.clone(), "controller", &fmi2_export::guid::<robot_models::FnnPidController>(), &opts)?;
     let mut p = Instance::instantiate(b.plant.clone(), "plant", &fmi2_export::guid::<robot_models::TrackedRobot>(), &InstantiateOptions::default())?;
     let mut t = Instance::instantiate(b.terrain.clone(), "terrain", &fmi2_export::guid::<robot_models::Terrain>(), &InstantiateOptions::default())?;
 

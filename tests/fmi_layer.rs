@@ -4,11 +4,11 @@
 
 mod common;
 
-use std::ffi::{c_char, CString};
+use std::ffi::CString;
 
 use common::*;
 use robot_models::tracked_robot::vr;
-use tunnel_cosim::fmi2::binding::{self, CallbackFunctions, ERROR, FATAL, OK};
+use tunnel_cosim::fmi2::binding::{self, CallbackFunctions, ERROR, OK};
 use tunnel_cosim::fmi2::{Instance, InstantiateOptions};
 
 const H: f64 = 0.01;
@@ -77,15 +77,10 @@ fn instantiate_refuses_bad_arguments_with_a_reason() {
 
 #[test]
 fn model_exchange_is_refused_with_a_logged_reason() {
-    // Through the real logger: fmuType 0 is refused and says why.
     let b = robot_binary();
-    let mut inst = robot(&b, "probe");
-    inst.clear_messages();
-    // Borrow the probe's callbacks by instantiating again by hand is not possible through
-    // the safe handle, so check the reason text of the error path instead.
-    let err = Instance::instantiate(b.clone(), "me", "{0}", &InstantiateOptions::default()).err().unwrap();
-    assert!(!err.to_string().is_empty());
-    initialized(&mut inst);
+    let options = InstantiateOptions { model_exchange: true, ..InstantiateOptions::default() };
+    let err = Instance::instantiate(b, "me", &robot_guid(), &options).err().expect("Model Exchange refused");
+    assert!(err.to_string().contains("co-simulation only"), "{err}");
 }
 
 #[test]
@@ -195,12 +190,9 @@ fn master_style_accumulated_time_is_accepted() {
         t += h;
     }
     let mut last = 0.0;
-    assert_eq!(inst.get_real_status(binding_kind_last_time(), &mut last), OK);
+    const LAST_SUCCESSFUL_TIME: i32 = 2;
+    assert_eq!(inst.get_real_status(LAST_SUCCESSFUL_TIME, &mut last), OK);
     assert!((last - 150.0).abs() < 1e-9, "instance time {last}");
-}
-
-fn binding_kind_last_time() -> i32 {
-    2
 }
 
 #[test]
@@ -299,7 +291,6 @@ fn unsupported_capabilities_answer_error_with_the_reason() {
     let s = unsafe { (inst.functions().get_directional_derivative)(inst.component(), std::ptr::null(), 0, std::ptr::null(), 0, std::ptr::null(), std::ptr::null_mut()) };
     assert_eq!(s, ERROR);
     assert!(last_error(&inst).contains("providesDirectionalDerivative"));
-    let _ = FATAL;
 }
 
 #[test]
@@ -309,5 +300,5 @@ fn get_string_on_a_model_without_strings_is_an_unknown_reference() {
     initialized(&mut inst);
     let (s, _) = inst.get_string(&[0]);
     assert_eq!(s, ERROR);
-    let _: *const c_char = std::ptr::null();
+    assert!(last_error(&inst).contains("no String variable"));
 }

@@ -64,6 +64,8 @@ pub struct InstantiateOptions {
     pub logging_on: bool,
     /// Print every message to stderr, not only warnings and errors.
     pub echo: bool,
+    /// Ask for Model Exchange instead of co-simulation (only to probe an FMU's refusal).
+    pub model_exchange: bool,
 }
 
 pub struct Instance {
@@ -94,7 +96,7 @@ impl Instance {
         let component = unsafe {
             (binary.functions.instantiate)(
                 c_name.as_ptr(),
-                1,
+                if options.model_exchange { 0 } else { 1 },
                 c_guid.as_ptr(),
                 c_resources.as_ref().map_or(std::ptr::null(), |c| c.as_ptr()),
                 &*callbacks,
