@@ -30,16 +30,9 @@ pub fn status_name(s: Status) -> &'static str {
     }
 }
 
-pub type LoggerFn = unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, ...);
-
-#[repr(C)]
-pub struct CallbackFunctions {
-    pub logger: Option<LoggerFn>,
-    pub allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
-    pub free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
-    pub step_finished: Option<unsafe extern "C" fn(*mut c_void, c_int)>,
-    pub component_environment: *mut c_void,
-}
+/// The C types of `fmi2FunctionTypes.h` are the export layer's: one definition of the
+/// struct layout for both sides of the boundary.
+pub use fmi2_export::ffi::{CallbackFunctions, LoggerFn};
 
 extern "C" {
     /// The variadic logger of `logger_shim.c`.
