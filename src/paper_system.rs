@@ -95,7 +95,17 @@ pub fn run(b: &Binaries, s: &Scenario) -> Result<Vec<Sample>, Error> {
     let mut p = Instance::instantiate(b.plant.clone(), "plant", &fmi2_export::guid::<robot_models::TrackedRobot>(), &InstantiateOptions::default())?;
     let mut t = Instance::instantiate(b.terrain.clone(), "terrain", &fmi2_export::guid::<robot_models::Terrain>(), &InstantiateOptions::default())?;
 
-    let route = robot_models::guidance::Route::load(&s.route, 30.0, 5.0, Some(&b.controller_resources)).map_err(Error::Invalid)?;
+    // The start pose comes from the route the controller will build with its default
+    // straight_length and arc_radius: read them from its declarations, not a copy.
+    let default = |name: &str| {
+        <robot_models::FnnPidController as fmi2_export::Model>::VARIABLES
+            .iter()
+            .find(|v| v.name == name)
+            .and_then(|v| if let fmi2_export::Start::Real(x) = v.start { Some(x) } else { None })
+            .ok_or_else(|| Error::Invalid(format!("FnnPidController declares no Real {name}")))
+    };
+    let route = robot_models::guidance::Route::load(&s.route, default("straight_length")?, default("arc_radius")?, Some(&b.controller_resources))
+        .map_err(Error::Invalid)?;
     let (x0, y0, theta0) = s.start.unwrap_or((route.points[0].0, route.points[0].1, route.heading(0)));
 
     for inst in [&mut c, &mut p, &mut t] {
