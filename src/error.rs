@@ -16,6 +16,16 @@ pub enum Error {
     Call { instance: String, call: &'static str, status: &'static str, messages: Vec<String> },
     #[error("{0}")]
     Invalid(String),
+    #[error("{0} does not exist")]
+    Missing(PathBuf),
+    #[error("archive {archive}: {reason}")]
+    Archive { archive: PathBuf, reason: String },
+    #[error("{file}: {reason}")]
+    Xml { file: PathBuf, reason: String },
+    #[error("{0}")]
+    Unsupported(String),
+    #[error("system {system}: {reason}")]
+    System { system: String, reason: String },
     #[error(transparent)]
     Io(#[from] std::io::Error),
 }

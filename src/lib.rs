@@ -3,7 +3,10 @@
 
 pub mod error;
 pub mod fmi2;
+pub mod fmu;
+pub mod master;
 pub mod paper_system;
+pub mod ssp;
 
 pub use error::Error;
 

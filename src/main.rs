@@ -1,12 +1,21 @@
-//! `tunnel-cosim`: a thin CLI over the library. For now it runs the paper's closed loop
-//! (FnnPidController + TrackedRobot + Terrain FMU binaries, coupled through the C ABI);
-//! the SSP master's `simulate`, `info` and `validate` come with the master issue.
+//! `tunnel-cosim`: a thin CLI over the library: the SSP master (`simulate`, `info`,
+//! `validate`) and the paper's closed loop on the workspace's own binaries (`keypoints`,
+//! `closed-loop`).
+//!
+//! Exit codes: 0 success; 1 `validate` found problems; 2 command-line usage; 3 an input
+//! (FMU, SSP, SSD, parameter, connection) is broken; 4 the simulation failed (an FMU
+//! returned an error); 5 reading or writing a file failed.
 
 use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
+use tunnel_cosim::master::{self, Algorithm};
 use tunnel_cosim::paper_system::{self, Binaries, Sample, Scenario};
+use tunnel_cosim::ssp::SystemSpec;
+use tunnel_cosim::{fmu, Error};
 
 #[derive(Parser)]
 #[command(version, about = "Co-simulation of the FNN-PID tunnel inspection robot through FMI 2.0")]
@@ -28,8 +37,57 @@ enum Scene {
     Complex,
 }
 
+#[derive(Clone, Copy, ValueEnum)]
+enum AlgorithmArg {
+    Jacobi,
+    GaussSeidel,
+}
+
 #[derive(Subcommand)]
 enum Command {
+    /// Simulate an SSP system (.ssp, or .ssd beside its FMUs) or a single FMU; writes CSV.
+    Simulate {
+        /// The .ssp, .ssd or .fmu to simulate.
+        system: PathBuf,
+        /// Stop time [s]; default: the system's DefaultExperiment.
+        #[arg(long)]
+        stop_time: Option<f64>,
+        /// Start time [s]; default: the system's DefaultExperiment, else 0.
+        #[arg(long)]
+        start_time: Option<f64>,
+        /// Communication step [s]; default: the system's master annotation, else the FMUs' smallest DefaultExperiment stepSize.
+        #[arg(long)]
+        step: Option<f64>,
+        /// Co-simulation algorithm; default: the system's master annotation, else Jacobi.
+        #[arg(long, value_enum)]
+        algorithm: Option<AlgorithmArg>,
+        /// Set a parameter or start value: component.variable=value (repeatable; wins over the system's bindings).
+        #[arg(long = "param", value_name = "COMPONENT.VARIABLE=VALUE")]
+        params: Vec<String>,
+        /// Result file; default: <system name>_out.csv in the current folder.
+        #[arg(long)]
+        output: Option<PathBuf>,
+        /// Record every this many seconds (a multiple of the step); default: every step.
+        #[arg(long)]
+        output_interval: Option<f64>,
+        /// Record only these columns (component.variable, comma-separated); default: every output.
+        #[arg(long, value_delimiter = ',')]
+        columns: Option<Vec<String>>,
+        /// Start every connection at 0 instead of the initial outputs, as fmpy's simulate_ssp does (Jacobi only).
+        #[arg(long)]
+        fmpy_compatible: bool,
+        /// Switch on the FMUs' debug logging and print every message.
+        #[arg(long)]
+        log: bool,
+    },
+    /// Show an FMU's model information, capabilities and variables (like `fmpy dump`).
+    Info {
+        fmu: PathBuf,
+    },
+    /// Check an FMU's model description and binary; exit code 1 when it has problems.
+    Validate {
+        fmu: PathBuf,
+    },
     /// The keypoints route with FNN-PID and with fixed PID: key-position misses and tracking figures.
     Keypoints,
     /// One closed-loop run, written as CSV (full precision) to --output or stdout.
@@ -100,9 +158,77 @@ fn keypoints() -> Result<()> {
     Ok(())
 }
 
-fn main() -> Result<()> {
-    match Cli::parse().command.unwrap_or(Command::Keypoints) {
-        Command::Keypoints => keypoints(),
+fn exit_code(e: &anyhow::Error) -> u8 {
+    match e.downcast_ref::<Error>() {
+        Some(Error::Call { .. } | Error::Instantiate { .. }) => 4,
+        Some(Error::Io(_)) => 5,
+        Some(_) => 3,
+        None => 1,
+    }
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(exit_code(&e))
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<ExitCode> {
+    match cli.command.unwrap_or(Command::Keypoints) {
+        Command::Simulate { system, stop_time, start_time, step, algorithm, params, output, output_interval, columns, fmpy_compatible, log } => {
+            let mut spec = SystemSpec::load(&system)?;
+            for p in &params {
+                spec.override_parameter(p)?;
+            }
+            let options = master::Options {
+                start_time,
+                stop_time,
+                step_size: step,
+                algorithm: algorithm.map(|a| match a {
+                    AlgorithmArg::Jacobi => Algorithm::Jacobi,
+                    AlgorithmArg::GaussSeidel => Algorithm::GaussSeidel,
+                }),
+                output_interval,
+                columns,
+                zero_initial_connectors: fmpy_compatible,
+                logging_on: log,
+            };
+            let output = output.unwrap_or_else(|| PathBuf::from(format!("{}_out.csv", spec.name)));
+            let outcome = master::simulate_to_csv(&spec, &options, &output)?;
+            eprintln!(
+                "{}: {} steps to t = {} s, {} rows written to {}{}",
+                spec.name,
+                outcome.steps,
+                outcome.end_time,
+                outcome.rows,
+                output.display(),
+                outcome.terminated_by.map(|t| format!(" (ended early by {t})")).unwrap_or_default()
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Info { fmu } => {
+            let fmu = fmu::Fmu::open(&fmu)?;
+            print!("{}", fmu::describe(&fmu));
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Validate { fmu: path } => {
+            let fmu = fmu::Fmu::open(&path)?;
+            let problems = fmu::validate(&fmu);
+            if problems.is_empty() {
+                println!("{}: no problems found", path.display());
+                Ok(ExitCode::SUCCESS)
+            } else {
+                for p in &problems {
+                    println!("{}: {p}", path.display());
+                }
+                Ok(ExitCode::from(1))
+            }
+        }
+        Command::Keypoints => keypoints().map(|_| ExitCode::SUCCESS),
         Command::ClosedLoop { route, interference, scene, seed, stop_time, step, start, fixed_pid, output } => {
             let start = match start.as_deref() {
                 None => None,
@@ -135,7 +261,7 @@ fn main() -> Result<()> {
                 }
                 None => std::io::stdout().write_all(text.as_bytes())?,
             }
-            Ok(())
+            Ok(ExitCode::SUCCESS)
         }
     }
 }

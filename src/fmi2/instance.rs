@@ -73,6 +73,8 @@ pub struct Instance {
     component: Component,
     env: Box<LogEnv>,
     _callbacks: Box<CallbackFunctions>,
+    /// Whatever must outlive the instance (the unpacked FMU folder with its resources).
+    _keep_alive: Option<Arc<dyn std::any::Any + Send + Sync>>,
     pub name: String,
 }
 
@@ -108,7 +110,12 @@ impl Instance {
             let messages = env.records.lock().map(|r| r.iter().map(|r| r.message.clone()).collect()).unwrap_or_default();
             return Err(Error::Instantiate { instance: name.to_owned(), messages });
         }
-        Ok(Instance { binary, component, env, _callbacks: callbacks, name: name.to_owned() })
+        Ok(Instance { binary, component, env, _callbacks: callbacks, _keep_alive: None, name: name.to_owned() })
+    }
+
+    /// Keeps `guard` alive until the instance is freed.
+    pub fn keep_alive(&mut self, guard: Arc<dyn std::any::Any + Send + Sync>) {
+        self._keep_alive = Some(guard);
     }
 
     pub fn functions(&self) -> &Functions {

@@ -119,3 +119,36 @@ pub fn write_model_description(spec: &FmuSpec, dir: &Path) -> Result<PathBuf> {
     fs::write(&path, (spec.model_description)())?;
     Ok(path)
 }
+
+/// Packs `scenarios/<name>.ssd` into `scenarios/<name>.ssp` (SSP 1.0: the SSD as
+/// `SystemStructure.ssd`, each FMU it names as `resources/<Model>.fmu`, taken from
+/// `fmu_dir`). Like the FMUs, each archive is written beside its name and renamed.
+pub fn package_scenarios(scenario_dir: &Path, fmu_dir: &Path) -> Result<Vec<PathBuf>> {
+    let mut written = Vec::new();
+    let mut ssds: Vec<PathBuf> = fs::read_dir(scenario_dir)?.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|e| e == "ssd")).collect();
+    ssds.sort();
+    for ssd in ssds {
+        let text = fs::read_to_string(&ssd)?;
+        let stem = ssd.file_stem().context("scenario file name")?.to_string_lossy().into_owned();
+        let target = scenario_dir.join(format!("{stem}.ssp"));
+        let partial = scenario_dir.join(format!(".{stem}.ssp.partial"));
+        let mut zip = zip::ZipWriter::new(fs::File::create(&partial)?);
+        let options = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+        zip.start_file("SystemStructure.ssd", options)?;
+        zip.write_all(text.as_bytes())?;
+        zip.add_directory("resources/", options)?;
+        for spec in fmus() {
+            let source = format!("source=\"resources/{}.fmu\"", spec.identifier);
+            if text.contains(&source) {
+                let fmu = fmu_dir.join(format!("{}.fmu", spec.identifier));
+                let bytes = fs::read(&fmu).with_context(|| format!("{} needs {}", ssd.display(), fmu.display()))?;
+                zip.start_file(format!("resources/{}.fmu", spec.identifier), options.compression_method(zip::CompressionMethod::Stored))?;
+                zip.write_all(&bytes)?;
+            }
+        }
+        zip.finish()?;
+        fs::rename(&partial, &target)?;
+        written.push(target);
+    }
+    Ok(written)
+}

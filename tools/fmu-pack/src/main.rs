@@ -1,5 +1,6 @@
 //! `cargo run --release -p fmu-pack [-- --no-build] [--out DIR]`: builds the FMU cdylibs
-//! in release, then writes `dist/<Model>.fmu` and refreshes `modelDescription/`.
+//! in release, then writes `dist/<Model>.fmu`, refreshes `modelDescription/` and packs
+//! each `scenarios/<name>.ssd` with its FMUs into `scenarios/<name>.ssp`.
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -40,6 +41,9 @@ fn main() -> Result<()> {
     for f in &fmus {
         fmu_pack::write_model_description(f, &root.join("modelDescription"))?;
         let path = fmu_pack::package(f, &lib_dir, &out)?;
+        println!("wrote {}", path.display());
+    }
+    for path in fmu_pack::package_scenarios(&root.join("scenarios"), &out)? {
         println!("wrote {}", path.display());
     }
     Ok(())

@@ -1,0 +1,103 @@
+//! Safe extraction of zip archives (`.fmu`, `.ssp`) into a temporary folder.
+//!
+//! An archive comes from someone else, so every entry is checked before a byte is
+//! written: no absolute paths, no `..`, no symbolic links, and a cap on the total
+//! uncompressed size that holds even when an entry's header lies about its size (the
+//! copy reads at most the declared size plus one byte and refuses anything longer).
+
+use std::fs;
+use std::io::{self, Read};
+use std::path::{Component, Path};
+
+use tempfile::TempDir;
+
+use crate::Error;
+
+/// Largest total uncompressed size we extract. Real FMUs are megabytes; a zip bomb is not.
+pub const MAX_UNCOMPRESSED_BYTES: u64 = 2 << 30;
+
+fn refuse(archive: &Path, reason: String) -> Error {
+    Error::Archive { archive: archive.to_owned(), reason }
+}
+
+/// Whether an entry name stays inside the extraction folder.
+fn entry_is_enclosed(name: &str) -> bool {
+    if name.starts_with('/') || name.starts_with('\\') || name.contains('\0') {
+        return false;
+    }
+    // A drive letter (`C:`) or a backslash path escapes on some tools; refuse both.
+    if name.as_bytes().get(1) == Some(&b':') || name.contains('\\') {
+        return false;
+    }
+    Path::new(name).components().all(|c| matches!(c, Component::Normal(_) | Component::CurDir))
+}
+
+/// Extracts `archive` into a new temporary folder; `prefix` names the folder for a reader
+/// of /tmp. The folder is removed when the returned `TempDir` drops.
+pub fn extract(archive: &Path, prefix: &str) -> Result<TempDir, Error> {
+    extract_with_limit(archive, prefix, MAX_UNCOMPRESSED_BYTES)
+}
+
+pub fn extract_with_limit(archive: &Path, prefix: &str, limit: u64) -> Result<TempDir, Error> {
+    let file = fs::File::open(archive).map_err(|e| refuse(archive, format!("cannot open: {e}")))?;
+    let mut zip = zip::ZipArchive::new(file).map_err(|e| refuse(archive, format!("not a zip archive: {e}")))?;
+
+    // Check every entry first, so a bad archive writes nothing at all.
+    let mut total: u64 = 0;
+    for i in 0..zip.len() {
+        let entry = zip.by_index_raw(i).map_err(|e| refuse(archive, format!("entry {i}: {e}")))?;
+        let name = entry.name().map_err(|e| refuse(archive, format!("entry {i} has an unreadable name: {e}")))?.into_owned();
+        if !entry_is_enclosed(&name) || entry.enclosed_name().is_none() {
+            return Err(refuse(archive, format!("entry {name:?} points outside the archive (absolute path or `..`)")));
+        }
+        if entry.is_symlink() {
+            return Err(refuse(archive, format!("entry {name:?} is a symbolic link")));
+        }
+        total = total.saturating_add(entry.size());
+        if total > limit {
+            return Err(refuse(archive, format!("uncompressed size exceeds {limit} bytes")));
+        }
+    }
+
+    let dir = tempfile::Builder::new().prefix(&format!("{prefix}-")).tempdir()?;
+    for i in 0..zip.len() {
+        let mut entry = zip.by_index(i).map_err(|e| refuse(archive, format!("entry {i}: {e}")))?;
+        let relative = entry.enclosed_name().expect("checked above");
+        let target = dir.path().join(&relative);
+        if entry.is_dir() {
+            fs::create_dir_all(&target)?;
+            continue;
+        }
+        if let Some(parent) = target.parent() {
+            fs::create_dir_all(parent)?;
+        }
+        let declared = entry.size();
+        let mut out = fs::File::create(&target)?;
+        let copied = io::copy(&mut (&mut entry).take(declared + 1), &mut out)
+            .map_err(|e| refuse(archive, format!("entry {:?}: {e}", relative.display())))?;
+        if copied > declared {
+            return Err(refuse(archive, format!("entry {:?} is larger than its header says", relative.display())));
+        }
+        #[cfg(unix)]
+        if let Some(mode) = entry.unix_mode() {
+            use std::os::unix::fs::PermissionsExt;
+            fs::set_permissions(&target, fs::Permissions::from_mode(mode & 0o755 | 0o600))?;
+        }
+    }
+    Ok(dir)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::entry_is_enclosed;
+
+    #[test]
+    fn enclosed_names() {
+        for ok in ["modelDescription.xml", "binaries/linux64/a.so", "./resources/x.csv", "a..b/c"] {
+            assert!(entry_is_enclosed(ok), "{ok}");
+        }
+        for bad in ["/etc/passwd", "../x", "a/../../x", "resources/../../x", "C:/x", "a\\..\\x", "\\x"] {
+            assert!(!entry_is_enclosed(bad), "{bad}");
+        }
+    }
+}

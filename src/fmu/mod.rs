@@ -1,0 +1,128 @@
+//! An FMI 2.0 co-simulation FMU from anywhere: unpacked into a temporary folder that
+//! lives as long as the `Fmu` or any instance of it, its modelDescription.xml parsed, its
+//! `binaries/linux64/<modelIdentifier>.so` loaded on first use.
+
+pub mod archive;
+mod info;
+pub mod model_description;
+mod validate;
+
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, OnceLock};
+
+use tempfile::TempDir;
+
+pub use model_description::{Causality, ModelDescription, ScalarVariable, Value, Variability, VariableType};
+pub use info::describe;
+pub use validate::{check_description, validate};
+
+use crate::fmi2::{Binary, Instance, InstantiateOptions};
+use crate::Error;
+
+/// The unpacked files: a temporary folder we own, or a folder the user unpacked.
+#[derive(Debug)]
+enum Files {
+    Temporary(TempDir),
+    Borrowed(PathBuf),
+}
+
+impl Files {
+    fn path(&self) -> &Path {
+        match self {
+            Files::Temporary(t) => t.path(),
+            Files::Borrowed(p) => p,
+        }
+    }
+}
+
+pub struct Fmu {
+    /// The `.fmu` file (or folder) it was opened from, for messages.
+    pub source: PathBuf,
+    files: Arc<Files>,
+    pub description: ModelDescription,
+    binary: OnceLock<Arc<Binary>>,
+}
+
+impl std::fmt::Debug for Fmu {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Fmu").field("source", &self.source).field("model", &self.description.model_name).finish()
+    }
+}
+
+impl Fmu {
+    /// Opens an `.fmu` archive or an unpacked FMU folder and parses its model description.
+    pub fn open(source: &Path) -> Result<Fmu, Error> {
+        if !source.exists() {
+            return Err(Error::Missing(source.to_owned()));
+        }
+        let files = if source.is_dir() {
+            Files::Borrowed(source.to_owned())
+        } else {
+            let stem = source.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "fmu".into());
+            Files::Temporary(archive::extract(source, &format!("tunnel-cosim-{stem}"))?)
+        };
+        let xml_path = files.path().join("modelDescription.xml");
+        let xml = std::fs::read_to_string(&xml_path).map_err(|e| Error::Xml { file: source.join("modelDescription.xml"), reason: e.to_string() })?;
+        let description = ModelDescription::parse(&xml).map_err(|reason| Error::Xml { file: source.join("modelDescription.xml"), reason })?;
+        if description.fmi_version != "2.0" {
+            return Err(Error::Unsupported(format!("{}: fmiVersion {:?}; only FMI 2.0 is supported", source.display(), description.fmi_version)));
+        }
+        if description.co_simulation.is_none() {
+            return Err(Error::Unsupported(format!("{}: the FMU offers no CoSimulation interface", source.display())));
+        }
+        Ok(Fmu { source: source.to_owned(), files: Arc::new(files), description, binary: OnceLock::new() })
+    }
+
+    pub fn model_identifier(&self) -> &str {
+        &self.description.co_simulation.as_ref().expect("checked in open").model_identifier
+    }
+
+    /// The unpacked folder.
+    pub fn root(&self) -> &Path {
+        self.files.path()
+    }
+
+    pub fn binary_path(&self) -> PathBuf {
+        self.root().join("binaries/linux64").join(format!("{}.so", self.model_identifier()))
+    }
+
+    /// `file://` URI of `resources/`, as FMI 2.0 §2.1.8 asks for `fmuResourceLocation`.
+    pub fn resource_uri(&self) -> String {
+        let path = self.root().join("resources");
+        let encoded: String = path
+            .to_string_lossy()
+            .bytes()
+            .map(|b| match b {
+                b'A'..=b'Z' | b'a'..=b'z' | b'0'..=b'9' | b'/' | b'-' | b'_' | b'.' | b'~' => (b as char).to_string(),
+                _ => format!("%{b:02X}"),
+            })
+            .collect();
+        format!("file://{encoded}")
+    }
+
+    /// Loads the binary (once) and resolves every FMI 2.0 function.
+    pub fn binary(&self) -> Result<Arc<Binary>, Error> {
+        if let Some(b) = self.binary.get() {
+            return Ok(b.clone());
+        }
+        let path = self.binary_path();
+        if !path.is_file() {
+            return Err(Error::MissingBinary(path));
+        }
+        let loaded = Arc::new(Binary::load(&path)?);
+        Ok(self.binary.get_or_init(|| loaded).clone())
+    }
+
+    /// A new co-simulation instance. It keeps the unpacked folder alive, so resources
+    /// stay readable even when this `Fmu` is dropped first.
+    pub fn instantiate(&self, name: &str, logging_on: bool) -> Result<Instance, Error> {
+        let options = InstantiateOptions { resource_uri: Some(self.resource_uri()), logging_on, echo: logging_on, model_exchange: false };
+        let mut instance = Instance::instantiate(self.binary()?, name, &self.description.guid, &options)?;
+        instance.keep_alive(self.files.clone());
+        Ok(instance)
+    }
+
+    pub fn variable(&self, name: &str) -> Option<&ScalarVariable> {
+        self.description.variable(name)
+    }
+}

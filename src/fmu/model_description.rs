@@ -1,0 +1,464 @@
+//! The modelDescription.xml of any FMI 2.0 FMU, parsed into typed structs (quick-xml +
+//! serde). Attribute defaults are the standard's (FMI 2.0 §2.2), so code that reads a
+//! variable never has to know which attributes the exporting tool chose to write.
+
+use serde::Deserialize;
+
+fn default_causality() -> Causality {
+    Causality::Local
+}
+
+fn default_variability() -> Variability {
+    Variability::Continuous
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(rename = "fmiModelDescription")]
+pub struct ModelDescription {
+    #[serde(rename = "@fmiVersion")]
+    pub fmi_version: String,
+    #[serde(rename = "@modelName")]
+    pub model_name: String,
+    #[serde(rename = "@guid")]
+    pub guid: String,
+    #[serde(rename = "@description")]
+    pub description: Option<String>,
+    #[serde(rename = "@author")]
+    pub author: Option<String>,
+    #[serde(rename = "@version")]
+    pub version: Option<String>,
+    #[serde(rename = "@generationTool")]
+    pub generation_tool: Option<String>,
+    #[serde(rename = "@generationDateAndTime")]
+    pub generation_date_and_time: Option<String>,
+    #[serde(rename = "@variableNamingConvention")]
+    pub variable_naming_convention: Option<String>,
+    #[serde(rename = "@numberOfEventIndicators")]
+    pub number_of_event_indicators: Option<u32>,
+    #[serde(rename = "CoSimulation")]
+    pub co_simulation: Option<CoSimulation>,
+    #[serde(rename = "ModelExchange")]
+    pub model_exchange: Option<ModelExchange>,
+    #[serde(rename = "UnitDefinitions", default)]
+    pub unit_definitions: UnitDefinitions,
+    #[serde(rename = "TypeDefinitions", default)]
+    pub type_definitions: TypeDefinitions,
+    #[serde(rename = "LogCategories", default)]
+    pub log_categories: LogCategories,
+    #[serde(rename = "DefaultExperiment")]
+    pub default_experiment: Option<DefaultExperiment>,
+    #[serde(rename = "ModelVariables", default)]
+    pub model_variables: ModelVariables,
+    #[serde(rename = "ModelStructure", default)]
+    pub model_structure: ModelStructure,
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+pub struct CoSimulation {
+    #[serde(rename = "@modelIdentifier")]
+    pub model_identifier: String,
+    #[serde(rename = "@needsExecutionTool", default)]
+    pub needs_execution_tool: bool,
+    #[serde(rename = "@canHandleVariableCommunicationStepSize", default)]
+    pub can_handle_variable_communication_step_size: bool,
+    #[serde(rename = "@canInterpolateInputs", default)]
+    pub can_interpolate_inputs: bool,
+    #[serde(rename = "@maxOutputDerivativeOrder", default)]
+    pub max_output_derivative_order: u32,
+    #[serde(rename = "@canRunAsynchronuously", default)]
+    pub can_run_asynchronuously: bool,
+    #[serde(rename = "@canBeInstantiatedOnlyOncePerProcess", default)]
+    pub can_be_instantiated_only_once_per_process: bool,
+    #[serde(rename = "@canNotUseMemoryManagementFunctions", default)]
+    pub can_not_use_memory_management_functions: bool,
+    #[serde(rename = "@canGetAndSetFMUstate", default)]
+    pub can_get_and_set_fmu_state: bool,
+    #[serde(rename = "@canSerializeFMUstate", default)]
+    pub can_serialize_fmu_state: bool,
+    #[serde(rename = "@providesDirectionalDerivative", default)]
+    pub provides_directional_derivative: bool,
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+pub struct ModelExchange {
+    #[serde(rename = "@modelIdentifier")]
+    pub model_identifier: String,
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+pub struct UnitDefinitions {
+    #[serde(rename = "Unit", default)]
+    pub units: Vec<Unit>,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+pub struct Unit {
+    #[serde(rename = "@name")]
+    pub name: String,
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+pub struct TypeDefinitions {
+    #[serde(rename = "SimpleType", default)]
+    pub simple_types: Vec<SimpleType>,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+pub struct SimpleType {
+    #[serde(rename = "@name")]
+    pub name: String,
+    #[serde(rename = "@description")]
+    pub description: Option<String>,
+    #[serde(rename = "Real")]
+    pub real: Option<RealAttributes>,
+    #[serde(rename = "Integer")]
+    pub integer: Option<IntegerAttributes>,
+    #[serde(rename = "Boolean")]
+    pub boolean: Option<Empty>,
+    #[serde(rename = "String")]
+    pub string: Option<Empty>,
+    #[serde(rename = "Enumeration")]
+    pub enumeration: Option<EnumerationType>,
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+pub struct Empty {}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+pub struct EnumerationType {
+    #[serde(rename = "Item", default)]
+    pub items: Vec<EnumerationItem>,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+pub struct EnumerationItem {
+    #[serde(rename = "@name")]
+    pub name: String,
+    #[serde(rename = "@value")]
+    pub value: i32,
+    #[serde(rename = "@description")]
+    pub description: Option<String>,
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+pub struct LogCategories {
+    #[serde(rename = "Category", default)]
+    pub categories: Vec<Category>,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+pub struct Category {
+    #[serde(rename = "@name")]
+    pub name: String,
+    #[serde(rename = "@description")]
+    pub description: Option<String>,
+}
+
+#[derive(Clone, Copy, Debug, Default, Deserialize)]
+pub struct DefaultExperiment {
+    #[serde(rename = "@startTime")]
+    pub start_time: Option<f64>,
+    #[serde(rename = "@stopTime")]
+    pub stop_time: Option<f64>,
+    #[serde(rename = "@tolerance")]
+    pub tolerance: Option<f64>,
+    #[serde(rename = "@stepSize")]
+    pub step_size: Option<f64>,
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+pub struct ModelVariables {
+    #[serde(rename = "ScalarVariable", default)]
+    pub variables: Vec<ScalarVariable>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    Input,
+    Output,
+    Local,
+    Independent,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub enum Variability {
+    Constant,
+    Fixed,
+    Tunable,
+    Discrete,
+    Continuous,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "camelCase")]
+pub enum Initial {
+    Exact,
+    Approx,
+    Calculated,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+pub struct ScalarVariable {
+    #[serde(rename = "@name")]
+    pub name: String,
+    #[serde(rename = "@valueReference")]
+    pub value_reference: u32,
+    #[serde(rename = "@description")]
+    pub description: Option<String>,
+    #[serde(rename = "@causality", default = "default_causality")]
+    pub causality: Causality,
+    #[serde(rename = "@variability", default = "default_variability")]
+    pub variability: Variability,
+    #[serde(rename = "@initial")]
+    pub initial: Option<Initial>,
+    #[serde(rename = "Real")]
+    pub real: Option<RealAttributes>,
+    #[serde(rename = "Integer")]
+    pub integer: Option<IntegerAttributes>,
+    #[serde(rename = "Boolean")]
+    pub boolean: Option<BooleanAttributes>,
+    #[serde(rename = "String")]
+    pub string: Option<StringAttributes>,
+    #[serde(rename = "Enumeration")]
+    pub enumeration: Option<IntegerAttributes>,
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+pub struct RealAttributes {
+    #[serde(rename = "@declaredType")]
+    pub declared_type: Option<String>,
+    #[serde(rename = "@quantity")]
+    pub quantity: Option<String>,
+    #[serde(rename = "@unit")]
+    pub unit: Option<String>,
+    #[serde(rename = "@min")]
+    pub min: Option<f64>,
+    #[serde(rename = "@max")]
+    pub max: Option<f64>,
+    #[serde(rename = "@nominal")]
+    pub nominal: Option<f64>,
+    #[serde(rename = "@start")]
+    pub start: Option<f64>,
+    #[serde(rename = "@derivative")]
+    pub derivative: Option<u32>,
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+pub struct IntegerAttributes {
+    #[serde(rename = "@declaredType")]
+    pub declared_type: Option<String>,
+    #[serde(rename = "@quantity")]
+    pub quantity: Option<String>,
+    #[serde(rename = "@min")]
+    pub min: Option<i32>,
+    #[serde(rename = "@max")]
+    pub max: Option<i32>,
+    #[serde(rename = "@start")]
+    pub start: Option<i32>,
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+pub struct BooleanAttributes {
+    #[serde(rename = "@declaredType")]
+    pub declared_type: Option<String>,
+    #[serde(rename = "@start")]
+    pub start: Option<bool>,
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+pub struct StringAttributes {
+    #[serde(rename = "@declaredType")]
+    pub declared_type: Option<String>,
+    #[serde(rename = "@start")]
+    pub start: Option<String>,
+}
+
+/// The base type of a variable: which `fmi2Get*`/`fmi2Set*` family reaches it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum VariableType {
+    Real,
+    Integer,
+    Boolean,
+    String,
+    Enumeration,
+}
+
+impl VariableType {
+    pub fn name(self) -> &'static str {
+        match self {
+            VariableType::Real => "Real",
+            VariableType::Integer => "Integer",
+            VariableType::Boolean => "Boolean",
+            VariableType::String => "String",
+            VariableType::Enumeration => "Enumeration",
+        }
+    }
+
+    /// Integer and Enumeration share `fmi2GetInteger`/`fmi2SetInteger`.
+    pub fn is_integer_like(self) -> bool {
+        matches!(self, VariableType::Integer | VariableType::Enumeration)
+    }
+}
+
+/// A start value in its own type.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Value {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+    String(String),
+}
+
+impl std::fmt::Display for Value {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Value::Real(x) => write!(f, "{x}"),
+            Value::Integer(i) => write!(f, "{i}"),
+            Value::Boolean(b) => write!(f, "{b}"),
+            Value::String(s) => write!(f, "{s:?}"),
+        }
+    }
+}
+
+impl ScalarVariable {
+    /// The type element; `None` when the variable has none (or several), which
+    /// [`super::validate`] reports.
+    pub fn variable_type(&self) -> Option<VariableType> {
+        let kinds = [
+            (self.real.is_some(), VariableType::Real),
+            (self.integer.is_some(), VariableType::Integer),
+            (self.boolean.is_some(), VariableType::Boolean),
+            (self.string.is_some(), VariableType::String),
+            (self.enumeration.is_some(), VariableType::Enumeration),
+        ];
+        let mut present = kinds.iter().filter(|(p, _)| *p).map(|(_, k)| *k);
+        match (present.next(), present.next()) {
+            (Some(k), None) => Some(k),
+            _ => None,
+        }
+    }
+
+    pub fn start(&self) -> Option<Value> {
+        if let Some(r) = &self.real {
+            return r.start.map(Value::Real);
+        }
+        if let Some(i) = self.integer.as_ref().or(self.enumeration.as_ref()) {
+            return i.start.map(Value::Integer);
+        }
+        if let Some(b) = &self.boolean {
+            return b.start.map(Value::Boolean);
+        }
+        self.string.as_ref().and_then(|s| s.start.clone().map(Value::String))
+    }
+
+    pub fn unit(&self) -> Option<&str> {
+        self.real.as_ref().and_then(|r| r.unit.as_deref())
+    }
+
+    pub fn declared_type(&self) -> Option<&str> {
+        let r = self.real.as_ref().and_then(|r| r.declared_type.as_deref());
+        let i = self.integer.as_ref().or(self.enumeration.as_ref()).and_then(|i| i.declared_type.as_deref());
+        let b = self.boolean.as_ref().and_then(|b| b.declared_type.as_deref());
+        let s = self.string.as_ref().and_then(|s| s.declared_type.as_deref());
+        r.or(i).or(b).or(s)
+    }
+
+    /// `initial` as the standard defaults it from causality and variability (Table of
+    /// FMI 2.0 §2.2.7) when the attribute is absent.
+    pub fn effective_initial(&self) -> Option<Initial> {
+        if self.initial.is_some() {
+            return self.initial;
+        }
+        use Causality::*;
+        use Variability::*;
+        match (self.causality, self.variability) {
+            (Parameter, _) | (_, Constant) => Some(Initial::Exact),
+            (CalculatedParameter, _) | (Output, _) | (Local, _) => Some(Initial::Calculated),
+            _ => None,
+        }
+    }
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+pub struct ModelStructure {
+    #[serde(rename = "Outputs", default)]
+    pub outputs: UnknownList,
+    #[serde(rename = "Derivatives", default)]
+    pub derivatives: UnknownList,
+    #[serde(rename = "InitialUnknowns", default)]
+    pub initial_unknowns: UnknownList,
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+pub struct UnknownList {
+    #[serde(rename = "Unknown", default)]
+    pub unknowns: Vec<Unknown>,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+pub struct Unknown {
+    /// 1-based index into ModelVariables.
+    #[serde(rename = "@index")]
+    pub index: usize,
+    /// Space-separated 1-based indices; absent means "depends on every known".
+    #[serde(rename = "@dependencies")]
+    pub dependencies: Option<String>,
+    #[serde(rename = "@dependenciesKind")]
+    pub dependencies_kind: Option<String>,
+}
+
+impl Unknown {
+    /// `None` when the attribute is absent (depends on all knowns); `Err` names a token
+    /// that is not an index.
+    pub fn dependency_indices(&self) -> Result<Option<Vec<usize>>, String> {
+        match &self.dependencies {
+            None => Ok(None),
+            Some(text) => text
+                .split_whitespace()
+                .map(|t| t.parse::<usize>().map_err(|_| format!("dependency {t:?} of Unknown {} is not an index", self.index)))
+                .collect::<Result<Vec<_>, _>>()
+                .map(Some),
+        }
+    }
+}
+
+impl ModelDescription {
+    pub fn parse(xml: &str) -> Result<ModelDescription, String> {
+        quick_xml::de::from_str(xml).map_err(|e| e.to_string())
+    }
+
+    pub fn variable(&self, name: &str) -> Option<&ScalarVariable> {
+        self.model_variables.variables.iter().find(|v| v.name == name)
+    }
+
+    pub fn variables(&self) -> &[ScalarVariable] {
+        &self.model_variables.variables
+    }
+
+    pub fn simple_type(&self, name: &str) -> Option<&SimpleType> {
+        self.type_definitions.simple_types.iter().find(|t| t.name == name)
+    }
+
+    /// Names of the inputs an output depends on directly (feedthrough), from
+    /// ModelStructure/Outputs. An output the structure omits or whose `dependencies` is
+    /// absent depends on every input, as the standard says.
+    pub fn output_input_dependencies(&self, output: &str) -> Vec<&str> {
+        let vars = self.variables();
+        let inputs = || vars.iter().filter(|v| v.causality == Causality::Input).map(|v| v.name.as_str()).collect::<Vec<_>>();
+        let Some(position) = vars.iter().position(|v| v.name == output) else { return Vec::new() };
+        let Some(unknown) = self.model_structure.outputs.unknowns.iter().find(|u| u.index == position + 1) else { return inputs() };
+        match unknown.dependency_indices() {
+            Ok(Some(indices)) => indices
+                .iter()
+                .filter_map(|&i| vars.get(i.wrapping_sub(1)))
+                .filter(|v| v.causality == Causality::Input)
+                .map(|v| v.name.as_str())
+                .collect(),
+            _ => inputs(),
+        }
+    }
+}

@@ -1,0 +1,600 @@
+//! The master algorithm: instantiates the components of a [`SystemSpec`], checks and
+//! resolves its connections, sets its parameters, and steps the system with fixed-step
+//! Jacobi or Gauss-Seidel.
+//!
+//! Choices a user should know:
+//! - **Initial values propagate.** After initialization the connected inputs receive the
+//!   components' initial outputs (in Gauss-Seidel order, so feedthrough chains settle)
+//!   before the first step. `zero_initial_connectors` instead starts every connection at
+//!   0, as fmpy's `simulate_ssp` does, for cross-checks against it.
+//! - **Time** is `start + k·h`, never accumulated; the last step is shortened when the
+//!   stop time is not a multiple of `h` (only for FMUs that can vary their step).
+//! - **Algebraic loops** (a cycle of direct feedthrough, from each FMU's
+//!   ModelStructure; an output without `dependencies` depends on every input) are refused
+//!   with the cycle spelled out, for both algorithms.
+//! - **Discard**: when an FMU discards a step and reports `fmi2Terminated`, the run stops
+//!   there cleanly and says so; a discard without termination is an error, because a
+//!   fixed-step master cannot retry a smaller step.
+
+mod results;
+pub mod schedule;
+
+use std::collections::HashMap;
+use std::path::Path;
+use std::sync::Arc;
+
+pub use results::CsvResults;
+
+use crate::fmi2::binding::{DISCARD, OK, WARNING};
+use crate::fmi2::Instance;
+use crate::fmu::model_description::Initial;
+use crate::fmu::{Causality, Fmu, ScalarVariable, Variability, VariableType};
+use crate::ssp::{ParameterValue, SystemSpec};
+use crate::Error;
+use schedule::{Edge, Feedthrough};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Algorithm {
+    Jacobi,
+    GaussSeidel,
+}
+
+impl std::str::FromStr for Algorithm {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.to_ascii_lowercase().replace(['-', '_'], "").as_str() {
+            "jacobi" => Ok(Algorithm::Jacobi),
+            "gaussseidel" | "gs" => Ok(Algorithm::GaussSeidel),
+            _ => Err(format!("unknown algorithm {s:?}: jacobi or gauss-seidel")),
+        }
+    }
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct Options {
+    pub start_time: Option<f64>,
+    pub stop_time: Option<f64>,
+    pub step_size: Option<f64>,
+    pub algorithm: Option<Algorithm>,
+    /// Record every this many seconds (a multiple of the step); default every step.
+    pub output_interval: Option<f64>,
+    /// `component.variable` columns; default every output of every component.
+    pub columns: Option<Vec<String>>,
+    /// Start every connection at 0 instead of the initial outputs (fmpy's behaviour).
+    pub zero_initial_connectors: bool,
+    /// `loggingOn` for every instance; FMU debug messages are then printed.
+    pub logging_on: bool,
+}
+
+/// How a run ended.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Outcome {
+    pub steps: usize,
+    pub rows: usize,
+    pub end_time: f64,
+    /// `component at t` when an FMU ended the run with fmi2Discard + fmi2Terminated.
+    pub terminated_by: Option<String>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Bank {
+    Real,
+    Integer,
+    Boolean,
+}
+
+fn bank(kind: VariableType) -> Option<Bank> {
+    match kind {
+        VariableType::Real => Some(Bank::Real),
+        VariableType::Integer | VariableType::Enumeration => Some(Bank::Integer),
+        VariableType::Boolean => Some(Bank::Boolean),
+        VariableType::String => None,
+    }
+}
+
+/// Values moved through one get or set call per type.
+#[derive(Default)]
+struct Signals {
+    real_vr: Vec<u32>,
+    real: Vec<f64>,
+    integer_vr: Vec<u32>,
+    integer: Vec<i32>,
+    boolean_vr: Vec<u32>,
+    boolean: Vec<bool>,
+    slots: HashMap<String, (Bank, usize)>,
+}
+
+impl Signals {
+    fn slot(&mut self, name: &str, vr: u32, bank: Bank) -> (Bank, usize) {
+        if let Some(&s) = self.slots.get(name) {
+            return s;
+        }
+        let index = match bank {
+            Bank::Real => {
+                self.real_vr.push(vr);
+                self.real.push(0.0);
+                self.real.len() - 1
+            }
+            Bank::Integer => {
+                self.integer_vr.push(vr);
+                self.integer.push(0);
+                self.integer.len() - 1
+            }
+            Bank::Boolean => {
+                self.boolean_vr.push(vr);
+                self.boolean.push(false);
+                self.boolean.len() - 1
+            }
+        };
+        self.slots.insert(name.to_owned(), (bank, index));
+        (bank, index)
+    }
+
+    fn get(&self, (bank, i): (Bank, usize)) -> f64 {
+        match bank {
+            Bank::Real => self.real[i],
+            Bank::Integer => self.integer[i] as f64,
+            Bank::Boolean => self.boolean[i] as u8 as f64,
+        }
+    }
+
+    fn fetch(&mut self, inst: &mut Instance) -> Result<(), Error> {
+        if !self.real_vr.is_empty() {
+            let (vr, out) = (&self.real_vr, &mut self.real);
+            inst.call("fmi2GetReal", |i| i.get_real(vr, out))?;
+        }
+        if !self.integer_vr.is_empty() {
+            let (vr, out) = (&self.integer_vr, &mut self.integer);
+            inst.call("fmi2GetInteger", |i| i.get_integer(vr, out))?;
+        }
+        if !self.boolean_vr.is_empty() {
+            let (vr, out) = (&self.boolean_vr, &mut self.boolean);
+            inst.call("fmi2GetBoolean", |i| i.get_boolean(vr, out))?;
+        }
+        Ok(())
+    }
+
+    fn push(&self, inst: &mut Instance) -> Result<(), Error> {
+        if !self.real_vr.is_empty() {
+            inst.call("fmi2SetReal", |i| i.set_real(&self.real_vr, &self.real))?;
+        }
+        if !self.integer_vr.is_empty() {
+            inst.call("fmi2SetInteger", |i| i.set_integer(&self.integer_vr, &self.integer))?;
+        }
+        if !self.boolean_vr.is_empty() {
+            inst.call("fmi2SetBoolean", |i| i.set_boolean(&self.boolean_vr, &self.boolean))?;
+        }
+        Ok(())
+    }
+}
+
+/// A component at run time.
+struct Unit {
+    name: String,
+    fmu: Arc<Fmu>,
+    instance: Instance,
+    outputs: Signals,
+    inputs: Signals,
+    /// Links that end at this unit.
+    links: Vec<Link>,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Link {
+    from: usize,
+    from_slot: (Bank, usize),
+    to_slot: (Bank, usize),
+    factor: f64,
+    offset: f64,
+}
+
+/// A system instantiated and initialized, ready to step.
+pub struct Simulation {
+    pub name: String,
+    units: Vec<Unit>,
+    order: Vec<usize>,
+    algorithm: Algorithm,
+    start: f64,
+    stop: f64,
+    step: f64,
+    record_every: usize,
+    columns: Vec<(usize, (Bank, usize))>,
+    column_names: Vec<String>,
+    zero_first_step: bool,
+}
+
+fn system_error(spec: &SystemSpec, reason: impl Into<String>) -> Error {
+    Error::System { system: spec.file.display().to_string(), reason: reason.into() }
+}
+
+fn kind_of(spec: &SystemSpec, component: &str, v: &ScalarVariable) -> Result<VariableType, Error> {
+    v.variable_type().ok_or_else(|| system_error(spec, format!("{component}.{} has no type element", v.name)))
+}
+
+/// Converts a bound value into the variable's type, or says why it cannot.
+fn convert(fmu: &Fmu, v: &ScalarVariable, kind: VariableType, value: &ParameterValue) -> Result<crate::fmu::Value, String> {
+    use crate::fmu::Value as V;
+    use ParameterValue as P;
+    let enum_item = |name: &str| -> Result<i32, String> {
+        let declared = v.declared_type().unwrap_or("");
+        let items = fmu.description.simple_type(declared).and_then(|t| t.enumeration.as_ref()).map(|e| e.items.as_slice()).unwrap_or(&[]);
+        if let Some(item) = items.iter().find(|i| i.name == name) {
+            return Ok(item.value);
+        }
+        name.trim().parse::<i32>().map_err(|_| {
+            format!("{name:?} is not an item of {declared} ({})", items.iter().map(|i| i.name.as_str()).collect::<Vec<_>>().join(", "))
+        })
+    };
+    let parse_bool = |t: &str| match t.trim() {
+        "true" | "1" => Ok(true),
+        "false" | "0" => Ok(false),
+        other => Err(format!("{other:?} is not a Boolean (true, false, 1, 0)")),
+    };
+    match (kind, value) {
+        (VariableType::Real, P::Real(x)) => Ok(V::Real(*x)),
+        (VariableType::Real, P::Integer(i)) => Ok(V::Real(*i as f64)),
+        (VariableType::Real, P::Text(t)) => t.trim().parse::<f64>().map(V::Real).map_err(|_| format!("{t:?} is not a Real")),
+        (VariableType::Integer, P::Integer(i)) => Ok(V::Integer(*i)),
+        (VariableType::Integer, P::Text(t)) => t.trim().parse::<i32>().map(V::Integer).map_err(|_| format!("{t:?} is not an Integer")),
+        (VariableType::Enumeration, P::Integer(i)) => Ok(V::Integer(*i)),
+        (VariableType::Enumeration, P::Enumeration(t) | P::Text(t)) => enum_item(t).map(V::Integer),
+        (VariableType::Boolean, P::Boolean(b)) => Ok(V::Boolean(*b)),
+        (VariableType::Boolean, P::Text(t)) => parse_bool(t).map(V::Boolean),
+        (VariableType::String, P::String(s) | P::Text(s)) => Ok(V::String(s.clone())),
+        (kind, value) => Err(format!("the variable is {} but the binding gives {value:?}", kind.name())),
+    }
+}
+
+fn settable(v: &ScalarVariable) -> bool {
+    v.variability != Variability::Constant
+        && (v.causality == Causality::Input || matches!(v.effective_initial(), Some(Initial::Exact | Initial::Approx)))
+}
+
+impl Simulation {
+    /// Loads every FMU, checks the connections, instantiates, sets parameters and
+    /// initializes. Nothing is written anywhere.
+    pub fn new(spec: &SystemSpec, options: &Options) -> Result<Simulation, Error> {
+        // Load and check everything before the first instance exists.
+        let mut fmus: Vec<Arc<Fmu>> = Vec::new();
+        for c in &spec.components {
+            let fmu = Fmu::open(&c.source)?;
+            fmu.binary()?;
+            for (connector, kind) in &c.connectors {
+                let v = fmu.variable(connector).ok_or_else(|| system_error(spec, format!("connector {}.{connector}: {} has no variable {connector:?}", c.name, fmu.source.display())))?;
+                let expected = match v.causality {
+                    Causality::Input => "input",
+                    Causality::Output => "output",
+                    Causality::Parameter => "parameter",
+                    Causality::CalculatedParameter => "calculatedParameter",
+                    _ => "",
+                };
+                if kind != expected && !(kind == "inout" && matches!(v.causality, Causality::Input | Causality::Output)) {
+                    return Err(system_error(spec, format!("connector {}.{connector} is declared {kind} but the variable's causality is {:?}", c.name, v.causality)));
+                }
+            }
+            fmus.push(Arc::new(fmu));
+        }
+        let names: Vec<String> = spec.components.iter().map(|c| c.name.clone()).collect();
+        let find = |name: &str| names.iter().position(|n| n == name);
+
+        // Connections: known variables, output → input, same type, one source per input.
+        let mut edges = Vec::new();
+        let mut resolved = Vec::new();
+        for c in &spec.connections {
+            let what = format!("connection {}.{} → {}.{}", c.from.0, c.from.1, c.to.0, c.to.1);
+            let from = find(&c.from.0).ok_or_else(|| system_error(spec, format!("{what}: no component {:?}", c.from.0)))?;
+            let to = find(&c.to.0).ok_or_else(|| system_error(spec, format!("{what}: no component {:?}", c.to.0)))?;
+            let vf = fmus[from].variable(&c.from.1).ok_or_else(|| system_error(spec, format!("{what}: {} has no variable {:?}", c.from.0, c.from.1)))?;
+            let vt = fmus[to].variable(&c.to.1).ok_or_else(|| system_error(spec, format!("{what}: {} has no variable {:?}", c.to.0, c.to.1)))?;
+            if vf.causality != Causality::Output {
+                return Err(system_error(spec, format!("{what}: the start {}.{} is {:?}, not an output", c.from.0, c.from.1, vf.causality)));
+            }
+            if vt.causality != Causality::Input {
+                return Err(system_error(spec, format!("{what}: the end {}.{} is {:?}, not an input", c.to.0, c.to.1, vt.causality)));
+            }
+            let (kf, kt) = (kind_of(spec, &c.from.0, vf)?, kind_of(spec, &c.to.0, vt)?);
+            let compatible = kf == kt || (kf.is_integer_like() && kt.is_integer_like());
+            if !compatible || bank(kf).is_none() {
+                return Err(system_error(spec, format!("{what}: type mismatch, {} → {}", kf.name(), kt.name())));
+            }
+            if (c.factor != 1.0 || c.offset != 0.0) && kf != VariableType::Real {
+                return Err(system_error(spec, format!("{what}: a LinearTransformation needs Real variables")));
+            }
+            if resolved.iter().any(|(_, t, vt2, _): &(usize, usize, String, _)| *t == to && *vt2 == c.to.1) {
+                return Err(system_error(spec, format!("{what}: input {}.{} is already connected", c.to.0, c.to.1)));
+            }
+            edges.push(Edge { from, from_output: c.from.1.clone(), to, to_input: c.to.1.clone() });
+            resolved.push((from, to, c.to.1.clone(), c));
+        }
+        let feedthrough: Feedthrough = fmus
+            .iter()
+            .map(|f| {
+                f.description
+                    .variables()
+                    .iter()
+                    .filter(|v| v.causality == Causality::Output)
+                    .map(|v| (v.name.clone(), f.description.output_input_dependencies(&v.name).into_iter().map(str::to_owned).collect()))
+                    .collect()
+            })
+            .collect();
+        if let Some(cycle) = schedule::algebraic_loop(&names, &edges, &feedthrough) {
+            return Err(system_error(spec, format!("algebraic loop (direct feedthrough all the way round): {cycle}")));
+        }
+        let order = schedule::gauss_seidel_order(names.len(), &edges, &feedthrough);
+
+        // Timing.
+        let default_experiment = |f: fn(&crate::fmu::model_description::DefaultExperiment) -> Option<f64>| {
+            fmus.iter().filter_map(|m| m.description.default_experiment.as_ref().and_then(f)).reduce(f64::min)
+        };
+        let start = options.start_time.or(spec.start_time).unwrap_or(0.0);
+        let stop = options
+            .stop_time
+            .or(spec.stop_time)
+            .or_else(|| if fmus.len() == 1 { fmus[0].description.default_experiment.and_then(|d| d.stop_time) } else { None })
+            .ok_or_else(|| system_error(spec, "no stop time: give --stop-time or a DefaultExperiment"))?;
+        let step = options
+            .step_size
+            .or(spec.step_size)
+            .or_else(|| default_experiment(|d| d.step_size))
+            .ok_or_else(|| system_error(spec, "no step size: give --step or a DefaultExperiment stepSize"))?;
+        if !(step.is_finite() && step > 0.0) || !(start.is_finite() && stop.is_finite()) || stop < start {
+            return Err(system_error(spec, format!("need 0 < step and start <= stop, got step {step}, start {start}, stop {stop}")));
+        }
+        let algorithm = match (options.algorithm, &spec.algorithm) {
+            (Some(a), _) => a,
+            (None, Some(a)) => a.parse().map_err(|e: String| system_error(spec, e))?,
+            (None, None) => Algorithm::Jacobi,
+        };
+        if options.zero_initial_connectors && algorithm != Algorithm::Jacobi {
+            return Err(system_error(spec, "zero initial connectors mimic fmpy's simulate_ssp, which is Jacobi; use the jacobi algorithm"));
+        }
+        let record_every = match options.output_interval {
+            None => 1,
+            Some(interval) => {
+                let m = (interval / step).round();
+                if !(m >= 1.0) || ((m * step - interval).abs() > 1e-9 * interval) {
+                    return Err(system_error(spec, format!("output interval {interval} s is not a multiple of the step {step} s")));
+                }
+                m as usize
+            }
+        };
+
+        // Instances, parameters, initialization.
+        let mut units = Vec::with_capacity(fmus.len());
+        for (name, fmu) in names.iter().zip(&fmus) {
+            let mut instance = fmu.instantiate(name, options.logging_on)?;
+            instance.call("fmi2SetupExperiment", |i| i.setup_experiment(start, Some(stop)))?;
+            units.push(Unit { name: name.clone(), fmu: fmu.clone(), instance, outputs: Signals::default(), inputs: Signals::default(), links: Vec::new() });
+        }
+        for p in &spec.parameters {
+            let Some(u) = find(&p.component) else {
+                return Err(system_error(spec, format!("parameter {}.{}: no component {:?}", p.component, p.variable, p.component)));
+            };
+            let unit = &mut units[u];
+            let what = format!("parameter {}.{}", p.component, p.variable);
+            let v = unit.fmu.variable(&p.variable).ok_or_else(|| system_error(spec, format!("{what}: {} has no such variable", unit.fmu.source.display())))?.clone();
+            if !settable(&v) {
+                return Err(system_error(spec, format!("{what}: a {:?} {:?} variable cannot be set", v.variability, v.causality)));
+            }
+            let kind = kind_of(spec, &p.component, &v)?;
+            let value = convert(&unit.fmu, &v, kind, &p.value).map_err(|e| system_error(spec, format!("{what}: {e}")))?;
+            let vr = [v.value_reference];
+            let inst = &mut unit.instance;
+            match value {
+                crate::fmu::Value::Real(x) => inst.call("fmi2SetReal", |i| i.set_real(&vr, &[x]))?,
+                crate::fmu::Value::Integer(n) => inst.call("fmi2SetInteger", |i| i.set_integer(&vr, &[n]))?,
+                crate::fmu::Value::Boolean(b) => inst.call("fmi2SetBoolean", |i| i.set_boolean(&vr, &[b]))?,
+                crate::fmu::Value::String(s) => inst.call("fmi2SetString", |i| i.set_string(&vr, &[&s]))?,
+            };
+        }
+
+        // Signals: every output is fetched; selected columns may add other variables.
+        for unit in &mut units {
+            for v in unit.fmu.description.variables().iter().filter(|v| v.causality == Causality::Output) {
+                if let Some(b) = v.variable_type().and_then(bank) {
+                    unit.outputs.slot(&v.name, v.value_reference, b);
+                }
+            }
+        }
+        for (from, to, input, c) in &resolved {
+            let vf = fmus[*from].variable(&c.from.1).expect("checked");
+            let vt = fmus[*to].variable(input).expect("checked");
+            let from_slot = units[*from].outputs.slot(&vf.name, vf.value_reference, bank(vf.variable_type().unwrap()).unwrap());
+            let to_slot = units[*to].inputs.slot(&vt.name, vt.value_reference, bank(vt.variable_type().unwrap()).unwrap());
+            units[*to].links.push(Link { from: *from, from_slot, to_slot, factor: c.factor, offset: c.offset });
+        }
+        let mut columns = Vec::new();
+        let mut column_names = Vec::new();
+        match &options.columns {
+            None => {
+                for (u, unit) in units.iter().enumerate() {
+                    for v in unit.fmu.description.variables() {
+                        if let Some(&slot) = unit.outputs.slots.get(&v.name) {
+                            columns.push((u, slot));
+                            column_names.push(format!("{}.{}", unit.name, v.name));
+                        }
+                    }
+                }
+            }
+            Some(selected) => {
+                for column in selected {
+                    let (c, var) = column.split_once('.').ok_or_else(|| system_error(spec, format!("column {column:?}: expected component.variable")))?;
+                    let u = find(c).ok_or_else(|| system_error(spec, format!("column {column:?}: no component {c:?}")))?;
+                    let v = units[u].fmu.variable(var).ok_or_else(|| system_error(spec, format!("column {column:?}: no variable {var:?}")))?.clone();
+                    let b = kind_of(spec, c, &v).ok().and_then(bank).ok_or_else(|| system_error(spec, format!("column {column:?}: String variables cannot be recorded")))?;
+                    let slot = units[u].outputs.slot(&v.name, v.value_reference, b);
+                    columns.push((u, slot));
+                    column_names.push(column.clone());
+                }
+            }
+        }
+
+        for unit in &mut units {
+            unit.instance.call("fmi2EnterInitializationMode", |i| i.enter_initialization_mode())?;
+        }
+        for unit in &mut units {
+            unit.instance.call("fmi2ExitInitializationMode", |i| i.exit_initialization_mode())?;
+        }
+        let mut sim = Simulation {
+            name: spec.name.clone(),
+            units,
+            order,
+            algorithm,
+            start,
+            stop,
+            step,
+            record_every,
+            columns,
+            column_names,
+            zero_first_step: options.zero_initial_connectors,
+        };
+        // Initial outputs, propagated along the Gauss-Seidel order.
+        for k in 0..sim.order.len() {
+            let u = sim.order[k];
+            if !sim.zero_first_step {
+                sim.gather(u);
+                let unit = &mut sim.units[u];
+                unit.inputs.push(&mut unit.instance)?;
+            }
+            let unit = &mut sim.units[u];
+            unit.outputs.fetch(&mut unit.instance)?;
+        }
+        Ok(sim)
+    }
+
+    pub fn column_names(&self) -> &[String] {
+        &self.column_names
+    }
+
+    pub fn step_size(&self) -> f64 {
+        self.step
+    }
+
+    pub fn algorithm(&self) -> Algorithm {
+        self.algorithm
+    }
+
+    /// Copies the current outputs along the links into unit `u`'s inputs.
+    fn gather(&mut self, u: usize) {
+        for k in 0..self.units[u].links.len() {
+            let link = self.units[u].links[k];
+            let value = self.units[link.from].outputs.get(link.from_slot);
+            let inputs = &mut self.units[u].inputs;
+            match link.to_slot {
+                (Bank::Real, i) => inputs.real[i] = value * link.factor + link.offset,
+                (Bank::Integer, i) => inputs.integer[i] = value as i32,
+                (Bank::Boolean, i) => inputs.boolean[i] = value != 0.0,
+            }
+        }
+    }
+
+    fn row(&self, values: &mut Vec<f64>) {
+        values.clear();
+        values.extend(self.columns.iter().map(|&(u, slot)| self.units[u].outputs.get(slot)));
+    }
+
+    /// Steps one unit; `Ok(false)` when it ended the simulation (Discard + Terminated).
+    fn step_unit(&mut self, u: usize, t: f64, h: f64) -> Result<bool, Error> {
+        let unit = &mut self.units[u];
+        let status = unit.instance.do_step(t, h);
+        if status == DISCARD {
+            let mut terminated = false;
+            let asked = unit.instance.get_boolean_status(3, &mut terminated);
+            if asked == OK && terminated {
+                return Ok(false);
+            }
+            return Err(Error::Call {
+                instance: unit.name.clone(),
+                call: "fmi2DoStep",
+                status: "fmi2Discard",
+                messages: vec![format!("the step from t = {t} was discarded without fmi2Terminated; a fixed-step master cannot retry a smaller step")],
+            });
+        }
+        if status != OK && status != WARNING {
+            unit.instance.check("fmi2DoStep", status)?;
+        }
+        Ok(true)
+    }
+
+    /// Runs to the stop time, handing each recorded row to `record(time, values)`.
+    pub fn run(&mut self, mut record: impl FnMut(f64, &[f64]) -> Result<(), Error>) -> Result<Outcome, Error> {
+        let span = self.stop - self.start;
+        let ratio = span / self.step;
+        let steps = if (ratio - ratio.round()).abs() <= 1e-9 * ratio.max(1.0) { ratio.round() } else { ratio.ceil() } as usize;
+        let mut values = Vec::with_capacity(self.columns.len());
+        self.row(&mut values);
+        record(self.start, &values)?;
+        let mut rows = 1;
+        let mut outcome = Outcome { steps: 0, rows: 0, end_time: self.start, terminated_by: None };
+        for k in 0..steps {
+            let t = self.start + k as f64 * self.step;
+            let t_next = if k + 1 == steps { self.stop } else { self.start + (k + 1) as f64 * self.step };
+            let h = if k + 1 == steps && (t_next - t - self.step).abs() > 1e-9 * self.step { t_next - t } else { self.step };
+            // With zero initial connectors the first Jacobi step sees the zeros the input
+            // buffers start with.
+            let zero = std::mem::take(&mut self.zero_first_step);
+            let mut ended = None;
+            match self.algorithm {
+                Algorithm::Jacobi => {
+                    for u in 0..self.units.len() {
+                        if !zero {
+                            self.gather(u);
+                        }
+                        let unit = &mut self.units[u];
+                        unit.inputs.push(&mut unit.instance)?;
+                    }
+                    for u in 0..self.units.len() {
+                        if !self.step_unit(u, t, h)? && ended.is_none() {
+                            ended = Some(u);
+                        }
+                    }
+                    for unit in &mut self.units {
+                        unit.outputs.fetch(&mut unit.instance)?;
+                    }
+                }
+                Algorithm::GaussSeidel => {
+                    for k in 0..self.order.len() {
+                        let u = self.order[k];
+                        self.gather(u);
+                        let unit = &mut self.units[u];
+                        unit.inputs.push(&mut unit.instance)?;
+                        if !self.step_unit(u, t, h)? {
+                            ended = Some(u);
+                            break;
+                        }
+                        let unit = &mut self.units[u];
+                        unit.outputs.fetch(&mut unit.instance)?;
+                    }
+                }
+            }
+            if let Some(u) = ended {
+                let name = &self.units[u].name;
+                eprintln!("[{}] ended the simulation: fmi2Discard with fmi2Terminated in the step from t = {t}", name);
+                outcome.terminated_by = Some(format!("{name} at t = {t}"));
+                outcome.end_time = t;
+                break;
+            }
+            outcome.steps = k + 1;
+            outcome.end_time = t_next;
+            if (k + 1) % self.record_every == 0 || k + 1 == steps {
+                self.row(&mut values);
+                record(t_next, &values)?;
+                rows += 1;
+            }
+        }
+        outcome.rows = rows;
+        for unit in &mut self.units {
+            unit.instance.call("fmi2Terminate", |i| i.terminate())?;
+        }
+        Ok(outcome)
+    }
+}
+
+/// Simulates `spec` into the CSV file `output` (complete or not at all).
+pub fn simulate_to_csv(spec: &SystemSpec, options: &Options, output: &Path) -> Result<Outcome, Error> {
+    let mut sim = Simulation::new(spec, options)?;
+    let mut csv = CsvResults::create(output, sim.column_names())?;
+    let outcome = sim.run(|t, values| csv.row(t, values))?;
+    csv.finish()?;
+    Ok(outcome)
+}

@@ -1,0 +1,54 @@
+//! CSV results written beside their final name and renamed when complete, so a run that
+//! fails leaves either no file or the previous complete one, never a partial file that
+//! looks finished.
+
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use tempfile::NamedTempFile;
+
+use crate::Error;
+
+pub struct CsvResults {
+    target: PathBuf,
+    writer: csv::Writer<BufWriter<NamedTempFile>>,
+    record: Vec<String>,
+}
+
+impl CsvResults {
+    /// Starts `target` with a `time` column and `columns`.
+    pub fn create(target: &Path, columns: &[String]) -> Result<CsvResults, Error> {
+        let dir = match target.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let partial = tempfile::Builder::new().prefix(&format!(".{name}.")).suffix(".partial").tempfile_in(dir)?;
+        let mut writer = csv::Writer::from_writer(BufWriter::new(partial));
+        writer.write_record(std::iter::once("time").chain(columns.iter().map(String::as_str))).map_err(csv_error)?;
+        Ok(CsvResults { target: target.to_owned(), writer, record: Vec::with_capacity(columns.len() + 1) })
+    }
+
+    /// One row; values print in Rust's shortest round-trip form, so a reader gets the
+    /// exact f64 back.
+    pub fn row(&mut self, time: f64, values: &[f64]) -> Result<(), Error> {
+        self.record.clear();
+        self.record.push(time.to_string());
+        self.record.extend(values.iter().map(f64::to_string));
+        self.writer.write_record(&self.record).map_err(csv_error)
+    }
+
+    /// Flushes and renames the file into place.
+    pub fn finish(self) -> Result<PathBuf, Error> {
+        let buffered = self.writer.into_inner().map_err(|e| Error::Io(std::io::Error::other(e.to_string())))?;
+        let mut file = buffered.into_inner().map_err(|e| Error::Io(e.into_error()))?;
+        file.flush()?;
+        file.as_file().sync_all()?;
+        file.persist(&self.target).map_err(|e| Error::Io(e.error))?;
+        Ok(self.target)
+    }
+}
+
+fn csv_error(e: csv::Error) -> Error {
+    Error::Io(std::io::Error::other(e.to_string()))
+}
