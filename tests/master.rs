@@ -1,0 +1,307 @@
+//! The SSP master on the packaged FMUs and scenarios of `dist/` and `scenarios/`: it
+//! reproduces the in-process coupled run, and every broken input ends in an error that
+//! names the problem and writes no result.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use tunnel_cosim::fmu::{archive, Fmu};
+use tunnel_cosim::master::{self, Algorithm, Options, Simulation};
+use tunnel_cosim::paper_system::{self, Binaries, Scenario};
+use tunnel_cosim::ssp::SystemSpec;
+use tunnel_cosim::Error;
+
+fn root() -> PathBuf {
+    tunnel_cosim::workspace_root()
+}
+
+fn dist(model: &str) -> PathBuf {
+    let p = root().join("dist").join(format!("{model}.fmu"));
+    assert!(p.is_file(), "{} is missing: run `cargo run --release -p fmu-pack` first (tools/test does)", p.display());
+    p
+}
+
+fn scenario(name: &str) -> PathBuf {
+    let p = root().join("scenarios").join(format!("{name}.ssp"));
+    assert!(p.is_file(), "{} is missing: run `cargo run --release -p fmu-pack` first", p.display());
+    p
+}
+
+/// Runs a system in memory: column names and rows (time first).
+fn run(spec: &SystemSpec, options: &Options) -> Result<(Vec<String>, Vec<Vec<f64>>), Error> {
+    let mut sim = Simulation::new(spec, options)?;
+    let names = sim.column_names().to_vec();
+    let mut rows = Vec::new();
+    sim.run(|t, values| {
+        rows.push(std::iter::once(t).chain(values.iter().copied()).collect());
+        Ok(())
+    })?;
+    Ok((names, rows))
+}
+
+fn column(names: &[String], rows: &[Vec<f64>], name: &str) -> Vec<f64> {
+    let i = names.iter().position(|n| n == name).unwrap_or_else(|| panic!("no column {name}")) + 1;
+    rows.iter().map(|r| r[i]).collect()
+}
+
+#[test]
+fn master_closed_loop_equals_the_in_process_coupled_run() {
+    let mut spec = SystemSpec::load(&scenario("straight")).unwrap();
+    spec.override_parameter("robot.y0=0.3").unwrap();
+    spec.override_parameter("robot.theta0=0.2").unwrap();
+    let (names, rows) = run(&spec, &Options { stop_time: Some(30.0), ..Options::default() }).unwrap();
+
+    let target = root().join("target/release");
+    let reference = paper_system::run(
+        &Binaries::from_target(&target, &root()).unwrap(),
+        &Scenario { route: "straight".into(), interference: 3, scene: 1, seed: 1, stop_time: 30.0, start: Some((0.0, 0.3, 0.2)), ..Scenario::default() },
+    )
+    .unwrap();
+    assert!(reference.len() > 2000, "the reference run is long enough to say something");
+    let (x, y, heading, kd) = (
+        column(&names, &rows, "robot.x"),
+        column(&names, &rows, "robot.y"),
+        column(&names, &rows, "controller.heading_error"),
+        column(&names, &rows, "controller.kd"),
+    );
+    for (k, s) in reference.iter().enumerate() {
+        assert_eq!(rows[k][0], s.t, "time of row {k}");
+        assert_eq!((x[k], y[k], heading[k], kd[k]), (s.x, s.y, s.heading_error, s.kd), "row {k} at t = {}", s.t);
+    }
+}
+
+#[test]
+fn gauss_seidel_and_jacobi_both_track_the_route() {
+    let spec = SystemSpec::load(&scenario("curve")).unwrap();
+    for algorithm in [Algorithm::Jacobi, Algorithm::GaussSeidel] {
+        let (names, rows) = run(&spec, &Options { algorithm: Some(algorithm), ..Options::default() }).unwrap();
+        let finished = column(&names, &rows, "controller.finished");
+        assert_eq!(*finished.last().unwrap(), 1.0, "{algorithm:?}: the curve route finishes");
+        let (x, y) = (column(&names, &rows, "robot.x"), column(&names, &rows, "robot.y"));
+        let end = (x.last().unwrap() - 10.0).hypot(y.last().unwrap() - 10.0);
+        assert!(end < 0.01, "{algorithm:?}: ends {end} m from (10, 10)");
+    }
+}
+
+#[test]
+fn parameters_from_the_command_line_win_over_the_system_file() {
+    let mut spec = SystemSpec::load(&scenario("straight")).unwrap();
+    spec.override_parameter("controller.fnn_enabled=false").unwrap();
+    spec.override_parameter("terrain.interference=none").unwrap();
+    let options = Options { stop_time: Some(5.0), columns: Some(vec!["controller.kd".into(), "terrain.slip_left".into()]), ..Options::default() };
+    let (names, rows) = run(&spec, &options).unwrap();
+    assert_eq!(names, ["controller.kd", "terrain.slip_left"]);
+    assert!(rows.iter().all(|r| r[1] == 0.55), "fixed PID keeps Kd");
+    assert!(rows.iter().all(|r| r[2] == rows[0][2]), "no interference: the scene's constant base slip");
+    let file_as_written = run(&SystemSpec::load(&scenario("straight")).unwrap(), &options).unwrap().1;
+    assert!(file_as_written.iter().any(|r| r[2] != file_as_written[0][2]), "the file's continuous interference varies the slip");
+    assert!(file_as_written.iter().any(|r| r[1] != 0.55), "the file's FNN corrects Kd");
+
+    for (bad, expected) in [
+        ("terrain.interference=sometimes", "not an item of Interference"),
+        ("controller.fnn_enabled=maybe", "not a Boolean"),
+        ("robot.x=1", "cannot be set"),
+        ("robot.no_such=1", "no such variable"),
+    ] {
+        let mut spec = SystemSpec::load(&scenario("straight")).unwrap();
+        spec.override_parameter(bad).unwrap();
+        let e = Simulation::new(&spec, &options).err().unwrap_or_else(|| panic!("{bad} accepted")).to_string();
+        assert!(e.contains(expected), "{bad}: {e}");
+    }
+}
+
+#[test]
+fn output_interval_and_csv_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run.csv");
+    let spec = SystemSpec::load(&scenario("straight")).unwrap();
+    let outcome = master::simulate_to_csv(&spec, &Options { stop_time: Some(2.0), output_interval: Some(0.5), ..Options::default() }, &out).unwrap();
+    assert_eq!((outcome.steps, outcome.rows, outcome.end_time), (200, 5, 2.0));
+    let text = std::fs::read_to_string(&out).unwrap();
+    let times: Vec<&str> = text.lines().skip(1).map(|l| l.split(',').next().unwrap()).collect();
+    assert_eq!(times, ["0", "0.5", "1", "1.5", "2"]);
+    assert!(text.starts_with("time,controller.u_left,"));
+    let leftovers: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(leftovers.len(), 1, "only the result file: {leftovers:?}");
+}
+
+#[test]
+fn an_ssd_beside_its_fmus_runs_like_the_ssp() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("resources")).unwrap();
+    for m in ["FnnPidController", "TrackedRobot", "Terrain"] {
+        std::fs::copy(dist(m), dir.path().join(format!("resources/{m}.fmu"))).unwrap();
+    }
+    std::fs::copy(root().join("scenarios/straight.ssd"), dir.path().join("straight.ssd")).unwrap();
+    let options = Options { stop_time: Some(3.0), ..Options::default() };
+    let from_ssd = run(&SystemSpec::load(&dir.path().join("straight.ssd")).unwrap(), &options).unwrap();
+    let from_ssp = run(&SystemSpec::load(&scenario("straight")).unwrap(), &options).unwrap();
+    assert_eq!(from_ssd, from_ssp);
+}
+
+#[test]
+fn a_single_fmu_is_a_system_of_one() {
+    let mut spec = SystemSpec::load(&dist("TrackedRobot")).unwrap();
+    spec.override_parameter("u_left=0.5").unwrap();
+    spec.override_parameter("u_right=0.5").unwrap();
+    let (names, rows) = run(&spec, &Options { stop_time: Some(2.0), step_size: Some(0.01), ..Options::default() }).unwrap();
+    // The component takes the file's name.
+    let v = column(&names, &rows, "TrackedRobot.v");
+    let x = column(&names, &rows, "TrackedRobot.x");
+    // First-order lag to 0.75 m/s with T_m = 0.1 s: x(t) = v∞ (t − T (1 − e^{−t/T})).
+    let expected = 0.75 * (2.0 - 0.1 * (1.0 - (-20.0f64).exp()));
+    assert!((v.last().unwrap() - 0.75).abs() < 1e-6);
+    assert!((x.last().unwrap() - expected).abs() < 1e-6, "x(2) = {}, expected {expected}", x.last().unwrap());
+}
+
+// ---- broken inputs ----------------------------------------------------------------
+
+/// Writes a zip archive of `(name, bytes)` entries.
+fn zip_file(path: &Path, entries: &[(&str, &[u8])]) {
+    let mut zip = zip::ZipWriter::new(std::fs::File::create(path).unwrap());
+    for (name, bytes) in entries {
+        zip.start_file(*name, zip::write::SimpleFileOptions::default()).unwrap();
+        zip.write_all(bytes).unwrap();
+    }
+    zip.finish().unwrap();
+}
+
+fn robot_xml() -> String {
+    std::fs::read_to_string(root().join("modelDescription/TrackedRobot.xml")).unwrap()
+}
+
+fn robot_so() -> Vec<u8> {
+    std::fs::read(root().join("target/release/libtracked_robot_fmu.so")).unwrap()
+}
+
+fn open_error(path: &Path) -> String {
+    let e = match Fmu::open(path) {
+        Err(e) => e,
+        Ok(fmu) => fmu.binary().err().expect("the FMU should be refused"),
+    };
+    e.to_string()
+}
+
+/// A system of the given FMU (robot) and our controller, with `connections`; simulating
+/// it must fail with `expected` and write no result file.
+fn assert_system_refused(robot_fmu: &Path, connections: &str, extra_connectors: &str, expected: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let ssd = format!(
+        r#"<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription version="1.0" name="broken" xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription">
+  <ssd:System name="broken">
+    <ssd:Elements>
+      <ssd:Component name="controller" source="{}"><ssd:Connectors>{extra_connectors}</ssd:Connectors></ssd:Component>
+      <ssd:Component name="robot" source="{}"/>
+    </ssd:Elements>
+    <ssd:Connections>{connections}</ssd:Connections>
+  </ssd:System>
+  <ssd:DefaultExperiment startTime="0" stopTime="1"/>
+</ssd:SystemStructureDescription>"#,
+        dist("FnnPidController").display(),
+        robot_fmu.display()
+    );
+    let path = dir.path().join("broken.ssd");
+    std::fs::write(&path, ssd).unwrap();
+    let out = dir.path().join("out.csv");
+    let result = SystemSpec::load(&path).and_then(|spec| master::simulate_to_csv(&spec, &Options { step_size: Some(0.01), ..Options::default() }, &out));
+    let e = result.err().unwrap_or_else(|| panic!("accepted; expected {expected:?}")).to_string();
+    assert!(e.contains(expected), "expected {expected:?} in: {e}");
+    assert!(!out.exists(), "a refused system wrote {}", out.display());
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "nothing but the .ssd in the folder");
+}
+
+fn connection(from: &str, fc: &str, to: &str, tc: &str) -> String {
+    format!(r#"<ssd:Connection startElement="{from}" startConnector="{fc}" endElement="{to}" endConnector="{tc}"/>"#)
+}
+
+#[test]
+fn archive_entries_outside_the_folder_are_refused_before_anything_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let xml = robot_xml();
+    for (entry, what) in [("../escaped.txt", "outside the archive"), ("/tmp/tunnel-cosim-absolute.txt", "outside the archive"), ("resources/../../x", "outside the archive")] {
+        let fmu = dir.path().join("evil.fmu");
+        zip_file(&fmu, &[("modelDescription.xml", xml.as_bytes()), (entry, b"gotcha")]);
+        let e = open_error(&fmu);
+        assert!(e.contains(what) && e.contains(entry), "{entry}: {e}");
+    }
+    assert!(!dir.path().join("../escaped.txt").exists());
+    assert!(!Path::new("/tmp/tunnel-cosim-absolute.txt").exists());
+}
+
+#[test]
+fn absurd_uncompressed_size_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = dir.path().join("big.fmu");
+    zip_file(&fmu, &[("modelDescription.xml", robot_xml().as_bytes()), ("resources/zeros", &vec![0u8; 1 << 20])]);
+    let e = archive::extract_with_limit(&fmu, "test", 1 << 19).unwrap_err().to_string();
+    assert!(e.contains("uncompressed size exceeds"), "{e}");
+    assert!(archive::extract_with_limit(&fmu, "test", 1 << 21).is_ok());
+}
+
+#[test]
+fn broken_fmus_are_refused_with_the_reason() {
+    let dir = tempfile::tempdir().unwrap();
+    let xml = robot_xml();
+    let so = robot_so();
+    let libm = std::fs::read("/lib/x86_64-linux-gnu/libm.so.6").unwrap();
+    let cases: Vec<(&str, Vec<(&str, &[u8])>, &str)> = vec![
+        ("not-a-zip", vec![], "not a zip archive"),
+        ("no-binary", vec![("modelDescription.xml", xml.as_bytes())], "TrackedRobot.so does not exist"),
+        ("missing-symbol", vec![("modelDescription.xml", xml.as_bytes()), ("binaries/linux64/TrackedRobot.so", &libm)], "does not export fmi2"),
+        ("broken-xml", vec![("modelDescription.xml", &xml.as_bytes()[..xml.len() / 2]), ("binaries/linux64/TrackedRobot.so", &so)], "modelDescription.xml"),
+        ("no-description", vec![("binaries/linux64/TrackedRobot.so", &so)], "modelDescription.xml"),
+    ];
+    for (name, entries, expected) in cases {
+        let fmu = dir.path().join(format!("{name}.fmu"));
+        if entries.is_empty() {
+            std::fs::write(&fmu, b"this is not a zip file").unwrap();
+        } else {
+            zip_file(&fmu, &entries);
+        }
+        let e = open_error(&fmu);
+        assert!(e.contains(expected), "{name}: expected {expected:?} in: {e}");
+        // The same FMU inside a system: refused, nothing written.
+        assert_system_refused(&fmu, "", "", expected);
+    }
+}
+
+#[test]
+fn a_wrong_guid_is_refused_by_the_fmu_and_reported() {
+    let dir = tempfile::tempdir().unwrap();
+    let xml = robot_xml();
+    let start = xml.find("guid=\"").unwrap() + 6;
+    let end = start + xml[start..].find('"').unwrap();
+    let wrong = format!("{}{{00000000-0000-0000-0000-000000000000}}{}", &xml[..start], &xml[end..]);
+    let fmu = dir.path().join("wrong-guid.fmu");
+    zip_file(&fmu, &[("modelDescription.xml", wrong.as_bytes()), ("binaries/linux64/TrackedRobot.so", &robot_so())]);
+    assert_system_refused(&fmu, "", "", "GUID");
+}
+
+#[test]
+fn bad_connections_are_refused_by_name() {
+    let robot = dist("TrackedRobot");
+    let finished = r#"<ssd:Connector name="finished" kind="output"/>"#;
+    assert_system_refused(&robot, &connection("robot", "no_such_output", "controller", "x"), "", "robot has no variable \"no_such_output\"");
+    assert_system_refused(&robot, &connection("robot", "x", "nobody", "x"), "", "no component \"nobody\"");
+    assert_system_refused(&robot, &connection("controller", "finished", "robot", "u_left"), finished, "type mismatch, Boolean → Real");
+    assert_system_refused(&robot, &connection("robot", "u_left", "controller", "x"), "", "not an output");
+    assert_system_refused(&robot, &connection("robot", "x", "controller", "u_left"), "", "not an input");
+    let twice = connection("robot", "x", "controller", "x") + &connection("robot", "y", "controller", "x");
+    assert_system_refused(&robot, &twice, "", "already connected");
+    assert_system_refused(&robot, "", r#"<ssd:Connector name="x" kind="output"/>"#, "declared output");
+}
+
+#[test]
+fn a_system_file_naming_a_missing_fmu_is_refused() {
+    assert_system_refused(Path::new("/nonexistent/Nope.fmu"), "", "", "FMU \"/nonexistent/Nope.fmu\" not found");
+}
+
+#[test]
+fn an_ssp_without_its_system_structure_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let ssp = dir.path().join("empty.ssp");
+    zip_file(&ssp, &[("resources/readme.txt", b"no ssd here")]);
+    let e = SystemSpec::load(&ssp).unwrap_err().to_string();
+    assert!(e.contains("no SystemStructure.ssd"), "{e}");
+}
