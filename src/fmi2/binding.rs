@@ -130,7 +130,12 @@ impl Binary {
         // SAFETY: loading a shared library runs its initialisers; an FMU binary is code
         // the user asked us to run.
         let library = unsafe { libloading::Library::new(path) }
-            .map_err(|e| Error::LoadBinary { binary: path.to_owned(), reason: e.to_string() })?;
+            .map_err(|e| {
+                // libloading puts dlerror()'s text (the missing library, the bad ELF) in
+                // the source, not in the message.
+                let detail = std::error::Error::source(&e).map(|s| format!(": {s}")).unwrap_or_default();
+                Error::LoadBinary { binary: path.to_owned(), reason: format!("{e}{detail}") }
+            })?;
         let functions = unsafe { Functions::resolve(&library, path)? };
         Ok(Binary { functions, _library: library })
     }

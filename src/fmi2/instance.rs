@@ -75,6 +75,9 @@ pub struct Instance {
     _callbacks: Box<CallbackFunctions>,
     /// Whatever must outlive the instance (the unpacked FMU folder with its resources).
     _keep_alive: Option<Arc<dyn std::any::Any + Send + Sync>>,
+    /// Set once a call returned fmi2Fatal: FMI 2.0 §2.1.3 then forbids every further
+    /// call, fmi2FreeInstance included, so the instance is leaked rather than freed.
+    fatal: bool,
     pub name: String,
 }
 
@@ -110,7 +113,7 @@ impl Instance {
             let messages = env.records.lock().map(|r| r.iter().map(|r| r.message.clone()).collect()).unwrap_or_default();
             return Err(Error::Instantiate { instance: name.to_owned(), messages });
         }
-        Ok(Instance { binary, component, env, _callbacks: callbacks, _keep_alive: None, name: name.to_owned() })
+        Ok(Instance { binary, component, env, _callbacks: callbacks, _keep_alive: None, fatal: false, name: name.to_owned() })
     }
 
     /// Keeps `guard` alive until the instance is freed.
@@ -123,6 +126,11 @@ impl Instance {
     }
 
     /// The raw component, for tests that probe the C interface directly.
+    /// Whether a call returned fmi2Fatal (no further calls are allowed).
+    pub fn is_fatal(&self) -> bool {
+        self.fatal
+    }
+
     pub fn component(&self) -> Component {
         self.component
     }
@@ -139,11 +147,17 @@ impl Instance {
 
     /// Turns a status into a result: Warning passes (it is logged), Discard, Error and
     /// Fatal become errors that carry the FMU's last messages.
-    pub fn check(&self, call: &'static str, status: Status) -> Result<Status, Error> {
+    pub fn check(&mut self, call: &'static str, status: Status) -> Result<Status, Error> {
         if status == binding::OK || status == binding::WARNING {
             return Ok(status);
         }
-        let messages = self.messages().into_iter().rev().take(5).rev().map(|r| r.message).collect();
+        if status == binding::FATAL {
+            self.fatal = true;
+        }
+        let mut messages: Vec<String> = self.messages().into_iter().rev().take(5).rev().map(|r| r.message).collect();
+        if messages.is_empty() {
+            messages.push("the FMU logged no reason (some FMUs only log with loggingOn: rerun with --log)".into());
+        }
         Err(Error::Call { instance: self.name.clone(), call, status: binding::status_name(status), messages })
     }
 
@@ -274,6 +288,9 @@ impl Instance {
 
 impl Drop for Instance {
     fn drop(&mut self) {
+        if self.fatal {
+            return;
+        }
         unsafe { (self.binary.functions.free_instance)(self.component) }
     }
 }

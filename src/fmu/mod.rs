@@ -109,7 +109,13 @@ impl Fmu {
         if !path.is_file() {
             return Err(Error::MissingBinary(path));
         }
-        let loaded = Arc::new(Binary::load(&path)?);
+        let loaded = Arc::new(Binary::load(&path).map_err(|e| match e {
+            Error::LoadBinary { binary, reason } if reason.contains("undefined symbol: _Py") => Error::LoadBinary {
+                binary,
+                reason: format!("{reason} (a PythonFMU binary expects libpython in the process: start the master with LD_PRELOAD=libpython3.X.so)"),
+            },
+            other => other,
+        })?);
         Ok(self.binary.get_or_init(|| loaded).clone())
     }
 
