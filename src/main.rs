@@ -52,6 +52,9 @@ enum Command {
         /// The fixed-gain PID baseline (fnn_enabled = false).
         #[arg(long)]
         fixed_pid: bool,
+        /// A Real parameter of the controller, name=value (repeatable), e.g. --set learning_rate=0.1.
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
         #[arg(long)]
         output: Option<std::path::PathBuf>,
     },
@@ -103,7 +106,13 @@ fn keypoints() -> Result<()> {
 fn main() -> Result<()> {
     match Cli::parse().command.unwrap_or(Command::Keypoints) {
         Command::Keypoints => keypoints(),
-        Command::ClosedLoop { route, interference, scene, seed, stop_time, step, start, fixed_pid, output } => {
+        Command::ClosedLoop { route, interference, scene, seed, stop_time, step, start, fixed_pid, set, output } => {
+            let mut controller_parameters = Vec::new();
+            for item in &set {
+                let (name, value) = item.split_once('=').with_context(|| format!("--set {item}: expected name=value"))?;
+                let value: f64 = value.parse().with_context(|| format!("--set {item}: {value:?} is not a number"))?;
+                controller_parameters.push((name.to_string(), value));
+            }
             let start = match start.as_deref() {
                 None => None,
                 Some([x, y, theta]) => Some((*x, *y, *theta)),
@@ -118,6 +127,7 @@ fn main() -> Result<()> {
                 step,
                 start,
                 fnn_enabled: !fixed_pid,
+                controller_parameters,
                 ..Scenario::default()
             };
             let samples = paper_system::run(&binaries()?, &scenario)?;

@@ -47,6 +47,9 @@ pub struct Scenario {
     pub step: f64,
     /// Start pose; `None` puts the robot on the route's first point, facing along it.
     pub start: Option<(f64, f64, f64)>,
+    /// Real parameters of the controller set before initialisation, by name
+    /// (`learning_rate`, `kp0`, ...); empty keeps the declared defaults.
+    pub controller_parameters: Vec<(String, f64)>,
 }
 
 impl Default for Scenario {
@@ -61,6 +64,7 @@ impl Default for Scenario {
             stop_time: 60.0,
             step: 0.01,
             start: None,
+            controller_parameters: Vec::new(),
         }
     }
 }
@@ -113,6 +117,14 @@ pub fn run(b: &Binaries, s: &Scenario) -> Result<Vec<Sample>, Error> {
     }
     c.call("fmi2SetString", |i| i.set_string(&[ctrl::ROUTE], &[&s.route]))?;
     c.call("fmi2SetBoolean", |i| i.set_boolean(&[ctrl::FNN_ENABLED], &[s.fnn_enabled]))?;
+    for (name, value) in &s.controller_parameters {
+        let vr = <robot_models::FnnPidController as fmi2_export::Model>::VARIABLES
+            .iter()
+            .find(|v| v.name == *name && v.causality == fmi2_export::Causality::Parameter && matches!(v.start, fmi2_export::Start::Real(_)))
+            .map(|v| v.vr)
+            .ok_or_else(|| Error::Invalid(format!("FnnPidController declares no Real parameter {name}")))?;
+        c.call("fmi2SetReal", |i| i.set_real(&[vr], &[*value]))?;
+    }
     p.call("fmi2SetReal", |i| i.set_real(&[plant::X0, plant::Y0, plant::THETA0], &[x0, y0, theta0]))?;
     t.call("fmi2SetInteger", |i| i.set_integer(&[terr::INTERFERENCE, terr::SCENE, terr::SEED], &[s.interference, s.scene, s.seed]))?;
     t.call("fmi2SetReal", |i| i.set_real(&[terr::AMPLITUDE], &[s.amplitude]))?;
