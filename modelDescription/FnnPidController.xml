@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FnnPidController" guid="{a1edf969-45ee-5fe9-b2eb-d5734f4c522d}" description="Route guidance and PID track/steering control with gains tuned online by a six-layer fuzzy neural network" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FnnPidController" guid="{72b849c5-db21-596d-a27d-0aceee8d1f60}" description="Route guidance and PID track/steering control with gains tuned online by a six-layer fuzzy neural network" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FnnPidController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -95,7 +95,7 @@
       <Real unit="1" min="0" max="10" start="0.55"/>
     </ScalarVariable>
     <ScalarVariable name="learning_rate" valueReference="23" description="FNN learning rate" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0" max="100" start="0.05"/>
+      <Real unit="1" min="0" max="100" start="5"/>
     </ScalarVariable>
     <ScalarVariable name="cruise_speed" valueReference="24" description="Reference speed on the route" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s" min="0.01" max="1.5" start="0.5"/>
@@ -124,8 +124,11 @@
     <ScalarVariable name="lookahead" valueReference="32" description="Look-ahead distance of the cross-track correction" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.05" max="10" start="0.6"/>
     </ScalarVariable>
-    <ScalarVariable name="gain_correction_scale" valueReference="33" description="Bound of |dK| as a multiple of the base gain" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0" max="10" start="1"/>
+    <ScalarVariable name="gain_correction_scale" valueReference="33" description="Bound of |dKp| and |dKi| as a multiple of the base gain" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" max="10" start="2"/>
+    </ScalarVariable>
+    <ScalarVariable name="derivative_correction_scale" valueReference="34" description="Bound of |dKd| as a multiple of the base Kd" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" max="10" start="0.05"/>
     </ScalarVariable>
     <ScalarVariable name="fnn_enabled" valueReference="0" description="FNN gain tuning on; off gives the fixed-gain PID" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="true"/>
@@ -154,7 +157,7 @@
       <Unknown index="18" dependencies=""/>
       <Unknown index="19" dependencies=""/>
       <Unknown index="20" dependencies=""/>
-      <Unknown index="36" dependencies=""/>
+      <Unknown index="37" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="6"/>
@@ -172,7 +175,7 @@
       <Unknown index="18"/>
       <Unknown index="19"/>
       <Unknown index="20"/>
-      <Unknown index="36"/>
+      <Unknown index="37"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -28,8 +28,8 @@
 //! * Learning: gradient descent with momentum on
 //!   `J = ½((e_l/E_v)² + (e_r/E_v)² + λ(e_θ/E_θ)²)` (errors normalised by their universes so
 //!   the three loops weigh alike). With the plant's known sign (more command, more
-//!   output: ∂e/∂u = −1 per loop) and `∂u/∂K_k = s·x_k` (x_p = e, x_i = ∫e, x_d = ė, s the
-//!   loop's output scale), `∂J/∂w_{k,r} = −Σ_loops c·(e/E²)·s·x_k · Ŷ_k·β·φ_r`.
+//!   output: ∂e/∂u = −1 per loop) and `∂u/∂K_k = s·x_k` (x_p = e and the loop's
+//!   [`LoopSignals`] sensitivities x_i, x_d; s the loop's output scale), `∂J/∂w_{k,r} = −Σ_loops c·(e/E²)·s·x_k · Ŷ_k·β·φ_r`.
 //!   [`Fnn::surrogate_cost`] is the J this gradient belongs to (the error after a unit-gain
 //!   linearised plant responds to the change of command), so a finite-difference test can
 //!   check it.
@@ -39,11 +39,14 @@ use serde::{Deserialize, Serialize};
 /// Per loop (left, right, steering): the signals the learning rule needs.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct LoopSignals {
-    /// Error e, its integral ∫e and derivative ė, in the loop's units.
+    /// Error e and the sensitivities of the loop's output to its integral and derivative
+    /// gains, `∂u/∂K_i = s·integral`, `∂u/∂K_d = s·derivative` (for a positional PID
+    /// `u = s·(K_p e + K_i ∫e + K_d ė)` these are ∫e and ė; the controller's PIDs give
+    /// theirs with [`crate::pid::Pid::sensitivities`]).
     pub error: f64,
     pub integral: f64,
     pub derivative: f64,
-    /// Output scale s: u = s·(K_p e + K_i ∫e + K_d ė).
+    /// Output scale s.
     pub scale: f64,
     /// Universe of the error, for normalising J.
     pub universe: f64,

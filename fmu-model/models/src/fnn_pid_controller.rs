@@ -8,18 +8,53 @@
 //!    braking as `√(2·a·d)` towards the next stop, 0 while turning in place).
 //! 2. FNN forward pass on `[e_l, ė_l, e_r, ė_r, e_θ, ė_θ]` (speed errors of the previous
 //!    update, heading error of this one) gives ΔKp, ΔKi, ΔKd; the effective gains
-//!    `K = max(0, K0 + ΔK)`, |ΔK| ≤ K0·`gain_correction_scale`, apply to all three loops.
+//!    `K = max(0, K0 + ΔK)`, |ΔKp|, |ΔKi| ≤ K0·`gain_correction_scale`,
+//!    |ΔKd| ≤ Kd0·`derivative_correction_scale` (see below), apply to all three loops.
 //!    With `fnn_enabled = false`, ΔK = 0: the fixed-gain baseline of Fig. 6.
 //! 3. Steering PID on `e_θ = wrap(θ_ref − θ)` gives the track speed difference Δv (plus
 //!    the curvature feed-forward `κ·v_ref·L`, our reading of eq. 20-21's state-feedback
 //!    term); `v_r,ref = v_ref + Δv/2`, `v_l,ref = v_ref − Δv/2`.
 //! 4. Speed PIDs on `e_s = v_s,ref − v_s` add to the feed-forward `v_s,ref/max_speed`
 //!    and give `u_left`, `u_right` in [−1, 1].
-//! 5. The FNN learns from the three loops (gradient of J, see [`crate::fnn`]).
+//! 5. The FNN learns from the three loops (gradient of J, see [`crate::fnn`]), with each
+//!    loop's real sensitivities `∂u/∂K = s·x` of [`Pid::sensitivities`] (x_d = τ·ė
+//!    includes the loop's time scale; the loops' raw ∫e and ė had the τ factors wrong
+//!    by up to 10× in the speed loops).
 //!
 //! Loop scalings (the paper's gains are dimensionless): steering `s = 4 (m/s)/rad`,
 //! `τ = 0.3 s`, |Δv| ≤ 0.8 m/s, derivative filter 50 ms; speed loops `s = 2 /(m/s)`,
 //! `τ = 0.1 s`, |u| ≤ 1, derivative filter 20 ms.
+//!
+//! # How far the FNN may move the gains, and how fast
+//!
+//! With the Table 2 gains, interference reaches the heading mainly as track-speed
+//! differences (one-sided load or slip) that the speed loops reject only partly, and the
+//! steering loop then corrects. Raising Kp and Ki of the loops reduces the steering error
+//! about in proportion; raising Kd does not help: Δv → yaw rate is a kinematic
+//! integrator, so the derivative of the heading error feeds back yaw rate and acts like
+//! added inertia, and its high-frequency gain against the coupling's one-step delay is
+//! what limits stability. `tools/gain_margins.py` (the loops linearised at the 10 ms step
+//! with the Jacobi delay) gives: Kd alone is stable up to 1.47·Kd0, Kp and Ki together up
+//! to 4.16·K0 (the nonlinear closed loop agrees: it settles at 4·K0 and limit-cycles at
+//! 5·K0). The bounds keep the headroom the base design itself has (its gain margin is
+//! 1.41, 3 dB) on each axis:
+//! * `gain_correction_scale` S = 2: |ΔKp| ≤ 2·Kp0, |ΔKi| ≤ 2·Ki0, so Kp, Ki ≤ 3·K0 =
+//!   4.16/1.39·K0. The output universe (eq. 14, β = 2χ at small errors) makes the
+//!   correction with every active weight at +1 equal to S/2·K0 at small errors: the
+//!   learned operating point is 2·K0, rising towards 3·K0 only while the errors are large.
+//! * `derivative_correction_scale` D = 0.05: Kd ≤ 1.05·Kd0 = 1.47/1.4·Kd0. The base Kd is
+//!   already next to its limit, so the FNN may correct it only a little.
+//! At the joint corner (3·Kp0, 3·Ki0, 1.05·Kd0) the linearised loops keep a common gain
+//! margin of 1.09; at the operating point 2·K0, 1.23.
+//!
+//! `learning_rate` = 5: the learning signal of Kp and Ki is ∝ e², so the weights only
+//! move while there are errors. At 0.05 they moved by ~1 % over a whole run (ΔKp ≈ 0.003):
+//! the FNN-PID was the fixed PID. At 5 the weights of the rules active while the robot
+//! acquires the route from its start pose reach their bound before it has settled
+//! (measured without interference, starting 30 cm and 0.2 rad off: Kp, Ki at their
+//! operating point 3 s after the robot starts driving; at 1, Kp gets a third and Ki two
+//! thirds of the way).
+//! The adaptation cannot oscillate: for P and I the gradient has one sign.
 
 use fmi2_export::{Host, Model, ModelError, ModelInfo, Values, Variable};
 use serde::{Deserialize, Serialize};
@@ -64,6 +99,7 @@ pub mod vr {
     pub const STEERING_WEIGHT: u32 = 31;
     pub const LOOKAHEAD: u32 = 32;
     pub const GAIN_CORRECTION_SCALE: u32 = 33;
+    pub const DERIVATIVE_CORRECTION_SCALE: u32 = 34;
     // Boolean
     pub const FNN_ENABLED: u32 = 0;
     pub const FINISHED: u32 = 1;
@@ -95,7 +131,7 @@ const VARIABLES: &[Variable] = &[
     Variable::parameter_real("kp0", vr::KP0, 0.25, "Base proportional gain (Table 2)").unit("1").range(0.0, 10.0),
     Variable::parameter_real("ki0", vr::KI0, 0.65, "Base integral gain (Table 2)").unit("1").range(0.0, 10.0),
     Variable::parameter_real("kd0", vr::KD0, 0.55, "Base derivative gain (Table 2)").unit("1").range(0.0, 10.0),
-    Variable::parameter_real("learning_rate", vr::LEARNING_RATE, 0.05, "FNN learning rate").unit("1").range(0.0, 100.0),
+    Variable::parameter_real("learning_rate", vr::LEARNING_RATE, 5.0, "FNN learning rate").unit("1").range(0.0, 100.0),
     Variable::parameter_real("cruise_speed", vr::CRUISE_SPEED, 0.5, "Reference speed on the route").unit("m/s").range(0.01, 1.5),
     Variable::parameter_real("straight_length", vr::STRAIGHT_LENGTH, 30.0, "Length of the built-in straight route").unit("m").range(0.1, 10000.0),
     Variable::parameter_real("arc_radius", vr::ARC_RADIUS, 5.0, "Radius of the built-in curve route").unit("m").range(0.5, 1000.0),
@@ -105,7 +141,8 @@ const VARIABLES: &[Variable] = &[
     Variable::parameter_real("momentum", vr::MOMENTUM, 0.5, "Momentum of the FNN weight update").unit("1").range(0.0, 0.99),
     Variable::parameter_real("steering_weight", vr::STEERING_WEIGHT, 1.0, "Weight lambda of the heading error in the learning cost").unit("1").range(0.0, 100.0),
     Variable::parameter_real("lookahead", vr::LOOKAHEAD, 0.6, "Look-ahead distance of the cross-track correction").unit("m").range(0.05, 10.0),
-    Variable::parameter_real("gain_correction_scale", vr::GAIN_CORRECTION_SCALE, 1.0, "Bound of |dK| as a multiple of the base gain").unit("1").range(0.0, 10.0),
+    Variable::parameter_real("gain_correction_scale", vr::GAIN_CORRECTION_SCALE, 2.0, "Bound of |dKp| and |dKi| as a multiple of the base gain").unit("1").range(0.0, 10.0),
+    Variable::parameter_real("derivative_correction_scale", vr::DERIVATIVE_CORRECTION_SCALE, 0.05, "Bound of |dKd| as a multiple of the base Kd").unit("1").range(0.0, 10.0),
     Variable::parameter_boolean("fnn_enabled", vr::FNN_ENABLED, true, "FNN gain tuning on; off gives the fixed-gain PID"),
     Variable::output_boolean("finished", vr::FINISHED, "The robot reached the end of the route"),
     Variable::parameter_string("route", vr::ROUTE, "straight", "straight, curve, keypoints, or the path of a CSV file of x,y waypoints"),
@@ -268,13 +305,9 @@ impl FnnPidController {
 
         if fnn_enabled {
             let universe = self.fnn.config.universe;
-            let signal = |pid: &Pid, e: f64, universe: f64, weight: f64| LoopSignals {
-                error: e,
-                integral: pid.integral,
-                derivative: pid.derivative,
-                scale: pid.scale,
-                universe,
-                weight,
+            let signal = |pid: &Pid, e: f64, universe: f64, weight: f64| {
+                let [_, integral, derivative] = pid.sensitivities(e);
+                LoopSignals { error: e, integral, derivative, scale: pid.scale, universe, weight }
             };
             let loops = [
                 signal(&self.speed[0], self.speed_errors[0], universe[0], 1.0),
@@ -326,8 +359,9 @@ impl Model for FnnPidController {
         )?;
         let base = [Self::param(values, vr::KP0), Self::param(values, vr::KI0), Self::param(values, vr::KD0)];
         let scale = Self::param(values, vr::GAIN_CORRECTION_SCALE);
+        let d_scale = Self::param(values, vr::DERIVATIVE_CORRECTION_SCALE);
         let config = FnnConfig {
-            limit: base.map(|k| k * scale),
+            limit: [base[0] * scale, base[1] * scale, base[2] * d_scale],
             learning_rate: Self::param(values, vr::LEARNING_RATE),
             momentum: Self::param(values, vr::MOMENTUM),
             ..FnnConfig::default()

@@ -7,6 +7,18 @@
 //! output scale `s` and a time scale `τ`: `u = s·(Kp e + (Ki/τ)∫e dt + Kd·τ·de/dt)`.
 //! The derivative is filtered (first order, `derivative_filter` seconds): an unfiltered
 //! difference quotient at 10 ms steps turns the derivative path into a limit cycle.
+//!
+//! Bumpless integral: the state is the integral *term* `∫(Ki(t)/τ)·e dt`, integrated with
+//! the gain of each step, as in the incremental form of eq. 20 (the increment
+//! `K̃i·Δ(t)`), not `Ki(t)·∫e dt`. With gains that the FNN changes every step, the
+//! positional product rescales the whole stored integral at once: in a speed loop the
+//! integral holds the slip and load compensation, so a change of Ki would kick the drive
+//! command although the error did not change. With the integrated term a gain change
+//! only changes how fast the integral moves from now on; for constant gains both forms
+//! are the same controller.
+//!
+//! [`Pid::sensitivities`] gives what the FNN's learning needs: how the output responds to
+//! a change of each gain.
 
 use serde::{Deserialize, Serialize};
 
@@ -23,6 +35,7 @@ pub struct Pid {
     pub time_scale: f64,
     pub limit: f64,
     pub derivative_filter: f64,
+    /// The integral term `∫(Ki/τ)·e dt` (bumpless, see the module doc).
     pub integral: f64,
     pub previous_error: Option<f64>,
     /// de/dt of the last update.
@@ -47,13 +60,25 @@ impl Pid {
         self.derivative += (raw - self.derivative) * dt / (self.derivative_filter + dt);
         self.previous_error = Some(e);
         let tau = self.time_scale;
-        let unclamped = |integral: f64| self.scale * (gains.kp * e + gains.ki / tau * integral + gains.kd * tau * self.derivative);
-        let candidate = self.integral + e * dt;
+        let unclamped = |integral: f64| self.scale * (gains.kp * e + integral + gains.kd * tau * self.derivative);
+        let candidate = self.integral + gains.ki / tau * e * dt;
         let u = unclamped(candidate);
         // Conditional integration: keep the new integral unless it drives a saturated output further.
         if u.abs() <= self.limit || u.signum() != e.signum() {
             self.integral = candidate;
         }
         unclamped(self.integral).clamp(-self.limit, self.limit)
+    }
+
+    /// `x_k` with `∂u/∂K_k = s·x_k` for the error `e` of the last update:
+    /// * proportional: `x_p = e` (exact, the term has no memory);
+    /// * derivative: `x_d = τ·ė` (exact);
+    /// * integral: with the bumpless integral a change of Ki moves the output only as the
+    ///   error is integrated from now on: `∂u/∂Ki = s·e·h/τ` after a horizon `h`. The
+    ///   one-step horizon `h = dt` would make Ki learn `τ/dt` times slower than Kp for the
+    ///   same error although its effect builds up over the loop's integral time; we take
+    ///   that time, `h = τ`, so `x_i = e`.
+    pub fn sensitivities(&self, e: f64) -> [f64; 3] {
+        [e, e, self.time_scale * self.derivative]
     }
 }
