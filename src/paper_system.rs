@@ -180,3 +180,21 @@ pub fn run(b: &Binaries, s: &Scenario) -> Result<Vec<Sample>, Error> {
     }
     Ok(samples)
 }
+
+/// Peak steering-angle deviation after settling [rad]: the largest |e_θ| =
+/// |wrap(θ_ref − θ)| (the steering loop's error, the `heading_error` output) over the
+/// samples at `t ≥ settled_after` while the robot drives (`v > 0.2 m/s`, so the
+/// turn-in-place before the start and the braking at the end are left out).
+///
+/// Why e_θ and not the heading against the route tangent: Fig. 6 compares the same loops
+/// with and without the FNN's gain tuning, so the quantity is the error of the loop whose
+/// gains change. The tangent deviation also contains the heading the guidance commands on
+/// purpose, the crab angle against side slip and the look-ahead correction of the
+/// cross-track error; that part is identical for both controllers and physically needed
+/// (a robot held on the tangent drifts sideways under side slip).
+///
+/// `settled_after` must exclude the acquisition of the route from the start pose: that is
+/// reference tracking, not disturbance rejection.
+pub fn peak_deviation_after_settling(samples: &[Sample], settled_after: f64) -> f64 {
+    samples.iter().filter(|s| s.t >= settled_after && s.v > 0.2).map(|s| s.heading_error.abs()).fold(0.0, f64::max)
+}

@@ -71,3 +71,38 @@ fn fixed_pid_baseline_runs_the_same_loops_without_gain_changes() {
     let tuned = run(&binaries(), &Scenario { fnn_enabled: true, ..s }).unwrap();
     assert!(tuned.iter().any(|s| s.kd != 0.55), "the FNN corrects Kd");
 }
+
+#[test]
+fn fnn_pid_halves_the_peak_steering_deviation_of_the_fixed_pid() {
+    use tunnel_cosim::paper_system::peak_deviation_after_settling;
+    // 150 m of straight route (about 300 s): over a 30 m run the peak after settling is one
+    // or two disturbance events and the ratio of two peaks is mostly chance; over 150 m it
+    // measures the loops. The start is the settling test's (30 cm and 0.2 rad off); by 25 s
+    // the undisturbed loop is within 1 cm, so later samples show disturbance rejection.
+    let b = binaries();
+    let cases = [(3, 1, "continuous, single"), (2, 1, "intermittent, single"), (3, 2, "continuous, complex")];
+    for (interference, scene, label) in cases {
+        for seed in 1..=5 {
+            let s = Scenario {
+                interference,
+                scene,
+                seed,
+                start: Some((0.0, 0.3, 0.2)),
+                stop_time: 400.0,
+                controller_parameters: vec![("straight_length".into(), 150.0)],
+                ..Scenario::default()
+            };
+            let tuned = run(&b, &s).unwrap();
+            let fixed = run(&b, &Scenario { fnn_enabled: false, ..s }).unwrap();
+            assert!(tuned.last().unwrap().finished && fixed.last().unwrap().finished, "{label}, seed {seed}: not finished");
+            let (d_fnn, d_fixed) = (peak_deviation_after_settling(&tuned, 25.0), peak_deviation_after_settling(&fixed, 25.0));
+            assert!(
+                d_fnn <= 0.5 * d_fixed,
+                "{label}, seed {seed}: FNN-PID peak {:.3}° vs fixed PID {:.3}° ({:.2}x)",
+                d_fnn.to_degrees(),
+                d_fixed.to_degrees(),
+                d_fixed / d_fnn
+            );
+        }
+    }
+}
