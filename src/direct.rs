@@ -251,6 +251,23 @@ impl DirectSystem {
         Ok(steps)
     }
 
+    /// One communication step, from `start + k·h`: what [`DirectSystem::run`] does per
+    /// step, for callers that look at the models' values in between (the per-step
+    /// benchmark records each model's inputs this way).
+    pub fn step_once(&mut self, k: usize) -> Result<(), Error> {
+        self.step_all(self.start + k as f64 * self.step)
+    }
+
+    /// The value store of component `u` (in the system file's order).
+    pub fn values(&self, u: usize) -> &Values {
+        &self.units[u].values
+    }
+
+    /// The declarations of component `u`'s model.
+    pub fn variables(&self, u: usize) -> &'static [Variable] {
+        self.units[u].model.variables()
+    }
+
     #[inline]
     fn step_all(&mut self, t: f64) -> Result<(), Error> {
         let h = self.step;

@@ -36,6 +36,8 @@
 
 use serde::{Deserialize, Serialize};
 
+pub mod reference;
+
 /// Per loop (left, right, steering): the signals the learning rule needs.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct LoopSignals {
@@ -167,8 +169,9 @@ impl Fnn {
         (-d * d).exp()
     }
 
-    /// Layers 1-6: from the six inputs to the gain corrections.
-    pub fn forward(&mut self, inputs: &[f64; 6]) -> Correction {
+    /// Layer 1 (eq. 11-14): β and the inputs scaled into their contracted/expanded
+    /// universes; layer 2 (eq. 6): the memberships of every term.
+    fn fuzzify(&mut self, inputs: &[f64; 6]) {
         let inputs: [f64; 6] = std::array::from_fn(|i| if inputs[i].is_finite() { inputs[i] } else { 0.0 });
         let chi = self.config.chi;
         let mut beta_sum = 0.0;
@@ -183,27 +186,45 @@ impl Fnn {
             z[2 * pair + 1] = (r / (a_r * self.config.universe[2 * pair + 1])).clamp(-1.0, 1.0);
         }
         self.beta = beta_sum / 3.0;
-        // Layer 2.
         for i in 0..6 {
             for j in self.offsets[i]..self.offsets[i + 1] {
                 self.memberships[j] = Self::membership(z[i], self.centres[j], self.sigmas[i]);
             }
         }
-        // Layer 3: rule r enumerates term combinations, input 0 slowest.
-        let mut total = 0.0;
-        let n_rules = self.phi.len();
-        for r in 0..n_rules {
-            let mut strength = 1.0;
-            let mut rest = r;
-            for i in (0..6).rev() {
-                let n = self.offsets[i + 1] - self.offsets[i];
-                strength *= self.memberships[self.offsets[i] + rest % n];
-                rest /= n;
+    }
+
+    /// Layers 1-6: from the six inputs to the gain corrections.
+    ///
+    /// Layer 3 is the tensor product of the six membership vectors (rule r enumerates
+    /// term combinations, input 0 slowest). It is built level by level from the fastest
+    /// input inside `phi` itself (products over inputs 5, then 4-5, ..., then 0-5: 775
+    /// multiplications for the default 400 rules instead of 2400, and no division or
+    /// remainder per rule). Every rule's product is still formed in the order
+    /// `((1·m₅)·m₄)·…·m₀`, and the sums run in rule order, so the result is bit for bit
+    /// that of the plain per-rule loop ([`reference::forward`], which a test holds it to).
+    pub fn forward(&mut self, inputs: &[f64; 6]) -> Correction {
+        self.fuzzify(inputs);
+        // Layer 3. `size` is the length of the finished level (inputs i+1..5).
+        let mut size = 1;
+        self.phi[0] = 1.0;
+        for i in (0..6).rev() {
+            let m = &self.memberships[self.offsets[i]..self.offsets[i + 1]];
+            // Higher terms first: they write above `size`, term 0 then rewrites in place.
+            for j in (1..m.len()).rev() {
+                let (lower, upper) = self.phi.split_at_mut(j * size);
+                upper[..size].iter_mut().zip(&lower[..size]).for_each(|(t, &p)| *t = p * m[j]);
             }
-            self.phi[r] = strength;
-            total += strength;
+            self.phi[..size].iter_mut().for_each(|p| *p *= m[0]);
+            size *= m.len();
         }
-        // Layer 4.
+        debug_assert_eq!(size, self.phi.len());
+        let total: f64 = self.phi.iter().fold(0.0, |t, &p| t + p);
+        self.normalise_and_defuzzify(total)
+    }
+
+    /// Layers 4-6 from the firing strengths in `phi` and their sum.
+    fn normalise_and_defuzzify(&mut self, total: f64) -> Correction {
+        let n_rules = self.phi.len();
         if total > 0.0 && total.is_finite() {
             let inv = 1.0 / total;
             self.phi.iter_mut().for_each(|p| *p *= inv);
@@ -211,12 +232,16 @@ impl Fnn {
             let share = 1.0 / n_rules as f64;
             self.phi.iter_mut().for_each(|p| *p = share);
         }
-        // Layers 5-6.
-        let mut delta = [0.0; 3];
-        for (k, d) in delta.iter_mut().enumerate() {
-            let o5: f64 = self.weights[k].iter().zip(&self.phi).map(|(w, p)| w * p).sum();
-            *d = self.output_gain(k) * self.beta * o5;
+        // The three sums in one pass (independent chains, each in rule order from -0.0 as
+        // `Iterator::sum` does, so the bits match the per-output sums).
+        let mut o5 = [-0.0f64; 3];
+        let [w0, w1, w2] = &self.weights;
+        for (((p, a), b), c) in self.phi.iter().zip(w0).zip(w1).zip(w2) {
+            o5[0] += a * p;
+            o5[1] += b * p;
+            o5[2] += c * p;
         }
+        let delta = std::array::from_fn(|k| self.output_gain(k) * self.beta * o5[k]);
         Correction { delta, beta: self.beta }
     }
 

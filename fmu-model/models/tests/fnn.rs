@@ -118,3 +118,34 @@ fn a_learning_step_lowers_the_cost_it_descends() {
     fnn.weights = before.clone();
     assert!(fnn.surrogate_cost(&after, &loops) < cost_before);
 }
+
+/// The level-by-level product of `Fnn::forward` is the per-rule loop of eq. 7 bit for
+/// bit: same strengths, same normalised φ, same corrections, over a learning run whose
+/// inputs sweep the universes (small, large, saturating and non-finite values).
+#[test]
+fn fast_forward_pass_is_bit_identical_to_the_per_rule_loop() {
+    use robot_models::fnn::reference;
+    use robot_models::rng::SplitMix64;
+    for terms in [[2, 2, 2, 2, 5, 5], [3, 1, 2, 4, 1, 5], [1; 6]] {
+        let config = FnnConfig { terms, learning_rate: 5.0, ..FnnConfig::default() };
+        let (mut fast, mut slow) = (Fnn::new(config.clone()), Fnn::new(config.clone()));
+        let mut rng = SplitMix64::new(7);
+        for step in 0..3000 {
+            let spread = [0.01, 0.3, 1.0, 5.0][step % 4];
+            let mut x: [f64; 6] = std::array::from_fn(|i| config.universe[i] * spread * rng.normal());
+            if step % 500 == 7 {
+                x[step % 6] = f64::NAN;
+            }
+            let (a, b) = (fast.forward(&x), reference::forward(&mut slow, &x));
+            let bits = |c: robot_models::fnn::Correction| c.delta.map(f64::to_bits);
+            assert_eq!(bits(a), bits(b), "step {step}, terms {terms:?}");
+            assert_eq!(a.beta.to_bits(), b.beta.to_bits());
+            assert!(fast.phi.iter().zip(&slow.phi).all(|(p, q)| p.to_bits() == q.to_bits()), "phi differs at step {step}");
+            let loops = std::array::from_fn(|l| LoopSignals { error: x[2 * l], integral: x[2 * l], derivative: 0.1 * x[2 * l + 1], scale: 2.0, universe: config.universe[2 * l], weight: 1.0 });
+            fast.learn(&loops);
+            slow.learn(&loops);
+        }
+        assert!(fast.weights[0].iter().any(|&w| w != 0.0), "the run learned something");
+        assert_eq!(fast.weights, slow.weights);
+    }
+}

@@ -1,0 +1,263 @@
+//! The benchmark suite of issue 6 (see BENCHMARKS.md for how to read it): closed-loop
+//! throughput through the master, the same loop with the models called directly, the
+//! master against fmpy, the cost of each doStep and of the FNN alone, and (later) sweep
+//! scaling. `tools/bench` runs it with the fmpy side; alone:
+//!
+//! ```sh
+//! cargo bench --bench cosim -- [--fmpy target/bench/fmpy.json] [--out target/bench/results.md]
+//! ```
+//!
+//! Why a hand-made harness and not criterion: the quantities are whole closed-loop runs
+//! (0.1-10 s each) and ratios between them measured in the same process, printed side by
+//! side; criterion's per-function sampling adds minutes and no insight here. Each figure
+//! is the median of several repetitions, with the min and max printed so the spread shows.
+//!
+//! Without `--bench` (that is, under `cargo test`, the target has `test = true`) every
+//! measurement runs once on a short stop time: a smoke test that the bench still builds
+//! and runs; no timing is checked anywhere.
+
+use std::hint::black_box;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use fmi2_export::{Causality, Model, Store, Values};
+use robot_models::fnn::{Fnn, FnnConfig, LoopSignals};
+use robot_models::rng::SplitMix64;
+use tunnel_cosim::direct::DirectSystem;
+use tunnel_cosim::fmi2::Instance;
+use tunnel_cosim::fmu::Fmu;
+use tunnel_cosim::master::{CsvResults, Options, Simulation};
+use tunnel_cosim::ssp::SystemSpec;
+
+mod report;
+use report::{Figure, Report};
+
+/// How long and how often: the full run for BENCHMARKS.md, or one short smoke iteration.
+#[derive(Clone, Copy)]
+struct Plan {
+    /// Stop time of the throughput runs at 10 ms and at 1 ms.
+    stop_10ms: f64,
+    stop_1ms: f64,
+    repetitions: usize,
+    /// Steps of each per-doStep measurement.
+    micro_steps: usize,
+}
+
+const FULL: Plan = Plan { stop_10ms: 900.0, stop_1ms: 300.0, repetitions: 5, micro_steps: 20_000 };
+const SMOKE: Plan = Plan { stop_10ms: 2.0, stop_1ms: 0.2, repetitions: 1, micro_steps: 50 };
+
+fn root() -> PathBuf {
+    tunnel_cosim::workspace_root()
+}
+
+fn scenario(name: &str) -> SystemSpec {
+    let p = root().join("scenarios").join(format!("{name}.ssp"));
+    assert!(p.is_file(), "{} is missing: run `cargo run --release -p fmu-pack` (tools/bench does)", p.display());
+    SystemSpec::load(&p).expect("scenario loads")
+}
+
+/// Wall seconds of `reps` runs of `f`, each after a fresh `setup` (untimed).
+fn time_runs<S>(reps: usize, mut setup: impl FnMut() -> S, mut run: impl FnMut(S)) -> Vec<f64> {
+    (0..reps)
+        .map(|_| {
+            let s = setup();
+            let t0 = Instant::now();
+            run(s);
+            t0.elapsed().as_secs_f64()
+        })
+        .collect()
+}
+
+fn options(step: f64, stop: f64) -> Options {
+    Options { step_size: Some(step), stop_time: Some(stop), ..Options::default() }
+}
+
+/// Item 1 and 2: master with and without CSV, and the direct loop, on keypoints.
+fn closed_loop(plan: Plan, report: &mut Report, csv_dir: &Path) {
+    let spec = scenario("keypoints");
+    for (step, stop, label) in [(0.01, plan.stop_10ms, "10 ms"), (0.001, plan.stop_1ms, "1 ms")] {
+        let o = options(step, stop);
+        let master = time_runs(plan.repetitions, || Simulation::new(&spec, &o).unwrap(), |mut sim| {
+            sim.run(|_, v| {
+                black_box(v);
+                Ok(())
+            })
+            .unwrap();
+        });
+        let csv_path = csv_dir.join("keypoints.csv");
+        let with_csv = time_runs(plan.repetitions, || Simulation::new(&spec, &o).unwrap(), |mut sim| {
+            let mut csv = CsvResults::create(&csv_path, sim.column_names()).unwrap();
+            sim.run(|t, v| csv.row(t, v)).unwrap();
+            csv.finish().unwrap();
+        });
+        let direct = time_runs(plan.repetitions, || DirectSystem::new(&spec, &o).unwrap(), |mut d| {
+            d.run(|_, v| {
+                black_box(v);
+            })
+            .unwrap();
+        });
+        let setup = time_runs(plan.repetitions, || (), |_| drop(Simulation::new(&spec, &o).unwrap()));
+        let steps = (stop / step).round();
+        report.throughput(label, stop, steps, Figure::new(master), Figure::new(with_csv), Figure::new(direct), Figure::new(setup));
+    }
+}
+
+/// The inputs each component received in the closed loop, step by step, recorded from the
+/// direct loop (which the tests hold identical to the FMU run), and its parameters.
+struct Trace {
+    component: String,
+    source: PathBuf,
+    parameters: Values,
+    input_vrs: Vec<u32>,
+    /// `inputs[k]`: the Real inputs before step k.
+    inputs: Vec<Vec<f64>>,
+}
+
+fn record_traces(spec: &SystemSpec, step: f64, steps: usize) -> Vec<Trace> {
+    let mut d = DirectSystem::new(spec, &options(step, step * steps as f64)).unwrap();
+    let mut traces: Vec<Trace> = spec
+        .components
+        .iter()
+        .enumerate()
+        .map(|(u, c)| {
+            let values = d.values(u).clone();
+            let input_vrs = d.variables(u).iter().filter(|v| v.causality == Causality::Input && v.kind.store() == Store::Real).map(|v| v.vr).collect();
+            Trace { component: c.name.clone(), source: c.source.clone(), parameters: values, input_vrs, inputs: Vec::with_capacity(steps) }
+        })
+        .collect();
+    for k in 0..steps {
+        for (u, t) in traces.iter_mut().enumerate() {
+            let v = d.values(u);
+            t.inputs.push(t.input_vrs.iter().map(|&vr| v.real[vr as usize]).collect());
+        }
+        d.step_once(k).unwrap();
+    }
+    traces
+}
+
+/// An instance of the trace's FMU alone, with the trace's parameters, initialized.
+fn lone_instance(fmu: &Fmu, trace: &Trace, variables: &[fmi2_export::Variable]) -> Instance {
+    let mut inst = fmu.instantiate(&trace.component, false).unwrap();
+    inst.call("fmi2SetupExperiment", |i| i.setup_experiment(0.0, None)).unwrap();
+    let p = &trace.parameters;
+    for v in variables.iter().filter(|v| v.causality == Causality::Parameter) {
+        let vr = [v.vr];
+        let i = v.vr as usize;
+        let status = match v.kind.store() {
+            Store::Real => inst.set_real(&vr, &[p.real[i]]),
+            Store::Integer => inst.set_integer(&vr, &[p.integer[i]]),
+            Store::Boolean => inst.set_boolean(&vr, &[p.boolean[i]]),
+            Store::String => inst.set_string(&vr, &[&p.string[i]]),
+        };
+        inst.check("fmi2Set*", status).unwrap();
+    }
+    inst.call("fmi2EnterInitializationMode", |i| i.enter_initialization_mode()).unwrap();
+    inst.call("fmi2ExitInitializationMode", |i| i.exit_initialization_mode()).unwrap();
+    inst
+}
+
+/// Item 4: ns per step of each model, directly (`Model::step`) and through its FMU
+/// (`fmi2SetReal` of its inputs + `fmi2DoStep`), with the inputs of the closed loop.
+fn per_step(plan: Plan, report: &mut Report) {
+    let spec = scenario("keypoints");
+    let step = 0.01;
+    let steps = plan.micro_steps;
+    let traces = record_traces(&spec, step, steps);
+    for trace in &traces {
+        let fmu = Fmu::open(&trace.source).unwrap();
+        let identifier = fmu.model_identifier().to_owned();
+        let resources = fmu.root().join("resources");
+        let direct = match identifier.as_str() {
+            "FnnPidController" => direct_steps::<robot_models::FnnPidController>(plan, trace, step, &resources),
+            "TrackedRobot" => direct_steps::<robot_models::TrackedRobot>(plan, trace, step, &resources),
+            "Terrain" => direct_steps::<robot_models::Terrain>(plan, trace, step, &resources),
+            other => panic!("unknown model {other}"),
+        };
+        let variables = match identifier.as_str() {
+            "FnnPidController" => robot_models::FnnPidController::VARIABLES,
+            "TrackedRobot" => robot_models::TrackedRobot::VARIABLES,
+            _ => robot_models::Terrain::VARIABLES,
+        };
+        let fmi = time_runs(plan.repetitions, || lone_instance(&fmu, trace, variables), |mut inst| {
+            for (k, inputs) in trace.inputs.iter().enumerate() {
+                inst.set_real(&trace.input_vrs, inputs);
+                let s = inst.do_step(k as f64 * step, step);
+                assert_eq!(s, 0, "{} step {k}", trace.component);
+            }
+        });
+        report.per_step(&format!("{} ({identifier})", trace.component), steps, Figure::new(direct), Figure::new(fmi));
+    }
+}
+
+fn direct_steps<M: Model>(plan: Plan, trace: &Trace, step: f64, resources: &Path) -> Vec<f64> {
+    time_runs(
+        plan.repetitions,
+        || {
+            let mut values = trace.parameters.clone();
+            let mut host = fmi2_export::SilentHost { resources: Some(resources.to_owned()), warnings: Vec::new() };
+            let mut model = M::default();
+            model.initialize(&mut values, &mut host).unwrap();
+            (model, values, host)
+        },
+        |(mut model, mut values, mut host)| {
+            for (k, inputs) in trace.inputs.iter().enumerate() {
+                for (&vr, &x) in trace.input_vrs.iter().zip(inputs) {
+                    values.real[vr as usize] = x;
+                }
+                model.step(&mut values, k as f64 * step, step, &mut host).unwrap();
+            }
+            black_box(&values);
+        },
+    )
+}
+
+/// Item 4: the FNN's forward pass and learning update alone, on inputs drawn across the
+/// input universes (errors and rates of the size the closed loop sees).
+fn fnn_alone(plan: Plan, report: &mut Report) {
+    let config = FnnConfig { learning_rate: 5.0, ..FnnConfig::default() };
+    let n = plan.micro_steps;
+    let mut rng = SplitMix64::new(42);
+    let universe = config.universe;
+    let inputs: Vec<[f64; 6]> = (0..n).map(|_| std::array::from_fn(|i| universe[i] * 0.5 * rng.normal())).collect();
+    let loops: Vec<[LoopSignals; 3]> = inputs
+        .iter()
+        .map(|x| std::array::from_fn(|l| LoopSignals { error: x[2 * l], integral: x[2 * l], derivative: 0.1 * x[2 * l + 1], scale: 2.0, universe: universe[2 * l], weight: 1.0 }))
+        .collect();
+    let reference = time_runs(plan.repetitions, || Fnn::new(config.clone()), |mut f| {
+        for x in &inputs {
+            black_box(robot_models::fnn::reference::forward(&mut f, x));
+        }
+    });
+    let forward = time_runs(plan.repetitions, || Fnn::new(config.clone()), |mut f| {
+        for x in &inputs {
+            black_box(f.forward(x));
+        }
+    });
+    let both = time_runs(plan.repetitions, || Fnn::new(config.clone()), |mut f| {
+        for (x, l) in inputs.iter().zip(&loops) {
+            black_box(f.forward(x));
+            f.learn(l);
+        }
+        black_box(&f.weights);
+    });
+    report.fnn(Fnn::new(config.clone()).rules(), n, Figure::new(reference), Figure::new(forward), Figure::new(both));
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let full = args.iter().any(|a| a == "--bench");
+    let value = |flag: &str| args.iter().position(|a| a == flag).and_then(|i| args.get(i + 1)).map(PathBuf::from);
+    let plan = if full { FULL } else { SMOKE };
+    let out_dir = root().join("target/bench");
+    std::fs::create_dir_all(&out_dir).unwrap();
+    let mut report = Report::new(full);
+
+    closed_loop(plan, &mut report, &out_dir);
+    per_step(plan, &mut report);
+    fnn_alone(plan, &mut report);
+    report.print();
+    if let Some(out) = value("--out") {
+        std::fs::write(&out, report.markdown()).unwrap();
+        println!("figures written to {}", out.display());
+    }
+}

@@ -1,0 +1,134 @@
+//! Collects the figures of one bench run and prints them as the Markdown tables that go
+//! into BENCHMARKS.md, each ratio next to the two figures it divides.
+
+use std::fmt::Write;
+
+/// Wall seconds of the repetitions of one measurement.
+#[derive(Clone, Debug)]
+pub struct Figure {
+    runs: Vec<f64>,
+}
+
+impl Figure {
+    pub fn new(mut runs: Vec<f64>) -> Figure {
+        assert!(!runs.is_empty());
+        runs.sort_by(f64::total_cmp);
+        Figure { runs }
+    }
+
+    pub fn median(&self) -> f64 {
+        let n = self.runs.len();
+        if n % 2 == 1 {
+            self.runs[n / 2]
+        } else {
+            0.5 * (self.runs[n / 2 - 1] + self.runs[n / 2])
+        }
+    }
+
+    pub fn min(&self) -> f64 {
+        self.runs[0]
+    }
+
+    pub fn max(&self) -> f64 {
+        *self.runs.last().unwrap()
+    }
+
+    /// `median (min-max)` of `per(seconds)`, as text with `digits` decimals.
+    fn spread(&self, per: impl Fn(f64) -> f64, digits: usize) -> String {
+        let (a, b) = (per(self.min()), per(self.max()));
+        let (lo, hi) = if a <= b { (a, b) } else { (b, a) };
+        format!("{:.*} ({:.*}–{:.*})", digits, per(self.median()), digits, lo, digits, hi)
+    }
+}
+
+pub struct Report {
+    full: bool,
+    sections: Vec<(String, Vec<String>)>,
+}
+
+impl Report {
+    pub fn new(full: bool) -> Report {
+        Report { full, sections: Vec::new() }
+    }
+
+    fn section(&mut self, title: &str, header: &[&str]) -> &mut Vec<String> {
+        if !self.sections.iter().any(|(t, _)| t == title) {
+            let rows = vec![format!("| {} |", header.join(" | ")), format!("|{}", "---|".repeat(header.len()))];
+            self.sections.push((title.to_owned(), rows));
+        }
+        &mut self.sections.iter_mut().find(|(t, _)| t == title).unwrap().1
+    }
+
+    /// Item 1 + 2: one step size. Real-time factors are simulated s per wall s.
+    #[allow(clippy::too_many_arguments)]
+    pub fn throughput(&mut self, step: &str, stop: f64, steps: f64, master: Figure, csv: Figure, direct: Figure, setup: Figure) {
+        let rtf = |s: f64| stop / s;
+        let us = |s: f64| s / steps * 1e6;
+        let rows = self.section(
+            "1-2. Closed loop on keypoints.ssp (3 FMUs, Jacobi): real-time factor = simulated s / wall s, median (min–max)",
+            &["step", "simulated", "master, no CSV", "µs/step", "master + CSV", "µs/step", "direct in-process", "µs/step", "FMU / direct", "Simulation::new"],
+        );
+        rows.push(format!(
+            "| {step} | {stop} s | {} | {:.2} | {} | {:.2} | {} | {:.2} | {:.3} | {:.1} ms |",
+            master.spread(rtf, 0),
+            us(master.median()),
+            csv.spread(rtf, 0),
+            us(csv.median()),
+            direct.spread(rtf, 0),
+            us(direct.median()),
+            master.median() / direct.median(),
+            setup.median() * 1e3,
+        ));
+    }
+
+    /// Item 4: one component's step, direct and through its FMU.
+    pub fn per_step(&mut self, component: &str, steps: usize, direct: Figure, fmi: Figure) {
+        let ns = |s: f64| s / steps as f64 * 1e9;
+        let rows = self.section(
+            "4. Cost of one step of each component alone (10 ms, the closed loop's inputs replayed), ns, median (min–max)",
+            &["component", "Model::step direct", "fmi2SetReal(inputs) + fmi2DoStep", "FMI layer ns/step"],
+        );
+        rows.push(format!("| {component} | {} | {} | {:.0} |", direct.spread(ns, 0), fmi.spread(ns, 0), ns(fmi.median()) - ns(direct.median())));
+    }
+
+    /// Item 4: the FNN alone.
+    pub fn fnn(&mut self, rules: usize, steps: usize, reference: Figure, forward: Figure, both: Figure) {
+        let ns = |s: f64| s / steps as f64 * 1e9;
+        let rows = self.section(
+            "4. FNN alone (six inputs, normal draws across the universes), ns per call, median (min–max)",
+            &["rules", "forward, per-rule loop (before)", "forward, level-by-level (now)", "speed-up", "forward + learn", "learn (difference)"],
+        );
+        rows.push(format!(
+            "| {rules} | {} | {} | {:.1}x | {} | {:.0} |",
+            reference.spread(ns, 0),
+            forward.spread(ns, 0),
+            reference.median() / forward.median(),
+            both.spread(ns, 0),
+            ns(both.median()) - ns(forward.median())
+        ));
+    }
+
+    /// A free-form line under a section (targets, notes).
+    pub fn note(&mut self, title: &str, text: String) {
+        self.sections.push((title.to_owned(), vec![text]));
+    }
+
+    pub fn markdown(&self) -> String {
+        let mut out = String::new();
+        if !self.full {
+            writeln!(out, "(smoke run: one short iteration each, figures mean nothing)\n").unwrap();
+        }
+        for (title, rows) in &self.sections {
+            writeln!(out, "### {title}\n").unwrap();
+            for r in rows {
+                writeln!(out, "{r}").unwrap();
+            }
+            writeln!(out).unwrap();
+        }
+        out
+    }
+
+    pub fn print(&self) {
+        print!("{}", self.markdown());
+    }
+}
