@@ -103,16 +103,18 @@ const VARIABLES: &[Variable] = &[
 /// Parameters and held inputs of one communication step.
 struct Drive {
     half_d: f64,
-    gauge: f64,
     omega_max: f64,
     time_constant: f64,
-    grade_sensitivity: f64,
     u: [f64; 2],
     slip: [f64; 2],
     load: [f64; 2],
     tan_alpha: f64,
-    chi: f64,
-    slope: f64,
+    /// Held for the whole communication step, so computed once per step instead of in
+    /// each of the 4 RK4 evaluations of each substep (same expressions, same bits):
+    /// `χ·L`, the smoothing speed `ω_ε = 0.02·ω_max` and `grade_sensitivity·sin(slope)`.
+    chi_gauge: f64,
+    omega_eps: f64,
+    grade: f64,
 }
 
 /// State vector: x, y, θ, ω_l, ω_r, distance.
@@ -131,18 +133,20 @@ impl Drive {
         }
         let [u_l, u_r, slip_l, slip_r, alpha, chi, load_l, load_r, slope] = held;
         let d = r[vr::SPROCKET_DIAMETER as usize];
+        let gauge = r[vr::TRACK_GAUGE as usize];
+        let omega_max = 2.0 * r[vr::MAX_SPEED as usize] / d;
+        let grade_sensitivity = r[vr::GRADE_SENSITIVITY as usize];
         Drive {
             half_d: d / 2.0,
-            gauge: r[vr::TRACK_GAUGE as usize],
-            omega_max: 2.0 * r[vr::MAX_SPEED as usize] / d,
+            omega_max,
             time_constant: r[vr::MOTOR_TIME_CONSTANT as usize],
-            grade_sensitivity: r[vr::GRADE_SENSITIVITY as usize],
             u: [u_l, u_r],
             slip: [slip_l, slip_r],
             load: [load_l, load_r],
             tan_alpha: alpha.tan(),
-            chi,
-            slope,
+            chi_gauge: chi * gauge,
+            omega_eps: 0.02 * omega_max,
+            grade: grade_sensitivity * slope.sin(),
         }
     }
 
@@ -153,13 +157,11 @@ impl Drive {
     fn derivative(&self, s: &State) -> State {
         let [v_l, v_r] = self.track_speeds(s);
         let v = 0.5 * (v_l + v_r);
-        let yaw_rate = (v_r - v_l) / (self.chi * self.gauge);
+        let yaw_rate = (v_r - v_l) / self.chi_gauge;
         let v_y = v * self.tan_alpha;
         let (sin, cos) = s[2].sin_cos();
-        let omega_eps = 0.02 * self.omega_max;
-        let grade = self.grade_sensitivity * self.slope.sin();
         let motor = |k: usize, omega: f64| {
-            let drop = self.omega_max * (self.load[k] * (omega / omega_eps).tanh() + grade);
+            let drop = self.omega_max * (self.load[k] * (omega / self.omega_eps).tanh() + self.grade);
             (self.omega_max * self.u[k] - omega - drop) / self.time_constant
         };
         [v * cos - v_y * sin, v * sin + v_y * cos, yaw_rate, motor(0, s[3]), motor(1, s[4]), v.hypot(v_y)]
@@ -194,7 +196,7 @@ impl TrackedRobot {
         r[vr::V_LEFT as usize] = v_l;
         r[vr::V_RIGHT as usize] = v_r;
         r[vr::V as usize] = 0.5 * (v_l + v_r);
-        r[vr::YAW_RATE as usize] = (v_r - v_l) / (drive.chi * drive.gauge);
+        r[vr::YAW_RATE as usize] = (v_r - v_l) / drive.chi_gauge;
     }
 }
 
