@@ -185,7 +185,16 @@ fn per_step(plan: Plan, report: &mut Report) {
                 assert_eq!(s, 0, "{} step {k}", trace.component);
             }
         });
-        report.per_step(&format!("{} ({identifier})", trace.component), steps, Figure::new(direct), Figure::new(fmi));
+        // One get of every Real output, as the master does after each step.
+        let outputs: Vec<u32> = variables.iter().filter(|v| v.causality == Causality::Output && v.kind.store() == Store::Real).map(|v| v.vr).collect();
+        let mut out = vec![0.0; outputs.len()];
+        let get = time_runs(plan.repetitions, || lone_instance(&fmu, trace, variables), |mut inst| {
+            for _ in 0..steps {
+                assert_eq!(inst.get_real(black_box(&outputs), &mut out), 0);
+                black_box(&out);
+            }
+        });
+        report.per_step(&format!("{} ({identifier})", trace.component), steps, Figure::new(direct), Figure::new(fmi), (outputs.len(), Figure::new(get)));
     }
 }
 

@@ -82,13 +82,19 @@ impl Report {
     }
 
     /// Item 4: one component's step, direct and through its FMU.
-    pub fn per_step(&mut self, component: &str, steps: usize, direct: Figure, fmi: Figure) {
+    pub fn per_step(&mut self, component: &str, steps: usize, direct: Figure, fmi: Figure, (outputs, get): (usize, Figure)) {
         let ns = |s: f64| s / steps as f64 * 1e9;
         let rows = self.section(
             "4. Cost of one step of each component alone (10 ms, the closed loop's inputs replayed), ns, median (min–max)",
-            &["component", "Model::step direct", "fmi2SetReal(inputs) + fmi2DoStep", "FMI layer ns/step"],
+            &["component", "Model::step direct", "fmi2SetReal(inputs) + fmi2DoStep", "FMI layer ns/step", "fmi2GetReal(all Real outputs)"],
         );
-        rows.push(format!("| {component} | {} | {} | {:.0} |", direct.spread(ns, 0), fmi.spread(ns, 0), ns(fmi.median()) - ns(direct.median())));
+        rows.push(format!(
+            "| {component} | {} | {} | {:.0} | {} ({outputs} values) |",
+            direct.spread(ns, 0),
+            fmi.spread(ns, 0),
+            ns(fmi.median()) - ns(direct.median()),
+            get.spread(ns, 0)
+        ));
     }
 
     /// Item 4: the FNN alone.

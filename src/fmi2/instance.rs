@@ -68,6 +68,9 @@ pub struct InstantiateOptions {
     pub model_exchange: bool,
 }
 
+/// Boolean arrays up to this length are converted without a heap allocation.
+const SMALL: usize = 32;
+
 pub struct Instance {
     binary: Arc<Binary>,
     component: Component,
@@ -211,19 +214,38 @@ impl Instance {
         unsafe { (self.functions().set_integer)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
     }
 
+    /// FMI Booleans are C ints; up to [`SMALL`] of them convert on the stack, so the
+    /// master's every-step `fmi2GetBoolean` of a few outputs allocates nothing.
     pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> Status {
         assert_eq!(vrs.len(), out.len());
-        let mut raw = vec![0 as c_int; vrs.len()];
+        let mut small = [0 as c_int; SMALL];
+        let mut large = Vec::new();
+        let raw: &mut [c_int] = if vrs.len() <= SMALL {
+            &mut small[..vrs.len()]
+        } else {
+            large.resize(vrs.len(), 0);
+            &mut large
+        };
         let s = unsafe { (self.functions().get_boolean)(self.component, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr()) };
-        for (o, r) in out.iter_mut().zip(raw) {
-            *o = r != 0;
+        for (o, r) in out.iter_mut().zip(raw.iter()) {
+            *o = *r != 0;
         }
         s
     }
 
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Status {
         assert_eq!(vrs.len(), values.len());
-        let raw: Vec<c_int> = values.iter().map(|&b| b as c_int).collect();
+        let mut small = [0 as c_int; SMALL];
+        let large: Vec<c_int>;
+        let raw: &[c_int] = if values.len() <= SMALL {
+            for (r, &b) in small.iter_mut().zip(values) {
+                *r = b as c_int;
+            }
+            &small[..values.len()]
+        } else {
+            large = values.iter().map(|&b| b as c_int).collect();
+            &large
+        };
         unsafe { (self.functions().set_boolean)(self.component, vrs.as_ptr(), vrs.len(), raw.as_ptr()) }
     }
 

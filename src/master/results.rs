@@ -12,7 +12,7 @@ use crate::Error;
 pub struct CsvResults {
     target: PathBuf,
     writer: csv::Writer<BufWriter<NamedTempFile>>,
-    record: Vec<String>,
+    field: String,
 }
 
 impl CsvResults {
@@ -26,16 +26,20 @@ impl CsvResults {
         let partial = tempfile::Builder::new().prefix(&format!(".{name}.")).suffix(".partial").tempfile_in(dir)?;
         let mut writer = csv::Writer::from_writer(BufWriter::new(partial));
         writer.write_record(std::iter::once("time").chain(columns.iter().map(String::as_str))).map_err(csv_error)?;
-        Ok(CsvResults { target: target.to_owned(), writer, record: Vec::with_capacity(columns.len() + 1) })
+        Ok(CsvResults { target: target.to_owned(), writer, field: String::with_capacity(32) })
     }
 
-    /// One row; values print in Rust's shortest round-trip form, so a reader gets the
-    /// exact f64 back.
+    /// One row; values print in Rust's shortest round-trip form (`Display`), so a reader
+    /// gets the exact f64 back. Each value is formatted into one reused buffer, not a new
+    /// String per value (34 allocations a row for the paper system).
     pub fn row(&mut self, time: f64, values: &[f64]) -> Result<(), Error> {
-        self.record.clear();
-        self.record.push(time.to_string());
-        self.record.extend(values.iter().map(f64::to_string));
-        self.writer.write_record(&self.record).map_err(csv_error)
+        use std::fmt::Write as _;
+        for x in std::iter::once(&time).chain(values) {
+            self.field.clear();
+            write!(self.field, "{x}").expect("formatting into a String");
+            self.writer.write_field(&self.field).map_err(csv_error)?;
+        }
+        self.writer.write_record(None::<&[u8]>).map_err(csv_error)
     }
 
     /// Flushes and renames the file into place.

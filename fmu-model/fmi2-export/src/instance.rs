@@ -76,7 +76,42 @@ impl<M: Model> Snapshot<M> {
     }
 }
 
+/// Value reference → position in `M::VARIABLES`, per store: every get and set checks each
+/// value reference it is given, and a linear search of the declarations made that the
+/// largest cost of a `fmi2GetReal` of all outputs (issue 6, BENCHMARKS.md).
+struct VrIndex([Vec<u16>; 4]);
+
+impl VrIndex {
+    fn new(vars: &[Variable]) -> VrIndex {
+        let mut index: [Vec<u16>; 4] = Default::default();
+        for (i, v) in vars.iter().enumerate() {
+            let slots = &mut index[Self::slot(v.kind.store())];
+            let vr = v.vr as usize;
+            if slots.len() <= vr {
+                slots.resize(vr + 1, u16::MAX);
+            }
+            slots[vr] = u16::try_from(i).expect("fewer than 65535 variables");
+        }
+        VrIndex(index)
+    }
+
+    fn slot(store: Store) -> usize {
+        match store {
+            Store::Real => 0,
+            Store::Integer => 1,
+            Store::Boolean => 2,
+            Store::String => 3,
+        }
+    }
+
+    fn get(&self, vars: &'static [Variable], store: Store, vr: u32) -> Option<&'static Variable> {
+        let i = *self.0[Self::slot(store)].get(usize::try_from(vr).ok()?)?;
+        vars.get(i as usize)
+    }
+}
+
 pub struct Instance<M: Model> {
+    index: VrIndex,
     pub logger: Logger,
     pub resource_dir: Option<PathBuf>,
     pub data: Snapshot<M>,
@@ -110,7 +145,7 @@ impl Host for InstanceHost<'_> {
 
 impl<M: Model> Instance<M> {
     pub fn new(logger: Logger, resource_dir: Option<PathBuf>) -> Self {
-        Instance { logger, resource_dir, data: Snapshot::fresh(), warned: HashSet::new(), string_out: Vec::new() }
+        Instance { index: VrIndex::new(M::VARIABLES), logger, resource_dir, data: Snapshot::fresh(), warned: HashSet::new(), string_out: Vec::new() }
     }
 
     pub fn phase(&self) -> Phase {
@@ -154,12 +189,9 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    fn variable(store: Store, vr: u32) -> Option<&'static Variable> {
-        M::VARIABLES.iter().find(|v| v.kind.store() == store && v.vr == vr)
-    }
-
-    fn lookup(call: &str, store: Store, vr: u32) -> Result<&'static Variable, String> {
-        Self::variable(store, vr)
+    fn lookup(&self, call: &str, store: Store, vr: u32) -> Result<&'static Variable, String> {
+        self.index
+            .get(M::VARIABLES, store, vr)
             .ok_or_else(|| format!("{call}: unknown value reference {vr} (no {} variable has it)", store.name()))
     }
 
@@ -238,7 +270,7 @@ impl<M: Model> Instance<M> {
     fn prepare_get(&mut self, call: &str, store: Store, vrs: &[u32]) -> Result<(), String> {
         self.require(call, Self::READABLE)?;
         for &vr in vrs {
-            Self::lookup(call, store, vr)?;
+            self.lookup(call, store, vr)?;
         }
         if self.data.phase == InitializationMode {
             self.ensure_initialized()?;
@@ -280,7 +312,7 @@ impl<M: Model> Instance<M> {
         self.require(call, &[Instantiated, InitializationMode, StepComplete])?;
         let initialized = self.data.phase == StepComplete;
         for &vr in vrs {
-            let v = Self::lookup(call, store, vr)?;
+            let v = self.lookup(call, store, vr)?;
             if !v.settable(initialized) {
                 return Err(match (v.causality, initialized) {
                     (Causality::Parameter, true) => format!(
@@ -304,7 +336,7 @@ impl<M: Model> Instance<M> {
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
         self.prepare_set("fmi2SetReal", Store::Real, vrs)?;
         for (&vr, &x) in vrs.iter().zip(values) {
-            let v = Self::lookup("fmi2SetReal", Store::Real, vr)?;
+            let v = self.lookup("fmi2SetReal", Store::Real, vr)?;
             if !x.is_finite() {
                 return Err(format!("fmi2SetReal: {} = {x} is not a finite number", v.name));
             }
@@ -326,7 +358,7 @@ impl<M: Model> Instance<M> {
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> CallResult {
         self.prepare_set("fmi2SetInteger", Store::Integer, vrs)?;
         for (&vr, &x) in vrs.iter().zip(values) {
-            let v = Self::lookup("fmi2SetInteger", Store::Integer, vr)?;
+            let v = self.lookup("fmi2SetInteger", Store::Integer, vr)?;
             if let Kind::Enumeration(t) = v.kind {
                 let e: Option<&EnumType> = M::ENUMERATIONS.iter().find(|e| e.name == t);
                 if e.and_then(|e| e.name_of(x)).is_none() {
