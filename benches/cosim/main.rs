@@ -4,7 +4,7 @@
 //! scaling. `tools/bench` runs it with the fmpy side; alone:
 //!
 //! ```sh
-//! cargo bench --bench cosim -- [--fmpy target/bench/fmpy.json] [--out target/bench/results.md]
+//! cargo bench --bench cosim -- [--fmpy target/bench/fmpy.txt] [--out target/bench/results.md] [--only SECTION]
 //! ```
 //!
 //! Why a hand-made harness and not criterion: the quantities are whole closed-loop runs
@@ -75,9 +75,17 @@ fn options(step: f64, stop: f64) -> Options {
 /// Item 1 and 2: master with and without CSV, and the direct loop, on keypoints.
 fn closed_loop(plan: Plan, report: &mut Report, csv_dir: &Path) {
     let spec = scenario("keypoints");
-    for (step, stop, label) in [(0.01, plan.stop_10ms, "10 ms"), (0.001, plan.stop_1ms, "1 ms")] {
+    // Not the scenario as shipped: the plant integrating with one RK4 step per 10 ms
+    // instead of ten, to show the master's rate when the plant is not the bottleneck.
+    let mut one_substep = spec.clone();
+    one_substep.override_parameter("robot.max_substep=0.01").unwrap();
+    for (spec, step, stop, label) in [
+        (&spec, 0.01, plan.stop_10ms, "10 ms"),
+        (&spec, 0.001, plan.stop_1ms, "1 ms"),
+        (&one_substep, 0.01, plan.stop_10ms, "10 ms, robot.max_substep = 10 ms (not the shipped plant)"),
+    ] {
         let o = options(step, stop);
-        let master = time_runs(plan.repetitions, || Simulation::new(&spec, &o).unwrap(), |mut sim| {
+        let master = time_runs(plan.repetitions, || Simulation::new(spec, &o).unwrap(), |mut sim| {
             sim.run(|_, v| {
                 black_box(v);
                 Ok(())
@@ -85,18 +93,18 @@ fn closed_loop(plan: Plan, report: &mut Report, csv_dir: &Path) {
             .unwrap();
         });
         let csv_path = csv_dir.join("keypoints.csv");
-        let with_csv = time_runs(plan.repetitions, || Simulation::new(&spec, &o).unwrap(), |mut sim| {
+        let with_csv = time_runs(plan.repetitions, || Simulation::new(spec, &o).unwrap(), |mut sim| {
             let mut csv = CsvResults::create(&csv_path, sim.column_names()).unwrap();
             sim.run(|t, v| csv.row(t, v)).unwrap();
             csv.finish().unwrap();
         });
-        let direct = time_runs(plan.repetitions, || DirectSystem::new(&spec, &o).unwrap(), |mut d| {
+        let direct = time_runs(plan.repetitions, || DirectSystem::new(spec, &o).unwrap(), |mut d| {
             d.run(|_, v| {
                 black_box(v);
             })
             .unwrap();
         });
-        let setup = time_runs(plan.repetitions, || (), |_| drop(Simulation::new(&spec, &o).unwrap()));
+        let setup = time_runs(plan.repetitions, || (), |_| drop(Simulation::new(spec, &o).unwrap()));
         let steps = (stop / step).round();
         report.throughput(label, stop, steps, Figure::new(master), Figure::new(with_csv), Figure::new(direct), Figure::new(setup));
     }
@@ -252,6 +260,92 @@ fn fnn_alone(plan: Plan, report: &mut Report) {
     report.fnn(Fnn::new(config.clone()).rules(), n, Figure::new(reference), Figure::new(forward), Figure::new(both));
 }
 
+/// What tools/bench_fmpy.py measured: `key value...` lines.
+struct Fmpy {
+    lines: Vec<(String, Vec<String>)>,
+}
+
+impl Fmpy {
+    fn read(path: &Path) -> Fmpy {
+        let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e} (tools/bench writes it)", path.display()));
+        let lines = text
+            .lines()
+            .filter_map(|l| {
+                let mut words = l.split_whitespace().map(str::to_owned);
+                Some((words.next()?, words.collect()))
+            })
+            .collect();
+        Fmpy { lines }
+    }
+
+    fn words(&self, key: &str) -> &[String] {
+        self.lines.iter().find(|(k, _)| k == key).map(|(_, w)| w.as_slice()).unwrap_or_else(|| panic!("fmpy results lack {key}"))
+    }
+
+    fn number(&self, key: &str) -> f64 {
+        self.words(key)[0].parse().unwrap()
+    }
+
+    fn runs(&self, key: &str) -> Figure {
+        Figure::new(self.words(key).iter().map(|w| w.parse().unwrap()).collect())
+    }
+
+    /// `final component.variable value` lines.
+    fn finals(&self) -> impl Iterator<Item = (&str, f64)> {
+        self.lines.iter().filter(|(k, _)| k == "final").map(|(_, w)| (w[0].as_str(), w[1].parse().unwrap()))
+    }
+}
+
+/// Item 3: our master on the very runs the fmpy script timed.
+fn against_fmpy(plan: Plan, report: &mut Report, fmpy: &Fmpy) {
+    let step = fmpy.number("step");
+    let version = fmpy.words("fmpy")[0].clone();
+
+    let (stop, spec) = (fmpy.number("loop.stop"), scenario("keypoints"));
+    let o = options(step, stop);
+    let mut last = Vec::new();
+    let mut names = Vec::new();
+    let ours = time_runs(plan.repetitions, || Simulation::new(&spec, &o).unwrap(), |mut sim| {
+        names = sim.column_names().to_vec();
+        sim.run(|_, v| {
+            last.clear();
+            last.extend_from_slice(black_box(v));
+            Ok(())
+        })
+        .unwrap();
+    });
+    // Same FMUs, same coupling, so the same numbers: the largest difference of the final
+    // connected outputs (0 means bit-identical).
+    let differences: Vec<f64> = fmpy
+        .finals()
+        .map(|(name, x)| {
+            let i = names.iter().position(|n| n == name).unwrap_or_else(|| panic!("master has no column {name}"));
+            (last[i] - x).abs()
+        })
+        .collect();
+    let agreement = format!("{} outputs compared, max |difference| {:e}", differences.len(), differences.iter().cloned().fold(0.0, f64::max));
+    report.versus(&format!("FMU2Slave loop (fmpy {version}), keypoints, run only"), stop, step, fmpy.runs("loop.runs"), Figure::new(ours), agreement);
+
+    let (stop, spec) = (fmpy.number("ssp.stop"), scenario("straight"));
+    let o = Options { zero_initial_connectors: true, ..options(step, stop) };
+    let ours = time_runs(plan.repetitions, || (), |_| {
+        let mut sim = Simulation::new(&spec, &o).unwrap();
+        sim.run(|_, v| {
+            black_box(v);
+            Ok(())
+        })
+        .unwrap();
+    });
+    report.versus(
+        &format!("fmpy.ssp.simulate_ssp (fmpy {version}), straight, setup included on both sides"),
+        stop,
+        step,
+        fmpy.runs("ssp.runs"),
+        Figure::new(ours),
+        "our master with zero initial connectors, as tests/python/test_master.py checks it agrees to 1e-12".into(),
+    );
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let full = args.iter().any(|a| a == "--bench");
@@ -261,9 +355,29 @@ fn main() {
     std::fs::create_dir_all(&out_dir).unwrap();
     let mut report = Report::new(full);
 
-    closed_loop(plan, &mut report, &out_dir);
-    per_step(plan, &mut report);
-    fnn_alone(plan, &mut report);
+    // `--only closed-loop|fmpy|per-step|fnn`: one section, for profiling.
+    let only = args.iter().position(|a| a == "--only").and_then(|i| args.get(i + 1)).cloned();
+    let runs = |section: &str| only.as_deref().is_none_or(|o| o == section);
+    if runs("closed-loop") {
+        closed_loop(plan, &mut report, &out_dir);
+    }
+    if runs("fmpy") {
+        match value("--fmpy") {
+            Some(path) => against_fmpy(plan, &mut report, &Fmpy::read(&path)),
+            None => report.note("3. Master against fmpy", "not measured: run tools/bench (it runs tools/bench_fmpy.py first and passes --fmpy)".into()),
+        }
+    }
+    if runs("per-step") {
+        per_step(plan, &mut report);
+    }
+    if runs("fnn") {
+        fnn_alone(plan, &mut report);
+    }
+    // TODO(issue 6 item 5): sweep throughput of E1+E2 on 1 and on 2 threads (target
+    // parallel efficiency >= 0.9). Waits for the experiments module (rayon) being written
+    // on main; once `src/experiments` is merged, time its E1+E2 sweep with a 1-thread and
+    // a 2-thread rayon pool here and report runs/s and efficiency = t1 / (2·t2).
+    report.note("5. Sweep throughput, E1+E2 on 1 vs 2 threads", "TODO: not measured yet; needs the experiments module (src/experiments), which is not on main yet".into());
     report.print();
     if let Some(out) = value("--out") {
         std::fs::write(&out, report.markdown()).unwrap();

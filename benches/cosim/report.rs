@@ -114,6 +114,25 @@ impl Report {
         ));
     }
 
+    /// Item 3: fmpy against our master on the same run.
+    pub fn versus(&mut self, what: &str, stop: f64, step: f64, fmpy: Figure, ours: Figure, agreement: String) {
+        let rtf = |s: f64| stop / s;
+        let steps = (stop / step).round();
+        let rows = self.section(
+            "3. Our master against fmpy on the same FMUs, same step and stop time: real-time factor, median (min–max)",
+            &["fmpy run", "simulated", "fmpy", "µs/step", "our master", "µs/step", "master faster by", "results"],
+        );
+        rows.push(format!(
+            "| {what} | {stop} s at {} ms | {} | {:.1} | {} | {:.2} | {:.1}x | {agreement} |",
+            step * 1e3,
+            fmpy.spread(rtf, 0),
+            fmpy.median() / steps * 1e6,
+            ours.spread(rtf, 0),
+            ours.median() / steps * 1e6,
+            fmpy.median() / ours.median()
+        ));
+    }
+
     /// A free-form line under a section (targets, notes).
     pub fn note(&mut self, title: &str, text: String) {
         self.sections.push((title.to_owned(), vec![text]));

@@ -175,8 +175,20 @@ struct Unit {
     instance: Instance,
     outputs: Signals,
     inputs: Signals,
-    /// Links that end at this unit.
+    /// Links that end at this unit: Real to Real ones apart, because they are nearly all
+    /// and copying them needs no conversion (the gather was 45 instructions a link).
+    real_links: Vec<RealLink>,
     links: Vec<Link>,
+}
+
+/// A Real output into a Real input: `inputs.real[to] = outputs(from).real[from_index]·factor + offset`.
+#[derive(Clone, Copy, Debug)]
+struct RealLink {
+    from: usize,
+    from_index: usize,
+    to_index: usize,
+    factor: f64,
+    offset: f64,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -364,7 +376,7 @@ impl Simulation {
         for (name, fmu) in names.iter().zip(&fmus) {
             let mut instance = fmu.instantiate(name, options.logging_on)?;
             instance.call("fmi2SetupExperiment", |i| i.setup_experiment(start, Some(stop)))?;
-            units.push(Unit { name: name.clone(), fmu: fmu.clone(), instance, outputs: Signals::default(), inputs: Signals::default(), links: Vec::new() });
+            units.push(Unit { name: name.clone(), fmu: fmu.clone(), instance, outputs: Signals::default(), inputs: Signals::default(), real_links: Vec::new(), links: Vec::new() });
         }
         for p in &spec.parameters {
             let Some(u) = find(&p.component) else {
@@ -401,7 +413,12 @@ impl Simulation {
             let vt = fmus[*to].variable(input).expect("checked");
             let from_slot = units[*from].outputs.slot(&vf.name, vf.value_reference, bank(vf.variable_type().unwrap()).unwrap());
             let to_slot = units[*to].inputs.slot(&vt.name, vt.value_reference, bank(vt.variable_type().unwrap()).unwrap());
-            units[*to].links.push(Link { from: *from, from_slot, to_slot, factor: c.factor, offset: c.offset });
+            match (from_slot, to_slot) {
+                ((Bank::Real, from_index), (Bank::Real, to_index)) => {
+                    units[*to].real_links.push(RealLink { from: *from, from_index, to_index, factor: c.factor, offset: c.offset })
+                }
+                _ => units[*to].links.push(Link { from: *from, from_slot, to_slot, factor: c.factor, offset: c.offset }),
+            }
         }
         let mut columns = Vec::new();
         let mut column_names = Vec::new();
@@ -476,6 +493,12 @@ impl Simulation {
 
     /// Copies the current outputs along the links into unit `u`'s inputs.
     fn gather(&mut self, u: usize) {
+        let real_links = std::mem::take(&mut self.units[u].real_links);
+        for l in &real_links {
+            let value = self.units[l.from].outputs.real[l.from_index];
+            self.units[u].inputs.real[l.to_index] = value * l.factor + l.offset;
+        }
+        self.units[u].real_links = real_links;
         for k in 0..self.units[u].links.len() {
             let link = self.units[u].links[k];
             let value = self.units[link.from].outputs.get(link.from_slot);

@@ -310,33 +310,33 @@ impl<M: Model> Instance<M> {
     /// Common part of every setter: state, causality/variability against the phase.
     fn prepare_set(&mut self, call: &str, store: Store, vrs: &[u32]) -> Result<(), String> {
         self.require(call, &[Instantiated, InitializationMode, StepComplete])?;
-        let initialized = self.data.phase == StepComplete;
         for &vr in vrs {
             let v = self.lookup(call, store, vr)?;
-            if !v.settable(initialized) {
-                return Err(match (v.causality, initialized) {
-                    (Causality::Parameter, true) => format!(
-                        "{call}: {} is a {} parameter and cannot be set after initialization",
-                        v.name,
-                        v.variability.as_str()
-                    ),
-                    _ => format!(
-                        "{call}: {} has causality {} and variability {}; it cannot be set",
-                        v.name,
-                        v.causality.as_str(),
-                        v.variability.as_str()
-                    ),
-                });
-            }
+            self.check_settable(call, v)?;
         }
         self.data.initialized = false;
         Ok(())
     }
 
+    /// May `v` be set in the current phase? (causality/variability against the phase)
+    fn check_settable(&self, call: &str, v: &Variable) -> Result<(), String> {
+        let initialized = self.data.phase == StepComplete;
+        if v.settable(initialized) {
+            return Ok(());
+        }
+        Err(match (v.causality, initialized) {
+            (Causality::Parameter, true) => format!("{call}: {} is a {} parameter and cannot be set after initialization", v.name, v.variability.as_str()),
+            _ => format!("{call}: {} has causality {} and variability {}; it cannot be set", v.name, v.causality.as_str(), v.variability.as_str()),
+        })
+    }
+
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
-        self.prepare_set("fmi2SetReal", Store::Real, vrs)?;
+        // prepare_set's checks and the value checks in one pass over the value references
+        // (this is the call a master makes every step).
+        self.require("fmi2SetReal", &[Instantiated, InitializationMode, StepComplete])?;
         for (&vr, &x) in vrs.iter().zip(values) {
             let v = self.lookup("fmi2SetReal", Store::Real, vr)?;
+            self.check_settable("fmi2SetReal", v)?;
             if !x.is_finite() {
                 return Err(format!("fmi2SetReal: {} = {x} is not a finite number", v.name));
             }
@@ -349,6 +349,7 @@ impl<M: Model> Instance<M> {
                 ));
             }
         }
+        self.data.initialized = false;
         for (&vr, &x) in vrs.iter().zip(values) {
             self.data.values.real[vr as usize] = x;
         }
