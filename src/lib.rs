@@ -2,9 +2,11 @@
 //! (ours or anyone's), couples them and runs the paper's scenarios.
 
 pub mod error;
+pub mod experiments;
 pub mod fmi2;
 pub mod fmu;
 pub mod master;
+pub mod metrics;
 pub mod paper_system;
 pub mod ssp;
 

@@ -80,6 +80,24 @@ enum Command {
         #[arg(long)]
         log: bool,
     },
+    /// Run the paper's experiments E1-E5 through the master on the shipped scenarios; writes CSVs, plots and REPORT.md.
+    Experiments {
+        /// Where the CSVs, plots and REPORT.md go.
+        #[arg(long, default_value = "results")]
+        results: PathBuf,
+        /// Folder with straight.ssp, curve.ssp and keypoints.ssp (tools/fmu-pack writes them).
+        #[arg(long, default_value = "scenarios")]
+        scenarios: PathBuf,
+        /// Worker threads for the independent runs; 0 uses every core.
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// Communication step [s].
+        #[arg(long, default_value_t = 0.01)]
+        step: f64,
+        /// Terrain seed of every run.
+        #[arg(long, default_value_t = 1)]
+        seed: i32,
+    },
     /// Show an FMU's model information, capabilities and variables (like `fmpy dump`).
     Info {
         fmu: PathBuf,
@@ -211,6 +229,22 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 output.display(),
                 outcome.terminated_by.map(|t| format!(" (ended early by {t})")).unwrap_or_default()
             );
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Experiments { results, scenarios, threads, step, seed } => {
+            for name in ["straight", "curve", "keypoints"] {
+                let p = scenarios.join(format!("{name}.ssp"));
+                if !p.is_file() {
+                    bail!("{} is missing: build the FMUs and scenarios first with `cargo run --release -p fmu-pack` (tools/run does)", p.display());
+                }
+            }
+            let started = std::time::Instant::now();
+            let config = tunnel_cosim::experiments::Config { scenarios, results, threads, step, seed };
+            let r = tunnel_cosim::experiments::run(&config)?;
+            eprintln!("experiments E1-E5 done in {:.1} s; wrote:", started.elapsed().as_secs_f64());
+            for f in &r.files {
+                eprintln!("  {}", f.display());
+            }
             Ok(ExitCode::SUCCESS)
         }
         Command::Info { fmu } => {

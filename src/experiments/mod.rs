@@ -1,0 +1,281 @@
+//! The paper's experiments E1-E5 (§3, SPEC §7), through our master on the shipped SSP
+//! scenarios: every figure in `results/` comes from simulations run here, with the
+//! metrics of [`crate::metrics`].
+//!
+//! Readings the paper leaves open, and ours:
+//! - **E1** (Table 2): the FNN-PID with base gain K̃ swept over 0.05…0.95, one gain at
+//!   a time (the others at 0.25 / 0.65 / 0.55), on the straight and the curve route,
+//!   single scene under continuous interference (without interference every value tracks
+//!   to a fraction of a millimetre and the sweep says nothing). The signed tracking error
+//!   is the cross-track error of largest magnitude while driving after 5 s, with its sign
+//!   (positive: left of the route). Best value per gain: the smallest |straight| + |curve|.
+//! - **E2** (Table 3): straight routes of 15…150 m in both scenes, each run without,
+//!   with intermittent and with continuous interference (same seed); Δθ is the signed
+//!   steering-angle error `heading_error`, sampled once a second up to the finish of the
+//!   shortest of the three runs (eq. 22 in [`crate::metrics::robustness_margin`]). The
+//!   complex scene is the terrain's (cross-roads, slopes, higher slip, ICR expansion);
+//!   curvature is E4's and E5's.
+//! - **E3** (Fig. 6): 150 m straight from 30 cm / 0.2 rad off the route, FNN-PID and the
+//!   fixed-gain PID on the same seed; the deviation is |heading_error| after 25 s while
+//!   driving (the closed-loop test's metric), reported as peak, 95 % band and RMS.
+//! - **E4** (Fig. 7): the curve scenario (5 m radius arc: the largest curvature the
+//!   controller drives without stopping) in the complex scene with intermittent bursts.
+//! - **E5** (Table 4): the keypoints scenario; the deviation is at the closest approach
+//!   to each key position.
+
+mod paper;
+mod plots;
+mod report;
+pub mod runner;
+
+use std::path::{Path, PathBuf};
+
+use crate::metrics::{self, KeyPositionDeviation, Series};
+use crate::Error;
+pub use runner::{run_all, run_one, RunSpec, Trace};
+
+#[derive(Clone, Debug)]
+pub struct Config {
+    /// Folder with `straight.ssp`, `curve.ssp`, `keypoints.ssp`.
+    pub scenarios: PathBuf,
+    pub results: PathBuf,
+    /// 0: every core.
+    pub threads: usize,
+    pub step: f64,
+    pub seed: i32,
+}
+
+/// E1: one gain's sweep on one route.
+#[derive(Clone, Debug)]
+pub struct GainSweep {
+    pub values: Vec<f64>,
+    /// [value][straight Kp, Ki, Kd, curve Kp, Ki, Kd] signed error [cm].
+    pub errors: Vec<[f64; 6]>,
+    pub best: (f64, f64, f64),
+}
+
+#[derive(Clone, Debug)]
+pub struct SteeringDeviation {
+    pub interference: &'static str,
+    pub scene: &'static str,
+    pub fnn: [f64; 3],
+    pub fixed: [f64; 3],
+}
+
+#[derive(Clone, Debug)]
+pub struct Results {
+    pub e1: GainSweep,
+    /// (distance, single, complex) [°].
+    pub e2: Vec<(f64, f64, f64)>,
+    /// peak, 95 % band, RMS [°].
+    pub e3: Vec<SteeringDeviation>,
+    /// RMS and max cross-track error [cm] while driving, and whether it finished.
+    pub e4: (f64, f64, bool),
+    pub e5: Vec<KeyPositionDeviation>,
+    pub e5_fixed: Vec<KeyPositionDeviation>,
+    pub files: Vec<PathBuf>,
+}
+
+const SWEEP: [f64; 10] = [0.05, 0.15, 0.25, 0.35, 0.45, 0.55, 0.65, 0.75, 0.85, 0.95];
+const GAINS: [&str; 3] = ["kp0", "ki0", "kd0"];
+
+fn spec(config: &Config, label: String, scenario: &str, params: Vec<String>, stop_time: f64) -> RunSpec {
+    RunSpec { label, scenario: config.scenarios.join(format!("{scenario}.ssp")), params, stop_time, step: config.step }
+}
+
+fn seed(config: &Config) -> String {
+    format!("terrain.seed={}", config.seed)
+}
+
+/// The signed cross-track error of largest magnitude while driving after 5 s [cm].
+fn signed_tracking_error(t: &Trace) -> f64 {
+    let e = t.column("controller.cross_track_error");
+    t.driving_after(5.0).iter().map(|&k| e[k]).fold(0.0, |worst: f64, v| if v.abs() > worst.abs() { v } else { worst }) * 100.0
+}
+
+fn e1(config: &Config) -> Result<GainSweep, Error> {
+    let mut specs = Vec::new();
+    for route in ["straight", "curve"] {
+        for gain in GAINS {
+            for value in SWEEP {
+                let params = vec![format!("controller.{gain}={value}"), "terrain.interference=continuous".into(), "terrain.scene=single".into(), seed(config)];
+                specs.push(spec(config, format!("E1 {route} {gain}={value}"), route, params, 150.0));
+            }
+        }
+    }
+    let traces = run_all(&specs, config.threads, "E1")?;
+    let mut errors = vec![[0.0; 6]; SWEEP.len()];
+    for (i, t) in traces.iter().enumerate() {
+        let (route, rest) = (i / 30, i % 30);
+        let (gain, value) = (rest / 10, rest % 10);
+        if !t.finished() {
+            return Err(Error::Invalid(format!("{} did not finish", t.label)));
+        }
+        errors[value][route * 3 + gain] = signed_tracking_error(t);
+    }
+    let best_of = |g: usize| {
+        let score = |v: usize| errors[v][g].abs() + errors[v][3 + g].abs();
+        SWEEP[(0..SWEEP.len()).min_by(|&a, &b| score(a).total_cmp(&score(b))).unwrap()]
+    };
+    Ok(GainSweep { values: SWEEP.to_vec(), best: (best_of(0), best_of(1), best_of(2)), errors })
+}
+
+fn heading_series(t: &Trace) -> (Vec<f64>, Vec<f64>) {
+    let end = t.end() + 1;
+    (t.time[..end].to_vec(), t.column("controller.heading_error")[..end].to_vec())
+}
+
+fn e2(config: &Config) -> Result<Vec<(f64, f64, f64)>, Error> {
+    let distances: Vec<f64> = (1..=10).map(|k| 15.0 * k as f64).collect();
+    let mut specs = Vec::new();
+    for &d in &distances {
+        for scene in ["single", "complex"] {
+            for interference in ["none", "intermittent", "continuous"] {
+                let params = vec![
+                    format!("controller.straight_length={d}"),
+                    format!("terrain.scene={scene}"),
+                    format!("terrain.interference={interference}"),
+                    seed(config),
+                ];
+                specs.push(spec(config, format!("E2 {d} m {scene} {interference}"), "straight", params, d / 0.5 + 60.0));
+            }
+        }
+    }
+    let traces = run_all(&specs, config.threads, "E2")?;
+    let mut rows = Vec::new();
+    for (i, &d) in distances.iter().enumerate() {
+        let mut margins = [0.0; 2];
+        for (s, margin) in margins.iter_mut().enumerate() {
+            let runs = &traces[i * 6 + s * 3..i * 6 + s * 3 + 3];
+            if let Some(t) = runs.iter().find(|t| !t.finished()) {
+                return Err(Error::Invalid(format!("{} did not finish", t.label)));
+            }
+            let series: Vec<(Vec<f64>, Vec<f64>)> = runs.iter().map(heading_series).collect();
+            let s = |k: usize| Series::new(&series[k].0, &series[k].1);
+            *margin = metrics::robustness_margin(s(0), s(1), s(2));
+        }
+        rows.push((d, margins[0], margins[1]));
+    }
+    Ok(rows)
+}
+
+fn deviation_figures(t: &Trace) -> [f64; 3] {
+    let e = t.column("controller.heading_error");
+    let kept: Vec<f64> = t.driving_after(25.0).iter().map(|&k| e[k].to_degrees()).collect();
+    let (peak, rms) = metrics::peak_and_rms(kept.iter().copied());
+    [peak, metrics::band(kept.iter().copied(), 0.95), rms]
+}
+
+fn e3_specs(config: &Config) -> Vec<RunSpec> {
+    let mut specs = Vec::new();
+    for interference in ["continuous", "intermittent"] {
+        for scene in ["single", "complex"] {
+            for fnn in [true, false] {
+                let params = vec![
+                    "controller.straight_length=150".into(),
+                    format!("controller.fnn_enabled={fnn}"),
+                    format!("terrain.interference={interference}"),
+                    format!("terrain.scene={scene}"),
+                    seed(config),
+                    "robot.y0=0.3".into(),
+                    "robot.theta0=0.2".into(),
+                ];
+                specs.push(spec(config, format!("E3 {interference} {scene} {}", if fnn { "fnn" } else { "fixed" }), "straight", params, 400.0));
+            }
+        }
+    }
+    specs
+}
+
+fn key_positions(t: &Trace) -> Vec<KeyPositionDeviation> {
+    let (x, y) = (t.column("robot.x"), t.column("robot.y"));
+    paper::TABLE4.iter().filter_map(|&(key, _)| metrics::key_position_deviation(&t.time, x, y, key)).collect()
+}
+
+fn write_csv(path: &Path, header: &[&str], rows: &[Vec<String>]) -> Result<PathBuf, Error> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let file = tempfile::NamedTempFile::new_in(dir)?;
+    let mut w = csv::Writer::from_writer(file);
+    let io = |e: csv::Error| Error::Io(std::io::Error::other(e.to_string()));
+    w.write_record(header).map_err(io)?;
+    for r in rows {
+        w.write_record(r).map_err(io)?;
+    }
+    let file = w.into_inner().map_err(|e| Error::Io(std::io::Error::other(e.to_string())))?;
+    file.persist(path).map_err(|e| Error::Io(e.error))?;
+    Ok(path.to_owned())
+}
+
+fn f(x: f64) -> String {
+    format!("{x:.4}")
+}
+
+/// Runs E1-E5 and writes their CSVs, plots and `REPORT.md` into `config.results`.
+pub fn run(config: &Config) -> Result<Results, Error> {
+    std::fs::create_dir_all(&config.results)?;
+    let out = |name: &str| config.results.join(name);
+    let mut files = Vec::new();
+
+    let e1 = e1(config)?;
+    let rows: Vec<Vec<String>> = e1.values.iter().zip(&e1.errors).map(|(v, e)| std::iter::once(f(*v)).chain(e.iter().map(|x| f(*x))).collect()).collect();
+    files.push(write_csv(&out("e1_gain_sweep.csv"), &["value", "straight_kp_cm", "straight_ki_cm", "straight_kd_cm", "curve_kp_cm", "curve_ki_cm", "curve_kd_cm"], &rows)?);
+
+    let e2 = e2(config)?;
+    let rows: Vec<Vec<String>> = e2.iter().map(|(d, s, c)| vec![f(*d), f(*s), f(*c)]).collect();
+    files.push(write_csv(&out("e2_robustness_margin.csv"), &["distance_m", "single_deg", "complex_deg"], &rows)?);
+
+    let e3_traces = run_all(&e3_specs(config), config.threads, "E3")?;
+    let mut e3 = Vec::new();
+    for (k, pair) in e3_traces.chunks(2).enumerate() {
+        let (interference, scene) = (["continuous", "intermittent"][k / 2], ["single", "complex"][k % 2]);
+        e3.push(SteeringDeviation { interference, scene, fnn: deviation_figures(&pair[0]), fixed: deviation_figures(&pair[1]) });
+    }
+    let rows: Vec<Vec<String>> = e3
+        .iter()
+        .flat_map(|d| {
+            [("fnn_pid", d.fnn), ("fixed_pid", d.fixed)].map(|(c, v)| vec![d.interference.to_string(), d.scene.to_string(), c.to_string(), f(v[0]), f(v[1]), f(v[2])])
+        })
+        .collect();
+    files.push(write_csv(&out("e3_steering_deviation.csv"), &["interference", "scene", "controller", "peak_deg", "band95_deg", "rms_deg"], &rows)?);
+    files.extend(plots::steering_deviation(&out("fig6_steering_deviation"), &e3_traces[0], &e3_traces[1])?);
+    files.extend(plots::kd_correction(&out("fig4_kd_correction"), &e3_traces[0])?);
+
+    let e45 = run_all(
+        &[
+            spec(config, "E4 curve complex intermittent".into(), "curve", vec![seed(config)], 150.0),
+            spec(config, "E5 keypoints fnn".into(), "keypoints", vec![], 900.0),
+            spec(config, "E5 keypoints fixed".into(), "keypoints", vec!["controller.fnn_enabled=false".into()], 900.0),
+        ],
+        config.threads,
+        "E4E5",
+    )?;
+    let curve = &e45[0];
+    let ct = curve.column("controller.cross_track_error");
+    let (max_ct, rms_ct) = metrics::peak_and_rms(curve.driving_after(0.0).iter().map(|&k| ct[k] * 100.0));
+    let e4 = (rms_ct, max_ct, curve.finished());
+    files.push(write_csv(&out("e4_complex_trajectory.csv"), &["rms_cross_track_cm", "max_cross_track_cm", "finished"], &[vec![f(e4.0), f(e4.1), e4.2.to_string()]])?);
+    let ideal = robot_models::guidance::Route::curve(5.0).map_err(Error::Invalid)?;
+    files.extend(plots::trajectory(&out("fig7_complex_trajectory"), "E4 (Fig. 7): curve route, complex scene, intermittent interference", &ideal.points, curve, &[])?);
+
+    let (e5, e5_fixed) = (key_positions(&e45[1]), key_positions(&e45[2]));
+    let rows: Vec<Vec<String>> = e5
+        .iter()
+        .zip(&e5_fixed)
+        .enumerate()
+        .map(|(k, (d, x))| {
+            let paper = paper::TABLE4[k].1;
+            vec![(k + 1).to_string(), f(d.key.0), f(d.key.1), f(d.closest.0), f(d.closest.1), f(d.dx * 100.0), f(d.dy * 100.0), f(d.distance * 100.0), f(x.distance * 100.0), f(paper.0), f(paper.1)]
+        })
+        .collect();
+    files.push(write_csv(
+        &out("e5_key_positions.csv"),
+        &["key", "key_x_m", "key_y_m", "x_m", "y_m", "dx_cm", "dy_cm", "distance_cm", "fixed_pid_distance_cm", "paper_x_m", "paper_y_m"],
+        &rows,
+    )?);
+    let keys: Vec<(f64, f64)> = paper::TABLE4.iter().map(|k| k.0).collect();
+    files.extend(plots::trajectory(&out("table4_key_positions"), "E5 (Table 4): keypoints route, complex scene, continuous interference", &keys, &e45[1], &keys)?);
+
+    let mut results = Results { e1, e2, e3, e4, e5, e5_fixed, files };
+    results.files.push(report::write(&out("REPORT.md"), config, &results)?);
+    Ok(results)
+}

@@ -1,0 +1,172 @@
+//! The report's figures, each written as PNG and SVG with plotters. Text is drawn with
+//! DejaVu Sans from the system's fonts (Debian `fonts-dejavu-core`), so plotters needs no
+//! fontconfig or freetype build dependency.
+
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::Trace;
+use crate::Error;
+
+const FONT_FILES: &[&str] = &["/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf", "/usr/share/fonts/dejavu/DejaVuSans.ttf"];
+
+fn font() -> Result<(), Error> {
+    static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
+    REGISTERED
+        .get_or_init(|| {
+            let bytes = FONT_FILES.iter().find_map(|p| std::fs::read(p).ok()).ok_or_else(|| format!("no DejaVu Sans font in {FONT_FILES:?}: install fonts-dejavu-core"))?;
+            plotters::style::register_font("sans-serif", FontStyle::Normal, Box::leak(bytes.into_boxed_slice())).map_err(|_| "DejaVu Sans is not a usable font".to_string())
+        })
+        .clone()
+        .map_err(Error::Invalid)
+}
+
+struct Line {
+    name: String,
+    points: Vec<(f64, f64)>,
+    colour: RGBColor,
+}
+
+struct Plot {
+    title: String,
+    x_desc: &'static str,
+    y_desc: &'static str,
+    lines: Vec<Line>,
+    markers: Vec<(f64, f64)>,
+    /// Same scale on both axes (trajectories).
+    equal_aspect: bool,
+}
+
+fn bounds(plot: &Plot) -> ((f64, f64), (f64, f64)) {
+    let all = plot.lines.iter().flat_map(|l| l.points.iter()).chain(&plot.markers);
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    for &(x, y) in all {
+        x0 = x0.min(x);
+        x1 = x1.max(x);
+        y0 = y0.min(y);
+        y1 = y1.max(y);
+    }
+    let pad = |a: f64, b: f64| {
+        let m = ((b - a) * 0.05).max(1e-6);
+        (a - m, b + m)
+    };
+    let (mut xr, mut yr) = (pad(x0, x1), pad(y0, y1));
+    if plot.equal_aspect {
+        let half = ((xr.1 - xr.0).max(yr.1 - yr.0)) / 2.0;
+        let (cx, cy) = ((xr.0 + xr.1) / 2.0, (yr.0 + yr.1) / 2.0);
+        xr = (cx - half, cx + half);
+        yr = (cy - half, cy + half);
+    }
+    (xr, yr)
+}
+
+fn render<DB: DrawingBackend>(area: DrawingArea<DB, Shift>, plot: &Plot) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    area.fill(&WHITE).map_err(e)?;
+    let ((x0, x1), (y0, y1)) = bounds(plot);
+    let mut chart = ChartBuilder::on(&area)
+        .caption(&plot.title, ("sans-serif", 18))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(e)?;
+    chart.configure_mesh().x_desc(plot.x_desc).y_desc(plot.y_desc).label_style(("sans-serif", 13)).draw().map_err(e)?;
+    for line in &plot.lines {
+        let colour = line.colour;
+        chart
+            .draw_series(LineSeries::new(line.points.iter().copied(), colour.stroke_width(2)))
+            .map_err(e)?
+            .label(line.name.as_str())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+    }
+    if !plot.markers.is_empty() {
+        chart
+            .draw_series(plot.markers.iter().map(|&p| Circle::new(p, 5, BLACK.stroke_width(2))))
+            .map_err(e)?
+            .label("key positions")
+            .legend(|(x, y)| Circle::new((x + 10, y), 5, BLACK.stroke_width(2)));
+    }
+    chart.configure_series_labels().label_font(("sans-serif", 13)).border_style(BLACK).background_style(WHITE.mix(0.85)).draw().map_err(e)?;
+    area.present().map_err(e)
+}
+
+/// Writes `<stem>.png` and `<stem>.svg`.
+fn write(stem: &Path, plot: &Plot) -> Result<Vec<PathBuf>, Error> {
+    font()?;
+    let size = if plot.equal_aspect { (800, 800) } else { (1000, 500) };
+    let png = stem.with_extension("png");
+    let svg = stem.with_extension("svg");
+    let fail = |path: &Path, e: String| Error::Invalid(format!("plotting {}: {e}", path.display()));
+    render(BitMapBackend::new(&png, size).into_drawing_area(), plot).map_err(|e| fail(&png, e))?;
+    render(SVGBackend::new(&svg, size).into_drawing_area(), plot).map_err(|e| fail(&svg, e))?;
+    Ok(vec![png, svg])
+}
+
+fn series(t: &Trace, column: &str, scale: f64) -> Vec<(f64, f64)> {
+    let end = t.end() + 1;
+    t.time[..end].iter().zip(&t.column(column)[..end]).map(|(&a, &b)| (a, b * scale)).collect()
+}
+
+const BLUE_: RGBColor = RGBColor(31, 119, 180);
+const ORANGE: RGBColor = RGBColor(255, 127, 14);
+const GREY: RGBColor = RGBColor(120, 120, 120);
+
+/// Fig. 6: the steering-angle deviation of the fixed PID and the FNN-PID on one axis.
+pub fn steering_deviation(stem: &Path, fnn: &Trace, fixed: &Trace) -> Result<Vec<PathBuf>, Error> {
+    let plot = Plot {
+        title: "E3 (Fig. 6): steering-angle deviation, continuous interference, single scene".into(),
+        x_desc: "time [s]",
+        y_desc: "heading error [deg]",
+        lines: vec![
+            Line { name: "fixed PID".into(), points: series(fixed, "controller.heading_error", 180.0 / std::f64::consts::PI), colour: ORANGE },
+            Line { name: "FNN-PID".into(), points: series(fnn, "controller.heading_error", 180.0 / std::f64::consts::PI), colour: BLUE_ },
+        ],
+        markers: vec![],
+        equal_aspect: false,
+    };
+    write(stem, &plot)
+}
+
+/// Fig. 4: the effective Kd = Kd0 + ΔKd over time.
+pub fn kd_correction(stem: &Path, fnn: &Trace) -> Result<Vec<PathBuf>, Error> {
+    let kd = series(fnn, "controller.kd", 1.0);
+    let base = kd.first().map(|p| p.1).unwrap_or(0.55);
+    let span = (kd.first().map(|p| p.0).unwrap_or(0.0), kd.last().map(|p| p.0).unwrap_or(1.0));
+    let plot = Plot {
+        title: "Fig. 4: Kd corrected online by the FNN (E3 run, continuous interference)".into(),
+        x_desc: "time [s]",
+        y_desc: "Kd",
+        lines: vec![
+            Line { name: "Kd0 (base)".into(), points: vec![(span.0, base), (span.1, base)], colour: GREY },
+            Line { name: "Kd0 + dKd".into(), points: kd, colour: BLUE_ },
+        ],
+        markers: vec![],
+        equal_aspect: false,
+    };
+    write(stem, &plot)
+}
+
+/// Fig. 7 / Table 4: the robot's path over the ideal route, with optional markers.
+pub fn trajectory(stem: &Path, title: &str, ideal: &[(f64, f64)], run: &Trace, markers: &[(f64, f64)]) -> Result<Vec<PathBuf>, Error> {
+    let (x, y) = (run.column("robot.x"), run.column("robot.y"));
+    let path: Vec<(f64, f64)> = x.iter().zip(y).map(|(&a, &b)| (a, b)).collect();
+    let plot = Plot {
+        title: title.into(),
+        x_desc: "x [m]",
+        y_desc: "y [m]",
+        lines: vec![
+            Line { name: "ideal route".into(), points: ideal.to_vec(), colour: GREY },
+            Line { name: "robot (FNN-PID)".into(), points: path, colour: BLUE_ },
+        ],
+        markers: markers.to_vec(),
+        equal_aspect: true,
+    };
+    write(stem, &plot)
+}

@@ -1,0 +1,114 @@
+//! Independent simulations of the shipped scenarios, run in parallel on every core
+//! (rayon) with a progress bar on the terminal (indicatif hides it when stderr is not a
+//! terminal), each kept in memory as a [`Trace`].
+
+use std::path::PathBuf;
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+
+use crate::master::{Options, Simulation};
+use crate::ssp::SystemSpec;
+use crate::Error;
+
+/// One simulation: a scenario file, its overrides and what to record.
+#[derive(Clone, Debug)]
+pub struct RunSpec {
+    /// Short name for messages and file names.
+    pub label: String,
+    pub scenario: PathBuf,
+    /// `component.variable=value`, applied over the scenario's bindings.
+    pub params: Vec<String>,
+    pub stop_time: f64,
+    pub step: f64,
+}
+
+/// The signals every experiment reads.
+pub const COLUMNS: &[&str] = &[
+    "robot.x",
+    "robot.y",
+    "robot.theta",
+    "robot.v",
+    "controller.heading_error",
+    "controller.cross_track_error",
+    "controller.theta_ref",
+    "controller.kp",
+    "controller.ki",
+    "controller.kd",
+    "controller.finished",
+];
+
+/// The recorded columns of one run, time first.
+#[derive(Clone, Debug)]
+pub struct Trace {
+    pub label: String,
+    pub time: Vec<f64>,
+    columns: Vec<(String, Vec<f64>)>,
+}
+
+impl Trace {
+    pub fn column(&self, name: &str) -> &[f64] {
+        self.columns.iter().find(|(n, _)| n == name).map(|(_, v)| v.as_slice()).unwrap_or_else(|| panic!("{}: no column {name}", self.label))
+    }
+
+    /// Index of the first sample with `controller.finished`, or the last sample.
+    pub fn end(&self) -> usize {
+        self.column("controller.finished").iter().position(|&f| f != 0.0).unwrap_or(self.time.len() - 1)
+    }
+
+    pub fn finished(&self) -> bool {
+        self.column("controller.finished").iter().any(|&f| f != 0.0)
+    }
+
+    /// Indices of the samples after `settled_after` seconds while the robot drives
+    /// (|v| > 0.2 m/s) and before it finishes: disturbance rejection, not start-up or
+    /// the stop at the end.
+    pub fn driving_after(&self, settled_after: f64) -> Vec<usize> {
+        let v = self.column("robot.v");
+        (0..self.end()).filter(|&k| self.time[k] >= settled_after && v[k].abs() > 0.2).collect()
+    }
+}
+
+pub fn run_one(spec: &RunSpec) -> Result<Trace, Error> {
+    let mut system = SystemSpec::load(&spec.scenario)?;
+    for p in &spec.params {
+        system.override_parameter(p)?;
+    }
+    let options = Options {
+        stop_time: Some(spec.stop_time),
+        step_size: Some(spec.step),
+        columns: Some(COLUMNS.iter().map(|c| c.to_string()).collect()),
+        ..Options::default()
+    };
+    let mut sim = Simulation::new(&system, &options)?;
+    let mut time = Vec::new();
+    let mut columns: Vec<(String, Vec<f64>)> = COLUMNS.iter().map(|c| (c.to_string(), Vec::new())).collect();
+    sim.run(|t, values| {
+        time.push(t);
+        for (c, v) in columns.iter_mut().zip(values) {
+            c.1.push(*v);
+        }
+        Ok(())
+    })?;
+    Ok(Trace { label: spec.label.clone(), time, columns })
+}
+
+/// Runs every spec, in parallel, in order of the input. `threads` = 0 uses every core.
+pub fn run_all(specs: &[RunSpec], threads: usize, title: &str) -> Result<Vec<Trace>, Error> {
+    let bar = ProgressBar::with_draw_target(Some(specs.len() as u64), ProgressDrawTarget::stderr());
+    bar.set_style(ProgressStyle::with_template("{prefix:>4} [{bar:30}] {pos}/{len} runs {elapsed}").unwrap_or_else(|_| ProgressStyle::default_bar()).progress_chars("=> "));
+    bar.set_prefix(title.to_owned());
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| Error::Invalid(format!("thread pool: {e}")))?;
+    let traces = pool.install(|| {
+        specs
+            .par_iter()
+            .map(|s| {
+                let trace = run_one(s).map_err(|e| Error::Invalid(format!("run {}: {e}", s.label)));
+                bar.inc(1);
+                trace
+            })
+            .collect::<Result<Vec<_>, _>>()
+    });
+    bar.finish_and_clear();
+    traces
+}
