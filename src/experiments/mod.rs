@@ -11,8 +11,8 @@
 //!   (positive: left of the route). Best value per gain: the smallest |straight| + |curve|.
 //! - **E2** (Table 3): straight routes of 15…150 m in both scenes, each run without,
 //!   with intermittent and with continuous interference (same seed); Δθ is the signed
-//!   steering-angle error `heading_error`, sampled once a second up to the finish of the
-//!   shortest of the three runs (eq. 22 in [`crate::metrics::robustness_margin`]). The
+//!   steering-angle error `heading_error`, sampled once a second from the start until
+//!   the shortest of the three runs reaches the end of the route (eq. 22 in [`crate::metrics::robustness_margin`]). The
 //!   complex scene is the terrain's (cross-roads, slopes, higher slip, ICR expansion);
 //!   curvature is E4's and E5's.
 //! - **E3** (Fig. 6): 150 m straight from 30 cm / 0.2 rad off the route, FNN-PID and the
@@ -120,8 +120,9 @@ fn e1(config: &Config) -> Result<GainSweep, Error> {
     Ok(GainSweep { values: SWEEP.to_vec(), best: (best_of(0), best_of(1), best_of(2)), errors })
 }
 
+/// Δθ(t) of eq. 22 over the inspection: from the start to the end of the route.
 fn heading_series(t: &Trace) -> (Vec<f64>, Vec<f64>) {
-    let end = t.end() + 1;
+    let end = t.route_end() + 1;
     (t.time[..end].to_vec(), t.column("controller.heading_error")[..end].to_vec())
 }
 

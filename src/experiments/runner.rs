@@ -35,6 +35,7 @@ pub const COLUMNS: &[&str] = &[
     "controller.kp",
     "controller.ki",
     "controller.kd",
+    "controller.progress",
     "controller.finished",
 ];
 
@@ -54,6 +55,12 @@ impl Trace {
     /// Index of the first sample with `controller.finished`, or the last sample.
     pub fn end(&self) -> usize {
         self.column("controller.finished").iter().position(|&f| f != 0.0).unwrap_or(self.time.len() - 1)
+    }
+
+    /// Index of the first sample at the end of the route (progress 1), before any homing
+    /// on the final stop; the last sample when it never got there.
+    pub fn route_end(&self) -> usize {
+        self.column("controller.progress").iter().position(|&p| p >= 1.0).unwrap_or(self.time.len() - 1)
     }
 
     pub fn finished(&self) -> bool {

@@ -155,12 +155,20 @@ const TURN_TOLERANCE: f64 = 0.002; // rad
 const TURN_RATE_TOLERANCE: f64 = 0.02; // rad/s
 const CROSS_TRACK_INTEGRAL_GAIN: f64 = 0.3; // 1/s
 const CROSS_TRACK_INTEGRAL_LIMIT: f64 = 0.3; // m·s
+/// How close the robot homes on a stop; finer than the along-track switch above, because
+/// a stop is an inspection position (Table 4) and creeping the last millimetres is cheap.
+const STOP_TOLERANCE: f64 = 0.0005; // m
+const APPROACH_ALIGNMENT: f64 = 0.05; // rad
+const APPROACH_TIME_CONSTANT: f64 = 0.5; // s
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub enum Mode {
     #[default]
     Start,
     Drive(usize),
+    /// Homing on the stop at the end of segment `.0` (see [`FnnPidController::approach`]);
+    /// `.1` is `Some(forwards)` once aligned with the stop and creeping to it.
+    Approach(usize, Option<bool>),
     Turn(usize),
     Finished,
 }
@@ -202,6 +210,41 @@ impl FnnPidController {
         self.route.cumulative[k + 1] - self.route.cumulative[segment] - along
     }
 
+    /// After a stop (a corner taken in place, or the route's end): turn in place next, or
+    /// finish.
+    fn arrive(&mut self, seg: usize, x: f64, y: f64, host: &mut dyn Host) {
+        if seg + 1 == self.route.segments() {
+            self.mode = Mode::Finished;
+            host.event(&|| format!("route finished at ({x:.4}, {y:.4})"));
+        } else {
+            self.mode = Mode::Turn(seg + 1);
+            self.steering.reset();
+            self.cross_track_integral = 0.0;
+            host.event(&|| format!("corner at waypoint {} reached at ({x:.4}, {y:.4}); turning in place", seg + 2));
+        }
+    }
+
+    /// Homing on a stop the line-following left off to the side: a stop is where the
+    /// robot inspects (Table 4's key positions), and line-following under side slip ends
+    /// a segment with the route's lateral error, millimetres to a centimetre. A tracked
+    /// robot can turn in place, so it turns to face the stop (forwards or backwards,
+    /// whichever is the smaller turn), then creeps to it at `d/τ` (at most the creep
+    /// speed); the direction is fixed once aligned. Returns (θ_ref, v_ref, creeping).
+    fn approach(stop: (f64, f64), x: f64, y: f64, theta: f64, creeping: Option<bool>) -> (f64, f64, Option<bool>) {
+        let (dx, dy) = (stop.0 - x, stop.1 - y);
+        let bearing = dy.atan2(dx);
+        let forwards = creeping.unwrap_or(wrap_angle(bearing - theta).abs() <= std::f64::consts::FRAC_PI_2);
+        let theta_ref = if forwards { bearing } else { wrap_angle(bearing + std::f64::consts::PI) };
+        let creeping = creeping.or((wrap_angle(theta_ref - theta).abs() < APPROACH_ALIGNMENT).then_some(forwards));
+        let speed = (dx.hypot(dy) / APPROACH_TIME_CONSTANT).min(CREEP_SPEED);
+        let v_ref = match creeping {
+            None => 0.0,
+            Some(true) => speed,
+            Some(false) => -speed,
+        };
+        (theta_ref, v_ref, creeping)
+    }
+
     /// Guidance: (θ_ref, v_ref, cross-track error, curvature, progress along the route).
     fn guide(&mut self, values: &Values, dt: f64, host: &mut dyn Host) -> (f64, f64, f64, f64, f64) {
         let (x, y, theta) = (Self::param(values, vr::X), Self::param(values, vr::Y), Self::param(values, vr::THETA));
@@ -219,17 +262,34 @@ impl FnnPidController {
                     if p.along < p.length - ARRIVE_TOLERANCE {
                         break;
                     }
-                    if seg == last {
-                        self.mode = Mode::Finished;
-                        host.event(&|| format!("route finished at ({x:.3}, {y:.3})"));
-                    } else if self.route.corner(seg).abs() > threshold {
-                        self.mode = Mode::Turn(seg + 1);
-                        self.steering.reset();
-                        self.cross_track_integral = 0.0;
-                        host.event(&|| format!("corner {} reached at ({x:.3}, {y:.3}); turning in place", seg + 1));
-                    } else {
+                    let stop = seg == last || self.route.corner(seg).abs() > threshold;
+                    let (vx, vy) = self.route.points[seg + 1];
+                    if !stop {
                         self.mode = Mode::Drive(seg + 1);
+                    } else if (vx - x).hypot(vy - y) > STOP_TOLERANCE {
+                        self.mode = Mode::Approach(seg, None);
+                        self.steering.reset();
+                        host.event(&|| format!("stop at waypoint {} missed by {:.1} mm at ({x:.4}, {y:.4}); homing on it", seg + 2, 1e3 * (vx - x).hypot(vy - y)));
+                    } else {
+                        self.arrive(seg, x, y, host);
                     }
+                }
+                Mode::Approach(seg, creeping) => {
+                    let (vx, vy) = self.route.points[seg + 1];
+                    let (dx, dy) = (vx - x, vy - y);
+                    // Done when within tolerance, or when the stop falls behind the
+                    // direction of travel while creeping (it passed as close as it could).
+                    let ahead = dx * theta.cos() + dy * theta.sin();
+                    let behind = match creeping {
+                        Some(true) => ahead <= 0.0,
+                        Some(false) => ahead >= 0.0,
+                        None => false,
+                    };
+                    if dx.hypot(dy) <= STOP_TOLERANCE || behind {
+                        self.arrive(seg, x, y, host);
+                        continue;
+                    }
+                    break;
                 }
                 Mode::Turn(seg) => {
                     let error = wrap_angle(self.route.heading(seg) - theta);
@@ -254,6 +314,12 @@ impl FnnPidController {
                 let curvature = if corner.abs() <= threshold { corner / p.length } else { 0.0 };
                 let progress = (self.route.cumulative[seg] + p.along.clamp(0.0, p.length)) / self.route.length();
                 (p.heading + correction, v_ref, p.cross_track, curvature, progress)
+            }
+            Mode::Approach(seg, creeping) => {
+                let (theta_ref, v_ref, creeping) = Self::approach(self.route.points[seg + 1], x, y, theta, creeping);
+                self.mode = Mode::Approach(seg, creeping);
+                let p = self.route.project(seg, x, y);
+                (theta_ref, v_ref, p.cross_track, 0.0, self.route.cumulative[seg + 1] / self.route.length())
             }
             Mode::Turn(seg) => {
                 let p = self.route.project(seg, x, y);
@@ -283,7 +349,7 @@ impl FnnPidController {
         let d = self.correction.delta;
         let gains = Gains { kp: (base.kp + d[0]).max(0.0), ki: (base.ki + d[1]).max(0.0), kd: (base.kd + d[2]).max(0.0) };
 
-        let steering_active = matches!(self.mode, Mode::Drive(_) | Mode::Turn(_));
+        let steering_active = matches!(self.mode, Mode::Drive(_) | Mode::Approach(..) | Mode::Turn(_));
         let gauge = Self::param(values, vr::TRACK_GAUGE);
         let delta_v = if steering_active {
             let feed_forward = curvature * v_ref * gauge;
