@@ -106,7 +106,7 @@ enum Command {
     Validate {
         fmu: PathBuf,
     },
-    /// The keypoints route with FNN-PID and with fixed PID: key-position misses and tracking figures.
+    /// The shipped keypoints scenario through the master, FNN-PID and fixed PID: key-position misses and tracking figures.
     Keypoints,
     /// One closed-loop run, written as CSV (full precision) to --output or stdout.
     ClosedLoop {
@@ -151,29 +151,41 @@ fn csv_line(s: &Sample) -> String {
     )
 }
 
+/// The main job's figures: the shipped keypoints scenario through the SSP master, with
+/// FNN-PID and with the fixed-gain PID.
 fn keypoints() -> Result<()> {
-    let binaries = binaries()?;
-    let text = std::fs::read_to_string(binaries.controller_resources.join("keypoints.csv"))?;
-    let keypoints = robot_models::guidance::Route::parse_csv(&text).map_err(anyhow::Error::msg)?;
+    use tunnel_cosim::experiments::{run_one, RunSpec};
+    let scenario = PathBuf::from("scenarios/keypoints.ssp");
+    if !scenario.is_file() {
+        bail!("{} is missing: build the FMUs and scenarios first with `cargo run --release -p fmu-pack` (tools/run does)", scenario.display());
+    }
+    let text = std::fs::read_to_string(tunnel_cosim::workspace_root().join("fmu-model/models/resources/FnnPidController/keypoints.csv"))?;
+    let keys = robot_models::guidance::Route::parse_csv(&text).map_err(anyhow::Error::msg)?.points;
     for fnn_enabled in [true, false] {
-        let scenario = Scenario { route: "keypoints".into(), stop_time: 900.0, fnn_enabled, interference: 3, scene: 2, seed: 7, ..Scenario::default() };
-        let samples = paper_system::run(&binaries, &scenario)?;
-        let last = samples.last().context("no samples")?;
+        let spec = RunSpec {
+            label: "keypoints".into(),
+            scenario: scenario.clone(),
+            params: vec![format!("controller.fnn_enabled={fnn_enabled}")],
+            stop_time: 900.0,
+            step: 0.01,
+        };
+        let trace = run_one(&spec)?;
+        let end = trace.end();
         println!(
-            "\nkeypoints route, complex scene, continuous interference, {}: {} after {:.1} s",
+            "\n{} through the master, complex scene, continuous interference, {}: {} after {:.1} s",
+            scenario.display(),
             if fnn_enabled { "FNN-PID" } else { "fixed PID" },
-            if last.finished { "finished" } else { "NOT finished" },
-            last.t
+            if trace.finished() { "finished" } else { "NOT finished" },
+            trace.time[end]
         );
         println!("{:>3} {:>16} {:>22} {:>10}", "#", "key position [m]", "closest approach [m]", "miss [cm]");
-        for (k, &(kx, ky)) in keypoints.points.iter().enumerate() {
-            let distance = |s: &Sample| (s.x - kx).hypot(s.y - ky);
-            let best = samples.iter().min_by(|a, b| distance(a).total_cmp(&distance(b))).context("no samples")?;
-            println!("{:>3} {:>16} {:>22} {:>10.3}", k + 1, format!("({kx:.1}, {ky:.1})"), format!("({:.4}, {:.4})", best.x, best.y), 100.0 * distance(best));
+        let (x, y) = (trace.column("robot.x"), trace.column("robot.y"));
+        for (k, &key) in keys.iter().enumerate() {
+            let d = tunnel_cosim::metrics::key_position_deviation(&trace.time, x, y, key).context("no samples")?;
+            println!("{:>3} {:>16} {:>22} {:>10.3}", k + 1, format!("({:.1}, {:.1})", key.0, key.1), format!("({:.4}, {:.4})", d.closest.0, d.closest.1), 100.0 * d.distance);
         }
-        let driving: Vec<_> = samples.iter().filter(|s| s.v.abs() > 0.2).collect();
-        let rms_ct = (driving.iter().map(|s| s.cross_track_error.powi(2)).sum::<f64>() / driving.len().max(1) as f64).sqrt();
-        let max_ct = driving.iter().map(|s| s.cross_track_error.abs()).fold(0.0, f64::max);
+        let ct = trace.column("controller.cross_track_error");
+        let (max_ct, rms_ct) = tunnel_cosim::metrics::peak_and_rms(trace.driving_after(0.0).iter().map(|&k| ct[k]));
         println!("while driving (v > 0.2 m/s): cross-track error RMS {:.2} cm, max {:.2} cm", 100.0 * rms_ct, 100.0 * max_ct);
     }
     Ok(())

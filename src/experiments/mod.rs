@@ -67,6 +67,8 @@ pub struct Results {
     pub e1: GainSweep,
     /// (distance, single, complex) [°].
     pub e2: Vec<(f64, f64, f64)>,
+    /// The worst E2 cell: (distance, scene, per interference (name, Σ [°], mean [°], RMS [°], T [s])).
+    pub e2_worst: (f64, &'static str, Vec<(&'static str, f64, f64, f64, usize)>),
     /// peak, 95 % band, RMS [°].
     pub e3: Vec<SteeringDeviation>,
     /// RMS and max cross-track error [cm] while driving, and whether it finished.
@@ -76,6 +78,8 @@ pub struct Results {
     pub files: Vec<PathBuf>,
 }
 
+/// E3's settling time from its 30 cm / 0.2 rad start offset [s].
+const SETTLED_AFTER: f64 = 25.0;
 const SWEEP: [f64; 10] = [0.05, 0.15, 0.25, 0.35, 0.45, 0.55, 0.65, 0.75, 0.85, 0.95];
 const GAINS: [&str; 3] = ["kp0", "ki0", "kd0"];
 
@@ -126,7 +130,9 @@ fn heading_series(t: &Trace) -> (Vec<f64>, Vec<f64>) {
     (t.time[..end].to_vec(), t.column("controller.heading_error")[..end].to_vec())
 }
 
-fn e2(config: &Config) -> Result<Vec<(f64, f64, f64)>, Error> {
+type E2 = (Vec<(f64, f64, f64)>, (f64, &'static str, Vec<(&'static str, f64, f64, f64, usize)>));
+
+fn e2(config: &Config) -> Result<E2, Error> {
     let distances: Vec<f64> = (1..=10).map(|k| 15.0 * k as f64).collect();
     let mut specs = Vec::new();
     for &d in &distances {
@@ -144,25 +150,41 @@ fn e2(config: &Config) -> Result<Vec<(f64, f64, f64)>, Error> {
     }
     let traces = run_all(&specs, config.threads, "E2")?;
     let mut rows = Vec::new();
+    let mut worst = (0.0, 0.0, "single", Vec::new());
     for (i, &d) in distances.iter().enumerate() {
         let mut margins = [0.0; 2];
-        for (s, margin) in margins.iter_mut().enumerate() {
-            let runs = &traces[i * 6 + s * 3..i * 6 + s * 3 + 3];
+        for (scene, margin) in margins.iter_mut().enumerate() {
+            let runs = &traces[i * 6 + scene * 3..i * 6 + scene * 3 + 3];
             if let Some(t) = runs.iter().find(|t| !t.finished()) {
                 return Err(Error::Invalid(format!("{} did not finish", t.label)));
             }
             let series: Vec<(Vec<f64>, Vec<f64>)> = runs.iter().map(heading_series).collect();
             let s = |k: usize| Series::new(&series[k].0, &series[k].1);
             *margin = metrics::robustness_margin(s(0), s(1), s(2));
+            if *margin > worst.0 {
+                let seconds = (0..3).map(|k| s(k).whole_seconds()).min().unwrap_or(0);
+                let stats = ["none", "intermittent", "continuous"]
+                    .iter()
+                    .enumerate()
+                    .map(|(k, name)| {
+                        let deg: Vec<f64> = series[k].1.iter().map(|v| v.to_degrees()).collect();
+                        let mean = deg.iter().sum::<f64>() / deg.len().max(1) as f64;
+                        let sum = s(k).each_second(seconds).iter().map(|v| v.to_degrees()).sum::<f64>();
+                        (*name, sum, mean, metrics::peak_and_rms(deg.iter().copied()).1, seconds)
+                    })
+                    .collect();
+                worst = (*margin, d, ["single", "complex"][scene], stats);
+            }
         }
         rows.push((d, margins[0], margins[1]));
     }
-    Ok(rows)
+    Ok((rows, (worst.1, worst.2, worst.3)))
 }
+
 
 fn deviation_figures(t: &Trace) -> [f64; 3] {
     let e = t.column("controller.heading_error");
-    let kept: Vec<f64> = t.driving_after(25.0).iter().map(|&k| e[k].to_degrees()).collect();
+    let kept: Vec<f64> = t.driving_after(SETTLED_AFTER).iter().map(|&k| e[k].to_degrees()).collect();
     let (peak, rms) = metrics::peak_and_rms(kept.iter().copied());
     [peak, metrics::band(kept.iter().copied(), 0.95), rms]
 }
@@ -221,7 +243,7 @@ pub fn run(config: &Config) -> Result<Results, Error> {
     let rows: Vec<Vec<String>> = e1.values.iter().zip(&e1.errors).map(|(v, e)| std::iter::once(f(*v)).chain(e.iter().map(|x| f(*x))).collect()).collect();
     files.push(write_csv(&out("e1_gain_sweep.csv"), &["value", "straight_kp_cm", "straight_ki_cm", "straight_kd_cm", "curve_kp_cm", "curve_ki_cm", "curve_kd_cm"], &rows)?);
 
-    let e2 = e2(config)?;
+    let (e2, e2_worst) = e2(config)?;
     let rows: Vec<Vec<String>> = e2.iter().map(|(d, s, c)| vec![f(*d), f(*s), f(*c)]).collect();
     files.push(write_csv(&out("e2_robustness_margin.csv"), &["distance_m", "single_deg", "complex_deg"], &rows)?);
 
@@ -238,7 +260,7 @@ pub fn run(config: &Config) -> Result<Results, Error> {
         })
         .collect();
     files.push(write_csv(&out("e3_steering_deviation.csv"), &["interference", "scene", "controller", "peak_deg", "band95_deg", "rms_deg"], &rows)?);
-    files.extend(plots::steering_deviation(&out("fig6_steering_deviation"), &e3_traces[0], &e3_traces[1])?);
+    files.extend(plots::steering_deviation(&out("fig6_steering_deviation"), &e3_traces[0], &e3_traces[1], SETTLED_AFTER)?);
     files.extend(plots::kd_correction(&out("fig4_kd_correction"), &e3_traces[0])?);
 
     let e45 = run_all(
@@ -276,7 +298,7 @@ pub fn run(config: &Config) -> Result<Results, Error> {
     let keys: Vec<(f64, f64)> = paper::TABLE4.iter().map(|k| k.0).collect();
     files.extend(plots::trajectory(&out("table4_key_positions"), "E5 (Table 4): keypoints route, complex scene, continuous interference", &keys, &e45[1], &keys)?);
 
-    let mut results = Results { e1, e2, e3, e4, e5, e5_fixed, files };
+    let mut results = Results { e1, e2, e2_worst, e3, e4, e5, e5_fixed, files };
     results.files.push(report::write(&out("REPORT.md"), config, &results)?);
     Ok(results)
 }

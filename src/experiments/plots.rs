@@ -114,19 +114,28 @@ fn series(t: &Trace, column: &str, scale: f64) -> Vec<(f64, f64)> {
     t.time[..end].iter().zip(&t.column(column)[..end]).map(|(&a, &b)| (a, b * scale)).collect()
 }
 
+/// The settled part of a run: from `from` seconds to the end of the route (E3's window;
+/// the start-up turn and the homing on the final stop are not disturbance rejection).
+fn settled(t: &Trace, column: &str, scale: f64, from: f64) -> Vec<(f64, f64)> {
+    let end = t.route_end();
+    t.time[..end].iter().zip(&t.column(column)[..end]).filter(|(&a, _)| a >= from).map(|(&a, &b)| (a, b * scale)).collect()
+}
+
 const BLUE_: RGBColor = RGBColor(31, 119, 180);
 const ORANGE: RGBColor = RGBColor(255, 127, 14);
 const GREY: RGBColor = RGBColor(120, 120, 120);
 
-/// Fig. 6: the steering-angle deviation of the fixed PID and the FNN-PID on one axis.
-pub fn steering_deviation(stem: &Path, fnn: &Trace, fixed: &Trace) -> Result<Vec<PathBuf>, Error> {
+/// Fig. 6: the steering-angle deviation of the fixed PID and the FNN-PID on one axis,
+/// over the window E3 measures (from `settled_after` to the route's end).
+pub fn steering_deviation(stem: &Path, fnn: &Trace, fixed: &Trace, settled_after: f64) -> Result<Vec<PathBuf>, Error> {
+    let deg = 180.0 / std::f64::consts::PI;
     let plot = Plot {
-        title: "E3 (Fig. 6): steering-angle deviation, continuous interference, single scene".into(),
+        title: format!("E3 (Fig. 6): steering-angle deviation after {settled_after:.0} s, continuous interference, single scene"),
         x_desc: "time [s]",
         y_desc: "heading error [deg]",
         lines: vec![
-            Line { name: "fixed PID".into(), points: series(fixed, "controller.heading_error", 180.0 / std::f64::consts::PI), colour: ORANGE },
-            Line { name: "FNN-PID".into(), points: series(fnn, "controller.heading_error", 180.0 / std::f64::consts::PI), colour: BLUE_ },
+            Line { name: "fixed PID".into(), points: settled(fixed, "controller.heading_error", deg, settled_after), colour: ORANGE },
+            Line { name: "FNN-PID".into(), points: settled(fnn, "controller.heading_error", deg, settled_after), colour: BLUE_ },
         ],
         markers: vec![],
         equal_aspect: false,

@@ -42,6 +42,20 @@ pub fn write(path: &Path, config: &Config, r: &Results) -> Result<PathBuf, Error
             e[0], e[1], e[2], e[3], e[4], e[5], p[0], p[1], p[2], p[3], p[4], p[5]
         );
     }
+    let spread = |c: usize| {
+        let v: Vec<f64> = r.e1.errors.iter().map(|e| e[c].abs()).collect();
+        v.iter().copied().fold(f64::NEG_INFINITY, f64::max) - v.iter().copied().fold(f64::INFINITY, f64::min)
+    };
+    let widest = (0..6).map(spread).fold(0.0, f64::max);
+    let flips = r.e1.errors.iter().flat_map(|e| e.iter()).filter(|e| **e < 0.0).count();
+    let flips = if flips > 0 { format!(" ({flips} of {} cells are negative: there the largest error falls on the other side)", 6 * r.e1.errors.len()) } else { String::new() };
+    let typical = r.e1.errors.iter().flat_map(|e| e.iter()).map(|e| e.abs()).sum::<f64>() / (6 * r.e1.errors.len()).max(1) as f64;
+    let _ = writeln!(
+        s,
+        "\nAcross any one sweep |error| changes by at most {widest:.3} cm, against a typical |error| \
+         of {typical:.3} cm{flips}: the swept base gain of the inner heading and speed loops moves the \
+         tracking error little; the outer look-ahead guidance and the side-slip disturbance set it."
+    );
     let (bp, bi, bd) = r.e1.best;
     let (pp, pi, pd) = paper::BEST_GAINS;
     let agree = (bp, bi, bd) == (pp, pi, pd);
@@ -75,6 +89,19 @@ pub fn write(path: &Path, config: &Config, r: &Results) -> Result<PathBuf, Error
     }
     let worst = r.e2.iter().map(|(_, a, b)| a.max(*b)).fold(0.0, f64::max);
     let _ = writeln!(s, "\nWorst cell {worst:.2}° (paper: 1.85°): every cell below {:.1}°: **{}**.\n", paper::TABLE3_LIMIT, if all { "yes" } else { "no" });
+    let (d, scene, stats) = &r.e2_worst;
+    let _ = writeln!(s, "What makes the worst cell ({d:.0} m, {scene} scene): the three runs' steering-angle errors.\n");
+    let _ = writeln!(s, "| interference | Σ Δθ(t), t = 1…T [°] | mean Δθ [°] | RMS Δθ [°] | T [s] |");
+    let _ = writeln!(s, "|---|---|---|---|---|");
+    for (name, sum, mean, rms, t) in stats {
+        let _ = writeln!(s, "| {name} | {sum:+.3} | {mean:+.5} | {rms:.4} | {t} |");
+    }
+    let _ = writeln!(
+        s,
+        "\nEq. 22 adds T once-a-second samples of a signed error. Where the mean is near zero and \
+         the RMS is not, the sum behaves like a random walk and grows like √T · RMS, so long runs \
+         score worse even when each second's error stays small.\n"
+    );
 
     // E3
     let (paper_fixed, paper_fnn) = paper::FIG6_BAND_DEG;
