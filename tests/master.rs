@@ -140,6 +140,49 @@ fn an_ssd_beside_its_fmus_runs_like_the_ssp() {
 }
 
 #[test]
+fn parameter_bindings_from_an_ssv_file_and_at_component_level() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("resources")).unwrap();
+    std::fs::copy(dist("TrackedRobot"), dir.path().join("resources/TrackedRobot.fmu")).unwrap();
+    std::fs::write(
+        dir.path().join("resources/drive.ssv"),
+        r#"<?xml version="1.0" encoding="UTF-8"?>
+<ssv:ParameterSet version="1.0" name="drive" xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues">
+  <ssv:Parameters>
+    <ssv:Parameter name="robot.u_left"><ssv:Real value="0.5"/></ssv:Parameter>
+    <ssv:Parameter name="robot.u_right"><ssv:Real value="0.5"/></ssv:Parameter>
+  </ssv:Parameters>
+</ssv:ParameterSet>"#,
+    )
+    .unwrap();
+    std::fs::write(
+        dir.path().join("drive.ssd"),
+        r#"<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription version="1.0" name="drive" xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues">
+  <ssd:System name="drive">
+    <ssd:ParameterBindings><ssd:ParameterBinding source="resources/drive.ssv"/></ssd:ParameterBindings>
+    <ssd:Elements>
+      <ssd:Component name="robot" source="resources/TrackedRobot.fmu">
+        <ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues><ssv:ParameterSet version="1.0" name="pose">
+          <ssv:Parameters><ssv:Parameter name="y0"><ssv:Real value="2.5"/></ssv:Parameter></ssv:Parameters>
+        </ssv:ParameterSet></ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>
+      </ssd:Component>
+    </ssd:Elements>
+  </ssd:System>
+  <ssd:DefaultExperiment startTime="0" stopTime="2"/>
+</ssd:SystemStructureDescription>"#,
+    )
+    .unwrap();
+    let spec = SystemSpec::load(&dir.path().join("drive.ssd")).unwrap();
+    assert_eq!(spec.stop_time, Some(2.0));
+    let (names, rows) = run(&spec, &Options { step_size: Some(0.01), ..Options::default() }).unwrap();
+    let (x, y) = (column(&names, &rows, "robot.x"), column(&names, &rows, "robot.y"));
+    let expected = 0.75 * (2.0 - 0.1 * (1.0 - (-20.0f64).exp()));
+    assert!((x.last().unwrap() - expected).abs() < 1e-6, "the .ssv drive commands apply: x(2) = {}", x.last().unwrap());
+    assert!(y.iter().all(|&y| y == 2.5), "the component-level y0 applies");
+}
+
+#[test]
 fn a_single_fmu_is_a_system_of_one() {
     let mut spec = SystemSpec::load(&dist("TrackedRobot")).unwrap();
     spec.override_parameter("u_left=0.5").unwrap();

@@ -223,3 +223,15 @@ def test_fmpy_simulate_ssp_and_our_master_agree_on_the_paper_system(tmp_path):
         assert diff <= 1e-12, f"{name}: max |fmpy - ours| = {diff:.3e}"
     # Not a trivial agreement: the robot moved and the interference acted.
     assert np.ptp(ours["robot.x"]) > 5.0 and np.ptp(ours["terrain.slip_left"]) > 1e-3
+
+
+def test_discard_with_terminated_ends_the_run_cleanly(tmp_path, thirdparty):
+    # Quitter returns False from do_step at t >= 0.5: pythonfmu reports fmi2Discard and
+    # fmi2Terminated, which a master must take as the model ending the simulation.
+    out = tmp_path / "out.csv"
+    done = cosim("simulate", thirdparty["Quitter"], "--step", 0.1, "--stop-time", 1.0, "--output", out)
+    assert done.returncode == 0, done.stderr
+    assert "ended the simulation" in done.stderr and "fmi2Terminated" in done.stderr, done.stderr
+    r = read_csv(out)
+    assert r["time"][-1] == 0.5 and len(r["time"]) == 6
+    assert np.allclose(r["Quitter.y"], r["time"], rtol=0, atol=1e-12)
