@@ -1,0 +1,37 @@
+//! The experiments pipeline end to end on the packaged scenarios: every file the report
+//! promises is written, with the rows each table needs, and the report carries every
+//! section with a verdict per row. (The figures themselves are the report's business;
+//! the metrics have their own known-answer tests in `src/metrics.rs`.)
+
+use tunnel_cosim::experiments::{run, Config};
+
+#[test]
+fn experiments_write_every_table_plot_and_the_report() {
+    let root = tunnel_cosim::workspace_root();
+    let results = tempfile::tempdir().unwrap();
+    let config = Config { scenarios: root.join("scenarios"), results: results.path().to_owned(), threads: 0, step: 0.01, seed: 1 };
+    let r = run(&config).expect("E1-E5 run (needs `cargo run --release -p fmu-pack` first; tools/test does)");
+
+    let lines = |name: &str| std::fs::read_to_string(results.path().join(name)).unwrap().lines().count();
+    assert_eq!(lines("e1_gain_sweep.csv"), 11, "header + 10 swept values");
+    assert_eq!(lines("e2_robustness_margin.csv"), 11, "header + 10 distances");
+    assert_eq!(lines("e3_steering_deviation.csv"), 9, "header + 2 interferences x 2 scenes x 2 controllers");
+    assert_eq!(lines("e4_complex_trajectory.csv"), 2);
+    assert_eq!(lines("e5_key_positions.csv"), 11, "header + 10 key positions");
+    for stem in ["fig6_steering_deviation", "fig4_kd_correction", "fig7_complex_trajectory", "table4_key_positions"] {
+        let png = std::fs::read(results.path().join(format!("{stem}.png"))).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{stem}.png is a PNG");
+        let svg = std::fs::read_to_string(results.path().join(format!("{stem}.svg"))).unwrap();
+        assert!(svg.contains("<svg") && svg.contains("polyline"), "{stem}.svg has its lines");
+    }
+    let report = std::fs::read_to_string(results.path().join("REPORT.md")).unwrap();
+    for section in ["## E1 (Table 2)", "## E2 (Table 3)", "## E3 (Fig. 6)", "## E4 (Fig. 7)", "## E5 (Table 4)"] {
+        assert!(report.contains(section), "REPORT.md lacks {section}");
+    }
+    let verdicts = report.matches("| meets |").count() + report.matches("| **misses** |").count();
+    assert!(verdicts >= 10 + 10, "Table 3 and Table 4 rows carry verdicts ({verdicts})");
+    // Each E3 pair ran the two controllers on the same seed: the fixed PID keeps its gains
+    // and the FNN-PID's differ, so the two rows cannot be the same run twice.
+    assert!(r.e3.iter().all(|d| d.fnn != d.fixed));
+    assert!(r.files.iter().all(|f| f.starts_with(results.path())));
+}
