@@ -28,4 +28,6 @@ pub enum Error {
     System { system: String, reason: String },
     #[error(transparent)]
     Io(#[from] std::io::Error),
+    #[error("{path}: {source}")]
+    File { path: PathBuf, source: std::io::Error },
 }

@@ -194,9 +194,10 @@ fn keypoints() -> Result<()> {
 fn exit_code(e: &anyhow::Error) -> u8 {
     match e.downcast_ref::<Error>() {
         Some(Error::Call { .. } | Error::Instantiate { .. }) => 4,
-        Some(Error::Io(_)) => 5,
+        Some(Error::Io(_) | Error::File { .. }) => 5,
         Some(_) => 3,
-        None => 1,
+        None if e.downcast_ref::<std::io::Error>().is_some() => 5,
+        None => 3,
     }
 }
 
@@ -230,7 +231,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 zero_initial_connectors: fmpy_compatible,
                 logging_on: log,
             };
-            let output = output.unwrap_or_else(|| PathBuf::from(format!("{}_out.csv", spec.name)));
+            // The system's name comes from its file: keep only a plain file name of it.
+            let stem: String = spec.name.chars().map(|c| if c.is_alphanumeric() || "-_.".contains(c) { c } else { '_' }).collect();
+            let output = output.unwrap_or_else(|| PathBuf::from(format!("{}_out.csv", stem.trim_start_matches('.'))));
             let outcome = master::simulate_to_csv(&spec, &options, &output)?;
             eprintln!(
                 "{}: {} steps to t = {} s, {} rows written to {}{}",

@@ -348,3 +348,116 @@ fn an_ssp_without_its_system_structure_is_refused() {
     let e = SystemSpec::load(&ssp).unwrap_err().to_string();
     assert!(e.contains("no SystemStructure.ssd"), "{e}");
 }
+
+/// An SSD over our TrackedRobot (as `robot`) and FnnPidController (as `controller`)
+/// copied beside it, with `system_bindings`, `robot_bindings` (inner XML of the
+/// ParameterBindings elements), `connections` and extra robot connectors.
+fn write_system(dir: &Path, system_bindings: &str, robot_bindings: &str, robot_connectors: &str, connections: &str) -> PathBuf {
+    std::fs::create_dir_all(dir.join("resources")).unwrap();
+    for m in ["TrackedRobot", "FnnPidController"] {
+        std::fs::copy(dist(m), dir.join(format!("resources/{m}.fmu"))).unwrap();
+    }
+    let path = dir.join("system.ssd");
+    std::fs::write(
+        &path,
+        format!(
+            r#"<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription version="1.0" name="system" xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues">
+  <ssd:System name="system">
+    <ssd:ParameterBindings>{system_bindings}</ssd:ParameterBindings>
+    <ssd:Elements>
+      <ssd:Component name="robot" source="resources/TrackedRobot.fmu">
+        <ssd:Connectors>{robot_connectors}</ssd:Connectors>
+        <ssd:ParameterBindings>{robot_bindings}</ssd:ParameterBindings>
+      </ssd:Component>
+      <ssd:Component name="controller" source="resources/FnnPidController.fmu"/>
+    </ssd:Elements>
+    <ssd:Connections>{connections}</ssd:Connections>
+  </ssd:System>
+  <ssd:DefaultExperiment startTime="0" stopTime="1"/>
+</ssd:SystemStructureDescription>"#
+        ),
+    )
+    .unwrap();
+    path
+}
+
+fn inline(params: &[(&str, f64)]) -> String {
+    let p: String = params.iter().map(|(n, v)| format!(r#"<ssv:Parameter name="{n}"><ssv:Real value="{v}"/></ssv:Parameter>"#)).collect();
+    format!(r#"<ssd:ParameterBinding><ssd:ParameterValues><ssv:ParameterSet version="1.0" name="p"><ssv:Parameters>{p}</ssv:Parameters></ssv:ParameterSet></ssd:ParameterValues></ssd:ParameterBinding>"#)
+}
+
+#[test]
+fn binding_prefix_is_prepended_and_the_system_level_wins() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir_all(dir.path().join("resources")).unwrap();
+    std::fs::write(
+        dir.path().join("resources/pose.ssv"),
+        r#"<ssv:ParameterSet version="1.0" name="pose" xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues"><ssv:Parameters>
+             <ssv:Parameter name="x0"><ssv:Real value="4" unit="m"/></ssv:Parameter></ssv:Parameters></ssv:ParameterSet>"#,
+    )
+    .unwrap();
+    // The robot's own .ssv, bound at system level with prefix "robot.", sets x0 = 4; the
+    // system level sets y0 = 3 over the component level's y0 = 1 (SSP: the system wins).
+    let system = format!(r#"<ssd:ParameterBinding source="resources/pose.ssv" prefix="robot."/>{}"#, inline(&[("robot.y0", 3.0)]));
+    let ssd = write_system(dir.path(), &system, &inline(&[("y0", 1.0), ("theta0", 0.5)]), "", "");
+    let (names, rows) = run(&SystemSpec::load(&ssd).unwrap(), &Options { step_size: Some(0.1), ..Options::default() }).unwrap();
+    let first = |c: &str| column(&names, &rows, c)[0];
+    assert_eq!((first("robot.x"), first("robot.y"), first("robot.theta")), (4.0, 3.0, 0.5));
+}
+
+#[test]
+fn a_connection_written_from_input_to_output_runs_the_right_way() {
+    let dir = tempfile::tempdir().unwrap();
+    let forwards = write_system(dir.path(), "", "", "", &connection("robot", "x", "controller", "x"));
+    let reversed_dir = tempfile::tempdir().unwrap();
+    let reversed = write_system(reversed_dir.path(), "", "", "", &connection("controller", "x", "robot", "x"));
+    let options = Options { step_size: Some(0.1), ..Options::default() };
+    assert_eq!(run(&SystemSpec::load(&forwards).unwrap(), &options).unwrap(), run(&SystemSpec::load(&reversed).unwrap(), &options).unwrap());
+}
+
+#[test]
+fn units_types_and_step_sizes_a_master_cannot_honour_are_refused() {
+    let options = Options { step_size: Some(0.1), ..Options::default() };
+    let refused = |system: PathBuf, options: &Options, expected: &str| {
+        let e = SystemSpec::load(&system).and_then(|s| Simulation::new(&s, options).map(|_| ())).unwrap_err().to_string();
+        assert!(e.contains(expected), "expected {expected:?} in: {e}");
+    };
+    let dir = tempfile::tempdir().unwrap();
+    refused(write_system(dir.path(), "", "", "", &connection("robot", "x", "controller", "theta")), &options, "units differ (m → rad)");
+    let dir = tempfile::tempdir().unwrap();
+    refused(write_system(dir.path(), "", "", r#"<ssd:Connector name="x" kind="output"><ssc:Integer/></ssd:Connector>"#, ""), &options, "declared Integer but the variable is Real");
+    let dir = tempfile::tempdir().unwrap();
+    let in_km = r#"<ssd:ParameterBinding><ssd:ParameterValues><ssv:ParameterSet version="1.0" name="p"><ssv:Parameters><ssv:Parameter name="x0"><ssv:Real value="1" unit="km"/></ssv:Parameter></ssv:Parameters></ssv:ParameterSet></ssd:ParameterValues></ssd:ParameterBinding>"#;
+    refused(write_system(dir.path(), "", in_km, "", ""), &options, "the value is in km, the variable in m");
+
+    // An FMU that cannot shorten its last step, asked for 0.25 s in 0.1 s steps.
+    let dir = tempfile::tempdir().unwrap();
+    let xml = robot_xml().replace("canHandleVariableCommunicationStepSize=\"true\"", "canHandleVariableCommunicationStepSize=\"false\"");
+    let fmu = dir.path().join("Fixed.fmu");
+    zip_file(&fmu, &[("modelDescription.xml", xml.as_bytes()), ("binaries/linux64/TrackedRobot.so", &robot_so())]);
+    let short = Options { step_size: Some(0.1), stop_time: Some(0.25), ..Options::default() };
+    refused(fmu.clone(), &short, "cannot shorten its last step");
+    assert!(Simulation::new(&SystemSpec::load(&fmu).unwrap(), &Options { stop_time: Some(0.3), ..short }).is_ok(), "whole steps are fine");
+}
+
+#[test]
+fn a_model_identifier_that_names_a_path_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let xml = robot_xml().replace("modelIdentifier=\"TrackedRobot\"", "modelIdentifier=\"../../evil\"");
+    let fmu = dir.path().join("evil.fmu");
+    zip_file(&fmu, &[("modelDescription.xml", xml.as_bytes())]);
+    let e = open_error(&fmu);
+    assert!(e.contains("not a C identifier"), "{e}");
+}
+
+#[cfg(unix)]
+#[test]
+fn result_files_are_readable_by_others_like_any_written_file() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run.csv");
+    let spec = SystemSpec::load(&dist("Terrain")).unwrap();
+    master::simulate_to_csv(&spec, &Options { stop_time: Some(0.1), ..Options::default() }, &out).unwrap();
+    assert_eq!(std::fs::metadata(&out).unwrap().permissions().mode() & 0o777, 0o644);
+}

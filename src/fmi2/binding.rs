@@ -118,6 +118,9 @@ functions! {
 /// instance holding an `Arc` of it) lives.
 pub struct Binary {
     pub functions: Functions,
+    /// Set when any instance returned fmi2Fatal: FMI 2.0 then forbids calls to every
+    /// instance of the FMU.
+    pub fatal: std::sync::atomic::AtomicBool,
     _library: libloading::Library,
 }
 
@@ -137,6 +140,6 @@ impl Binary {
                 Error::LoadBinary { binary: path.to_owned(), reason: format!("{e}{detail}") }
             })?;
         let functions = unsafe { Functions::resolve(&library, path)? };
-        Ok(Binary { functions, _library: library })
+        Ok(Binary { functions, fatal: std::sync::atomic::AtomicBool::new(false), _library: library })
     }
 }

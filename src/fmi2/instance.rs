@@ -22,8 +22,16 @@ pub struct LogRecord {
 #[repr(C)]
 struct LogEnv {
     sink: unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char),
-    records: Mutex<Vec<LogRecord>>,
+    records: Mutex<Log>,
     echo: bool,
+}
+
+/// The most recent messages, and how many were ever logged (so a caller can ask for the
+/// ones since a call began, even after old ones were dropped).
+#[derive(Default)]
+struct Log {
+    records: Vec<LogRecord>,
+    total: usize,
 }
 
 unsafe fn lossy(p: *const c_char) -> String {
@@ -41,13 +49,14 @@ unsafe extern "C" fn sink(env: *mut c_void, instance: *const c_char, status: c_i
         if env.echo || status >= binding::WARNING {
             log_line(&record);
         }
-        if let Ok(mut records) = env.records.lock() {
+        if let Ok(mut log) = env.records.lock() {
             // Keep the most recent messages; an FMU that logs every step must not grow
             // the master's memory without bound.
-            if records.len() >= 1000 {
-                records.drain(..500);
+            if log.records.len() >= 1000 {
+                log.records.drain(..500);
             }
-            records.push(record);
+            log.records.push(record);
+            log.total += 1;
         }
     });
 }
@@ -78,6 +87,8 @@ pub struct Instance {
     /// Set once a call returned fmi2Fatal: FMI 2.0 §2.1.3 then forbids every further
     /// call, fmi2FreeInstance included, so the instance is leaked rather than freed.
     fatal: bool,
+    /// `Log::total` when the current call began.
+    mark: usize,
     pub name: String,
 }
 
@@ -87,7 +98,7 @@ unsafe impl Send for Instance {}
 
 impl Instance {
     pub fn instantiate(binary: Arc<Binary>, name: &str, guid: &str, options: &InstantiateOptions) -> Result<Instance, Error> {
-        let mut env = Box::new(LogEnv { sink, records: Mutex::new(Vec::new()), echo: options.echo });
+        let mut env = Box::new(LogEnv { sink, records: Mutex::new(Log::default()), echo: options.echo });
         let callbacks = Box::new(CallbackFunctions {
             logger: Some(binding::tunnel_cosim_fmi2_logger),
             allocate_memory: Some(binding::calloc_callback),
@@ -110,10 +121,10 @@ impl Instance {
             )
         };
         if component.is_null() {
-            let messages = env.records.lock().map(|r| r.iter().map(|r| r.message.clone()).collect()).unwrap_or_default();
+            let messages = env.records.lock().map(|r| r.records.iter().map(|r| r.message.clone()).collect()).unwrap_or_default();
             return Err(Error::Instantiate { instance: name.to_owned(), messages });
         }
-        Ok(Instance { binary, component, env, _callbacks: callbacks, _keep_alive: None, fatal: false, name: name.to_owned() })
+        Ok(Instance { binary, component, env, _callbacks: callbacks, _keep_alive: None, fatal: false, mark: 0, name: name.to_owned() })
     }
 
     /// Keeps `guard` alive until the instance is freed.
@@ -136,25 +147,41 @@ impl Instance {
     }
 
     pub fn messages(&self) -> Vec<LogRecord> {
-        self.env.records.lock().map(|r| r.clone()).unwrap_or_default()
+        self.env.records.lock().map(|r| r.records.clone()).unwrap_or_default()
     }
 
     pub fn clear_messages(&self) {
         if let Ok(mut r) = self.env.records.lock() {
-            r.clear();
+            r.records.clear();
         }
     }
 
+    /// Remembers where the log stands, so an error reports only what the FMU logged from
+    /// here on ([`Instance::call`] does this itself).
+    pub fn mark_log(&mut self) {
+        self.mark = self.env.records.lock().map(|r| r.total).unwrap_or(0);
+    }
+
+    /// The messages logged since [`Instance::mark_log`].
+    fn messages_since_mark(&self) -> Vec<String> {
+        let Ok(log) = self.env.records.lock() else { return Vec::new() };
+        let first = log.total - log.records.len();
+        log.records[self.mark.saturating_sub(first).min(log.records.len())..].iter().map(|r| r.message.clone()).collect()
+    }
+
     /// Turns a status into a result: Warning passes (it is logged), Discard, Error and
-    /// Fatal become errors that carry the FMU's last messages.
+    /// Fatal become errors that carry what the FMU logged during the call (its last five
+    /// messages since [`Instance::mark_log`]).
     pub fn check(&mut self, call: &'static str, status: Status) -> Result<Status, Error> {
         if status == binding::OK || status == binding::WARNING {
             return Ok(status);
         }
         if status == binding::FATAL {
             self.fatal = true;
+            self.binary.fatal.store(true, std::sync::atomic::Ordering::SeqCst);
         }
-        let mut messages: Vec<String> = self.messages().into_iter().rev().take(5).rev().map(|r| r.message).collect();
+        let since = self.messages_since_mark();
+        let mut messages: Vec<String> = since[since.len().saturating_sub(5)..].to_vec();
         if messages.is_empty() {
             messages.push("the FMU logged no reason (some FMUs only log with loggingOn: rerun with --log)".into());
         }
@@ -163,6 +190,7 @@ impl Instance {
 
     /// Runs one raw call and checks its status: `inst.call("fmi2DoStep", |i| i.do_step(t, h))?`.
     pub fn call(&mut self, name: &'static str, f: impl FnOnce(&mut Self) -> Status) -> Result<Status, Error> {
+        self.mark_log();
         let status = f(self);
         self.check(name, status)
     }
@@ -288,7 +316,17 @@ impl Instance {
 
 impl Drop for Instance {
     fn drop(&mut self) {
-        if self.fatal {
+        if self.fatal || self.binary.fatal.load(std::sync::atomic::Ordering::SeqCst) {
+            // No call may reach any instance of this FMU, and whatever it may still hold
+            // (its library, our logger environment, its resources) must stay valid: leak
+            // them rather than free them under it.
+            std::mem::forget(self.binary.clone());
+            std::mem::forget(std::mem::replace(&mut self.env, Box::new(LogEnv { sink, records: Mutex::new(Log::default()), echo: false })));
+            std::mem::forget(std::mem::replace(
+                &mut self._callbacks,
+                Box::new(CallbackFunctions { logger: None, allocate_memory: None, free_memory: None, step_finished: None, component_environment: std::ptr::null_mut() }),
+            ));
+            std::mem::forget(self._keep_alive.take());
             return;
         }
         unsafe { (self.binary.functions.free_instance)(self.component) }

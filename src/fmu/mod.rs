@@ -67,8 +67,12 @@ impl Fmu {
         if description.fmi_version != "2.0" {
             return Err(Error::Unsupported(format!("{}: fmiVersion {:?}; only FMI 2.0 is supported", source.display(), description.fmi_version)));
         }
-        if description.co_simulation.is_none() {
+        let Some(cs) = &description.co_simulation else {
             return Err(Error::Unsupported(format!("{}: the FMU offers no CoSimulation interface", source.display())));
+        };
+        // The identifier names the binary's file: it must not name a path.
+        if cs.model_identifier.is_empty() || !cs.model_identifier.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+            return Err(Error::Xml { file: source.join("modelDescription.xml"), reason: format!("modelIdentifier {:?} is not a C identifier", cs.model_identifier) });
         }
         Ok(Fmu { source: source.to_owned(), files: Arc::new(files), description, binary: OnceLock::new() })
     }

@@ -16,10 +16,11 @@
 //!   there cleanly and says so; a discard without termination is an error, because a
 //!   fixed-step master cannot retry a smaller step.
 
+mod parameters;
 mod results;
 pub mod schedule;
+mod signals;
 
-use std::collections::HashMap;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -27,11 +28,12 @@ pub use results::CsvResults;
 
 use crate::fmi2::binding::{DISCARD, OK, WARNING};
 use crate::fmi2::Instance;
-use crate::fmu::model_description::Initial;
-use crate::fmu::{Causality, Fmu, ScalarVariable, Variability, VariableType};
-use crate::ssp::{ParameterValue, SystemSpec};
+use crate::fmu::{Causality, Fmu, VariableType};
+use crate::ssp::SystemSpec;
 use crate::Error;
+use parameters::{kind_of, system_error};
 use schedule::{Edge, Feedthrough};
+use signals::{bank, Bank, Link, Signals};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Algorithm {
@@ -76,100 +78,8 @@ pub struct Outcome {
     pub terminated_by: Option<String>,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Bank {
-    Real,
-    Integer,
-    Boolean,
-}
-
-fn bank(kind: VariableType) -> Option<Bank> {
-    match kind {
-        VariableType::Real => Some(Bank::Real),
-        VariableType::Integer | VariableType::Enumeration => Some(Bank::Integer),
-        VariableType::Boolean => Some(Bank::Boolean),
-        VariableType::String => None,
-    }
-}
-
-/// Values moved through one get or set call per type.
-#[derive(Default)]
-struct Signals {
-    real_vr: Vec<u32>,
-    real: Vec<f64>,
-    integer_vr: Vec<u32>,
-    integer: Vec<i32>,
-    boolean_vr: Vec<u32>,
-    boolean: Vec<bool>,
-    slots: HashMap<String, (Bank, usize)>,
-}
-
-impl Signals {
-    fn slot(&mut self, name: &str, vr: u32, bank: Bank) -> (Bank, usize) {
-        if let Some(&s) = self.slots.get(name) {
-            return s;
-        }
-        let index = match bank {
-            Bank::Real => {
-                self.real_vr.push(vr);
-                self.real.push(0.0);
-                self.real.len() - 1
-            }
-            Bank::Integer => {
-                self.integer_vr.push(vr);
-                self.integer.push(0);
-                self.integer.len() - 1
-            }
-            Bank::Boolean => {
-                self.boolean_vr.push(vr);
-                self.boolean.push(false);
-                self.boolean.len() - 1
-            }
-        };
-        self.slots.insert(name.to_owned(), (bank, index));
-        (bank, index)
-    }
-
-    fn get(&self, (bank, i): (Bank, usize)) -> f64 {
-        match bank {
-            Bank::Real => self.real[i],
-            Bank::Integer => self.integer[i] as f64,
-            Bank::Boolean => self.boolean[i] as u8 as f64,
-        }
-    }
-
-    fn fetch(&mut self, inst: &mut Instance) -> Result<(), Error> {
-        if !self.real_vr.is_empty() {
-            let (vr, out) = (&self.real_vr, &mut self.real);
-            inst.call("fmi2GetReal", |i| i.get_real(vr, out))?;
-        }
-        if !self.integer_vr.is_empty() {
-            let (vr, out) = (&self.integer_vr, &mut self.integer);
-            inst.call("fmi2GetInteger", |i| i.get_integer(vr, out))?;
-        }
-        if !self.boolean_vr.is_empty() {
-            let (vr, out) = (&self.boolean_vr, &mut self.boolean);
-            inst.call("fmi2GetBoolean", |i| i.get_boolean(vr, out))?;
-        }
-        Ok(())
-    }
-
-    fn push(&self, inst: &mut Instance) -> Result<(), Error> {
-        if !self.real_vr.is_empty() {
-            inst.call("fmi2SetReal", |i| i.set_real(&self.real_vr, &self.real))?;
-        }
-        if !self.integer_vr.is_empty() {
-            inst.call("fmi2SetInteger", |i| i.set_integer(&self.integer_vr, &self.integer))?;
-        }
-        if !self.boolean_vr.is_empty() {
-            inst.call("fmi2SetBoolean", |i| i.set_boolean(&self.boolean_vr, &self.boolean))?;
-        }
-        Ok(())
-    }
-}
-
 /// A component at run time.
-struct Unit {
+pub(super) struct Unit {
     name: String,
     fmu: Arc<Fmu>,
     instance: Instance,
@@ -179,14 +89,6 @@ struct Unit {
     links: Vec<Link>,
 }
 
-#[derive(Clone, Copy, Debug)]
-struct Link {
-    from: usize,
-    from_slot: (Bank, usize),
-    to_slot: (Bank, usize),
-    factor: f64,
-    offset: f64,
-}
 
 /// A system instantiated and initialized, ready to step.
 pub struct Simulation {
@@ -203,53 +105,6 @@ pub struct Simulation {
     zero_first_step: bool,
 }
 
-fn system_error(spec: &SystemSpec, reason: impl Into<String>) -> Error {
-    Error::System { system: spec.file.display().to_string(), reason: reason.into() }
-}
-
-fn kind_of(spec: &SystemSpec, component: &str, v: &ScalarVariable) -> Result<VariableType, Error> {
-    v.variable_type().ok_or_else(|| system_error(spec, format!("{component}.{} has no type element", v.name)))
-}
-
-/// Converts a bound value into the variable's type, or says why it cannot.
-fn convert(fmu: &Fmu, v: &ScalarVariable, kind: VariableType, value: &ParameterValue) -> Result<crate::fmu::Value, String> {
-    use crate::fmu::Value as V;
-    use ParameterValue as P;
-    let enum_item = |name: &str| -> Result<i32, String> {
-        let declared = v.declared_type().unwrap_or("");
-        let items = fmu.description.simple_type(declared).and_then(|t| t.enumeration.as_ref()).map(|e| e.items.as_slice()).unwrap_or(&[]);
-        if let Some(item) = items.iter().find(|i| i.name == name) {
-            return Ok(item.value);
-        }
-        name.trim().parse::<i32>().map_err(|_| {
-            format!("{name:?} is not an item of {declared} ({})", items.iter().map(|i| i.name.as_str()).collect::<Vec<_>>().join(", "))
-        })
-    };
-    let parse_bool = |t: &str| match t.trim() {
-        "true" | "1" => Ok(true),
-        "false" | "0" => Ok(false),
-        other => Err(format!("{other:?} is not a Boolean (true, false, 1, 0)")),
-    };
-    match (kind, value) {
-        (VariableType::Real, P::Real(x)) => Ok(V::Real(*x)),
-        (VariableType::Real, P::Integer(i)) => Ok(V::Real(*i as f64)),
-        (VariableType::Real, P::Text(t)) => t.trim().parse::<f64>().map(V::Real).map_err(|_| format!("{t:?} is not a Real")),
-        (VariableType::Integer, P::Integer(i)) => Ok(V::Integer(*i)),
-        (VariableType::Integer, P::Text(t)) => t.trim().parse::<i32>().map(V::Integer).map_err(|_| format!("{t:?} is not an Integer")),
-        (VariableType::Enumeration, P::Integer(i)) => Ok(V::Integer(*i)),
-        (VariableType::Enumeration, P::Enumeration(t) | P::Text(t)) => enum_item(t).map(V::Integer),
-        (VariableType::Boolean, P::Boolean(b)) => Ok(V::Boolean(*b)),
-        (VariableType::Boolean, P::Text(t)) => parse_bool(t).map(V::Boolean),
-        (VariableType::String, P::String(s) | P::Text(s)) => Ok(V::String(s.clone())),
-        (kind, value) => Err(format!("the variable is {} but the binding gives {value:?}", kind.name())),
-    }
-}
-
-fn settable(v: &ScalarVariable) -> bool {
-    v.variability != Variability::Constant
-        && (v.causality == Causality::Input || matches!(v.effective_initial(), Some(Initial::Exact | Initial::Approx)))
-}
-
 impl Simulation {
     /// Loads every FMU, checks the connections, instantiates, sets parameters and
     /// initializes. Nothing is written anywhere.
@@ -259,7 +114,7 @@ impl Simulation {
         for c in &spec.components {
             let fmu = Fmu::open(&c.source)?;
             fmu.binary()?;
-            for (connector, kind) in &c.connectors {
+            for (connector, kind, declared) in &c.connectors {
                 let v = fmu.variable(connector).ok_or_else(|| system_error(spec, format!("connector {}.{connector}: {} has no variable {connector:?}", c.name, fmu.source.display())))?;
                 let expected = match v.causality {
                     Causality::Input => "input",
@@ -271,6 +126,12 @@ impl Simulation {
                 if kind != expected && !(kind == "inout" && matches!(v.causality, Causality::Input | Causality::Output)) {
                     return Err(system_error(spec, format!("connector {}.{connector} is declared {kind} but the variable's causality is {:?}", c.name, v.causality)));
                 }
+                let actual = v.variable_type().map(VariableType::name);
+                if let (Some(declared), Some(actual)) = (declared, actual) {
+                    if *declared != actual {
+                        return Err(system_error(spec, format!("connector {}.{connector} is declared {declared} but the variable is {actual}", c.name)));
+                    }
+                }
             }
             fmus.push(Arc::new(fmu));
         }
@@ -280,12 +141,23 @@ impl Simulation {
         // Connections: known variables, output → input, same type, one source per input.
         let mut edges = Vec::new();
         let mut resolved = Vec::new();
-        for c in &spec.connections {
+        let mut connections = spec.connections.clone();
+        for c in &mut connections {
             let what = format!("connection {}.{} → {}.{}", c.from.0, c.from.1, c.to.0, c.to.1);
             let from = find(&c.from.0).ok_or_else(|| system_error(spec, format!("{what}: no component {:?}", c.from.0)))?;
             let to = find(&c.to.0).ok_or_else(|| system_error(spec, format!("{what}: no component {:?}", c.to.0)))?;
             let vf = fmus[from].variable(&c.from.1).ok_or_else(|| system_error(spec, format!("{what}: {} has no variable {:?}", c.from.0, c.from.1)))?;
             let vt = fmus[to].variable(&c.to.1).ok_or_else(|| system_error(spec, format!("{what}: {} has no variable {:?}", c.to.0, c.to.1)))?;
+            // SSP: start and end do not give the direction, the causalities do.
+            if vf.causality == Causality::Input && vt.causality == Causality::Output {
+                std::mem::swap(&mut c.from, &mut c.to);
+            }
+        }
+        for c in &connections {
+            let what = format!("connection {}.{} → {}.{}", c.from.0, c.from.1, c.to.0, c.to.1);
+            let (from, to) = (find(&c.from.0).expect("checked"), find(&c.to.0).expect("checked"));
+            let vf = fmus[from].variable(&c.from.1).expect("checked");
+            let vt = fmus[to].variable(&c.to.1).expect("checked");
             if vf.causality != Causality::Output {
                 return Err(system_error(spec, format!("{what}: the start {}.{} is {:?}, not an output", c.from.0, c.from.1, vf.causality)));
             }
@@ -294,8 +166,16 @@ impl Simulation {
             }
             let (kf, kt) = (kind_of(spec, &c.from.0, vf)?, kind_of(spec, &c.to.0, vt)?);
             let compatible = kf == kt || (kf.is_integer_like() && kt.is_integer_like());
-            if !compatible || bank(kf).is_none() {
+            if !compatible {
                 return Err(system_error(spec, format!("{what}: type mismatch, {} → {}", kf.name(), kt.name())));
+            }
+            if bank(kf).is_none() {
+                return Err(system_error(spec, format!("{what}: String connections are not supported")));
+            }
+            if let (Some(uf), Some(ut)) = (vf.unit(), vt.unit()) {
+                if uf != ut {
+                    return Err(system_error(spec, format!("{what}: units differ ({uf} → {ut}) and unit conversion is not supported")));
+                }
             }
             if (c.factor != 1.0 || c.offset != 0.0) && kf != VariableType::Real {
                 return Err(system_error(spec, format!("{what}: a LinearTransformation needs Real variables")));
@@ -326,7 +206,11 @@ impl Simulation {
         let default_experiment = |f: fn(&crate::fmu::model_description::DefaultExperiment) -> Option<f64>| {
             fmus.iter().filter_map(|m| m.description.default_experiment.as_ref().and_then(f)).reduce(f64::min)
         };
-        let start = options.start_time.or(spec.start_time).unwrap_or(0.0);
+        let start = options
+            .start_time
+            .or(spec.start_time)
+            .or_else(|| if fmus.len() == 1 { fmus[0].description.default_experiment.and_then(|d| d.start_time) } else { None })
+            .unwrap_or(0.0);
         let stop = options
             .stop_time
             .or(spec.stop_time)
@@ -348,6 +232,22 @@ impl Simulation {
         if options.zero_initial_connectors && algorithm != Algorithm::Jacobi {
             return Err(system_error(spec, "zero initial connectors mimic fmpy's simulate_ssp, which is Jacobi; use the jacobi algorithm"));
         }
+        let ratio = (stop - start) / step;
+        if (ratio - ratio.round()).abs() > 1e-9 * ratio.max(1.0) {
+            if let Some(f) = fmus.iter().find(|f| !f.description.co_simulation.as_ref().is_some_and(|cs| cs.can_handle_variable_communication_step_size)) {
+                return Err(system_error(
+                    spec,
+                    format!("the span {start}…{stop} s is not a whole number of {step} s steps, and {} cannot shorten its last step (canHandleVariableCommunicationStepSize=false)", f.source.display()),
+                ));
+            }
+        }
+        if let Some(f) = fmus.iter().find(|f| f.description.co_simulation.as_ref().is_some_and(|cs| cs.can_be_instantiated_only_once_per_process)) {
+            // Archives unpack per component, so each loads its own copy of the library; an
+            // unpacked folder named twice would share one.
+            if f.source.is_dir() && spec.components.iter().filter(|c| c.source == f.source).count() > 1 {
+                return Err(system_error(spec, format!("{} can be instantiated only once per process, and the system uses it twice from one folder", f.source.display())));
+            }
+        }
         let record_every = match options.output_interval {
             None => 1,
             Some(interval) => {
@@ -366,28 +266,20 @@ impl Simulation {
             instance.call("fmi2SetupExperiment", |i| i.setup_experiment(start, Some(stop)))?;
             units.push(Unit { name: name.clone(), fmu: fmu.clone(), instance, outputs: Signals::default(), inputs: Signals::default(), links: Vec::new() });
         }
-        for p in &spec.parameters {
-            let Some(u) = find(&p.component) else {
-                return Err(system_error(spec, format!("parameter {}.{}: no component {:?}", p.component, p.variable, p.component)));
-            };
-            let unit = &mut units[u];
-            let what = format!("parameter {}.{}", p.component, p.variable);
-            let v = unit.fmu.variable(&p.variable).ok_or_else(|| system_error(spec, format!("{what}: {} has no such variable", unit.fmu.source.display())))?.clone();
-            if !settable(&v) {
-                return Err(system_error(spec, format!("{what}: a {:?} {:?} variable cannot be set", v.variability, v.causality)));
-            }
-            let kind = kind_of(spec, &p.component, &v)?;
-            let value = convert(&unit.fmu, &v, kind, &p.value).map_err(|e| system_error(spec, format!("{what}: {e}")))?;
-            let vr = [v.value_reference];
-            let inst = &mut unit.instance;
-            match value {
-                crate::fmu::Value::Real(x) => inst.call("fmi2SetReal", |i| i.set_real(&vr, &[x]))?,
-                crate::fmu::Value::Integer(n) => inst.call("fmi2SetInteger", |i| i.set_integer(&vr, &[n]))?,
-                crate::fmu::Value::Boolean(b) => inst.call("fmi2SetBoolean", |i| i.set_boolean(&vr, &[b]))?,
-                crate::fmu::Value::String(s) => inst.call("fmi2SetString", |i| i.set_string(&vr, &[&s]))?,
-            };
+        // FMI 2.0 §4.2.4: variables with initial exact/approx (parameters, start values) are
+        // set when instantiated; inputs only from initialization mode on.
+        let targets: Vec<(usize, &crate::ssp::Parameter, bool)> = spec
+            .parameters
+            .iter()
+            .map(|p| {
+                let u = find(&p.component).ok_or_else(|| system_error(spec, format!("parameter {}.{}: no component {:?}", p.component, p.variable, p.component)))?;
+                let v = units[u].fmu.variable(&p.variable).ok_or_else(|| system_error(spec, format!("parameter {}.{}: {} has no such variable", p.component, p.variable, units[u].fmu.source.display())))?;
+                Ok((u, p, v.causality == Causality::Input))
+            })
+            .collect::<Result<_, Error>>()?;
+        for &(u, p, _) in targets.iter().filter(|t| !t.2) {
+            parameters::apply(spec, &mut units[u], p)?;
         }
-
         // Signals: every output is fetched; selected columns may add other variables.
         for unit in &mut units {
             for v in unit.fmu.description.variables().iter().filter(|v| v.causality == Causality::Output) {
@@ -431,6 +323,9 @@ impl Simulation {
 
         for unit in &mut units {
             unit.instance.call("fmi2EnterInitializationMode", |i| i.enter_initialization_mode())?;
+        }
+        for &(u, p, _) in targets.iter().filter(|t| t.2) {
+            parameters::apply(spec, &mut units[u], p)?;
         }
         for unit in &mut units {
             unit.instance.call("fmi2ExitInitializationMode", |i| i.exit_initialization_mode())?;
@@ -496,6 +391,7 @@ impl Simulation {
     /// Steps one unit; `Ok(false)` when it ended the simulation (Discard + Terminated).
     fn step_unit(&mut self, u: usize, t: f64, h: f64) -> Result<bool, Error> {
         let unit = &mut self.units[u];
+        unit.instance.mark_log();
         let status = unit.instance.do_step(t, h);
         if status == DISCARD {
             let mut terminated = false;
@@ -503,15 +399,20 @@ impl Simulation {
             if asked == OK && terminated {
                 return Ok(false);
             }
-            return Err(Error::Call {
-                instance: unit.name.clone(),
-                call: "fmi2DoStep",
-                status: "fmi2Discard",
-                messages: vec![format!("the step from t = {t} was discarded without fmi2Terminated; a fixed-step master cannot retry a smaller step")],
-            });
+            let mut e = unit.instance.check("fmi2DoStep", status).expect_err("Discard is an error");
+            if let Error::Call { messages, .. } = &mut e {
+                messages.retain(|m| !m.starts_with("the FMU logged no reason"));
+                messages.push(format!("the step from t = {t} was discarded without fmi2Terminated; a fixed-step master cannot retry a smaller step"));
+            }
+            return Err(e);
         }
         if status != OK && status != WARNING {
-            unit.instance.check("fmi2DoStep", status)?;
+            unit.instance.check("fmi2DoStep", status).map_err(|mut e| {
+                if let Error::Call { messages, .. } = &mut e {
+                    messages.insert(0, format!("in the step from t = {t}"));
+                }
+                e
+            })?;
         }
         Ok(true)
     }
@@ -583,8 +484,12 @@ impl Simulation {
             }
         }
         outcome.rows = rows;
+        // The run is complete: a component that fails to terminate is reported, and the
+        // others still terminate.
         for unit in &mut self.units {
-            unit.instance.call("fmi2Terminate", |i| i.terminate())?;
+            if let Err(e) = unit.instance.call("fmi2Terminate", |i| i.terminate()) {
+                eprintln!("warning: {e}");
+            }
         }
         Ok(outcome)
     }

@@ -23,7 +23,15 @@ impl CsvResults {
             _ => Path::new("."),
         };
         let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-        let partial = tempfile::Builder::new().prefix(&format!(".{name}.")).suffix(".partial").tempfile_in(dir)?;
+        let file_error = |source| Error::File { path: target.to_owned(), source };
+        let partial = tempfile::Builder::new().prefix(&format!(".{name}.")).suffix(".partial").tempfile_in(dir).map_err(file_error)?;
+        // tempfile creates 0600; a result file is for sharing, like any file the user writes.
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            let mode = std::fs::metadata(target).map(|m| m.permissions().mode() & 0o777).unwrap_or(0o644);
+            std::fs::set_permissions(partial.path(), std::fs::Permissions::from_mode(mode)).map_err(file_error)?;
+        }
         let mut writer = csv::Writer::from_writer(BufWriter::new(partial));
         writer.write_record(std::iter::once("time").chain(columns.iter().map(String::as_str))).map_err(csv_error)?;
         Ok(CsvResults { target: target.to_owned(), writer, record: Vec::with_capacity(columns.len() + 1) })
@@ -41,10 +49,11 @@ impl CsvResults {
     /// Flushes and renames the file into place.
     pub fn finish(self) -> Result<PathBuf, Error> {
         let buffered = self.writer.into_inner().map_err(|e| Error::Io(std::io::Error::other(e.to_string())))?;
-        let mut file = buffered.into_inner().map_err(|e| Error::Io(e.into_error()))?;
-        file.flush()?;
-        file.as_file().sync_all()?;
-        file.persist(&self.target).map_err(|e| Error::Io(e.error))?;
+        let file_error = |source| Error::File { path: self.target.clone(), source };
+        let mut file = buffered.into_inner().map_err(|e| file_error(e.into_error()))?;
+        file.flush().map_err(file_error)?;
+        file.as_file().sync_all().map_err(file_error)?;
+        file.persist(&self.target).map_err(|e| file_error(e.error))?;
         Ok(self.target)
     }
 }

@@ -39,14 +39,16 @@ pub struct Parameter {
     pub component: String,
     pub variable: String,
     pub value: ParameterValue,
+    /// The unit an `.ssv` Real value is written in, checked against the variable's.
+    pub unit: Option<String>,
 }
 
 #[derive(Clone, Debug)]
 pub struct ComponentSpec {
     pub name: String,
     pub source: PathBuf,
-    /// Declared connectors `(name, kind)`, checked against the FMU.
-    pub connectors: Vec<(String, String)>,
+    /// Declared connectors `(name, kind, type element)`, checked against the FMU.
+    pub connectors: Vec<(String, String, Option<&'static str>)>,
 }
 
 #[derive(Clone, Debug)]
@@ -125,19 +127,20 @@ fn system_error(file: &Path, reason: impl Into<String>) -> Error {
     Error::System { system: file.display().to_string(), reason: reason.into() }
 }
 
-/// Resolves a component or `.ssv` source. Inside an archive a source may not leave it.
-fn resolve_source(file: &Path, base: &Path, source: &str, inside_archive: bool) -> Result<PathBuf, Error> {
+/// Resolves a component or `.ssv` source (`what` names it in messages). Inside an
+/// archive a source may not leave it.
+fn resolve_source(file: &Path, base: &Path, source: &str, inside_archive: bool, what: &str) -> Result<PathBuf, Error> {
     let relative = source.strip_prefix("file:").unwrap_or(source);
     if relative.contains("://") {
-        return Err(system_error(file, format!("source {source:?}: only relative file paths are supported")));
+        return Err(system_error(file, format!("{what} {source:?}: only relative file paths are supported")));
     }
     let p = Path::new(relative);
     if inside_archive && (p.is_absolute() || p.components().any(|c| matches!(c, PathComponent::ParentDir))) {
-        return Err(system_error(file, format!("source {source:?} points outside the archive")));
+        return Err(system_error(file, format!("{what} {source:?} points outside the archive")));
     }
     let resolved = if p.is_absolute() { p.to_owned() } else { base.join(p) };
     if !resolved.exists() {
-        return Err(system_error(file, format!("source {source:?} not found (looked for {})", resolved.display())));
+        return Err(system_error(file, format!("{what} {source:?} not found (looked for {})", resolved.display())));
     }
     Ok(resolved)
 }
@@ -165,10 +168,13 @@ fn bindings(file: &Path, base: &Path, inside_archive: bool, bindings: &Option<xm
         if b.parameter_mapping.is_some() {
             return Err(system_error(file, "ParameterMapping is not supported"));
         }
+        if b.source_base.as_deref().is_some_and(|base| base != "SSD") {
+            return Err(system_error(file, "ParameterBinding sourceBase=\"component\" is not supported (sources resolve against the SSD)"));
+        }
         let from_file;
         let set = match (&b.source, &b.parameter_values) {
             (Some(source), None) => {
-                let path = resolve_source(file, base, source, inside_archive)?;
+                let path = resolve_source(file, base, source, inside_archive, "parameter file")?;
                 let text = std::fs::read_to_string(&path).map_err(|e| Error::Xml { file: path.clone(), reason: e.to_string() })?;
                 from_file = quick_xml::de::from_str::<xml::ParameterSet>(&text).map_err(|e| Error::Xml { file: path, reason: e.to_string() })?;
                 &from_file
@@ -184,7 +190,8 @@ fn bindings(file: &Path, base: &Path, inside_archive: bool, bindings: &Option<xm
 
 fn collect(file: &Path, params: &[xml::Parameter], prefix: Option<&str>, component: Option<&str>, out: &mut Vec<Parameter>) -> Result<(), Error> {
     for p in params {
-        let name = p.name.strip_prefix(prefix.unwrap_or("")).unwrap_or(&p.name);
+        // SSP: the binding's prefix is prepended to every name of its parameter source.
+        let name = format!("{}{}", prefix.unwrap_or(""), p.name);
         let (component, variable) = match component {
             Some(c) => (c.to_owned(), name.to_owned()),
             None => match name.split_once('.') {
@@ -192,7 +199,8 @@ fn collect(file: &Path, params: &[xml::Parameter], prefix: Option<&str>, compone
                 None => return Err(system_error(file, format!("system-level parameter {:?} must be named component.variable", p.name))),
             },
         };
-        out.push(Parameter { component, variable, value: parameter_value(file, p)? });
+        let unit = p.real.as_ref().and_then(|r| r.unit.clone());
+        out.push(Parameter { component, variable, value: parameter_value(file, p)?, unit });
     }
     Ok(())
 }
@@ -207,7 +215,9 @@ fn read_ssd(file: &Path, base: &Path, inside_archive: bool) -> Result<SystemSpec
     if system.connectors.as_ref().is_some_and(|c| !c.connectors.is_empty()) {
         return Err(system_error(file, "connectors of the top-level system are not supported: connect the components directly"));
     }
-    let mut parameters = bindings(file, base, inside_archive, &system.parameter_bindings, None)?;
+    // Component-level bindings first: SSP gives the system level precedence, and the
+    // master applies parameters in order, the last one winning.
+    let mut parameters = Vec::new();
     let mut components = Vec::new();
     for element in system.elements.iter().flat_map(|e| &e.elements) {
         match element {
@@ -220,9 +230,8 @@ fn read_ssd(file: &Path, base: &Path, inside_archive: bool) -> Result<SystemSpec
                 if components.iter().any(|x: &ComponentSpec| x.name == c.name) {
                     return Err(system_error(file, format!("component name {:?} is used twice", c.name)));
                 }
-                let source = resolve_source(file, base, &c.source, inside_archive)
-                    .map_err(|_| system_error(file, format!("component {:?}: FMU {:?} not found", c.name, c.source)))?;
-                let connectors = c.connectors.iter().flat_map(|c| &c.connectors).map(|k| (k.name.clone(), k.kind.clone())).collect();
+                let source = resolve_source(file, base, &c.source, inside_archive, &format!("component {:?}: FMU", c.name))?;
+                let connectors = c.connectors.iter().flat_map(|c| &c.connectors).map(|k| (k.name.clone(), k.kind.clone(), k.declared_type())).collect();
                 parameters.extend(bindings(file, base, inside_archive, &c.parameter_bindings, Some(&c.name))?);
                 components.push(ComponentSpec { name: c.name.clone(), source, connectors });
             }
@@ -233,11 +242,19 @@ fn read_ssd(file: &Path, base: &Path, inside_archive: bool) -> Result<SystemSpec
     if components.is_empty() {
         return Err(system_error(file, "the system has no components"));
     }
+    parameters.extend(bindings(file, base, inside_archive, &system.parameter_bindings, None)?);
     let mut connections = Vec::new();
     for c in system.connections.iter().flat_map(|c| &c.connections) {
         let (Some(from), Some(to)) = (&c.start_element, &c.end_element) else {
             return Err(system_error(file, format!("connection {:?} → {:?} touches the system's own connectors, which are not supported", c.start_connector, c.end_connector)));
         };
+        let what = format!("connection {from}.{} → {to}.{}", c.start_connector, c.end_connector);
+        if c.boolean_mapping.is_some() || c.integer_mapping.is_some() || c.enumeration_mapping.is_some() {
+            return Err(system_error(file, format!("{what}: mapping transformations are not supported")));
+        }
+        if c.suppress_unit_conversion {
+            return Err(system_error(file, format!("{what}: suppressUnitConversion is not supported (connected units must match)")));
+        }
         let t = c.linear_transformation.as_ref();
         connections.push(ConnectionSpec {
             from: (from.clone(), c.start_connector.clone()),
@@ -272,8 +289,12 @@ impl SystemSpec {
     /// the system file's bindings.
     pub fn override_parameter(&mut self, assignment: &str) -> Result<(), Error> {
         let (path, value) = assignment.split_once('=').ok_or_else(|| self.error(format!("--param {assignment:?}: expected component.variable=value")))?;
-        let (component, variable) = if self.components.len() == 1 && !path.contains('.') {
-            (self.components[0].name.clone(), path.to_owned())
+        let single = (self.components.len() == 1).then(|| self.components[0].name.clone());
+        let (component, variable) = if let Some(name) = single {
+            // A system of one: `variable` or `component.variable`; a structured name such
+            // as `body.mass` stays whole.
+            let variable = path.strip_prefix(&format!("{name}.")).unwrap_or(path);
+            (name, variable.to_owned())
         } else {
             let (c, v) = path.split_once('.').ok_or_else(|| self.error(format!("--param {assignment:?}: expected component.variable=value")))?;
             (c.to_owned(), v.to_owned())
@@ -282,7 +303,7 @@ impl SystemSpec {
             return Err(self.error(format!("--param {assignment:?}: no component {component:?}")));
         }
         self.parameters.retain(|p| !(p.component == component && p.variable == variable));
-        self.parameters.push(Parameter { component, variable, value: ParameterValue::Text(value.to_owned()) });
+        self.parameters.push(Parameter { component, variable, value: ParameterValue::Text(value.to_owned()), unit: None });
         Ok(())
     }
 }

@@ -116,6 +116,22 @@ pub struct Connector {
     pub enumeration: Option<IgnoredAny>,
 }
 
+impl Connector {
+    /// The declared type element, if any.
+    pub fn declared_type(&self) -> Option<&'static str> {
+        [
+            (self.real.is_some(), "Real"),
+            (self.integer.is_some(), "Integer"),
+            (self.boolean.is_some(), "Boolean"),
+            (self.string.is_some(), "String"),
+            (self.enumeration.is_some(), "Enumeration"),
+        ]
+        .iter()
+        .find(|(present, _)| *present)
+        .map(|(_, name)| *name)
+    }
+}
+
 #[derive(Debug, Default, Deserialize)]
 pub struct Connections {
     #[serde(rename = "Connection", default)]
@@ -132,8 +148,16 @@ pub struct Connection {
     pub end_element: Option<String>,
     #[serde(rename = "@endConnector")]
     pub end_connector: String,
+    #[serde(rename = "@suppressUnitConversion", default)]
+    pub suppress_unit_conversion: bool,
     #[serde(rename = "LinearTransformation")]
     pub linear_transformation: Option<LinearTransformation>,
+    #[serde(rename = "BooleanMappingTransformation")]
+    pub boolean_mapping: Option<IgnoredAny>,
+    #[serde(rename = "IntegerMappingTransformation")]
+    pub integer_mapping: Option<IgnoredAny>,
+    #[serde(rename = "EnumerationMappingTransformation")]
+    pub enumeration_mapping: Option<IgnoredAny>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -156,6 +180,8 @@ pub struct ParameterBinding {
     pub source: Option<String>,
     #[serde(rename = "@prefix")]
     pub prefix: Option<String>,
+    #[serde(rename = "@sourceBase")]
+    pub source_base: Option<String>,
     #[serde(rename = "ParameterValues")]
     pub parameter_values: Option<ParameterValues>,
     #[serde(rename = "ParameterMapping")]
@@ -203,4 +229,6 @@ pub struct Parameter {
 pub struct Valued<T> {
     #[serde(rename = "@value")]
     pub value: T,
+    #[serde(rename = "@unit")]
+    pub unit: Option<String>,
 }

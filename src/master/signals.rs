@@ -1,0 +1,109 @@
+//! The values a component exchanges per step, moved with one `fmi2Get*`/`fmi2Set*` call
+//! per base type, and the links that copy them between components.
+
+use std::collections::HashMap;
+
+use crate::fmi2::Instance;
+use crate::fmu::VariableType;
+use crate::Error;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Bank {
+    Real,
+    Integer,
+    Boolean,
+}
+
+pub(super) fn bank(kind: VariableType) -> Option<Bank> {
+    match kind {
+        VariableType::Real => Some(Bank::Real),
+        VariableType::Integer | VariableType::Enumeration => Some(Bank::Integer),
+        VariableType::Boolean => Some(Bank::Boolean),
+        VariableType::String => None,
+    }
+}
+
+/// Values moved through one get or set call per type.
+#[derive(Default)]
+pub(super) struct Signals {
+    pub(super) real_vr: Vec<u32>,
+    pub(super) real: Vec<f64>,
+    pub(super) integer_vr: Vec<u32>,
+    pub(super) integer: Vec<i32>,
+    pub(super) boolean_vr: Vec<u32>,
+    pub(super) boolean: Vec<bool>,
+    pub(super) slots: HashMap<String, (Bank, usize)>,
+}
+
+impl Signals {
+    pub(super) fn slot(&mut self, name: &str, vr: u32, bank: Bank) -> (Bank, usize) {
+        if let Some(&s) = self.slots.get(name) {
+            return s;
+        }
+        let index = match bank {
+            Bank::Real => {
+                self.real_vr.push(vr);
+                self.real.push(0.0);
+                self.real.len() - 1
+            }
+            Bank::Integer => {
+                self.integer_vr.push(vr);
+                self.integer.push(0);
+                self.integer.len() - 1
+            }
+            Bank::Boolean => {
+                self.boolean_vr.push(vr);
+                self.boolean.push(false);
+                self.boolean.len() - 1
+            }
+        };
+        self.slots.insert(name.to_owned(), (bank, index));
+        (bank, index)
+    }
+
+    pub(super) fn get(&self, (bank, i): (Bank, usize)) -> f64 {
+        match bank {
+            Bank::Real => self.real[i],
+            Bank::Integer => self.integer[i] as f64,
+            Bank::Boolean => self.boolean[i] as u8 as f64,
+        }
+    }
+
+    pub(super) fn fetch(&mut self, inst: &mut Instance) -> Result<(), Error> {
+        if !self.real_vr.is_empty() {
+            let (vr, out) = (&self.real_vr, &mut self.real);
+            inst.call("fmi2GetReal", |i| i.get_real(vr, out))?;
+        }
+        if !self.integer_vr.is_empty() {
+            let (vr, out) = (&self.integer_vr, &mut self.integer);
+            inst.call("fmi2GetInteger", |i| i.get_integer(vr, out))?;
+        }
+        if !self.boolean_vr.is_empty() {
+            let (vr, out) = (&self.boolean_vr, &mut self.boolean);
+            inst.call("fmi2GetBoolean", |i| i.get_boolean(vr, out))?;
+        }
+        Ok(())
+    }
+
+    pub(super) fn push(&self, inst: &mut Instance) -> Result<(), Error> {
+        if !self.real_vr.is_empty() {
+            inst.call("fmi2SetReal", |i| i.set_real(&self.real_vr, &self.real))?;
+        }
+        if !self.integer_vr.is_empty() {
+            inst.call("fmi2SetInteger", |i| i.set_integer(&self.integer_vr, &self.integer))?;
+        }
+        if !self.boolean_vr.is_empty() {
+            inst.call("fmi2SetBoolean", |i| i.set_boolean(&self.boolean_vr, &self.boolean))?;
+        }
+        Ok(())
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Link {
+    pub(super) from: usize,
+    pub(super) from_slot: (Bank, usize),
+    pub(super) to_slot: (Bank, usize),
+    pub(super) factor: f64,
+    pub(super) offset: f64,
+}
