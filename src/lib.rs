@@ -3,9 +3,11 @@
 
 pub mod direct;
 pub mod error;
+pub mod experiments;
 pub mod fmi2;
 pub mod fmu;
 pub mod master;
+pub mod metrics;
 pub mod paper_system;
 pub mod ssp;
 

@@ -80,6 +80,24 @@ enum Command {
         #[arg(long)]
         log: bool,
     },
+    /// Run the paper's experiments E1-E5 through the master on the shipped scenarios; writes CSVs, plots and REPORT.md.
+    Experiments {
+        /// Where the CSVs, plots and REPORT.md go.
+        #[arg(long, default_value = "results")]
+        results: PathBuf,
+        /// Folder with straight.ssp, curve.ssp and keypoints.ssp (tools/fmu-pack writes them).
+        #[arg(long, default_value = "scenarios")]
+        scenarios: PathBuf,
+        /// Worker threads for the independent runs; 0 uses every core.
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// Communication step [s].
+        #[arg(long, default_value_t = 0.01)]
+        step: f64,
+        /// Terrain seed of every run.
+        #[arg(long, default_value_t = 1)]
+        seed: i32,
+    },
     /// Show an FMU's model information, capabilities and variables (like `fmpy dump`).
     Info {
         fmu: PathBuf,
@@ -88,7 +106,7 @@ enum Command {
     Validate {
         fmu: PathBuf,
     },
-    /// The keypoints route with FNN-PID and with fixed PID: key-position misses and tracking figures.
+    /// The shipped keypoints scenario through the master, FNN-PID and fixed PID: key-position misses and tracking figures.
     Keypoints,
     /// One closed-loop run, written as CSV (full precision) to --output or stdout.
     ClosedLoop {
@@ -133,29 +151,41 @@ fn csv_line(s: &Sample) -> String {
     )
 }
 
+/// The main job's figures: the shipped keypoints scenario through the SSP master, with
+/// FNN-PID and with the fixed-gain PID.
 fn keypoints() -> Result<()> {
-    let binaries = binaries()?;
-    let text = std::fs::read_to_string(binaries.controller_resources.join("keypoints.csv"))?;
-    let keypoints = robot_models::guidance::Route::parse_csv(&text).map_err(anyhow::Error::msg)?;
+    use tunnel_cosim::experiments::{run_one, RunSpec};
+    let scenario = PathBuf::from("scenarios/keypoints.ssp");
+    if !scenario.is_file() {
+        bail!("{} is missing: build the FMUs and scenarios first with `cargo run --release -p fmu-pack` (tools/run does)", scenario.display());
+    }
+    let text = std::fs::read_to_string(tunnel_cosim::workspace_root().join("fmu-model/models/resources/FnnPidController/keypoints.csv"))?;
+    let keys = robot_models::guidance::Route::parse_csv(&text).map_err(anyhow::Error::msg)?.points;
     for fnn_enabled in [true, false] {
-        let scenario = Scenario { route: "keypoints".into(), stop_time: 900.0, fnn_enabled, interference: 3, scene: 2, seed: 7, ..Scenario::default() };
-        let samples = paper_system::run(&binaries, &scenario)?;
-        let last = samples.last().context("no samples")?;
+        let spec = RunSpec {
+            label: "keypoints".into(),
+            scenario: scenario.clone(),
+            params: vec![format!("controller.fnn_enabled={fnn_enabled}")],
+            stop_time: 900.0,
+            step: 0.01,
+        };
+        let trace = run_one(&spec)?;
+        let end = trace.end();
         println!(
-            "\nkeypoints route, complex scene, continuous interference, {}: {} after {:.1} s",
+            "\n{} through the master, complex scene, continuous interference, {}: {} after {:.1} s",
+            scenario.display(),
             if fnn_enabled { "FNN-PID" } else { "fixed PID" },
-            if last.finished { "finished" } else { "NOT finished" },
-            last.t
+            if trace.finished() { "finished" } else { "NOT finished" },
+            trace.time[end]
         );
         println!("{:>3} {:>16} {:>22} {:>10}", "#", "key position [m]", "closest approach [m]", "miss [cm]");
-        for (k, &(kx, ky)) in keypoints.points.iter().enumerate() {
-            let distance = |s: &Sample| (s.x - kx).hypot(s.y - ky);
-            let best = samples.iter().min_by(|a, b| distance(a).total_cmp(&distance(b))).context("no samples")?;
-            println!("{:>3} {:>16} {:>22} {:>10.3}", k + 1, format!("({kx:.1}, {ky:.1})"), format!("({:.4}, {:.4})", best.x, best.y), 100.0 * distance(best));
+        let (x, y) = (trace.column("robot.x"), trace.column("robot.y"));
+        for (k, &key) in keys.iter().enumerate() {
+            let d = tunnel_cosim::metrics::key_position_deviation(&trace.time, x, y, key).context("no samples")?;
+            println!("{:>3} {:>16} {:>22} {:>10.3}", k + 1, format!("({:.1}, {:.1})", key.0, key.1), format!("({:.4}, {:.4})", d.closest.0, d.closest.1), 100.0 * d.distance);
         }
-        let driving: Vec<_> = samples.iter().filter(|s| s.v.abs() > 0.2).collect();
-        let rms_ct = (driving.iter().map(|s| s.cross_track_error.powi(2)).sum::<f64>() / driving.len().max(1) as f64).sqrt();
-        let max_ct = driving.iter().map(|s| s.cross_track_error.abs()).fold(0.0, f64::max);
+        let ct = trace.column("controller.cross_track_error");
+        let (max_ct, rms_ct) = tunnel_cosim::metrics::peak_and_rms(trace.driving_after(0.0).iter().map(|&k| ct[k]));
         println!("while driving (v > 0.2 m/s): cross-track error RMS {:.2} cm, max {:.2} cm", 100.0 * rms_ct, 100.0 * max_ct);
     }
     Ok(())
@@ -164,9 +194,10 @@ fn keypoints() -> Result<()> {
 fn exit_code(e: &anyhow::Error) -> u8 {
     match e.downcast_ref::<Error>() {
         Some(Error::Call { .. } | Error::Instantiate { .. }) => 4,
-        Some(Error::Io(_)) => 5,
+        Some(Error::Io(_) | Error::File { .. }) => 5,
         Some(_) => 3,
-        None => 1,
+        None if e.downcast_ref::<std::io::Error>().is_some() => 5,
+        None => 3,
     }
 }
 
@@ -200,7 +231,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 zero_initial_connectors: fmpy_compatible,
                 logging_on: log,
             };
-            let output = output.unwrap_or_else(|| PathBuf::from(format!("{}_out.csv", spec.name)));
+            // The system's name comes from its file: keep only a plain file name of it.
+            let stem: String = spec.name.chars().map(|c| if c.is_alphanumeric() || "-_.".contains(c) { c } else { '_' }).collect();
+            let output = output.unwrap_or_else(|| PathBuf::from(format!("{}_out.csv", stem.trim_start_matches('.'))));
             let outcome = master::simulate_to_csv(&spec, &options, &output)?;
             eprintln!(
                 "{}: {} steps to t = {} s, {} rows written to {}{}",
@@ -211,6 +244,22 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 output.display(),
                 outcome.terminated_by.map(|t| format!(" (ended early by {t})")).unwrap_or_default()
             );
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Experiments { results, scenarios, threads, step, seed } => {
+            for name in ["straight", "curve", "keypoints"] {
+                let p = scenarios.join(format!("{name}.ssp"));
+                if !p.is_file() {
+                    bail!("{} is missing: build the FMUs and scenarios first with `cargo run --release -p fmu-pack` (tools/run does)", p.display());
+                }
+            }
+            let started = std::time::Instant::now();
+            let config = tunnel_cosim::experiments::Config { scenarios, results, threads, step, seed };
+            let r = tunnel_cosim::experiments::run(&config)?;
+            eprintln!("experiments E1-E5 done in {:.1} s; wrote:", started.elapsed().as_secs_f64());
+            for f in &r.files {
+                eprintln!("  {}", f.display());
+            }
             Ok(ExitCode::SUCCESS)
         }
         Command::Info { fmu } => {

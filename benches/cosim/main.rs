@@ -346,6 +346,35 @@ fn against_fmpy(plan: Plan, report: &mut Report, fmpy: &Fmpy) {
     );
 }
 
+/// Item 5: the experiments' E1 (60 runs) and E2 (60 runs) sweeps on a 1-thread and on a
+/// 2-thread pool, each once (they take seconds, their spread is small). The smoke run
+/// times four one-second runs instead.
+fn sweep(full: bool, report: &mut Report) {
+    use tunnel_cosim::experiments::{self, run_all, Config, RunSpec};
+    let config = |threads| Config { scenarios: root().join("scenarios"), results: root().join("target/bench/unused"), threads, step: 0.01, seed: 1 };
+    let mut seconds = Vec::new();
+    for threads in [1, 2] {
+        let t0 = Instant::now();
+        if full {
+            black_box(experiments::e1(&config(threads)).unwrap());
+            black_box(experiments::e2(&config(threads)).unwrap());
+        } else {
+            let spec = |i: i32| RunSpec { label: format!("smoke {i}"), scenario: root().join("scenarios/straight.ssp"), params: vec![format!("terrain.seed={i}")], stop_time: 1.0, step: 0.01 };
+            black_box(run_all(&(0..4).map(spec).collect::<Vec<_>>(), threads, "smoke").unwrap());
+        }
+        seconds.push(t0.elapsed().as_secs_f64());
+    }
+    let (runs, steps) = if full { (120, e1_e2_steps()) } else { (4, 400.0) };
+    report.sweep(runs, steps, seconds[0], seconds[1]);
+}
+
+/// Communication steps of E1 + E2 at 10 ms (their stop times, from src/experiments).
+fn e1_e2_steps() -> f64 {
+    let e1 = 60.0 * 150.0;
+    let e2: f64 = (1..=10).map(|k| 6.0 * (15.0 * k as f64 / 0.5 + 60.0)).sum();
+    (e1 + e2) / 0.01
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let full = args.iter().any(|a| a == "--bench");
@@ -355,7 +384,7 @@ fn main() {
     std::fs::create_dir_all(&out_dir).unwrap();
     let mut report = Report::new(full);
 
-    // `--only closed-loop|fmpy|per-step|fnn`: one section, for profiling.
+    // `--only closed-loop|fmpy|per-step|fnn|sweep`: one section, for profiling.
     let only = args.iter().position(|a| a == "--only").and_then(|i| args.get(i + 1)).cloned();
     let runs = |section: &str| only.as_deref().is_none_or(|o| o == section);
     if runs("closed-loop") {
@@ -373,11 +402,9 @@ fn main() {
     if runs("fnn") {
         fnn_alone(plan, &mut report);
     }
-    // TODO(issue 6 item 5): sweep throughput of E1+E2 on 1 and on 2 threads (target
-    // parallel efficiency >= 0.9). Waits for the experiments module (rayon) being written
-    // on main; once `src/experiments` is merged, time its E1+E2 sweep with a 1-thread and
-    // a 2-thread rayon pool here and report runs/s and efficiency = t1 / (2·t2).
-    report.note("5. Sweep throughput, E1+E2 on 1 vs 2 threads", "TODO: not measured yet; needs the experiments module (src/experiments), which is not on main yet".into());
+    if runs("sweep") {
+        sweep(full, &mut report);
+    }
     report.print();
     if let Some(out) = value("--out") {
         std::fs::write(&out, report.markdown()).unwrap();

@@ -133,6 +133,21 @@ impl Report {
         ));
     }
 
+    /// Item 5: one sweep on 1 and on 2 threads.
+    pub fn sweep(&mut self, runs: usize, steps: f64, one: f64, two: f64) {
+        let rows = self.section(
+            "5. Sweep throughput: experiments E1 + E2 (independent runs through the master, rayon pool), one run each",
+            &["runs", "communication steps", "1 thread", "2 threads", "speed-up", "parallel efficiency t1/(2·t2)", "runs/s on 2 threads", "simulated s per wall s, 2 threads"],
+        );
+        rows.push(format!(
+            "| {runs} | {steps:.0} | {one:.2} s | {two:.2} s | {:.2}x | {:.2} | {:.1} | {:.0} |",
+            one / two,
+            one / (2.0 * two),
+            runs as f64 / two,
+            steps * 0.01 / two
+        ));
+    }
+
     /// A free-form line under a section (targets, notes).
     pub fn note(&mut self, title: &str, text: String) {
         self.sections.push((title.to_owned(), vec![text]));
