@@ -1,6 +1,6 @@
 //! The benchmark suite of issue 6 (see BENCHMARKS.md for how to read it): closed-loop
 //! throughput through the master, the same loop with the models called directly, the
-//! master against fmpy, the cost of each doStep and of the FNN alone, and (later) sweep
+//! master against fmpy, the cost of each doStep and of the FNN alone, and the sweep
 //! scaling. `tools/bench` runs it with the fmpy side; alone:
 //!
 //! ```sh
