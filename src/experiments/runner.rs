@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 
+use crate::fmu::FmuCache;
 use crate::master::{Options, Simulation};
 use crate::ssp::SystemSpec;
 use crate::Error;
@@ -76,8 +77,32 @@ impl Trace {
     }
 }
 
+/// What the runs of one batch share: each scenario read once, each FMU opened once.
+#[derive(Default)]
+pub struct Shared {
+    systems: std::sync::Mutex<std::collections::HashMap<PathBuf, SystemSpec>>,
+    fmus: FmuCache,
+}
+
+impl Shared {
+    fn system(&self, path: &std::path::Path) -> Result<SystemSpec, Error> {
+        if let Some(s) = self.systems.lock().ok().and_then(|m| m.get(path).cloned()) {
+            return Ok(s);
+        }
+        let s = SystemSpec::load(path)?;
+        if let Ok(mut m) = self.systems.lock() {
+            m.insert(path.to_owned(), s.clone());
+        }
+        Ok(s)
+    }
+}
+
 pub fn run_one(spec: &RunSpec) -> Result<Trace, Error> {
-    let mut system = SystemSpec::load(&spec.scenario)?;
+    run_shared(spec, &Shared::default())
+}
+
+fn run_shared(spec: &RunSpec, shared: &Shared) -> Result<Trace, Error> {
+    let mut system = shared.system(&spec.scenario)?;
     for p in &spec.params {
         system.override_parameter(p)?;
     }
@@ -87,7 +112,7 @@ pub fn run_one(spec: &RunSpec) -> Result<Trace, Error> {
         columns: Some(COLUMNS.iter().map(|c| c.to_string()).collect()),
         ..Options::default()
     };
-    let mut sim = Simulation::new(&system, &options)?;
+    let mut sim = Simulation::with_cache(&system, &options, &shared.fmus)?;
     let mut time = Vec::new();
     let mut columns: Vec<(String, Vec<f64>)> = COLUMNS.iter().map(|c| (c.to_string(), Vec::new())).collect();
     sim.run(|t, values| {
@@ -106,11 +131,12 @@ pub fn run_all(specs: &[RunSpec], threads: usize, title: &str) -> Result<Vec<Tra
     bar.set_style(ProgressStyle::with_template("{prefix:>4} [{bar:30}] {pos}/{len} runs {elapsed}").unwrap_or_else(|_| ProgressStyle::default_bar()).progress_chars("=> "));
     bar.set_prefix(title.to_owned());
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| Error::Invalid(format!("thread pool: {e}")))?;
+    let shared = Shared::default();
     let traces = pool.install(|| {
         specs
             .par_iter()
             .map(|s| {
-                let trace = run_one(s).map_err(|e| Error::Invalid(format!("run {}: {e}", s.label)));
+                let trace = run_shared(s, &shared).map_err(|e| Error::Invalid(format!("run {}: {e}", s.label)));
                 bar.inc(1);
                 trace
             })

@@ -136,3 +136,29 @@ impl Fmu {
         self.description.variable(name)
     }
 }
+
+/// FMUs opened once and shared by every system that names the same file: a sweep of
+/// hundreds of runs then unpacks and loads each binary once instead of per run. Only for
+/// FMUs whose instances are independent (`canBeInstantiatedOnlyOncePerProcess="false"`);
+/// others are opened afresh each time.
+#[derive(Default)]
+pub struct FmuCache {
+    fmus: std::sync::Mutex<std::collections::HashMap<PathBuf, Arc<Fmu>>>,
+}
+
+impl FmuCache {
+    pub fn open(&self, source: &Path) -> Result<Arc<Fmu>, Error> {
+        if let Some(f) = self.fmus.lock().ok().and_then(|m| m.get(source).cloned()) {
+            return Ok(f);
+        }
+        let fmu = Arc::new(Fmu::open(source)?);
+        fmu.binary()?;
+        let shareable = fmu.description.co_simulation.as_ref().is_some_and(|cs| !cs.can_be_instantiated_only_once_per_process);
+        if shareable {
+            if let Ok(mut m) = self.fmus.lock() {
+                m.insert(source.to_owned(), fmu.clone());
+            }
+        }
+        Ok(fmu)
+    }
+}

@@ -28,7 +28,7 @@ pub use results::CsvResults;
 
 use crate::fmi2::binding::{DISCARD, OK, WARNING};
 use crate::fmi2::Instance;
-use crate::fmu::{Causality, Fmu, VariableType};
+use crate::fmu::{Causality, Fmu, FmuCache, VariableType};
 use crate::ssp::SystemSpec;
 use crate::Error;
 use parameters::{kind_of, system_error};
@@ -111,11 +111,15 @@ impl Simulation {
     /// Loads every FMU, checks the connections, instantiates, sets parameters and
     /// initializes. Nothing is written anywhere.
     pub fn new(spec: &SystemSpec, options: &Options) -> Result<Simulation, Error> {
+        Simulation::with_cache(spec, options, &FmuCache::default())
+    }
+
+    /// [`Simulation::new`] with FMUs taken from (and kept in) `cache`.
+    pub fn with_cache(spec: &SystemSpec, options: &Options, cache: &FmuCache) -> Result<Simulation, Error> {
         // Load and check everything before the first instance exists.
         let mut fmus: Vec<Arc<Fmu>> = Vec::new();
         for c in &spec.components {
-            let fmu = Fmu::open(&c.source)?;
-            fmu.binary()?;
+            let fmu = cache.open(&c.source)?;
             for (connector, kind, declared) in &c.connectors {
                 let v = fmu.variable(connector).ok_or_else(|| system_error(spec, format!("connector {}.{connector}: {} has no variable {connector:?}", c.name, fmu.source.display())))?;
                 let expected = match v.causality {
@@ -135,7 +139,7 @@ impl Simulation {
                     }
                 }
             }
-            fmus.push(Arc::new(fmu));
+            fmus.push(fmu);
         }
         let names: Vec<String> = spec.components.iter().map(|c| c.name.clone()).collect();
         let find = |name: &str| names.iter().position(|n| n == name);

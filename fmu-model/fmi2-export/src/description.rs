@@ -401,8 +401,19 @@ fn render(fmd: &Fmd) -> String {
 
 /// The GUID of model `M`: UUID v5 of its description with a placeholder GUID.
 pub fn guid<M: Model>() -> String {
+    // Every fmi2Instantiate checks the GUID; rendering the description each time cost
+    // milliseconds per instance, so each model's GUID is computed once per process.
+    static CACHE: std::sync::OnceLock<std::sync::Mutex<std::collections::HashMap<&'static str, String>>> = std::sync::OnceLock::new();
+    let cache = CACHE.get_or_init(Default::default);
+    if let Some(g) = cache.lock().ok().and_then(|c| c.get(M::INFO.identifier).cloned()) {
+        return g;
+    }
     let template = render(&build::<M>(GUID_PLACEHOLDER.to_owned()));
-    format!("{{{}}}", uuid::Uuid::new_v5(&GUID_NAMESPACE, template.as_bytes()))
+    let g = format!("{{{}}}", uuid::Uuid::new_v5(&GUID_NAMESPACE, template.as_bytes()));
+    if let Ok(mut c) = cache.lock() {
+        c.insert(M::INFO.identifier, g.clone());
+    }
+    g
 }
 
 /// The complete modelDescription.xml of model `M`.
