@@ -18,7 +18,11 @@ use tunnel_cosim::ssp::SystemSpec;
 use tunnel_cosim::{fmu, Error};
 
 #[derive(Parser)]
-#[command(version, about = "Co-simulation of the FNN-PID tunnel inspection robot through FMI 2.0")]
+#[command(
+    version,
+    about = "Co-simulation of the FNN-PID tunnel inspection robot through FMI 2.0",
+    after_help = "Exit codes: 0 success, 1 validate found problems, 2 usage, 3 a broken input (FMU, SSP, parameter, connection), 4 the simulation failed (an FMU error), 5 a file could not be read or written."
+)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,

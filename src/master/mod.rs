@@ -105,6 +105,9 @@ pub struct Simulation {
     columns: Vec<(usize, (Bank, usize))>,
     column_names: Vec<String>,
     zero_first_step: bool,
+    /// The unpacked system archive: an FMU given as a folder inside it must outlive the
+    /// spec the simulation was built from.
+    _system_files: Option<Arc<tempfile::TempDir>>,
 }
 
 impl Simulation {
@@ -353,6 +356,7 @@ impl Simulation {
             columns,
             column_names,
             zero_first_step: options.zero_initial_connectors,
+            _system_files: spec.files(),
         };
         // Initial outputs, propagated along the Gauss-Seidel order.
         for k in 0..sim.order.len() {

@@ -118,6 +118,12 @@ impl SystemSpec {
         }
     }
 
+    /// The unpacked `.ssp`, for whoever must keep its files (unpacked FMU folders,
+    /// resources) alive longer than the spec.
+    pub fn files(&self) -> Option<Arc<TempDir>> {
+        self._files.clone()
+    }
+
     fn error(&self, reason: impl Into<String>) -> Error {
         Error::System { system: self.file.display().to_string(), reason: reason.into() }
     }
