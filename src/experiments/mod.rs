@@ -52,6 +52,9 @@ pub struct GainSweep {
     /// [value][straight Kp, Ki, Kd, curve Kp, Ki, Kd] signed error [cm].
     pub errors: Vec<[f64; 6]>,
     pub best: (f64, f64, f64),
+    /// The same error at the base gains with the guidance look-ahead changed:
+    /// (look-ahead [m], straight, curve [cm]), to show what sets the error.
+    pub lookahead: Vec<(f64, f64, f64)>,
 }
 
 #[derive(Clone, Debug)]
@@ -82,6 +85,8 @@ pub struct Results {
 const SETTLED_AFTER: f64 = 25.0;
 const SWEEP: [f64; 10] = [0.05, 0.15, 0.25, 0.35, 0.45, 0.55, 0.65, 0.75, 0.85, 0.95];
 const GAINS: [&str; 3] = ["kp0", "ki0", "kd0"];
+/// Look-aheads [m] around the default 0.6 m for E1's check of what sets the error.
+const LOOKAHEAD_CHECK: [f64; 2] = [0.3, 1.2];
 
 fn spec(config: &Config, label: String, scenario: &str, params: Vec<String>, stop_time: f64) -> RunSpec {
     RunSpec { label, scenario: config.scenarios.join(format!("{scenario}.ssp")), params, stop_time, step: config.step }
@@ -108,9 +113,20 @@ pub fn e1(config: &Config) -> Result<GainSweep, Error> {
             }
         }
     }
+    for lookahead in LOOKAHEAD_CHECK {
+        for route in ["straight", "curve"] {
+            let params = vec![format!("controller.lookahead={lookahead}"), "terrain.interference=continuous".into(), "terrain.scene=single".into(), seed(config)];
+            specs.push(spec(config, format!("E1 {route} lookahead={lookahead}"), route, params, 150.0));
+        }
+    }
     let traces = run_all(&specs, config.threads, "E1")?;
+    let (sweep, checks) = traces.split_at(60);
+    if let Some(t) = checks.iter().find(|t| !t.finished()) {
+        return Err(Error::Invalid(format!("{} did not finish", t.label)));
+    }
+    let lookahead = LOOKAHEAD_CHECK.iter().zip(checks.chunks(2)).map(|(&l, pair)| (l, signed_tracking_error(&pair[0]), signed_tracking_error(&pair[1]))).collect();
     let mut errors = vec![[0.0; 6]; SWEEP.len()];
-    for (i, t) in traces.iter().enumerate() {
+    for (i, t) in sweep.iter().enumerate() {
         let (route, rest) = (i / 30, i % 30);
         let (gain, value) = (rest / 10, rest % 10);
         if !t.finished() {
@@ -122,7 +138,7 @@ pub fn e1(config: &Config) -> Result<GainSweep, Error> {
         let score = |v: usize| errors[v][g].abs() + errors[v][3 + g].abs();
         SWEEP[(0..SWEEP.len()).min_by(|&a, &b| score(a).total_cmp(&score(b))).unwrap()]
     };
-    Ok(GainSweep { values: SWEEP.to_vec(), best: (best_of(0), best_of(1), best_of(2)), errors })
+    Ok(GainSweep { values: SWEEP.to_vec(), best: (best_of(0), best_of(1), best_of(2)), errors, lookahead })
 }
 
 /// Δθ(t) of eq. 22 over the inspection: from the start to the end of the route.

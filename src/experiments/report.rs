@@ -54,8 +54,16 @@ pub fn write(path: &Path, config: &Config, r: &Results) -> Result<PathBuf, Error
         s,
         "\nAcross any one sweep |error| changes by at most {widest:.3} cm, against a typical |error| \
          of {typical:.3} cm{flips}: the swept base gain of the inner heading and speed loops moves the \
-         tracking error little; the outer look-ahead guidance and the side-slip disturbance set it."
+         tracking error little. The guidance sets it: at the base gains, the look-ahead changed from \
+         0.6 m to {}.",
+        r.e1
+            .lookahead
+            .iter()
+            .map(|(l, straight, curve)| format!("{l} m gives {straight:+.3} cm straight and {curve:+.3} cm curve"))
+            .collect::<Vec<_>>()
+            .join(", to ")
     );
+    let _ = writeln!(s, "(base: {:+.3} cm straight, {:+.3} cm curve).", r.e1.errors[2][0], r.e1.errors[2][3]);
     let (bp, bi, bd) = r.e1.best;
     let (pp, pi, pd) = paper::BEST_GAINS;
     let agree = (bp, bi, bd) == (pp, pi, pd);
