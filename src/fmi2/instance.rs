@@ -199,7 +199,14 @@ impl Instance {
     }
 
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Status {
-        unsafe { (self.functions().setup_experiment)(self.component, 0, 0.0, start, stop.is_some() as c_int, stop.unwrap_or(0.0)) }
+        self.setup_experiment_with_tolerance(None, start, stop)
+    }
+
+    /// `fmi2SetupExperiment` with `toleranceDefined` when a tolerance is given.
+    pub fn setup_experiment_with_tolerance(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> Status {
+        unsafe {
+            (self.functions().setup_experiment)(self.component, tolerance.is_some() as c_int, tolerance.unwrap_or(0.0), start, stop.is_some() as c_int, stop.unwrap_or(0.0))
+        }
     }
 
     pub fn enter_initialization_mode(&mut self) -> Status {

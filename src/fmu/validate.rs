@@ -81,6 +81,32 @@ pub fn check_description(md: &ModelDescription) -> Vec<String> {
         }
     }
 
+    // InitialUnknowns (FMI 2.0 §2.2.8): in co-simulation, exactly the outputs with
+    // initial approx or calculated and the calculated parameters, in ascending order.
+    let required: HashSet<usize> = vars
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| (v.causality == C::Output && matches!(v.effective_initial(), Some(I::Approx | I::Calculated))) || v.causality == C::CalculatedParameter)
+        .map(|(i, _)| i + 1)
+        .collect();
+    let initial: Vec<usize> = md.model_structure.initial_unknowns.unknowns.iter().map(|u| u.index).collect();
+    let initial_set: HashSet<usize> = initial.iter().copied().collect();
+    let mut missing: Vec<usize> = required.difference(&initial_set).copied().collect();
+    missing.sort_unstable();
+    for m in missing {
+        problems.push(format!("{:?} (initial approx/calculated) is missing from ModelStructure/InitialUnknowns", vars[m - 1].name));
+    }
+    for extra in initial_set.difference(&required) {
+        if let Some(v) = vars.get(extra.wrapping_sub(1)) {
+            problems.push(format!("ModelStructure/InitialUnknowns lists {:?}, which is no calculated output or calculated parameter", v.name));
+        }
+    }
+    for list in [&md.model_structure.outputs, &md.model_structure.initial_unknowns] {
+        if list.unknowns.windows(2).any(|w| w[0].index >= w[1].index) {
+            problems.push("ModelStructure: Unknown elements must be in ascending index order".into());
+        }
+    }
+
     // ModelStructure/Outputs lists exactly the outputs, with valid dependency indices.
     let outputs: HashSet<usize> = vars.iter().enumerate().filter(|(_, v)| v.causality == C::Output).map(|(i, _)| i + 1).collect();
     let listed: HashSet<usize> = md.model_structure.outputs.unknowns.iter().map(|u| u.index).collect();

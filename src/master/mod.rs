@@ -272,7 +272,9 @@ impl Simulation {
         let mut units = Vec::with_capacity(fmus.len());
         for (name, fmu) in names.iter().zip(&fmus) {
             let mut instance = fmu.instantiate(name, options.logging_on)?;
-            instance.call("fmi2SetupExperiment", |i| i.setup_experiment(start, Some(stop)))?;
+            // The FMU's own DefaultExperiment tolerance, for FMUs with an internal solver.
+            let tolerance = fmu.description.default_experiment.and_then(|d| d.tolerance);
+            instance.call("fmi2SetupExperiment", |i| i.setup_experiment_with_tolerance(tolerance, start, Some(stop)))?;
             units.push(Unit { name: name.clone(), fmu: fmu.clone(), instance, outputs: Signals::default(), inputs: Signals::default(), real_links: Vec::new(), links: Vec::new() });
         }
         // FMI 2.0 §4.2.4: variables with initial exact/approx (parameters, start values) are

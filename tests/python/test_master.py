@@ -170,6 +170,12 @@ def test_info_and_validate(thirdparty, tmp_path):
     for name in ["TrackedRobot", "FnnPidController", "Terrain"]:
         done = cosim("validate", fmu_path(name))
         assert done.returncode == 0 and "no problems" in done.stdout, done.stdout + done.stderr
+    # pythonfmu leaves InitialUnknowns out: fmpy's validator and ours both say so.
+    from fmpy.validation import validate_fmu
+    fmpy_problems = validate_fmu(str(thirdparty["Gain"]))
+    assert any("InitialUnknowns" in p for p in fmpy_problems), fmpy_problems
+    done = cosim("validate", thirdparty["Gain"])
+    assert done.returncode == 1 and '"y" (initial approx/calculated) is missing from ModelStructure/InitialUnknowns' in done.stdout, done.stdout
     broken = tmp_path / "broken.fmu"
     broken.write_bytes(b"PK\x03\x04 not really")
     done = cosim("validate", broken)
