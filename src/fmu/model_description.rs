@@ -95,6 +95,45 @@ pub struct UnitDefinitions {
 pub struct Unit {
     #[serde(rename = "@name")]
     pub name: String,
+    #[serde(rename = "BaseUnit")]
+    pub base_unit: Option<BaseUnit>,
+    #[serde(rename = "DisplayUnit", default)]
+    pub display_units: Vec<DisplayUnit>,
+}
+
+/// The SI exponents of a unit and its affine map to them: `value_SI = factor·value + offset`.
+#[derive(Clone, Debug, Default, Deserialize)]
+pub struct BaseUnit {
+    #[serde(rename = "@kg", default)]
+    pub kg: i32,
+    #[serde(rename = "@m", default)]
+    pub m: i32,
+    #[serde(rename = "@s", default)]
+    pub s: i32,
+    #[serde(rename = "@A", default)]
+    pub a: i32,
+    #[serde(rename = "@K", default)]
+    pub k: i32,
+    #[serde(rename = "@mol", default)]
+    pub mol: i32,
+    #[serde(rename = "@cd", default)]
+    pub cd: i32,
+    #[serde(rename = "@rad", default)]
+    pub rad: i32,
+    #[serde(rename = "@factor")]
+    pub factor: Option<f64>,
+    #[serde(rename = "@offset")]
+    pub offset: Option<f64>,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+pub struct DisplayUnit {
+    #[serde(rename = "@name")]
+    pub name: String,
+    #[serde(rename = "@factor")]
+    pub factor: Option<f64>,
+    #[serde(rename = "@offset")]
+    pub offset: Option<f64>,
 }
 
 #[derive(Clone, Debug, Default, Deserialize)]
@@ -215,6 +254,8 @@ pub struct ScalarVariable {
     pub variability: Variability,
     #[serde(rename = "@initial")]
     pub initial: Option<Initial>,
+    #[serde(rename = "@canHandleMultipleSetPerTimeInstant")]
+    pub can_handle_multiple_set_per_time_instant: Option<bool>,
     #[serde(rename = "Real")]
     pub real: Option<RealAttributes>,
     #[serde(rename = "Integer")]
@@ -235,6 +276,10 @@ pub struct RealAttributes {
     pub quantity: Option<String>,
     #[serde(rename = "@unit")]
     pub unit: Option<String>,
+    #[serde(rename = "@displayUnit")]
+    pub display_unit: Option<String>,
+    #[serde(rename = "@relativeQuantity", default)]
+    pub relative_quantity: bool,
     #[serde(rename = "@min")]
     pub min: Option<f64>,
     #[serde(rename = "@max")]
@@ -243,8 +288,12 @@ pub struct RealAttributes {
     pub nominal: Option<f64>,
     #[serde(rename = "@start")]
     pub start: Option<f64>,
+    #[serde(rename = "@unbounded", default)]
+    pub unbounded: bool,
     #[serde(rename = "@derivative")]
     pub derivative: Option<u32>,
+    #[serde(rename = "@reinit", default)]
+    pub reinit: bool,
 }
 
 #[derive(Clone, Debug, Default, Deserialize)]
@@ -460,5 +509,65 @@ impl ModelDescription {
                 .collect(),
             _ => inputs(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const XML: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="M" guid="{g}">
+  <CoSimulation modelIdentifier="M" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUstate="1"/>
+  <UnitDefinitions>
+    <Unit name="km/h"><BaseUnit m="1" s="-1" factor="0.2777777777777778"/><DisplayUnit name="mph" factor="0.621"/></Unit>
+  </UnitDefinitions>
+  <TypeDefinitions>
+    <SimpleType name="Mode"><Enumeration><Item name="off" value="1"/><Item name="on" value="2"/></Enumeration></SimpleType>
+  </TypeDefinitions>
+  <DefaultExperiment stopTime="3" tolerance="1e-6"/>
+  <ModelVariables>
+    <ScalarVariable name="speed" valueReference="0" causality="input"><Real unit="km/h" start="0" min="-10" relativeQuantity="true"/></ScalarVariable>
+    <ScalarVariable name="mode" valueReference="0" causality="parameter" variability="fixed"><Enumeration declaredType="Mode" start="2"/></ScalarVariable>
+    <ScalarVariable name="y" valueReference="1" causality="output" canHandleMultipleSetPerTimeInstant="false"><Real/></ScalarVariable>
+    <ScalarVariable name="state" valueReference="2"><Real/></ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs><Unknown index="3" dependencies="1"/></Outputs>
+    <InitialUnknowns><Unknown index="3"/></InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>"#;
+
+    #[test]
+    fn attributes_and_standard_defaults() {
+        let md = ModelDescription::parse(XML).unwrap();
+        let cs = md.co_simulation.as_ref().unwrap();
+        assert!(cs.can_handle_variable_communication_step_size && cs.can_get_and_set_fmu_state && !cs.can_serialize_fmu_state);
+        let unit = &md.unit_definitions.units[0];
+        let base = unit.base_unit.as_ref().unwrap();
+        assert_eq!((base.m, base.s, base.kg, base.factor), (1, -1, 0, Some(0.2777777777777778)));
+        assert_eq!(unit.display_units[0].name, "mph");
+        assert_eq!(md.simple_type("Mode").unwrap().enumeration.as_ref().unwrap().items[1].value, 2);
+        assert_eq!(md.default_experiment.unwrap().tolerance, Some(1e-6));
+        let speed = md.variable("speed").unwrap();
+        assert_eq!((speed.variable_type(), speed.unit(), speed.effective_initial()), (Some(VariableType::Real), Some("km/h"), None));
+        assert!(speed.real.as_ref().unwrap().relative_quantity);
+        let mode = md.variable("mode").unwrap();
+        assert_eq!((mode.variable_type(), mode.start(), mode.declared_type()), (Some(VariableType::Enumeration), Some(Value::Integer(2)), Some("Mode")));
+        let state = md.variable("state").unwrap();
+        // Defaults of FMI 2.0 §2.2.7: causality local, variability continuous, initial calculated.
+        assert_eq!((state.causality, state.variability, state.effective_initial()), (Causality::Local, Variability::Continuous, Some(Initial::Calculated)));
+        assert_eq!(md.variable("y").unwrap().can_handle_multiple_set_per_time_instant, Some(false));
+        assert_eq!(md.output_input_dependencies("y"), vec!["speed"]);
+        assert!(crate::fmu::check_description(&md).is_empty(), "{:?}", crate::fmu::check_description(&md));
+    }
+
+    #[test]
+    fn an_output_without_dependencies_depends_on_every_input() {
+        let xml = XML.replace(r#"<Unknown index="3" dependencies="1"/>"#, r#"<Unknown index="3"/>"#);
+        let md = ModelDescription::parse(&xml).unwrap();
+        assert_eq!(md.output_input_dependencies("y"), vec!["speed"]);
+        let xml = XML.replace(r#"dependencies="1""#, r#"dependencies="""#);
+        assert!(ModelDescription::parse(&xml).unwrap().output_input_dependencies("y").is_empty());
     }
 }
