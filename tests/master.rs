@@ -424,7 +424,7 @@ fn units_types_and_step_sizes_a_master_cannot_honour_are_refused() {
         assert!(e.contains(expected), "expected {expected:?} in: {e}");
     };
     let dir = tempfile::tempdir().unwrap();
-    refused(write_system(dir.path(), "", "", "", &connection("robot", "x", "controller", "theta")), &options, "units differ (m → rad)");
+    refused(write_system(dir.path(), "", "", "", &connection("robot", "x", "controller", "theta")), &options, "units m and rad measure different quantities");
     let dir = tempfile::tempdir().unwrap();
     refused(write_system(dir.path(), "", "", r#"<ssd:Connector name="x" kind="output"><ssc:Integer/></ssd:Connector>"#, ""), &options, "declared Integer but the variable is Real");
     let dir = tempfile::tempdir().unwrap();
@@ -460,4 +460,41 @@ fn result_files_are_readable_by_others_like_any_written_file() {
     let spec = SystemSpec::load(&dist("Terrain")).unwrap();
     master::simulate_to_csv(&spec, &Options { stop_time: Some(0.1), ..Options::default() }, &out).unwrap();
     assert_eq!(std::fs::metadata(&out).unwrap().permissions().mode() & 0o777, 0o644);
+}
+
+/// Our controller with its `v_left` input declared in km/h, so a connection from the
+/// robot's m/s output needs a unit conversion.
+fn controller_in_km_per_h(dir: &Path) -> PathBuf {
+    let xml = std::fs::read_to_string(root().join("modelDescription/FnnPidController.xml")).unwrap();
+    let xml = xml.replacen("<UnitDefinitions>", r#"<UnitDefinitions><Unit name="km/h"><BaseUnit m="1" s="-1" factor="0.2777777777777778"/></Unit>"#, 1);
+    let old = "causality=\"input\" variability=\"continuous\">\n      <Real unit=\"m/s\" start=\"0\"/>";
+    let at = xml.find("name=\"v_left\"").unwrap();
+    let (head, tail) = xml.split_at(at);
+    assert!(tail.starts_with("name=\"v_left\"") && tail.contains(old));
+    let xml = format!("{head}{}", tail.replacen(old, &old.replace("m/s", "km/h"), 1));
+    let so = std::fs::read(root().join("target/release/libfnn_pid_controller_fmu.so")).unwrap();
+    let fmu = dir.join("resources/FnnPidController.fmu");
+    std::fs::create_dir_all(dir.join("resources")).unwrap();
+    zip_file(&fmu, &[("modelDescription.xml", xml.as_bytes()), ("binaries/linux64/FnnPidController.so", &so)]);
+    fmu
+}
+
+#[test]
+fn connections_convert_between_units_of_one_quantity() {
+    for suppress in [false, true] {
+        let dir = tempfile::tempdir().unwrap();
+        let ssd = write_system(dir.path(), &inline(&[("robot.u_left", 0.5)]), "", "", &connection("robot", "v_left", "controller", "v_left"));
+        if suppress {
+            let text = std::fs::read_to_string(&ssd).unwrap().replace("endConnector=\"v_left\"/>", "endConnector=\"v_left\" suppressUnitConversion=\"true\"/>");
+            std::fs::write(&ssd, text).unwrap();
+        }
+        controller_in_km_per_h(dir.path()); // replaces the copy write_system made
+        let options = Options { step_size: Some(0.01), algorithm: Some(Algorithm::GaussSeidel), columns: Some(vec!["robot.v_left".into(), "controller.v_left".into()]), ..Options::default() };
+        let (_, rows) = run(&SystemSpec::load(&ssd).unwrap(), &options).unwrap();
+        assert!(rows.last().unwrap()[1] > 0.7, "the robot drives");
+        let scale = if suppress { 1.0 } else { 1.0 / 0.2777777777777778 };
+        for r in &rows[1..] {
+            assert!((r[2] - r[1] * scale).abs() <= 1e-12 * r[2].abs().max(1.0), "m/s {} arrives as {} (suppress {suppress})", r[1], r[2]);
+        }
+    }
 }

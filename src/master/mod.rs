@@ -149,7 +149,7 @@ impl Simulation {
 
         // Connections: known variables, output → input, same type, one source per input.
         let mut edges = Vec::new();
-        let mut resolved = Vec::new();
+        let mut resolved: Vec<(usize, usize, String, &crate::ssp::ConnectionSpec, f64, f64)> = Vec::new();
         let mut connections = spec.connections.clone();
         for c in &mut connections {
             let what = format!("connection {}.{} → {}.{}", c.from.0, c.from.1, c.to.0, c.to.1);
@@ -181,19 +181,22 @@ impl Simulation {
             if bank(kf).is_none() {
                 return Err(system_error(spec, format!("{what}: String connections are not supported")));
             }
-            if let (Some(uf), Some(ut)) = (vf.unit(), vt.unit()) {
-                if uf != ut {
-                    return Err(system_error(spec, format!("{what}: units differ ({uf} → {ut}) and unit conversion is not supported")));
+            let (factor, offset) = match (vf.unit(), vt.unit()) {
+                (Some(uf), Some(ut)) if uf != ut && !c.suppress_unit_conversion => {
+                    let (a, b) = parameters::unit_conversion(&fmus[from], uf, &fmus[to], ut).map_err(|e| system_error(spec, format!("{what}: {e}")))?;
+                    // The connection's LinearTransformation first, then the unit conversion.
+                    (a * c.factor, a * c.offset + b)
                 }
-            }
+                _ => (c.factor, c.offset),
+            };
             if (c.factor != 1.0 || c.offset != 0.0) && kf != VariableType::Real {
                 return Err(system_error(spec, format!("{what}: a LinearTransformation needs Real variables")));
             }
-            if resolved.iter().any(|(_, t, vt2, _): &(usize, usize, String, _)| *t == to && *vt2 == c.to.1) {
+            if resolved.iter().any(|(_, t, vt2, ..)| *t == to && *vt2 == c.to.1) {
                 return Err(system_error(spec, format!("{what}: input {}.{} is already connected", c.to.0, c.to.1)));
             }
             edges.push(Edge { from, from_output: c.from.1.clone(), to, to_input: c.to.1.clone() });
-            resolved.push((from, to, c.to.1.clone(), c));
+            resolved.push((from, to, c.to.1.clone(), c, factor, offset));
         }
         let feedthrough: Feedthrough = fmus
             .iter()
@@ -299,16 +302,17 @@ impl Simulation {
                 }
             }
         }
-        for (from, to, input, c) in &resolved {
+        for (from, to, input, c, factor, offset) in &resolved {
+            let (factor, offset) = (*factor, *offset);
             let vf = fmus[*from].variable(&c.from.1).expect("checked");
             let vt = fmus[*to].variable(input).expect("checked");
             let from_slot = units[*from].outputs.slot(&vf.name, vf.value_reference, bank(vf.variable_type().unwrap()).unwrap());
             let to_slot = units[*to].inputs.slot(&vt.name, vt.value_reference, bank(vt.variable_type().unwrap()).unwrap());
             match (from_slot, to_slot) {
                 ((Bank::Real, from_index), (Bank::Real, to_index)) => {
-                    units[*to].real_links.push(RealLink { from: *from, from_index, to_index, factor: c.factor, offset: c.offset })
+                    units[*to].real_links.push(RealLink { from: *from, from_index, to_index, factor, offset })
                 }
-                _ => units[*to].links.push(Link { from: *from, from_slot, to_slot, factor: c.factor, offset: c.offset }),
+                _ => units[*to].links.push(Link { from: *from, from_slot, to_slot, factor, offset }),
             }
         }
         let mut columns = Vec::new();

@@ -77,3 +77,20 @@ pub(super) fn apply(spec: &SystemSpec, unit: &mut super::Unit, p: &Parameter) ->
     };
     Ok(())
 }
+
+/// `(a, b)` with `value_to = a·value_from + b` between two units of the same physical
+/// dimension, from each FMU's UnitDefinitions (FMI 2.0 §2.2.2: `value_SI = factor·value +
+/// offset`). Units of different dimension, or undefined ones, have no conversion.
+pub(super) fn unit_conversion(from: &Fmu, from_unit: &str, to: &Fmu, to_unit: &str) -> Result<(f64, f64), String> {
+    let base = |fmu: &Fmu, name: &str| {
+        let unit = fmu.description.unit_definitions.units.iter().find(|u| u.name == name).ok_or_else(|| format!("unit {name:?} is not defined in {}", fmu.source.display()))?;
+        let b = unit.base_unit.clone().unwrap_or_default();
+        Ok::<_, String>(([b.kg, b.m, b.s, b.a, b.k, b.mol, b.cd, b.rad], b.factor.unwrap_or(1.0), b.offset.unwrap_or(0.0)))
+    };
+    let (dim_from, f1, o1) = base(from, from_unit)?;
+    let (dim_to, f2, o2) = base(to, to_unit)?;
+    if dim_from != dim_to {
+        return Err(format!("units {from_unit} and {to_unit} measure different quantities (SI exponents {dim_from:?} and {dim_to:?})"));
+    }
+    Ok((f1 / f2, (o1 - o2) / f2))
+}

@@ -57,6 +57,8 @@ pub struct ConnectionSpec {
     pub to: (String, String),
     pub factor: f64,
     pub offset: f64,
+    /// Copy the number as it is, whatever the two ends' units.
+    pub suppress_unit_conversion: bool,
 }
 
 /// A system ready to instantiate: where its FMUs are, how they connect, which
@@ -258,15 +260,13 @@ fn read_ssd(file: &Path, base: &Path, inside_archive: bool) -> Result<SystemSpec
         if c.boolean_mapping.is_some() || c.integer_mapping.is_some() || c.enumeration_mapping.is_some() {
             return Err(system_error(file, format!("{what}: mapping transformations are not supported")));
         }
-        if c.suppress_unit_conversion {
-            return Err(system_error(file, format!("{what}: suppressUnitConversion is not supported (connected units must match)")));
-        }
         let t = c.linear_transformation.as_ref();
         connections.push(ConnectionSpec {
             from: (from.clone(), c.start_connector.clone()),
             to: (to.clone(), c.end_connector.clone()),
             factor: t.and_then(|t| t.factor).unwrap_or(1.0),
             offset: t.and_then(|t| t.offset).unwrap_or(0.0),
+            suppress_unit_conversion: c.suppress_unit_conversion,
         });
     }
     let experiment = ssd.default_experiment.as_ref();
