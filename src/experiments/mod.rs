@@ -17,7 +17,8 @@
 //!   curvature is E4's and E5's.
 //! - **E3** (Fig. 6): 150 m straight from 30 cm / 0.2 rad off the route, FNN-PID and the
 //!   fixed-gain PID on the same seed; the deviation is |heading_error| after 25 s while
-//!   driving (the closed-loop test's metric), reported as peak, 95 % band and RMS.
+//!   driving (the closed-loop test's metric), reported as peak, 95 % band and RMS, and
+//!   the peak ratio's range over five seeds.
 //! - **E4** (Fig. 7): the curve scenario (5 m radius arc: the largest curvature the
 //!   controller drives without stopping) in the complex scene with intermittent bursts.
 //! - **E5** (Table 4): the keypoints scenario; the deviation is at the closest approach
@@ -63,6 +64,8 @@ pub struct SteeringDeviation {
     pub scene: &'static str,
     pub fnn: [f64; 3],
     pub fixed: [f64; 3],
+    /// Smallest and largest peak ratio fixed ÷ FNN over the seeds `seed … seed + E3_SEEDS − 1`.
+    pub ratio_range: (f64, f64),
 }
 
 #[derive(Clone, Debug)]
@@ -207,7 +210,11 @@ fn deviation_figures(t: &Trace) -> [f64; 3] {
     [peak, metrics::band(kept.iter().copied(), 0.95), rms]
 }
 
-fn e3_specs(config: &Config) -> Vec<RunSpec> {
+/// Seeds per E3 case: one run proves nothing about a ratio of two peaks.
+pub const E3_SEEDS: i32 = 5;
+
+/// The eight E3 runs (interference × scene × controller) of one seed.
+fn e3_specs(config: &Config, seed: i32) -> Vec<RunSpec> {
     let mut specs = Vec::new();
     for interference in ["continuous", "intermittent"] {
         for scene in ["single", "complex"] {
@@ -217,11 +224,11 @@ fn e3_specs(config: &Config) -> Vec<RunSpec> {
                     format!("controller.fnn_enabled={fnn}"),
                     format!("terrain.interference={interference}"),
                     format!("terrain.scene={scene}"),
-                    seed(config),
+                    format!("terrain.seed={seed}"),
                     "robot.y0=0.3".into(),
                     "robot.theta0=0.2".into(),
                 ];
-                specs.push(spec(config, format!("E3 {interference} {scene} {}", if fnn { "fnn" } else { "fixed" }), "straight", params, 400.0));
+                specs.push(spec(config, format!("E3 {interference} {scene} {} seed {seed}", if fnn { "fnn" } else { "fixed" }), "straight", params, 400.0));
             }
         }
     }
@@ -265,19 +272,29 @@ pub fn run(config: &Config) -> Result<Results, Error> {
     let rows: Vec<Vec<String>> = e2.iter().map(|(d, s, c)| vec![f(*d), f(*s), f(*c)]).collect();
     files.push(write_csv(&out("e2_robustness_margin.csv"), &["distance_m", "single_deg", "complex_deg"], &rows)?);
 
-    let e3_traces = run_all(&e3_specs(config), config.threads, "E3")?;
+    let specs: Vec<RunSpec> = (0..E3_SEEDS).flat_map(|k| e3_specs(config, config.seed + k)).collect();
+    let all = run_all(&specs, config.threads, "E3")?;
+    let e3_traces = &all[..8];
     let mut e3 = Vec::new();
     for (k, pair) in e3_traces.chunks(2).enumerate() {
         let (interference, scene) = (["continuous", "intermittent"][k / 2], ["single", "complex"][k % 2]);
-        e3.push(SteeringDeviation { interference, scene, fnn: deviation_figures(&pair[0]), fixed: deviation_figures(&pair[1]) });
+        let ratios: Vec<f64> = all.chunks(8).map(|seed_runs| deviation_figures(&seed_runs[2 * k + 1])[0] / deviation_figures(&seed_runs[2 * k])[0]).collect();
+        let ratio_range = (ratios.iter().copied().fold(f64::INFINITY, f64::min), ratios.iter().copied().fold(0.0, f64::max));
+        e3.push(SteeringDeviation { interference, scene, fnn: deviation_figures(&pair[0]), fixed: deviation_figures(&pair[1]), ratio_range });
     }
     let rows: Vec<Vec<String>> = e3
         .iter()
         .flat_map(|d| {
-            [("fnn_pid", d.fnn), ("fixed_pid", d.fixed)].map(|(c, v)| vec![d.interference.to_string(), d.scene.to_string(), c.to_string(), f(v[0]), f(v[1]), f(v[2])])
+            [("fnn_pid", d.fnn), ("fixed_pid", d.fixed)].map(|(c, v)| {
+                vec![d.interference.to_string(), d.scene.to_string(), c.to_string(), f(v[0]), f(v[1]), f(v[2]), f(d.ratio_range.0), f(d.ratio_range.1)]
+            })
         })
         .collect();
-    files.push(write_csv(&out("e3_steering_deviation.csv"), &["interference", "scene", "controller", "peak_deg", "band95_deg", "rms_deg"], &rows)?);
+    files.push(write_csv(
+        &out("e3_steering_deviation.csv"),
+        &["interference", "scene", "controller", "peak_deg", "band95_deg", "rms_deg", "peak_ratio_min_over_seeds", "peak_ratio_max_over_seeds"],
+        &rows,
+    )?);
     files.extend(plots::steering_deviation(&out("fig6_steering_deviation"), &e3_traces[0], &e3_traces[1], SETTLED_AFTER)?);
     files.extend(plots::kd_correction(&out("fig4_kd_correction"), &e3_traces[0])?);
 

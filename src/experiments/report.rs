@@ -115,13 +115,18 @@ pub fn write(path: &Path, config: &Config, r: &Results) -> Result<PathBuf, Error
     let (paper_fixed, paper_fnn) = paper::FIG6_BAND_DEG;
     let _ = writeln!(s, "## E3 (Fig. 6): steering-angle deviation after settling [°]\n");
     let _ = writeln!(s, "Paper: fixed PID within ±{paper_fixed:.0}°, FNN-PID within ±{paper_fnn:.0}° ({:.0}× narrower).\n", paper_fixed / paper_fnn);
-    let _ = writeln!(s, "| interference | scene | FNN-PID peak / 95 % / RMS | fixed PID peak / 95 % / RMS | fixed ÷ FNN (peak) | FNN within ±1° | fixed ≥ 2× wider |");
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|");
+    let _ = writeln!(
+        s,
+        "| interference | scene | FNN-PID peak / 95 % / RMS | fixed PID peak / 95 % / RMS | fixed ÷ FNN (peak) | over seeds {}…{} | FNN within ±1° | fixed ≥ 2× wider |",
+        config.seed,
+        config.seed + super::E3_SEEDS - 1
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
     for d in &r.e3 {
         let ratio = d.fixed[0] / d.fnn[0];
         let _ = writeln!(
             s,
-            "| {} | {} | {:.2} / {:.2} / {:.2} | {:.2} / {:.2} / {:.2} | {ratio:.2} | {} | {} |",
+            "| {} | {} | {:.2} / {:.2} / {:.2} | {:.2} / {:.2} / {:.2} | {ratio:.2} | {:.2}…{:.2} | {} | {} |",
             d.interference,
             d.scene,
             d.fnn[0],
@@ -130,8 +135,10 @@ pub fn write(path: &Path, config: &Config, r: &Results) -> Result<PathBuf, Error
             d.fixed[0],
             d.fixed[1],
             d.fixed[2],
+            d.ratio_range.0,
+            d.ratio_range.1,
             mark(d.fnn[0] <= paper_fnn),
-            mark(ratio >= 2.0)
+            mark(d.ratio_range.0 >= 2.0)
         );
     }
     let _ = writeln!(s);
