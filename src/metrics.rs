@@ -69,8 +69,8 @@ pub fn key_position_deviation(time: &[f64], x: &[f64], y: &[f64], key: (f64, f64
     Some(KeyPositionDeviation { key, closest: (x[best], y[best]), dx, dy, distance: dx.hypot(dy), time: time[best] })
 }
 
-/// Peak and RMS of |value| over the samples that `keep` selects (for the steering-angle
-/// deviation after settling: `t ≥ t_settled` while driving).
+/// Peak and RMS of |value| (for the steering-angle deviation after settling, the caller
+/// passes the samples at `t ≥ t_settled` while driving).
 pub fn peak_and_rms(values: impl IntoIterator<Item = f64>) -> (f64, f64) {
     let (mut peak, mut sum, mut n) = (0.0f64, 0.0, 0usize);
     for v in values {

@@ -28,8 +28,14 @@ fn experiments_write_every_table_plot_and_the_report() {
     for section in ["## E1 (Table 2)", "## E2 (Table 3)", "## E3 (Fig. 6)", "## E4 (Fig. 7)", "## E5 (Table 4)"] {
         assert!(report.contains(section), "REPORT.md lacks {section}");
     }
-    let verdicts = report.matches("| meets |").count() + report.matches("| **misses** |").count();
-    assert!(verdicts >= 10 + 10, "Table 3 and Table 4 rows carry verdicts ({verdicts})");
+    // Every row of Tables 2, 3 (two scenes) and 4, and of the Fig. 6 band, carries verdicts.
+    let section = |from: &str, to: &str| report[report.find(from).unwrap()..report.find(to).unwrap()].to_string();
+    let verdicts = |text: &str| text.matches("| meets |").count() + text.matches("| **misses** |").count();
+    assert_eq!(verdicts(&section("## E1", "## E2")), 10, "Table 2");
+    assert_eq!(verdicts(&section("## E2", "## E3")), 20, "Table 3");
+    assert_eq!(verdicts(&section("## E5", "Ours: maximum")), 10, "Table 4");
+    let e3 = section("## E3", "## E4");
+    assert_eq!(e3.lines().filter(|l| l.starts_with("| continuous") || l.starts_with("| intermittent")).count(), 4);
     // Each E3 pair ran the two controllers on the same seed: the fixed PID keeps its gains
     // and the FNN-PID's differ, so the two rows cannot be the same run twice.
     assert!(r.e3.iter().all(|d| d.fnn != d.fixed));

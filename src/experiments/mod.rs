@@ -19,10 +19,13 @@
 //!   fixed-gain PID on the same seed; the deviation is |heading_error| after 25 s while
 //!   driving (the closed-loop test's metric), reported as peak, 95 % band and RMS, and
 //!   the peak ratio's range over five seeds.
-//! - **E4** (Fig. 7): the curve scenario (5 m radius arc: the largest curvature the
-//!   controller drives without stopping) in the complex scene with intermittent bursts.
+//! - **E4** (Fig. 7): the curve scenario (a quarter arc of the controller's default
+//!   `arc_radius`, 5 m, between two 5 m straights) in the complex scene with intermittent
+//!   bursts; bias is the mean signed cross-track error, curvature the arc's largest error.
 //! - **E5** (Table 4): the keypoints scenario; the deviation is at the closest approach
-//!   to each key position.
+//!   to each key position, with the controller as shipped (homing on each stop), with the
+//!   fixed PID, and with homing off (`stop_tolerance` 1000 m: where line-following alone
+//!   leaves the robot).
 
 mod paper;
 mod plots;
@@ -53,6 +56,8 @@ pub struct GainSweep {
     /// [value][straight Kp, Ki, Kd, curve Kp, Ki, Kd] signed error [cm].
     pub errors: Vec<[f64; 6]>,
     pub best: (f64, f64, f64),
+    /// Per gain, how much worse the runner-up value scores than the best [cm].
+    pub best_margin: [f64; 3],
     /// The same error at the base gains with the guidance look-ahead changed:
     /// (look-ahead [m], straight, curve [cm]), to show what sets the error.
     pub lookahead: Vec<(f64, f64, f64)>,
@@ -71,17 +76,30 @@ pub struct SteeringDeviation {
 #[derive(Clone, Debug)]
 pub struct Results {
     pub e1: GainSweep,
-    /// (distance, single, complex) [°].
-    pub e2: Vec<(f64, f64, f64)>,
-    /// The worst E2 cell: (distance, scene, per interference (name, Σ [°], mean [°], RMS [°], T [s])).
-    pub e2_worst: (f64, &'static str, Vec<(&'static str, f64, f64, f64, usize)>),
+    pub e2: Vec<E2Row>,
+    pub e2_worst: E2Worst,
     /// peak, 95 % band, RMS [°].
     pub e3: Vec<SteeringDeviation>,
-    /// RMS and max cross-track error [cm] while driving, and whether it finished.
-    pub e4: (f64, f64, bool),
+    pub e4: Trajectory,
+    /// FNN-PID as shipped (homing on each key position).
     pub e5: Vec<KeyPositionDeviation>,
     pub e5_fixed: Vec<KeyPositionDeviation>,
+    /// FNN-PID without homing (`stop_tolerance` 1000 m): where line-following alone ends.
+    pub e5_line: Vec<KeyPositionDeviation>,
     pub files: Vec<PathBuf>,
+}
+
+/// E4's figures of the trajectory against the ideal route [cm], while driving.
+#[derive(Clone, Debug)]
+pub struct Trajectory {
+    pub rms: f64,
+    pub max: f64,
+    /// Mean signed cross-track error: a bias to one side.
+    pub mean: f64,
+    /// Largest |error| where the route is the arc (the curvature).
+    pub max_on_arc: f64,
+    pub arc_radius: f64,
+    pub finished: bool,
 }
 
 /// E3's settling time from its 30 cm / 0.2 rad start offset [s].
@@ -137,11 +155,23 @@ pub fn e1(config: &Config) -> Result<GainSweep, Error> {
         }
         errors[value][route * 3 + gain] = signed_tracking_error(t);
     }
-    let best_of = |g: usize| {
-        let score = |v: usize| errors[v][g].abs() + errors[v][3 + g].abs();
-        SWEEP[(0..SWEEP.len()).min_by(|&a, &b| score(a).total_cmp(&score(b))).unwrap()]
-    };
-    Ok(GainSweep { values: SWEEP.to_vec(), best: (best_of(0), best_of(1), best_of(2)), errors, lookahead })
+    let (best, best_margin) = paper_rule(&errors);
+    Ok(GainSweep { values: SWEEP.to_vec(), best: (SWEEP[best[0]], SWEEP[best[1]], SWEEP[best[2]]), best_margin, errors, lookahead })
+}
+
+/// Table 2's selection: per gain, the value with the smallest |straight| + |curve| error,
+/// and how much worse the runner-up scores. `errors[value]` = straight Kp, Ki, Kd, curve
+/// Kp, Ki, Kd.
+pub fn paper_rule(errors: &[[f64; 6]]) -> ([usize; 3], [f64; 3]) {
+    let mut best = [0; 3];
+    let mut margin = [0.0; 3];
+    for g in 0..3 {
+        let mut scores: Vec<(f64, usize)> = errors.iter().enumerate().map(|(v, e)| (e[g].abs() + e[3 + g].abs(), v)).collect();
+        scores.sort_by(|a, b| a.0.total_cmp(&b.0));
+        best[g] = scores[0].1;
+        margin[g] = scores.get(1).map_or(0.0, |s| s.0 - scores[0].0);
+    }
+    (best, margin)
 }
 
 /// Δθ(t) of eq. 22 over the inspection: from the start to the end of the route.
@@ -150,56 +180,81 @@ fn heading_series(t: &Trace) -> (Vec<f64>, Vec<f64>) {
     (t.time[..end].to_vec(), t.column("controller.heading_error")[..end].to_vec())
 }
 
-pub type E2 = (Vec<(f64, f64, f64)>, (f64, &'static str, Vec<(&'static str, f64, f64, f64, usize)>));
+/// E2's table: per distance, the margin of the reported seed and the range over
+/// [`E2_SEEDS`] seeds, single then complex [°].
+#[derive(Clone, Debug)]
+pub struct E2Row {
+    pub distance: f64,
+    pub single: f64,
+    pub complex: f64,
+    pub single_range: (f64, f64),
+    pub complex_range: (f64, f64),
+}
+
+/// The worst cell of the reported seed: (distance, scene, per interference (name, Σ [°],
+/// mean [°], RMS [°], T [s])).
+pub type E2Worst = (f64, &'static str, Vec<(&'static str, f64, f64, f64, usize)>);
+
+/// Seeds per E2 cell: a margin on the bar from one seed says little.
+pub const E2_SEEDS: i32 = 3;
 
 /// Public for the sweep-scaling benchmark, as [`e1`].
-pub fn e2(config: &Config) -> Result<E2, Error> {
+pub fn e2(config: &Config) -> Result<(Vec<E2Row>, E2Worst), Error> {
     let distances: Vec<f64> = (1..=10).map(|k| 15.0 * k as f64).collect();
     let mut specs = Vec::new();
-    for &d in &distances {
-        for scene in ["single", "complex"] {
-            for interference in ["none", "intermittent", "continuous"] {
-                let params = vec![
-                    format!("controller.straight_length={d}"),
-                    format!("terrain.scene={scene}"),
-                    format!("terrain.interference={interference}"),
-                    seed(config),
-                ];
-                specs.push(spec(config, format!("E2 {d} m {scene} {interference}"), "straight", params, d / 0.5 + 60.0));
+    for k in 0..E2_SEEDS {
+        for &d in &distances {
+            for scene in ["single", "complex"] {
+                for interference in ["none", "intermittent", "continuous"] {
+                    let params = vec![
+                        format!("controller.straight_length={d}"),
+                        format!("terrain.scene={scene}"),
+                        format!("terrain.interference={interference}"),
+                        format!("terrain.seed={}", config.seed + k),
+                    ];
+                    specs.push(spec(config, format!("E2 {d} m {scene} {interference} seed {}", config.seed + k), "straight", params, d / 0.5 + 60.0));
+                }
             }
         }
     }
     let traces = run_all(&specs, config.threads, "E2")?;
-    let mut rows = Vec::new();
-    let mut worst = (0.0, 0.0, "single", Vec::new());
-    for (i, &d) in distances.iter().enumerate() {
-        let mut margins = [0.0; 2];
-        for (scene, margin) in margins.iter_mut().enumerate() {
-            let runs = &traces[i * 6 + scene * 3..i * 6 + scene * 3 + 3];
-            if let Some(t) = runs.iter().find(|t| !t.finished()) {
-                return Err(Error::Invalid(format!("{} did not finish", t.label)));
-            }
-            let series: Vec<(Vec<f64>, Vec<f64>)> = runs.iter().map(heading_series).collect();
-            let s = |k: usize| Series::new(&series[k].0, &series[k].1);
-            *margin = metrics::robustness_margin(s(0), s(1), s(2));
-            if *margin > worst.0 {
-                let seconds = (0..3).map(|k| s(k).whole_seconds()).min().unwrap_or(0);
-                let stats = ["none", "intermittent", "continuous"]
-                    .iter()
-                    .enumerate()
-                    .map(|(k, name)| {
-                        let deg: Vec<f64> = series[k].1.iter().map(|v| v.to_degrees()).collect();
-                        let mean = deg.iter().sum::<f64>() / deg.len().max(1) as f64;
-                        let sum = s(k).each_second(seconds).iter().map(|v| v.to_degrees()).sum::<f64>();
-                        (*name, sum, mean, metrics::peak_and_rms(deg.iter().copied()).1, seconds)
-                    })
-                    .collect();
-                worst = (*margin, d, ["single", "complex"][scene], stats);
-            }
-        }
-        rows.push((d, margins[0], margins[1]));
+    if let Some(t) = traces.iter().find(|t| !t.finished()) {
+        return Err(Error::Invalid(format!("{} did not finish", t.label)));
     }
-    Ok((rows, (worst.1, worst.2, worst.3)))
+    // margins[seed][distance][scene]
+    let mut margins = vec![vec![[0.0; 2]; distances.len()]; E2_SEEDS as usize];
+    let mut worst: (f64, E2Worst) = (0.0, (0.0, "single", Vec::new()));
+    for (n, runs) in traces.chunks(3).enumerate() {
+        let (k, i, scene) = (n / (2 * distances.len()), (n / 2) % distances.len(), n % 2);
+        let series: Vec<(Vec<f64>, Vec<f64>)> = runs.iter().map(heading_series).collect();
+        let s = |j: usize| Series::new(&series[j].0, &series[j].1);
+        let margin = metrics::robustness_margin(s(0), s(1), s(2));
+        margins[k][i][scene] = margin;
+        if k == 0 && margin > worst.0 {
+            let seconds = (0..3).map(|j| s(j).whole_seconds()).min().unwrap_or(0);
+            let stats = ["none", "intermittent", "continuous"]
+                .iter()
+                .enumerate()
+                .map(|(j, name)| {
+                    let deg: Vec<f64> = series[j].1.iter().map(|v| v.to_degrees()).collect();
+                    let mean = deg.iter().sum::<f64>() / deg.len().max(1) as f64;
+                    let sum = s(j).each_second(seconds).iter().map(|v| v.to_degrees()).sum::<f64>();
+                    (*name, sum, mean, metrics::peak_and_rms(deg.iter().copied()).1, seconds)
+                })
+                .collect();
+            worst = (margin, (distances[i], ["single", "complex"][scene], stats));
+        }
+    }
+    let range = |i: usize, scene: usize| {
+        let v = margins.iter().map(|m| m[i][scene]);
+        (v.clone().fold(f64::INFINITY, f64::min), v.fold(0.0, f64::max))
+    };
+    let rows = distances
+        .iter()
+        .enumerate()
+        .map(|(i, &distance)| E2Row { distance, single: margins[0][i][0], complex: margins[0][i][1], single_range: range(i, 0), complex_range: range(i, 1) })
+        .collect();
+    Ok((rows, worst.1))
 }
 
 
@@ -233,6 +288,29 @@ fn e3_specs(config: &Config, seed: i32) -> Vec<RunSpec> {
         }
     }
     specs
+}
+
+/// A Real parameter's default, from the controller's declarations (the scenarios do not
+/// bind the route geometry).
+fn declared_default(name: &str) -> Result<f64, Error> {
+    <robot_models::FnnPidController as fmi2_export::Model>::VARIABLES
+        .iter()
+        .find(|v| v.name == name)
+        .and_then(|v| if let fmi2_export::Start::Real(x) = v.start { Some(x) } else { None })
+        .ok_or_else(|| Error::Invalid(format!("FnnPidController declares no Real {name}")))
+}
+
+/// E4's figures; the arc is where the robot's progress lies between the lead-in and the
+/// lead-out straights of the curve route.
+fn trajectory_figures(t: &Trace, route: &robot_models::guidance::Route, arc_radius: f64) -> Trajectory {
+    let (ct, progress) = (t.column("controller.cross_track_error"), t.column("controller.progress"));
+    let kept = t.driving_after(0.0);
+    let (max, rms) = metrics::peak_and_rms(kept.iter().map(|&k| ct[k] * 100.0));
+    let mean = kept.iter().map(|&k| ct[k] * 100.0).sum::<f64>() / kept.len().max(1) as f64;
+    let (length, lead) = (route.length(), route.cumulative[1]);
+    let on_arc = |k: usize| (lead..=length - lead).contains(&(progress[k] * length));
+    let max_on_arc = kept.iter().filter(|&&k| on_arc(k)).map(|&k| (ct[k] * 100.0).abs()).fold(0.0, f64::max);
+    Trajectory { rms, max, mean, max_on_arc, arc_radius, finished: t.finished() }
 }
 
 fn key_positions(t: &Trace) -> Vec<KeyPositionDeviation> {
@@ -269,8 +347,13 @@ pub fn run(config: &Config) -> Result<Results, Error> {
     files.push(write_csv(&out("e1_gain_sweep.csv"), &["value", "straight_kp_cm", "straight_ki_cm", "straight_kd_cm", "curve_kp_cm", "curve_ki_cm", "curve_kd_cm"], &rows)?);
 
     let (e2, e2_worst) = e2(config)?;
-    let rows: Vec<Vec<String>> = e2.iter().map(|(d, s, c)| vec![f(*d), f(*s), f(*c)]).collect();
-    files.push(write_csv(&out("e2_robustness_margin.csv"), &["distance_m", "single_deg", "complex_deg"], &rows)?);
+    let rows: Vec<Vec<String>> =
+        e2.iter().map(|r| vec![f(r.distance), f(r.single), f(r.complex), f(r.single_range.0), f(r.single_range.1), f(r.complex_range.0), f(r.complex_range.1)]).collect();
+    files.push(write_csv(
+        &out("e2_robustness_margin.csv"),
+        &["distance_m", "single_deg", "complex_deg", "single_min_over_seeds", "single_max_over_seeds", "complex_min_over_seeds", "complex_max_over_seeds"],
+        &rows,
+    )?);
 
     let specs: Vec<RunSpec> = (0..E3_SEEDS).flat_map(|k| e3_specs(config, config.seed + k)).collect();
     let all = run_all(&specs, config.threads, "E3")?;
@@ -301,39 +384,55 @@ pub fn run(config: &Config) -> Result<Results, Error> {
     let e45 = run_all(
         &[
             spec(config, "E4 curve complex intermittent".into(), "curve", vec![seed(config)], 150.0),
-            spec(config, "E5 keypoints fnn".into(), "keypoints", vec![], 900.0),
-            spec(config, "E5 keypoints fixed".into(), "keypoints", vec!["controller.fnn_enabled=false".into()], 900.0),
+            spec(config, "E5 keypoints fnn".into(), "keypoints", vec![seed(config)], 900.0),
+            spec(config, "E5 keypoints fixed".into(), "keypoints", vec![seed(config), "controller.fnn_enabled=false".into()], 900.0),
+            spec(config, "E5 keypoints fnn, no homing".into(), "keypoints", vec![seed(config), "controller.stop_tolerance=1000".into()], 900.0),
         ],
         config.threads,
         "E4E5",
     )?;
     let curve = &e45[0];
-    let ct = curve.column("controller.cross_track_error");
-    let (max_ct, rms_ct) = metrics::peak_and_rms(curve.driving_after(0.0).iter().map(|&k| ct[k] * 100.0));
-    let e4 = (rms_ct, max_ct, curve.finished());
-    files.push(write_csv(&out("e4_complex_trajectory.csv"), &["rms_cross_track_cm", "max_cross_track_cm", "finished"], &[vec![f(e4.0), f(e4.1), e4.2.to_string()]])?);
-    let ideal = robot_models::guidance::Route::curve(5.0).map_err(Error::Invalid)?;
+    let arc_radius = declared_default("arc_radius")?;
+    let ideal = robot_models::guidance::Route::curve(arc_radius).map_err(Error::Invalid)?;
+    let e4 = trajectory_figures(curve, &ideal, arc_radius);
+    files.push(write_csv(
+        &out("e4_complex_trajectory.csv"),
+        &["rms_cross_track_cm", "max_cross_track_cm", "mean_cross_track_cm", "max_on_arc_cm", "arc_radius_m", "finished"],
+        &[vec![f(e4.rms), f(e4.max), f(e4.mean), f(e4.max_on_arc), f(e4.arc_radius), e4.finished.to_string()]],
+    )?);
     files.extend(plots::trajectory(&out("fig7_complex_trajectory"), "E4 (Fig. 7): curve route, complex scene, intermittent interference", &ideal.points, curve, &[])?);
 
-    let (e5, e5_fixed) = (key_positions(&e45[1]), key_positions(&e45[2]));
-    let rows: Vec<Vec<String>> = e5
-        .iter()
-        .zip(&e5_fixed)
-        .enumerate()
-        .map(|(k, (d, x))| {
-            let paper = paper::TABLE4[k].1;
-            vec![(k + 1).to_string(), f(d.key.0), f(d.key.1), f(d.closest.0), f(d.closest.1), f(d.dx * 100.0), f(d.dy * 100.0), f(d.distance * 100.0), f(x.distance * 100.0), f(paper.0), f(paper.1)]
+    let (e5, e5_fixed, e5_line) = (key_positions(&e45[1]), key_positions(&e45[2]), key_positions(&e45[3]));
+    let rows: Vec<Vec<String>> = (0..e5.len())
+        .map(|k| {
+            let (d, x, l, paper) = (&e5[k], &e5_fixed[k], &e5_line[k], paper::TABLE4[k].1);
+            vec![
+                (k + 1).to_string(),
+                f(d.key.0),
+                f(d.key.1),
+                f(d.closest.0),
+                f(d.closest.1),
+                f(d.dx * 100.0),
+                f(d.dy * 100.0),
+                f(d.distance * 100.0),
+                f(x.distance * 100.0),
+                f(l.dx * 100.0),
+                f(l.dy * 100.0),
+                f(l.distance * 100.0),
+                f(paper.0),
+                f(paper.1),
+            ]
         })
         .collect();
     files.push(write_csv(
         &out("e5_key_positions.csv"),
-        &["key", "key_x_m", "key_y_m", "x_m", "y_m", "dx_cm", "dy_cm", "distance_cm", "fixed_pid_distance_cm", "paper_x_m", "paper_y_m"],
+        &["key", "key_x_m", "key_y_m", "x_m", "y_m", "dx_cm", "dy_cm", "distance_cm", "fixed_pid_distance_cm", "no_homing_dx_cm", "no_homing_dy_cm", "no_homing_distance_cm", "paper_x_m", "paper_y_m"],
         &rows,
     )?);
     let keys: Vec<(f64, f64)> = paper::TABLE4.iter().map(|k| k.0).collect();
     files.extend(plots::trajectory(&out("table4_key_positions"), "E5 (Table 4): keypoints route, complex scene, continuous interference", &keys, &e45[1], &keys)?);
 
-    let mut results = Results { e1, e2, e2_worst, e3, e4, e5, e5_fixed, files };
+    let mut results = Results { e1, e2, e2_worst, e3, e4, e5, e5_fixed, e5_line, files };
     results.files.push(report::write(&out("REPORT.md"), config, &results)?);
     Ok(results)
 }

@@ -145,3 +145,35 @@ pub fn run_all(specs: &[RunSpec], threads: usize, title: &str) -> Result<Vec<Tra
     bar.finish_and_clear();
     traces
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn trace(time: &[f64], v: &[f64], finished: &[f64]) -> Trace {
+        let n = time.len();
+        let mut columns: Vec<(String, Vec<f64>)> = COLUMNS.iter().map(|c| (c.to_string(), vec![0.0; n])).collect();
+        for (name, values) in &mut columns {
+            match name.as_str() {
+                "robot.v" => *values = v.to_vec(),
+                "controller.finished" => *values = finished.to_vec(),
+                "controller.progress" => *values = finished.to_vec(),
+                _ => {}
+            }
+        }
+        Trace { label: "test".into(), time: time.to_vec(), columns }
+    }
+
+    #[test]
+    fn driving_after_keeps_the_settled_samples_while_driving_before_the_finish() {
+        let time = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0];
+        let v = [0.0, 0.5, 0.5, 0.1, -0.5, 0.5, 0.5];
+        let finished = [0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0];
+        let t = trace(&time, &v, &finished);
+        // t ≥ 2 s, |v| > 0.2 m/s, before the first finished sample (index 5).
+        assert_eq!(t.driving_after(2.0), vec![2, 4]);
+        assert_eq!((t.end(), t.route_end(), t.finished()), (5, 5, true));
+        let never = trace(&time, &v, &[0.0; 7]);
+        assert_eq!((never.end(), never.finished()), (6, false));
+    }
+}

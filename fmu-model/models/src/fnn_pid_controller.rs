@@ -100,6 +100,7 @@ pub mod vr {
     pub const LOOKAHEAD: u32 = 32;
     pub const GAIN_CORRECTION_SCALE: u32 = 33;
     pub const DERIVATIVE_CORRECTION_SCALE: u32 = 34;
+    pub const STOP_TOLERANCE: u32 = 35;
     // Boolean
     pub const FNN_ENABLED: u32 = 0;
     pub const FINISHED: u32 = 1;
@@ -143,6 +144,7 @@ const VARIABLES: &[Variable] = &[
     Variable::parameter_real("lookahead", vr::LOOKAHEAD, 0.6, "Look-ahead distance of the cross-track correction").unit("m").range(0.05, 10.0),
     Variable::parameter_real("gain_correction_scale", vr::GAIN_CORRECTION_SCALE, 2.0, "Bound of |dKp| and |dKi| as a multiple of the base gain").unit("1").range(0.0, 10.0),
     Variable::parameter_real("derivative_correction_scale", vr::DERIVATIVE_CORRECTION_SCALE, 0.05, "Bound of |dKd| as a multiple of the base Kd").unit("1").range(0.0, 10.0),
+    Variable::parameter_real("stop_tolerance", vr::STOP_TOLERANCE, 0.0005, "A stop missed by more than this is homed on (turn to face it, creep onto it); a large value leaves stops where line-following ends").unit("m").range(0.0001, 1000.0),
     Variable::parameter_boolean("fnn_enabled", vr::FNN_ENABLED, true, "FNN gain tuning on; off gives the fixed-gain PID"),
     Variable::output_boolean("finished", vr::FINISHED, "The robot reached the end of the route"),
     Variable::parameter_string("route", vr::ROUTE, "straight", "straight, curve, keypoints, or the path of a CSV file of x,y waypoints"),
@@ -155,9 +157,6 @@ const TURN_TOLERANCE: f64 = 0.002; // rad
 const TURN_RATE_TOLERANCE: f64 = 0.02; // rad/s
 const CROSS_TRACK_INTEGRAL_GAIN: f64 = 0.3; // 1/s
 const CROSS_TRACK_INTEGRAL_LIMIT: f64 = 0.3; // m·s
-/// How close the robot homes on a stop; finer than the along-track switch above, because
-/// a stop is an inspection position (Table 4) and creeping the last millimetres is cheap.
-const STOP_TOLERANCE: f64 = 0.0005; // m
 const APPROACH_ALIGNMENT: f64 = 0.05; // rad
 const APPROACH_TIME_CONSTANT: f64 = 0.5; // s
 
@@ -266,7 +265,7 @@ impl FnnPidController {
                     let (vx, vy) = self.route.points[seg + 1];
                     if !stop {
                         self.mode = Mode::Drive(seg + 1);
-                    } else if (vx - x).hypot(vy - y) > STOP_TOLERANCE {
+                    } else if (vx - x).hypot(vy - y) > Self::param(values, vr::STOP_TOLERANCE) {
                         self.mode = Mode::Approach(seg, None);
                         self.steering.reset();
                         host.event(&|| format!("stop at waypoint {} missed by {:.1} mm at ({x:.4}, {y:.4}); homing on it", seg + 2, 1e3 * (vx - x).hypot(vy - y)));
@@ -285,7 +284,7 @@ impl FnnPidController {
                         Some(false) => ahead >= 0.0,
                         None => false,
                     };
-                    if dx.hypot(dy) <= STOP_TOLERANCE || behind {
+                    if dx.hypot(dy) <= Self::param(values, vr::STOP_TOLERANCE) || behind {
                         self.arrive(seg, x, y, host);
                         continue;
                     }
