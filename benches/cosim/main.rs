@@ -352,6 +352,9 @@ fn against_fmpy(plan: Plan, report: &mut Report, fmpy: &Fmpy) {
 fn sweep(full: bool, report: &mut Report) {
     use tunnel_cosim::experiments::{self, run_all, Config, RunSpec};
     let config = |threads| Config { scenarios: root().join("scenarios"), results: root().join("target/bench/unused"), threads, step: 0.01, seed: 1 };
+    let smoke: Vec<RunSpec> = (0..4)
+        .map(|i| RunSpec { label: format!("smoke {i}"), scenario: root().join("scenarios/straight.ssp"), params: vec![format!("terrain.seed={i}")], stop_time: 1.0, step: 0.01 })
+        .collect();
     let mut seconds = Vec::new();
     for threads in [1, 2] {
         let t0 = Instant::now();
@@ -359,20 +362,14 @@ fn sweep(full: bool, report: &mut Report) {
             black_box(experiments::e1(&config(threads)).unwrap());
             black_box(experiments::e2(&config(threads)).unwrap());
         } else {
-            let spec = |i: i32| RunSpec { label: format!("smoke {i}"), scenario: root().join("scenarios/straight.ssp"), params: vec![format!("terrain.seed={i}")], stop_time: 1.0, step: 0.01 };
-            black_box(run_all(&(0..4).map(spec).collect::<Vec<_>>(), threads, "smoke").unwrap());
+            black_box(run_all(&smoke, threads, "smoke").unwrap());
         }
         seconds.push(t0.elapsed().as_secs_f64());
     }
-    let (runs, steps) = if full { (120, e1_e2_steps()) } else { (4, 400.0) };
-    report.sweep(runs, steps, seconds[0], seconds[1]);
-}
-
-/// Communication steps of E1 + E2 at 10 ms (their stop times, from src/experiments).
-fn e1_e2_steps() -> f64 {
-    let e1 = 60.0 * 150.0;
-    let e2: f64 = (1..=10).map(|k| 6.0 * (15.0 * k as f64 / 0.5 + 60.0)).sum();
-    (e1 + e2) / 0.01
+    // What ran, counted from the experiments' own run lists.
+    let plan: Vec<RunSpec> = if full { experiments::e1_specs(&config(1)).into_iter().chain(experiments::e2_specs(&config(1))).collect() } else { smoke };
+    let steps: f64 = plan.iter().map(|r| (r.stop_time / r.step).round()).sum();
+    report.sweep(plan.len(), steps, seconds[0], seconds[1]);
 }
 
 fn main() {

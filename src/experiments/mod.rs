@@ -124,7 +124,8 @@ fn signed_tracking_error(t: &Trace) -> f64 {
 }
 
 /// Public for the sweep-scaling benchmark (benches/cosim), which times E1 and E2 alone.
-pub fn e1(config: &Config) -> Result<GainSweep, Error> {
+/// E1's runs: the three sweeps on both routes, then the look-ahead check.
+pub fn e1_specs(config: &Config) -> Vec<RunSpec> {
     let mut specs = Vec::new();
     for route in ["straight", "curve"] {
         for gain in GAINS {
@@ -140,6 +141,11 @@ pub fn e1(config: &Config) -> Result<GainSweep, Error> {
             specs.push(spec(config, format!("E1 {route} lookahead={lookahead}"), route, params, 150.0));
         }
     }
+    specs
+}
+
+pub fn e1(config: &Config) -> Result<GainSweep, Error> {
+    let specs = e1_specs(config);
     let traces = run_all(&specs, config.threads, "E1")?;
     let (sweep, checks) = traces.split_at(60);
     if let Some(t) = checks.iter().find(|t| !t.finished()) {
@@ -199,8 +205,12 @@ pub type E2Worst = (f64, &'static str, Vec<(&'static str, f64, f64, f64, usize)>
 pub const E2_SEEDS: i32 = 3;
 
 /// Public for the sweep-scaling benchmark, as [`e1`].
-pub fn e2(config: &Config) -> Result<(Vec<E2Row>, E2Worst), Error> {
-    let distances: Vec<f64> = (1..=10).map(|k| 15.0 * k as f64).collect();
+/// E2's inspection distances [m].
+const E2_DISTANCES: [f64; 10] = [15.0, 30.0, 45.0, 60.0, 75.0, 90.0, 105.0, 120.0, 135.0, 150.0];
+
+/// E2's runs: per seed, distance and scene, the three interference conditions.
+pub fn e2_specs(config: &Config) -> Vec<RunSpec> {
+    let distances = E2_DISTANCES;
     let mut specs = Vec::new();
     for k in 0..E2_SEEDS {
         for &d in &distances {
@@ -217,6 +227,12 @@ pub fn e2(config: &Config) -> Result<(Vec<E2Row>, E2Worst), Error> {
             }
         }
     }
+    specs
+}
+
+pub fn e2(config: &Config) -> Result<(Vec<E2Row>, E2Worst), Error> {
+    let distances = E2_DISTANCES;
+    let specs = e2_specs(config);
     let traces = run_all(&specs, config.threads, "E2")?;
     if let Some(t) = traces.iter().find(|t| !t.finished()) {
         return Err(Error::Invalid(format!("{} did not finish", t.label)));
