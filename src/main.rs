@@ -106,8 +106,9 @@ enum Command {
     Info {
         fmu: PathBuf,
     },
-    /// Check an FMU's model description and binary; exit code 1 when it has problems.
+    /// Check an FMU (model description and binary) or a system (.ssp/.ssd: every FMU, then a dry initialization); exit code 1 when it has problems.
     Validate {
+        /// The .fmu, .ssp or .ssd to check.
         fmu: PathBuf,
     },
     /// The shipped keypoints scenario through the master, FNN-PID and fixed PID: key-position misses and tracking figures.
@@ -272,8 +273,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Validate { fmu: path } => {
-            let fmu = fmu::Fmu::open(&path)?;
-            let problems = fmu::validate(&fmu);
+            let is_system = matches!(path.extension().and_then(|e| e.to_str()), Some("ssp" | "ssd"));
+            let problems = if is_system { master::check_system(&SystemSpec::load(&path)?) } else { fmu::validate(&fmu::Fmu::open(&path)?) };
             if problems.is_empty() {
                 println!("{}: no problems found", path.display());
                 Ok(ExitCode::SUCCESS)

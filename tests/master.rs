@@ -498,3 +498,19 @@ fn connections_convert_between_units_of_one_quantity() {
         }
     }
 }
+
+#[test]
+fn a_system_is_checked_without_running_it() {
+    assert!(master::check_system(&SystemSpec::load(&scenario("keypoints")).unwrap()).is_empty());
+    let dir = tempfile::tempdir().unwrap();
+    let bad = write_system(dir.path(), "", "", "", &connection("robot", "x", "controller", "theta"));
+    let problems = master::check_system(&SystemSpec::load(&bad).unwrap());
+    assert!(problems.len() == 1 && problems[0].contains("units m and rad"), "{problems:?}");
+    // A component whose FMU has a broken description is reported by name.
+    let dir = tempfile::tempdir().unwrap();
+    let xml = robot_xml().replace(r#"<Unknown index="#, r#"<Unknown dependencies="x" index="#);
+    write_system(dir.path(), "", "", "", "");
+    zip_file(&dir.path().join("resources/TrackedRobot.fmu"), &[("modelDescription.xml", xml.as_bytes()), ("binaries/linux64/TrackedRobot.so", &robot_so())]);
+    let problems = master::check_system(&SystemSpec::load(&dir.path().join("system.ssd")).unwrap());
+    assert!(!problems.is_empty() && problems.iter().all(|p| p.starts_with("component robot:")), "{problems:?}");
+}

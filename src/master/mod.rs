@@ -522,6 +522,29 @@ impl Simulation {
     }
 }
 
+/// Every problem of a system without running it: each component's FMU (model description
+/// and binary, as `validate` checks one FMU), then a dry instantiation and initialization
+/// (connections, types, units, parameters, algebraic loops), which stops at the first
+/// problem it meets.
+pub fn check_system(spec: &SystemSpec) -> Vec<String> {
+    let mut problems = Vec::new();
+    for c in &spec.components {
+        match Fmu::open(&c.source) {
+            Ok(fmu) => problems.extend(crate::fmu::validate(&fmu).into_iter().map(|p| format!("component {}: {p}", c.name))),
+            Err(e) => problems.push(format!("component {}: {e}", c.name)),
+        }
+    }
+    if problems.is_empty() {
+        // A stop time and step only so that a system without a DefaultExperiment can be
+        // initialized; nothing is stepped.
+        let options = Options { stop_time: spec.stop_time.or(Some(1.0)), step_size: spec.step_size.or(Some(0.01)), ..Options::default() };
+        if let Err(e) = Simulation::new(spec, &options) {
+            problems.push(e.to_string());
+        }
+    }
+    problems
+}
+
 /// Simulates `spec` into the CSV file `output` (complete or not at all).
 pub fn simulate_to_csv(spec: &SystemSpec, options: &Options, output: &Path) -> Result<Outcome, Error> {
     let mut sim = Simulation::new(spec, options)?;

@@ -176,6 +176,8 @@ def test_info_and_validate(thirdparty, tmp_path):
     assert any("InitialUnknowns" in p for p in fmpy_problems), fmpy_problems
     done = cosim("validate", thirdparty["Gain"])
     assert done.returncode == 1 and '"y" (initial approx/calculated) is missing from ModelStructure/InitialUnknowns' in done.stdout, done.stdout
+    done = cosim("validate", ROOT / "scenarios" / "keypoints.ssp")
+    assert done.returncode == 0 and "no problems" in done.stdout, done.stdout + done.stderr
     broken = tmp_path / "broken.fmu"
     broken.write_bytes(b"PK\x03\x04 not really")
     done = cosim("validate", broken)
