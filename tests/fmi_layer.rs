@@ -220,16 +220,16 @@ fn fmu_state_get_set_and_serialize_continue_bit_for_bit() {
     let mut state = std::ptr::null_mut();
     assert_eq!(a.get_fmu_state(&mut state), OK);
     let first = run(&mut a, 1.0, 100);
-    assert_eq!(a.set_fmu_state(state), OK);
+    assert_eq!(unsafe { a.set_fmu_state(state) }, OK);
     let again = run(&mut a, 1.0, 100);
     assert_eq!(first, again);
 
-    let (s, bytes) = a.serialize_fmu_state(state);
+    let (s, bytes) = unsafe { a.serialize_fmu_state(state) };
     assert_eq!(s, OK);
     let mut other = robot(&b, "other");
     let mut restored = std::ptr::null_mut();
     assert_eq!(other.deserialize_fmu_state(&bytes, &mut restored), OK);
-    assert_eq!(other.set_fmu_state(restored), OK);
+    assert_eq!(unsafe { other.set_fmu_state(restored) }, OK);
     let elsewhere = run(&mut other, 1.0, 100);
     assert_eq!(first, elsewhere);
 

@@ -39,10 +39,18 @@ extern "C" {
     pub fn tunnel_cosim_fmi2_logger(env: *mut c_void, instance: *const c_char, status: c_int, category: *const c_char, format: *const c_char, ...);
 }
 
+/// `allocateMemory` of fmi2CallbackFunctions, for FMUs that use it.
+///
+/// # Safety
+/// Called by the FMU only, as `calloc`.
 pub unsafe extern "C" fn calloc_callback(n: usize, size: usize) -> *mut c_void {
     libc_calloc(n, size)
 }
 
+/// `freeMemory` of fmi2CallbackFunctions.
+///
+/// # Safety
+/// Called by the FMU only, as `free`, with memory from [`calloc_callback`] or NULL.
 pub unsafe extern "C" fn free_callback(p: *mut c_void) {
     libc_free(p)
 }

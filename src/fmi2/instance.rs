@@ -301,7 +301,11 @@ impl Instance {
         unsafe { (self.functions().get_fmu_state)(self.component, state) }
     }
 
-    pub fn set_fmu_state(&mut self, state: FmuState) -> Status {
+    /// # Safety
+    /// `state` must come from [`Instance::get_fmu_state`] or
+    /// [`Instance::deserialize_fmu_state`] of an instance of this FMU and not be freed: the
+    /// FMU dereferences it.
+    pub unsafe fn set_fmu_state(&mut self, state: FmuState) -> Status {
         unsafe { (self.functions().set_fmu_state)(self.component, state) }
     }
 
@@ -310,7 +314,10 @@ impl Instance {
     }
 
     /// Serializes `state` into bytes (size query, then the copy).
-    pub fn serialize_fmu_state(&mut self, state: FmuState) -> (Status, Vec<u8>) {
+    ///
+    /// # Safety
+    /// As for [`Instance::set_fmu_state`]: `state` is a live state of this FMU.
+    pub unsafe fn serialize_fmu_state(&mut self, state: FmuState) -> (Status, Vec<u8>) {
         let mut size = 0usize;
         let s = unsafe { (self.functions().serialized_fmu_state_size)(self.component, state, &mut size) };
         if s != binding::OK {

@@ -44,6 +44,7 @@
 //!   learned operating point is 2·K0, rising towards 3·K0 only while the errors are large.
 //! * `derivative_correction_scale` D = 0.05: Kd ≤ 1.05·Kd0 = 1.47/1.4·Kd0. The base Kd is
 //!   already next to its limit, so the FNN may correct it only a little.
+//!
 //! At the joint corner (3·Kp0, 3·Ki0, 1.05·Kd0) the linearised loops keep a common gain
 //! margin of 1.09; at the operating point 2·K0, 1.23.
 //!
