@@ -29,20 +29,11 @@ import zipfile
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 from fmpy.ssp.simulation import simulate_ssp
-from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd
+from fmpy.ssp.ssd import read_ssd
+
+from fmpy_ssp import bindings, enum_value, ssp_parameter_set
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-
-
-def bindings(ssd):
-    for binding in ssd.system.parameterBindings:
-        for pset in binding.parameterValues:
-            yield from pset.parameters
-
-
-def enum_value(md, variable, item):
-    items = next(t for t in md.typeDefinitions if t.name == variable.declaredType.name).items
-    return next(int(i.value) for i in items if i.name == item)
 
 
 class Loop:
@@ -124,30 +115,6 @@ class Loop:
             s.terminate()
             s.freeInstance()
         shutil.rmtree(self.tmp, ignore_errors=True)
-
-
-def ssp_parameter_set(ssp):
-    """The bindings as simulate_ssp needs them (it ignores the SSD's own)."""
-    ssd = read_ssd(str(ssp))
-    with tempfile.TemporaryDirectory() as tmp:
-        with zipfile.ZipFile(ssp) as z:
-            z.extractall(tmp)
-        mds = {c.name: read_model_description(str(pathlib.Path(tmp) / c.source)) for c in ssd.system.elements}
-    parameters = []
-    for p in bindings(ssd):
-        component, name = p.name.split(".", 1)
-        md = mds[component]
-        v = next(v for v in md.modelVariables if v.name == name)
-        if p.type == "Enumeration":
-            value = enum_value(md, v, p.value)
-        elif p.type == "Boolean":
-            value = 1.0 if p.value in ("true", "1") else 0.0
-        elif p.type == "String":
-            sys.exit(f"simulate_ssp cannot set String {p.name}")
-        else:
-            value = p.value
-        parameters.append(Parameter(name=p.name, type=p.type, value=value))
-    return ParameterSet(parameters=parameters)
 
 
 def main():

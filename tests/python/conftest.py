@@ -1,10 +1,13 @@
 import pathlib
+import sys
 
 import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
+# tools/fmpy_ssp.py is shared with the benchmark's fmpy side.
+sys.path.insert(0, str(ROOT / "tools"))
 DIST = ROOT / "dist"
 COSIM = ROOT / "target" / "release" / "tunnel-cosim"
 

@@ -9,11 +9,10 @@ import sysconfig
 
 import numpy as np
 import pytest
-from fmpy import read_model_description
 from fmpy.ssp.simulation import simulate_ssp
-from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd
 
 from conftest import ROOT, cosim_binary, fmu_path
+from fmpy_ssp import ssp_parameter_set
 
 THIRDPARTY = pathlib.Path(__file__).parent / "thirdparty"
 H = 0.01
@@ -184,37 +183,11 @@ def test_info_and_validate(thirdparty, tmp_path):
     assert done.returncode == 3 and "zip" in done.stderr, done.stderr
 
 
-def fmpy_parameter_set(ssp):
-    """The .ssd's own bindings as fmpy's simulate_ssp needs them passed in: it ignores
-    them otherwise, cannot set Strings, reads enumerations with int() and Booleans with
-    `value != 0.0`, so names become numbers here."""
-    ssd = read_ssd(ssp)
-    parameters = []
-    for binding in ssd.system.parameterBindings:
-        for pset in binding.parameterValues:
-            for p in pset.parameters:
-                component, variable = p.name.split(".", 1)
-                source = {"controller": "FnnPidController", "robot": "TrackedRobot", "terrain": "Terrain"}[component]
-                md = read_model_description(fmu_path(source))
-                v = next(v for v in md.modelVariables if v.name == variable)
-                if p.type == "Enumeration":
-                    items = next(t for t in md.typeDefinitions if t.name == v.declaredType.name).items
-                    value = next(int(i.value) for i in items if i.name == p.value)
-                elif p.type == "Boolean":
-                    value = 1.0 if p.value in ("true", "1") else 0.0
-                elif p.type == "String":
-                    pytest.fail(f"fmpy cannot set String {p.name}: compare on a scenario without one")
-                else:
-                    value = p.value
-                parameters.append(Parameter(name=p.name, type=p.type, value=value))
-    return ParameterSet(parameters=parameters)
-
-
 def test_fmpy_simulate_ssp_and_our_master_agree_on_the_paper_system(tmp_path):
     ssp = ROOT / "scenarios" / "straight.ssp"
     assert ssp.is_file(), "run `cargo run --release -p fmu-pack` (tools/test does)"
     stop = 20.0
-    reference = simulate_ssp(str(ssp), stop_time=stop, step_size=H, parameter_set=fmpy_parameter_set(str(ssp)))
+    reference = simulate_ssp(str(ssp), stop_time=stop, step_size=H, parameter_set=ssp_parameter_set(ssp))
     out = tmp_path / "ours.csv"
     done = cosim("simulate", ssp, "--algorithm", "jacobi", "--fmpy-compatible", "--stop-time", stop, "--step", H,
                  "--output", out)

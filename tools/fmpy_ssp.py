@@ -1,0 +1,48 @@
+"""The SSD's own parameter bindings in the form fmpy's SSP master needs them.
+
+`fmpy.ssp.simulation.simulate_ssp` ignores an .ssd's ParameterBindings (they must be
+passed as `parameter_set`), reads enumerations with `int()` and Booleans with
+`value != 0.0`, and cannot set Strings. Shared by tests/python/test_master.py and
+tools/bench_fmpy.py.
+"""
+import pathlib
+import tempfile
+import zipfile
+
+from fmpy import read_model_description
+from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd
+
+
+def bindings(ssd):
+    for binding in ssd.system.parameterBindings:
+        for pset in binding.parameterValues:
+            yield from pset.parameters
+
+
+def enum_value(md, variable, item):
+    items = next(t for t in md.typeDefinitions if t.name == variable.declaredType.name).items
+    return next(int(i.value) for i in items if i.name == item)
+
+
+def ssp_parameter_set(ssp):
+    """The bindings as simulate_ssp needs them (it ignores the SSD's own)."""
+    ssd = read_ssd(str(ssp))
+    with tempfile.TemporaryDirectory() as tmp:
+        with zipfile.ZipFile(ssp) as z:
+            z.extractall(tmp)
+        mds = {c.name: read_model_description(str(pathlib.Path(tmp) / c.source)) for c in ssd.system.elements}
+    parameters = []
+    for p in bindings(ssd):
+        component, name = p.name.split(".", 1)
+        md = mds[component]
+        v = next(v for v in md.modelVariables if v.name == name)
+        if p.type == "Enumeration":
+            value = enum_value(md, v, p.value)
+        elif p.type == "Boolean":
+            value = 1.0 if p.value in ("true", "1") else 0.0
+        elif p.type == "String":
+            raise ValueError(f"simulate_ssp cannot set String {p.name}: use a scenario without one")
+        else:
+            value = p.value
+        parameters.append(Parameter(name=p.name, type=p.type, value=value))
+    return ParameterSet(parameters=parameters)
