@@ -92,6 +92,16 @@ fn uri(path: &Path) -> String {
     format!("file://{}", path.display())
 }
 
+/// A Real parameter's default from the controller's declarations, for code that must
+/// agree with the route the FMU builds (its geometry is rarely bound).
+pub fn controller_default(name: &str) -> Result<f64, Error> {
+    <robot_models::FnnPidController as fmi2_export::Model>::VARIABLES
+        .iter()
+        .find(|v| v.name == name)
+        .and_then(|v| if let fmi2_export::Start::Real(x) = v.start { Some(x) } else { None })
+        .ok_or_else(|| Error::Invalid(format!("FnnPidController declares no Real {name}")))
+}
+
 /// Runs a scenario until the route is finished or `stop_time`, returning every sample.
 pub fn run(b: &Binaries, s: &Scenario) -> Result<Vec<Sample>, Error> {
     let opts = InstantiateOptions { resource_uri: Some(uri(&b.controller_resources)), ..Default::default() };
@@ -101,14 +111,7 @@ pub fn run(b: &Binaries, s: &Scenario) -> Result<Vec<Sample>, Error> {
 
     // The start pose comes from the route the controller will build with its default
     // straight_length and arc_radius: read them from its declarations, not a copy.
-    let default = |name: &str| {
-        <robot_models::FnnPidController as fmi2_export::Model>::VARIABLES
-            .iter()
-            .find(|v| v.name == name)
-            .and_then(|v| if let fmi2_export::Start::Real(x) = v.start { Some(x) } else { None })
-            .ok_or_else(|| Error::Invalid(format!("FnnPidController declares no Real {name}")))
-    };
-    let route = robot_models::guidance::Route::load(&s.route, default("straight_length")?, default("arc_radius")?, Some(&b.controller_resources))
+    let route = robot_models::guidance::Route::load(&s.route, controller_default("straight_length")?, controller_default("arc_radius")?, Some(&b.controller_resources))
         .map_err(Error::Invalid)?;
     let (x0, y0, theta0) = s.start.unwrap_or((route.points[0].0, route.points[0].1, route.heading(0)));
 

@@ -306,16 +306,6 @@ fn e3_specs(config: &Config, seed: i32) -> Vec<RunSpec> {
     specs
 }
 
-/// A Real parameter's default, from the controller's declarations (the scenarios do not
-/// bind the route geometry).
-fn declared_default(name: &str) -> Result<f64, Error> {
-    <robot_models::FnnPidController as fmi2_export::Model>::VARIABLES
-        .iter()
-        .find(|v| v.name == name)
-        .and_then(|v| if let fmi2_export::Start::Real(x) = v.start { Some(x) } else { None })
-        .ok_or_else(|| Error::Invalid(format!("FnnPidController declares no Real {name}")))
-}
-
 /// E4's figures; the arc is where the robot's progress lies between the lead-in and the
 /// lead-out straights of the curve route.
 fn trajectory_figures(t: &Trace, route: &robot_models::guidance::Route, arc_radius: f64) -> Trajectory {
@@ -335,15 +325,21 @@ fn key_positions(t: &Trace) -> Vec<KeyPositionDeviation> {
 }
 
 fn write_csv(path: &Path, header: &[&str], rows: &[Vec<String>]) -> Result<PathBuf, Error> {
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let file = tempfile::NamedTempFile::new_in(dir)?;
-    let mut w = csv::Writer::from_writer(file);
+    let mut w = csv::Writer::from_writer(Vec::new());
     let io = |e: csv::Error| Error::Io(std::io::Error::other(e.to_string()));
     w.write_record(header).map_err(io)?;
     for r in rows {
         w.write_record(r).map_err(io)?;
     }
-    let file = w.into_inner().map_err(|e| Error::Io(std::io::Error::other(e.to_string())))?;
+    let bytes = w.into_inner().map_err(|e| Error::Io(std::io::Error::other(e.to_string())))?;
+    write_file(path, &bytes)
+}
+
+/// Writes `path` beside its name and renames it into place: never a partial file.
+pub(crate) fn write_file(path: &Path, bytes: &[u8]) -> Result<PathBuf, Error> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let file = tempfile::NamedTempFile::new_in(dir)?;
+    std::fs::write(file.path(), bytes)?;
     file.persist(path).map_err(|e| Error::Io(e.error))?;
     Ok(path.to_owned())
 }
@@ -408,7 +404,7 @@ pub fn run(config: &Config) -> Result<Results, Error> {
         "E4E5",
     )?;
     let curve = &e45[0];
-    let arc_radius = declared_default("arc_radius")?;
+    let arc_radius = crate::paper_system::controller_default("arc_radius")?;
     let ideal = robot_models::guidance::Route::curve(arc_radius).map_err(Error::Invalid)?;
     let e4 = trajectory_figures(curve, &ideal, arc_radius);
     files.push(write_csv(

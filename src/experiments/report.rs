@@ -257,9 +257,5 @@ pub fn write(path: &Path, config: &Config, r: &Results) -> Result<PathBuf, Error
     e4(&mut s, r);
     e5(&mut s, config, r);
 
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let file = tempfile::NamedTempFile::new_in(dir)?;
-    std::fs::write(file.path(), s)?;
-    file.persist(path).map_err(|e| Error::Io(e.error))?;
-    Ok(path.to_owned())
+    super::write_file(path, s.as_bytes())
 }
