@@ -11,16 +11,28 @@ use anyhow::{bail, Context, Result};
 use fmi2_export::Model;
 use zip::write::SimpleFileOptions;
 
+pub mod inspect;
+pub mod platforms;
+
+pub use platforms::{platforms, Platform};
+
 /// One FMU of the workspace.
 pub struct FmuSpec {
     pub identifier: &'static str,
     /// Cargo package that builds the cdylib.
     pub package: &'static str,
-    /// File name of the cdylib in the target folder.
+    /// File name of the host's cdylib in `target/release` (the tests load it there).
     pub library: &'static str,
     pub model_description: fn() -> String,
     pub documentation: fn() -> String,
     pub check: fn() -> Result<(), String>,
+}
+
+impl FmuSpec {
+    /// The crate's library name, which names its binary on every target.
+    pub fn lib_name(&self) -> &'static str {
+        self.library.strip_prefix("lib").and_then(|l| l.strip_suffix(".so")).expect("FmuSpec::library is lib<name>.so")
+    }
 }
 
 fn spec<M: Model>(package: &'static str, library: &'static str) -> FmuSpec {
@@ -77,13 +89,20 @@ fn documentation_html(spec: &FmuSpec) -> String {
     format!("<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{0}</title></head>\n<body><h1>{0}</h1><pre>\n{escaped}</pre></body></html>\n", spec.identifier)
 }
 
-/// Writes `out_dir/<identifier>.fmu` from the built library in `lib_dir`. The archive
-/// is written beside its final name and renamed, so a failure never leaves a partial FMU.
-pub fn package(spec: &FmuSpec, lib_dir: &Path, out_dir: &Path) -> Result<PathBuf> {
+/// Writes `out_dir/<identifier>.fmu` with one binary per platform, each `(platform,
+/// built library)` checked by [`inspect::check`] first: a binary that is not what its
+/// folder promises is refused rather than shipped. The archive is written beside its
+/// final name and renamed, so a failure never leaves a partial FMU.
+pub fn package(spec: &FmuSpec, binaries: &[(&Platform, PathBuf)], out_dir: &Path) -> Result<PathBuf> {
     (spec.check)().map_err(|e| anyhow::anyhow!("{}: {e}", spec.identifier))?;
-    let library = lib_dir.join(spec.library);
-    if !library.is_file() {
-        bail!("{} not found; build it with `cargo build --release -p {}`", library.display(), spec.package);
+    let mut contents = Vec::new();
+    for (platform, library) in binaries {
+        let bytes = fs::read(library).with_context(|| format!("{} ({}): build it first, or run without --no-build", library.display(), platform.folder))?;
+        inspect::check(platform.folder, &bytes).map_err(|e| anyhow::anyhow!("{} for {}: {e}", library.display(), platform.folder))?;
+        contents.push((platform.folder, platform.binary_name(spec.identifier), bytes));
+    }
+    if !contents.iter().any(|(folder, _, _)| platforms::required(folder)) {
+        bail!("{}: no binary for a required platform", spec.identifier);
     }
     fs::create_dir_all(out_dir)?;
     let target = out_dir.join(format!("{}.fmu", spec.identifier));
@@ -94,9 +113,11 @@ pub fn package(spec: &FmuSpec, lib_dir: &Path, out_dir: &Path) -> Result<PathBuf
     zip.start_file("modelDescription.xml", options)?;
     zip.write_all((spec.model_description)().as_bytes())?;
     zip.add_directory("binaries/", options)?;
-    zip.add_directory("binaries/linux64/", options)?;
-    zip.start_file(format!("binaries/linux64/{}.so", spec.identifier), options.unix_permissions(0o755))?;
-    zip.write_all(&fs::read(&library)?)?;
+    for (folder, name, bytes) in &contents {
+        zip.add_directory(format!("binaries/{folder}/"), options)?;
+        zip.start_file(format!("binaries/{folder}/{name}"), options.unix_permissions(0o755))?;
+        zip.write_all(bytes)?;
+    }
     zip.add_directory("documentation/", options)?;
     zip.start_file("documentation/index.html", options)?;
     zip.write_all(documentation_html(spec).as_bytes())?;

@@ -1,11 +1,14 @@
 //! `cargo run --release -p fmu-pack [-- --no-build] [--out DIR]`: builds the FMU cdylibs
-//! in release, then writes `dist/<Model>.fmu`, refreshes `modelDescription/` and packs
-//! each `scenarios/<name>.ssd` with its FMUs into `scenarios/<name>.ssp`.
+//! for this machine (the tests load them from target/release) and for every platform of
+//! `fmu_pack::platforms()`, then writes `dist/<Model>.fmu` with all of them, refreshes
+//! `modelDescription/`, writes `dist/PLATFORMS.txt` and packs each `scenarios/<name>.ssd`
+//! with its FMUs into `scenarios/<name>.ssp`.
 
 use std::path::PathBuf;
 use std::process::Command;
 
 use anyhow::{bail, Context, Result};
+use fmu_pack::platforms;
 
 fn main() -> Result<()> {
     let mut build = true;
@@ -17,31 +20,72 @@ fn main() -> Result<()> {
             "--no-build" => build = false,
             "--out" => out = PathBuf::from(args.next().context("--out needs a folder")?),
             "-h" | "--help" => {
-                println!("usage: fmu-pack [--no-build] [--out DIR]\n\nBuilds the FMU binaries in release and writes DIR/<Model>.fmu (default dist/)\nand modelDescription/<Model>.xml.");
+                println!("usage: fmu-pack [--no-build] [--out DIR]\n\nBuilds the FMU binaries in release for this machine and for linux64 (glibc 2.17),\nwin64 and darwin64, and writes DIR/<Model>.fmu (default dist/), DIR/PLATFORMS.txt\nand modelDescription/<Model>.xml. A platform whose tools are missing is skipped\nwith a warning; --no-build packs what was built before.");
                 return Ok(());
             }
             other => bail!("unknown argument {other}; see --help"),
         }
     }
     let fmus = fmu_pack::fmus();
+    let packages: Vec<&str> = fmus.iter().map(|f| f.package).collect();
+    let target = std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| root.join("target"));
     if build {
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
         let mut cmd = Command::new(cargo);
         cmd.current_dir(&root).args(["build", "--release", "--lib"]);
-        for f in &fmus {
-            cmd.args(["-p", f.package]);
+        for p in &packages {
+            cmd.args(["-p", p]);
         }
         let status = cmd.status().context("running cargo build")?;
         if !status.success() {
             bail!("cargo build of the FMU binaries failed");
         }
     }
-    let target = std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| root.join("target"));
-    let lib_dir = target.join("release");
+
+    let mut outcomes = Vec::new();
+    for platform in platforms() {
+        let outcome = if build {
+            platforms::ready(&platform, &root).map(|()| platforms::build(&platform, &root, &target, &packages))
+        } else if fmus.iter().all(|f| platform.built_library(&target, f.lib_name()).is_file()) {
+            Ok(Ok(()))
+        } else {
+            Err("not built (--no-build, and no earlier build in the target folder)".to_owned())
+        };
+        let outcome = match outcome {
+            Ok(built) => {
+                built?;
+                Ok(())
+            }
+            Err(reason) if platforms::required(platform.folder) => bail!("{} cannot be built: {reason}", platform.folder),
+            Err(reason) => {
+                eprintln!("\n!! fmu-pack: SKIPPING {}: {reason}\n!! the FMUs in {} will have no binaries/{}/\n", platform.folder, out.display(), platform.folder);
+                Err(reason)
+            }
+        };
+        outcomes.push((platform, outcome.map(|()| String::new())));
+    }
+
     for f in &fmus {
         fmu_pack::write_model_description(f, &root.join("modelDescription"))?;
-        let path = fmu_pack::package(f, &lib_dir, &out)?;
-        println!("wrote {}", path.display());
+        let binaries: Vec<_> = outcomes.iter().filter(|(_, o)| o.is_ok()).map(|(p, _)| (p, p.built_library(&target, f.lib_name()))).collect();
+        let path = fmu_pack::package(f, &binaries, &out)?;
+        let size = std::fs::metadata(&path)?.len();
+        println!("wrote {} ({:.1} MiB; {})", path.display(), size as f64 / 1048576.0, binaries.iter().map(|(p, _)| p.folder).collect::<Vec<_>>().join(", "));
+    }
+    // The facts of the last FMU's binaries stand for the platform: all are built alike.
+    for (platform, outcome) in &mut outcomes {
+        if let Ok(facts) = outcome {
+            let last = fmus.last().context("no FMU")?;
+            let bytes = std::fs::read(platform.built_library(&target, last.lib_name()))?;
+            *facts = fmu_pack::inspect::check(platform.folder, &bytes).map_err(anyhow::Error::msg)?;
+        }
+    }
+    std::fs::write(out.join(platforms::MANIFEST), platforms::manifest(&outcomes))?;
+    for (platform, outcome) in &outcomes {
+        match outcome {
+            Ok(facts) => println!("{}: {facts}", platform.folder),
+            Err(reason) => eprintln!("!! fmu-pack: {} SKIPPED: {reason}", platform.folder),
+        }
     }
     for path in fmu_pack::package_scenarios(&root.join("scenarios"), &out)? {
         println!("wrote {}", path.display());
