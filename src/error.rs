@@ -1,11 +1,19 @@
 use std::path::PathBuf;
 
+fn offered_platforms(offered: &[String]) -> String {
+    if offered.is_empty() {
+        "the FMU has no binary for any platform".into()
+    } else {
+        format!("the FMU offers binaries for {} only", offered.join(", "))
+    }
+}
+
 /// Everything that can go wrong loading, coupling or running FMUs; each message names the
 /// file, instance, variable or call at fault.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    #[error("binary {0} does not exist")]
-    MissingBinary(PathBuf),
+    #[error("binary {binary} does not exist; {}", offered_platforms(offered))]
+    MissingBinary { binary: PathBuf, offered: Vec<String> },
     #[error("cannot load binary {binary}: {reason}")]
     LoadBinary { binary: PathBuf, reason: String },
     #[error("binary {binary} does not export {symbol}")]

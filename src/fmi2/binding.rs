@@ -136,7 +136,7 @@ impl Binary {
     /// Loads `path` and resolves every function.
     pub fn load(path: &Path) -> Result<Binary, Error> {
         if !path.is_file() {
-            return Err(Error::MissingBinary(path.to_owned()));
+            return Err(Error::Missing(path.to_owned()));
         }
         // SAFETY: loading a shared library runs its initialisers; an FMU binary is code
         // the user asked us to run.

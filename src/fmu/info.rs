@@ -32,7 +32,9 @@ pub fn describe(fmu: &Fmu) -> String {
         let _ = writeln!(s, "  Get/set FMU state  {}", yes(cs.can_get_and_set_fmu_state));
         let _ = writeln!(s, "  Serialize state    {}", yes(cs.can_serialize_fmu_state));
         let _ = writeln!(s, "  One per process    {}", yes(cs.can_be_instantiated_only_once_per_process));
-        let _ = writeln!(s, "  Binary             {}", if fmu.binary_path().is_file() { "binaries/linux64 present" } else { "binaries/linux64 MISSING" });
+        let here = fmu.binary_path().ok().filter(|p| p.is_file()).is_some();
+        let platforms = fmu.platforms();
+        let _ = writeln!(s, "  Platforms          {}{}", if platforms.is_empty() { "none".to_owned() } else { platforms.join(", ") }, if here { "" } else { " (none for this machine)" });
     }
     if let Some(d) = &md.default_experiment {
         let show = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_else(|| "-".into());

@@ -1,6 +1,7 @@
 //! An FMI 2.0 co-simulation FMU from anywhere: unpacked into a temporary folder that
-//! lives as long as the `Fmu` or any instance of it, its modelDescription.xml parsed, its
-//! `binaries/linux64/<modelIdentifier>.so` loaded on first use.
+//! lives as long as the `Fmu` or any instance of it, its modelDescription.xml parsed, the
+//! binary of the machine's platform (`binaries/linux64/<modelIdentifier>.so`,
+//! `win64/….dll`, `darwin64/….dylib`, see [`host_platform`]) loaded on first use.
 
 pub mod archive;
 mod info;
@@ -86,22 +87,31 @@ impl Fmu {
         self.files.path()
     }
 
-    pub fn binary_path(&self) -> PathBuf {
-        self.root().join("binaries/linux64").join(format!("{}.so", self.model_identifier()))
+    /// Where this machine's binary is, whether or not the FMU has it.
+    pub fn binary_path(&self) -> Result<PathBuf, Error> {
+        let (folder, extension) = host_platform().ok_or_else(|| Error::Unsupported(format!("FMI 2.0 names no platform folder for {} {}", std::env::consts::OS, std::env::consts::ARCH)))?;
+        Ok(self.root().join("binaries").join(folder).join(format!("{}.{extension}", self.model_identifier())))
     }
 
-    /// `file://` URI of `resources/`, as FMI 2.0 §2.1.8 asks for `fmuResourceLocation`.
-    pub fn resource_uri(&self) -> String {
-        let path = self.root().join("resources");
-        let encoded: String = path
-            .to_string_lossy()
-            .bytes()
-            .map(|b| match b {
-                b'A'..=b'Z' | b'a'..=b'z' | b'0'..=b'9' | b'/' | b'-' | b'_' | b'.' | b'~' => (b as char).to_string(),
-                _ => format!("%{b:02X}"),
-            })
+    /// The platform folders under `binaries/` holding a file named after the model
+    /// identifier, sorted: what the FMU offers when this machine's binary is missing.
+    pub fn platforms(&self) -> Vec<String> {
+        let stem = format!("{}.", self.model_identifier());
+        let mut found: Vec<String> = std::fs::read_dir(self.root().join("binaries"))
+            .into_iter()
+            .flatten()
+            .flatten()
+            .filter(|dir| std::fs::read_dir(dir.path()).into_iter().flatten().flatten().any(|f| f.file_name().to_string_lossy().starts_with(&stem)))
+            .map(|dir| dir.file_name().to_string_lossy().into_owned())
             .collect();
-        format!("file://{encoded}")
+        found.sort();
+        found
+    }
+
+    /// `file://` URI of `resources/`, as FMI 2.0 §2.1.8 asks for `fmuResourceLocation`:
+    /// `file:///tmp/x/resources` here, `file:///C:/Users/x/resources` on Windows.
+    pub fn resource_uri(&self) -> String {
+        file_uri(&self.root().join("resources"))
     }
 
     /// Loads the binary (once) and resolves every FMI 2.0 function.
@@ -109,9 +119,9 @@ impl Fmu {
         if let Some(b) = self.binary.get() {
             return Ok(b.clone());
         }
-        let path = self.binary_path();
+        let path = self.binary_path()?;
         if !path.is_file() {
-            return Err(Error::MissingBinary(path));
+            return Err(Error::MissingBinary { binary: path, offered: self.platforms() });
         }
         let loaded = Arc::new(Binary::load(&path).map_err(|e| match e {
             Error::LoadBinary { binary, reason } if reason.contains("undefined symbol: _Py") => Error::LoadBinary {
@@ -134,6 +144,40 @@ impl Fmu {
 
     pub fn variable(&self, name: &str) -> Option<&ScalarVariable> {
         self.description.variable(name)
+    }
+}
+
+/// The FMI 2.0 platform folder (§2.1.13) of the machine this master runs on, and the
+/// extension of its shared libraries; `None` where the standard names no folder. macOS on
+/// Apple Silicon says darwin64 too: FMI 2.0 has no arm64 folder, and fmpy and the
+/// universal binaries of exporters use darwin64 for both.
+pub fn host_platform() -> Option<(&'static str, &'static str)> {
+    match (std::env::consts::OS, std::env::consts::ARCH) {
+        ("linux", "x86_64") => Some(("linux64", "so")),
+        ("linux", "x86") => Some(("linux32", "so")),
+        ("windows", "x86_64") => Some(("win64", "dll")),
+        ("windows", "x86") => Some(("win32", "dll")),
+        ("macos", "x86_64" | "aarch64") => Some(("darwin64", "dylib")),
+        _ => None,
+    }
+}
+
+/// A `file://` URI of an absolute path, percent-encoded; a Windows path's backslashes
+/// become slashes and its drive letter keeps its colon.
+fn file_uri(path: &Path) -> String {
+    let text = path.to_string_lossy().replace('\\', "/");
+    let text = text.strip_prefix("//?/").unwrap_or(&text);
+    let encoded: String = text
+        .bytes()
+        .map(|b| match b {
+            b'A'..=b'Z' | b'a'..=b'z' | b'0'..=b'9' | b'/' | b'-' | b'_' | b'.' | b'~' | b':' => (b as char).to_string(),
+            _ => format!("%{b:02X}"),
+        })
+        .collect();
+    if encoded.starts_with('/') {
+        format!("file://{encoded}")
+    } else {
+        format!("file:///{encoded}")
     }
 }
 
