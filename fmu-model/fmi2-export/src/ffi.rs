@@ -113,6 +113,12 @@ unsafe fn string_arg(ptr: *const c_char) -> Option<String> {
 /// Turns `fmuResourceLocation` into a folder. Tools send `file:///p`, `file:////p`,
 /// `file:/p` or `file://localhost/p`, percent-encoded; a plain path is accepted too.
 pub fn resource_path(location: &str) -> Option<PathBuf> {
+    resource_path_on(location, cfg!(windows))
+}
+
+/// [`resource_path`] for either kind of path, so both are tested on any host: on Windows
+/// `file:///C:/p` names `C:/p`, not the rootless `/C:/p`.
+fn resource_path_on(location: &str, windows: bool) -> Option<PathBuf> {
     let rest = match location.strip_prefix("file:") {
         Some(rest) => rest.strip_prefix("//localhost").unwrap_or(rest),
         None => location,
@@ -123,6 +129,10 @@ pub fn resource_path(location: &str) -> Option<PathBuf> {
     let trimmed = rest.trim_start_matches('/');
     let path = if rest.starts_with('/') { format!("/{trimmed}") } else { trimmed.to_owned() };
     let decoded = percent_encoding::percent_decode_str(&path).decode_utf8().ok()?;
+    let bytes = decoded.as_bytes();
+    if windows && bytes.len() >= 3 && bytes[0] == b'/' && bytes[1].is_ascii_alphabetic() && bytes[2] == b':' {
+        return Some(PathBuf::from(&decoded[1..]));
+    }
     Some(PathBuf::from(decoded.as_ref()))
 }
 
@@ -576,8 +586,18 @@ pub unsafe fn deserialize_fmu_state<M: Model>(c: Component, bytes: *const c_char
 
 #[cfg(test)]
 mod tests {
-    use super::resource_path;
+    use super::{resource_path, resource_path_on};
     use std::path::PathBuf;
+
+    #[test]
+    fn windows_drive_letters_keep_their_root() {
+        let want = Some(PathBuf::from("C:/fmu dir/resources"));
+        assert_eq!(resource_path_on("file:///C:/fmu%20dir/resources", true), want);
+        assert_eq!(resource_path_on("file:/C:/fmu%20dir/resources", true), want);
+        assert_eq!(resource_path_on("C:/fmu dir/resources", true), want);
+        // Elsewhere /C:/x is an ordinary absolute path.
+        assert_eq!(resource_path_on("file:///C:/x", false), Some(PathBuf::from("/C:/x")));
+    }
 
     #[test]
     fn resource_locations_as_tools_send_them() {
