@@ -155,7 +155,7 @@ impl Fnn {
     /// α of eq. 12-13, clamped to [χ, 1 + χ].
     pub fn alpha(&self, x: f64, universe: f64, eta: f64) -> f64 {
         let chi = self.config.chi;
-        let a = (x.abs() / universe).powf(eta) + chi;
+        let a = libm::pow(x.abs() / universe, eta) + chi;
         if a.is_nan() {
             1.0 + chi
         } else {
@@ -166,7 +166,7 @@ impl Fnn {
     /// Gaussian membership (eq. 6).
     pub fn membership(z: f64, centre: f64, sigma: f64) -> f64 {
         let d = (z - centre) / sigma;
-        (-d * d).exp()
+        libm::exp(-d * d)
     }
 
     /// Layer 1 (eq. 11-14): β and the inputs scaled into their contracted/expanded

@@ -232,11 +232,11 @@ impl FnnPidController {
     /// speed); the direction is fixed once aligned. Returns (θ_ref, v_ref, creeping).
     fn approach(stop: (f64, f64), x: f64, y: f64, theta: f64, creeping: Option<bool>) -> (f64, f64, Option<bool>) {
         let (dx, dy) = (stop.0 - x, stop.1 - y);
-        let bearing = dy.atan2(dx);
+        let bearing = libm::atan2(dy, dx);
         let forwards = creeping.unwrap_or(wrap_angle(bearing - theta).abs() <= std::f64::consts::FRAC_PI_2);
         let theta_ref = if forwards { bearing } else { wrap_angle(bearing + std::f64::consts::PI) };
         let creeping = creeping.or((wrap_angle(theta_ref - theta).abs() < APPROACH_ALIGNMENT).then_some(forwards));
-        let speed = (dx.hypot(dy) / APPROACH_TIME_CONSTANT).min(CREEP_SPEED);
+        let speed = (libm::hypot(dx, dy) / APPROACH_TIME_CONSTANT).min(CREEP_SPEED);
         let v_ref = match creeping {
             None => 0.0,
             Some(true) => speed,
@@ -266,10 +266,10 @@ impl FnnPidController {
                     let (vx, vy) = self.route.points[seg + 1];
                     if !stop {
                         self.mode = Mode::Drive(seg + 1);
-                    } else if (vx - x).hypot(vy - y) > Self::param(values, vr::STOP_TOLERANCE) {
+                    } else if libm::hypot(vx - x, vy - y) > Self::param(values, vr::STOP_TOLERANCE) {
                         self.mode = Mode::Approach(seg, None);
                         self.steering.reset();
-                        host.event(&|| format!("stop at waypoint {} missed by {:.1} mm at ({x:.4}, {y:.4}); homing on it", seg + 2, 1e3 * (vx - x).hypot(vy - y)));
+                        host.event(&|| format!("stop at waypoint {} missed by {:.1} mm at ({x:.4}, {y:.4}); homing on it", seg + 2, 1e3 * libm::hypot(vx - x, vy - y)));
                     } else {
                         self.arrive(seg, x, y, host);
                     }
@@ -279,13 +279,13 @@ impl FnnPidController {
                     let (dx, dy) = (vx - x, vy - y);
                     // Done when within tolerance, or when the stop falls behind the
                     // direction of travel while creeping (it passed as close as it could).
-                    let ahead = dx * theta.cos() + dy * theta.sin();
+                    let ahead = dx * libm::cos(theta) + dy * libm::sin(theta);
                     let behind = match creeping {
                         Some(true) => ahead <= 0.0,
                         Some(false) => ahead >= 0.0,
                         None => false,
                     };
-                    if dx.hypot(dy) <= Self::param(values, vr::STOP_TOLERANCE) || behind {
+                    if libm::hypot(dx, dy) <= Self::param(values, vr::STOP_TOLERANCE) || behind {
                         self.arrive(seg, x, y, host);
                         continue;
                     }
@@ -307,7 +307,7 @@ impl FnnPidController {
             Mode::Drive(seg) => {
                 let p = self.route.project(seg, x, y);
                 self.cross_track_integral = (self.cross_track_integral + p.cross_track * dt).clamp(-CROSS_TRACK_INTEGRAL_LIMIT, CROSS_TRACK_INTEGRAL_LIMIT);
-                let correction = -((p.cross_track + CROSS_TRACK_INTEGRAL_GAIN * self.cross_track_integral) / lookahead).atan();
+                let correction = -libm::atan((p.cross_track + CROSS_TRACK_INTEGRAL_GAIN * self.cross_track_integral) / lookahead);
                 let d = self.stop_distance(seg, p.along, threshold);
                 let v_ref = if d > ARRIVE_TOLERANCE { (2.0 * BRAKE_DECELERATION * d).sqrt().clamp(CREEP_SPEED, cruise) } else { 0.0 };
                 let corner = self.route.corner(seg);

@@ -50,7 +50,7 @@ impl Route {
             if !(p.0.is_finite() && p.1.is_finite()) {
                 return Err(format!("waypoint {p:?} is not finite"));
             }
-            if clean.last().is_none_or(|q| (p.0 - q.0).hypot(p.1 - q.1) > 1e-9) {
+            if clean.last().is_none_or(|q| libm::hypot(p.0 - q.0, p.1 - q.1) > 1e-9) {
                 clean.push(p);
             }
         }
@@ -59,7 +59,7 @@ impl Route {
         }
         let mut cumulative = vec![0.0];
         for w in clean.windows(2) {
-            cumulative.push(cumulative.last().unwrap() + (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1));
+            cumulative.push(cumulative.last().unwrap() + libm::hypot(w[1].0 - w[0].0, w[1].1 - w[0].1));
         }
         Ok(Route { points: clean, cumulative })
     }
@@ -74,7 +74,7 @@ impl Route {
         let n = ((FRAC_PI_2 * radius) / 0.05).ceil().max(4.0) as usize;
         for k in 1..=n {
             let phi = FRAC_PI_2 * k as f64 / n as f64;
-            points.push((lead + radius * phi.sin(), radius * (1.0 - phi.cos())));
+            points.push((lead + radius * libm::sin(phi), radius * (1.0 - libm::cos(phi))));
         }
         points.push((lead + radius, radius + lead));
         Route::new(points)
@@ -135,7 +135,7 @@ impl Route {
 
     pub fn heading(&self, segment: usize) -> f64 {
         let (a, b) = (self.points[segment], self.points[segment + 1]);
-        (b.1 - a.1).atan2(b.0 - a.0)
+        libm::atan2(b.1 - a.1, b.0 - a.0)
     }
 
     /// Turn angle at the end of `segment` (0 at the route's end).
@@ -152,7 +152,7 @@ impl Route {
         let length = self.cumulative[segment + 1] - self.cumulative[segment];
         let (tx, ty) = ((b.0 - a.0) / length, (b.1 - a.1) / length);
         let (dx, dy) = (x - a.0, y - a.1);
-        Projection { along: dx * tx + dy * ty, cross_track: tx * dy - ty * dx, heading: ty.atan2(tx), length }
+        Projection { along: dx * tx + dy * ty, cross_track: tx * dy - ty * dx, heading: libm::atan2(ty, tx), length }
     }
 }
 

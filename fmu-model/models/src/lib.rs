@@ -1,6 +1,12 @@
 //! The three models of the tunnel-inspection robot system, free of FMI plumbing: each file
 //! declares its variables and its step on top of [`fmi2_export::Model`]. The cdylib crates
 //! in `fmu-model/fmus/` export them as FMUs; tests and benchmarks call them directly.
+//!
+//! Transcendental functions come from the `libm` crate (`libm::sin(x)`, not `x.sin()`):
+//! `f64::sin` and friends call the platform's C library, and glibc, msvcrt and Apple's libm
+//! differ in the last bit, so the same FMU gave other numbers on Windows than on Linux.
+//! Models added here should do the same; `sqrt` and `powi` are exact or compiled inline
+//! and stay as they are.
 
 pub mod fnn;
 pub mod fnn_pid_controller;

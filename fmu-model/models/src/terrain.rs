@@ -128,7 +128,7 @@ impl Terrain {
         let (slope, cross_road_slip) = if complex {
             let s = self.travelled;
             let band = (s % 25.0) > 20.0;
-            (0.08 * (2.0 * std::f64::consts::PI * s / 40.0).sin(), if band { 0.015 } else { 0.0 })
+            (0.08 * libm::sin(2.0 * std::f64::consts::PI * s / 40.0), if band { 0.015 } else { 0.0 })
         } else {
             (0.0, 0.0)
         };
@@ -177,14 +177,14 @@ impl Model for Terrain {
     fn step(&mut self, values: &mut Values, _time: f64, step: f64, _host: &mut dyn Host) -> Result<(), ModelError> {
         let (x, y) = (values.real[vr::X as usize], values.real[vr::Y as usize]);
         if let Some((x0, y0)) = self.last_xy {
-            self.travelled += (x - x0).hypot(y - y0);
+            self.travelled += libm::hypot(x - x0, y - y0);
         }
         self.last_xy = Some((x, y));
         match Self::kind(values) {
             Kind::None => {}
             Kind::Continuous => {
                 for (n, &(sigma, tau)) in self.noise.iter_mut().zip(&NOISE) {
-                    let a = (-step / tau).exp();
+                    let a = libm::exp(-step / tau);
                     *n = *n * a + sigma * (1.0 - a * a).sqrt() * self.rng.normal();
                 }
             }
@@ -192,7 +192,7 @@ impl Model for Terrain {
                 self.burst.remaining -= step;
                 if self.burst.remaining <= 0.0 {
                     self.burst = Burst::default();
-                    if self.rng.uniform() < 1.0 - (-BURST_RATE * step).exp() {
+                    if self.rng.uniform() < 1.0 - libm::exp(-BURST_RATE * step) {
                         self.start_burst();
                     }
                 }

@@ -143,10 +143,10 @@ impl Drive {
             u: [u_l, u_r],
             slip: [slip_l, slip_r],
             load: [load_l, load_r],
-            tan_alpha: alpha.tan(),
+            tan_alpha: libm::tan(alpha),
             chi_gauge: chi * gauge,
             omega_eps: 0.02 * omega_max,
-            grade: grade_sensitivity * slope.sin(),
+            grade: grade_sensitivity * libm::sin(slope),
         }
     }
 
@@ -159,12 +159,12 @@ impl Drive {
         let v = 0.5 * (v_l + v_r);
         let yaw_rate = (v_r - v_l) / self.chi_gauge;
         let v_y = v * self.tan_alpha;
-        let (sin, cos) = s[2].sin_cos();
+        let (sin, cos) = libm::sincos(s[2]);
         let motor = |k: usize, omega: f64| {
-            let drop = self.omega_max * (self.load[k] * (omega / self.omega_eps).tanh() + self.grade);
+            let drop = self.omega_max * (self.load[k] * libm::tanh(omega / self.omega_eps) + self.grade);
             (self.omega_max * self.u[k] - omega - drop) / self.time_constant
         };
-        [v * cos - v_y * sin, v * sin + v_y * cos, yaw_rate, motor(0, s[3]), motor(1, s[4]), v.hypot(v_y)]
+        [v * cos - v_y * sin, v * sin + v_y * cos, yaw_rate, motor(0, s[3]), motor(1, s[4]), libm::hypot(v, v_y)]
     }
 
     fn rk4(&self, s: &State, dt: f64) -> State {
