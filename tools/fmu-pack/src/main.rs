@@ -81,14 +81,15 @@ fn main() -> Result<()> {
         }
     }
     std::fs::write(out.join(platforms::MANIFEST), platforms::manifest(&outcomes))?;
+    for path in fmu_pack::package_scenarios(&root.join("scenarios"), &out)? {
+        println!("wrote {}", path.display());
+    }
+    // Last, so a skipped platform is the final thing on the terminal.
     for (platform, outcome) in &outcomes {
         match outcome {
             Ok(facts) => println!("{}: {facts}", platform.folder),
             Err(reason) => eprintln!("!! fmu-pack: {} SKIPPED: {reason}", platform.folder),
         }
-    }
-    for path in fmu_pack::package_scenarios(&root.join("scenarios"), &out)? {
-        println!("wrote {}", path.display());
     }
     Ok(())
 }

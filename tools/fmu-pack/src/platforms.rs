@@ -126,7 +126,12 @@ fn cargo() -> String {
 fn runs(program: &str, args: &[&str]) -> Result<(), String> {
     match Command::new(program).args(args).output() {
         Ok(o) if o.status.success() => Ok(()),
-        Ok(o) => Err(format!("`{program} {}` failed: {}", args.join(" "), String::from_utf8_lossy(&o.stderr).lines().last().unwrap_or("").trim())),
+        Ok(o) => {
+            // The first error line says why (rustup's last line is a bare error code).
+            let stderr = String::from_utf8_lossy(&o.stderr);
+            let why = stderr.lines().find(|l| l.trim_start().starts_with("error")).or_else(|| stderr.lines().rev().find(|l| !l.trim().is_empty())).unwrap_or("no message");
+            Err(format!("`{program} {}` failed: {}", args.join(" "), why.trim()))
+        }
         Err(e) => Err(format!("`{program}` not found ({e})")),
     }
 }
