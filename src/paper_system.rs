@@ -50,6 +50,39 @@ pub struct Scenario {
     /// Real parameters of the controller set before initialisation, by name
     /// (`learning_rate`, `kp0`, ...); empty keeps the declared defaults.
     pub controller_parameters: Vec<(String, f64)>,
+    /// How this loop computes its communication points, to drive the FMUs as other
+    /// masters do.
+    pub clock: Clock,
+}
+
+/// The time patterns of the masters our FMUs meet (SPEC §2, Time).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Clock {
+    /// `t_k = k·h`, exact to the last bit (ours).
+    #[default]
+    Exact,
+    /// `t += h`, the same number of steps (fmpy).
+    Accumulating,
+    /// `t += h` while `t < stop`, the last step shortened to land on the stop time, a
+    /// sliver of ~1e-13 s where the sum fell short (OMSimulator).
+    AccumulatingToStop,
+}
+
+impl Clock {
+    /// The step to take from the `k`-th point `time`, or `None` at the end of the run.
+    fn step(self, k: usize, time: f64, h: f64, stop: f64) -> Option<f64> {
+        match self {
+            Clock::Exact | Clock::Accumulating => (k < (stop / h).round() as usize).then_some(h),
+            Clock::AccumulatingToStop => (time < stop).then(|| h.min(stop - time)),
+        }
+    }
+
+    fn next(self, k: usize, time: f64, taken: f64, h: f64) -> f64 {
+        match self {
+            Clock::Exact => (k + 1) as f64 * h,
+            Clock::Accumulating | Clock::AccumulatingToStop => time + taken,
+        }
+    }
 }
 
 impl Default for Scenario {
@@ -65,6 +98,7 @@ impl Default for Scenario {
             step: 0.01,
             start: None,
             controller_parameters: Vec::new(),
+            clock: Clock::Exact,
         }
     }
 }
@@ -141,12 +175,11 @@ pub fn run(b: &Binaries, s: &Scenario) -> Result<Vec<Sample>, Error> {
     let plant_terrain_in = [plant::SLIP_LEFT, plant::SLIP_RIGHT, plant::SIDE_SLIP, plant::ICR_EXPANSION, plant::LOAD_LEFT, plant::LOAD_RIGHT, plant::SLOPE];
     let ctrl_out = [ctrl::U_LEFT, ctrl::U_RIGHT, ctrl::HEADING_ERROR, ctrl::CROSS_TRACK_ERROR, ctrl::KP, ctrl::KI, ctrl::KD, ctrl::PROGRESS];
 
-    let steps = (s.stop_time / s.step).round() as usize;
-    let mut samples = Vec::with_capacity(steps + 1);
+    let mut samples = Vec::with_capacity((s.stop_time / s.step).round() as usize + 1);
     let (mut po, mut to, mut co) = ([0.0; 6], [0.0; 7], [0.0; 8]);
     let mut finished = [false];
-    for k in 0..=steps {
-        let time = k as f64 * s.step;
+    let mut time = 0.0;
+    for k in 0.. {
         p.call("fmi2GetReal", |i| i.get_real(&plant_out, &mut po))?;
         t.call("fmi2GetReal", |i| i.get_real(&terrain_out, &mut to))?;
         c.call("fmi2GetReal", |i| i.get_real(&ctrl_out, &mut co))?;
@@ -167,16 +200,18 @@ pub fn run(b: &Binaries, s: &Scenario) -> Result<Vec<Sample>, Error> {
             progress: co[7],
             finished: finished[0],
         });
-        if finished[0] || k == steps {
-            break;
-        }
+        let h = match s.clock.step(k, time, s.step, s.stop_time) {
+            Some(h) if !finished[0] => h,
+            _ => break,
+        };
         c.call("fmi2SetReal", |i| i.set_real(&[ctrl::X, ctrl::Y, ctrl::THETA, ctrl::V_LEFT, ctrl::V_RIGHT], &po[..5]))?;
         t.call("fmi2SetReal", |i| i.set_real(&[terr::X, terr::Y, terr::V], &[po[0], po[1], po[5]]))?;
         p.call("fmi2SetReal", |i| i.set_real(&[plant::U_LEFT, plant::U_RIGHT], &co[..2]))?;
         p.call("fmi2SetReal", |i| i.set_real(&plant_terrain_in, &to))?;
         for inst in [&mut c, &mut p, &mut t] {
-            inst.call("fmi2DoStep", |i| i.do_step(time, s.step))?;
+            inst.call("fmi2DoStep", |i| i.do_step(time, h))?;
         }
+        time = s.clock.next(k, time, h, s.step);
     }
     for inst in [&mut c, &mut p, &mut t] {
         inst.call("fmi2Terminate", |i| i.terminate())?;

@@ -391,25 +391,47 @@ impl<M: Model> Instance<M> {
         Ok(Status::Ok)
     }
 
-    /// `fmi2DoStep`. The communication point must match the instance's time to within a
-    /// millionth of the step (masters accumulate `t += h`); uniform steps are counted so
-    /// the instance's own time is `anchor + n·h` and never drifts.
+    /// `fmi2DoStep`. Masters keep their own clocks: fmpy accumulates `t += h`,
+    /// OMSimulator too and then lands on the stop time with a sliver step
+    /// (`doStep(9.999999999999831, 1.7e-13)`). FMI 2.0 §4.2.2 lets the master choose its
+    /// points, so the instance keeps an exact clock of its own (`anchor + n·h` over uniform
+    /// steps) and accepts the master's point within what such a clock can be off: a
+    /// millionth of the previous step (of this step on the first one) plus the rounding
+    /// that `n` accumulated additions can gather, `(n/2 + 4)·ε·|t|`. A point further off
+    /// is a master that skipped or repeated time, and is refused.
+    ///
+    /// Within that tolerance, a step size that differs from the previous one is the same
+    /// step (the model sees exactly `h`, so every master's run gives the same bits), and a
+    /// step no longer than the tolerance is the clock's shortfall, not time to simulate:
+    /// the instance moves to its end without stepping the model (a sampled controller would
+    /// otherwise sample again with dt = 1e-13 s). A real change of step size re-anchors
+    /// the clock on the master's point.
     pub fn do_step(&mut self, current: f64, step: f64, _no_set_prior: bool) -> CallResult {
         self.require("fmi2DoStep", &[StepComplete])?;
         if !(step.is_finite() && step > 0.0) {
             return Err(format!("fmi2DoStep: communicationStepSize {step} must be a finite number > 0"));
         }
         let d = &mut self.data;
-        let tolerance = 1e-6 * step + 4.0 * f64::EPSILON * d.time.abs();
+        let previous_step = if d.step > 0.0 { d.step } else { step };
+        let tolerance = 1e-6 * previous_step + (d.steps as f64 / 2.0 + 4.0) * f64::EPSILON * d.time.abs().max(previous_step);
         if !current.is_finite() || (current - d.time).abs() > tolerance {
             return Err(format!(
-                "fmi2DoStep: currentCommunicationPoint {current} does not match the instance's time {} (tolerance {tolerance:e})",
+                "fmi2DoStep: currentCommunicationPoint {current} does not match the instance's time {} (tolerance {tolerance:e}: a millionth of the previous step and the rounding of the master's clock)",
                 d.time
             ));
         }
-        let uniform = d.steps > 0 && (step - d.step).abs() <= 1e-9 * d.step;
-        if !uniform {
+        if d.step > 0.0 && step <= tolerance {
+            d.time = current + step;
             d.anchor = d.time;
+            d.steps = 0;
+            let message = format!("fmi2DoStep: a step of {step:e} s after steps of {} s is the rounding of the master's clock: the time moves to {}, the model does not step", d.step, d.time);
+            self.logger.log(Category::Events, &message);
+            return Ok(Status::Ok);
+        }
+        let uniform = d.steps > 0 && (step - d.step).abs() <= (1e-9 * d.step).max(tolerance);
+        if !uniform {
+            d.anchor = current;
+            d.time = current;
             d.steps = 0;
             d.step = step;
         }
