@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Terrain" guid="{5c443d30-c652-5c55-b038-d2b0e3e14da8}" description="Roadway terrain and interference for the tracked robot: slip, side slip, ICR expansion, load and slope" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Terrain" guid="{4d0cfaa5-24e8-5633-bfa4-32404ade86d1}" description="Roadway terrain and interference for the tracked robot: slip, side slip, ICR expansion, load and slope" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="Terrain" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -94,13 +94,13 @@
       <Unknown index="10" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="4"/>
-      <Unknown index="5"/>
-      <Unknown index="6"/>
-      <Unknown index="7"/>
-      <Unknown index="8"/>
-      <Unknown index="9"/>
-      <Unknown index="10"/>
+      <Unknown index="4" dependencies="13"/>
+      <Unknown index="5" dependencies="13"/>
+      <Unknown index="6" dependencies="13"/>
+      <Unknown index="7" dependencies="13"/>
+      <Unknown index="8" dependencies="13"/>
+      <Unknown index="9" dependencies="13"/>
+      <Unknown index="10" dependencies="13"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -266,7 +266,7 @@ struct Unknown {
     #[serde(rename = "@index")]
     index: usize,
     #[serde(rename = "@dependencies", skip_serializing_if = "Option::is_none")]
-    dependencies: Option<&'static str>,
+    dependencies: Option<String>,
 }
 
 fn type_element(v: &Variable) -> TypeElement {
@@ -306,13 +306,15 @@ fn build<M: Model>(guid: String) -> Fmd {
         .collect();
     // Our co-simulation outputs change only in fmi2DoStep / initialization: none depends
     // directly on an input, so every Output has dependencies="" and coupling our FMUs in
-    // a loop never forms an algebraic loop. InitialUnknowns lists every output (initial
-    // calculated) without `dependencies`, i.e. depending on all exact inputs and parameters.
+    // a loop never forms an algebraic loop. InitialUnknowns lists every calculated output
+    // with the knowns its declaration names (`Variable::initial_dependencies`, checked
+    // against the model by a perturbation test), so an importer sees no loop there either.
+    let index_of = |name: &str| vars.iter().position(|k| k.name == name).map(|i| i + 1);
     let outputs: Vec<Unknown> = vars
         .iter()
         .enumerate()
         .filter(|(_, v)| v.causality == Causality::Output)
-        .map(|(i, _)| Unknown { index: i + 1, dependencies: Some("") })
+        .map(|(i, _)| Unknown { index: i + 1, dependencies: Some(String::new()) })
         .collect();
     let initial_unknowns = vars
         .iter()
@@ -321,7 +323,15 @@ fn build<M: Model>(guid: String) -> Fmd {
             (v.causality == Causality::Output && v.initial != Some(Initial::Exact))
                 || v.causality == Causality::CalculatedParameter
         })
-        .map(|(i, _)| Unknown { index: i + 1, dependencies: None })
+        .map(|(i, v)| {
+            let dependencies = v.initial_dependencies.map(|names| {
+                let mut indices: Vec<usize> = names.iter().map(|n| index_of(n).unwrap_or_else(|| panic!("{}: unknown initial dependency {n}", v.name))).collect();
+                indices.sort_unstable();
+                indices.dedup();
+                indices.iter().map(|i| i.to_string()).collect::<Vec<_>>().join(" ")
+            });
+            Unknown { index: i + 1, dependencies }
+        })
         .collect();
     Fmd {
         fmi_version: "2.0",

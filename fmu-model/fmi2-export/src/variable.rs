@@ -135,6 +135,11 @@ pub struct Variable {
     pub min: Option<f64>,
     pub max: Option<f64>,
     pub description: &'static str,
+    /// For a calculated output: the names of the parameters and inputs its value after
+    /// initialization is computed from (ModelStructure/InitialUnknowns `dependencies`).
+    /// Without a precise list an importer must assume every known, inputs included, and
+    /// then sees an algebraic loop at initialization wherever two FMUs feed each other.
+    pub initial_dependencies: Option<&'static [&'static str]>,
 }
 
 impl Variable {
@@ -160,6 +165,7 @@ impl Variable {
             min: None,
             max: None,
             description,
+            initial_dependencies: None,
         }
     }
 
@@ -221,6 +227,13 @@ impl Variable {
 
     pub const fn range(self, min: f64, max: f64) -> Self {
         self.min(min).max(max)
+    }
+
+    /// The knowns (parameters, inputs) this output's initial value is computed from; `&[]`
+    /// when it starts at a constant.
+    pub const fn initial_dependencies(mut self, names: &'static [&'static str]) -> Self {
+        self.initial_dependencies = Some(names);
+        self
     }
 
     /// A parameter the importer may change between steps.
@@ -301,6 +314,20 @@ pub fn check_declarations(vars: &[Variable], enums: &[EnumType]) -> Result<(), S
                     return Err(format!("variable {}: start {s} is no item of {t}", v.name));
                 }
             }
+        }
+        let calculated_output = v.causality == Causality::Output && v.initial == Some(Initial::Calculated);
+        match (calculated_output, v.initial_dependencies) {
+            (true, None) => return Err(format!("output {}: declare its initial_dependencies (the parameters and inputs it is initialized from)", v.name)),
+            (false, Some(_)) => return Err(format!("variable {}: initial_dependencies belong to calculated outputs only", v.name)),
+            (true, Some(names)) => {
+                for name in names {
+                    let known = vars.iter().find(|k| k.name == *name);
+                    if !known.is_some_and(|k| matches!(k.causality, Causality::Parameter | Causality::Input)) {
+                        return Err(format!("output {}: initial dependency {name} is no parameter or input of this model", v.name));
+                    }
+                }
+            }
+            (false, None) => {}
         }
         if let Some(u) = v.unit {
             if crate::units::lookup(u).is_none() {

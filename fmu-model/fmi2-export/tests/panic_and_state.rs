@@ -13,7 +13,7 @@ struct Exploding;
 
 impl Model for Exploding {
     const INFO: ModelInfo = ModelInfo { identifier: "Exploding", description: "panics in its step", start_time: 0.0, stop_time: 1.0, step_size: 0.1 };
-    const VARIABLES: &'static [Variable] = &[Variable::output_real("y", 0, "output")];
+    const VARIABLES: &'static [Variable] = &[Variable::output_real("y", 0, "output").initial_dependencies(&[])];
     fn initialize(&mut self, _: &mut Values, _: &mut dyn Host) -> Result<(), ModelError> {
         Ok(())
     }
