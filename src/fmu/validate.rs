@@ -17,6 +17,13 @@ fn combination_allowed(c: C, v: V) -> bool {
     }
 }
 
+/// Set differences in index order, so `validate` lists its findings the same way each run.
+fn sorted<'a>(indices: impl Iterator<Item = &'a usize>) -> Vec<usize> {
+    let mut v: Vec<usize> = indices.copied().collect();
+    v.sort_unstable();
+    v
+}
+
 /// Every problem of the model description, each naming the variable or element.
 pub fn check_description(md: &ModelDescription) -> Vec<String> {
     let mut problems = Vec::new();
@@ -81,24 +88,34 @@ pub fn check_description(md: &ModelDescription) -> Vec<String> {
         }
     }
 
-    // InitialUnknowns (FMI 2.0 §2.2.8): in co-simulation, exactly the outputs with
-    // initial approx or calculated and the calculated parameters, in ascending order.
-    let required: HashSet<usize> = vars
+    // InitialUnknowns (FMI 2.0 §2.2.8): exactly the outputs with initial approx or
+    // calculated, the calculated parameters, and every continuous-time state and state
+    // derivative (ModelStructure/Derivatives and the states they name) with initial approx
+    // or calculated, in ascending order. Co-simulation FMUs exported from Modelica tools
+    // (the Reference FMUs' BouncingBall, VanDerPol) declare Derivatives too.
+    let approx_or_calculated = |i: usize| vars.get(i.wrapping_sub(1)).is_some_and(|v| matches!(v.effective_initial(), Some(I::Approx | I::Calculated)));
+    let mut required: HashSet<usize> = vars
         .iter()
         .enumerate()
         .filter(|(_, v)| (v.causality == C::Output && matches!(v.effective_initial(), Some(I::Approx | I::Calculated))) || v.causality == C::CalculatedParameter)
         .map(|(i, _)| i + 1)
         .collect();
+    for derivative in &md.model_structure.derivatives.unknowns {
+        let state = vars.get(derivative.index.wrapping_sub(1)).and_then(|v| v.real.as_ref()).and_then(|r| r.derivative).map(|s| s as usize);
+        for index in std::iter::once(derivative.index).chain(state) {
+            if approx_or_calculated(index) {
+                required.insert(index);
+            }
+        }
+    }
     let initial: Vec<usize> = md.model_structure.initial_unknowns.unknowns.iter().map(|u| u.index).collect();
     let initial_set: HashSet<usize> = initial.iter().copied().collect();
-    let mut missing: Vec<usize> = required.difference(&initial_set).copied().collect();
-    missing.sort_unstable();
-    for m in missing {
+    for m in sorted(required.difference(&initial_set)) {
         problems.push(format!("{:?} (initial approx/calculated) is missing from ModelStructure/InitialUnknowns", vars[m - 1].name));
     }
-    for extra in initial_set.difference(&required) {
+    for extra in sorted(initial_set.difference(&required)) {
         if let Some(v) = vars.get(extra.wrapping_sub(1)) {
-            problems.push(format!("ModelStructure/InitialUnknowns lists {:?}, which is no calculated output or calculated parameter", v.name));
+            problems.push(format!("ModelStructure/InitialUnknowns lists {:?}, which is no calculated output, calculated parameter, state or state derivative", v.name));
         }
     }
     for list in [&md.model_structure.outputs, &md.model_structure.initial_unknowns] {
@@ -110,7 +127,7 @@ pub fn check_description(md: &ModelDescription) -> Vec<String> {
     // ModelStructure/Outputs lists exactly the outputs, with valid dependency indices.
     let outputs: HashSet<usize> = vars.iter().enumerate().filter(|(_, v)| v.causality == C::Output).map(|(i, _)| i + 1).collect();
     let listed: HashSet<usize> = md.model_structure.outputs.unknowns.iter().map(|u| u.index).collect();
-    for missing in outputs.difference(&listed) {
+    for missing in sorted(outputs.difference(&listed)) {
         problems.push(format!("output {:?} is missing from ModelStructure/Outputs", vars[missing - 1].name));
     }
     for u in md.model_structure.outputs.unknowns.iter().chain(&md.model_structure.initial_unknowns.unknowns).chain(&md.model_structure.derivatives.unknowns) {
@@ -130,7 +147,7 @@ pub fn check_description(md: &ModelDescription) -> Vec<String> {
             Ok(None) => {}
         }
     }
-    for extra in listed.difference(&outputs) {
+    for extra in sorted(listed.difference(&outputs)) {
         if let Some(v) = vars.get(extra.wrapping_sub(1)) {
             problems.push(format!("ModelStructure/Outputs lists {:?}, which is not an output", v.name));
         }
@@ -152,4 +169,54 @@ pub fn validate(fmu: &Fmu) -> Vec<String> {
         problems.push(e.to_string());
     }
     problems
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A co-simulation FMU with a continuous state, as Modelica tools export it (the
+    /// Reference FMUs' Dahlquist): `x` and `der(x)` belong in InitialUnknowns (FMI 2.0
+    /// §2.2.8), `der(x)` in ModelStructure/Derivatives.
+    const STATEFUL: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="D" guid="{g}">
+  <CoSimulation modelIdentifier="D"/>
+  <ModelVariables>
+    <ScalarVariable name="x" valueReference="1" causality="output" variability="continuous" initial="exact"><Real start="1"/></ScalarVariable>
+    <ScalarVariable name="der(x)" valueReference="2" causality="local" variability="continuous" initial="calculated"><Real derivative="1"/></ScalarVariable>
+    <ScalarVariable name="k" valueReference="3" causality="parameter" variability="fixed"><Real start="1"/></ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs><Unknown index="1" dependencies=""/></Outputs>
+    <Derivatives><Unknown index="2" dependencies="1 3"/></Derivatives>
+    <InitialUnknowns><Unknown index="2" dependencies="1 3"/></InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>"#;
+
+    fn problems(xml: &str) -> Vec<String> {
+        check_description(&ModelDescription::parse(xml).expect("parses"))
+    }
+
+    #[test]
+    fn state_derivatives_belong_in_initial_unknowns() {
+        assert_eq!(problems(STATEFUL), Vec::<String>::new());
+        let without = STATEFUL.replace(r#"<InitialUnknowns><Unknown index="2" dependencies="1 3"/></InitialUnknowns>"#, "");
+        assert_eq!(problems(&without), [r#""der(x)" (initial approx/calculated) is missing from ModelStructure/InitialUnknowns"#]);
+        // A state with initial="approx" (calculated by the FMU from a guess) is required too.
+        let approx = STATEFUL.replace(r#"initial="exact"><Real start="1"/>"#, r#"initial="approx"><Real start="1"/>"#);
+        assert_eq!(problems(&approx), [r#""x" (initial approx/calculated) is missing from ModelStructure/InitialUnknowns"#]);
+        // Not a state, not an output: still refused in InitialUnknowns.
+        let extra = STATEFUL.replace(r#"<Unknown index="2" dependencies="1 3"/></InitialUnknowns>"#, r#"<Unknown index="2" dependencies="1 3"/><Unknown index="3"/></InitialUnknowns>"#);
+        assert_eq!(problems(&extra).len(), 1, "{:?}", problems(&extra));
+    }
+
+    #[test]
+    fn findings_come_in_the_same_order_every_run() {
+        let broken = STATEFUL.replace(r#"<Outputs><Unknown index="1" dependencies=""/></Outputs>"#, r#"<Outputs><Unknown index="2"/><Unknown index="3"/></Outputs>"#);
+        let first = problems(&broken);
+        assert!(first.len() >= 3, "{first:?}");
+        for _ in 0..20 {
+            assert_eq!(problems(&broken), first);
+        }
+    }
 }
