@@ -13,8 +13,9 @@
 //!   ModelStructure; an output without `dependencies` depends on every input) are refused
 //!   with the cycle spelled out, for both algorithms.
 //! - **Discard**: when an FMU discards a step and reports `fmi2Terminated`, the run stops
-//!   there cleanly and says so; a discard without termination is an error, because a
-//!   fixed-step master cannot retry a smaller step.
+//!   there cleanly and says so, its last row at the FMU's `fmi2LastSuccessfulTime`; a
+//!   discard without termination is an error, because a fixed-step master cannot retry a
+//!   smaller step.
 
 mod parameters;
 mod results;
@@ -444,6 +445,22 @@ impl Simulation {
         Ok(true)
     }
 
+    /// Where unit `u`, which ended the run inside the step from `t` to `t_next`, got to:
+    /// `fmi2GetRealStatus(fmi2LastSuccessfulTime)`, with its outputs fetched there, so the
+    /// result's last row is the FMU's last state (as fmpy and the FMU's own reference
+    /// results have it). `None` when the FMU cannot say or names a time outside the step.
+    /// The other components' outputs in that row are theirs after this step.
+    fn last_successful_time(&mut self, u: usize, t: f64, t_next: f64) -> Result<Option<f64>, Error> {
+        let slack = 1e-9 * self.step;
+        let unit = &mut self.units[u];
+        let mut last = f64::NAN;
+        if unit.instance.get_real_status(2, &mut last) != OK || !(last > t && last <= t_next + slack) {
+            return Ok(None);
+        }
+        unit.outputs.fetch(&mut unit.instance)?;
+        Ok(Some(last))
+    }
+
     /// Runs to the stop time, handing each recorded row to `record(time, values)`.
     pub fn run(&mut self, mut record: impl FnMut(f64, &[f64]) -> Result<(), Error>) -> Result<Outcome, Error> {
         let span = self.stop - self.start;
@@ -496,10 +513,16 @@ impl Simulation {
                 }
             }
             if let Some(u) = ended {
-                let name = &self.units[u].name;
-                eprintln!("[{}] ended the simulation: fmi2Discard with fmi2Terminated in the step from t = {t}", name);
-                outcome.terminated_by = Some(format!("{name} at t = {t}"));
                 outcome.end_time = t;
+                if let Some(last) = self.last_successful_time(u, t, t_next)? {
+                    self.row(&mut values);
+                    record(last, &values)?;
+                    rows += 1;
+                    outcome.end_time = last;
+                }
+                let name = &self.units[u].name;
+                eprintln!("[{name}] ended the simulation: fmi2Discard with fmi2Terminated at t = {} (in the step from t = {t})", outcome.end_time);
+                outcome.terminated_by = Some(format!("{name} at t = {}", outcome.end_time));
                 break;
             }
             outcome.steps = k + 1;
