@@ -54,13 +54,13 @@ enum Command {
         /// The .ssp, .ssd or .fmu to simulate.
         system: PathBuf,
         /// Stop time [s]; default: the system's DefaultExperiment.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         stop_time: Option<f64>,
         /// Start time [s]; default: the system's DefaultExperiment, else 0.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         start_time: Option<f64>,
         /// Communication step [s]; default: the system's master annotation, else the FMUs' smallest DefaultExperiment stepSize.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         step: Option<f64>,
         /// Co-simulation algorithm; default: the system's master annotation, else Jacobi.
         #[arg(long, value_enum)]
@@ -72,7 +72,7 @@ enum Command {
         #[arg(long)]
         output: Option<PathBuf>,
         /// Record every this many seconds (a multiple of the step); default: every step.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         output_interval: Option<f64>,
         /// Record only these columns (component.variable, comma-separated); default: every output.
         #[arg(long, value_delimiter = ',')]

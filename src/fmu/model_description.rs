@@ -476,8 +476,24 @@ impl Unknown {
 }
 
 impl ModelDescription {
+    /// Parses an FMI 2.0 model description. The version is read first: FMI 1.0 and 3.0
+    /// descriptions lack fields of 2.0 (3.0 has `instantiationToken` for `guid`), and
+    /// "missing field @guid" would not tell a user that the FMU is of another standard.
     pub fn parse(xml: &str) -> Result<ModelDescription, String> {
-        quick_xml::de::from_str(xml).map_err(|e| e.to_string())
+        #[derive(Deserialize)]
+        struct Version {
+            #[serde(rename = "@fmiVersion")]
+            fmi_version: Option<String>,
+        }
+        let version: Version = quick_xml::de::from_str(xml).map_err(|e| e.to_string())?;
+        match version.fmi_version.as_deref() {
+            Some("2.0") => quick_xml::de::from_str(xml).map_err(|e| e.to_string()),
+            Some(v) => {
+                let standard = if v.starts_with('1') { "FMI 1.0" } else if v.starts_with('3') { "FMI 3.0" } else { "this FMI version's" };
+                Err(format!("{standard} FMUs are not supported (fmiVersion=\"{v}\"): this master runs FMI 2.0 co-simulation"))
+            }
+            None => Err("the root element has no fmiVersion: not an FMI model description".into()),
+        }
     }
 
     pub fn variable(&self, name: &str) -> Option<&ScalarVariable> {
@@ -569,5 +585,16 @@ mod tests {
         assert_eq!(md.output_input_dependencies("y"), vec!["speed"]);
         let xml = XML.replace(r#"dependencies="1""#, r#"dependencies="""#);
         assert!(ModelDescription::parse(&xml).unwrap().output_input_dependencies("y").is_empty());
+    }
+
+    #[test]
+    fn other_fmi_versions_are_named_not_misparsed() {
+        let fmi3 = r#"<fmiModelDescription fmiVersion="3.0" modelName="M" instantiationToken="{t}"><ModelVariables/></fmiModelDescription>"#;
+        let e = ModelDescription::parse(fmi3).unwrap_err();
+        assert!(e.starts_with("FMI 3.0 FMUs are not supported") && e.contains("FMI 2.0 co-simulation"), "{e}");
+        let fmi1 = XML.replace(r#"fmiVersion="2.0""#, r#"fmiVersion="1.0""#);
+        assert!(ModelDescription::parse(&fmi1).unwrap_err().starts_with("FMI 1.0 FMUs are not supported"));
+        let none = XML.replace(r#"fmiVersion="2.0" "#, "");
+        assert!(ModelDescription::parse(&none).unwrap_err().contains("no fmiVersion"));
     }
 }

@@ -216,3 +216,13 @@ def test_discard_with_terminated_ends_the_run_cleanly(tmp_path, thirdparty):
     r = read_csv(out)
     assert r["time"][-1] == 0.5 and len(r["time"]) == 6
     assert np.allclose(r["Quitter.y"], r["time"], rtol=0, atol=1e-12)
+
+
+def test_negative_times_are_values_not_flags(tmp_path):
+    """`--start-time -1` is a start time, not an unknown flag -1 (clap's default)."""
+    out = tmp_path / "r.csv"
+    done = cosim("simulate", fmu_path("TrackedRobot"), "--start-time", "-1", "--stop-time", "0.5",
+                 "--step", "0.5", "--output", out, preload=False)
+    assert done.returncode == 0, done.stderr
+    rows = list(csv.reader(out.open()))
+    assert [float(r[0]) for r in rows[1:]] == [-1.0, -0.5, 0.0, 0.5]
