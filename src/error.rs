@@ -24,10 +24,15 @@ pub enum Error {
     Xml { file: PathBuf, reason: String },
     #[error("{0}")]
     Unsupported(String),
+    /// The run was stopped from outside: a timeout or a signal.
+    #[error("{0}")]
+    Stopped(String),
     #[error("system {system}: {reason}")]
     System { system: String, reason: String },
     #[error(transparent)]
     Io(#[from] std::io::Error),
-    #[error("{path}: {source}")]
-    File { path: PathBuf, source: std::io::Error },
+    /// Not a `#[source]`: the reason is part of the message, and a chain printer (anyhow's
+    /// `{:#}`) would print it twice.
+    #[error("{path}: {reason}")]
+    File { path: PathBuf, reason: std::io::Error },
 }

@@ -10,6 +10,7 @@ pub mod master;
 pub mod metrics;
 pub mod paper_system;
 pub mod ssp;
+pub mod terminal;
 
 pub use error::Error;
 

@@ -4,7 +4,8 @@
 //!
 //! Exit codes: 0 success; 1 `validate` found problems; 2 command-line usage; 3 an input
 //! (FMU, SSP, SSD, parameter, connection) is broken; 4 the simulation failed (an FMU
-//! returned an error); 5 reading or writing a file failed.
+//! returned an error); 5 reading or writing a file failed; 6 the run was stopped (`--timeout`,
+//! SIGINT, SIGTERM, SIGHUP) before its end.
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -15,13 +16,20 @@ use clap::{Parser, Subcommand, ValueEnum};
 use tunnel_cosim::master::{self, Algorithm};
 use tunnel_cosim::paper_system::{self, Binaries, Sample, Scenario};
 use tunnel_cosim::ssp::SystemSpec;
+use tunnel_cosim::terminal::escape_controls;
 use tunnel_cosim::{fmu, Error};
+
+/// `println!` that returns the write error instead of panicking on it, so `info | head`
+/// ends quietly when the reader goes away (see [`main`]).
+macro_rules! outln {
+    ($($arg:tt)*) => { writeln!(std::io::stdout(), $($arg)*)? };
+}
 
 #[derive(Parser)]
 #[command(
     version,
     about = "Co-simulation of the FNN-PID tunnel inspection robot through FMI 2.0",
-    after_help = "Exit codes: 0 success, 1 validate found problems, 2 usage, 3 a broken input (FMU, SSP, parameter, connection), 4 the simulation failed (an FMU error), 5 a file could not be read or written."
+    after_help = "Exit codes: 0 success, 1 validate found problems, 2 usage, 3 a broken input (FMU, SSP, parameter, connection), 4 the simulation failed (an FMU error), 5 a file could not be read or written, 6 the run was stopped (--timeout, SIGINT/SIGTERM)."
 )]
 struct Cli {
     #[command(subcommand)]
@@ -83,6 +91,12 @@ enum Command {
         /// Switch on the FMUs' debug logging and print every message.
         #[arg(long)]
         log: bool,
+        /// Stop the run (exit 6, no result) after this many seconds of wall-clock time, checked between steps.
+        #[arg(long, value_name = "SECONDS")]
+        timeout: Option<f64>,
+        /// Refuse a run of more communication steps than this (a stop time of 1e300 s is a broken input).
+        #[arg(long, default_value_t = master::MAX_STEPS)]
+        max_steps: u64,
     },
     /// Run the paper's experiments E1-E5 through the master on the shipped scenarios; writes CSVs, plots and REPORT.md.
     Experiments {
@@ -176,22 +190,22 @@ fn keypoints() -> Result<()> {
         };
         let trace = run_one(&spec)?;
         let end = trace.end();
-        println!(
+        outln!(
             "\n{} through the master, complex scene, continuous interference, {}: {} after {:.1} s",
             scenario.display(),
             if fnn_enabled { "FNN-PID" } else { "fixed PID" },
             if trace.finished() { "finished" } else { "NOT finished" },
             trace.time[end]
         );
-        println!("{:>3} {:>16} {:>22} {:>10}", "#", "key position [m]", "closest approach [m]", "miss [cm]");
+        outln!("{:>3} {:>16} {:>22} {:>10}", "#", "key position [m]", "closest approach [m]", "miss [cm]");
         let (x, y) = (trace.column("robot.x"), trace.column("robot.y"));
         for (k, &key) in keys.iter().enumerate() {
             let d = tunnel_cosim::metrics::key_position_deviation(&trace.time, x, y, key).context("no samples")?;
-            println!("{:>3} {:>16} {:>22} {:>10.3}", k + 1, format!("({:.1}, {:.1})", key.0, key.1), format!("({:.4}, {:.4})", d.closest.0, d.closest.1), 100.0 * d.distance);
+            outln!("{:>3} {:>16} {:>22} {:>10.3}", k + 1, format!("({:.1}, {:.1})", key.0, key.1), format!("({:.4}, {:.4})", d.closest.0, d.closest.1), 100.0 * d.distance);
         }
         let ct = trace.column("controller.cross_track_error");
         let (max_ct, rms_ct) = tunnel_cosim::metrics::peak_and_rms(trace.driving_after(0.0).iter().map(|&k| ct[k]));
-        println!("while driving (v > 0.2 m/s): cross-track error RMS {:.2} cm, max {:.2} cm", 100.0 * rms_ct, 100.0 * max_ct);
+        outln!("while driving (v > 0.2 m/s): cross-track error RMS {:.2} cm, max {:.2} cm", 100.0 * rms_ct, 100.0 * max_ct);
     }
     Ok(())
 }
@@ -200,6 +214,7 @@ fn exit_code(e: &anyhow::Error) -> u8 {
     match e.downcast_ref::<Error>() {
         Some(Error::Call { .. } | Error::Instantiate { .. }) => 4,
         Some(Error::Io(_) | Error::File { .. }) => 5,
+        Some(Error::Stopped(_)) => 6,
         Some(_) => 3,
         None if e.downcast_ref::<std::io::Error>().is_some() => 5,
         None => 3,
@@ -207,18 +222,33 @@ fn exit_code(e: &anyhow::Error) -> u8 {
 }
 
 fn main() -> ExitCode {
-    match run(Cli::parse()) {
+    let code = match run(Cli::parse()) {
         Ok(code) => code,
+        // The reader of our output went away (`info big.fmu | head`): nothing to say.
+        Err(e) if e.downcast_ref::<std::io::Error>().is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", escape_controls(&format!("{e:#}"), true));
             ExitCode::from(exit_code(&e))
         }
-    }
+    };
+    tunnel_cosim::fmi2::instance::remove_folders_of_fatal_fmus();
+    code
 }
 
 fn run(cli: Cli) -> Result<ExitCode> {
     match cli.command.unwrap_or(Command::Keypoints) {
-        Command::Simulate { system, stop_time, start_time, step, algorithm, params, output, output_interval, columns, fmpy_compatible, log } => {
+        Command::Simulate { system, stop_time, start_time, step, algorithm, params, output, output_interval, columns, fmpy_compatible, log, timeout, max_steps } => {
+            let timeout = match timeout {
+                None => None,
+                Some(s) => Some(std::time::Duration::try_from_secs_f64(s).map_err(|_| anyhow::anyhow!("--timeout {s}: expected a number of seconds >= 0"))?),
+            };
+            // SIGINT, SIGTERM and SIGHUP stop the run at the next step, so the partial
+            // result and the unpacked FMUs are removed as after any failed run.
+            let cancel = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+            let flag = cancel.clone();
+            if let Err(e) = ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::SeqCst)) {
+                eprintln!("warning: no signal handler ({e}): an interrupted run leaves its temporary files behind");
+            }
             let mut spec = SystemSpec::load(&system)?;
             for p in &params {
                 spec.override_parameter(p)?;
@@ -235,6 +265,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 columns,
                 zero_initial_connectors: fmpy_compatible,
                 logging_on: log,
+                max_steps: Some(max_steps),
+                timeout,
+                cancel: Some(cancel),
             };
             // The system's name comes from its file: keep only a plain file name of it.
             let stem: String = spec.name.chars().map(|c| if c.is_alphanumeric() || "-_.".contains(c) { c } else { '_' }).collect();
@@ -269,18 +302,18 @@ fn run(cli: Cli) -> Result<ExitCode> {
         }
         Command::Info { fmu } => {
             let fmu = fmu::Fmu::open(&fmu)?;
-            print!("{}", fmu::describe(&fmu));
+            write!(std::io::stdout(), "{}", escape_controls(&fmu::describe(&fmu), true))?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Validate { fmu: path } => {
             let is_system = matches!(path.extension().and_then(|e| e.to_str()), Some("ssp" | "ssd"));
             let problems = if is_system { master::check_system(&SystemSpec::load(&path)?) } else { fmu::validate(&fmu::Fmu::open(&path)?) };
             if problems.is_empty() {
-                println!("{}: no problems found", path.display());
+                outln!("{}: no problems found", path.display());
                 Ok(ExitCode::SUCCESS)
             } else {
                 for p in &problems {
-                    println!("{}: {p}", path.display());
+                    outln!("{}: {p}", path.display());
                 }
                 Ok(ExitCode::from(1))
             }

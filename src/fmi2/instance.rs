@@ -62,7 +62,8 @@ unsafe extern "C" fn sink(env: *mut c_void, instance: *const c_char, status: c_i
 }
 
 fn log_line(r: &LogRecord) {
-    eprintln!("[{}] {} {}: {}", r.instance, binding::status_name(r.status), r.category, r.message);
+    use crate::terminal::escape_controls as esc;
+    eprintln!("[{}] {} {}: {}", esc(&r.instance, false), binding::status_name(r.status), esc(&r.category, false), esc(&r.message, false));
 }
 
 /// Options for [`Instance::instantiate`].
@@ -75,6 +76,18 @@ pub struct InstantiateOptions {
     pub echo: bool,
     /// Ask for Model Exchange instead of co-simulation (only to probe an FMU's refusal).
     pub model_exchange: bool,
+}
+
+/// What fatal instances kept alive (their unpacked FMU folders), until
+/// [`remove_folders_of_fatal_fmus`].
+static KEPT_AFTER_FATAL: Mutex<Vec<Arc<dyn std::any::Any + Send + Sync>>> = Mutex::new(Vec::new());
+
+/// Removes the unpacked folders of FMUs that returned fmi2Fatal. Their libraries stay
+/// loaded (the FMU may have threads or handlers that still run its code), so this is for
+/// the end of the process: the CLI calls it before it exits.
+pub fn remove_folders_of_fatal_fmus() {
+    let kept = KEPT_AFTER_FATAL.lock().map(|mut k| std::mem::take(&mut *k)).unwrap_or_default();
+    drop(kept);
 }
 
 /// Boolean arrays up to this length are converted without a heap allocation.
@@ -90,6 +103,9 @@ pub struct Instance {
     /// Set once a call returned fmi2Fatal: FMI 2.0 §2.1.3 then forbids every further
     /// call, fmi2FreeInstance included, so the instance is leaked rather than freed.
     fatal: bool,
+    /// The last call was not made: this instance or another of its FMU had returned
+    /// fmi2Fatal before.
+    refused: bool,
     /// `Log::total` when the current call began.
     mark: usize,
     pub name: String,
@@ -127,7 +143,25 @@ impl Instance {
             let messages = env.records.lock().map(|r| r.records.iter().map(|r| r.message.clone()).collect()).unwrap_or_default();
             return Err(Error::Instantiate { instance: name.to_owned(), messages });
         }
-        Ok(Instance { binary, component, env, _callbacks: callbacks, _keep_alive: None, fatal: false, mark: 0, name: name.to_owned() })
+        Ok(Instance { binary, component, env, _callbacks: callbacks, _keep_alive: None, fatal: false, refused: false, mark: 0, name: name.to_owned() })
+    }
+
+    /// Makes one call into the FMU, unless this instance or any other instance of its
+    /// binary returned fmi2Fatal before (FMI 2.0 §2.1.3: then no function of the FMU may
+    /// be called again): such a call is not made and answers fmi2Fatal. A fatal status is
+    /// recorded here, whichever function returned it and whether or not its caller
+    /// checks it, so nothing reaches the FMU after it.
+    fn guarded(&mut self, call: impl FnOnce(&Functions, Component) -> Status) -> Status {
+        self.refused = self.fatal || self.binary.fatal.load(std::sync::atomic::Ordering::SeqCst);
+        if self.refused {
+            return binding::FATAL;
+        }
+        let status = call(&self.binary.functions, self.component);
+        if status == binding::FATAL {
+            self.fatal = true;
+            self.binary.fatal.store(true, std::sync::atomic::Ordering::SeqCst);
+        }
+        status
     }
 
     /// Keeps `guard` alive until the instance is freed.
@@ -139,12 +173,13 @@ impl Instance {
         &self.binary.functions
     }
 
-    /// The raw component, for tests that probe the C interface directly.
-    /// Whether a call returned fmi2Fatal (no further calls are allowed).
+    /// Whether a call of this instance, or of another instance of its FMU, returned
+    /// fmi2Fatal (no further calls are allowed).
     pub fn is_fatal(&self) -> bool {
-        self.fatal
+        self.fatal || self.binary.fatal.load(std::sync::atomic::Ordering::SeqCst)
     }
 
+    /// The raw component, for tests that probe the C interface directly.
     pub fn component(&self) -> Component {
         self.component
     }
@@ -185,7 +220,9 @@ impl Instance {
         }
         let since = self.messages_since_mark();
         let mut messages: Vec<String> = since[since.len().saturating_sub(5)..].to_vec();
-        if messages.is_empty() {
+        if self.refused {
+            messages = vec![format!("{call} was not called: an instance of this FMU returned fmi2Fatal before, and FMI 2.0 allows no further call")];
+        } else if messages.is_empty() {
             messages.push("the FMU logged no reason (some FMUs only log with loggingOn: rerun with --log)".into());
         }
         Err(Error::Call { instance: self.name.clone(), call, status: binding::status_name(status), messages })
@@ -204,49 +241,49 @@ impl Instance {
 
     /// `fmi2SetupExperiment` with `toleranceDefined` when a tolerance is given.
     pub fn setup_experiment_with_tolerance(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> Status {
-        unsafe {
-            (self.functions().setup_experiment)(self.component, tolerance.is_some() as c_int, tolerance.unwrap_or(0.0), start, stop.is_some() as c_int, stop.unwrap_or(0.0))
-        }
+        self.guarded(|f, c| unsafe {
+            (f.setup_experiment)(c, tolerance.is_some() as c_int, tolerance.unwrap_or(0.0), start, stop.is_some() as c_int, stop.unwrap_or(0.0))
+        })
     }
 
     pub fn enter_initialization_mode(&mut self) -> Status {
-        unsafe { (self.functions().enter_initialization_mode)(self.component) }
+        self.guarded(|f, c| unsafe { (f.enter_initialization_mode)(c) })
     }
 
     pub fn exit_initialization_mode(&mut self) -> Status {
-        unsafe { (self.functions().exit_initialization_mode)(self.component) }
+        self.guarded(|f, c| unsafe { (f.exit_initialization_mode)(c) })
     }
 
     pub fn do_step(&mut self, t: f64, h: f64) -> Status {
-        unsafe { (self.functions().do_step)(self.component, t, h, 1) }
+        self.guarded(|f, c| unsafe { (f.do_step)(c, t, h, 1) })
     }
 
     pub fn terminate(&mut self) -> Status {
-        unsafe { (self.functions().terminate)(self.component) }
+        self.guarded(|f, c| unsafe { (f.terminate)(c) })
     }
 
     pub fn reset(&mut self) -> Status {
-        unsafe { (self.functions().reset)(self.component) }
+        self.guarded(|f, c| unsafe { (f.reset)(c) })
     }
 
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Status {
         assert_eq!(vrs.len(), out.len());
-        unsafe { (self.functions().get_real)(self.component, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) }
+        self.guarded(|f, c| unsafe { (f.get_real)(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) })
     }
 
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
         assert_eq!(vrs.len(), values.len());
-        unsafe { (self.functions().set_real)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
+        self.guarded(|f, c| unsafe { (f.set_real)(c, vrs.as_ptr(), vrs.len(), values.as_ptr()) })
     }
 
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
         assert_eq!(vrs.len(), out.len());
-        unsafe { (self.functions().get_integer)(self.component, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) }
+        self.guarded(|f, c| unsafe { (f.get_integer)(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) })
     }
 
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Status {
         assert_eq!(vrs.len(), values.len());
-        unsafe { (self.functions().set_integer)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
+        self.guarded(|f, c| unsafe { (f.set_integer)(c, vrs.as_ptr(), vrs.len(), values.as_ptr()) })
     }
 
     /// FMI Booleans are C ints; up to [`SMALL`] of them convert on the stack, so the
@@ -261,7 +298,7 @@ impl Instance {
             large.resize(vrs.len(), 0);
             &mut large
         };
-        let s = unsafe { (self.functions().get_boolean)(self.component, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr()) };
+        let s = self.guarded(|f, c| unsafe { (f.get_boolean)(c, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr()) });
         for (o, r) in out.iter_mut().zip(raw.iter()) {
             *o = *r != 0;
         }
@@ -281,12 +318,12 @@ impl Instance {
             large = values.iter().map(|&b| b as c_int).collect();
             &large
         };
-        unsafe { (self.functions().set_boolean)(self.component, vrs.as_ptr(), vrs.len(), raw.as_ptr()) }
+        self.guarded(|f, c| unsafe { (f.set_boolean)(c, vrs.as_ptr(), vrs.len(), raw.as_ptr()) })
     }
 
     pub fn get_string(&mut self, vrs: &[u32]) -> (Status, Vec<String>) {
         let mut raw = vec![std::ptr::null::<c_char>(); vrs.len()];
-        let s = unsafe { (self.functions().get_string)(self.component, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr()) };
+        let s = self.guarded(|f, c| unsafe { (f.get_string)(c, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr()) });
         let strings = raw.iter().map(|&p| unsafe { lossy(p) }).collect();
         (s, strings)
     }
@@ -294,11 +331,11 @@ impl Instance {
     pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Status {
         let owned: Vec<CString> = values.iter().map(|v| CString::new(v.replace('\0', "")).unwrap_or_default()).collect();
         let ptrs: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
-        unsafe { (self.functions().set_string)(self.component, vrs.as_ptr(), vrs.len(), ptrs.as_ptr()) }
+        self.guarded(|f, c| unsafe { (f.set_string)(c, vrs.as_ptr(), vrs.len(), ptrs.as_ptr()) })
     }
 
     pub fn get_fmu_state(&mut self, state: &mut FmuState) -> Status {
-        unsafe { (self.functions().get_fmu_state)(self.component, state) }
+        self.guarded(|f, c| unsafe { (f.get_fmu_state)(c, state) })
     }
 
     /// # Safety
@@ -306,11 +343,11 @@ impl Instance {
     /// [`Instance::deserialize_fmu_state`] of an instance of this FMU and not be freed: the
     /// FMU dereferences it.
     pub unsafe fn set_fmu_state(&mut self, state: FmuState) -> Status {
-        unsafe { (self.functions().set_fmu_state)(self.component, state) }
+        self.guarded(|f, c| unsafe { (f.set_fmu_state)(c, state) })
     }
 
     pub fn free_fmu_state(&mut self, state: &mut FmuState) -> Status {
-        unsafe { (self.functions().free_fmu_state)(self.component, state) }
+        self.guarded(|f, c| unsafe { (f.free_fmu_state)(c, state) })
     }
 
     /// Serializes `state` into bytes (size query, then the copy).
@@ -319,32 +356,32 @@ impl Instance {
     /// As for [`Instance::set_fmu_state`]: `state` is a live state of this FMU.
     pub unsafe fn serialize_fmu_state(&mut self, state: FmuState) -> (Status, Vec<u8>) {
         let mut size = 0usize;
-        let s = unsafe { (self.functions().serialized_fmu_state_size)(self.component, state, &mut size) };
+        let s = self.guarded(|f, c| unsafe { (f.serialized_fmu_state_size)(c, state, &mut size) });
         if s != binding::OK {
             return (s, Vec::new());
         }
         let mut bytes = vec![0u8; size];
-        let s = unsafe { (self.functions().serialize_fmu_state)(self.component, state, bytes.as_mut_ptr() as *mut c_char, size) };
+        let s = self.guarded(|f, c| unsafe { (f.serialize_fmu_state)(c, state, bytes.as_mut_ptr() as *mut c_char, size) });
         (s, bytes)
     }
 
     pub fn deserialize_fmu_state(&mut self, bytes: &[u8], state: &mut FmuState) -> Status {
-        unsafe { (self.functions().deserialize_fmu_state)(self.component, bytes.as_ptr() as *const c_char, bytes.len(), state) }
+        self.guarded(|f, c| unsafe { (f.deserialize_fmu_state)(c, bytes.as_ptr() as *const c_char, bytes.len(), state) })
     }
 
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Status {
         let owned: Vec<CString> = categories.iter().map(|c| CString::new(*c).unwrap_or_default()).collect();
         let ptrs: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
-        unsafe { (self.functions().set_debug_logging)(self.component, on as c_int, ptrs.len(), ptrs.as_ptr()) }
+        self.guarded(|f, c| unsafe { (f.set_debug_logging)(c, on as c_int, ptrs.len(), ptrs.as_ptr()) })
     }
 
     pub fn get_real_status(&mut self, kind: c_int, value: &mut f64) -> Status {
-        unsafe { (self.functions().get_real_status)(self.component, kind, value) }
+        self.guarded(|f, c| unsafe { (f.get_real_status)(c, kind, value) })
     }
 
     pub fn get_boolean_status(&mut self, kind: c_int, value: &mut bool) -> Status {
         let mut raw: c_int = 0;
-        let s = unsafe { (self.functions().get_boolean_status)(self.component, kind, &mut raw) };
+        let s = self.guarded(|f, c| unsafe { (f.get_boolean_status)(c, kind, &mut raw) });
         *value = raw != 0;
         s
     }
@@ -362,7 +399,13 @@ impl Drop for Instance {
                 &mut self._callbacks,
                 Box::new(CallbackFunctions { logger: None, allocate_memory: None, free_memory: None, step_finished: None, component_environment: std::ptr::null_mut() }),
             ));
-            std::mem::forget(self._keep_alive.take());
+            // The unpacked folder is removed when the process ends
+            // ([`remove_folders_of_fatal_fmus`]), not under an FMU that may still use it.
+            if let Some(folder) = self._keep_alive.take() {
+                if let Ok(mut kept) = KEPT_AFTER_FATAL.lock() {
+                    kept.push(folder);
+                }
+            }
             return;
         }
         unsafe { (self.binary.functions.free_instance)(self.component) }

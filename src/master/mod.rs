@@ -27,7 +27,7 @@ use std::sync::Arc;
 
 pub use results::CsvResults;
 
-use crate::fmi2::binding::{DISCARD, OK, WARNING};
+use crate::fmi2::binding::{DISCARD, FATAL, OK, WARNING};
 use crate::fmi2::Instance;
 use crate::fmu::{Causality, Fmu, FmuCache, VariableType};
 use crate::ssp::SystemSpec;
@@ -67,7 +67,19 @@ pub struct Options {
     pub zero_initial_connectors: bool,
     /// `loggingOn` for every instance; FMU debug messages are then printed.
     pub logging_on: bool,
+    /// Largest number of communication steps a run may take; `None` is [`MAX_STEPS`].
+    /// A DefaultExperiment stopping at 1e300 s is a broken input, not a week of work.
+    pub max_steps: Option<u64>,
+    /// Wall-clock limit of the run, checked between steps (a call that hangs inside an
+    /// FMU is only cut by running it isolated).
+    pub timeout: Option<std::time::Duration>,
+    /// Set from elsewhere (a signal handler) to stop the run at the next step.
+    pub cancel: Option<Arc<std::sync::atomic::AtomicBool>>,
 }
+
+/// Default of [`Options::max_steps`]: 900 s at 10 µs, well past any run of the paper's
+/// system (900 s at 1 ms is 900,000 steps).
+pub const MAX_STEPS: u64 = 100_000_000;
 
 /// How a run ended.
 #[derive(Clone, Debug, PartialEq)]
@@ -106,6 +118,8 @@ pub struct Simulation {
     columns: Vec<(usize, (Bank, usize))>,
     column_names: Vec<String>,
     zero_first_step: bool,
+    timeout: Option<std::time::Duration>,
+    cancel: Option<Arc<std::sync::atomic::AtomicBool>>,
     /// The unpacked system archive: an FMU given as a folder inside it must outlive the
     /// spec the simulation was built from.
     _system_files: Option<Arc<tempfile::TempDir>>,
@@ -246,6 +260,10 @@ impl Simulation {
             return Err(system_error(spec, "zero initial connectors mimic fmpy's simulate_ssp, which is Jacobi; use the jacobi algorithm"));
         }
         let ratio = (stop - start) / step;
+        let max_steps = options.max_steps.unwrap_or(MAX_STEPS);
+        if !(ratio.ceil() <= max_steps as f64) {
+            return Err(system_error(spec, format!("the run from {start:?} to {stop:?} s takes {:.3e} steps of {step} s, more than the limit of {max_steps} (raise it with --max-steps)", ratio.ceil())));
+        }
         if (ratio - ratio.round()).abs() > 1e-9 * ratio.max(1.0) {
             if let Some(f) = fmus.iter().find(|f| !f.description.co_simulation.as_ref().is_some_and(|cs| cs.can_handle_variable_communication_step_size)) {
                 return Err(system_error(
@@ -363,6 +381,8 @@ impl Simulation {
             columns,
             column_names,
             zero_first_step: options.zero_initial_connectors,
+            timeout: options.timeout,
+            cancel: options.cancel.clone(),
             _system_files: spec.files(),
         };
         // Initial outputs, propagated along the Gauss-Seidel order.
@@ -423,9 +443,13 @@ impl Simulation {
         let status = unit.instance.do_step(t, h);
         if status == DISCARD {
             let mut terminated = false;
+            unit.instance.mark_log();
             let asked = unit.instance.get_boolean_status(3, &mut terminated);
             if asked == OK && terminated {
                 return Ok(false);
+            }
+            if asked == FATAL {
+                return Err(unit.instance.check("fmi2GetBooleanStatus", asked).expect_err("Fatal is an error"));
             }
             let mut e = unit.instance.check("fmi2DoStep", status).expect_err("Discard is an error");
             if let Error::Call { messages, .. } = &mut e {
@@ -449,7 +473,9 @@ impl Simulation {
     /// `fmi2GetRealStatus(fmi2LastSuccessfulTime)`, with its outputs fetched there, so the
     /// result's last row is the FMU's last state (as fmpy and the FMU's own reference
     /// results have it). `None` when the FMU cannot say or names a time outside the step.
-    /// The other components' outputs in that row are theirs after this step.
+    /// The other components' outputs in that row are those the master holds then: with
+    /// Jacobi every component stepped, so theirs at the end of the step; with Gauss-Seidel
+    /// the components after `u` in the order were not stepped and still show the start.
     fn last_successful_time(&mut self, u: usize, t: f64, t_next: f64) -> Result<Option<f64>, Error> {
         let slack = 1e-9 * self.step;
         let unit = &mut self.units[u];
@@ -471,8 +497,17 @@ impl Simulation {
         record(self.start, &values)?;
         let mut rows = 1;
         let mut outcome = Outcome { steps: 0, rows: 0, end_time: self.start, terminated_by: None };
+        let started = std::time::Instant::now();
         for k in 0..steps {
             let t = self.start + k as f64 * self.step;
+            if self.cancel.as_ref().is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed)) {
+                return Err(Error::Stopped(format!("{}: interrupted at t = {t} s; no result written", self.name)));
+            }
+            if let Some(limit) = self.timeout {
+                if k % 16 == 0 && started.elapsed() > limit {
+                    return Err(Error::Stopped(format!("{}: stopped by --timeout {} s at t = {t} s of {} s; no result written", self.name, limit.as_secs_f64(), self.stop)));
+                }
+            }
             let t_next = if k + 1 == steps { self.stop } else { self.start + (k + 1) as f64 * self.step };
             let h = if k + 1 == steps && (t_next - t - self.step).abs() > 1e-9 * self.step { t_next - t } else { self.step };
             // With zero initial connectors the first Jacobi step sees the zeros the input
@@ -521,6 +556,7 @@ impl Simulation {
                     outcome.end_time = last;
                 }
                 let name = &self.units[u].name;
+                let name = crate::terminal::escape_controls(name, false);
                 eprintln!("[{name}] ended the simulation: fmi2Discard with fmi2Terminated at t = {} (in the step from t = {t})", outcome.end_time);
                 outcome.terminated_by = Some(format!("{name} at t = {}", outcome.end_time));
                 break;
@@ -535,13 +571,20 @@ impl Simulation {
         }
         outcome.rows = rows;
         // The run is complete: a component that fails to terminate is reported, and the
-        // others still terminate.
+        // others still terminate. A Fatal is not a failed clean-up but an FMU in an
+        // undefined state: it fails the run (and no further call reaches that FMU).
+        let mut fatal = None;
         for unit in &mut self.units {
-            if let Err(e) = unit.instance.call("fmi2Terminate", |i| i.terminate()) {
-                eprintln!("warning: {e}");
+            match unit.instance.call("fmi2Terminate", |i| i.terminate()) {
+                Err(e) if unit.instance.is_fatal() => fatal = fatal.or(Some(e)),
+                Err(e) => eprintln!("warning: {}", crate::terminal::escape_controls(&e.to_string(), false)),
+                Ok(_) => {}
             }
         }
-        Ok(outcome)
+        match fatal {
+            Some(e) => Err(e),
+            None => Ok(outcome),
+        }
     }
 }
 
@@ -570,6 +613,8 @@ pub fn check_system(spec: &SystemSpec) -> Vec<String> {
 
 /// Simulates `spec` into the CSV file `output` (complete or not at all).
 pub fn simulate_to_csv(spec: &SystemSpec, options: &Options, output: &Path) -> Result<Outcome, Error> {
+    let inputs: Vec<&Path> = std::iter::once(spec.file.as_path()).chain(spec.components.iter().map(|c| c.source.as_path())).collect();
+    results::check_output(output, &inputs)?;
     let mut sim = Simulation::new(spec, options)?;
     let mut csv = CsvResults::create(output, sim.column_names())?;
     let outcome = sim.run(|t, values| csv.row(t, values))?;
