@@ -1,0 +1,250 @@
+"""Our master against fmpy on FMUs written in C, in the style of the Modelica Reference
+FMUs (tests/c-fmus, built here with `cc`, see c_fmus.py): VanDerPol (continuous states
+with declared derivatives), BouncingBall (events; ends itself by fmi2Discard +
+fmi2Terminated between communication points) and Feedthrough (every type).
+
+Each FMU runs through `tunnel-cosim simulate` and through `fmpy.simulate_fmu` with the
+same start, stop, step and start values, and every column is compared bit for bit.
+That is possible because both masters compute their communication points as
+`start + k·h` (fmpy's simulateCS: `start_time + n_steps * output_interval`) and
+record after each step, and because the C FMUs step on their own fixed solver grid, so
+the last bits of the step size a master passes cannot change their results. Where the
+two masters differ by design it is aligned and said at the comparison: fmpy's
+`simulate_ssp` accumulates `t += h`, starts every connection at 0 and stamps each row
+with the time before its step. Beside the cross-check, each model is also held against
+an independent computation (a Python RK4, the closed-form bounce times, the inputs
+themselves), so an error both masters share would still show."""
+import csv
+import math
+import subprocess
+import zipfile
+
+import numpy as np
+import pytest
+from fmpy import simulate_fmu
+from fmpy.ssp.simulation import simulate_ssp
+from fmpy.validation import validate_fmu
+
+import c_fmus
+from conftest import cosim_binary
+from fmpy_ssp import ssp_parameter_set
+
+H = 0.01
+
+# FMI 2.0 §2.1 and §4.2: the common and the co-simulation functions, 25 + 9.
+FMI2_CS_FUNCTIONS = {
+    "fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2SetDebugLogging", "fmi2Instantiate", "fmi2FreeInstance",
+    "fmi2SetupExperiment", "fmi2EnterInitializationMode", "fmi2ExitInitializationMode", "fmi2Terminate",
+    "fmi2Reset", "fmi2GetReal", "fmi2GetInteger", "fmi2GetBoolean", "fmi2GetString", "fmi2SetReal",
+    "fmi2SetInteger", "fmi2SetBoolean", "fmi2SetString", "fmi2GetFMUstate", "fmi2SetFMUstate",
+    "fmi2FreeFMUstate", "fmi2SerializedFMUstateSize", "fmi2SerializeFMUstate", "fmi2DeSerializeFMUstate",
+    "fmi2GetDirectionalDerivative",
+    "fmi2SetRealInputDerivatives", "fmi2GetRealOutputDerivatives", "fmi2DoStep", "fmi2CancelStep",
+    "fmi2GetStatus", "fmi2GetRealStatus", "fmi2GetIntegerStatus", "fmi2GetBooleanStatus", "fmi2GetStringStatus",
+}
+
+
+@pytest.fixture(scope="session")
+def fmus(tmp_path_factory):
+    out = tmp_path_factory.mktemp("c-fmus")
+    return {model: c_fmus.build(model, out) for model in c_fmus.MODELS}
+
+
+def cosim(*args):
+    return subprocess.run([str(cosim_binary()), *map(str, args)], capture_output=True, text=True)
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    header, values = rows[0], np.array([[float(v) for v in r] for r in rows[1:]])
+    return {name: values[:, j] for j, name in enumerate(header)}
+
+
+def as_param(value):
+    """A value as `--param` reads it: Booleans as true/false, Reals in Python's shortest
+    round-trip form (which Rust parses back to the same f64)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return repr(value) if isinstance(value, float) else str(value)
+
+
+def ours(fmu, tmp_path, stop, columns, start_values=None):
+    """Our master on one FMU (a system of one, its component named after the file)."""
+    out = tmp_path / f"{fmu.stem}.csv"
+    args = ["simulate", fmu, "--stop-time", stop, "--step", H, "--output", out,
+            "--columns", ",".join(f"{fmu.stem}.{c}" for c in columns)]
+    for name, value in (start_values or {}).items():
+        args += ["--param", f"{fmu.stem}.{name}={as_param(value)}"]
+    done = cosim(*args)
+    assert done.returncode == 0, done.stderr
+    r = read_csv(out)
+    return {name.removeprefix(f"{fmu.stem}."): r[name] for name in r}, done
+
+
+def fmpy_run(fmu, stop, columns, start_values=None):
+    # For co-simulation, fmpy's communication step is the output interval.
+    return simulate_fmu(str(fmu), start_time=0.0, stop_time=stop, output_interval=H, output=columns,
+                        start_values=start_values or {})
+
+
+def assert_identical(mine, theirs, columns):
+    """Every row and column of our CSV equals fmpy's result bit for bit."""
+    assert len(mine["time"]) == len(theirs), (len(mine["time"]), len(theirs))
+    for name in ["time", *columns]:
+        a, b = mine[name], theirs[name].astype(float)
+        unequal = np.flatnonzero(a != b)
+        assert unequal.size == 0, (f"{name}: ours != fmpy's in {unequal.size} rows, first at t = {mine['time'][unequal[0]]}: "
+                                   f"{a[unequal[0]]!r} vs {b[unequal[0]]!r}")
+
+
+def test_the_layer_exports_exactly_the_fmi2_co_simulation_api(fmus):
+    for model, fmu in fmus.items():
+        folder, suffix = c_fmus.fmi2_platform()
+        library = fmu.parent / f"{model}.build" / f"{model}{suffix}"
+        assert c_fmus.exported_symbols(library) == FMI2_CS_FUNCTIONS, model
+        with zipfile.ZipFile(fmu) as z:
+            assert f"binaries/{folder}/{model}{suffix}" in z.namelist()
+
+
+@pytest.mark.parametrize("model", c_fmus.MODELS)
+def test_fmpy_and_our_validate_find_no_problems(fmus, model):
+    assert validate_fmu(str(fmus[model])) == []
+    done = cosim("validate", fmus[model])
+    assert done.returncode == 0 and "no problems" in done.stdout, done.stdout + done.stderr
+
+
+def test_a_derivative_missing_from_initial_unknowns_is_still_flagged(tmp_path):
+    # FMI 2.0 §2.2.8: every state derivative with initial calculated is an InitialUnknown.
+    description = (c_fmus.SOURCES / "VanDerPol" / "modelDescription.xml").read_text()
+    entry = '      <Unknown index="4" dependencies="1 3 5"/>\n    </InitialUnknowns>'
+    assert entry in description
+    broken = c_fmus.build("VanDerPol", tmp_path, description.replace(entry, "    </InitialUnknowns>"))
+    assert any("InitialUnknowns" in p and "der(x1)" in p for p in validate_fmu(str(broken)))
+    done = cosim("validate", broken)
+    assert done.returncode == 1, done.stdout + done.stderr
+    assert "der(x1)" in done.stdout and "InitialUnknowns" in done.stdout, done.stdout
+
+
+VDP_COLUMNS = ["x0", "der(x0)", "x1", "der(x1)", "mu"]
+
+
+def vdp_rk4(mu, x0, x1, stop, dt=1e-3):
+    """The same RK4 on the same 1 ms grid, written again in Python: an independent
+    reading of the model, to within rounding."""
+    def f(a, b):
+        return b, mu * ((1.0 - a * a) * b) - a
+    out = [(x0, x1)]
+    per_row = round(H / dt)
+    for _ in range(round(stop / dt)):
+        k1 = f(x0, x1)
+        k2 = f(x0 + 0.5 * dt * k1[0], x1 + 0.5 * dt * k1[1])
+        k3 = f(x0 + 0.5 * dt * k2[0], x1 + 0.5 * dt * k2[1])
+        k4 = f(x0 + dt * k3[0], x1 + dt * k3[1])
+        x0 += dt / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0])
+        x1 += dt / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1])
+        out.append((x0, x1))
+    return np.array(out[::per_row])
+
+
+@pytest.mark.parametrize("start_values", [{}, {"mu": 2.5, "x0": 0.5, "x1": -1.0}], ids=["defaults", "set"])
+def test_vanderpol_ours_equals_fmpy_bit_for_bit(fmus, tmp_path, start_values):
+    stop = 10.0
+    mine, _ = ours(fmus["VanDerPol"], tmp_path, stop, VDP_COLUMNS, start_values)
+    theirs = fmpy_run(fmus["VanDerPol"], stop, VDP_COLUMNS, start_values)
+    assert len(mine["time"]) == round(stop / H) + 1 and mine["time"][-1] == stop
+    assert_identical(mine, theirs, VDP_COLUMNS)
+    mu, x0, x1 = (start_values.get(k, d) for k, d in [("mu", 1.0), ("x0", 2.0), ("x1", 0.0)])
+    assert np.all(mine["mu"] == mu)
+    reference = vdp_rk4(mu, x0, x1, stop)
+    assert np.max(np.abs(mine["x0"] - reference[:, 0])) < 1e-12
+    assert np.max(np.abs(mine["x1"] - reference[:, 1])) < 1e-12
+    # The derivatives are the model's right-hand side at the recorded states.
+    assert np.max(np.abs(mine["der(x0)"] - mine["x1"])) == 0.0
+    assert np.max(np.abs(mine["der(x1)"] - (mu * ((1 - mine["x0"] ** 2) * mine["x1"]) - mine["x0"]))) < 1e-12
+    assert np.ptp(mine["x0"]) > 3.0, "the oscillator oscillated"
+
+
+BALL_COLUMNS = ["h", "der(h)", "v", "der(v)", "bounces", "impact_speed", "falling"]
+
+
+def impacts(h0=1.0, g=9.81, e=0.7, n=3):
+    """Closed-form impact times and speeds of a ball dropped from h0: the flight after an
+    impact at speed v lasts 2·e·v/g and ends at speed e·v."""
+    t = math.sqrt(2.0 * h0 / g)
+    v = g * t
+    times, speeds = [t], [v]
+    for _ in range(n - 1):
+        v *= e
+        t += 2.0 * v / g
+        times.append(t)
+        speeds.append(v)
+    return times, speeds
+
+
+def test_the_ball_ends_itself_between_steps_and_both_masters_record_its_last_state(fmus, tmp_path):
+    stop = 3.0
+    mine, done = ours(fmus["BouncingBall"], tmp_path, stop, BALL_COLUMNS)
+    theirs = fmpy_run(fmus["BouncingBall"], stop, BALL_COLUMNS)
+    assert "ended the simulation" in done.stderr, done.stderr
+    times, speeds = impacts()
+    t_end = theirs["time"][-1]
+    # fmpy's last row is at the FMU's fmi2LastSuccessfulTime: the third impact, which
+    # lies off the communication grid.
+    assert abs(t_end - times[-1]) < 1e-12, (t_end, times[-1])
+    assert abs(t_end / H - round(t_end / H)) > 0.01
+    n_steps = math.floor(t_end / H)
+    assert len(theirs) == n_steps + 2  # start, every complete step, the end
+    # Ours ends there too (issue 10, item 5), with the caught ball as its last row.
+    assert mine["time"][-1] == t_end, f"our last row is at t = {mine['time'][-1]!r}, the FMU ended at {t_end!r}"
+    assert_identical(mine, theirs, BALL_COLUMNS)
+    assert (mine["h"][-1], mine["v"][-1], mine["bounces"][-1]) == (0.0, 0.0, 3.0)
+    assert abs(mine["impact_speed"][-1] - speeds[-1]) < 1e-12
+    # Between events the states follow the closed-form flight, the counter the impacts.
+    t = mine["time"][:-1]
+    expected_bounces = np.searchsorted(times, t, side="right")
+    assert np.array_equal(mine["bounces"][:-1], expected_bounces)
+    start = np.concatenate([[0.0], times])[expected_bounces]
+    v0 = np.concatenate([[0.0], np.array(speeds) * 0.7])[expected_bounces]
+    tau = t - start
+    assert np.max(np.abs(mine["h"][:-1] - (v0 * tau - 0.5 * 9.81 * tau**2))) < 1e-12
+    assert np.max(np.abs(mine["v"][:-1] - (v0 - 9.81 * tau))) < 1e-12
+    assert np.array_equal(mine["falling"][:-1], (mine["v"][:-1] < 0).astype(float))
+
+
+FEEDTHROUGH_VALUES = {
+    "real_continuous_in": 0.1 + 2.0**-40,
+    "real_discrete_in": -1.5e-300,
+    "integer_in": -(2**31),
+    "boolean_in": True,
+    "string_in": "tunnel ✓ 100%",
+    "real_parameter": math.pi,
+    "integer_parameter": 2**31 - 1,
+    "boolean_parameter": False,
+    "string_parameter": "tunnel-cosim",
+}
+FEEDTHROUGH_COLUMNS = ["real_continuous_out", "real_discrete_out", "integer_out", "boolean_out", "string_in_length",
+                       "string_parameter_length", "real_parameter", "integer_parameter", "boolean_parameter"]
+
+
+@pytest.mark.parametrize("values", [FEEDTHROUGH_VALUES, {}], ids=["set", "defaults"])
+def test_feedthrough_of_every_type_ours_equals_fmpy_and_the_inputs(fmus, tmp_path, values):
+    mine, _ = ours(fmus["Feedthrough"], tmp_path, 1.0, FEEDTHROUGH_COLUMNS, values)
+    theirs = fmpy_run(fmus["Feedthrough"], 1.0, FEEDTHROUGH_COLUMNS, values)
+    assert_identical(mine, theirs, FEEDTHROUGH_COLUMNS)
+    given = {**{"real_continuous_in": 0.0, "real_discrete_in": 0.0, "integer_in": 0, "boolean_in": False,
+                "string_in": "", "real_parameter": 0.5, "integer_parameter": 7, "boolean_parameter": True,
+                "string_parameter": "parameter"}, **values}
+    expected = {
+        "real_continuous_out": given["real_continuous_in"],
+        "real_discrete_out": given["real_discrete_in"],
+        "integer_out": given["integer_in"],
+        "boolean_out": float(given["boolean_in"]),
+        "string_in_length": len(given["string_in"].encode("utf-8")),
+        "string_parameter_length": len(given["string_parameter"].encode("utf-8")),
+        "real_parameter": given["real_parameter"],
+        "integer_parameter": given["integer_parameter"],
+        "boolean_parameter": float(given["boolean_parameter"]),
+    }
+    for name, value in expected.items():
+        assert np.all(mine[name] == value), (name, mine[name][:2], value)
