@@ -473,7 +473,9 @@ FMI2_EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunication
                   "fmi2DoStep: communication point %.17g, but the last step ended at %.17g", t, s->comm_time);
         return fmi2Error;
     }
-    const double target = s->comm_time + h;
+    /* Re-anchored at the master's point: its clock is the reference, the check above
+     * only absorbs its rounding. */
+    const double target = t + h;
     s->dirty = 1;
     double t_end = target;
     if (MODEL_FIXED_STEP > 0.0) {
@@ -486,7 +488,7 @@ FMI2_EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunication
             if (model_step(s, s->data, a, b, &t_end) == STEP_TERMINATE) goto terminated;
             s->grid_steps++;
         }
-    } else if (model_step(s, s->data, s->comm_time, target, &t_end) == STEP_TERMINATE) {
+    } else if (model_step(s, s->data, t, target, &t_end) == STEP_TERMINATE) {
         goto terminated;
     }
     s->comm_time = target;

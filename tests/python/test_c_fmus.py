@@ -248,3 +248,116 @@ def test_feedthrough_of_every_type_ours_equals_fmpy_and_the_inputs(fmus, tmp_pat
     }
     for name, value in expected.items():
         assert np.all(mine[name] == value), (name, mine[name][:2], value)
+
+
+# The feedthrough coupled to VanDerPol and to the ball: one connection of each type
+# (Real continuous, Real discrete, Integer, Boolean), declared with SSP type elements.
+SYSTEM_LINKS = [
+    ("vdp", "x0", "Real", "ft", "real_continuous_in"),
+    ("ball", "impact_speed", "Real", "ft", "real_discrete_in"),
+    ("ball", "bounces", "Integer", "ft", "integer_in"),
+    ("ball", "falling", "Boolean", "ft", "boolean_in"),
+]
+FEEDS = {"ft.real_continuous_out": "vdp.x0", "ft.real_discrete_out": "ball.impact_speed",
+         "ft.integer_out": "ball.bounces", "ft.boolean_out": "ball.falling"}
+# mu away from its default; 100 bounces keep the ball going past the 2 s stop time
+# (it would come to rest at 2.56 s), so fmpy's simulate_ssp, which has no notion of a
+# component ending the run, can follow it.
+SYSTEM_PARAMETERS = [("vdp.mu", "Real", "1.5"), ("ball.max_bounces", "Integer", "100")]
+SYSTEM_STOP = 2.0
+
+
+def system_ssp(tmp_path, fmus):
+    """An .ssp holding SystemStructure.ssd and the three FMUs under resources/."""
+    sources = {"vdp": "VanDerPol", "ball": "BouncingBall", "ft": "Feedthrough"}
+    connectors = {name: [] for name in sources}
+    for a, out, kind, b, inp in SYSTEM_LINKS:
+        connectors[a].append((out, "output", kind))
+        connectors[b].append((inp, "input", kind))
+        # fmpy's simulate_ssp records the connectors only: the feedthrough's outputs too.
+        connectors[b].append((inp.replace("_in", "_out"), "output", kind))
+    elements = "".join(
+        f'<ssd:Component name="{name}" type="application/x-fmu-sharedlibrary" source="resources/{model}.fmu"><ssd:Connectors>'
+        + "".join(f'<ssd:Connector name="{c}" kind="{k}"><ssc:{t}/></ssd:Connector>' for c, k, t in connectors[name])
+        + "</ssd:Connectors></ssd:Component>"
+        for name, model in sources.items())
+    links = "".join(f'<ssd:Connection startElement="{a}" startConnector="{o}" endElement="{b}" endConnector="{i}"/>'
+                    for a, o, _, b, i in SYSTEM_LINKS)
+    params = "".join(f'<ssv:Parameter name="{n}"><ssv:{t} value="{v}"/></ssv:Parameter>' for n, t, v in SYSTEM_PARAMETERS)
+    ssd = f'''<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription version="1.0" name="cfmus"
+    xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"
+    xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
+    xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues">
+  <ssd:System name="cfmus">
+    <ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues><ssv:ParameterSet version="1.0" name="p">
+      <ssv:Parameters>{params}</ssv:Parameters></ssv:ParameterSet></ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>
+    <ssd:Elements>{elements}</ssd:Elements>
+    <ssd:Connections>{links}</ssd:Connections>
+  </ssd:System>
+  <ssd:DefaultExperiment startTime="0" stopTime="{SYSTEM_STOP}"/>
+</ssd:SystemStructureDescription>'''
+    ssp = tmp_path / "cfmus.ssp"
+    with zipfile.ZipFile(ssp, "w") as z:
+        z.writestr("SystemStructure.ssd", ssd)
+        for model in sources.values():
+            z.write(fmus[model], f"resources/{model}.fmu")
+    return ssp
+
+
+def run_system(ssp, tmp_path, *options):
+    out = tmp_path / "system.csv"
+    done = cosim("simulate", ssp, "--step", H, "--stop-time", SYSTEM_STOP, "--output", out, *options)
+    assert done.returncode == 0, done.stderr
+    return read_csv(out)
+
+
+def test_our_validate_accepts_the_system(fmus, tmp_path):
+    done = cosim("validate", system_ssp(tmp_path, fmus))
+    assert done.returncode == 0 and "no problems" in done.stdout, done.stdout + done.stderr
+
+
+def test_gauss_seidel_hands_every_type_on_in_the_same_step(fmus, tmp_path):
+    ssp = system_ssp(tmp_path, fmus)
+    r = run_system(ssp, tmp_path, "--algorithm", "gauss-seidel")
+    assert len(r["time"]) == round(SYSTEM_STOP / H) + 1
+    # Gauss-Seidel steps the sources before the feedthrough: its outputs are the
+    # sources' outputs of the same row, exactly.
+    for out, source in FEEDS.items():
+        assert np.array_equal(r[out], r[source]), out
+    # The sources inside the system are the same runs as alone in fmpy, bit for bit.
+    vdp = fmpy_run(fmus["VanDerPol"], SYSTEM_STOP, ["x0", "x1"], {"mu": 1.5})
+    ball = fmpy_run(fmus["BouncingBall"], SYSTEM_STOP, ["h", "v", "bounces", "impact_speed", "falling"], {"max_bounces": 100})
+    for name, theirs in [("vdp.x0", vdp["x0"]), ("vdp.x1", vdp["x1"]), ("ball.h", ball["h"]),
+                         ("ball.bounces", ball["bounces"]), ("ball.impact_speed", ball["impact_speed"]),
+                         ("ball.falling", ball["falling"])]:
+        assert np.array_equal(r[name], theirs.astype(float)), name
+    # Every type really moved: x0 fell from 2 past 1, the ball bounced four times.
+    assert np.ptp(r["ft.real_continuous_out"]) > 1.0 and r["ft.integer_out"][-1] == 4
+    assert set(r["ft.boolean_out"]) == {0.0, 1.0} and len(set(r["ft.real_discrete_out"])) == 5
+
+
+def test_the_system_in_jacobi_matches_fmpy_simulate_ssp(fmus, tmp_path):
+    ssp = system_ssp(tmp_path, fmus)
+    # Our Jacobi hands each value on one step later; the initial outputs reach the inputs
+    # before the first step (row 0).
+    r = run_system(ssp, tmp_path, "--algorithm", "jacobi")
+    for out, source in FEEDS.items():
+        assert r[out][0] == r[source][0] and np.array_equal(r[out][1:], r[source][:-1]), out
+    # fmpy's simulate_ssp starts every connection at 0 (our --fmpy-compatible), ignores
+    # the .ssd's own bindings (given as parameter_set), accumulates t += h and stamps
+    # each row with the time before its step, and records only the connectors.
+    reference = simulate_ssp(str(ssp), stop_time=SYSTEM_STOP, step_size=H, parameter_set=ssp_parameter_set(ssp))
+    mine = run_system(ssp, tmp_path, "--algorithm", "jacobi", "--fmpy-compatible")
+    n = len(reference)
+    assert n == round(SYSTEM_STOP / H) and len(mine["time"]) == n + 1
+    assert np.allclose(reference["time"] + H, mine["time"][1:], rtol=0, atol=1e-12)
+    compared = [name for name in reference.dtype.names if name != "time"]
+    assert sorted(compared) == sorted({*FEEDS, *FEEDS.values(), "ft.real_continuous_in", "ft.real_discrete_in",
+                                       "ft.integer_in", "ft.boolean_in"}), compared
+    for name in compared:
+        if name in mine:
+            theirs = reference[name].astype(float)
+            unequal = np.flatnonzero(theirs != mine[name][1:])
+            assert unequal.size == 0, f"{name}: first difference at row {unequal[0]}: {theirs[unequal[0]]!r} vs {mine[name][1 + unequal[0]]!r}"
+    assert all(name in mine for name in [*FEEDS, *FEEDS.values()])
