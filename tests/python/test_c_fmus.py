@@ -16,17 +16,21 @@ an independent computation (a Python RK4, the closed-form bounce times, the inpu
 themselves), so an error both masters share would still show."""
 import csv
 import math
+import shutil
 import subprocess
 import zipfile
 
 import numpy as np
 import pytest
-from fmpy import simulate_fmu
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import (FMU2Slave, defaultCallbacks, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2Discard,
+                       fmi2Error, fmi2LastSuccessfulTime, fmi2Terminated)
 from fmpy.ssp.simulation import simulate_ssp
 from fmpy.validation import validate_fmu
 
 import c_fmus
-from conftest import cosim_binary
+from conftest import _slave, cosim_binary
 from fmpy_ssp import ssp_parameter_set
 
 H = 0.01
@@ -105,6 +109,68 @@ def test_the_layer_exports_exactly_the_fmi2_co_simulation_api(fmus):
         assert c_fmus.exported_symbols(library) == FMI2_CS_FUNCTIONS, model
         with zipfile.ZipFile(fmu) as z:
             assert f"binaries/{folder}/{model}{suffix}" in z.namelist()
+
+
+def test_the_layer_refuses_what_fmi2_forbids_and_says_why(fmus):
+    """The shared C layer's own answers, driven through fmpy's FMU2Slave with a logger
+    that keeps the messages: a master under test relies on them."""
+    messages = []
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(lambda env, name, status, category, text: messages.append(text.decode()))
+    callbacks.allocateMemory = defaultCallbacks.allocateMemory
+    callbacks.freeMemory = defaultCallbacks.freeMemory
+    # No fmpy.logging.addLoggerProxy: it keeps one process-wide target, which would call
+    # this logger after the test. The layer's messages here carry no '%', so the format
+    # string is the text.
+
+    def refused(call, text, status=fmi2Error):
+        with pytest.raises(FMICallException) as e:
+            call()
+        assert e.value.status == status and messages and text in messages[-1], (e.value.status, messages[-1:])
+
+    slave, vrs, unzipdir = _slave(str(fmus["BouncingBall"]), "ball")
+    try:
+        slave.instantiate(callbacks=callbacks)
+        refused(lambda: slave.getReal([vrs["h"]]), "fmi2GetReal is not allowed in instantiated")
+        slave.setReal([vrs["e"]], [0.5])
+        slave.setupExperiment(startTime=0.0)
+        slave.enterInitializationMode()
+        slave.exitInitializationMode()
+        refused(lambda: slave.setReal([vrs["e"]], [0.6]), "e (value reference 6) cannot be set in step mode")
+        refused(lambda: slave.setReal([vrs["bounces"]], [1.0]), "no Real variable has value reference 8")
+        refused(lambda: slave.getReal([99]), "no Real variable has value reference 99")
+        refused(lambda: slave.fmi2GetReal(slave.component, None, 1, None), "fmi2GetReal: vr is NULL with nvr = 1")
+        refused(lambda: slave.getFMUstate(), "fmi2GetFMUstate is not supported")
+        refused(lambda: slave.doStep(0.5, H), "communication point 0.5, but the last step ended at 0")
+        slave.doStep(0.0, H)
+        assert slave.getRealStatus(fmi2LastSuccessfulTime) == H and not slave.getBooleanStatus(fmi2Terminated)
+        k = 1
+        with pytest.raises(FMICallException) as e:
+            while k < 1000:
+                slave.doStep(k * H, H)
+                k += 1
+        assert e.value.status == fmi2Discard and slave.getBooleanStatus(fmi2Terminated)
+        t_end = slave.getRealStatus(fmi2LastSuccessfulTime)
+        times, _ = impacts(e=0.5)
+        assert k * H < t_end < (k + 1) * H and abs(t_end - times[-1]) < 1e-12, (k, t_end, times)
+        assert slave.getReal([vrs["h"], vrs["v"]]) == [0.0, 0.0] and slave.getInteger([vrs["bounces"]]) == [3]
+        refused(lambda: slave.doStep(t_end, H), "the model terminated at t = ")
+        slave.terminate()
+        slave.freeInstance()
+    finally:
+        shutil.rmtree(unzipdir, ignore_errors=True)
+    # A GUID other than the binary's: no instance, and the logger says why.
+    md = read_model_description(str(fmus["Feedthrough"]))
+    unzipdir = extract(str(fmus["Feedthrough"]))
+    try:
+        wrong = FMU2Slave(guid="{00000000-0000-0000-0000-000000000000}", unzipDirectory=unzipdir,
+                          modelIdentifier=md.coSimulation.modelIdentifier, instanceName="wrong")
+        with pytest.raises(Exception, match="Failed to instantiate"):
+            wrong.instantiate(callbacks=callbacks)
+        assert "does not match this binary" in messages[-1], messages[-1]
+        wrong.freeLibrary()
+    finally:
+        shutil.rmtree(unzipdir, ignore_errors=True)
 
 
 @pytest.mark.parametrize("model", c_fmus.MODELS)
