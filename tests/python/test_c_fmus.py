@@ -231,6 +231,21 @@ def test_vanderpol_ours_equals_fmpy_bit_for_bit(fmus, tmp_path, start_values):
     assert np.ptp(mine["x0"]) > 3.0, "the oscillator oscillated"
 
 
+@pytest.mark.parametrize("start, stop", [(0.0, 1.005), (0.5, 2.0), (-1.0, 1.0), (0.3, 1.234)])
+def test_vanderpol_off_zero_starts_and_short_last_steps_ours_equals_fmpy(fmus, tmp_path, start, stop):
+    # Both masters shorten the last step to land on the stop time, and both count their
+    # points from the start time, so even these runs agree bit for bit.
+    out = tmp_path / "o.csv"
+    done = cosim("simulate", fmus["VanDerPol"], f"--start-time={start}", "--stop-time", stop, "--step", H,
+                 "--output", out, "--columns", "VanDerPol.x0,VanDerPol.x1")
+    assert done.returncode == 0, done.stderr
+    r = read_csv(out)
+    mine = {"time": r["time"], "x0": r["VanDerPol.x0"], "x1": r["VanDerPol.x1"]}
+    theirs = simulate_fmu(str(fmus["VanDerPol"]), start_time=start, stop_time=stop, output_interval=H, output=["x0", "x1"])
+    assert mine["time"][0] == start and mine["time"][-1] == stop
+    assert_identical(mine, theirs, ["x0", "x1"])
+
+
 BALL_COLUMNS = ["h", "der(h)", "v", "der(v)", "bounces", "impact_speed", "falling"]
 
 
