@@ -442,3 +442,38 @@ def test_the_system_in_jacobi_matches_fmpy_simulate_ssp(fmus, tmp_path):
             unequal = np.flatnonzero(theirs != mine[name][1:])
             assert unequal.size == 0, f"{name}: first difference at row {unequal[0]}: {theirs[unequal[0]]!r} vs {mine[name][1 + unequal[0]]!r}"
     assert all(name in mine for name in [*FEEDS, *FEEDS.values()])
+
+
+def two_feedthroughs(tmp_path, fmus, links, parameters=()):
+    from test_master import write_ssd
+    connectors = {"ft": [], "ft2": []}
+    for a, out, b, inp in links:
+        connectors[a].append((out, "output"))
+        connectors[b].append((inp, "input"))
+    ft = fmus["Feedthrough"]
+    return write_ssd(tmp_path / "two.ssd", {"ft": (ft, connectors["ft"]), "ft2": (ft, connectors["ft2"])}, links, parameters)
+
+
+def test_loops_follow_the_declared_dependencies_of_each_output(fmus, tmp_path):
+    # Real out of ft into ft2 and back through the same pair: a real algebraic loop.
+    loop = two_feedthroughs(tmp_path, fmus, [("ft", "real_continuous_out", "ft2", "real_continuous_in"),
+                                             ("ft2", "real_continuous_out", "ft", "real_continuous_in")])
+    done = cosim("simulate", loop, "--step", H, "--output", tmp_path / "loop.csv")
+    assert done.returncode == 3 and "algebraic loop" in done.stderr, done.stderr
+    assert "ft.real_continuous_out → ft2.real_continuous_in → ft2.real_continuous_out → ft.real_continuous_in" in done.stderr
+    # Real one way, Integer the other: the components feed each other, but no output
+    # depends on itself (ModelStructure says integer_out depends on integer_in only).
+    cross = two_feedthroughs(tmp_path, fmus, [("ft", "real_continuous_out", "ft2", "real_continuous_in"),
+                                              ("ft2", "integer_out", "ft", "integer_in")],
+                             [("ft.real_continuous_in", "Real", 1.25), ("ft2.integer_in", "Integer", 5)])
+    for algorithm in ["gauss-seidel", "jacobi"]:
+        out = tmp_path / f"{algorithm}.csv"
+        done = cosim("simulate", cross, "--algorithm", algorithm, "--step", H, "--stop-time", 0.05, "--output", out,
+                     "--columns", "ft.real_continuous_out,ft.integer_out,ft2.real_continuous_out,ft2.integer_out")
+        assert done.returncode == 0, done.stderr
+        r = read_csv(out)
+        # Without a loop, initialization leaves every connection satisfied: each input
+        # has its source's initial output before the first step, in both directions.
+        assert r["ft2.real_continuous_out"][0] == r["ft.real_continuous_out"][0] == 1.25, algorithm
+        assert r["ft.integer_out"][0] == r["ft2.integer_out"][0] == 5, (algorithm, r["ft.integer_out"][0])
+        assert np.all(r["ft.integer_out"] == 5) and np.all(r["ft2.real_continuous_out"] == 1.25), algorithm
