@@ -4,8 +4,9 @@
 //!
 //! Choices a user should know:
 //! - **Initial values propagate.** After initialization the connected inputs receive the
-//!   components' initial outputs (in Gauss-Seidel order, so feedthrough chains settle)
-//!   before the first step. `zero_initial_connectors` instead starts every connection at
+//!   components' initial outputs (in Gauss-Seidel order, repeated until nothing changes,
+//!   so feedthrough chains settle also between components that feed each other without
+//!   an algebraic loop) before the first step. `zero_initial_connectors` instead starts every connection at
 //!   0, as fmpy's `simulate_ssp` does, for cross-checks against it.
 //! - **Time** is `start + k·h`, never accumulated; the last step is shortened when the
 //!   stop time is not a multiple of `h` (only for FMUs that can vary their step).
@@ -364,16 +365,32 @@ impl Simulation {
             zero_first_step: options.zero_initial_connectors,
             _system_files: spec.files(),
         };
-        // Initial outputs, propagated along the Gauss-Seidel order.
-        for k in 0..sim.order.len() {
-            let u = sim.order[k];
-            if !sim.zero_first_step {
-                sim.gather(u);
-                let unit = &mut sim.units[u];
-                unit.inputs.push(&mut unit.instance)?;
-            }
-            let unit = &mut sim.units[u];
+        // Initial outputs, propagated along the Gauss-Seidel order. Components can feed
+        // each other without an algebraic loop (a.y → b.u and b.z → a.v, where z does not
+        // depend on u): one pass would then hand `a` the zeros of outputs not read yet.
+        // So every output is read first, and the pass repeats until nothing changes;
+        // without a loop that takes at most one pass per connection (each pass settles at
+        // least one more link of the longest feedthrough chain), plus one to see it.
+        for unit in &mut sim.units {
             unit.outputs.fetch(&mut unit.instance)?;
+        }
+        if !sim.zero_first_step {
+            let links: usize = sim.units.iter().map(|u| u.real_links.len() + u.links.len()).sum();
+            for _ in 0..=links {
+                let mut changed = false;
+                for k in 0..sim.order.len() {
+                    let u = sim.order[k];
+                    sim.gather(u);
+                    let unit = &mut sim.units[u];
+                    unit.inputs.push(&mut unit.instance)?;
+                    let before = (unit.outputs.real.clone(), unit.outputs.integer.clone(), unit.outputs.boolean.clone());
+                    unit.outputs.fetch(&mut unit.instance)?;
+                    changed |= before != (unit.outputs.real.clone(), unit.outputs.integer.clone(), unit.outputs.boolean.clone());
+                }
+                if !changed {
+                    break;
+                }
+            }
         }
         Ok(sim)
     }
