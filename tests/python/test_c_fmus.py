@@ -263,34 +263,57 @@ def impacts(h0=1.0, g=9.81, e=0.7, n=3):
     return times, speeds
 
 
-def test_the_ball_ends_itself_between_steps_and_both_masters_record_its_last_state(fmus, tmp_path):
-    stop = 3.0
-    mine, done = ours(fmus["BouncingBall"], tmp_path, stop, BALL_COLUMNS)
-    theirs = fmpy_run(fmus["BouncingBall"], stop, BALL_COLUMNS)
+@pytest.mark.parametrize("h0, e, max_bounces", [(1.0, 0.7, 3), (0.3, 0.9, 6), (1e-6, 0.7, 1)],
+                         ids=["defaults", "six-bounces", "within-the-first-step"])
+def test_the_ball_ends_itself_between_steps_and_both_masters_record_its_last_state(fmus, tmp_path, h0, e, max_bounces):
+    stop, g = 3.0, 9.81
+    params = {"h": h0, "e": e, "max_bounces": max_bounces}
+    mine, done = ours(fmus["BouncingBall"], tmp_path, stop, BALL_COLUMNS, params)
+    theirs = fmpy_run(fmus["BouncingBall"], stop, BALL_COLUMNS, params)
     assert "ended the simulation" in done.stderr, done.stderr
-    times, speeds = impacts()
+    times, speeds = impacts(h0, g, e, max_bounces)
     t_end = theirs["time"][-1]
-    # fmpy's last row is at the FMU's fmi2LastSuccessfulTime: the third impact, which
+    # fmpy's last row is at the FMU's fmi2LastSuccessfulTime: the last impact, which
     # lies off the communication grid.
     assert abs(t_end - times[-1]) < 1e-12, (t_end, times[-1])
     assert abs(t_end / H - round(t_end / H)) > 0.01
     n_steps = math.floor(t_end / H)
     assert len(theirs) == n_steps + 2  # start, every complete step, the end
+    check_flight(theirs, times, speeds, h0, g, e)
     # Ours ends there too (issue 10, item 5), with the caught ball as its last row.
     assert mine["time"][-1] == t_end, f"our last row is at t = {mine['time'][-1]!r}, the FMU ended at {t_end!r}"
     assert_identical(mine, theirs, BALL_COLUMNS)
-    assert (mine["h"][-1], mine["v"][-1], mine["bounces"][-1]) == (0.0, 0.0, 3.0)
+    assert (mine["h"][-1], mine["v"][-1], mine["bounces"][-1]) == (0.0, 0.0, max_bounces)
     assert abs(mine["impact_speed"][-1] - speeds[-1]) < 1e-12
-    # Between events the states follow the closed-form flight, the counter the impacts.
-    t = mine["time"][:-1]
-    expected_bounces = np.searchsorted(times, t, side="right")
-    assert np.array_equal(mine["bounces"][:-1], expected_bounces)
-    start = np.concatenate([[0.0], times])[expected_bounces]
-    v0 = np.concatenate([[0.0], np.array(speeds) * 0.7])[expected_bounces]
-    tau = t - start
-    assert np.max(np.abs(mine["h"][:-1] - (v0 * tau - 0.5 * 9.81 * tau**2))) < 1e-12
-    assert np.max(np.abs(mine["v"][:-1] - (v0 - 9.81 * tau))) < 1e-12
-    assert np.array_equal(mine["falling"][:-1], (mine["v"][:-1] < 0).astype(float))
+
+
+def test_an_output_interval_keeps_the_last_row_of_a_run_the_fmu_ended(fmus, tmp_path):
+    # fmpy's output interval is its communication step: ours records every fifth of
+    # the same steps, which must be fmpy's rows 0, 5, 10, ..., and the end row.
+    out = tmp_path / "ball.csv"
+    done = cosim("simulate", fmus["BouncingBall"], "--step", H, "--output-interval", 5 * H, "--stop-time", 3.0,
+                 "--output", out, "--columns", ",".join(f"BouncingBall.{c}" for c in BALL_COLUMNS))
+    assert done.returncode == 0, done.stderr
+    r = read_csv(out)
+    mine = {name.removeprefix("BouncingBall."): r[name] for name in r}
+    theirs = fmpy_run(fmus["BouncingBall"], 3.0, BALL_COLUMNS)
+    rows = [*range(0, len(theirs) - 1, 5), len(theirs) - 1]
+    assert_identical(mine, theirs[rows], BALL_COLUMNS)
+
+
+def check_flight(r, times, speeds, h0, g, e):
+    """Before the end, the states follow the closed-form flight and the counter the impacts."""
+    t = r["time"][:-1]
+    bounces = np.searchsorted(times, t, side="right")
+    assert np.array_equal(r["bounces"][:-1], bounces)
+    began = np.concatenate([[0.0], times])[bounces]
+    h_began = np.where(bounces == 0, h0, 0.0)
+    v_began = np.concatenate([[0.0], e * np.array(speeds)])[bounces]
+    tau = t - began
+    assert np.max(np.abs(r["h"][:-1] - (h_began + v_began * tau - 0.5 * g * tau**2))) < 1e-12
+    assert np.max(np.abs(r["v"][:-1] - (v_began - g * tau))) < 1e-12
+    assert np.array_equal(r["falling"][:-1].astype(float), (r["v"][:-1] < 0).astype(float))
+    assert np.max(np.abs(r["impact_speed"][:-1] - np.concatenate([[0.0], speeds])[bounces])) < 1e-12
 
 
 FEEDTHROUGH_VALUES = {
