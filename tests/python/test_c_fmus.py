@@ -13,7 +13,11 @@ two masters differ by design it is aligned and said at the comparison: fmpy's
 `simulate_ssp` accumulates `t += h`, starts every connection at 0 and stamps each row
 with the time before its step. Beside the cross-check, each model is also held against
 an independent computation (a Python RK4, the closed-form bounce times, the inputs
-themselves), so an error both masters share would still show."""
+themselves), so an error both masters share would still show.
+
+Strings: our master sets String parameters and inputs but neither records nor connects
+String variables (src/master/signals.rs), and fmpy's recorder keeps no Strings either;
+the Feedthrough makes them observable through Integer outputs (the UTF-8 lengths)."""
 import csv
 import math
 import shutil
@@ -32,6 +36,7 @@ from fmpy.validation import validate_fmu
 import c_fmus
 from conftest import _slave, cosim_binary
 from fmpy_ssp import ssp_parameter_set
+from test_master import write_ssd
 
 H = 0.01
 
@@ -468,7 +473,6 @@ def test_the_system_in_jacobi_matches_fmpy_simulate_ssp(fmus, tmp_path):
 
 
 def two_feedthroughs(tmp_path, fmus, links, parameters=()):
-    from test_master import write_ssd
     connectors = {"ft": [], "ft2": []}
     for a, out, b, inp in links:
         connectors[a].append((out, "output"))
