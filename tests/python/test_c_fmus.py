@@ -306,6 +306,21 @@ def test_an_output_interval_keeps_the_last_row_of_a_run_the_fmu_ended(fmus, tmp_
     assert_identical(mine, theirs[rows], BALL_COLUMNS)
 
 
+def test_with_log_the_fmus_debug_messages_reach_the_user(fmus, tmp_path):
+    # loggingOn travels to the FMU (fmi2Instantiate) and the varargs logger hands its
+    # messages on; without --log only the discard, which is always logged, shows.
+    ball = fmus["BouncingBall"]
+    quiet = cosim("simulate", ball, "--step", H, "--stop-time", 3.0, "--output", tmp_path / "q.csv")
+    loud = cosim("simulate", ball, "--step", H, "--stop-time", 3.0, "--output", tmp_path / "l.csv", "--log")
+    assert quiet.returncode == 0 and loud.returncode == 0, quiet.stderr + loud.stderr
+    assert "impact" not in quiet.stderr and "the model ended itself" in quiet.stderr, quiet.stderr
+    logged = [line.split("impact ", 1)[1] for line in loud.stderr.splitlines() if "logEvents: impact" in line]
+    times, _ = impacts()
+    assert [int(m.split()[0]) for m in logged] == [1, 2, 3], loud.stderr
+    for message, t in zip(logged, times):
+        assert abs(float(message.split("t = ")[1].split(",")[0].split(":")[0]) - t) < 1e-12, message
+
+
 def check_flight(r, times, speeds, h0, g, e):
     """Before the end, the states follow the closed-form flight and the counter the impacts."""
     t = r["time"][:-1]
