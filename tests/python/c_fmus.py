@@ -38,29 +38,37 @@ def compiler() -> str:
     return cc
 
 
-def build(model: str, out_dir: pathlib.Path, model_description: str | None = None) -> pathlib.Path:
-    """Compiles `model` and packs out_dir/<model>.fmu. `model_description` replaces the
-    model's own modelDescription.xml (for deliberately broken variants)."""
+# Models that implement the FMI functions themselves instead of on the shared layer:
+# Faulty must be able to misbehave in any function, fmi2Instantiate included.
+STANDALONE = {"Faulty": "faulty.c"}
+
+
+def build(model: str, out_dir: pathlib.Path, model_description: str | None = None, defines=(), name=None) -> pathlib.Path:
+    """Compiles `model` and packs out_dir/<name or model>.fmu. `model_description`
+    replaces the model's own modelDescription.xml (for deliberately broken variants);
+    `defines` are preprocessor symbols (-D)."""
     folder, suffix = fmi2_platform()
-    work = out_dir / f"{model}.build"
+    work = out_dir / f"{name or model}.build"
     work.mkdir(parents=True, exist_ok=True)
     library = work / f"{model}{suffix}"
+    sources = [SOURCES / model / STANDALONE[model]] if model in STANDALONE else [SOURCES / "slave.c", SOURCES / model / "model.c"]
     # -ffp-contract=off: no fused multiply-add, so the FMU computes the same bits on every
     # host; -fvisibility=hidden: only the FMI functions (FMI2_EXPORT) are exported.
     command = [compiler(), "-std=c99", "-O2", "-fPIC", "-shared", "-fvisibility=hidden", "-ffp-contract=off",
-               "-Wall", "-Wextra", "-Werror", "-I", str(SOURCES),
-               str(SOURCES / "slave.c"), str(SOURCES / model / "model.c"), "-o", str(library), "-lm"]
+               "-Wall", "-Wextra", "-Werror", "-I", str(SOURCES), *(f"-D{d}" for d in defines),
+               *map(str, sources), "-o", str(library), "-lm"]
     done = subprocess.run(command, capture_output=True, text=True)
     if done.returncode != 0:
         raise RuntimeError(f"{' '.join(command)} failed:\n{done.stderr}")
     description = model_description if model_description is not None else (SOURCES / model / "modelDescription.xml").read_text()
-    fmu = out_dir / f"{model}.fmu"
+    fmu = out_dir / f"{name or model}.fmu"
     with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as z:
         z.writestr("modelDescription.xml", description)
         z.write(library, f"binaries/{folder}/{model}{suffix}")
-        for source in ("fmi2_abi.h", "slave.h", "slave.c"):
+        for source in ("fmi2_abi.h", "slave.h", "slave.c") if model not in STANDALONE else ("fmi2_abi.h",):
             z.write(SOURCES / source, f"sources/{source}")
-        z.write(SOURCES / model / "model.c", "sources/model.c")
+        for source in sources[-1:]:
+            z.write(source, f"sources/{source.name}")
     return fmu
 
 

@@ -1,0 +1,170 @@
+"""The master against a misbehaving FMU and odd files (issue 13): tests/c-fmus/Faulty
+crashes, hangs or answers fmi2Fatal where TEST_FMU_FAULT says, and writes every call it
+receives to TEST_FMU_TRACE, so a test sees what reached it. Each run gets its own TMPDIR,
+so "no temporary folder left behind" is checked too."""
+import os
+import pathlib
+import signal
+import subprocess
+import time
+
+import pytest
+
+from c_fmus import SOURCES, build
+from conftest import cosim_binary, fmu_path
+
+
+def faulty(out_dir, description="Faulty test FMU", defines=(), name=None):
+    md = (SOURCES / "Faulty" / "modelDescription.xml").read_text().replace("@DESCRIPTION@", description)
+    return build("Faulty", out_dir, md, defines, name)
+
+
+class Run:
+    """One master process with its own TMPDIR and call trace."""
+
+    def __init__(self, tmp_path):
+        self.dir = tmp_path
+        self.tmp = tmp_path / "tmp"
+        self.tmp.mkdir(exist_ok=True)
+        self.trace = tmp_path / "trace"
+
+    def env(self, fault=None):
+        env = dict(os.environ, TMPDIR=str(self.tmp), TEST_FMU_TRACE=str(self.trace))
+        env.pop("TEST_FMU_FAULT", None)
+        if fault:
+            env["TEST_FMU_FAULT"] = fault
+        return env
+
+    def __call__(self, *args, fault=None, timeout=60):
+        return subprocess.run([str(cosim_binary()), *map(str, args)], capture_output=True, text=True,
+                              env=self.env(fault), timeout=timeout)
+
+    def calls(self):
+        return self.trace.read_text().splitlines() if self.trace.exists() else []
+
+    def leftovers(self):
+        return sorted(p.name for p in self.tmp.iterdir())
+
+
+@pytest.fixture
+def run(tmp_path):
+    return Run(tmp_path)
+
+
+@pytest.fixture(scope="session")
+def faulty_fmu(tmp_path_factory):
+    return faulty(tmp_path_factory.mktemp("faulty"))
+
+
+def two_instances_ssd(folder, fmu):
+    """A system of two components of one FMU (a and b), from the .fmu beside it."""
+    target = folder / "Faulty.fmu"
+    if not target.exists():
+        target.write_bytes(fmu.read_bytes())
+    comps = "".join(f'<ssd:Component name="{n}" type="application/x-fmu-sharedlibrary" source="Faulty.fmu"/>' for n in "ab")
+    ssd = folder / "two.ssd"
+    ssd.write_text(
+        '<?xml version="1.0" encoding="UTF-8"?>'
+        '<ssd:SystemStructureDescription version="1.0" name="two" '
+        'xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription">'
+        f'<ssd:System name="two"><ssd:Elements>{comps}</ssd:Elements></ssd:System>'
+        '<ssd:DefaultExperiment startTime="0" stopTime="1"/></ssd:SystemStructureDescription>')
+    return ssd
+
+
+def assert_nothing_after(calls, last):
+    assert calls and calls[-1].endswith(last), calls[-5:]
+    assert not any(c.endswith("fmi2FreeInstance") for c in calls), calls[-5:]
+
+
+def test_a_fatal_from_terminate_ends_the_run_and_reaches_no_other_instance(run, faulty_fmu, tmp_path):
+    ssd = two_instances_ssd(tmp_path, faulty_fmu)
+    out = tmp_path / "out.csv"
+    done = run("simulate", ssd, "--output", out, "--stop-time", "0.1", "--step", "0.01", fault="fmi2Terminate:fatal")
+    assert done.returncode == 4, done.stderr
+    assert "fmi2Terminate returned fmi2Fatal" in done.stderr
+    calls = run.calls()
+    assert sum(c.endswith("fmi2Terminate") for c in calls) == 1, "the other instance's fmi2Terminate must not be called"
+    assert_nothing_after(calls, "fmi2Terminate")
+    assert not out.exists()
+    assert run.leftovers() == [], "the fatal FMU's unpacked folder is removed at exit"
+
+
+def test_a_fatal_from_get_boolean_status_after_a_discard_is_a_fatal(run, faulty_fmu, tmp_path):
+    done = run("simulate", faulty_fmu, "--output", tmp_path / "out.csv",
+               fault="fmi2DoStep:discard:0.5,fmi2GetBooleanStatus:fatal")
+    assert done.returncode == 4, done.stderr
+    assert "fmi2GetBooleanStatus returned fmi2Fatal" in done.stderr, done.stderr
+    assert_nothing_after(run.calls(), "fmi2GetBooleanStatus")
+    assert run.leftovers() == []
+
+
+def test_a_fatal_step_frees_nothing_and_leaves_no_folder(run, faulty_fmu, tmp_path):
+    done = run("simulate", faulty_fmu, "--output", tmp_path / "out.csv", fault="fmi2DoStep:fatal:0.3")
+    assert done.returncode == 4, done.stderr
+    assert_nothing_after(run.calls(), "fmi2DoStep")
+    assert run.leftovers() == []
+
+
+def test_special_output_files_are_never_replaced(run, faulty_fmu, tmp_path):
+    previous = tmp_path / "kept.csv"
+    previous.write_text("previous result\n")
+    # A character device is written into, not replaced by a regular file.
+    null = os.stat("/dev/null")
+    assert run("simulate", faulty_fmu, "--output", "/dev/null").returncode == 0
+    assert os.stat("/dev/null").st_rdev == null.st_rdev and pathlib.Path("/dev/null").is_char_device()
+    full = run("simulate", faulty_fmu, "--output", "/dev/full")
+    assert full.returncode == 5 and "No space left on device" in full.stderr, full.stderr
+    # A symbolic link is written through; the link stays a link.
+    target, link = tmp_path / "target.csv", tmp_path / "link.csv"
+    target.write_text("old\n")
+    link.symlink_to(target.name)
+    assert run("simulate", faulty_fmu, "--output", link).returncode == 0
+    assert link.is_symlink() and target.read_text().startswith("time,")
+    # A FIFO, a directory and the input itself are refused before anything is instantiated.
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    for bad, reason in [(fifo, "is a FIFO"), (tmp_path, "is a directory"), (faulty_fmu, "is an input of this run")]:
+        run.trace.unlink(missing_ok=True)
+        done = run("simulate", faulty_fmu, "--output", bad, timeout=20)
+        assert done.returncode == 5 and reason in done.stderr, done.stderr
+        assert done.stderr.count(reason) == 1, f"said once: {done.stderr}"
+        assert run.calls() == [], "checked before the run"
+    assert fifo.exists() and not fifo.is_file()
+    assert faulty_fmu.stat().st_size > 0 and previous.read_text() == "previous result\n"
+    assert not list(tmp_path.glob(".*.partial"))
+
+
+def test_runs_are_bounded_by_steps_time_and_signals(run, faulty_fmu, tmp_path):
+    out = tmp_path / "out.csv"
+    out.write_text("previous result\n")
+    huge = run("simulate", faulty_fmu, "--output", out, "--stop-time", "1e300", timeout=20)
+    assert huge.returncode == 3 and "--max-steps" in huge.stderr, huge.stderr
+    started = time.monotonic()
+    timed = run("simulate", faulty_fmu, "--output", out, "--stop-time", "1e6", "--max-steps", "1000000000",
+                "--timeout", "0.5", timeout=30)
+    assert timed.returncode == 6 and "--timeout" in timed.stderr, timed.stderr
+    assert time.monotonic() - started < 10
+    process = subprocess.Popen([str(cosim_binary()), "simulate", str(faulty_fmu), "--output", str(out), "--stop-time", "1e6",
+                                "--max-steps", "1000000000"], env=run.env(), stderr=subprocess.PIPE, text=True)
+    time.sleep(1.0)
+    process.send_signal(signal.SIGINT)
+    stderr = process.communicate(timeout=30)[1]
+    assert process.returncode == 6 and "interrupted" in stderr, stderr
+    assert out.read_text() == "previous result\n"
+    assert not list(tmp_path.glob(".*.partial")) and run.leftovers() == []
+
+
+def test_a_closed_pipe_ends_info_quietly(faulty_fmu):
+    process = subprocess.Popen([str(cosim_binary()), "info", str(faulty_fmu)], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    process.stdout.close()
+    stderr = process.communicate(timeout=30)[1].decode()
+    assert process.returncode == 0 and "panicked" not in stderr, stderr
+
+
+def test_control_characters_never_reach_the_terminal(run, tmp_path):
+    hostile = faulty(tmp_path, description="\x1b]0;retitled\x07\x1b[2Jcleared", name="Hostile")
+    done = run("info", hostile)
+    assert done.returncode == 0, done.stderr
+    assert "\x1b" not in done.stdout and "\x07" not in done.stdout
+    assert "\\u{1b}]0;retitled" in done.stdout
