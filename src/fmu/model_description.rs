@@ -511,6 +511,28 @@ impl ModelDescription {
     /// Names of the inputs an output depends on directly (feedthrough), from
     /// ModelStructure/Outputs. An output the structure omits or whose `dependencies` is
     /// absent depends on every input, as the standard says.
+    /// Every output with the inputs it depends on directly, as
+    /// [`ModelDescription::output_input_dependencies`] gives them for one output, in one
+    /// pass over the model structure (per output lookups are quadratic in outputs).
+    pub fn direct_feedthrough(&self) -> Vec<(&str, Vec<&str>)> {
+        let vars = self.variables();
+        let inputs: Vec<&str> = vars.iter().filter(|v| v.causality == Causality::Input).map(|v| v.name.as_str()).collect();
+        let unknowns: std::collections::HashMap<usize, &Unknown> = self.model_structure.outputs.unknowns.iter().map(|u| (u.index, u)).collect();
+        vars.iter()
+            .enumerate()
+            .filter(|(_, v)| v.causality == Causality::Output)
+            .map(|(i, v)| {
+                let depends = match unknowns.get(&(i + 1)).map(|u| u.dependency_indices()) {
+                    Some(Ok(Some(indices))) => {
+                        indices.iter().filter_map(|&d| vars.get(d.wrapping_sub(1))).filter(|d| d.causality == Causality::Input).map(|d| d.name.as_str()).collect()
+                    }
+                    _ => inputs.clone(),
+                };
+                (v.name.as_str(), depends)
+            })
+            .collect()
+    }
+
     pub fn output_input_dependencies(&self, output: &str) -> Vec<&str> {
         let vars = self.variables();
         let inputs = || vars.iter().filter(|v| v.causality == Causality::Input).map(|v| v.name.as_str()).collect::<Vec<_>>();
@@ -596,5 +618,40 @@ mod tests {
         assert!(ModelDescription::parse(&fmi1).unwrap_err().starts_with("FMI 1.0 FMUs are not supported"));
         let none = XML.replace(r#"fmiVersion="2.0" "#, "");
         assert!(ModelDescription::parse(&none).unwrap_err().contains("no fmiVersion"));
+    }
+
+    /// A description of `outputs` outputs, each depending on one of 10 inputs.
+    fn wide(outputs: usize) -> ModelDescription {
+        let mut vars = String::new();
+        for i in 0..10 {
+            vars += &format!(r#"<ScalarVariable name="u{i}" valueReference="{i}" causality="input"><Real start="0"/></ScalarVariable>"#);
+        }
+        let mut unknowns = String::new();
+        for k in 0..outputs {
+            vars += &format!(r#"<ScalarVariable name="y{k}" valueReference="{}" causality="output"><Real/></ScalarVariable>"#, 10 + k);
+            unknowns += &format!(r#"<Unknown index="{}" dependencies="{}"/>"#, 11 + k, 1 + k % 10);
+        }
+        let xml = format!(r#"<fmiModelDescription fmiVersion="2.0" modelName="W" guid="g"><CoSimulation modelIdentifier="W"/><ModelVariables>{vars}</ModelVariables><ModelStructure><Outputs>{unknowns}</Outputs></ModelStructure></fmiModelDescription>"#);
+        ModelDescription::parse(&xml).unwrap()
+    }
+
+    /// Scaling, not speed: sixteen times the outputs may cost at most 100 times as long
+    /// (caches make large inputs dearer per item; the per-output lookups were quadratic,
+    /// 256x: 30,000 outputs took 6.4 s).
+    #[test]
+    fn direct_feedthrough_scales_near_linearly() {
+        let (small, large) = (wide(8000), wide(128000));
+        let time = |md: &ModelDescription| {
+            let started = crate::thread_cpu_seconds();
+            assert_eq!(md.direct_feedthrough().len(), md.variables().len() - 10);
+            crate::thread_cpu_seconds() - started
+        };
+        let (a, b) = (0..5).fold((f64::INFINITY, f64::INFINITY), |(a, b), _| (a.min(time(&small)), b.min(time(&large))));
+        assert!(b / a < 100.0, "8,000 outputs: {a:.5} s, 128,000: {b:.5} s ({:.1}x)", b / a);
+        let md = wide(30);
+        assert_eq!(md.direct_feedthrough()[13], ("y13", vec!["u3"]));
+        for (output, inputs) in md.direct_feedthrough() {
+            assert_eq!(inputs, md.output_input_dependencies(output));
+        }
     }
 }

@@ -214,17 +214,7 @@ impl Simulation {
             edges.push(Edge { from, from_output: c.from.1.clone(), to, to_input: c.to.1.clone() });
             resolved.push((from, to, c.to.1.clone(), c, factor, offset));
         }
-        let feedthrough: Feedthrough = fmus
-            .iter()
-            .map(|f| {
-                f.description
-                    .variables()
-                    .iter()
-                    .filter(|v| v.causality == Causality::Output)
-                    .map(|v| (v.name.clone(), f.description.output_input_dependencies(&v.name).into_iter().map(str::to_owned).collect()))
-                    .collect()
-            })
-            .collect();
+        let feedthrough: Feedthrough = fmus.iter().map(|f| schedule::feedthrough_by_input(f.description.direct_feedthrough())).collect();
         if let Some(cycle) = schedule::algebraic_loop(&names, &edges, &feedthrough) {
             return Err(system_error(spec, format!("algebraic loop (direct feedthrough all the way round): {cycle}")));
         }

@@ -2,6 +2,8 @@
 //! (from each FMU's ModelStructure), whether that makes an algebraic loop, and the order
 //! Gauss-Seidel steps the components in.
 
+use std::collections::{BTreeSet, HashMap};
+
 /// One connection between components, as the scheduler sees it.
 #[derive(Clone, Debug)]
 pub struct Edge {
@@ -11,48 +13,65 @@ pub struct Edge {
     pub to_input: String,
 }
 
-/// Per component: for each of its outputs, the inputs it depends on directly.
-pub type Feedthrough = Vec<Vec<(String, Vec<String>)>>;
+/// Per component: for each input, the outputs that depend on it directly. Keyed by the
+/// input so that following a connection costs its own fan-out, not a scan of every
+/// output (30,000 outputs took 6.4 s to analyse that way).
+pub type Feedthrough = Vec<HashMap<String, Vec<String>>>;
 
-fn feeds<'a>(feedthrough: &'a Feedthrough, component: usize, input: &'a str) -> impl Iterator<Item = &'a str> {
-    feedthrough[component].iter().filter(move |(_, inputs)| inputs.iter().any(|i| i == input)).map(|(o, _)| o.as_str())
+/// The [`Feedthrough`] of one component from its outputs' dependencies.
+pub fn feedthrough_by_input<'a>(outputs: impl IntoIterator<Item = (&'a str, Vec<&'a str>)>) -> HashMap<String, Vec<String>> {
+    let mut by_input: HashMap<String, Vec<String>> = HashMap::new();
+    for (output, inputs) in outputs {
+        for input in inputs {
+            by_input.entry(input.to_owned()).or_default().push(output.to_owned());
+        }
+    }
+    by_input
+}
+
+fn feeds<'a>(feedthrough: &'a Feedthrough, component: usize, input: &str) -> &'a [String] {
+    feedthrough[component].get(input).map_or(&[], Vec::as_slice)
 }
 
 /// A cycle of direct feedthrough through the connections, described as
 /// `a.y → b.u → b.z → a.x → …`, or `None`. Such a loop has no explicit solution and a
-/// fixed-step master must not quietly break it with a delay.
+/// fixed-step master must not quietly break it with a delay. Linear in the connections
+/// and their fan-out: one depth-first search over adjacency lists.
 pub fn algebraic_loop(names: &[String], edges: &[Edge], feedthrough: &Feedthrough) -> Option<String> {
     // Nodes are (component, output); an edge runs from a connected output to every
     // output of the receiving component that depends on the receiving input.
-    let mut nodes: Vec<(usize, String)> = Vec::new();
-    let index = |nodes: &mut Vec<(usize, String)>, c: usize, o: &str| -> usize {
-        if let Some(i) = nodes.iter().position(|(nc, no)| *nc == c && no == o) {
-            i
-        } else {
-            nodes.push((c, o.to_owned()));
+    let mut nodes: Vec<(usize, &str)> = Vec::new();
+    let mut ids: HashMap<(usize, &str), usize> = HashMap::new();
+    let mut adjacency: Vec<Vec<(usize, &str)>> = Vec::new();
+    fn id<'a>(nodes: &mut Vec<(usize, &'a str)>, adjacency: &mut Vec<Vec<(usize, &'a str)>>, ids: &mut HashMap<(usize, &'a str), usize>, key: (usize, &'a str)) -> usize {
+        *ids.entry(key).or_insert_with(|| {
+            nodes.push(key);
+            adjacency.push(Vec::new());
             nodes.len() - 1
-        }
-    };
-    let mut adjacency: Vec<Vec<(usize, String)>> = Vec::new();
+        })
+    }
     for e in edges {
-        let a = index(&mut nodes, e.from, &e.from_output);
-        for z in feeds(feedthrough, e.to, &e.to_input).map(str::to_owned).collect::<Vec<_>>() {
-            let b = index(&mut nodes, e.to, &z);
-            adjacency.resize(nodes.len(), Vec::new());
-            adjacency[a].push((b, e.to_input.clone()));
+        let downstream = feeds(feedthrough, e.to, &e.to_input);
+        if downstream.is_empty() {
+            continue;
+        }
+        let a = id(&mut nodes, &mut adjacency, &mut ids, (e.from, e.from_output.as_str()));
+        for z in downstream {
+            let b = id(&mut nodes, &mut adjacency, &mut ids, (e.to, z.as_str()));
+            adjacency[a].push((b, e.to_input.as_str()));
         }
     }
-    adjacency.resize(nodes.len(), Vec::new());
     // Iterative DFS with colours; on a back edge, unwind the stack into the message.
     let mut colour = vec![0u8; nodes.len()];
     for root in 0..nodes.len() {
         if colour[root] != 0 {
             continue;
         }
+        // (node, index of the next of its successors to visit)
         let mut stack: Vec<(usize, usize)> = vec![(root, 0)];
         colour[root] = 1;
         while let Some(&mut (node, ref mut next)) = stack.last_mut() {
-            if let Some((succ, _)) = adjacency[node].get(*next).cloned() {
+            if let Some(&(succ, _)) = adjacency[node].get(*next) {
                 *next += 1;
                 match colour[succ] {
                     0 => {
@@ -60,17 +79,17 @@ pub fn algebraic_loop(names: &[String], edges: &[Edge], feedthrough: &Feedthroug
                         stack.push((succ, 0));
                     }
                     1 => {
-                        let start = stack.iter().position(|(n, _)| *n == succ).unwrap();
+                        let start = stack.iter().position(|(n, _)| *n == succ).expect("grey nodes are on the stack");
+                        let cycle: Vec<(usize, usize)> = stack[start..].iter().map(|&(n, k)| (n, k - 1)).collect();
                         let mut path: Vec<String> = Vec::new();
-                        let cycle: Vec<usize> = stack[start..].iter().map(|(n, _)| *n).chain([succ]).collect();
-                        for pair in cycle.windows(2) {
-                            let (c, o) = &nodes[pair[0]];
-                            let input = &adjacency[pair[0]].iter().find(|(s, _)| *s == pair[1]).unwrap().1;
-                            let (c2, _) = &nodes[pair[1]];
-                            path.push(format!("{}.{} → {}.{}", names[*c], o, names[*c2], input));
+                        for (i, &(n, k)) in cycle.iter().enumerate() {
+                            let (c, o) = nodes[n];
+                            let (to, input) = adjacency[n][k];
+                            debug_assert_eq!(to, cycle.get(i + 1).map_or(succ, |&(m, _)| m));
+                            path.push(format!("{}.{} → {}.{}", names[c], o, names[nodes[to].0], input));
                         }
-                        let (c, o) = &nodes[succ];
-                        path.push(format!("{}.{}", names[*c], o));
+                        let (c, o) = nodes[succ];
+                        path.push(format!("{}.{}", names[c], o));
                         return Some(path.join(" → "));
                     }
                     _ => {}
@@ -90,23 +109,36 @@ pub fn algebraic_loop(names: &[String], edges: &[Edge], feedthrough: &Feedthroug
 /// fewest connections from remaining components, ties in the system file's order. Without
 /// an algebraic loop such a component always exists, and the order also serves to
 /// propagate initial outputs through feedthrough chains.
+///
+/// Kahn's algorithm with that key: counts of incoming connections from unplaced
+/// components, lowered as components are placed, and an ordered set to pick the least,
+/// so `O((components + connections) · log components)` (the scan of every component for
+/// every placement took 9.9 s for 2,000).
 pub fn gauss_seidel_order(count: usize, edges: &[Edge], feedthrough: &Feedthrough) -> Vec<usize> {
+    let mut direct = vec![0usize; count];
+    let mut all = vec![0usize; count];
+    let mut outgoing: Vec<Vec<(usize, bool)>> = vec![Vec::new(); count];
+    for e in edges.iter().filter(|e| e.from != e.to) {
+        let is_direct = !feeds(feedthrough, e.to, &e.to_input).is_empty();
+        direct[e.to] += is_direct as usize;
+        all[e.to] += 1;
+        outgoing[e.from].push((e.to, is_direct));
+    }
+    let mut ready: BTreeSet<(usize, usize, usize)> = (0..count).map(|c| (direct[c], all[c], c)).collect();
     let mut placed = vec![false; count];
     let mut order = Vec::with_capacity(count);
-    while order.len() < count {
-        let incoming = |c: usize, direct_only: bool| {
-            edges
-                .iter()
-                .filter(|e| e.to == c && e.from != c && !placed[e.from])
-                .filter(|e| !direct_only || feeds(feedthrough, e.to, &e.to_input).next().is_some())
-                .count()
-        };
-        let next = (0..count)
-            .filter(|&c| !placed[c])
-            .min_by_key(|&c| (incoming(c, true), incoming(c, false), c))
-            .expect("a component is left");
+    while let Some((_, _, next)) = ready.pop_first() {
         placed[next] = true;
         order.push(next);
+        for &(to, is_direct) in &outgoing[next] {
+            if placed[to] {
+                continue;
+            }
+            ready.remove(&(direct[to], all[to], to));
+            direct[to] -= is_direct as usize;
+            all[to] -= 1;
+            ready.insert((direct[to], all[to], to));
+        }
     }
     order
 }
@@ -127,7 +159,7 @@ mod tests {
     fn chain_is_ordered_by_its_connections() {
         // c2 → c0 → c1, declared in another order.
         let edges = [edge(2, "y", 0, "u"), edge(0, "y", 1, "u")];
-        let ft: Feedthrough = vec![vec![("y".into(), vec!["u".into()])]; 3];
+        let ft: Feedthrough = vec![feedthrough_by_input([("y", vec!["u"])]); 3];
         assert_eq!(gauss_seidel_order(3, &edges, &ft), vec![2, 0, 1]);
         assert!(algebraic_loop(&names(3), &edges, &ft).is_none());
     }
@@ -137,7 +169,7 @@ mod tests {
         // c0 has direct feedthrough, c1 (an integrator) has none: the loop is fine and c1,
         // whose output is known before it steps, goes first.
         let edges = [edge(0, "y", 1, "u"), edge(1, "y", 0, "u")];
-        let ft: Feedthrough = vec![vec![("y".into(), vec!["u".into()])], vec![("y".into(), vec![])]];
+        let ft: Feedthrough = vec![feedthrough_by_input([("y", vec!["u"])]), feedthrough_by_input([("y", vec![])])];
         assert!(algebraic_loop(&names(2), &edges, &ft).is_none());
         assert_eq!(gauss_seidel_order(2, &edges, &ft), vec![1, 0]);
     }
@@ -145,8 +177,50 @@ mod tests {
     #[test]
     fn feedthrough_cycle_is_reported_with_its_path() {
         let edges = [edge(0, "y", 1, "u"), edge(1, "y", 0, "u")];
-        let ft: Feedthrough = vec![vec![("y".into(), vec!["u".into()])]; 2];
+        let ft: Feedthrough = vec![feedthrough_by_input([("y", vec!["u"])]); 2];
         let message = algebraic_loop(&names(2), &edges, &ft).expect("a loop");
         assert!(message.contains("c0.y → c1.u") && message.contains("c1.y → c0.u"), "{message}");
+    }
+
+    /// The best of five CPU times of `small` and of `large`, measured in turns so a
+    /// burst of load elsewhere hits both alike.
+    fn best_of_five(mut small: impl FnMut(), mut large: impl FnMut()) -> (f64, f64) {
+        let time = |f: &mut dyn FnMut()| {
+            let started = crate::thread_cpu_seconds();
+            f();
+            crate::thread_cpu_seconds() - started
+        };
+        (0..5).fold((f64::INFINITY, f64::INFINITY), |(a, b), _| (a.min(time(&mut small)), b.min(time(&mut large))))
+    }
+
+    /// `n` components in a ring, each with `outputs` outputs that all feed through from
+    /// its one input; the ring is closed by a component without feedthrough, so there is
+    /// feedback but no algebraic loop.
+    fn ring(n: usize, outputs: usize) -> (Vec<String>, Vec<Edge>, Feedthrough) {
+        let names: Vec<String> = (0..n).map(|i| format!("c{i}")).collect();
+        let out_names: Vec<String> = (0..outputs).map(|k| format!("y{k}")).collect();
+        let through = feedthrough_by_input(out_names.iter().map(|o| (o.as_str(), vec!["u"])));
+        let mut ft: Feedthrough = vec![through; n];
+        ft[0] = HashMap::new();
+        let edges = (0..n).flat_map(|i| (0..outputs).map(move |k| edge(i, &format!("y{k}"), (i + 1) % n, "u"))).collect();
+        (names, edges, ft)
+    }
+
+    /// Scaling, not speed: sixteen times the components (and connections) may cost at
+    /// most 100 times as long (caches make large inputs dearer per item). The former
+    /// scans were quadratic (256x) and cubic (4096x).
+    #[test]
+    fn order_and_loop_check_scale_near_linearly() {
+        let run = |(names, edges, ft): &(Vec<String>, Vec<Edge>, Feedthrough)| {
+            assert!(algebraic_loop(names, edges, ft).is_none());
+            assert_eq!(gauss_seidel_order(names.len(), edges, ft).len(), names.len());
+        };
+        let (small, large) = (ring(4000, 4), ring(64000, 4));
+        let (a, b) = best_of_five(|| run(&small), || run(&large));
+        assert!(b / a < 100.0, "4,000 components: {a:.5} s, 64,000: {b:.5} s ({:.1}x)", b / a);
+        let (names, edges, ft) = ring(2000, 1);
+        let order = gauss_seidel_order(2000, &edges, &ft);
+        assert_eq!(order[..3], [0, 1, 2], "the component without feedthrough first, then downstream");
+        assert!(algebraic_loop(&names, &edges, &ft).is_none());
     }
 }
