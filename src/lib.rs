@@ -6,6 +6,7 @@ pub mod error;
 pub mod experiments;
 pub mod fmi2;
 pub mod fmu;
+pub mod input;
 pub mod master;
 pub mod metrics;
 pub mod paper_system;

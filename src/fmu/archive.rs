@@ -5,9 +5,10 @@
 //! uncompressed size that holds even when an entry's header lies about its size (the
 //! copy reads at most the declared size plus one byte and refuses anything longer).
 
+use std::collections::HashMap;
 use std::fs;
 use std::io::{self, Read};
-use std::path::{Component, Path};
+use std::path::{Component, Path, PathBuf};
 
 use tempfile::TempDir;
 
@@ -39,11 +40,20 @@ pub fn extract(archive: &Path, prefix: &str) -> Result<TempDir, Error> {
 }
 
 pub fn extract_with_limit(archive: &Path, prefix: &str, limit: u64) -> Result<TempDir, Error> {
-    let file = fs::File::open(archive).map_err(|e| refuse(archive, format!("cannot open: {e}")))?;
+    let file = crate::input::open(archive)?;
     let mut zip = zip::ZipArchive::new(file).map_err(|e| refuse(archive, format!("not a zip archive: {e}")))?;
+    // The zip crate keeps the last of entries that share a name; which one a tool
+    // unpacks then differs from tool to tool.
+    if zip.has_duplicate_names() {
+        return Err(refuse(archive, "two entries name the same file (duplicate names in the central directory)".into()));
+    }
 
-    // Check every entry first, so a bad archive writes nothing at all.
+    // Check every entry first, so a bad archive writes nothing at all: where it points,
+    // what it is, that no two entries name one path and that no file stands where
+    // another entry needs a folder.
     let mut total: u64 = 0;
+    let mut files: HashMap<PathBuf, String> = HashMap::new();
+    let mut folders: HashMap<PathBuf, String> = HashMap::new();
     for i in 0..zip.len() {
         let entry = zip.by_index_raw(i).map_err(|e| refuse(archive, format!("entry {i}: {e}")))?;
         let name = entry.name().map_err(|e| refuse(archive, format!("entry {i} has an unreadable name: {e}")))?.into_owned();
@@ -53,10 +63,29 @@ pub fn extract_with_limit(archive: &Path, prefix: &str, limit: u64) -> Result<Te
         if entry.is_symlink() {
             return Err(refuse(archive, format!("entry {name:?} is a symbolic link")));
         }
+        let path: PathBuf = entry.enclosed_name().expect("checked above").components().filter(|c| matches!(c, Component::Normal(_))).collect();
+        if path.as_os_str().is_empty() {
+            if entry.is_dir() {
+                continue; // "./" names the root, which exists.
+            }
+            return Err(refuse(archive, format!("entry {name:?} names no file (empty or `.`)")));
+        }
+        let seen = if entry.is_dir() { folders.insert(path.clone(), name.clone()) } else { files.insert(path.clone(), name.clone()) };
+        if let Some(first) = seen.filter(|_| !entry.is_dir()) {
+            return Err(refuse(archive, format!("entries {first:?} and {name:?} name the same file")));
+        }
+        for ancestor in path.ancestors().skip(1).filter(|a| !a.as_os_str().is_empty()) {
+            folders.entry(ancestor.to_owned()).or_insert_with(|| name.clone());
+        }
         total = total.saturating_add(entry.size());
         if total > limit {
             return Err(refuse(archive, format!("uncompressed size exceeds {limit} bytes")));
         }
+    }
+    let mut conflicts: Vec<(&String, &String)> = files.iter().filter_map(|(path, name)| folders.get(path).map(|other| (name, other))).collect();
+    conflicts.sort();
+    if let Some((file, other)) = conflicts.first() {
+        return Err(refuse(archive, format!("entry {file:?} is a file where entry {other:?} needs a folder")));
     }
 
     let dir = tempfile::Builder::new().prefix(&format!("{prefix}-")).tempdir()?;
@@ -64,15 +93,16 @@ pub fn extract_with_limit(archive: &Path, prefix: &str, limit: u64) -> Result<Te
         let mut entry = zip.by_index(i).map_err(|e| refuse(archive, format!("entry {i}: {e}")))?;
         let relative = entry.enclosed_name().expect("checked above");
         let target = dir.path().join(&relative);
+        let writing = |e: io::Error| Error::File { path: archive.join(&relative), reason: e };
         if entry.is_dir() {
-            fs::create_dir_all(&target)?;
+            fs::create_dir_all(&target).map_err(writing)?;
             continue;
         }
         if let Some(parent) = target.parent() {
-            fs::create_dir_all(parent)?;
+            fs::create_dir_all(parent).map_err(writing)?;
         }
         let declared = entry.size();
-        let mut out = fs::File::create(&target)?;
+        let mut out = fs::File::create(&target).map_err(writing)?;
         let copied = io::copy(&mut (&mut entry).take(declared + 1), &mut out)
             .map_err(|e| refuse(archive, format!("entry {:?}: {e}", relative.display())))?;
         if copied > declared {

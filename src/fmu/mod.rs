@@ -62,7 +62,14 @@ impl Fmu {
             Files::Temporary(archive::extract(source, &format!("tunnel-cosim-{stem}"))?)
         };
         let xml_path = files.path().join("modelDescription.xml");
-        let xml = std::fs::read_to_string(&xml_path).map_err(|e| Error::Xml { file: source.join("modelDescription.xml"), reason: e.to_string() })?;
+        let xml = crate::input::read_xml(&xml_path).map_err(|e| match e {
+            // A missing description is a broken FMU; inside an unpacked archive the
+            // temporary path would mean nothing to the user.
+            Error::File { reason, .. } if !source.is_dir() || reason.kind() == std::io::ErrorKind::NotFound => {
+                Error::Xml { file: source.join("modelDescription.xml"), reason: reason.to_string() }
+            }
+            e => e,
+        })?;
         let description = ModelDescription::parse(&xml).map_err(|reason| Error::Xml { file: source.join("modelDescription.xml"), reason })?;
         if description.fmi_version != "2.0" {
             return Err(Error::Unsupported(format!("{}: fmiVersion {:?}; only FMI 2.0 is supported", source.display(), description.fmi_version)));

@@ -88,6 +88,30 @@ pub fn check_description(md: &ModelDescription) -> Vec<String> {
         }
     }
 
+    // Aliases (FMI 2.0 §2.2.7: one value reference per base type, Enumeration sharing
+    // Integer's) are one value: two start values that differ cannot both hold, and the
+    // FMU silently takes one of them.
+    let mut by_reference: std::collections::BTreeMap<(u8, u32), Vec<&super::model_description::ScalarVariable>> = Default::default();
+    for v in vars {
+        let base = match v.variable_type() {
+            Some(VariableType::Real) => 0,
+            Some(VariableType::Integer | VariableType::Enumeration) => 1,
+            Some(VariableType::Boolean) => 2,
+            Some(VariableType::String) => 3,
+            None => continue,
+        };
+        by_reference.entry((base, v.value_reference)).or_default().push(v);
+    }
+    for aliases in by_reference.values() {
+        let with_start: Vec<_> = aliases.iter().filter_map(|v| v.start().map(|s| (v, s))).collect();
+        if let Some(((first, s1), (second, s2))) = with_start.iter().zip(with_start.iter().skip(1)).find(|((_, a), (_, b))| a != b) {
+            problems.push(format!(
+                "variables {:?} (start {s1}) and {:?} (start {s2}) alias value reference {} but their start values differ",
+                first.name, second.name, first.value_reference
+            ));
+        }
+    }
+
     // InitialUnknowns (FMI 2.0 §2.2.8): exactly the outputs with initial approx or
     // calculated, the calculated parameters, and every continuous-time state and state
     // derivative (ModelStructure/Derivatives and the states they name) with initial approx
@@ -218,5 +242,17 @@ mod tests {
         for _ in 0..20 {
             assert_eq!(problems(&broken), first);
         }
+    }
+
+    #[test]
+    fn aliases_with_different_start_values_are_found() {
+        let alias = |start: &str| {
+            STATEFUL.replace(
+                r#"<ScalarVariable name="k" valueReference="3" causality="parameter" variability="fixed"><Real start="1"/></ScalarVariable>"#,
+                &format!(r#"<ScalarVariable name="k" valueReference="3" causality="parameter" variability="fixed"><Real start="1"/></ScalarVariable><ScalarVariable name="k2" valueReference="3" causality="parameter" variability="fixed"><Real start="{start}"/></ScalarVariable>"#),
+            )
+        };
+        assert_eq!(problems(&alias("1")), Vec::<String>::new(), "aliases agreeing are fine");
+        assert_eq!(problems(&alias("2")), [r#"variables "k" (start 1) and "k2" (start 2) alias value reference 3 but their start values differ"#]);
     }
 }

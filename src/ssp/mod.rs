@@ -183,7 +183,7 @@ fn bindings(file: &Path, base: &Path, inside_archive: bool, bindings: &Option<xm
         let set = match (&b.source, &b.parameter_values) {
             (Some(source), None) => {
                 let path = resolve_source(file, base, source, inside_archive, "parameter file")?;
-                let text = std::fs::read_to_string(&path).map_err(|e| Error::Xml { file: path.clone(), reason: e.to_string() })?;
+                let text = crate::input::read_xml(&path)?;
                 from_file = quick_xml::de::from_str::<xml::ParameterSet>(&text).map_err(|e| Error::Xml { file: path, reason: e.to_string() })?;
                 &from_file
             }
@@ -214,7 +214,7 @@ fn collect(file: &Path, params: &[xml::Parameter], prefix: Option<&str>, compone
 }
 
 fn read_ssd(file: &Path, base: &Path, inside_archive: bool) -> Result<SystemSpec, Error> {
-    let text = std::fs::read_to_string(file).map_err(|e| Error::Xml { file: file.to_owned(), reason: e.to_string() })?;
+    let text = crate::input::read_xml(file)?;
     let ssd: xml::SystemStructureDescription = quick_xml::de::from_str(&text).map_err(|e| Error::Xml { file: file.to_owned(), reason: e.to_string() })?;
     if !ssd.version.starts_with("1.") {
         return Err(system_error(file, format!("SSD version {:?}; SSP 1.x is supported", ssd.version)));

@@ -168,3 +168,75 @@ def test_control_characters_never_reach_the_terminal(run, tmp_path):
     assert done.returncode == 0, done.stderr
     assert "\x1b" not in done.stdout and "\x07" not in done.stdout
     assert "\\u{1b}]0;retitled" in done.stdout
+
+
+def zip_with(path, entries):
+    """A zip archive of (name, bytes, or None for a folder entry), in this order, names
+    as given (zipfile warns about a duplicate and writes it anyway)."""
+    import warnings
+    import zipfile
+    with zipfile.ZipFile(path, "w") as z, warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for name, data in entries:
+            info = zipfile.ZipInfo()
+            info.filename = name
+            if data is None:
+                info.external_attr = 0o40755 << 16 | 0x10
+            z.writestr(info, data or b"")
+    return path
+
+
+@pytest.mark.parametrize("entries, reason", [
+    ([("modelDescription.xml", b"<a/>"), ("modelDescription.xml/x", b"y")], "is a file where entry"),
+    ([("binaries", b"x"), ("binaries/linux64/", None)], "is a file where entry"),
+    ([(".", b"x")], "names no file"),
+    ([("", b"x")], "names no file"),
+    ([("modelDescription.xml", b"<a/>"), ("modelDescription.xml", b"<b/>")], "two entries name the same file"),
+])
+def test_archives_that_cannot_unpack_name_the_archive_and_the_entry(run, tmp_path, entries, reason):
+    archive = zip_with(tmp_path / "bad.fmu", entries)
+    done = run("simulate", archive, "--output", tmp_path / "out.csv")
+    assert done.returncode == 3, done.stderr
+    assert "bad.fmu" in done.stderr and reason in done.stderr, done.stderr
+    assert run.leftovers() == []
+
+
+def test_inputs_that_are_no_regular_files_are_refused_at_once(run, faulty_fmu, tmp_path):
+    fifo = tmp_path / "system.ssp"
+    os.mkfifo(fifo)
+    for what in [fifo, tmp_path / "fifo.fmu"]:
+        if not what.exists():
+            os.mkfifo(what)
+        done = run("simulate", what, "--output", tmp_path / "out.csv", timeout=20)
+        assert done.returncode == 3 and "is a FIFO, not a regular file" in done.stderr, done.stderr
+    # A parameter file that never ends (/dev/zero) is refused, not read until memory runs out.
+    ssd = tmp_path / "zero.ssd"
+    (tmp_path / "Faulty.fmu").write_bytes(faulty_fmu.read_bytes())
+    ssd.write_text(
+        '<?xml version="1.0" encoding="UTF-8"?><ssd:SystemStructureDescription version="1.0" name="z" '
+        'xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"><ssd:System name="z">'
+        '<ssd:ParameterBindings><ssd:ParameterBinding source="/dev/zero"/></ssd:ParameterBindings>'
+        '<ssd:Elements><ssd:Component name="f" source="Faulty.fmu"/></ssd:Elements></ssd:System></ssd:SystemStructureDescription>')
+    done = run("simulate", ssd, "--output", tmp_path / "out.csv", timeout=20)
+    assert done.returncode == 3, done.stderr
+    assert "/dev/zero" in done.stderr, done.stderr
+
+
+@pytest.mark.skipif(os.geteuid() != 0 or not pathlib.Path("/usr/bin/setpriv").exists(), reason="needs root and setpriv to read as another user")
+def test_an_unreadable_input_is_a_file_error(tmp_path, faulty_fmu):
+    """Mode 000 stops every user but root, so the master runs as nobody here (in a folder
+    nobody can reach: pytest's own are private to root)."""
+    import tempfile
+    folder = pathlib.Path(tempfile.mkdtemp(prefix="tunnel-cosim-test-"))
+    os.chmod(folder, 0o755)
+    locked = folder / "locked.fmu"
+    locked.write_bytes(faulty_fmu.read_bytes())
+    os.chmod(locked, 0)
+    binary = cosim_binary()
+    done = subprocess.run(["/usr/bin/setpriv", "--reuid=65534", "--regid=65534", "--clear-groups", str(binary), "info", str(locked)],
+                          capture_output=True, text=True, timeout=30)
+    if "Permission denied" in done.stderr and "tunnel-cosim" in done.stderr and done.returncode == 126:
+        pytest.skip(f"nobody cannot run {binary}")
+    locked.unlink()
+    folder.rmdir()
+    assert done.returncode == 5 and "Permission denied" in done.stderr, done.stderr
