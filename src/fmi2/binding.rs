@@ -132,6 +132,24 @@ pub struct Binary {
     _library: libloading::Library,
 }
 
+/// Opens a library with every symbol bound at once (RTLD_NOW): with lazy binding a
+/// binary needing a symbol nothing provides loads, passes `validate` and dies with
+/// "symbol lookup error" (exit 127) in the middle of a run. Windows binds at load anyway.
+///
+/// # Safety
+/// As `libloading::Library::new`: the library's initialisers run.
+unsafe fn open_library(path: &Path) -> Result<libloading::Library, libloading::Error> {
+    #[cfg(unix)]
+    {
+        use libloading::os::unix::{Library, RTLD_LOCAL, RTLD_NOW};
+        unsafe { Library::open(Some(path), RTLD_NOW | RTLD_LOCAL) }.map(libloading::Library::from)
+    }
+    #[cfg(not(unix))]
+    {
+        unsafe { libloading::Library::new(path) }
+    }
+}
+
 impl Binary {
     /// Loads `path` and resolves every function.
     pub fn load(path: &Path) -> Result<Binary, Error> {
@@ -140,7 +158,7 @@ impl Binary {
         }
         // SAFETY: loading a shared library runs its initialisers; an FMU binary is code
         // the user asked us to run.
-        let library = unsafe { libloading::Library::new(path) }
+        let library = unsafe { open_library(path) }
             .map_err(|e| {
                 // libloading puts dlerror()'s text (the missing library, the bad ELF) in
                 // the source, not in the message.

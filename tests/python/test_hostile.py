@@ -240,3 +240,15 @@ def test_an_unreadable_input_is_a_file_error(tmp_path, faulty_fmu):
     locked.unlink()
     folder.rmdir()
     assert done.returncode == 5 and "Permission denied" in done.stderr, done.stderr
+
+
+def test_a_binary_with_an_unresolved_symbol_is_refused_when_loaded(run, tmp_path):
+    """Bound lazily it loads and passes validate, and dies with "symbol lookup error" the
+    moment code that needs the symbol runs."""
+    unresolved = faulty(tmp_path, defines=("UNRESOLVED",), name="Unresolved")
+    checked = run("validate", unresolved)
+    assert checked.returncode == 1 and "tunnel_cosim_test_symbol_nobody_defines" in checked.stdout, checked.stdout + checked.stderr
+    out = tmp_path / "out.csv"
+    done = run("simulate", unresolved, "--output", out)
+    assert done.returncode == 3 and "undefined symbol" in done.stderr, done.stderr
+    assert not out.exists() and not list(tmp_path.glob(".*.partial")) and run.leftovers() == []
