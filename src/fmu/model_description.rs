@@ -476,8 +476,24 @@ impl Unknown {
 }
 
 impl ModelDescription {
+    /// Parses an FMI 2.0 model description. The version is read first: FMI 1.0 and 3.0
+    /// descriptions lack fields of 2.0 (3.0 has `instantiationToken` for `guid`), and
+    /// "missing field @guid" would not tell a user that the FMU is of another standard.
     pub fn parse(xml: &str) -> Result<ModelDescription, String> {
-        quick_xml::de::from_str(xml).map_err(|e| e.to_string())
+        #[derive(Deserialize)]
+        struct Version {
+            #[serde(rename = "@fmiVersion")]
+            fmi_version: Option<String>,
+        }
+        let version: Version = quick_xml::de::from_str(xml).map_err(|e| e.to_string())?;
+        match version.fmi_version.as_deref() {
+            Some("2.0") => quick_xml::de::from_str(xml).map_err(|e| e.to_string()),
+            Some(v) => {
+                let standard = if v.starts_with('1') { "FMI 1.0" } else if v.starts_with('3') { "FMI 3.0" } else { "this FMI version's" };
+                Err(format!("{standard} FMUs are not supported (fmiVersion=\"{v}\"): this master runs FMI 2.0 co-simulation"))
+            }
+            None => Err("the root element has no fmiVersion: not an FMI model description".into()),
+        }
     }
 
     pub fn variable(&self, name: &str) -> Option<&ScalarVariable> {
@@ -495,6 +511,28 @@ impl ModelDescription {
     /// Names of the inputs an output depends on directly (feedthrough), from
     /// ModelStructure/Outputs. An output the structure omits or whose `dependencies` is
     /// absent depends on every input, as the standard says.
+    /// Every output with the inputs it depends on directly, as
+    /// [`ModelDescription::output_input_dependencies`] gives them for one output, in one
+    /// pass over the model structure (per output lookups are quadratic in outputs).
+    pub fn direct_feedthrough(&self) -> Vec<(&str, Vec<&str>)> {
+        let vars = self.variables();
+        let inputs: Vec<&str> = vars.iter().filter(|v| v.causality == Causality::Input).map(|v| v.name.as_str()).collect();
+        let unknowns: std::collections::HashMap<usize, &Unknown> = self.model_structure.outputs.unknowns.iter().map(|u| (u.index, u)).collect();
+        vars.iter()
+            .enumerate()
+            .filter(|(_, v)| v.causality == Causality::Output)
+            .map(|(i, v)| {
+                let depends = match unknowns.get(&(i + 1)).map(|u| u.dependency_indices()) {
+                    Some(Ok(Some(indices))) => {
+                        indices.iter().filter_map(|&d| vars.get(d.wrapping_sub(1))).filter(|d| d.causality == Causality::Input).map(|d| d.name.as_str()).collect()
+                    }
+                    _ => inputs.clone(),
+                };
+                (v.name.as_str(), depends)
+            })
+            .collect()
+    }
+
     pub fn output_input_dependencies(&self, output: &str) -> Vec<&str> {
         let vars = self.variables();
         let inputs = || vars.iter().filter(|v| v.causality == Causality::Input).map(|v| v.name.as_str()).collect::<Vec<_>>();
@@ -569,5 +607,51 @@ mod tests {
         assert_eq!(md.output_input_dependencies("y"), vec!["speed"]);
         let xml = XML.replace(r#"dependencies="1""#, r#"dependencies="""#);
         assert!(ModelDescription::parse(&xml).unwrap().output_input_dependencies("y").is_empty());
+    }
+
+    #[test]
+    fn other_fmi_versions_are_named_not_misparsed() {
+        let fmi3 = r#"<fmiModelDescription fmiVersion="3.0" modelName="M" instantiationToken="{t}"><ModelVariables/></fmiModelDescription>"#;
+        let e = ModelDescription::parse(fmi3).unwrap_err();
+        assert!(e.starts_with("FMI 3.0 FMUs are not supported") && e.contains("FMI 2.0 co-simulation"), "{e}");
+        let fmi1 = XML.replace(r#"fmiVersion="2.0""#, r#"fmiVersion="1.0""#);
+        assert!(ModelDescription::parse(&fmi1).unwrap_err().starts_with("FMI 1.0 FMUs are not supported"));
+        let none = XML.replace(r#"fmiVersion="2.0" "#, "");
+        assert!(ModelDescription::parse(&none).unwrap_err().contains("no fmiVersion"));
+    }
+
+    /// A description of `outputs` outputs, each depending on one of 10 inputs.
+    fn wide(outputs: usize) -> ModelDescription {
+        let mut vars = String::new();
+        for i in 0..10 {
+            vars += &format!(r#"<ScalarVariable name="u{i}" valueReference="{i}" causality="input"><Real start="0"/></ScalarVariable>"#);
+        }
+        let mut unknowns = String::new();
+        for k in 0..outputs {
+            vars += &format!(r#"<ScalarVariable name="y{k}" valueReference="{}" causality="output"><Real/></ScalarVariable>"#, 10 + k);
+            unknowns += &format!(r#"<Unknown index="{}" dependencies="{}"/>"#, 11 + k, 1 + k % 10);
+        }
+        let xml = format!(r#"<fmiModelDescription fmiVersion="2.0" modelName="W" guid="g"><CoSimulation modelIdentifier="W"/><ModelVariables>{vars}</ModelVariables><ModelStructure><Outputs>{unknowns}</Outputs></ModelStructure></fmiModelDescription>"#);
+        ModelDescription::parse(&xml).unwrap()
+    }
+
+    /// Scaling, not speed: sixteen times the outputs may cost at most 100 times as long
+    /// (caches make large inputs dearer per item; the per-output lookups were quadratic,
+    /// 256x: 30,000 outputs took 6.4 s).
+    #[test]
+    fn direct_feedthrough_scales_near_linearly() {
+        let (small, large) = (wide(8000), wide(128000));
+        let time = |md: &ModelDescription| {
+            let started = crate::thread_cpu_seconds();
+            assert_eq!(md.direct_feedthrough().len(), md.variables().len() - 10);
+            crate::thread_cpu_seconds() - started
+        };
+        let (a, b) = (0..5).fold((f64::INFINITY, f64::INFINITY), |(a, b), _| (a.min(time(&small)), b.min(time(&large))));
+        assert!(b / a < 100.0, "8,000 outputs: {a:.5} s, 128,000: {b:.5} s ({:.1}x)", b / a);
+        let md = wide(30);
+        assert_eq!(md.direct_feedthrough()[13], ("y13", vec!["u3"]));
+        for (output, inputs) in md.direct_feedthrough() {
+            assert_eq!(inputs, md.output_input_dependencies(output));
+        }
     }
 }

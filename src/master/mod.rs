@@ -4,8 +4,9 @@
 //!
 //! Choices a user should know:
 //! - **Initial values propagate.** After initialization the connected inputs receive the
-//!   components' initial outputs (in Gauss-Seidel order, so feedthrough chains settle)
-//!   before the first step. `zero_initial_connectors` instead starts every connection at
+//!   components' initial outputs (in Gauss-Seidel order, repeated until nothing changes,
+//!   so feedthrough chains settle also between components that feed each other without
+//!   an algebraic loop) before the first step. `zero_initial_connectors` instead starts every connection at
 //!   0, as fmpy's `simulate_ssp` does, for cross-checks against it.
 //! - **Time** is `start + k·h`, never accumulated; the last step is shortened when the
 //!   stop time is not a multiple of `h` (only for FMUs that can vary their step).
@@ -13,8 +14,9 @@
 //!   ModelStructure; an output without `dependencies` depends on every input) are refused
 //!   with the cycle spelled out, for both algorithms.
 //! - **Discard**: when an FMU discards a step and reports `fmi2Terminated`, the run stops
-//!   there cleanly and says so; a discard without termination is an error, because a
-//!   fixed-step master cannot retry a smaller step.
+//!   there cleanly and says so, its last row at the FMU's `fmi2LastSuccessfulTime`; a
+//!   discard without termination is an error, because a fixed-step master cannot retry a
+//!   smaller step.
 
 mod parameters;
 mod results;
@@ -26,7 +28,7 @@ use std::sync::Arc;
 
 pub use results::CsvResults;
 
-use crate::fmi2::binding::{DISCARD, OK, WARNING};
+use crate::fmi2::binding::{DISCARD, FATAL, OK, WARNING};
 use crate::fmi2::Instance;
 use crate::fmu::{Causality, Fmu, FmuCache, VariableType};
 use crate::ssp::SystemSpec;
@@ -66,7 +68,19 @@ pub struct Options {
     pub zero_initial_connectors: bool,
     /// `loggingOn` for every instance; FMU debug messages are then printed.
     pub logging_on: bool,
+    /// Largest number of communication steps a run may take; `None` is [`MAX_STEPS`].
+    /// A DefaultExperiment stopping at 1e300 s is a broken input, not a week of work.
+    pub max_steps: Option<u64>,
+    /// Wall-clock limit of the run, checked between steps (a call that hangs inside an
+    /// FMU is only cut by running it isolated).
+    pub timeout: Option<std::time::Duration>,
+    /// Set from elsewhere (a signal handler) to stop the run at the next step.
+    pub cancel: Option<Arc<std::sync::atomic::AtomicBool>>,
 }
+
+/// Default of [`Options::max_steps`]: 900 s at 10 µs, well past any run of the paper's
+/// system (900 s at 1 ms is 900,000 steps).
+pub const MAX_STEPS: u64 = 100_000_000;
 
 /// How a run ended.
 #[derive(Clone, Debug, PartialEq)]
@@ -105,6 +119,8 @@ pub struct Simulation {
     columns: Vec<(usize, (Bank, usize))>,
     column_names: Vec<String>,
     zero_first_step: bool,
+    timeout: Option<std::time::Duration>,
+    cancel: Option<Arc<std::sync::atomic::AtomicBool>>,
     /// The unpacked system archive: an FMU given as a folder inside it must outlive the
     /// spec the simulation was built from.
     _system_files: Option<Arc<tempfile::TempDir>>,
@@ -198,17 +214,7 @@ impl Simulation {
             edges.push(Edge { from, from_output: c.from.1.clone(), to, to_input: c.to.1.clone() });
             resolved.push((from, to, c.to.1.clone(), c, factor, offset));
         }
-        let feedthrough: Feedthrough = fmus
-            .iter()
-            .map(|f| {
-                f.description
-                    .variables()
-                    .iter()
-                    .filter(|v| v.causality == Causality::Output)
-                    .map(|v| (v.name.clone(), f.description.output_input_dependencies(&v.name).into_iter().map(str::to_owned).collect()))
-                    .collect()
-            })
-            .collect();
+        let feedthrough: Feedthrough = fmus.iter().map(|f| schedule::feedthrough_by_input(f.description.direct_feedthrough())).collect();
         if let Some(cycle) = schedule::algebraic_loop(&names, &edges, &feedthrough) {
             return Err(system_error(spec, format!("algebraic loop (direct feedthrough all the way round): {cycle}")));
         }
@@ -245,6 +251,10 @@ impl Simulation {
             return Err(system_error(spec, "zero initial connectors mimic fmpy's simulate_ssp, which is Jacobi; use the jacobi algorithm"));
         }
         let ratio = (stop - start) / step;
+        let max_steps = options.max_steps.unwrap_or(MAX_STEPS);
+        if !(ratio.ceil() <= max_steps as f64) {
+            return Err(system_error(spec, format!("the run from {start:?} to {stop:?} s takes {:.3e} steps of {step} s, more than the limit of {max_steps} (raise it with --max-steps)", ratio.ceil())));
+        }
         if (ratio - ratio.round()).abs() > 1e-9 * ratio.max(1.0) {
             if let Some(f) = fmus.iter().find(|f| !f.description.co_simulation.as_ref().is_some_and(|cs| cs.can_handle_variable_communication_step_size)) {
                 return Err(system_error(
@@ -362,18 +372,36 @@ impl Simulation {
             columns,
             column_names,
             zero_first_step: options.zero_initial_connectors,
+            timeout: options.timeout,
+            cancel: options.cancel.clone(),
             _system_files: spec.files(),
         };
-        // Initial outputs, propagated along the Gauss-Seidel order.
-        for k in 0..sim.order.len() {
-            let u = sim.order[k];
-            if !sim.zero_first_step {
-                sim.gather(u);
-                let unit = &mut sim.units[u];
-                unit.inputs.push(&mut unit.instance)?;
-            }
-            let unit = &mut sim.units[u];
+        // Initial outputs, propagated along the Gauss-Seidel order. Components can feed
+        // each other without an algebraic loop (a.y → b.u and b.z → a.v, where z does not
+        // depend on u): one pass would then hand `a` the zeros of outputs not read yet.
+        // So every output is read first, and the pass repeats until nothing changes;
+        // without a loop that takes at most one pass per connection (each pass settles at
+        // least one more link of the longest feedthrough chain), plus one to see it.
+        for unit in &mut sim.units {
             unit.outputs.fetch(&mut unit.instance)?;
+        }
+        if !sim.zero_first_step {
+            let links: usize = sim.units.iter().map(|u| u.real_links.len() + u.links.len()).sum();
+            for _ in 0..=links {
+                let mut changed = false;
+                for k in 0..sim.order.len() {
+                    let u = sim.order[k];
+                    sim.gather(u);
+                    let unit = &mut sim.units[u];
+                    unit.inputs.push(&mut unit.instance)?;
+                    let before = (unit.outputs.real.clone(), unit.outputs.integer.clone(), unit.outputs.boolean.clone());
+                    unit.outputs.fetch(&mut unit.instance)?;
+                    changed |= before != (unit.outputs.real.clone(), unit.outputs.integer.clone(), unit.outputs.boolean.clone());
+                }
+                if !changed {
+                    break;
+                }
+            }
         }
         Ok(sim)
     }
@@ -422,9 +450,13 @@ impl Simulation {
         let status = unit.instance.do_step(t, h);
         if status == DISCARD {
             let mut terminated = false;
+            unit.instance.mark_log();
             let asked = unit.instance.get_boolean_status(3, &mut terminated);
             if asked == OK && terminated {
                 return Ok(false);
+            }
+            if asked == FATAL {
+                return Err(unit.instance.check("fmi2GetBooleanStatus", asked).expect_err("Fatal is an error"));
             }
             let mut e = unit.instance.check("fmi2DoStep", status).expect_err("Discard is an error");
             if let Error::Call { messages, .. } = &mut e {
@@ -444,6 +476,24 @@ impl Simulation {
         Ok(true)
     }
 
+    /// Where unit `u`, which ended the run inside the step from `t` to `t_next`, got to:
+    /// `fmi2GetRealStatus(fmi2LastSuccessfulTime)`, with its outputs fetched there, so the
+    /// result's last row is the FMU's last state (as fmpy and the FMU's own reference
+    /// results have it). `None` when the FMU cannot say or names a time outside the step.
+    /// The other components' outputs in that row are those the master holds then: with
+    /// Jacobi every component stepped, so theirs at the end of the step; with Gauss-Seidel
+    /// the components after `u` in the order were not stepped and still show the start.
+    fn last_successful_time(&mut self, u: usize, t: f64, t_next: f64) -> Result<Option<f64>, Error> {
+        let slack = 1e-9 * self.step;
+        let unit = &mut self.units[u];
+        let mut last = f64::NAN;
+        if unit.instance.get_real_status(2, &mut last) != OK || !(last > t && last <= t_next + slack) {
+            return Ok(None);
+        }
+        unit.outputs.fetch(&mut unit.instance)?;
+        Ok(Some(last))
+    }
+
     /// Runs to the stop time, handing each recorded row to `record(time, values)`.
     pub fn run(&mut self, mut record: impl FnMut(f64, &[f64]) -> Result<(), Error>) -> Result<Outcome, Error> {
         let span = self.stop - self.start;
@@ -454,8 +504,17 @@ impl Simulation {
         record(self.start, &values)?;
         let mut rows = 1;
         let mut outcome = Outcome { steps: 0, rows: 0, end_time: self.start, terminated_by: None };
+        let started = std::time::Instant::now();
         for k in 0..steps {
             let t = self.start + k as f64 * self.step;
+            if self.cancel.as_ref().is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed)) {
+                return Err(Error::Stopped(format!("{}: interrupted at t = {t} s; no result written", self.name)));
+            }
+            if let Some(limit) = self.timeout {
+                if k % 16 == 0 && started.elapsed() > limit {
+                    return Err(Error::Stopped(format!("{}: stopped by --timeout {} s at t = {t} s of {} s; no result written", self.name, limit.as_secs_f64(), self.stop)));
+                }
+            }
             let t_next = if k + 1 == steps { self.stop } else { self.start + (k + 1) as f64 * self.step };
             let h = if k + 1 == steps && (t_next - t - self.step).abs() > 1e-9 * self.step { t_next - t } else { self.step };
             // With zero initial connectors the first Jacobi step sees the zeros the input
@@ -496,10 +555,17 @@ impl Simulation {
                 }
             }
             if let Some(u) = ended {
-                let name = &self.units[u].name;
-                eprintln!("[{}] ended the simulation: fmi2Discard with fmi2Terminated in the step from t = {t}", name);
-                outcome.terminated_by = Some(format!("{name} at t = {t}"));
                 outcome.end_time = t;
+                if let Some(last) = self.last_successful_time(u, t, t_next)? {
+                    self.row(&mut values);
+                    record(last, &values)?;
+                    rows += 1;
+                    outcome.end_time = last;
+                }
+                let name = &self.units[u].name;
+                let name = crate::terminal::escape_controls(name, false);
+                eprintln!("[{name}] ended the simulation: fmi2Discard with fmi2Terminated at t = {} (in the step from t = {t})", outcome.end_time);
+                outcome.terminated_by = Some(format!("{name} at t = {}", outcome.end_time));
                 break;
             }
             outcome.steps = k + 1;
@@ -512,13 +578,20 @@ impl Simulation {
         }
         outcome.rows = rows;
         // The run is complete: a component that fails to terminate is reported, and the
-        // others still terminate.
+        // others still terminate. A Fatal is not a failed clean-up but an FMU in an
+        // undefined state: it fails the run (and no further call reaches that FMU).
+        let mut fatal = None;
         for unit in &mut self.units {
-            if let Err(e) = unit.instance.call("fmi2Terminate", |i| i.terminate()) {
-                eprintln!("warning: {e}");
+            match unit.instance.call("fmi2Terminate", |i| i.terminate()) {
+                Err(e) if unit.instance.is_fatal() => fatal = fatal.or(Some(e)),
+                Err(e) => eprintln!("warning: {}", crate::terminal::escape_controls(&e.to_string(), false)),
+                Ok(_) => {}
             }
         }
-        Ok(outcome)
+        match fatal {
+            Some(e) => Err(e),
+            None => Ok(outcome),
+        }
     }
 }
 
@@ -547,6 +620,8 @@ pub fn check_system(spec: &SystemSpec) -> Vec<String> {
 
 /// Simulates `spec` into the CSV file `output` (complete or not at all).
 pub fn simulate_to_csv(spec: &SystemSpec, options: &Options, output: &Path) -> Result<Outcome, Error> {
+    let inputs: Vec<&Path> = std::iter::once(spec.file.as_path()).chain(spec.components.iter().map(|c| c.source.as_path())).collect();
+    results::check_output(output, &inputs)?;
     let mut sim = Simulation::new(spec, options)?;
     let mut csv = CsvResults::create(output, sim.column_names())?;
     let outcome = sim.run(|t, values| csv.row(t, values))?;
