@@ -20,6 +20,7 @@ fn robot_xml() -> String {
     std::fs::read_to_string(tunnel_cosim::workspace_root().join("modelDescription/TrackedRobot.xml")).unwrap()
 }
 
+#[cfg(all(target_os = "linux", target_arch = "x86_64"))]
 #[test]
 fn this_machine_is_linux64() {
     assert_eq!(host_platform(), Some(("linux64", "so")));
