@@ -97,6 +97,9 @@ enum Command {
         /// Refuse a run of more communication steps than this (a stop time of 1e300 s is a broken input).
         #[arg(long, default_value_t = master::MAX_STEPS)]
         max_steps: u64,
+        /// Refuse a run whose archives (the .ssp and its FMUs) unpack to more than this many MiB in all.
+        #[arg(long, default_value_t = master::MAX_UNPACKED_BYTES >> 20)]
+        max_unpacked_mib: u64,
     },
     /// Run the paper's experiments E1-E5 through the master on the shipped scenarios; writes CSVs, plots and REPORT.md.
     Experiments {
@@ -237,7 +240,7 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> Result<ExitCode> {
     match cli.command.unwrap_or(Command::Keypoints) {
-        Command::Simulate { system, stop_time, start_time, step, algorithm, params, output, output_interval, columns, fmpy_compatible, log, timeout, max_steps } => {
+        Command::Simulate { system, stop_time, start_time, step, algorithm, params, output, output_interval, columns, fmpy_compatible, log, timeout, max_steps, max_unpacked_mib } => {
             let timeout = match timeout {
                 None => None,
                 Some(s) => Some(std::time::Duration::try_from_secs_f64(s).map_err(|_| anyhow::anyhow!("--timeout {s}: expected a number of seconds >= 0"))?),
@@ -266,6 +269,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 zero_initial_connectors: fmpy_compatible,
                 logging_on: log,
                 max_steps: Some(max_steps),
+                max_unpacked_bytes: Some(max_unpacked_mib.saturating_mul(1 << 20)),
                 timeout,
                 cancel: Some(cancel),
             };

@@ -33,6 +33,18 @@ fn entry_is_enclosed(name: &str) -> bool {
     Path::new(name).components().all(|c| matches!(c, Component::Normal(_) | Component::CurDir))
 }
 
+/// What unpacking `archive` would write, from its central directory (nothing is
+/// extracted; a lying size header is still caught while copying): for the cap on a
+/// whole run, checked before the first archive is unpacked.
+pub fn uncompressed_size(archive: &Path) -> Result<u64, Error> {
+    let mut zip = zip::ZipArchive::new(crate::input::open(archive)?).map_err(|e| refuse(archive, format!("not a zip archive: {e}")))?;
+    let mut total: u64 = 0;
+    for i in 0..zip.len() {
+        total = total.saturating_add(zip.by_index_raw(i).map_err(|e| refuse(archive, format!("entry {i}: {e}")))?.size());
+    }
+    Ok(total)
+}
+
 /// Extracts `archive` into a new temporary folder; `prefix` names the folder for a reader
 /// of /tmp. The folder is removed when the returned `TempDir` drops.
 pub fn extract(archive: &Path, prefix: &str) -> Result<TempDir, Error> {

@@ -76,7 +76,14 @@ pub struct Options {
     pub timeout: Option<std::time::Duration>,
     /// Set from elsewhere (a signal handler) to stop the run at the next step.
     pub cancel: Option<Arc<std::sync::atomic::AtomicBool>>,
+    /// Largest total a run may unpack (the `.ssp` and every FMU); `None` is
+    /// [`MAX_UNPACKED_BYTES`].
+    pub max_unpacked_bytes: Option<u64>,
 }
+
+/// Default of [`Options::max_unpacked_bytes`]: what one archive may unpack, for the whole
+/// run (the paper's system unpacks about 6 MiB).
+pub const MAX_UNPACKED_BYTES: u64 = crate::fmu::archive::MAX_UNCOMPRESSED_BYTES;
 
 /// Default of [`Options::max_steps`]: 900 s at 10 µs, well past any run of the paper's
 /// system (900 s at 1 ms is 900,000 steps).
@@ -135,6 +142,20 @@ impl Simulation {
 
     /// [`Simulation::new`] with FMUs taken from (and kept in) `cache`.
     pub fn with_cache(spec: &SystemSpec, options: &Options, cache: &FmuCache) -> Result<Simulation, Error> {
+        // What the run unpacks, before anything is: every archive is capped on its own,
+        // and a system of several must not write several times that cap.
+        let limit = options.max_unpacked_bytes.unwrap_or(MAX_UNPACKED_BYTES);
+        let mut sources: Vec<&Path> = spec.components.iter().map(|c| c.source.as_path()).filter(|s| !s.is_dir()).collect();
+        sources.sort();
+        sources.dedup();
+        let mut unpacked = spec.unpacked_bytes;
+        for source in sources {
+            unpacked = unpacked.saturating_add(crate::fmu::archive::uncompressed_size(source)?);
+        }
+        if unpacked > limit {
+            return Err(system_error(spec, format!("the run would unpack {} MiB of archives, more than the limit of {} MiB (raise it with --max-unpacked-mib)", unpacked >> 20, limit >> 20)));
+        }
+
         // Load and check everything before the first instance exists.
         let mut fmus: Vec<Arc<Fmu>> = Vec::new();
         for c in &spec.components {

@@ -77,6 +77,9 @@ pub struct SystemSpec {
     pub algorithm: Option<String>,
     /// The unpacked `.ssp`, alive as long as the spec.
     _files: Option<Arc<TempDir>>,
+    /// What unpacking the `.ssp` wrote (0 for an `.ssd` or an `.fmu`): part of the run's
+    /// cap on unpacked bytes.
+    pub unpacked_bytes: u64,
 }
 
 impl SystemSpec {
@@ -87,6 +90,7 @@ impl SystemSpec {
         }
         match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
             Some("ssp") => {
+                let unpacked_bytes = archive::uncompressed_size(path)?;
                 let dir = archive::extract(path, "tunnel-cosim-ssp")?;
                 let ssd = dir.path().join("SystemStructure.ssd");
                 if !ssd.is_file() {
@@ -95,6 +99,7 @@ impl SystemSpec {
                 let mut spec = read_ssd(&ssd, dir.path(), true)?;
                 spec.file = path.to_owned();
                 spec._files = Some(Arc::new(dir));
+                spec.unpacked_bytes = unpacked_bytes;
                 Ok(spec)
             }
             Some("ssd") => read_ssd(path, path.parent().unwrap_or(Path::new(".")), false),
@@ -117,6 +122,7 @@ impl SystemSpec {
             step_size: None,
             algorithm: None,
             _files: None,
+            unpacked_bytes: 0,
         }
     }
 
@@ -287,6 +293,7 @@ fn read_ssd(file: &Path, base: &Path, inside_archive: bool) -> Result<SystemSpec
         step_size: master.and_then(|m| m.step_size),
         algorithm: master.and_then(|m| m.algorithm.clone()),
         _files: None,
+        unpacked_bytes: 0,
     })
 }
 

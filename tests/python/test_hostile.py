@@ -252,3 +252,28 @@ def test_a_binary_with_an_unresolved_symbol_is_refused_when_loaded(run, tmp_path
     done = run("simulate", unresolved, "--output", out)
     assert done.returncode == 3 and "undefined symbol" in done.stderr, done.stderr
     assert not out.exists() and not list(tmp_path.glob(".*.partial")) and run.leftovers() == []
+
+
+def test_the_whole_run_is_capped_on_unpacked_bytes(run, faulty_fmu, tmp_path):
+    """Four small archives that each unpack to 40 MiB: each is within any per-archive
+    cap, together they are over a run's cap of 100 MiB, refused before one is unpacked."""
+    import zipfile
+    padding = bytes(40 << 20)
+    names = []
+    for k in range(4):
+        name = f"Faulty{k}.fmu"
+        with zipfile.ZipFile(faulty_fmu) as src, zipfile.ZipFile(tmp_path / name, "w", zipfile.ZIP_DEFLATED) as dst:
+            for item in src.infolist():
+                dst.writestr(item, src.read(item))
+            dst.writestr("resources/padding.bin", padding)
+        names.append(name)
+    comps = "".join(f'<ssd:Component name="f{k}" source="{n}"/>' for k, n in enumerate(names))
+    ssd = tmp_path / "four.ssd"
+    ssd.write_text('<?xml version="1.0" encoding="UTF-8"?><ssd:SystemStructureDescription version="1.0" name="four" '
+                   'xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"><ssd:System name="four">'
+                   f'<ssd:Elements>{comps}</ssd:Elements></ssd:System></ssd:SystemStructureDescription>')
+    done = run("simulate", ssd, "--output", tmp_path / "out.csv", "--max-unpacked-mib", "100")
+    assert done.returncode == 3 and "would unpack 160 MiB" in done.stderr, done.stderr
+    assert run.calls() == [] and run.leftovers() == []
+    one = run("simulate", tmp_path / names[0], "--output", tmp_path / "out.csv", "--max-unpacked-mib", "100")
+    assert one.returncode == 0, one.stderr
