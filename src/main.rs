@@ -97,6 +97,12 @@ enum Command {
         /// Refuse a run of more communication steps than this (a stop time of 1e300 s is a broken input).
         #[arg(long, default_value_t = master::MAX_STEPS)]
         max_steps: u64,
+        /// Run each FMU instance in a child process: a crash, exit or hang of an FMU's code ends the run with exit 4 instead of taking the master down.
+        #[arg(long)]
+        isolate: bool,
+        /// With --isolate: kill an FMU's process when one call takes longer than this (the run ends with exit 4).
+        #[arg(long, value_name = "SECONDS", requires = "isolate")]
+        call_timeout: Option<f64>,
         /// Refuse a run whose archives (the .ssp and its FMUs) unpack to more than this many MiB in all.
         #[arg(long, default_value_t = master::MAX_UNPACKED_BYTES >> 20)]
         max_unpacked_mib: u64,
@@ -118,6 +124,14 @@ enum Command {
         /// Terrain seed of every run.
         #[arg(long, default_value_t = 1)]
         seed: i32,
+    },
+    /// Serve one isolated FMU instance over stdin/stdout (started by `simulate --isolate`).
+    #[command(hide = true)]
+    FmuHost {
+        /// Only load the library and resolve its functions.
+        #[arg(long)]
+        check: bool,
+        library: PathBuf,
     },
     /// Show an FMU's model information, capabilities and variables (like `fmpy dump`).
     Info {
@@ -240,11 +254,12 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> Result<ExitCode> {
     match cli.command.unwrap_or(Command::Keypoints) {
-        Command::Simulate { system, stop_time, start_time, step, algorithm, params, output, output_interval, columns, fmpy_compatible, log, timeout, max_steps, max_unpacked_mib } => {
-            let timeout = match timeout {
-                None => None,
-                Some(s) => Some(std::time::Duration::try_from_secs_f64(s).map_err(|_| anyhow::anyhow!("--timeout {s}: expected a number of seconds >= 0"))?),
+        Command::Simulate { system, stop_time, start_time, step, algorithm, params, output, output_interval, columns, fmpy_compatible, log, timeout, max_steps, isolate, call_timeout, max_unpacked_mib } => {
+            let seconds = |flag: &str, value: Option<f64>| {
+                value.map(|s| std::time::Duration::try_from_secs_f64(s).map_err(|_| anyhow::anyhow!("{flag} {s}: expected a number of seconds >= 0"))).transpose()
             };
+            let timeout = seconds("--timeout", timeout)?;
+            let isolation = if isolate { Some(tunnel_cosim::fmi2::isolated::Isolation::new(seconds("--call-timeout", call_timeout)?)?) } else { None };
             // SIGINT, SIGTERM and SIGHUP stop the run at the next step, so the partial
             // result and the unpacked FMUs are removed as after any failed run.
             let cancel = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
@@ -270,6 +285,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 logging_on: log,
                 max_steps: Some(max_steps),
                 max_unpacked_bytes: Some(max_unpacked_mib.saturating_mul(1 << 20)),
+                isolation,
                 timeout,
                 cancel: Some(cancel),
             };
@@ -304,6 +320,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
+        Command::FmuHost { check, library } => Ok(ExitCode::from(tunnel_cosim::fmi2::isolated::serve(&library, check) as u8)),
         Command::Info { fmu } => {
             let fmu = fmu::Fmu::open(&fmu)?;
             write!(std::io::stdout(), "{}", escape_controls(&fmu::describe(&fmu), true))?;

@@ -129,7 +129,10 @@ pub struct Binary {
     /// Set when any instance returned fmi2Fatal: FMI 2.0 then forbids calls to every
     /// instance of the FMU.
     pub fatal: std::sync::atomic::AtomicBool,
-    _library: libloading::Library,
+    /// Where its instances run when the FMU is isolated: `functions` are then the proxies
+    /// of [`super::isolated`] and no library is loaded into this process.
+    pub isolation: Option<super::isolated::Isolated>,
+    _library: Option<libloading::Library>,
 }
 
 /// Opens a library with every symbol bound at once (RTLD_NOW): with lazy binding a
@@ -166,6 +169,11 @@ impl Binary {
                 Error::LoadBinary { binary: path.to_owned(), reason: format!("{e}{detail}") }
             })?;
         let functions = unsafe { Functions::resolve(&library, path)? };
-        Ok(Binary { functions, fatal: std::sync::atomic::AtomicBool::new(false), _library: library })
+        Ok(Binary { functions, fatal: std::sync::atomic::AtomicBool::new(false), isolation: None, _library: Some(library) })
+    }
+
+    /// A binary whose instances each run in a child process (see [`super::isolated`]).
+    pub fn isolated(isolated: super::isolated::Isolated) -> Binary {
+        Binary { functions: super::isolated::proxy_functions(), fatal: std::sync::atomic::AtomicBool::new(false), isolation: Some(isolated), _library: None }
     }
 }

@@ -24,6 +24,7 @@ struct LogEnv {
     sink: unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char),
     records: Mutex<Log>,
     echo: bool,
+    silent: bool,
 }
 
 /// The most recent messages, and how many were ever logged (so a caller can ask for the
@@ -46,7 +47,7 @@ unsafe extern "C" fn sink(env: *mut c_void, instance: *const c_char, status: c_i
     let _ = std::panic::catch_unwind(|| {
         let env = &*(env as *const LogEnv);
         let record = LogRecord { instance: lossy(instance), status, category: lossy(category), message: lossy(message) };
-        if env.echo || status >= binding::WARNING {
+        if !env.silent && (env.echo || status >= binding::WARNING) {
             log_line(&record);
         }
         if let Ok(mut log) = env.records.lock() {
@@ -76,6 +77,9 @@ pub struct InstantiateOptions {
     pub echo: bool,
     /// Ask for Model Exchange instead of co-simulation (only to probe an FMU's refusal).
     pub model_exchange: bool,
+    /// Print nothing, not even warnings and errors (an isolated FMU's host process, whose
+    /// messages its master prints).
+    pub silent: bool,
 }
 
 /// What fatal instances kept alive (their unpacked FMU folders), until
@@ -117,7 +121,7 @@ unsafe impl Send for Instance {}
 
 impl Instance {
     pub fn instantiate(binary: Arc<Binary>, name: &str, guid: &str, options: &InstantiateOptions) -> Result<Instance, Error> {
-        let mut env = Box::new(LogEnv { sink, records: Mutex::new(Log::default()), echo: options.echo });
+        let mut env = Box::new(LogEnv { sink, records: Mutex::new(Log::default()), echo: options.echo, silent: options.silent });
         let callbacks = Box::new(CallbackFunctions {
             logger: Some(binding::tunnel_cosim_fmi2_logger),
             allocate_memory: Some(binding::calloc_callback),
@@ -129,7 +133,11 @@ impl Instance {
         let c_guid = CString::new(guid).map_err(|_| Error::Invalid("GUID contains NUL".into()))?;
         let c_resources = options.resource_uri.as_deref().map(CString::new).transpose().map_err(|_| Error::Invalid("resource URI contains NUL".into()))?;
         let component = unsafe {
-            (binary.functions.instantiate)(
+            let instantiate = match &binary.isolation {
+                Some(_) => super::isolated::instantiate_with(&binary),
+                None => binary.functions.instantiate,
+            };
+            instantiate(
                 c_name.as_ptr(),
                 if options.model_exchange { 0 } else { 1 },
                 c_guid.as_ptr(),
@@ -198,6 +206,41 @@ impl Instance {
     /// here on ([`Instance::call`] does this itself).
     pub fn mark_log(&mut self) {
         self.mark = self.env.records.lock().map(|r| r.total).unwrap_or(0);
+    }
+
+    /// The messages logged after the first `seen` the instance ever logged, and how many
+    /// it has logged in all (those older than the last thousand are gone).
+    pub fn messages_after(&self, seen: usize) -> (Vec<LogRecord>, usize) {
+        let Ok(log) = self.env.records.lock() else { return (Vec::new(), seen) };
+        let first = log.total - log.records.len();
+        (log.records[seen.saturating_sub(first).min(log.records.len())..].to_vec(), log.total)
+    }
+
+    /// Frees the instance and reports what the FMU said while it freed it: an isolated
+    /// FMU whose host process crashes in fmi2FreeInstance logs an fmi2Fatal there. A
+    /// fatal instance is not freed (see [`Drop`]).
+    pub fn free(mut self) -> Result<(), Error> {
+        if self.is_fatal() {
+            return Ok(());
+        }
+        self.mark_log();
+        let seen = self.mark;
+        self.release();
+        let (records, _) = self.messages_after(seen);
+        if records.iter().any(|r| r.status == binding::FATAL) {
+            let messages = records.into_iter().map(|r| r.message).collect();
+            return Err(Error::Call { instance: self.name.clone(), call: "fmi2FreeInstance", status: "fmi2Fatal", messages });
+        }
+        Ok(())
+    }
+
+    /// Frees the component once (fmi2FreeInstance), unless a call returned fmi2Fatal.
+    fn release(&mut self) {
+        if self.component.is_null() || self.is_fatal() {
+            return;
+        }
+        unsafe { (self.binary.functions.free_instance)(self.component) };
+        self.component = std::ptr::null_mut();
     }
 
     /// The messages logged since [`Instance::mark_log`].
@@ -394,7 +437,7 @@ impl Drop for Instance {
             // (its library, our logger environment, its resources) must stay valid: leak
             // them rather than free them under it.
             std::mem::forget(self.binary.clone());
-            std::mem::forget(std::mem::replace(&mut self.env, Box::new(LogEnv { sink, records: Mutex::new(Log::default()), echo: false })));
+            std::mem::forget(std::mem::replace(&mut self.env, Box::new(LogEnv { sink, records: Mutex::new(Log::default()), echo: false, silent: true })));
             std::mem::forget(std::mem::replace(
                 &mut self._callbacks,
                 Box::new(CallbackFunctions { logger: None, allocate_memory: None, free_memory: None, step_finished: None, component_environment: std::ptr::null_mut() }),
@@ -408,6 +451,6 @@ impl Drop for Instance {
             }
             return;
         }
-        unsafe { (self.binary.functions.free_instance)(self.component) }
+        self.release();
     }
 }

@@ -2,6 +2,7 @@
 
 pub mod binding;
 pub mod instance;
+pub mod isolated;
 
 pub use binding::{Binary, Status};
 pub use instance::{Instance, InstantiateOptions, LogRecord};

@@ -41,6 +41,9 @@ pub struct Fmu {
     files: Arc<Files>,
     pub description: ModelDescription,
     binary: OnceLock<Arc<Binary>>,
+    /// The binary as its isolated instances see it: one for all of them, so a fatal
+    /// status of one stops calls to every other.
+    isolated: OnceLock<Arc<Binary>>,
 }
 
 impl std::fmt::Debug for Fmu {
@@ -81,7 +84,7 @@ impl Fmu {
         if cs.model_identifier.is_empty() || !cs.model_identifier.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
             return Err(Error::Xml { file: source.join("modelDescription.xml"), reason: format!("modelIdentifier {:?} is not a C identifier", cs.model_identifier) });
         }
-        Ok(Fmu { source: source.to_owned(), files: Arc::new(files), description, binary: OnceLock::new() })
+        Ok(Fmu { source: source.to_owned(), files: Arc::new(files), description, binary: OnceLock::new(), isolated: OnceLock::new() })
     }
 
     pub fn model_identifier(&self) -> &str {
@@ -133,8 +136,28 @@ impl Fmu {
     /// A new co-simulation instance. It keeps the unpacked folder alive, so resources
     /// stay readable even when this `Fmu` is dropped first.
     pub fn instantiate(&self, name: &str, logging_on: bool) -> Result<Instance, Error> {
-        let options = InstantiateOptions { resource_uri: Some(self.resource_uri()), logging_on, echo: logging_on, model_exchange: false };
+        let options = InstantiateOptions { resource_uri: Some(self.resource_uri()), logging_on, echo: logging_on, ..InstantiateOptions::default() };
         let mut instance = Instance::instantiate(self.binary()?, name, &self.description.guid, &options)?;
+        instance.keep_alive(self.files.clone());
+        Ok(instance)
+    }
+
+    /// A new instance in a host process of its own ([`crate::fmi2::isolated`]): the
+    /// library is never loaded into this process.
+    pub fn instantiate_isolated(&self, name: &str, logging_on: bool, isolation: &crate::fmi2::isolated::Isolation) -> Result<Instance, Error> {
+        let binary = match self.isolated.get() {
+            Some(b) => b.clone(),
+            None => {
+                let path = self.binary_path();
+                if !path.is_file() {
+                    return Err(Error::MissingBinary(path));
+                }
+                let loaded = Arc::new(crate::fmi2::isolated::binary(&path, isolation)?);
+                self.isolated.get_or_init(|| loaded).clone()
+            }
+        };
+        let options = InstantiateOptions { resource_uri: Some(self.resource_uri()), logging_on, echo: logging_on, ..InstantiateOptions::default() };
+        let mut instance = Instance::instantiate(binary, name, &self.description.guid, &options)?;
         instance.keep_alive(self.files.clone());
         Ok(instance)
     }

@@ -79,6 +79,8 @@ pub struct Options {
     /// Largest total a run may unpack (the `.ssp` and every FMU); `None` is
     /// [`MAX_UNPACKED_BYTES`].
     pub max_unpacked_bytes: Option<u64>,
+    /// Run every instance in a host process of its own (`--isolate`).
+    pub isolation: Option<crate::fmi2::isolated::Isolation>,
 }
 
 /// Default of [`Options::max_unpacked_bytes`]: what one archive may unpack, for the whole
@@ -305,7 +307,10 @@ impl Simulation {
         // Instances, parameters, initialization.
         let mut units = Vec::with_capacity(fmus.len());
         for (name, fmu) in names.iter().zip(&fmus) {
-            let mut instance = fmu.instantiate(name, options.logging_on)?;
+            let mut instance = match &options.isolation {
+                Some(isolation) => fmu.instantiate_isolated(name, options.logging_on, isolation)?,
+                None => fmu.instantiate(name, options.logging_on)?,
+            };
             // The FMU's own DefaultExperiment tolerance, for FMUs with an internal solver.
             let tolerance = fmu.description.default_experiment.and_then(|d| d.tolerance);
             instance.call("fmi2SetupExperiment", |i| i.setup_experiment_with_tolerance(tolerance, start, Some(stop)))?;
@@ -639,6 +644,20 @@ pub fn check_system(spec: &SystemSpec) -> Vec<String> {
     problems
 }
 
+impl Simulation {
+    /// Frees every instance and reports a failure of fmi2FreeInstance (an isolated FMU
+    /// whose host crashes there), which dropping the simulation cannot.
+    pub fn finish(self) -> Result<(), Error> {
+        let mut first = None;
+        for unit in self.units {
+            if let Err(e) = unit.instance.free() {
+                first = first.or(Some(e));
+            }
+        }
+        first.map_or(Ok(()), Err)
+    }
+}
+
 /// Simulates `spec` into the CSV file `output` (complete or not at all).
 pub fn simulate_to_csv(spec: &SystemSpec, options: &Options, output: &Path) -> Result<Outcome, Error> {
     let inputs: Vec<&Path> = std::iter::once(spec.file.as_path()).chain(spec.components.iter().map(|c| c.source.as_path())).collect();
@@ -646,6 +665,7 @@ pub fn simulate_to_csv(spec: &SystemSpec, options: &Options, output: &Path) -> R
     let mut sim = Simulation::new(spec, options)?;
     let mut csv = CsvResults::create(output, sim.column_names())?;
     let outcome = sim.run(|t, values| csv.row(t, values))?;
+    sim.finish()?;
     csv.finish()?;
     Ok(outcome)
 }

@@ -277,3 +277,37 @@ def test_the_whole_run_is_capped_on_unpacked_bytes(run, faulty_fmu, tmp_path):
     assert run.calls() == [] and run.leftovers() == []
     one = run("simulate", tmp_path / names[0], "--output", tmp_path / "out.csv", "--max-unpacked-mib", "100")
     assert one.returncode == 0, one.stderr
+
+
+ISOLATED_FAULTS = [
+    ("fmi2Instantiate:segv", "fmi2Instantiate", "SIGSEGV"),
+    ("fmi2DoStep:segv:0.3", "fmi2DoStep", "SIGSEGV"),
+    ("fmi2DoStep:abort:0.3", "fmi2DoStep", "SIGABRT"),
+    ("fmi2DoStep:exit:0.3", "fmi2DoStep", "exited with status 0"),
+    ("fmi2DoStep:overflow:0.3", "fmi2DoStep", "SIG"),
+    ("fmi2DoStep:hang:0.3", "fmi2DoStep", "call timeout"),
+    ("fmi2FreeInstance:segv", "fmi2FreeInstance", "SIGSEGV"),
+]
+
+
+@pytest.mark.parametrize("fault, call, how", ISOLATED_FAULTS, ids=[f[0] for f in ISOLATED_FAULTS])
+def test_isolated_faults_end_the_run_cleanly(run, faulty_fmu, tmp_path, fault, call, how):
+    """With --isolate a crash, an exit or a hang of the FMU's own code is exit 4 with the
+    FMU, the call and the signal named, the previous result intact, no folder left."""
+    out = tmp_path / "out.csv"
+    out.write_text("previous result\n")
+    done = run("simulate", faulty_fmu, "--isolate", "--call-timeout", "2", "--output", out, fault=fault, timeout=60)
+    assert done.returncode == 4, done.stderr
+    assert call in done.stderr and how in done.stderr and "Faulty" in done.stderr, done.stderr
+    assert out.read_text() == "previous result\n"
+    assert not list(tmp_path.glob(".*.partial")) and run.leftovers() == []
+
+
+def test_isolated_runs_equal_in_process_runs(run, tmp_path):
+    system = pathlib.Path(fmu_path("TrackedRobot")).parents[1] / "scenarios" / "straight.ssp"
+    inside, outside = tmp_path / "in.csv", tmp_path / "out.csv"
+    assert run("simulate", system, "--stop-time", "10", "--output", inside).returncode == 0
+    isolated = run("simulate", system, "--stop-time", "10", "--isolate", "--output", outside)
+    assert isolated.returncode == 0, isolated.stderr
+    assert inside.read_bytes() == outside.read_bytes()
+    assert run.leftovers() == []

@@ -1,0 +1,671 @@
+//! FMUs out of process (`--isolate`): each instance runs in a child process, the master
+//! re-executed as an FMU host (`tunnel-cosim fmu-host LIBRARY`), and its calls travel
+//! over the child's stdin and stdout as length-prefixed postcard frames.
+//!
+//! The parent side is an ordinary [`Binary`] whose function table holds proxies: the
+//! instance, the master and its checks (no call after fmi2Fatal, messages carried in
+//! errors) are the same code in both modes, and no byte of the FMU's library is loaded
+//! into the master. When the host dies in a call (a segfault, `abort()`, `exit()`, a
+//! stack overflow) or does not answer within the call timeout (then it is killed), the
+//! proxy logs why through the instance's logger and answers fmi2Fatal, so the run ends
+//! with exit 4 naming the FMU, the call and the signal, and the master cleans up as after
+//! any failed run.
+//!
+//! What isolation does not do: the FMU still runs with the master's rights and can read
+//! or write whatever the user can. It limits crashes, not malice.
+
+use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
+use std::io::{self, Read, Write};
+use std::path::{Path, PathBuf};
+use std::process::{Child, ChildStdin, Command, Stdio};
+use std::sync::mpsc::{self, Receiver, RecvTimeoutError};
+use std::sync::Arc;
+use std::time::Duration;
+
+use serde::{Deserialize, Serialize};
+
+use super::binding::{Binary, CallbackFunctions, Component, FmuState, Functions, LoggerFn, Status, ERROR, FATAL, OK};
+use super::instance::{Instance, InstantiateOptions};
+use crate::Error;
+
+/// How an isolated FMU's instances are run.
+#[derive(Clone, Debug)]
+pub struct Isolation {
+    /// The executable that serves `fmu-host` (this master).
+    pub host: PathBuf,
+    /// Longest a call may take before its host process is killed; `None` waits.
+    pub call_timeout: Option<Duration>,
+}
+
+impl Isolation {
+    /// Isolation by this very executable.
+    pub fn new(call_timeout: Option<Duration>) -> Result<Isolation, Error> {
+        Ok(Isolation { host: std::env::current_exe()?, call_timeout })
+    }
+}
+
+/// One isolated FMU library: what each of its instances' host processes loads.
+#[derive(Clone, Debug)]
+pub struct Isolated {
+    pub library: PathBuf,
+    pub isolation: Isolation,
+}
+
+/// An isolated [`Binary`] for `library`, after a host process has loaded it and
+/// resolved every function (so a broken binary is refused as in-process, exit 3).
+pub fn binary(library: &Path, isolation: &Isolation) -> Result<Binary, Error> {
+    let done = Command::new(&isolation.host)
+        .args(["fmu-host", "--check"])
+        .arg(library)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .output()?;
+    if !done.status.success() {
+        let reason = String::from_utf8_lossy(&done.stdout).trim().to_owned();
+        let reason = if reason.is_empty() { format!("its host process failed to load it ({})", describe(done.status)) } else { reason };
+        return Err(Error::LoadBinary { binary: library.to_owned(), reason });
+    }
+    Ok(Binary::isolated(Isolated { library: library.to_owned(), isolation: isolation.clone() }))
+}
+
+#[derive(Debug, Serialize, Deserialize)]
+enum Request {
+    Instantiate { name: String, guid: String, resources: Option<String>, logging_on: bool },
+    SetDebugLogging { on: bool, categories: Vec<String> },
+    SetupExperiment { tolerance: Option<f64>, start: f64, stop: Option<f64> },
+    EnterInitializationMode,
+    ExitInitializationMode,
+    Terminate,
+    Reset,
+    GetReal(Vec<u32>),
+    GetInteger(Vec<u32>),
+    GetBoolean(Vec<u32>),
+    GetString(Vec<u32>),
+    SetReal(Vec<u32>, Vec<f64>),
+    SetInteger(Vec<u32>, Vec<i32>),
+    SetBoolean(Vec<u32>, Vec<bool>),
+    SetString(Vec<u32>, Vec<String>),
+    DoStep { t: f64, h: f64 },
+    GetRealStatus(i32),
+    GetBooleanStatus(i32),
+    FreeInstance,
+}
+
+/// A call's answer: its status (-1: fmi2Instantiate returned NULL), the values asked
+/// for, and what the FMU logged meanwhile as (status, category, message).
+#[derive(Debug, Default, Serialize, Deserialize)]
+struct Reply {
+    status: i32,
+    reals: Vec<f64>,
+    integers: Vec<i32>,
+    booleans: Vec<bool>,
+    strings: Vec<String>,
+    logs: Vec<(i32, String, String)>,
+}
+
+const MAX_FRAME: usize = 1 << 30;
+
+fn write_frame(w: &mut impl Write, value: &impl Serialize) -> io::Result<()> {
+    let bytes = postcard::to_allocvec(value).map_err(io::Error::other)?;
+    let mut frame = Vec::with_capacity(bytes.len() + 4);
+    frame.extend_from_slice(&(bytes.len() as u32).to_le_bytes());
+    frame.extend_from_slice(&bytes);
+    w.write_all(&frame)?;
+    w.flush()
+}
+
+fn read_frame(r: &mut impl Read) -> io::Result<Vec<u8>> {
+    let mut length = [0u8; 4];
+    r.read_exact(&mut length)?;
+    let n = u32::from_le_bytes(length) as usize;
+    if n > MAX_FRAME {
+        return Err(io::Error::other(format!("a frame of {n} bytes")));
+    }
+    let mut bytes = vec![0u8; n];
+    r.read_exact(&mut bytes)?;
+    Ok(bytes)
+}
+
+// ---------------------------------------------------------------- the host process
+
+/// `tunnel-cosim fmu-host [--check] LIBRARY`: serves one instance of `library` over
+/// stdin/stdout until fmi2FreeInstance or the end of stdin. With `check`, only loads the
+/// library and resolves its functions; the reason of a failure goes to stdout.
+pub fn serve(library: &Path, check: bool) -> i32 {
+    let binary = match Binary::load(library) {
+        Ok(b) => Arc::new(b),
+        Err(e) => {
+            println!("{e}");
+            return 1;
+        }
+    };
+    if check {
+        return 0;
+    }
+    let (mut input, mut output) = match protocol_streams() {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("fmu-host: {e}");
+            return 1;
+        }
+    };
+    let mut instance: Option<Instance> = None;
+    let mut seen = 0;
+    loop {
+        let Ok(frame) = read_frame(&mut input) else { return 0 };
+        let Ok(request) = postcard::from_bytes::<Request>(&frame) else {
+            eprintln!("fmu-host: a request it cannot read");
+            return 1;
+        };
+        let mut reply = Reply::default();
+        let free = matches!(request, Request::FreeInstance);
+        match (request, instance.as_mut()) {
+            (Request::Instantiate { name, guid, resources, logging_on }, None) => {
+                let options = InstantiateOptions { resource_uri: resources, logging_on, silent: true, ..InstantiateOptions::default() };
+                match Instance::instantiate(binary.clone(), &name, &guid, &options) {
+                    Ok(i) => instance = Some(i),
+                    Err(Error::Instantiate { messages, .. }) => {
+                        reply.status = -1;
+                        reply.logs = messages.into_iter().map(|m| (ERROR, "logStatusError".to_owned(), m)).collect();
+                    }
+                    Err(e) => {
+                        reply.status = -1;
+                        reply.logs.push((ERROR, "logStatusError".into(), e.to_string()));
+                    }
+                }
+            }
+            (request, Some(i)) => execute(i, request, &mut reply),
+            (request, None) => {
+                reply.status = ERROR;
+                reply.logs.push((ERROR, "logStatusError".into(), format!("{request:?}: no instance in this host process")));
+            }
+        }
+        if let Some(i) = &instance {
+            let (records, total) = i.messages_after(seen);
+            seen = total;
+            reply.logs.extend(records.into_iter().map(|r| (r.status, r.category, r.message)));
+        }
+        if free {
+            // Frees the instance first: a crash there is a crash in fmi2FreeInstance.
+            if let Some(i) = instance.take() {
+                let _ = i.free();
+            }
+        }
+        if write_frame(&mut output, &reply).is_err() || free {
+            return 0;
+        }
+    }
+}
+
+/// The protocol's streams: stdin, and the original stdout, while fd 1 is pointed at
+/// stderr so that an FMU printing to stdout cannot corrupt the frames.
+#[cfg(unix)]
+fn protocol_streams() -> io::Result<(io::Stdin, std::fs::File)> {
+    use std::os::fd::FromRawFd;
+    // SAFETY: plain descriptor calls on this process's own descriptors 1 and 2.
+    unsafe {
+        let protocol = libc::dup(1);
+        if protocol < 0 || libc::dup2(2, 1) < 0 {
+            return Err(io::Error::last_os_error());
+        }
+        Ok((io::stdin(), std::fs::File::from_raw_fd(protocol)))
+    }
+}
+
+#[cfg(not(unix))]
+fn protocol_streams() -> io::Result<(io::Stdin, io::Stdout)> {
+    Ok((io::stdin(), io::stdout()))
+}
+
+fn execute(i: &mut Instance, request: Request, reply: &mut Reply) {
+    reply.status = match request {
+        Request::Instantiate { .. } => ERROR,
+        Request::SetDebugLogging { on, categories } => i.set_debug_logging(on, &categories.iter().map(String::as_str).collect::<Vec<_>>()),
+        Request::SetupExperiment { tolerance, start, stop } => i.setup_experiment_with_tolerance(tolerance, start, stop),
+        Request::EnterInitializationMode => i.enter_initialization_mode(),
+        Request::ExitInitializationMode => i.exit_initialization_mode(),
+        Request::Terminate => i.terminate(),
+        Request::Reset => i.reset(),
+        Request::GetReal(vrs) => {
+            reply.reals = vec![0.0; vrs.len()];
+            i.get_real(&vrs, &mut reply.reals)
+        }
+        Request::GetInteger(vrs) => {
+            reply.integers = vec![0; vrs.len()];
+            i.get_integer(&vrs, &mut reply.integers)
+        }
+        Request::GetBoolean(vrs) => {
+            reply.booleans = vec![false; vrs.len()];
+            i.get_boolean(&vrs, &mut reply.booleans)
+        }
+        Request::GetString(vrs) => {
+            let (status, strings) = i.get_string(&vrs);
+            reply.strings = strings;
+            status
+        }
+        Request::SetReal(vrs, values) if vrs.len() == values.len() => i.set_real(&vrs, &values),
+        Request::SetInteger(vrs, values) if vrs.len() == values.len() => i.set_integer(&vrs, &values),
+        Request::SetBoolean(vrs, values) if vrs.len() == values.len() => i.set_boolean(&vrs, &values),
+        Request::SetString(vrs, values) if vrs.len() == values.len() => i.set_string(&vrs, &values.iter().map(String::as_str).collect::<Vec<_>>()),
+        Request::SetReal(..) | Request::SetInteger(..) | Request::SetBoolean(..) | Request::SetString(..) => ERROR,
+        Request::DoStep { t, h } => i.do_step(t, h),
+        Request::GetRealStatus(kind) => {
+            let mut value = 0.0;
+            let status = i.get_real_status(kind, &mut value);
+            reply.reals = vec![value];
+            status
+        }
+        Request::GetBooleanStatus(kind) => {
+            let mut value = false;
+            let status = i.get_boolean_status(kind, &mut value);
+            reply.booleans = vec![value];
+            status
+        }
+        Request::FreeInstance => OK,
+    };
+}
+
+// ---------------------------------------------------------------- the master's side
+
+/// One isolated instance, behind the `Component` pointer the proxies receive.
+struct Remote {
+    name: CString,
+    logger: Option<LoggerFn>,
+    environment: *mut c_void,
+    child: Child,
+    stdin: ChildStdin,
+    replies: Receiver<io::Result<Vec<u8>>>,
+    call_timeout: Option<Duration>,
+    /// What the last fmi2GetString returned, valid until the next call.
+    strings: Vec<CString>,
+    dead: bool,
+}
+
+impl Remote {
+    fn log(&self, status: Status, category: &str, message: &str) {
+        let Some(logger) = self.logger else { return };
+        let category = CString::new(category).unwrap_or_default();
+        let message = CString::new(message.replace('\0', "")).unwrap_or_default();
+        // SAFETY: the logger and environment are the instance's own, alive while it is.
+        unsafe { logger(self.environment, self.name.as_ptr(), status, category.as_ptr(), c"%s".as_ptr(), message.as_ptr()) };
+    }
+
+    fn call(&mut self, call: &str, request: Request) -> Reply {
+        if self.dead {
+            return Reply { status: FATAL, ..Reply::default() };
+        }
+        if write_frame(&mut self.stdin, &request).is_err() {
+            return self.died(call);
+        }
+        let received = match self.call_timeout {
+            Some(limit) => self.replies.recv_timeout(limit),
+            None => self.replies.recv().map_err(|_| RecvTimeoutError::Disconnected),
+        };
+        match received {
+            Ok(Ok(bytes)) => match postcard::from_bytes::<Reply>(&bytes) {
+                Ok(reply) => {
+                    for (status, category, message) in &reply.logs {
+                        self.log(*status, category, message);
+                    }
+                    reply
+                }
+                Err(e) => {
+                    self.kill();
+                    self.log(FATAL, "logStatusFatal", &format!("{call}: the FMU's host process answered what is no reply ({e}); it was killed"));
+                    Reply { status: FATAL, ..Reply::default() }
+                }
+            },
+            Ok(Err(_)) | Err(RecvTimeoutError::Disconnected) => self.died(call),
+            Err(RecvTimeoutError::Timeout) => {
+                self.kill();
+                let limit = self.call_timeout.unwrap_or_default().as_secs_f64();
+                self.log(FATAL, "logStatusFatal", &format!("{call} did not return within the call timeout of {limit} s; the FMU's host process was killed"));
+                Reply { status: FATAL, ..Reply::default() }
+            }
+        }
+    }
+
+    fn kill(&mut self) {
+        self.dead = true;
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+
+    fn died(&mut self, call: &str) -> Reply {
+        self.dead = true;
+        let how = match self.child.wait() {
+            Ok(status) => describe(status),
+            Err(e) => format!("it cannot be waited for: {e}"),
+        };
+        self.log(FATAL, "logStatusFatal", &format!("the FMU's host process ended during {call}: {how}"));
+        Reply { status: FATAL, ..Reply::default() }
+    }
+}
+
+/// How a process ended, signal named.
+fn describe(status: std::process::ExitStatus) -> String {
+    #[cfg(unix)]
+    {
+        use std::os::unix::process::ExitStatusExt;
+        if let Some(signal) = status.signal() {
+            let name = match signal {
+                libc::SIGSEGV => "SIGSEGV, a segmentation fault",
+                libc::SIGABRT => "SIGABRT, abort() or a stack overflow",
+                libc::SIGBUS => "SIGBUS",
+                libc::SIGFPE => "SIGFPE",
+                libc::SIGILL => "SIGILL",
+                libc::SIGKILL => "SIGKILL",
+                libc::SIGTERM => "SIGTERM",
+                _ => "a signal",
+            };
+            return format!("killed by signal {signal} ({name})");
+        }
+    }
+    match status.code() {
+        Some(code) => format!("it exited with status {code} (the FMU ended its process)"),
+        None => "it ended".into(),
+    }
+}
+
+/// The instantiate function of an isolated binary: spawns the host process and asks it
+/// to instantiate. `fmi2Instantiate` carries no handle on its library, so it is taken
+/// from the binary here rather than through the function table.
+pub fn instantiate_with(binary: &Binary) -> unsafe extern "C" fn(*const c_char, c_int, *const c_char, *const c_char, *const CallbackFunctions, c_int, c_int) -> Component {
+    let isolated = binary.isolation.clone().expect("an isolated binary");
+    PENDING.with(|p| *p.borrow_mut() = Some(isolated));
+    proxy_instantiate
+}
+
+thread_local! {
+    /// The library the next [`proxy_instantiate`] on this thread hosts.
+    static PENDING: std::cell::RefCell<Option<Isolated>> = const { std::cell::RefCell::new(None) };
+}
+
+unsafe fn text(p: *const c_char) -> String {
+    if p.is_null() {
+        String::new()
+    } else {
+        unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+    }
+}
+
+unsafe extern "C" fn proxy_instantiate(
+    name: *const c_char,
+    kind: c_int,
+    guid: *const c_char,
+    resources: *const c_char,
+    callbacks: *const CallbackFunctions,
+    _visible: c_int,
+    logging_on: c_int,
+) -> Component {
+    let Some(isolated) = PENDING.with(|p| p.borrow_mut().take()) else { return std::ptr::null_mut() };
+    if callbacks.is_null() || kind != 1 {
+        return std::ptr::null_mut();
+    }
+    let callbacks = unsafe { &*callbacks };
+    let mut command = Command::new(&isolated.isolation.host);
+    command.arg("fmu-host").arg(&isolated.library).stdin(Stdio::piped()).stdout(Stdio::piped()).stderr(Stdio::inherit());
+    // Its own process group: Ctrl-C goes to the master, which stops the run and frees
+    // the instance, instead of killing the host under it.
+    #[cfg(unix)]
+    std::os::unix::process::CommandExt::process_group(&mut command, 0);
+    let name = unsafe { text(name) };
+    let mut child = match command.spawn() {
+        Ok(c) => c,
+        Err(e) => {
+            if let Some(logger) = callbacks.logger {
+                let message = format!("cannot start the FMU's host process {}: {e}", isolated.isolation.host.display());
+                let (n, m) = (CString::new(name).unwrap_or_default(), CString::new(message).unwrap_or_default());
+                unsafe { logger(callbacks.component_environment, n.as_ptr(), ERROR, c"logStatusError".as_ptr(), c"%s".as_ptr(), m.as_ptr()) };
+            }
+            return std::ptr::null_mut();
+        }
+    };
+    let (stdin, mut stdout) = (child.stdin.take().expect("piped stdin"), child.stdout.take().expect("piped stdout"));
+    // A reader thread turns the replies into a channel, so a call can wait with a timeout.
+    let (send, replies) = mpsc::channel();
+    std::thread::spawn(move || loop {
+        let frame = read_frame(&mut stdout);
+        let end = frame.is_err();
+        if send.send(frame).is_err() || end {
+            return;
+        }
+    });
+    let mut remote = Remote {
+        name: CString::new(name.clone()).unwrap_or_default(),
+        logger: callbacks.logger,
+        environment: callbacks.component_environment,
+        child,
+        stdin,
+        replies,
+        call_timeout: isolated.isolation.call_timeout,
+        strings: Vec::new(),
+        dead: false,
+    };
+    let request = Request::Instantiate { name, guid: unsafe { text(guid) }, resources: (!resources.is_null()).then(|| unsafe { text(resources) }), logging_on: logging_on != 0 };
+    let reply = remote.call("fmi2Instantiate", request);
+    if reply.status != OK {
+        remote.kill();
+        return std::ptr::null_mut();
+    }
+    Box::into_raw(Box::new(remote)) as Component
+}
+
+unsafe fn remote<'a>(c: Component) -> &'a mut Remote {
+    unsafe { &mut *(c as *mut Remote) }
+}
+
+unsafe fn values<'a, T>(p: *const T, n: usize) -> &'a [T] {
+    if n == 0 || p.is_null() {
+        &[]
+    } else {
+        unsafe { std::slice::from_raw_parts(p, n) }
+    }
+}
+
+unsafe fn fill<T: Copy>(out: *mut T, n: usize, got: &[T]) {
+    if !out.is_null() && got.len() == n {
+        unsafe { std::ptr::copy_nonoverlapping(got.as_ptr(), out, n) };
+    }
+}
+
+unsafe extern "C" fn proxy_free_instance(c: Component) {
+    if c.is_null() {
+        return;
+    }
+    let mut r = unsafe { Box::from_raw(c as *mut Remote) };
+    if !r.dead {
+        r.call("fmi2FreeInstance", Request::FreeInstance);
+        let _ = r.child.wait();
+    }
+}
+
+unsafe extern "C" fn proxy_set_debug_logging(c: Component, on: c_int, n: usize, categories: *const *const c_char) -> Status {
+    let categories = unsafe { values(categories, n) }.iter().map(|&p| unsafe { text(p) }).collect();
+    unsafe { remote(c) }.call("fmi2SetDebugLogging", Request::SetDebugLogging { on: on != 0, categories }).status
+}
+
+unsafe extern "C" fn proxy_setup_experiment(c: Component, tolerance_defined: c_int, tolerance: f64, start: f64, stop_defined: c_int, stop: f64) -> Status {
+    let request = Request::SetupExperiment { tolerance: (tolerance_defined != 0).then_some(tolerance), start, stop: (stop_defined != 0).then_some(stop) };
+    unsafe { remote(c) }.call("fmi2SetupExperiment", request).status
+}
+
+macro_rules! simple {
+    ($($name:ident => $call:literal, $request:ident;)*) => {
+        $(unsafe extern "C" fn $name(c: Component) -> Status {
+            unsafe { remote(c) }.call($call, Request::$request).status
+        })*
+    };
+}
+
+simple! {
+    proxy_enter_initialization_mode => "fmi2EnterInitializationMode", EnterInitializationMode;
+    proxy_exit_initialization_mode => "fmi2ExitInitializationMode", ExitInitializationMode;
+    proxy_terminate => "fmi2Terminate", Terminate;
+    proxy_reset => "fmi2Reset", Reset;
+}
+
+unsafe extern "C" fn proxy_get_real(c: Component, vr: *const c_uint, n: usize, out: *mut f64) -> Status {
+    let reply = unsafe { remote(c) }.call("fmi2GetReal", Request::GetReal(unsafe { values(vr, n) }.to_vec()));
+    unsafe { fill(out, n, &reply.reals) };
+    reply.status
+}
+
+unsafe extern "C" fn proxy_get_integer(c: Component, vr: *const c_uint, n: usize, out: *mut c_int) -> Status {
+    let reply = unsafe { remote(c) }.call("fmi2GetInteger", Request::GetInteger(unsafe { values(vr, n) }.to_vec()));
+    unsafe { fill(out, n, &reply.integers) };
+    reply.status
+}
+
+unsafe extern "C" fn proxy_get_boolean(c: Component, vr: *const c_uint, n: usize, out: *mut c_int) -> Status {
+    let reply = unsafe { remote(c) }.call("fmi2GetBoolean", Request::GetBoolean(unsafe { values(vr, n) }.to_vec()));
+    let raw: Vec<c_int> = reply.booleans.iter().map(|&b| b as c_int).collect();
+    unsafe { fill(out, n, &raw) };
+    reply.status
+}
+
+unsafe extern "C" fn proxy_get_string(c: Component, vr: *const c_uint, n: usize, out: *mut *const c_char) -> Status {
+    let r = unsafe { remote(c) };
+    let reply = r.call("fmi2GetString", Request::GetString(unsafe { values(vr, n) }.to_vec()));
+    r.strings = reply.strings.iter().map(|s| CString::new(s.replace('\0', "")).unwrap_or_default()).collect();
+    let pointers: Vec<*const c_char> = r.strings.iter().map(|s| s.as_ptr()).collect();
+    unsafe { fill(out, n, &pointers) };
+    reply.status
+}
+
+unsafe extern "C" fn proxy_set_real(c: Component, vr: *const c_uint, n: usize, v: *const f64) -> Status {
+    let request = Request::SetReal(unsafe { values(vr, n) }.to_vec(), unsafe { values(v, n) }.to_vec());
+    unsafe { remote(c) }.call("fmi2SetReal", request).status
+}
+
+unsafe extern "C" fn proxy_set_integer(c: Component, vr: *const c_uint, n: usize, v: *const c_int) -> Status {
+    let request = Request::SetInteger(unsafe { values(vr, n) }.to_vec(), unsafe { values(v, n) }.to_vec());
+    unsafe { remote(c) }.call("fmi2SetInteger", request).status
+}
+
+unsafe extern "C" fn proxy_set_boolean(c: Component, vr: *const c_uint, n: usize, v: *const c_int) -> Status {
+    let request = Request::SetBoolean(unsafe { values(vr, n) }.to_vec(), unsafe { values(v, n) }.iter().map(|&b| b != 0).collect());
+    unsafe { remote(c) }.call("fmi2SetBoolean", request).status
+}
+
+unsafe extern "C" fn proxy_set_string(c: Component, vr: *const c_uint, n: usize, v: *const *const c_char) -> Status {
+    let request = Request::SetString(unsafe { values(vr, n) }.to_vec(), unsafe { values(v, n) }.iter().map(|&p| unsafe { text(p) }).collect());
+    unsafe { remote(c) }.call("fmi2SetString", request).status
+}
+
+unsafe extern "C" fn proxy_do_step(c: Component, t: f64, h: f64, _no_set_prior: c_int) -> Status {
+    unsafe { remote(c) }.call("fmi2DoStep", Request::DoStep { t, h }).status
+}
+
+unsafe extern "C" fn proxy_get_real_status(c: Component, kind: c_int, out: *mut f64) -> Status {
+    let reply = unsafe { remote(c) }.call("fmi2GetRealStatus", Request::GetRealStatus(kind));
+    unsafe { fill(out, 1, &reply.reals) };
+    reply.status
+}
+
+unsafe extern "C" fn proxy_get_boolean_status(c: Component, kind: c_int, out: *mut c_int) -> Status {
+    let reply = unsafe { remote(c) }.call("fmi2GetBooleanStatus", Request::GetBooleanStatus(kind));
+    let raw: Vec<c_int> = reply.booleans.iter().map(|&b| b as c_int).collect();
+    unsafe { fill(out, 1, &raw) };
+    reply.status
+}
+
+/// What isolation does not carry: FMU states (pointers into the host's memory),
+/// derivatives, asynchronous steps. Answered fmi2Error with the reason.
+unsafe fn unsupported(c: Component, call: &str) -> Status {
+    if !c.is_null() {
+        unsafe { remote(c) }.log(ERROR, "logStatusError", &format!("{call} is not available for an isolated FMU"));
+    }
+    ERROR
+}
+
+unsafe extern "C" fn proxy_get_fmu_state(c: Component, _: *mut FmuState) -> Status {
+    unsafe { unsupported(c, "fmi2GetFMUstate") }
+}
+unsafe extern "C" fn proxy_set_fmu_state(c: Component, _: FmuState) -> Status {
+    unsafe { unsupported(c, "fmi2SetFMUstate") }
+}
+unsafe extern "C" fn proxy_free_fmu_state(c: Component, _: *mut FmuState) -> Status {
+    unsafe { unsupported(c, "fmi2FreeFMUstate") }
+}
+unsafe extern "C" fn proxy_serialized_fmu_state_size(c: Component, _: FmuState, _: *mut usize) -> Status {
+    unsafe { unsupported(c, "fmi2SerializedFMUstateSize") }
+}
+unsafe extern "C" fn proxy_serialize_fmu_state(c: Component, _: FmuState, _: *mut c_char, _: usize) -> Status {
+    unsafe { unsupported(c, "fmi2SerializeFMUstate") }
+}
+unsafe extern "C" fn proxy_deserialize_fmu_state(c: Component, _: *const c_char, _: usize, _: *mut FmuState) -> Status {
+    unsafe { unsupported(c, "fmi2DeSerializeFMUstate") }
+}
+unsafe extern "C" fn proxy_get_directional_derivative(c: Component, _: *const c_uint, _: usize, _: *const c_uint, _: usize, _: *const f64, _: *mut f64) -> Status {
+    unsafe { unsupported(c, "fmi2GetDirectionalDerivative") }
+}
+unsafe extern "C" fn proxy_set_real_input_derivatives(c: Component, _: *const c_uint, _: usize, _: *const c_int, _: *const f64) -> Status {
+    unsafe { unsupported(c, "fmi2SetRealInputDerivatives") }
+}
+unsafe extern "C" fn proxy_get_real_output_derivatives(c: Component, _: *const c_uint, _: usize, _: *const c_int, _: *mut f64) -> Status {
+    unsafe { unsupported(c, "fmi2GetRealOutputDerivatives") }
+}
+unsafe extern "C" fn proxy_cancel_step(c: Component) -> Status {
+    unsafe { unsupported(c, "fmi2CancelStep") }
+}
+unsafe extern "C" fn proxy_get_status(c: Component, _: c_int, _: *mut Status) -> Status {
+    unsafe { unsupported(c, "fmi2GetStatus") }
+}
+unsafe extern "C" fn proxy_get_integer_status(c: Component, _: c_int, _: *mut c_int) -> Status {
+    unsafe { unsupported(c, "fmi2GetIntegerStatus") }
+}
+unsafe extern "C" fn proxy_get_string_status(c: Component, _: c_int, _: *mut *const c_char) -> Status {
+    unsafe { unsupported(c, "fmi2GetStringStatus") }
+}
+unsafe extern "C" fn proxy_get_types_platform() -> *const c_char {
+    c"default".as_ptr()
+}
+unsafe extern "C" fn proxy_get_version() -> *const c_char {
+    c"2.0".as_ptr()
+}
+unsafe extern "C" fn refuse_instantiate(_: *const c_char, _: c_int, _: *const c_char, _: *const c_char, _: *const CallbackFunctions, _: c_int, _: c_int) -> Component {
+    std::ptr::null_mut()
+}
+
+/// The function table of an isolated binary. `instantiate` refuses: an isolated
+/// instance is created through [`instantiate_with`], which knows the library.
+pub fn proxy_functions() -> Functions {
+    Functions {
+        get_types_platform: proxy_get_types_platform,
+        get_version: proxy_get_version,
+        set_debug_logging: proxy_set_debug_logging,
+        instantiate: refuse_instantiate,
+        free_instance: proxy_free_instance,
+        setup_experiment: proxy_setup_experiment,
+        enter_initialization_mode: proxy_enter_initialization_mode,
+        exit_initialization_mode: proxy_exit_initialization_mode,
+        terminate: proxy_terminate,
+        reset: proxy_reset,
+        get_real: proxy_get_real,
+        get_integer: proxy_get_integer,
+        get_boolean: proxy_get_boolean,
+        get_string: proxy_get_string,
+        set_real: proxy_set_real,
+        set_integer: proxy_set_integer,
+        set_boolean: proxy_set_boolean,
+        set_string: proxy_set_string,
+        get_fmu_state: proxy_get_fmu_state,
+        set_fmu_state: proxy_set_fmu_state,
+        free_fmu_state: proxy_free_fmu_state,
+        serialized_fmu_state_size: proxy_serialized_fmu_state_size,
+        serialize_fmu_state: proxy_serialize_fmu_state,
+        deserialize_fmu_state: proxy_deserialize_fmu_state,
+        get_directional_derivative: proxy_get_directional_derivative,
+        set_real_input_derivatives: proxy_set_real_input_derivatives,
+        get_real_output_derivatives: proxy_get_real_output_derivatives,
+        do_step: proxy_do_step,
+        cancel_step: proxy_cancel_step,
+        get_status: proxy_get_status,
+        get_real_status: proxy_get_real_status,
+        get_integer_status: proxy_get_integer_status,
+        get_boolean_status: proxy_get_boolean_status,
+        get_string_status: proxy_get_string_status,
+    }
+}
