@@ -15,10 +15,10 @@
 //! or write whatever the user can. It limits crashes, not malice.
 
 use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
-use std::io::{self, Read, Write};
+use std::collections::VecDeque;
+use std::io::{self, BufReader, BufWriter, Read, Write};
 use std::path::{Path, PathBuf};
-use std::process::{Child, ChildStdin, Command, Stdio};
-use std::sync::mpsc::{self, Receiver, RecvTimeoutError};
+use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -69,7 +69,7 @@ pub fn binary(library: &Path, isolation: &Isolation) -> Result<Binary, Error> {
     Ok(Binary::isolated(Isolated { library: library.to_owned(), isolation: isolation.clone() }))
 }
 
-#[derive(Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 enum Request {
     Instantiate { name: String, guid: String, resources: Option<String>, logging_on: bool },
     SetDebugLogging { on: bool, categories: Vec<String> },
@@ -106,13 +106,11 @@ struct Reply {
 
 const MAX_FRAME: usize = 1 << 30;
 
+/// Writes one frame into `w` (buffered: the caller flushes).
 fn write_frame(w: &mut impl Write, value: &impl Serialize) -> io::Result<()> {
     let bytes = postcard::to_allocvec(value).map_err(io::Error::other)?;
-    let mut frame = Vec::with_capacity(bytes.len() + 4);
-    frame.extend_from_slice(&(bytes.len() as u32).to_le_bytes());
-    frame.extend_from_slice(&bytes);
-    w.write_all(&frame)?;
-    w.flush()
+    w.write_all(&(bytes.len() as u32).to_le_bytes())?;
+    w.write_all(&bytes)
 }
 
 fn read_frame(r: &mut impl Read) -> io::Result<Vec<u8>> {
@@ -143,16 +141,22 @@ pub fn serve(library: &Path, check: bool) -> i32 {
     if check {
         return 0;
     }
-    let (mut input, mut output) = match protocol_streams() {
+    let (input, output) = match protocol_streams() {
         Ok(s) => s,
         Err(e) => {
             eprintln!("fmu-host: {e}");
             return 1;
         }
     };
+    // Replies are flushed when no request is waiting: the sets, step and gets the
+    // master sends together are answered together.
+    let (mut input, mut output) = (BufReader::with_capacity(1 << 16, input), BufWriter::with_capacity(1 << 16, output));
     let mut instance: Option<Instance> = None;
     let mut seen = 0;
     loop {
+        if input.buffer().is_empty() && output.flush().is_err() {
+            return 0;
+        }
         let Ok(frame) = read_frame(&mut input) else { return 0 };
         let Ok(request) = postcard::from_bytes::<Request>(&frame) else {
             eprintln!("fmu-host: a request it cannot read");
@@ -193,6 +197,7 @@ pub fn serve(library: &Path, check: bool) -> i32 {
             }
         }
         if write_frame(&mut output, &reply).is_err() || free {
+            let _ = output.flush();
             return 0;
         }
     }
@@ -268,15 +273,32 @@ fn execute(i: &mut Instance, request: Request, reply: &mut Reply) {
 
 // ---------------------------------------------------------------- the master's side
 
+/// A reply the master has not read yet, in the order the host will send them.
+enum Pending {
+    /// A set call, answered later: sets need no value back, so they travel with the
+    /// next call that does, and a failure is reported by that call.
+    Set(&'static str),
+    /// A get sent right behind fmi2DoStep because the same get followed the previous
+    /// step: the master's output fetch costs no round trip of its own.
+    Predicted(Request),
+}
+
 /// One isolated instance, behind the `Component` pointer the proxies receive.
 struct Remote {
     name: CString,
     logger: Option<LoggerFn>,
     environment: *mut c_void,
     child: Child,
-    stdin: ChildStdin,
-    replies: Receiver<io::Result<Vec<u8>>>,
+    to_host: BufWriter<ChildStdin>,
+    from_host: BufReader<ChildStdout>,
     call_timeout: Option<Duration>,
+    pending: VecDeque<Pending>,
+    /// The gets seen since the last fmi2DoStep, before any other call: the next step's
+    /// predictions.
+    recorded: Vec<Request>,
+    recording: bool,
+    /// A deferred set that failed, reported by the next call.
+    failed: Option<(&'static str, Status)>,
     /// What the last fmi2GetString returned, valid until the next call.
     strings: Vec<CString>,
     dead: bool,
@@ -291,39 +313,177 @@ impl Remote {
         unsafe { logger(self.environment, self.name.as_ptr(), status, category.as_ptr(), c"%s".as_ptr(), message.as_ptr()) };
     }
 
-    fn call(&mut self, call: &str, request: Request) -> Reply {
-        if self.dead {
-            return Reply { status: FATAL, ..Reply::default() };
-        }
-        if write_frame(&mut self.stdin, &request).is_err() {
-            return self.died(call);
-        }
-        let received = match self.call_timeout {
-            Some(limit) => self.replies.recv_timeout(limit),
-            None => self.replies.recv().map_err(|_| RecvTimeoutError::Disconnected),
+    fn fatal() -> Reply {
+        Reply { status: FATAL, ..Reply::default() }
+    }
+
+    /// Queues a request without waiting for its answer.
+    fn send(&mut self, request: &Request) -> bool {
+        let bytes = match postcard::to_allocvec(request) {
+            Ok(b) => b,
+            Err(_) => return false,
         };
-        match received {
-            Ok(Ok(bytes)) => match postcard::from_bytes::<Reply>(&bytes) {
-                Ok(reply) => {
-                    for (status, category, message) in &reply.logs {
-                        self.log(*status, category, message);
-                    }
-                    reply
+        self.to_host.write_all(&(bytes.len() as u32).to_le_bytes()).and_then(|_| self.to_host.write_all(&bytes)).is_ok()
+    }
+
+    /// The next reply, after flushing what is queued; `None` when the host died or timed
+    /// out (then logged as fmi2Fatal and the instance is dead).
+    fn receive(&mut self, call: &str) -> Option<Reply> {
+        if self.to_host.flush().is_err() {
+            self.died(call);
+            return None;
+        }
+        if self.from_host.buffer().is_empty() && !self.wait_readable() {
+            self.kill();
+            let limit = self.call_timeout.unwrap_or_default().as_secs_f64();
+            self.log(FATAL, "logStatusFatal", &format!("{call} did not return within the call timeout of {limit} s; the FMU's host process was killed"));
+            return None;
+        }
+        let frame = match read_frame(&mut self.from_host) {
+            Ok(f) => f,
+            Err(_) => {
+                self.died(call);
+                return None;
+            }
+        };
+        match postcard::from_bytes::<Reply>(&frame) {
+            Ok(reply) => {
+                for (status, category, message) in &reply.logs {
+                    self.log(*status, category, message);
                 }
-                Err(e) => {
-                    self.kill();
-                    self.log(FATAL, "logStatusFatal", &format!("{call}: the FMU's host process answered what is no reply ({e}); it was killed"));
-                    Reply { status: FATAL, ..Reply::default() }
-                }
-            },
-            Ok(Err(_)) | Err(RecvTimeoutError::Disconnected) => self.died(call),
-            Err(RecvTimeoutError::Timeout) => {
+                Some(reply)
+            }
+            Err(e) => {
                 self.kill();
-                let limit = self.call_timeout.unwrap_or_default().as_secs_f64();
-                self.log(FATAL, "logStatusFatal", &format!("{call} did not return within the call timeout of {limit} s; the FMU's host process was killed"));
-                Reply { status: FATAL, ..Reply::default() }
+                self.log(FATAL, "logStatusFatal", &format!("{call}: the FMU's host process answered what is no reply ({e}); it was killed"));
+                None
             }
         }
+    }
+
+    /// Waits for the host's next bytes up to the call timeout.
+    #[cfg(unix)]
+    fn wait_readable(&self) -> bool {
+        use std::os::fd::AsRawFd;
+        let Some(limit) = self.call_timeout else { return true };
+        let mut fd = libc::pollfd { fd: self.from_host.get_ref().as_raw_fd(), events: libc::POLLIN, revents: 0 };
+        let deadline = std::time::Instant::now() + limit;
+        loop {
+            let left = deadline.saturating_duration_since(std::time::Instant::now());
+            let ms = left.as_millis().min(i32::MAX as u128) as i32;
+            // SAFETY: one pollfd, ours.
+            match unsafe { libc::poll(&mut fd, 1, ms) } {
+                n if n > 0 => return true,
+                0 => return false,
+                _ if io::Error::last_os_error().kind() == io::ErrorKind::Interrupted => continue,
+                _ => return true, // the read reports the problem
+            }
+        }
+    }
+
+    #[cfg(not(unix))]
+    fn wait_readable(&self) -> bool {
+        true // no call timeout here: reads block
+    }
+
+    /// Reads the queued replies up to (not including) the answer to `request`, and that
+    /// answer when it was predicted.
+    fn settle(&mut self, call: &str, request: Option<&Request>) -> Result<Option<Reply>, ()> {
+        while let Some(front) = self.pending.pop_front() {
+            let reply = self.receive(call).ok_or(())?;
+            match front {
+                Pending::Set(set) => {
+                    if reply.status >= ERROR && self.failed.is_none() {
+                        self.failed = Some((set, reply.status));
+                    }
+                }
+                Pending::Predicted(predicted) => {
+                    if request.is_some_and(|r| *r == predicted) {
+                        return Ok(Some(reply));
+                    }
+                }
+            }
+        }
+        Ok(None)
+    }
+
+    /// A call whose answer the master needs now.
+    fn call(&mut self, call: &'static str, request: Request) -> Reply {
+        if self.dead {
+            return Self::fatal();
+        }
+        if self.recording && matches!(request, Request::GetReal(_) | Request::GetInteger(_) | Request::GetBoolean(_)) {
+            self.recorded.push(request.clone());
+        } else {
+            self.recording = false;
+        }
+        let mut reply = match self.settle(call, Some(&request)) {
+            Err(()) => return Self::fatal(),
+            Ok(Some(reply)) => reply,
+            Ok(None) => {
+                if !self.send(&request) {
+                    self.died(call);
+                    return Self::fatal();
+                }
+                match self.receive(call) {
+                    Some(reply) => reply,
+                    None => return Self::fatal(),
+                }
+            }
+        };
+        if let Some((set, status)) = self.failed.take() {
+            if status > reply.status {
+                self.log(status, "logStatusError", &format!("{set} returned {} (an isolated FMU answers a set with its next call)", super::binding::status_name(status)));
+                reply.status = status;
+            }
+        }
+        reply
+    }
+
+    /// A set: sent now, answered with the next call.
+    fn set(&mut self, call: &'static str, request: Request) -> Status {
+        if self.dead {
+            return FATAL;
+        }
+        self.recording = false;
+        if !self.send(&request) {
+            self.died(call);
+            return FATAL;
+        }
+        self.pending.push_back(Pending::Set(call));
+        OK
+    }
+
+    /// fmi2DoStep, with the gets that followed the previous step sent behind it.
+    fn step(&mut self, t: f64, h: f64) -> Status {
+        if self.dead {
+            return FATAL;
+        }
+        let predictions = std::mem::take(&mut self.recorded);
+        self.recording = false;
+        let mut reply = match self.settle("fmi2DoStep", None) {
+            Err(()) => return FATAL,
+            Ok(_) => {
+                let sent = self.send(&Request::DoStep { t, h }) && predictions.iter().all(|p| self.send(p));
+                if !sent {
+                    self.died("fmi2DoStep");
+                    return FATAL;
+                }
+                match self.receive("fmi2DoStep") {
+                    Some(reply) => reply,
+                    None => return FATAL,
+                }
+            }
+        };
+        self.pending.extend(predictions.into_iter().map(Pending::Predicted));
+        self.recording = true;
+        if let Some((set, status)) = self.failed.take() {
+            if status > reply.status {
+                self.log(status, "logStatusError", &format!("{set} returned {} (an isolated FMU answers a set with its next call)", super::binding::status_name(status)));
+                reply.status = status;
+            }
+        }
+        reply.status
     }
 
     fn kill(&mut self) {
@@ -332,14 +492,13 @@ impl Remote {
         let _ = self.child.wait();
     }
 
-    fn died(&mut self, call: &str) -> Reply {
+    fn died(&mut self, call: &str) {
         self.dead = true;
         let how = match self.child.wait() {
             Ok(status) => describe(status),
             Err(e) => format!("it cannot be waited for: {e}"),
         };
         self.log(FATAL, "logStatusFatal", &format!("the FMU's host process ended during {call}: {how}"));
-        Reply { status: FATAL, ..Reply::default() }
     }
 }
 
@@ -422,24 +581,19 @@ unsafe extern "C" fn proxy_instantiate(
             return std::ptr::null_mut();
         }
     };
-    let (stdin, mut stdout) = (child.stdin.take().expect("piped stdin"), child.stdout.take().expect("piped stdout"));
-    // A reader thread turns the replies into a channel, so a call can wait with a timeout.
-    let (send, replies) = mpsc::channel();
-    std::thread::spawn(move || loop {
-        let frame = read_frame(&mut stdout);
-        let end = frame.is_err();
-        if send.send(frame).is_err() || end {
-            return;
-        }
-    });
+    let (stdin, stdout) = (child.stdin.take().expect("piped stdin"), child.stdout.take().expect("piped stdout"));
     let mut remote = Remote {
         name: CString::new(name.clone()).unwrap_or_default(),
         logger: callbacks.logger,
         environment: callbacks.component_environment,
         child,
-        stdin,
-        replies,
+        to_host: BufWriter::with_capacity(1 << 16, stdin),
+        from_host: BufReader::with_capacity(1 << 16, stdout),
         call_timeout: isolated.isolation.call_timeout,
+        pending: VecDeque::new(),
+        recorded: Vec::new(),
+        recording: false,
+        failed: None,
         strings: Vec::new(),
         dead: false,
     };
@@ -536,26 +690,26 @@ unsafe extern "C" fn proxy_get_string(c: Component, vr: *const c_uint, n: usize,
 
 unsafe extern "C" fn proxy_set_real(c: Component, vr: *const c_uint, n: usize, v: *const f64) -> Status {
     let request = Request::SetReal(unsafe { values(vr, n) }.to_vec(), unsafe { values(v, n) }.to_vec());
-    unsafe { remote(c) }.call("fmi2SetReal", request).status
+    unsafe { remote(c) }.set("fmi2SetReal", request)
 }
 
 unsafe extern "C" fn proxy_set_integer(c: Component, vr: *const c_uint, n: usize, v: *const c_int) -> Status {
     let request = Request::SetInteger(unsafe { values(vr, n) }.to_vec(), unsafe { values(v, n) }.to_vec());
-    unsafe { remote(c) }.call("fmi2SetInteger", request).status
+    unsafe { remote(c) }.set("fmi2SetInteger", request)
 }
 
 unsafe extern "C" fn proxy_set_boolean(c: Component, vr: *const c_uint, n: usize, v: *const c_int) -> Status {
     let request = Request::SetBoolean(unsafe { values(vr, n) }.to_vec(), unsafe { values(v, n) }.iter().map(|&b| b != 0).collect());
-    unsafe { remote(c) }.call("fmi2SetBoolean", request).status
+    unsafe { remote(c) }.set("fmi2SetBoolean", request)
 }
 
 unsafe extern "C" fn proxy_set_string(c: Component, vr: *const c_uint, n: usize, v: *const *const c_char) -> Status {
     let request = Request::SetString(unsafe { values(vr, n) }.to_vec(), unsafe { values(v, n) }.iter().map(|&p| unsafe { text(p) }).collect());
-    unsafe { remote(c) }.call("fmi2SetString", request).status
+    unsafe { remote(c) }.set("fmi2SetString", request)
 }
 
 unsafe extern "C" fn proxy_do_step(c: Component, t: f64, h: f64, _no_set_prior: c_int) -> Status {
-    unsafe { remote(c) }.call("fmi2DoStep", Request::DoStep { t, h }).status
+    unsafe { remote(c) }.step(t, h)
 }
 
 unsafe extern "C" fn proxy_get_real_status(c: Component, kind: c_int, out: *mut f64) -> Status {
