@@ -372,6 +372,47 @@ fn sweep(full: bool, report: &mut Report) {
     report.sweep(plan.len(), steps, seconds[0], seconds[1]);
 }
 
+/// Issue 13: keypoints in-process and isolated, and one fmi2GetReal of the robot's
+/// outputs repeated (each a round trip when isolated: a get not following a step).
+fn isolation(plan: Plan, report: &mut Report) {
+    use tunnel_cosim::fmi2::isolated::Isolation;
+    // The bench is not the CLI: the host processes are the CLI built beside it.
+    let isolation = Isolation { host: PathBuf::from(env!("CARGO_BIN_EXE_tunnel-cosim")), call_timeout: None };
+    let spec = scenario("keypoints");
+    let o = options(0.01, plan.stop_10ms);
+    let isolated_options = Options { isolation: Some(isolation.clone()), ..o.clone() };
+    let run = |options: &Options| {
+        time_runs(plan.repetitions, || Simulation::new(&spec, options).unwrap(), |mut sim| {
+            sim.run(|_, v| {
+                black_box(v);
+                Ok(())
+            })
+            .unwrap();
+        })
+    };
+    let (in_process, isolated) = (run(&o), run(&isolated_options));
+    let robot = spec.components.iter().find(|c| c.name == "robot").expect("keypoints has a robot");
+    let fmu = Fmu::open(&robot.source).unwrap();
+    let outputs: Vec<u32> = fmu.description.variables().iter().filter(|v| v.causality == tunnel_cosim::fmu::Causality::Output).map(|v| v.value_reference).collect();
+    let calls = plan.micro_steps;
+    let mut out = vec![0.0; outputs.len()];
+    let mut get = |inst: &mut Instance| {
+        for _ in 0..calls {
+            assert_eq!(inst.get_real(black_box(&outputs), &mut out), 0);
+        }
+        black_box(&out);
+    };
+    let initialized = |mut inst: Instance| {
+        inst.call("fmi2SetupExperiment", |i| i.setup_experiment(0.0, None)).unwrap();
+        inst.call("fmi2EnterInitializationMode", |i| i.enter_initialization_mode()).unwrap();
+        inst.call("fmi2ExitInitializationMode", |i| i.exit_initialization_mode()).unwrap();
+        inst
+    };
+    let local = time_runs(plan.repetitions, || initialized(fmu.instantiate("robot", false).unwrap()), |mut i| get(&mut i));
+    let remote = time_runs(plan.repetitions, || initialized(fmu.instantiate_isolated("robot", false, &isolation).unwrap()), |mut i| get(&mut i));
+    report.isolation(plan.stop_10ms, (plan.stop_10ms / 0.01).round(), Figure::new(in_process), Figure::new(isolated), calls, Figure::new(local), Figure::new(remote));
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let full = args.iter().any(|a| a == "--bench");
@@ -381,7 +422,7 @@ fn main() {
     std::fs::create_dir_all(&out_dir).unwrap();
     let mut report = Report::new(full);
 
-    // `--only closed-loop|fmpy|per-step|fnn|sweep`: one section, for profiling.
+    // `--only closed-loop|fmpy|per-step|fnn|sweep|isolation`: one section, for profiling.
     let only = args.iter().position(|a| a == "--only").and_then(|i| args.get(i + 1)).cloned();
     let runs = |section: &str| only.as_deref().is_none_or(|o| o == section);
     if runs("closed-loop") {
@@ -401,6 +442,9 @@ fn main() {
     }
     if runs("sweep") {
         sweep(full, &mut report);
+    }
+    if runs("isolation") {
+        isolation(plan, &mut report);
     }
     report.print();
     if let Some(out) = value("--out") {
