@@ -37,8 +37,10 @@ pub struct CsvResults {
     /// The file the rows end up in: `--output` with its symbolic links followed, so a
     /// link is written through, not replaced.
     target: PathBuf,
-    writer: csv::Writer<BufWriter<Sink>>,
-    field: String,
+    out: BufWriter<Sink>,
+    /// One row's text, reused.
+    row: Vec<u8>,
+    numbers: ryu::Buffer,
 }
 
 /// Where a result file named `requested` really goes, refused when it cannot be one:
@@ -119,30 +121,35 @@ impl CsvResults {
                 (resolved, Sink::Replace(partial))
             }
         };
-        let mut writer = csv::Writer::from_writer(BufWriter::new(sink));
-        writer.write_record(std::iter::once("time").chain(columns.iter().map(String::as_str))).map_err(|e| csv_error(e, target))?;
-        Ok(CsvResults { target: resolved, writer, field: String::with_capacity(32) })
+        // The header through the csv crate, which quotes a name that needs it; numbers
+        // never do, so rows are written directly.
+        let mut header = csv::Writer::from_writer(Vec::new());
+        header.write_record(std::iter::once("time").chain(columns.iter().map(String::as_str))).map_err(|e| csv_error(e, target))?;
+        let header = header.into_inner().map_err(|e| file_error(std::io::Error::other(e.to_string())))?;
+        let mut out = BufWriter::with_capacity(1 << 20, sink);
+        out.write_all(&header).map_err(file_error)?;
+        Ok(CsvResults { target: resolved, out, row: Vec::with_capacity(64 * (columns.len() + 1)), numbers: ryu::Buffer::new() })
     }
 
-    /// One row; values print in Rust's shortest round-trip form (`Display`), so a reader
-    /// gets the exact f64 back. Each value is formatted into one reused buffer, not a new
-    /// String per value (34 allocations a row for the paper system).
+    /// One row; values print in their shortest round-trip form (ryu: `0.1`, `1e-7`,
+    /// `-0.0`, `NaN`, `inf`), so a reader gets the exact f64 back, formatted into one
+    /// reused buffer and written in one piece.
     pub fn row(&mut self, time: f64, values: &[f64]) -> Result<(), Error> {
-        use std::fmt::Write as _;
-        for x in std::iter::once(&time).chain(values) {
-            self.field.clear();
-            write!(self.field, "{x}").expect("formatting into a String");
-            self.writer.write_field(&self.field).map_err(|e| csv_error(e, &self.target))?;
+        self.row.clear();
+        self.row.extend_from_slice(self.numbers.format(time).as_bytes());
+        for &x in values {
+            self.row.push(b',');
+            self.row.extend_from_slice(self.numbers.format(x).as_bytes());
         }
-        self.writer.write_record(None::<&[u8]>).map_err(|e| csv_error(e, &self.target))
+        self.row.push(b'\n');
+        self.out.write_all(&self.row).map_err(|reason| Error::File { path: self.target.clone(), reason })
     }
 
     /// Flushes and renames the file into place.
     pub fn finish(self) -> Result<PathBuf, Error> {
-        let target = self.target;
+        let target = self.target.clone();
         let file_error = |source| Error::File { path: target.clone(), reason: source };
-        let buffered = self.writer.into_inner().map_err(|e| file_error(std::io::Error::other(e.to_string())))?;
-        match buffered.into_inner().map_err(|e| file_error(e.into_error()))? {
+        match self.out.into_inner().map_err(|e| file_error(e.into_error()))? {
             Sink::Device(mut device) => device.flush().map_err(file_error)?,
             Sink::Replace(mut file) => {
                 file.flush().map_err(file_error)?;
@@ -160,4 +167,39 @@ fn csv_error(e: csv::Error, target: &Path) -> Error {
         other => std::io::Error::other(format!("{other:?}")),
     };
     Error::File { path: target.to_owned(), reason: source }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::CsvResults;
+    use robot_models::rng::SplitMix64;
+
+    /// Every finite f64 comes back bit for bit: random bit patterns across all exponents,
+    /// subnormals, ±0, the extremes and values near powers of ten.
+    #[test]
+    fn every_finite_value_reads_back_exactly() {
+        let mut rng = SplitMix64::new(2026);
+        let mut values: Vec<f64> = vec![0.0, -0.0, f64::MIN_POSITIVE, -f64::MIN_POSITIVE, f64::MAX, f64::MIN, f64::EPSILON, 5e-324, -5e-324, 0.1, 1e23, 9007199254740993.0];
+        values.extend((0..200_000).map(|_| f64::from_bits(rng.next_u64())).filter(|x| x.is_finite()));
+        values.extend((0..20_000).map(|_| f64::from_bits(rng.next_u64() & 0x000f_ffff_ffff_ffff))); // subnormals
+        values.extend((0..20_000).map(|_| f64::from_bits(rng.next_u64() | 0x8000_0000_0000_0000) / 1e300).filter(|x| x.is_finite()));
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("values.csv");
+        let columns: Vec<String> = (0..7).map(|i| format!("c.v{i}")).collect();
+        let mut csv = CsvResults::create(&path, &columns).unwrap();
+        for (k, chunk) in values.chunks(7).enumerate() {
+            let mut row = chunk.to_vec();
+            row.resize(7, 0.0);
+            csv.row(k as f64, &row).unwrap();
+        }
+        csv.finish().unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        let mut lines = text.lines();
+        assert_eq!(lines.next().unwrap(), "time,c.v0,c.v1,c.v2,c.v3,c.v4,c.v5,c.v6");
+        let back: Vec<f64> = lines.flat_map(|l| l.split(',').skip(1).map(|x| x.parse::<f64>().unwrap()).collect::<Vec<_>>()).collect();
+        for (i, (a, b)) in values.iter().zip(&back).enumerate() {
+            assert_eq!(a.to_bits(), b.to_bits(), "value {i}: wrote {a:e}, read {b:e}");
+        }
+        assert!(back.len() >= values.len());
+    }
 }
