@@ -155,7 +155,7 @@ impl Report {
         let rtf = |s: f64| stop / s;
         let us = |s: f64| s / calls as f64 * 1e6;
         let rows = self.section(
-            "6. Isolated FMUs (--isolate: one host process per instance, postcard frames over pipes): keypoints.ssp at 10 ms, real-time factor and µs, median (min–max)",
+            "7. Isolated FMUs (--isolate: one host process per instance, postcard frames over pipes): keypoints.ssp at 10 ms, real-time factor and µs, median (min–max)",
             &["simulated", "in-process", "isolated", "isolated / in-process", "µs/step isolated", "fmi2GetReal in-process, µs", "fmi2GetReal round trip, µs"],
         );
         rows.push(format!(
