@@ -112,6 +112,9 @@ pub struct Instance {
     refused: bool,
     /// `Log::total` when the current call began.
     mark: usize,
+    /// The status of a step [`Instance::start_step`] did at once, or `None` while an
+    /// isolated step is in flight.
+    started: Option<Status>,
     pub name: String,
 }
 
@@ -151,7 +154,7 @@ impl Instance {
             let messages = env.records.lock().map(|r| r.records.iter().map(|r| r.message.clone()).collect()).unwrap_or_default();
             return Err(Error::Instantiate { instance: name.to_owned(), messages });
         }
-        Ok(Instance { binary, component, env, _callbacks: callbacks, _keep_alive: None, fatal: false, refused: false, mark: 0, name: name.to_owned() })
+        Ok(Instance { binary, component, env, _callbacks: callbacks, _keep_alive: None, fatal: false, refused: false, mark: 0, started: None, name: name.to_owned() })
     }
 
     /// Makes one call into the FMU, unless this instance or any other instance of its
@@ -295,6 +298,41 @@ impl Instance {
 
     pub fn exit_initialization_mode(&mut self) -> Status {
         self.guarded(|f, c| unsafe { (f.exit_initialization_mode)(c) })
+    }
+
+    /// Starts fmi2DoStep: an isolated FMU's host steps while the master goes on (the
+    /// Jacobi master starts every component's step before it waits for any), and
+    /// [`Instance::finish_step`] collects the status; in-process the step is done here and
+    /// its status kept. A refused call (after fmi2Fatal) starts nothing.
+    pub fn start_step(&mut self, t: f64, h: f64) {
+        self.mark_log();
+        self.refused = self.is_fatal();
+        if self.refused {
+            self.started = Some(binding::FATAL);
+            return;
+        }
+        self.started = match &self.binary.isolation {
+            Some(_) if unsafe { super::isolated::begin_step(self.component, t, h) } => None,
+            Some(_) => Some(binding::FATAL),
+            None => Some(self.do_step(t, h)),
+        };
+        if self.started == Some(binding::FATAL) {
+            self.fatal = true;
+            self.binary.fatal.store(true, std::sync::atomic::Ordering::SeqCst);
+        }
+    }
+
+    /// The status of the step [`Instance::start_step`] started.
+    pub fn finish_step(&mut self) -> Status {
+        let status = match self.started.take() {
+            Some(done) => done,
+            None => unsafe { super::isolated::finish_step(self.component) },
+        };
+        if status == binding::FATAL {
+            self.fatal = true;
+            self.binary.fatal.store(true, std::sync::atomic::Ordering::SeqCst);
+        }
+        status
     }
 
     pub fn do_step(&mut self, t: f64, h: f64) -> Status {

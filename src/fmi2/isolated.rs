@@ -299,6 +299,8 @@ struct Remote {
     recording: bool,
     /// A deferred set that failed, reported by the next call.
     failed: Option<(&'static str, Status)>,
+    /// The predictions sent behind a step whose reply is not read yet.
+    in_flight: Option<Vec<Request>>,
     /// What the last fmi2GetString returned, valid until the next call.
     strings: Vec<CString>,
     dead: bool,
@@ -407,8 +409,17 @@ impl Remote {
         Ok(None)
     }
 
+    /// Reads the answer of a step still in flight (its status no longer wanted: the
+    /// master moved on after another component failed), so replies stay in order.
+    fn land(&mut self) {
+        if self.in_flight.is_some() {
+            self.finish_step();
+        }
+    }
+
     /// A call whose answer the master needs now.
     fn call(&mut self, call: &'static str, request: Request) -> Reply {
+        self.land();
         if self.dead {
             return Self::fatal();
         }
@@ -442,6 +453,7 @@ impl Remote {
 
     /// A set: sent now, answered with the next call.
     fn set(&mut self, call: &'static str, request: Request) -> Status {
+        self.land();
         if self.dead {
             return FATAL;
         }
@@ -454,26 +466,33 @@ impl Remote {
         OK
     }
 
-    /// fmi2DoStep, with the gets that followed the previous step sent behind it.
-    fn step(&mut self, t: f64, h: f64) -> Status {
+    /// Sends fmi2DoStep, with the gets that followed the previous step behind it, and
+    /// returns without waiting: the host steps while the master starts the others.
+    fn begin_step(&mut self, t: f64, h: f64) -> bool {
+        self.land();
         if self.dead {
-            return FATAL;
+            return false;
         }
         let predictions = std::mem::take(&mut self.recorded);
         self.recording = false;
+        let sent = self.send(&Request::DoStep { t, h }) && predictions.iter().all(|p| self.send(p)) && self.to_host.flush().is_ok();
+        if !sent {
+            self.died("fmi2DoStep");
+            return false;
+        }
+        self.in_flight = Some(predictions);
+        true
+    }
+
+    /// The status of the step [`Remote::begin_step`] sent.
+    fn finish_step(&mut self) -> Status {
+        let Some(predictions) = self.in_flight.take() else { return FATAL };
         let mut reply = match self.settle("fmi2DoStep", None) {
             Err(()) => return FATAL,
-            Ok(_) => {
-                let sent = self.send(&Request::DoStep { t, h }) && predictions.iter().all(|p| self.send(p));
-                if !sent {
-                    self.died("fmi2DoStep");
-                    return FATAL;
-                }
-                match self.receive("fmi2DoStep") {
-                    Some(reply) => reply,
-                    None => return FATAL,
-                }
-            }
+            Ok(_) => match self.receive("fmi2DoStep") {
+                Some(reply) => reply,
+                None => return FATAL,
+            },
         };
         self.pending.extend(predictions.into_iter().map(Pending::Predicted));
         self.recording = true;
@@ -484,6 +503,14 @@ impl Remote {
             }
         }
         reply.status
+    }
+
+    fn step(&mut self, t: f64, h: f64) -> Status {
+        if self.begin_step(t, h) {
+            self.finish_step()
+        } else {
+            FATAL
+        }
     }
 
     fn kill(&mut self) {
@@ -594,6 +621,7 @@ unsafe extern "C" fn proxy_instantiate(
         recorded: Vec::new(),
         recording: false,
         failed: None,
+        in_flight: None,
         strings: Vec::new(),
         dead: false,
     };
@@ -710,6 +738,23 @@ unsafe extern "C" fn proxy_set_string(c: Component, vr: *const c_uint, n: usize,
 
 unsafe extern "C" fn proxy_do_step(c: Component, t: f64, h: f64, _no_set_prior: c_int) -> Status {
     unsafe { remote(c) }.step(t, h)
+}
+
+/// Starts `fmi2DoStep` of an isolated instance without waiting for it
+/// ([`Instance::start_step`]); `false` when its host is gone.
+///
+/// # Safety
+/// `c` is a live component of an isolated binary.
+pub unsafe fn begin_step(c: Component, t: f64, h: f64) -> bool {
+    unsafe { remote(c) }.begin_step(t, h)
+}
+
+/// The status of the step [`begin_step`] started.
+///
+/// # Safety
+/// As [`begin_step`].
+pub unsafe fn finish_step(c: Component) -> Status {
+    unsafe { remote(c) }.finish_step()
 }
 
 unsafe extern "C" fn proxy_get_real_status(c: Component, kind: c_int, out: *mut f64) -> Status {

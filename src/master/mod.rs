@@ -469,11 +469,16 @@ impl Simulation {
         values.extend(self.columns.iter().map(|&(u, slot)| self.units[u].outputs.get(slot)));
     }
 
-    /// Steps one unit; `Ok(false)` when it ended the simulation (Discard + Terminated).
-    fn step_unit(&mut self, u: usize, t: f64, h: f64) -> Result<bool, Error> {
+    /// Steps one unit (or, `started`, collects the step [`Instance::start_step`] began);
+    /// `Ok(false)` when it ended the simulation (Discard + Terminated).
+    fn step_unit(&mut self, u: usize, t: f64, h: f64, started: bool) -> Result<bool, Error> {
         let unit = &mut self.units[u];
-        unit.instance.mark_log();
-        let status = unit.instance.do_step(t, h);
+        let status = if started {
+            unit.instance.finish_step() // start_step marked the log
+        } else {
+            unit.instance.mark_log();
+            unit.instance.do_step(t, h)
+        };
         if status == DISCARD {
             let mut terminated = false;
             unit.instance.mark_log();
@@ -556,8 +561,13 @@ impl Simulation {
                         let unit = &mut self.units[u];
                         unit.inputs.push(&mut unit.instance)?;
                     }
+                    // Every step is started before any is waited for: isolated FMUs then
+                    // step in their processes at the same time.
+                    for unit in &mut self.units {
+                        unit.instance.start_step(t, h);
+                    }
                     for u in 0..self.units.len() {
-                        if !self.step_unit(u, t, h)? && ended.is_none() {
+                        if !self.step_unit(u, t, h, true)? && ended.is_none() {
                             ended = Some(u);
                         }
                     }
@@ -571,7 +581,7 @@ impl Simulation {
                         self.gather(u);
                         let unit = &mut self.units[u];
                         unit.inputs.push(&mut unit.instance)?;
-                        if !self.step_unit(u, t, h)? {
+                        if !self.step_unit(u, t, h, false)? {
                             ended = Some(u);
                             break;
                         }
