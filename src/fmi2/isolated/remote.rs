@@ -1,277 +1,14 @@
-//! FMUs out of process (`--isolate`): each instance runs in a child process, the master
-//! re-executed as an FMU host (`tunnel-cosim fmu-host LIBRARY`), and its calls travel
-//! over the child's stdin and stdout as length-prefixed postcard frames.
-//!
-//! The parent side is an ordinary [`Binary`] whose function table holds proxies: the
-//! instance, the master and its checks (no call after fmi2Fatal, messages carried in
-//! errors) are the same code in both modes, and no byte of the FMU's library is loaded
-//! into the master. When the host dies in a call (a segfault, `abort()`, `exit()`, a
-//! stack overflow) or does not answer within the call timeout (then it is killed), the
-//! proxy logs why through the instance's logger and answers fmi2Fatal, so the run ends
-//! with exit 4 naming the FMU, the call and the signal, and the master cleans up as after
-//! any failed run.
-//!
-//! What isolation does not do: the FMU still runs with the master's rights and can read
-//! or write whatever the user can. It limits crashes, not malice.
+//! The master's side of an isolated FMU: the proxies of an isolated [`Binary`]'s
+//! function table, each a request to the instance's host process.
 
-use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
 use std::collections::VecDeque;
-use std::io::{self, BufReader, BufWriter, Read, Write};
-use std::path::{Path, PathBuf};
+use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
+use std::io::{self, BufReader, BufWriter, Write};
 use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
-use std::sync::Arc;
 use std::time::Duration;
 
-use serde::{Deserialize, Serialize};
-
-use super::binding::{Binary, CallbackFunctions, Component, FmuState, Functions, LoggerFn, Status, ERROR, FATAL, OK};
-use super::instance::{Instance, InstantiateOptions};
-use crate::Error;
-
-/// How an isolated FMU's instances are run.
-#[derive(Clone, Debug)]
-pub struct Isolation {
-    /// The executable that serves `fmu-host` (this master).
-    pub host: PathBuf,
-    /// Longest a call may take before its host process is killed; `None` waits.
-    pub call_timeout: Option<Duration>,
-}
-
-impl Isolation {
-    /// Isolation by this very executable.
-    pub fn new(call_timeout: Option<Duration>) -> Result<Isolation, Error> {
-        Ok(Isolation { host: std::env::current_exe()?, call_timeout })
-    }
-}
-
-/// One isolated FMU library: what each of its instances' host processes loads.
-#[derive(Clone, Debug)]
-pub struct Isolated {
-    pub library: PathBuf,
-    pub isolation: Isolation,
-}
-
-/// An isolated [`Binary`] for `library`, after a host process has loaded it and
-/// resolved every function (so a broken binary is refused as in-process, exit 3).
-pub fn binary(library: &Path, isolation: &Isolation) -> Result<Binary, Error> {
-    let done = Command::new(&isolation.host)
-        .args(["fmu-host", "--check"])
-        .arg(library)
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .output()?;
-    if !done.status.success() {
-        let reason = String::from_utf8_lossy(&done.stdout).trim().to_owned();
-        let reason = if reason.is_empty() { format!("its host process failed to load it ({})", describe(done.status)) } else { reason };
-        return Err(Error::LoadBinary { binary: library.to_owned(), reason });
-    }
-    Ok(Binary::isolated(Isolated { library: library.to_owned(), isolation: isolation.clone() }))
-}
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-enum Request {
-    Instantiate { name: String, guid: String, resources: Option<String>, logging_on: bool },
-    SetDebugLogging { on: bool, categories: Vec<String> },
-    SetupExperiment { tolerance: Option<f64>, start: f64, stop: Option<f64> },
-    EnterInitializationMode,
-    ExitInitializationMode,
-    Terminate,
-    Reset,
-    GetReal(Vec<u32>),
-    GetInteger(Vec<u32>),
-    GetBoolean(Vec<u32>),
-    GetString(Vec<u32>),
-    SetReal(Vec<u32>, Vec<f64>),
-    SetInteger(Vec<u32>, Vec<i32>),
-    SetBoolean(Vec<u32>, Vec<bool>),
-    SetString(Vec<u32>, Vec<String>),
-    DoStep { t: f64, h: f64 },
-    GetRealStatus(i32),
-    GetBooleanStatus(i32),
-    FreeInstance,
-}
-
-/// A call's answer: its status (-1: fmi2Instantiate returned NULL), the values asked
-/// for, and what the FMU logged meanwhile as (status, category, message).
-#[derive(Debug, Default, Serialize, Deserialize)]
-struct Reply {
-    status: i32,
-    reals: Vec<f64>,
-    integers: Vec<i32>,
-    booleans: Vec<bool>,
-    strings: Vec<String>,
-    logs: Vec<(i32, String, String)>,
-}
-
-const MAX_FRAME: usize = 1 << 30;
-
-/// Writes one frame into `w` (buffered: the caller flushes).
-fn write_frame(w: &mut impl Write, value: &impl Serialize) -> io::Result<()> {
-    let bytes = postcard::to_allocvec(value).map_err(io::Error::other)?;
-    w.write_all(&(bytes.len() as u32).to_le_bytes())?;
-    w.write_all(&bytes)
-}
-
-fn read_frame(r: &mut impl Read) -> io::Result<Vec<u8>> {
-    let mut length = [0u8; 4];
-    r.read_exact(&mut length)?;
-    let n = u32::from_le_bytes(length) as usize;
-    if n > MAX_FRAME {
-        return Err(io::Error::other(format!("a frame of {n} bytes")));
-    }
-    let mut bytes = vec![0u8; n];
-    r.read_exact(&mut bytes)?;
-    Ok(bytes)
-}
-
-// ---------------------------------------------------------------- the host process
-
-/// `tunnel-cosim fmu-host [--check] LIBRARY`: serves one instance of `library` over
-/// stdin/stdout until fmi2FreeInstance or the end of stdin. With `check`, only loads the
-/// library and resolves its functions; the reason of a failure goes to stdout.
-pub fn serve(library: &Path, check: bool) -> i32 {
-    let binary = match Binary::load(library) {
-        Ok(b) => Arc::new(b),
-        Err(e) => {
-            println!("{e}");
-            return 1;
-        }
-    };
-    if check {
-        return 0;
-    }
-    let (input, output) = match protocol_streams() {
-        Ok(s) => s,
-        Err(e) => {
-            eprintln!("fmu-host: {e}");
-            return 1;
-        }
-    };
-    // Replies are flushed when no request is waiting: the sets, step and gets the
-    // master sends together are answered together.
-    let (mut input, mut output) = (BufReader::with_capacity(1 << 16, input), BufWriter::with_capacity(1 << 16, output));
-    let mut instance: Option<Instance> = None;
-    let mut seen = 0;
-    loop {
-        if input.buffer().is_empty() && output.flush().is_err() {
-            return 0;
-        }
-        let Ok(frame) = read_frame(&mut input) else { return 0 };
-        let Ok(request) = postcard::from_bytes::<Request>(&frame) else {
-            eprintln!("fmu-host: a request it cannot read");
-            return 1;
-        };
-        let mut reply = Reply::default();
-        let free = matches!(request, Request::FreeInstance);
-        match (request, instance.as_mut()) {
-            (Request::Instantiate { name, guid, resources, logging_on }, None) => {
-                let options = InstantiateOptions { resource_uri: resources, logging_on, silent: true, ..InstantiateOptions::default() };
-                match Instance::instantiate(binary.clone(), &name, &guid, &options) {
-                    Ok(i) => instance = Some(i),
-                    Err(Error::Instantiate { messages, .. }) => {
-                        reply.status = -1;
-                        reply.logs = messages.into_iter().map(|m| (ERROR, "logStatusError".to_owned(), m)).collect();
-                    }
-                    Err(e) => {
-                        reply.status = -1;
-                        reply.logs.push((ERROR, "logStatusError".into(), e.to_string()));
-                    }
-                }
-            }
-            (request, Some(i)) => execute(i, request, &mut reply),
-            (request, None) => {
-                reply.status = ERROR;
-                reply.logs.push((ERROR, "logStatusError".into(), format!("{request:?}: no instance in this host process")));
-            }
-        }
-        if let Some(i) = &instance {
-            let (records, total) = i.messages_after(seen);
-            seen = total;
-            reply.logs.extend(records.into_iter().map(|r| (r.status, r.category, r.message)));
-        }
-        if free {
-            // Frees the instance first: a crash there is a crash in fmi2FreeInstance.
-            if let Some(i) = instance.take() {
-                let _ = i.free();
-            }
-        }
-        if write_frame(&mut output, &reply).is_err() || free {
-            let _ = output.flush();
-            return 0;
-        }
-    }
-}
-
-/// The protocol's streams: stdin, and the original stdout, while fd 1 is pointed at
-/// stderr so that an FMU printing to stdout cannot corrupt the frames.
-#[cfg(unix)]
-fn protocol_streams() -> io::Result<(io::Stdin, std::fs::File)> {
-    use std::os::fd::FromRawFd;
-    // SAFETY: plain descriptor calls on this process's own descriptors 1 and 2.
-    unsafe {
-        let protocol = libc::dup(1);
-        if protocol < 0 || libc::dup2(2, 1) < 0 {
-            return Err(io::Error::last_os_error());
-        }
-        Ok((io::stdin(), std::fs::File::from_raw_fd(protocol)))
-    }
-}
-
-#[cfg(not(unix))]
-fn protocol_streams() -> io::Result<(io::Stdin, io::Stdout)> {
-    Ok((io::stdin(), io::stdout()))
-}
-
-fn execute(i: &mut Instance, request: Request, reply: &mut Reply) {
-    reply.status = match request {
-        Request::Instantiate { .. } => ERROR,
-        Request::SetDebugLogging { on, categories } => i.set_debug_logging(on, &categories.iter().map(String::as_str).collect::<Vec<_>>()),
-        Request::SetupExperiment { tolerance, start, stop } => i.setup_experiment_with_tolerance(tolerance, start, stop),
-        Request::EnterInitializationMode => i.enter_initialization_mode(),
-        Request::ExitInitializationMode => i.exit_initialization_mode(),
-        Request::Terminate => i.terminate(),
-        Request::Reset => i.reset(),
-        Request::GetReal(vrs) => {
-            reply.reals = vec![0.0; vrs.len()];
-            i.get_real(&vrs, &mut reply.reals)
-        }
-        Request::GetInteger(vrs) => {
-            reply.integers = vec![0; vrs.len()];
-            i.get_integer(&vrs, &mut reply.integers)
-        }
-        Request::GetBoolean(vrs) => {
-            reply.booleans = vec![false; vrs.len()];
-            i.get_boolean(&vrs, &mut reply.booleans)
-        }
-        Request::GetString(vrs) => {
-            let (status, strings) = i.get_string(&vrs);
-            reply.strings = strings;
-            status
-        }
-        Request::SetReal(vrs, values) if vrs.len() == values.len() => i.set_real(&vrs, &values),
-        Request::SetInteger(vrs, values) if vrs.len() == values.len() => i.set_integer(&vrs, &values),
-        Request::SetBoolean(vrs, values) if vrs.len() == values.len() => i.set_boolean(&vrs, &values),
-        Request::SetString(vrs, values) if vrs.len() == values.len() => i.set_string(&vrs, &values.iter().map(String::as_str).collect::<Vec<_>>()),
-        Request::SetReal(..) | Request::SetInteger(..) | Request::SetBoolean(..) | Request::SetString(..) => ERROR,
-        Request::DoStep { t, h } => i.do_step(t, h),
-        Request::GetRealStatus(kind) => {
-            let mut value = 0.0;
-            let status = i.get_real_status(kind, &mut value);
-            reply.reals = vec![value];
-            status
-        }
-        Request::GetBooleanStatus(kind) => {
-            let mut value = false;
-            let status = i.get_boolean_status(kind, &mut value);
-            reply.booleans = vec![value];
-            status
-        }
-        Request::FreeInstance => OK,
-    };
-}
-
-// ---------------------------------------------------------------- the master's side
+use super::{describe, read_frame, Isolated, Reply, Request};
+use crate::fmi2::binding::{Binary, CallbackFunctions, Component, FmuState, Functions, LoggerFn, Status, ERROR, FATAL, OK};
 
 /// A reply the master has not read yet, in the order the host will send them.
 enum Pending {
@@ -417,6 +154,16 @@ impl Remote {
         }
     }
 
+    /// A deferred set that failed makes the call that carried it fail too.
+    fn report_failed_set(&mut self, reply: &mut Reply) {
+        if let Some((set, status)) = self.failed.take() {
+            if status > reply.status {
+                self.log(status, "logStatusError", &format!("{set} returned {} (an isolated FMU answers a set with its next call)", crate::fmi2::binding::status_name(status)));
+                reply.status = status;
+            }
+        }
+    }
+
     /// A call whose answer the master needs now.
     fn call(&mut self, call: &'static str, request: Request) -> Reply {
         self.land();
@@ -442,12 +189,7 @@ impl Remote {
                 }
             }
         };
-        if let Some((set, status)) = self.failed.take() {
-            if status > reply.status {
-                self.log(status, "logStatusError", &format!("{set} returned {} (an isolated FMU answers a set with its next call)", super::binding::status_name(status)));
-                reply.status = status;
-            }
-        }
+        self.report_failed_set(&mut reply);
         reply
     }
 
@@ -496,12 +238,7 @@ impl Remote {
         };
         self.pending.extend(predictions.into_iter().map(Pending::Predicted));
         self.recording = true;
-        if let Some((set, status)) = self.failed.take() {
-            if status > reply.status {
-                self.log(status, "logStatusError", &format!("{set} returned {} (an isolated FMU answers a set with its next call)", super::binding::status_name(status)));
-                reply.status = status;
-            }
-        }
+        self.report_failed_set(&mut reply);
         reply.status
     }
 
@@ -526,31 +263,6 @@ impl Remote {
             Err(e) => format!("it cannot be waited for: {e}"),
         };
         self.log(FATAL, "logStatusFatal", &format!("the FMU's host process ended during {call}: {how}"));
-    }
-}
-
-/// How a process ended, signal named.
-fn describe(status: std::process::ExitStatus) -> String {
-    #[cfg(unix)]
-    {
-        use std::os::unix::process::ExitStatusExt;
-        if let Some(signal) = status.signal() {
-            let name = match signal {
-                libc::SIGSEGV => "SIGSEGV, a segmentation fault",
-                libc::SIGABRT => "SIGABRT, abort() or a stack overflow",
-                libc::SIGBUS => "SIGBUS",
-                libc::SIGFPE => "SIGFPE",
-                libc::SIGILL => "SIGILL",
-                libc::SIGKILL => "SIGKILL",
-                libc::SIGTERM => "SIGTERM",
-                _ => "a signal",
-            };
-            return format!("killed by signal {signal} ({name})");
-        }
-    }
-    match status.code() {
-        Some(code) => format!("it exited with status {code} (the FMU ended its process)"),
-        None => "it ended".into(),
     }
 }
 
@@ -868,3 +580,4 @@ pub fn proxy_functions() -> Functions {
         get_string_status: proxy_get_string_status,
     }
 }
+

@@ -1,0 +1,154 @@
+//! FMUs out of process (`--isolate`): each instance runs in a child process, the master
+//! re-executed as an FMU host (`tunnel-cosim fmu-host LIBRARY`), and its calls travel
+//! over the child's stdin and stdout as length-prefixed postcard frames.
+//!
+//! The parent side is an ordinary [`Binary`] whose function table holds proxies: the
+//! instance, the master and its checks (no call after fmi2Fatal, messages carried in
+//! errors) are the same code in both modes, and no byte of the FMU's library is loaded
+//! into the master. When the host dies in a call (a segfault, `abort()`, `exit()`, a
+//! stack overflow) or does not answer within the call timeout (then it is killed), the
+//! proxy logs why through the instance's logger and answers fmi2Fatal, so the run ends
+//! with exit 4 naming the FMU, the call and the signal, and the master cleans up as after
+//! any failed run.
+//!
+//! What isolation does not do: the FMU still runs with the master's rights and can read
+//! or write whatever the user can. It limits crashes, not malice.
+
+use std::io::{self, Read, Write};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::Duration;
+
+use serde::{Deserialize, Serialize};
+
+mod host;
+mod remote;
+
+pub use host::serve;
+pub use remote::{begin_step, finish_step, instantiate_with, proxy_functions};
+
+use super::binding::Binary;
+use crate::Error;
+
+/// How an isolated FMU's instances are run.
+#[derive(Clone, Debug)]
+pub struct Isolation {
+    /// The executable that serves `fmu-host` (this master).
+    pub host: PathBuf,
+    /// Longest a call may take before its host process is killed; `None` waits.
+    pub call_timeout: Option<Duration>,
+}
+
+impl Isolation {
+    /// Isolation by this very executable.
+    pub fn new(call_timeout: Option<Duration>) -> Result<Isolation, Error> {
+        Ok(Isolation { host: std::env::current_exe()?, call_timeout })
+    }
+}
+
+/// One isolated FMU library: what each of its instances' host processes loads.
+#[derive(Clone, Debug)]
+pub struct Isolated {
+    pub library: PathBuf,
+    pub isolation: Isolation,
+}
+
+/// An isolated [`Binary`] for `library`, after a host process has loaded it and
+/// resolved every function (so a broken binary is refused as in-process, exit 3).
+pub fn binary(library: &Path, isolation: &Isolation) -> Result<Binary, Error> {
+    let done = Command::new(&isolation.host)
+        .args(["fmu-host", "--check"])
+        .arg(library)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .output()?;
+    if !done.status.success() {
+        let reason = String::from_utf8_lossy(&done.stdout).trim().to_owned();
+        let reason = if reason.is_empty() { format!("its host process failed to load it ({})", describe(done.status)) } else { reason };
+        return Err(Error::LoadBinary { binary: library.to_owned(), reason });
+    }
+    Ok(Binary::isolated(Isolated { library: library.to_owned(), isolation: isolation.clone() }))
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+enum Request {
+    Instantiate { name: String, guid: String, resources: Option<String>, logging_on: bool },
+    SetDebugLogging { on: bool, categories: Vec<String> },
+    SetupExperiment { tolerance: Option<f64>, start: f64, stop: Option<f64> },
+    EnterInitializationMode,
+    ExitInitializationMode,
+    Terminate,
+    Reset,
+    GetReal(Vec<u32>),
+    GetInteger(Vec<u32>),
+    GetBoolean(Vec<u32>),
+    GetString(Vec<u32>),
+    SetReal(Vec<u32>, Vec<f64>),
+    SetInteger(Vec<u32>, Vec<i32>),
+    SetBoolean(Vec<u32>, Vec<bool>),
+    SetString(Vec<u32>, Vec<String>),
+    DoStep { t: f64, h: f64 },
+    GetRealStatus(i32),
+    GetBooleanStatus(i32),
+    FreeInstance,
+}
+
+/// A call's answer: its status (-1: fmi2Instantiate returned NULL), the values asked
+/// for, and what the FMU logged meanwhile as (status, category, message).
+#[derive(Debug, Default, Serialize, Deserialize)]
+struct Reply {
+    status: i32,
+    reals: Vec<f64>,
+    integers: Vec<i32>,
+    booleans: Vec<bool>,
+    strings: Vec<String>,
+    logs: Vec<(i32, String, String)>,
+}
+
+const MAX_FRAME: usize = 1 << 30;
+
+/// Writes one frame into `w` (buffered: the caller flushes).
+fn write_frame(w: &mut impl Write, value: &impl Serialize) -> io::Result<()> {
+    let bytes = postcard::to_allocvec(value).map_err(io::Error::other)?;
+    w.write_all(&(bytes.len() as u32).to_le_bytes())?;
+    w.write_all(&bytes)
+}
+
+fn read_frame(r: &mut impl Read) -> io::Result<Vec<u8>> {
+    let mut length = [0u8; 4];
+    r.read_exact(&mut length)?;
+    let n = u32::from_le_bytes(length) as usize;
+    if n > MAX_FRAME {
+        return Err(io::Error::other(format!("a frame of {n} bytes")));
+    }
+    let mut bytes = vec![0u8; n];
+    r.read_exact(&mut bytes)?;
+    Ok(bytes)
+}
+
+/// How a process ended, signal named.
+fn describe(status: std::process::ExitStatus) -> String {
+    #[cfg(unix)]
+    {
+        use std::os::unix::process::ExitStatusExt;
+        if let Some(signal) = status.signal() {
+            let name = match signal {
+                libc::SIGSEGV => "SIGSEGV, a segmentation fault",
+                libc::SIGABRT => "SIGABRT, abort() or a stack overflow",
+                libc::SIGBUS => "SIGBUS",
+                libc::SIGFPE => "SIGFPE",
+                libc::SIGILL => "SIGILL",
+                libc::SIGKILL => "SIGKILL",
+                libc::SIGTERM => "SIGTERM",
+                _ => "a signal",
+            };
+            return format!("killed by signal {signal} ({name})");
+        }
+    }
+    match status.code() {
+        Some(code) => format!("it exited with status {code} (the FMU ended its process)"),
+        None => "it ended".into(),
+    }
+}
+
