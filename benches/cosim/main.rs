@@ -260,13 +260,13 @@ fn fnn_alone(plan: Plan, report: &mut Report) {
     report.fnn(Fnn::new(config.clone()).rules(), n, Figure::new(reference), Figure::new(forward), Figure::new(both));
 }
 
-/// What tools/bench_fmpy.py measured: `key value...` lines.
-struct Fmpy {
+/// What a side script measured (tools/bench_fmpy.py, tools/bench_c_loop.py): `key value...` lines.
+struct Measured {
     lines: Vec<(String, Vec<String>)>,
 }
 
-impl Fmpy {
-    fn read(path: &Path) -> Fmpy {
+impl Measured {
+    fn read(path: &Path) -> Measured {
         let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e} (tools/bench writes it)", path.display()));
         let lines = text
             .lines()
@@ -275,11 +275,11 @@ impl Fmpy {
                 Some((words.next()?, words.collect()))
             })
             .collect();
-        Fmpy { lines }
+        Measured { lines }
     }
 
     fn words(&self, key: &str) -> &[String] {
-        self.lines.iter().find(|(k, _)| k == key).map(|(_, w)| w.as_slice()).unwrap_or_else(|| panic!("fmpy results lack {key}"))
+        self.lines.iter().find(|(k, _)| k == key).map(|(_, w)| w.as_slice()).unwrap_or_else(|| panic!("the measured side lacks {key}"))
     }
 
     fn number(&self, key: &str) -> f64 {
@@ -297,7 +297,7 @@ impl Fmpy {
 }
 
 /// Item 3: our master on the very runs the fmpy script timed.
-fn against_fmpy(plan: Plan, report: &mut Report, fmpy: &Fmpy) {
+fn against_fmpy(plan: Plan, report: &mut Report, fmpy: &Measured) {
     let step = fmpy.number("step");
     let version = fmpy.words("fmpy")[0].clone();
 
@@ -413,6 +413,31 @@ fn isolation(plan: Plan, report: &mut Report) {
     report.isolation(plan.stop_10ms, (plan.stop_10ms / 0.01).round(), Figure::new(in_process), Figure::new(isolated), calls, Figure::new(local), Figure::new(remote));
 }
 
+/// Issue 15: the master on the C loop's system, timed here; the C loop's own times come
+/// from tools/bench_c_loop.py (`--c-loop FILE`).
+fn against_c_loop(plan: Plan, report: &mut Report, c_loop: &Measured, csv_dir: &Path) {
+    let spec = SystemSpec::load(Path::new(&c_loop.words("system")[0])).expect("the C loop's system loads");
+    let (steps, step) = (c_loop.number("steps"), c_loop.number("step"));
+    let steps = if plan.repetitions > 1 { steps } else { steps.min(100.0) };
+    let o = Options { columns: Some(Vec::new()), ..options(step, steps * step) };
+    let master = time_runs(plan.repetitions, || Simulation::new(&spec, &o).unwrap(), |mut sim| {
+        sim.run(|_, v| {
+            black_box(v);
+            Ok(())
+        })
+        .unwrap();
+    });
+    let columns: Vec<String> = ["vdp.x0", "vdp.x1", "ft.real_continuous_out", "ft.real_discrete_out", "ft.integer_out", "ft.boolean_out"].map(String::from).to_vec();
+    let recorded = Options { columns: Some(columns.clone()), ..o.clone() };
+    let csv_path = csv_dir.join("vdp_ft.csv");
+    let with_csv = time_runs(plan.repetitions, || Simulation::new(&spec, &recorded).unwrap(), |mut sim| {
+        let mut csv = CsvResults::create(&csv_path, sim.column_names()).unwrap();
+        sim.run(|t, v| csv.row(t, v)).unwrap();
+        csv.finish().unwrap();
+    });
+    report.c_loop(steps, columns.len() + 1, c_loop.runs("runs"), Figure::new(master), Figure::new(with_csv));
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let full = args.iter().any(|a| a == "--bench");
@@ -422,7 +447,7 @@ fn main() {
     std::fs::create_dir_all(&out_dir).unwrap();
     let mut report = Report::new(full);
 
-    // `--only closed-loop|fmpy|per-step|fnn|sweep|isolation`: one section, for profiling.
+    // `--only closed-loop|fmpy|c-loop|per-step|fnn|sweep|isolation`: one section, for profiling.
     let only = args.iter().position(|a| a == "--only").and_then(|i| args.get(i + 1)).cloned();
     let runs = |section: &str| only.as_deref().is_none_or(|o| o == section);
     if runs("closed-loop") {
@@ -430,8 +455,14 @@ fn main() {
     }
     if runs("fmpy") {
         match value("--fmpy") {
-            Some(path) => against_fmpy(plan, &mut report, &Fmpy::read(&path)),
+            Some(path) => against_fmpy(plan, &mut report, &Measured::read(&path)),
             None => report.note("3. Master against fmpy", "not measured: run tools/bench (it runs tools/bench_fmpy.py first and passes --fmpy)".into()),
+        }
+    }
+    if runs("c-loop") {
+        match value("--c-loop") {
+            Some(path) => against_c_loop(plan, &mut report, &Measured::read(&path), &out_dir),
+            None => report.note("8. Master overhead against a bare C loop", "not measured: run tools/bench (it runs tools/bench_c_loop.py first and passes --c-loop)".into()),
         }
     }
     if runs("per-step") {

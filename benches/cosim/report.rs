@@ -169,6 +169,24 @@ impl Report {
         ));
     }
 
+    /// Issue 15: our master on two minimal C FMUs against a bare C loop of the same
+    /// coupling, without and with a CSV of the named columns.
+    pub fn c_loop(&mut self, steps: f64, columns: usize, c_loop: Figure, master: Figure, csv: Figure) {
+        let us = |s: f64| s / steps * 1e6;
+        let rows = self.section(
+            "8. Master overhead: VanDerPol -> Feedthrough (C test FMUs), 10 ms steps, µs per communication step, median (min–max)",
+            &["steps", "bare C loop", "our master, no recording", "master / C loop", "master + CSV", "CSV columns", "recording cost"],
+        );
+        rows.push(format!(
+            "| {steps:.0} | {} | {} | {:.1}x | {} | {columns} | {:.0} % |",
+            c_loop.spread(us, 3),
+            master.spread(us, 3),
+            master.median() / c_loop.median(),
+            csv.spread(us, 3),
+            100.0 * (csv.median() / master.median() - 1.0),
+        ));
+    }
+
     /// A free-form line under a section (targets, notes).
     pub fn note(&mut self, title: &str, text: String) {
         self.sections.push((title.to_owned(), vec![text]));
