@@ -330,11 +330,15 @@ impl Simulation {
         for &(u, p, _) in targets.iter().filter(|t| !t.2) {
             parameters::apply(spec, &mut units[u], p)?;
         }
-        // Signals: every output is fetched; selected columns may add other variables.
-        for unit in &mut units {
-            for v in unit.fmu.description.variables().iter().filter(|v| v.causality == Causality::Output) {
-                if let Some(b) = v.variable_type().and_then(bank) {
-                    unit.outputs.slot(&v.name, v.value_reference, b);
+        // Signals: what is connected, and what is recorded: every output by default,
+        // else the selected columns (added below). An output nobody reads is not fetched:
+        // each get is a call into the FMU every step.
+        if options.columns.is_none() {
+            for unit in &mut units {
+                for v in unit.fmu.description.variables().iter().filter(|v| v.causality == Causality::Output) {
+                    if let Some(b) = v.variable_type().and_then(bank) {
+                        unit.outputs.slot(&v.name, v.value_reference, b);
+                    }
                 }
             }
         }
