@@ -148,6 +148,45 @@ impl Report {
         ));
     }
 
+    /// Issue 13: the same run with every FMU in a child process (`--isolate`), and one
+    /// call's round trip to a host process against the same call in-process.
+    #[allow(clippy::too_many_arguments)]
+    pub fn isolation(&mut self, stop: f64, steps: f64, in_process: Figure, isolated: Figure, calls: usize, local_call: Figure, remote_call: Figure) {
+        let rtf = |s: f64| stop / s;
+        let us = |s: f64| s / calls as f64 * 1e6;
+        let rows = self.section(
+            "7. Isolated FMUs (--isolate: one host process per instance, postcard frames over pipes): keypoints.ssp at 10 ms, real-time factor and µs, median (min–max)",
+            &["simulated", "in-process", "isolated", "isolated / in-process", "µs/step isolated", "fmi2GetReal in-process, µs", "fmi2GetReal round trip, µs"],
+        );
+        rows.push(format!(
+            "| {stop} s | {} | {} | {:.1}x | {:.1} | {} | {} |",
+            in_process.spread(rtf, 0),
+            isolated.spread(rtf, 0),
+            isolated.median() / in_process.median(),
+            isolated.median() / steps * 1e6,
+            local_call.spread(us, 3),
+            remote_call.spread(us, 1),
+        ));
+    }
+
+    /// Issue 15: our master on two minimal C FMUs against a bare C loop of the same
+    /// coupling, without and with a CSV of the named columns.
+    pub fn c_loop(&mut self, steps: f64, columns: usize, c_loop: Figure, master: Figure, csv: Figure) {
+        let us = |s: f64| s / steps * 1e6;
+        let rows = self.section(
+            "8. Master overhead: VanDerPol -> Feedthrough (C test FMUs), 10 ms steps, µs per communication step, median (min–max)",
+            &["steps", "bare C loop", "our master, no recording", "master / C loop", "master + CSV", "CSV columns", "recording cost"],
+        );
+        rows.push(format!(
+            "| {steps:.0} | {} | {} | {:.1}x | {} | {columns} | {:.0} % |",
+            c_loop.spread(us, 3),
+            master.spread(us, 3),
+            master.median() / c_loop.median(),
+            csv.spread(us, 3),
+            100.0 * (csv.median() / master.median() - 1.0),
+        ));
+    }
+
     /// A free-form line under a section (targets, notes).
     pub fn note(&mut self, title: &str, text: String) {
         self.sections.push((title.to_owned(), vec![text]));

@@ -76,7 +76,16 @@ pub struct Options {
     pub timeout: Option<std::time::Duration>,
     /// Set from elsewhere (a signal handler) to stop the run at the next step.
     pub cancel: Option<Arc<std::sync::atomic::AtomicBool>>,
+    /// Largest total a run may unpack (the `.ssp` and every FMU); `None` is
+    /// [`MAX_UNPACKED_BYTES`].
+    pub max_unpacked_bytes: Option<u64>,
+    /// Run every instance in a host process of its own (`--isolate`).
+    pub isolation: Option<crate::fmi2::isolated::Isolation>,
 }
+
+/// Default of [`Options::max_unpacked_bytes`]: what one archive may unpack, for the whole
+/// run (the paper's system unpacks about 6 MiB).
+pub const MAX_UNPACKED_BYTES: u64 = crate::fmu::archive::MAX_UNCOMPRESSED_BYTES;
 
 /// Default of [`Options::max_steps`]: 900 s at 10 µs, well past any run of the paper's
 /// system (900 s at 1 ms is 900,000 steps).
@@ -135,6 +144,20 @@ impl Simulation {
 
     /// [`Simulation::new`] with FMUs taken from (and kept in) `cache`.
     pub fn with_cache(spec: &SystemSpec, options: &Options, cache: &FmuCache) -> Result<Simulation, Error> {
+        // What the run unpacks, before anything is: every archive is capped on its own,
+        // and a system of several must not write several times that cap.
+        let limit = options.max_unpacked_bytes.unwrap_or(MAX_UNPACKED_BYTES);
+        let mut sources: Vec<&Path> = spec.components.iter().map(|c| c.source.as_path()).filter(|s| !s.is_dir()).collect();
+        sources.sort();
+        sources.dedup();
+        let mut unpacked = spec.unpacked_bytes;
+        for source in sources {
+            unpacked = unpacked.saturating_add(crate::fmu::archive::uncompressed_size(source)?);
+        }
+        if unpacked > limit {
+            return Err(system_error(spec, format!("the run would unpack {} MiB of archives, more than the limit of {} MiB (raise it with --max-unpacked-mib)", unpacked >> 20, limit >> 20)));
+        }
+
         // Load and check everything before the first instance exists.
         let mut fmus: Vec<Arc<Fmu>> = Vec::new();
         for c in &spec.components {
@@ -284,7 +307,10 @@ impl Simulation {
         // Instances, parameters, initialization.
         let mut units = Vec::with_capacity(fmus.len());
         for (name, fmu) in names.iter().zip(&fmus) {
-            let mut instance = fmu.instantiate(name, options.logging_on)?;
+            let mut instance = match &options.isolation {
+                Some(isolation) => fmu.instantiate_isolated(name, options.logging_on, isolation)?,
+                None => fmu.instantiate(name, options.logging_on)?,
+            };
             // The FMU's own DefaultExperiment tolerance, for FMUs with an internal solver.
             let tolerance = fmu.description.default_experiment.and_then(|d| d.tolerance);
             instance.call("fmi2SetupExperiment", |i| i.setup_experiment_with_tolerance(tolerance, start, Some(stop)))?;
@@ -304,11 +330,15 @@ impl Simulation {
         for &(u, p, _) in targets.iter().filter(|t| !t.2) {
             parameters::apply(spec, &mut units[u], p)?;
         }
-        // Signals: every output is fetched; selected columns may add other variables.
-        for unit in &mut units {
-            for v in unit.fmu.description.variables().iter().filter(|v| v.causality == Causality::Output) {
-                if let Some(b) = v.variable_type().and_then(bank) {
-                    unit.outputs.slot(&v.name, v.value_reference, b);
+        // Signals: what is connected, and what is recorded: every output by default,
+        // else the selected columns (added below). An output nobody reads is not fetched:
+        // each get is a call into the FMU every step.
+        if options.columns.is_none() {
+            for unit in &mut units {
+                for v in unit.fmu.description.variables().iter().filter(|v| v.causality == Causality::Output) {
+                    if let Some(b) = v.variable_type().and_then(bank) {
+                        unit.outputs.slot(&v.name, v.value_reference, b);
+                    }
                 }
             }
         }
@@ -443,11 +473,16 @@ impl Simulation {
         values.extend(self.columns.iter().map(|&(u, slot)| self.units[u].outputs.get(slot)));
     }
 
-    /// Steps one unit; `Ok(false)` when it ended the simulation (Discard + Terminated).
-    fn step_unit(&mut self, u: usize, t: f64, h: f64) -> Result<bool, Error> {
+    /// Steps one unit (or, `started`, collects the step [`Instance::start_step`] began);
+    /// `Ok(false)` when it ended the simulation (Discard + Terminated).
+    fn step_unit(&mut self, u: usize, t: f64, h: f64, started: bool) -> Result<bool, Error> {
         let unit = &mut self.units[u];
-        unit.instance.mark_log();
-        let status = unit.instance.do_step(t, h);
+        let status = if started {
+            unit.instance.finish_step() // start_step marked the log
+        } else {
+            unit.instance.mark_log();
+            unit.instance.do_step(t, h)
+        };
         if status == DISCARD {
             let mut terminated = false;
             unit.instance.mark_log();
@@ -530,8 +565,13 @@ impl Simulation {
                         let unit = &mut self.units[u];
                         unit.inputs.push(&mut unit.instance)?;
                     }
+                    // Every step is started before any is waited for: isolated FMUs then
+                    // step in their processes at the same time.
+                    for unit in &mut self.units {
+                        unit.instance.start_step(t, h);
+                    }
                     for u in 0..self.units.len() {
-                        if !self.step_unit(u, t, h)? && ended.is_none() {
+                        if !self.step_unit(u, t, h, true)? && ended.is_none() {
                             ended = Some(u);
                         }
                     }
@@ -545,7 +585,7 @@ impl Simulation {
                         self.gather(u);
                         let unit = &mut self.units[u];
                         unit.inputs.push(&mut unit.instance)?;
-                        if !self.step_unit(u, t, h)? {
+                        if !self.step_unit(u, t, h, false)? {
                             ended = Some(u);
                             break;
                         }
@@ -618,6 +658,20 @@ pub fn check_system(spec: &SystemSpec) -> Vec<String> {
     problems
 }
 
+impl Simulation {
+    /// Frees every instance and reports a failure of fmi2FreeInstance (an isolated FMU
+    /// whose host crashes there), which dropping the simulation cannot.
+    pub fn finish(self) -> Result<(), Error> {
+        let mut first = None;
+        for unit in self.units {
+            if let Err(e) = unit.instance.free() {
+                first = first.or(Some(e));
+            }
+        }
+        first.map_or(Ok(()), Err)
+    }
+}
+
 /// Simulates `spec` into the CSV file `output` (complete or not at all).
 pub fn simulate_to_csv(spec: &SystemSpec, options: &Options, output: &Path) -> Result<Outcome, Error> {
     let inputs: Vec<&Path> = std::iter::once(spec.file.as_path()).chain(spec.components.iter().map(|c| c.source.as_path())).collect();
@@ -625,6 +679,7 @@ pub fn simulate_to_csv(spec: &SystemSpec, options: &Options, output: &Path) -> R
     let mut sim = Simulation::new(spec, options)?;
     let mut csv = CsvResults::create(output, sim.column_names())?;
     let outcome = sim.run(|t, values| csv.row(t, values))?;
+    sim.finish()?;
     csv.finish()?;
     Ok(outcome)
 }
