@@ -158,9 +158,9 @@ impl Fmu {
         let binary = match self.isolated.get() {
             Some(b) => b.clone(),
             None => {
-                let path = self.binary_path();
+                let path = self.binary_path()?;
                 if !path.is_file() {
-                    return Err(Error::MissingBinary(path));
+                    return Err(Error::MissingBinary { binary: path, offered: self.platforms() });
                 }
                 let loaded = Arc::new(crate::fmi2::isolated::binary(&path, isolation)?);
                 self.isolated.get_or_init(|| loaded).clone()
