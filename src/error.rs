@@ -12,8 +12,10 @@ fn offered_platforms(offered: &[String]) -> String {
 /// file, instance, variable or call at fault.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    #[error("binary {binary} does not exist; {}", offered_platforms(offered))]
-    MissingBinary { binary: PathBuf, offered: Vec<String> },
+    /// `binary` is the path inside the FMU (`binaries/linux64/M.so`), `fmu` the file the
+    /// user named: the folder it was unpacked into is gone by the time anyone reads this.
+    #[error("{} inside {} does not exist; {}", binary.display(), fmu.display(), offered_platforms(offered))]
+    MissingBinary { binary: PathBuf, fmu: PathBuf, offered: Vec<String> },
     #[error("cannot load binary {binary}: {reason}")]
     LoadBinary { binary: PathBuf, reason: String },
     #[error("binary {binary} does not export {symbol}")]

@@ -36,7 +36,7 @@ fn a_missing_platform_names_those_the_fmu_offers() {
     let fmu = Fmu::open(&fmu).unwrap();
     assert_eq!(fmu.platforms(), ["darwin64", "win64"]);
     let err = fmu.binary().err().expect("no linux64 binary").to_string();
-    assert!(err.contains("binaries/linux64/TrackedRobot.so does not exist"), "{err}");
+    assert!(err.contains("binaries/linux64/TrackedRobot.so inside") && err.contains("does not exist"), "{err}");
     assert!(err.contains("offers binaries for darwin64, win64 only"), "{err}");
 
     let bare = dir.path().join("Bare.fmu");

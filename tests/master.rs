@@ -290,7 +290,7 @@ fn broken_fmus_are_refused_with_the_reason() {
     let libm = std::fs::read("/lib/x86_64-linux-gnu/libm.so.6").unwrap();
     let cases: Vec<(&str, Vec<(&str, &[u8])>, &str)> = vec![
         ("not-a-zip", vec![], "not a zip archive"),
-        ("no-binary", vec![("modelDescription.xml", xml.as_bytes())], "TrackedRobot.so does not exist"),
+        ("no-binary", vec![("modelDescription.xml", xml.as_bytes())], "binaries/linux64/TrackedRobot.so inside"),
         ("missing-symbol", vec![("modelDescription.xml", xml.as_bytes()), ("binaries/linux64/TrackedRobot.so", &libm)], "does not export fmi2"),
         ("broken-xml", vec![("modelDescription.xml", &xml.as_bytes()[..xml.len() / 2]), ("binaries/linux64/TrackedRobot.so", &so)], "modelDescription.xml"),
         ("no-description", vec![("binaries/linux64/TrackedRobot.so", &so)], "modelDescription.xml"),

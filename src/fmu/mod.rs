@@ -131,7 +131,7 @@ impl Fmu {
         }
         let path = self.binary_path()?;
         if !path.is_file() {
-            return Err(Error::MissingBinary { binary: path, offered: self.platforms() });
+            return Err(self.missing_binary(&path));
         }
         let loaded = Arc::new(Binary::load(&path).map_err(|e| match e {
             Error::LoadBinary { binary, reason } if reason.contains("undefined symbol: _Py") => Error::LoadBinary {
@@ -141,6 +141,10 @@ impl Fmu {
             other => other,
         })?);
         Ok(self.binary.get_or_init(|| loaded).clone())
+    }
+
+    fn missing_binary(&self, path: &Path) -> Error {
+        Error::MissingBinary { binary: path.strip_prefix(self.root()).unwrap_or(path).to_owned(), fmu: self.source.clone(), offered: self.platforms() }
     }
 
     /// A new co-simulation instance. It keeps the unpacked folder alive, so resources
@@ -160,7 +164,7 @@ impl Fmu {
             None => {
                 let path = self.binary_path()?;
                 if !path.is_file() {
-                    return Err(Error::MissingBinary { binary: path, offered: self.platforms() });
+                    return Err(self.missing_binary(&path));
                 }
                 let loaded = Arc::new(crate::fmi2::isolated::binary(&path, isolation)?);
                 self.isolated.get_or_init(|| loaded).clone()

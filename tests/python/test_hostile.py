@@ -311,3 +311,16 @@ def test_isolated_runs_equal_in_process_runs(run, tmp_path):
     assert isolated.returncode == 0, isolated.stderr
     assert inside.read_bytes() == outside.read_bytes()
     assert run.leftovers() == []
+
+
+def test_a_missing_binary_is_named_inside_the_fmu_not_in_a_gone_folder(run, faulty_fmu, tmp_path):
+    import zipfile
+    stripped = tmp_path / "NoBinary.fmu"
+    with zipfile.ZipFile(faulty_fmu) as src, zipfile.ZipFile(stripped, "w") as dst:
+        for item in src.infolist():
+            if not item.filename.startswith("binaries/"):
+                dst.writestr(item, src.read(item))
+    done = run("simulate", stripped, "--output", tmp_path / "out.csv")
+    assert done.returncode == 3, done.stderr
+    assert "binaries/linux64/Faulty.so inside" in done.stderr and "NoBinary.fmu" in done.stderr, done.stderr
+    assert str(run.tmp) not in done.stderr, "the unpacked folder is gone: it must not be named"
