@@ -302,3 +302,51 @@ fn get_string_on_a_model_without_strings_is_an_unknown_reference() {
     assert_eq!(s, ERROR);
     assert!(last_error(&inst).contains("no String variable"));
 }
+
+#[test]
+fn every_shipped_fmu_refuses_misuse_by_name_and_steps_after_reset() {
+    use fmi2_export::{Causality, Kind, Variability};
+    for fmu in every_fmu() {
+        let id = fmu.identifier;
+        let resources = tunnel_cosim::workspace_root().join("fmu-model/models/resources").join(id);
+        let options = InstantiateOptions { resource_uri: resources.is_dir().then(|| format!("file://{}", resources.display())), ..InstantiateOptions::default() };
+        let mut inst = Instance::instantiate(fmu.binary.clone(), id, &fmu.guid, &options).unwrap_or_else(|e| panic!("{id}: {e}"));
+        let real = |causality: Causality| fmu.variables.iter().find(|v| v.kind == Kind::Real && v.causality == causality).unwrap_or_else(|| panic!("{id}: no Real {causality:?}"));
+        let (input, output) = (real(Causality::Input), real(Causality::Output));
+        let fixed = fmu.variables.iter().find(|v| v.kind == Kind::Real && v.causality == Causality::Parameter && v.variability == Variability::Fixed).expect("a fixed Real parameter");
+        let unknown = fmu.variables.iter().filter(|v| v.kind == Kind::Real).map(|v| v.vr).max().unwrap() + 1;
+
+        assert_eq!(inst.do_step(0.0, H), ERROR, "{id}");
+        assert!(last_error(&inst).contains("fmi2DoStep"), "{id}");
+        let cases: Vec<(Box<dyn Fn(&mut Instance) -> i32>, String)> = vec![
+            (Box::new(|i| i.set_real(&[input.vr], &[f64::NAN])), input.name.to_string()),
+            (Box::new(|i| i.set_real(&[output.vr], &[1.0])), format!("{} has causality output", output.name)),
+            (Box::new(move |i| i.set_real(&[unknown], &[1.0])), unknown.to_string()),
+        ];
+        for (call, needle) in &cases {
+            assert_eq!(inst.reset(), OK);
+            assert_eq!(call(&mut inst), ERROR, "{id}: {needle}");
+            assert!(last_error(&inst).contains(needle.as_str()), "{id}: {needle}: {}", last_error(&inst));
+        }
+        assert_eq!(inst.reset(), OK);
+        initialized(&mut inst);
+        assert_eq!(inst.set_real(&[fixed.vr], &[0.5]), ERROR, "{id}");
+        assert!(last_error(&inst).contains(&format!("{} is a fixed parameter", fixed.name)), "{id}");
+        for (t, h, needle) in [(0.0, 0.0, "communicationStepSize"), (0.5, H, "does not match")] {
+            assert_eq!(inst.reset(), OK);
+            initialized(&mut inst);
+            assert_eq!(inst.do_step(t, h), ERROR, "{id}");
+            assert!(last_error(&inst).contains(needle), "{id}: {needle}");
+        }
+        // After all that, a reset instance runs normally.
+        assert_eq!(inst.reset(), OK);
+        initialized(&mut inst);
+        for k in 0..10 {
+            assert_eq!(inst.do_step(k as f64 * H, H), OK, "{id}: {:?}", inst.messages());
+        }
+        let mut out = [f64::NAN];
+        assert_eq!(inst.get_real(&[output.vr], &mut out), OK);
+        assert!(out[0].is_finite(), "{id}: {} = {}", output.name, out[0]);
+        assert_eq!(inst.terminate(), OK);
+    }
+}

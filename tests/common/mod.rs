@@ -26,3 +26,31 @@ pub fn robot_guid() -> String {
 pub fn robot(binary: &Arc<Binary>, name: &str) -> Instance {
     Instance::instantiate(binary.clone(), name, &robot_guid(), &InstantiateOptions::default()).expect("instantiate")
 }
+
+/// One shipped FMU binary: its model identifier, its release cdylib, its GUID and its
+/// declarations, for tests that hold every FMU to the same rules.
+pub struct Shipped {
+    pub identifier: &'static str,
+    pub binary: Arc<Binary>,
+    pub guid: String,
+    pub variables: &'static [fmi2_export::Variable],
+}
+
+fn shipped<M: fmi2_export::Model>(library_file: &str) -> Shipped {
+    Shipped {
+        identifier: M::INFO.identifier,
+        binary: Arc::new(Binary::load(&library(library_file)).unwrap_or_else(|e| panic!("{library_file} loads: {e}"))),
+        guid: fmi2_export::guid::<M>(),
+        variables: M::VARIABLES,
+    }
+}
+
+/// Every FMU binary the workspace ships (the list of `tools/fmu-pack`).
+pub fn every_fmu() -> Vec<Shipped> {
+    vec![
+        shipped::<robot_models::TrackedRobot>("libtracked_robot_fmu.so"),
+        shipped::<robot_models::FnnPidController>("libfnn_pid_controller_fmu.so"),
+        shipped::<robot_models::Terrain>("libterrain_fmu.so"),
+        shipped::<robot_models::Sensors>("libsensors_fmu.so"),
+    ]
+}

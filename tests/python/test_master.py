@@ -166,7 +166,7 @@ def test_info_and_validate(thirdparty, tmp_path):
     assert "PythonFMU" in done.stdout and "Gain" in done.stdout
     for line in ["k ", "u ", "y "]:
         assert any(l.startswith(line) for l in done.stdout.splitlines()), done.stdout
-    for name in ["TrackedRobot", "FnnPidController", "Terrain"]:
+    for name in ["TrackedRobot", "FnnPidController", "Terrain", "Sensors"]:
         done = cosim("validate", fmu_path(name))
         assert done.returncode == 0 and "no problems" in done.stdout, done.stdout + done.stderr
     # pythonfmu leaves InitialUnknowns out: fmpy's validator and ours both say so.

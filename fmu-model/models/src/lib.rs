@@ -1,4 +1,4 @@
-//! The three models of the tunnel-inspection robot system, free of FMI plumbing: each file
+//! The four models of the tunnel-inspection robot system, free of FMI plumbing: each file
 //! declares its variables and its step on top of [`fmi2_export::Model`]. The cdylib crates
 //! in `fmu-model/fmus/` export them as FMUs; tests and benchmarks call them directly.
 
@@ -7,9 +7,11 @@ pub mod fnn_pid_controller;
 pub mod guidance;
 pub mod pid;
 pub mod rng;
+pub mod sensors;
 pub mod terrain;
 pub mod tracked_robot;
 
 pub use fnn_pid_controller::FnnPidController;
+pub use sensors::Sensors;
 pub use terrain::Terrain;
 pub use tracked_robot::TrackedRobot;

@@ -29,3 +29,31 @@ fn rust_fmi_loads_and_steps_the_tracked_robot() {
     assert!(inst.last_successful_time().expect("status") > 2.99);
     FmiInstance::terminate(&mut inst).expect("terminate");
 }
+
+#[test]
+fn rust_fmi_loads_the_sensors_and_without_noise_they_pass_the_truth_through() {
+    let fmu = concat!(env!("CARGO_MANIFEST_DIR"), "/../../dist/Sensors.fmu");
+    assert!(std::path::Path::new(fmu).is_file(), "{fmu} missing: run `cargo run --release -p fmu-pack` (tools/test does)");
+    let import: Fmi2Import = fmi::import::from_path(fmu).expect("rust-fmi imports the FMU");
+    let md = import.model_description();
+    assert_eq!(md.model_name, "Sensors");
+    let vr = |name: &str| md.model_variable_by_name(name).expect(name).value_reference;
+    let inputs = ["x", "y", "theta", "v_left", "v_right"].map(vr);
+    let outputs = ["x_measured", "y_measured", "theta_measured", "v_left_measured", "v_right_measured"].map(vr);
+    let exact = ["position_noise", "heading_noise", "speed_noise", "latency"].map(vr);
+    let mut inst = import.instantiate_cs("rust-fmi", false, true).expect("instantiate");
+    inst.set_real(&exact, &[0.0; 4]).expect("parameters");
+    FmiInstance::enter_initialization_mode(&mut inst, None, 0.0, Some(1.0)).expect("init");
+    FmiInstance::exit_initialization_mode(&mut inst).expect("exit init");
+    let h = 0.01;
+    for k in 0..100 {
+        let t = k as f64 * h;
+        let truth = [0.5 * t, 0.1 * t.sin(), 0.3 - t, 0.4, 0.6 + 0.1 * t];
+        inst.set_real(&inputs, &truth).expect("set");
+        inst.do_step(t, h, true).expect("step");
+        let mut measured = [0.0; 5];
+        inst.get_real(&outputs, &mut measured).expect("get");
+        assert_eq!(measured, truth, "step {k}");
+    }
+    FmiInstance::terminate(&mut inst).expect("terminate");
+}

@@ -40,6 +40,7 @@ pub fn fmus() -> Vec<FmuSpec> {
         spec::<robot_models::TrackedRobot>("tracked-robot-fmu", "libtracked_robot_fmu.so"),
         spec::<robot_models::FnnPidController>("fnn-pid-controller-fmu", "libfnn_pid_controller_fmu.so"),
         spec::<robot_models::Terrain>("terrain-fmu", "libterrain_fmu.so"),
+        spec::<robot_models::Sensors>("sensors-fmu", "libsensors_fmu.so"),
     ]
 }
 

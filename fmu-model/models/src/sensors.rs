@@ -1,0 +1,268 @@
+//! Sensors: what the controller sees of the robot (SPEC §2): the true pose and track
+//! speeds with white Gaussian noise, a heading bias and a latency.
+//!
+//! `x_measured = x + position_noise·N(0,1)` (and y), `theta_measured = theta +
+//! heading_bias + heading_noise·N(0,1)`, `v_s,measured = v_s·(1 + speed_noise·N(0,1))`,
+//! one draw per signal per step from SplitMix64 seeded by `seed`, so a seed gives the same
+//! measurement sequence on every platform. The speed noise is a fraction of the speed
+//! because an encoder's error is a count error over the sampling window: a robot at rest
+//! measures exactly 0.
+//!
+//! Timing. Our FMUs have no direct feedthrough, so the measurement delivered at the
+//! communication point `t + h` is the truth the master set at `t`: the one-step delay of
+//! every signal through a co-simulation FMU, a sample-and-hold sensor. `latency` adds
+//! `round(latency/h)` whole steps on top (h of the first step; a latency that is not a
+//! whole number of steps is rounded with a warning, and a master's shortened last step
+//! shifts the queue by one sample as any other step). Until the queue has filled, the
+//! first sample is repeated. With zero noise, bias and latency every output is the input
+//! of the previous step bit for bit: an exact pass-through.
+//!
+//! Defaults, a tunnel robot's (no GNSS underground; pose from LiDAR map matching fused
+//! with odometry and a MEMS IMU, speeds from the track encoders). They are the jitter of
+//! the fused estimate from one 10 ms sample to the next, not its absolute accuracy
+//! against the mine's survey (centimetres, a slowly varying error the paper's route, a
+//! map in the same frame, shares):
+//! * `position_noise` 3 mm: 2D LiDAR scan matching against a map in a roadway resolves
+//!   a few millimetres across the roadway (the walls are close; along a featureless
+//!   straight it is worse, the odometry carries it); fused at 100 Hz the sample jitter
+//!   stays at that level.
+//! * `heading_noise` 0.002 rad (0.11°): an industrial MEMS gyro's angle random walk
+//!   (~0.1-0.3 °/√h) is negligible over 10 ms; what remains is the scan matcher's
+//!   heading jitter that the fusion passes, a tenth of a degree.
+//! * `speed_noise` 1 %: quadrature counts of a sprocket encoder over a 10 ms window,
+//!   plus the track's own speed ripple over the sprocket teeth.
+//! * `heading_bias` 0: a calibrated IMU mount; users set one to test it.
+//! * `latency` 0: the measurement is already a step old when the controller gets it
+//!   (the coupling's one step, 10 ms: a 100 Hz estimator), and a real robot's speed
+//!   loops read the encoders at the drive. More latency is a parameter to study, not a
+//!   default: the paper's loops as tuned here (3 dB gain margin at the one-step delay,
+//!   `tools/gain_margins.py`) lose most of their damping with 20 ms more on every signal (on the
+//!   150 m straight, amplitude 1, intermittent, seed 1, fixed PID at the base gains: peak
+//!   steering deviation 5.4° against 1.5° without, the same noise-free sensors).
+
+use std::collections::VecDeque;
+
+use fmi2_export::{Host, Model, ModelError, ModelInfo, Values, Variable};
+use serde::{Deserialize, Serialize};
+
+use crate::rng::SplitMix64;
+
+pub mod vr {
+    // Real
+    pub const X: u32 = 0;
+    pub const Y: u32 = 1;
+    pub const THETA: u32 = 2;
+    pub const V_LEFT: u32 = 3;
+    pub const V_RIGHT: u32 = 4;
+    pub const X_MEASURED: u32 = 5;
+    pub const Y_MEASURED: u32 = 6;
+    pub const THETA_MEASURED: u32 = 7;
+    pub const V_LEFT_MEASURED: u32 = 8;
+    pub const V_RIGHT_MEASURED: u32 = 9;
+    pub const POSITION_NOISE: u32 = 10;
+    pub const HEADING_NOISE: u32 = 11;
+    pub const SPEED_NOISE: u32 = 12;
+    pub const HEADING_BIAS: u32 = 13;
+    pub const LATENCY: u32 = 14;
+    // Integer
+    pub const SEED: u32 = 0;
+}
+
+const VARIABLES: &[Variable] = &[
+    Variable::input_real("x", vr::X, 0.0, "True position x of the robot").unit("m"),
+    Variable::input_real("y", vr::Y, 0.0, "True position y of the robot").unit("m"),
+    Variable::input_real("theta", vr::THETA, 0.0, "True heading of the robot").unit("rad"),
+    Variable::input_real("v_left", vr::V_LEFT, 0.0, "True ground speed of the left track").unit("m/s"),
+    Variable::input_real("v_right", vr::V_RIGHT, 0.0, "True ground speed of the right track").unit("m/s"),
+    Variable::output_real("x_measured", vr::X_MEASURED, "Measured position x").unit("m"),
+    Variable::output_real("y_measured", vr::Y_MEASURED, "Measured position y").unit("m"),
+    Variable::output_real("theta_measured", vr::THETA_MEASURED, "Measured heading").unit("rad"),
+    Variable::output_real("v_left_measured", vr::V_LEFT_MEASURED, "Measured ground speed of the left track").unit("m/s"),
+    Variable::output_real("v_right_measured", vr::V_RIGHT_MEASURED, "Measured ground speed of the right track").unit("m/s"),
+    Variable::parameter_real("position_noise", vr::POSITION_NOISE, DEFAULT_POSITION_NOISE, "Standard deviation of the x and y measurement noise").unit("m").range(0.0, 10.0),
+    Variable::parameter_real("heading_noise", vr::HEADING_NOISE, DEFAULT_HEADING_NOISE, "Standard deviation of the heading measurement noise").unit("rad").range(0.0, 1.0),
+    Variable::parameter_real("speed_noise", vr::SPEED_NOISE, 0.01, "Standard deviation of the track speed noise, as a fraction of the speed").unit("1").range(0.0, 1.0),
+    Variable::parameter_real("heading_bias", vr::HEADING_BIAS, 0.0, "Constant error added to the measured heading").unit("rad").range(-1.0, 1.0),
+    Variable::parameter_real("latency", vr::LATENCY, 0.0, "Delay of every measurement beyond the coupling's one step, a whole number of steps").unit("s").range(0.0, 10.0),
+    Variable::parameter_integer("seed", vr::SEED, 1, "Seed of the measurement noise"),
+];
+
+/// Default σ of the position and heading measurement; the controller's declared
+/// `position_accuracy` and `heading_accuracy` (what it assumes of its sensors) are these.
+pub const DEFAULT_POSITION_NOISE: f64 = 0.003;
+pub const DEFAULT_HEADING_NOISE: f64 = 0.002;
+
+/// The five measured signals of one sample, in output order.
+type Sample = [f64; 5];
+
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct Sensors {
+    rng: SplitMix64,
+    /// Measurements not yet delivered, oldest first; `None` until the first step fixes
+    /// the latency in steps.
+    queue: Option<VecDeque<Sample>>,
+}
+
+impl Sensors {
+    fn measure(&mut self, values: &Values) -> Sample {
+        let r = &values.real;
+        let (position, heading, speed) = (r[vr::POSITION_NOISE as usize], r[vr::HEADING_NOISE as usize], r[vr::SPEED_NOISE as usize]);
+        let bias = r[vr::HEADING_BIAS as usize];
+        // Draw every number even when its σ is zero, so one signal's noise never changes
+        // another's sequence.
+        // A zero error is not added at all: `-0.0 + 0.0` would turn into `+0.0`.
+        let n: [f64; 5] = std::array::from_fn(|_| self.rng.normal());
+        let plus = |x: f64, error: f64| if error == 0.0 { x } else { x + error };
+        [
+            plus(r[vr::X as usize], position * n[0]),
+            plus(r[vr::Y as usize], position * n[1]),
+            plus(r[vr::THETA as usize], bias + heading * n[2]),
+            plus(r[vr::V_LEFT as usize], r[vr::V_LEFT as usize] * speed * n[3]),
+            plus(r[vr::V_RIGHT as usize], r[vr::V_RIGHT as usize] * speed * n[4]),
+        ]
+    }
+
+    fn write(sample: &Sample, values: &mut Values) {
+        values.real[vr::X_MEASURED as usize..=vr::V_RIGHT_MEASURED as usize].copy_from_slice(sample);
+    }
+}
+
+impl Model for Sensors {
+    const INFO: ModelInfo = ModelInfo {
+        identifier: "Sensors",
+        description: "Pose and track-speed sensors of the tracked robot: white noise, heading bias and latency on the true values",
+        start_time: 0.0,
+        stop_time: 10.0,
+        step_size: 0.01,
+    };
+    const VARIABLES: &'static [Variable] = VARIABLES;
+
+    fn initialize(&mut self, values: &mut Values, _host: &mut dyn Host) -> Result<(), ModelError> {
+        let seed = values.integer[vr::SEED as usize] as u32 as u64;
+        *self = Sensors { rng: SplitMix64::new(seed ^ 0x5E45_0000_0000), queue: None };
+        // The initial outputs are the start values of the inputs, measured.
+        let first = self.clone().measure(values);
+        Self::write(&first, values);
+        Ok(())
+    }
+
+    fn step(&mut self, values: &mut Values, _time: f64, step: f64, host: &mut dyn Host) -> Result<(), ModelError> {
+        let sample = self.measure(values);
+        let queue = self.queue.get_or_insert_with(|| {
+            let latency = values.real[vr::LATENCY as usize];
+            let steps = (latency / step).round();
+            if (latency / step - steps).abs() > 1e-6 {
+                host.warn_once("latency", &|| format!("latency {latency} s is not a whole number of {step} s steps; delayed by {steps} steps"));
+            }
+            VecDeque::from(vec![sample; steps as usize])
+        });
+        queue.push_back(sample);
+        let delivered = queue.pop_front().expect("the queue holds the sample just pushed");
+        Self::write(&delivered, values);
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fmi2_export::SilentHost;
+
+    fn sensors(params: &[(u32, f64)]) -> (Sensors, Values, SilentHost) {
+        let mut values = Values::from_start(VARIABLES);
+        for &(vr, x) in params {
+            values.real[vr as usize] = x;
+        }
+        let mut host = SilentHost::default();
+        let mut s = Sensors::default();
+        s.initialize(&mut values, &mut host).unwrap();
+        (s, values, host)
+    }
+
+    fn truth(k: usize) -> Sample {
+        let t = k as f64 * 0.01;
+        [0.5 * t + 1e-17, -0.0 * t, -2.0 * t + 0.1, 0.3 + t.cos() / 3.0, -0.7 * t - 1e-3]
+    }
+
+    fn set(values: &mut Values, s: &Sample) {
+        values.real[vr::X as usize..=vr::V_RIGHT as usize].copy_from_slice(s);
+    }
+
+    fn measured(values: &Values) -> Sample {
+        values.real[vr::X_MEASURED as usize..=vr::V_RIGHT_MEASURED as usize].try_into().unwrap()
+    }
+
+    const EXACT: [(u32, f64); 4] = [(vr::POSITION_NOISE, 0.0), (vr::HEADING_NOISE, 0.0), (vr::SPEED_NOISE, 0.0), (vr::LATENCY, 0.0)];
+
+    #[test]
+    fn zero_noise_and_latency_pass_the_inputs_through_bit_for_bit() {
+        let (mut s, mut values, mut host) = sensors(&EXACT);
+        for k in 0..200 {
+            set(&mut values, &truth(k));
+            s.step(&mut values, k as f64 * 0.01, 0.01, &mut host).unwrap();
+            let (m, t) = (measured(&values), truth(k));
+            assert!(m.iter().zip(&t).all(|(a, b)| a.to_bits() == b.to_bits()), "step {k}: {m:?} vs {t:?}");
+        }
+    }
+
+    #[test]
+    fn latency_delays_by_whole_steps_and_repeats_the_first_sample_until_filled() {
+        let mut params = EXACT;
+        params[3].1 = 0.03;
+        let (mut s, mut values, mut host) = sensors(&params);
+        for k in 0..50 {
+            set(&mut values, &truth(k));
+            s.step(&mut values, k as f64 * 0.01, 0.01, &mut host).unwrap();
+            assert_eq!(measured(&values), truth(k.saturating_sub(3)), "step {k}");
+        }
+        assert!(host.warnings.is_empty());
+        let mut odd = EXACT;
+        odd[3].1 = 0.025;
+        let (mut s, mut values, mut host) = sensors(&odd);
+        s.step(&mut values, 0.0, 0.01, &mut host).unwrap();
+        assert_eq!(host.warnings.len(), 1, "a latency between steps is reported");
+    }
+
+    #[test]
+    fn noise_has_the_declared_spread_and_the_bias_its_offset() {
+        let (mut s, mut values, mut host) = sensors(&[(vr::LATENCY, 0.0), (vr::HEADING_BIAS, 0.01)]);
+        let n = 20_000;
+        let mut err = vec![[0.0; 5]; n];
+        for (k, e) in err.iter_mut().enumerate() {
+            let t = truth(k);
+            set(&mut values, &t);
+            s.step(&mut values, k as f64 * 0.01, 0.01, &mut host).unwrap();
+            let m = measured(&values);
+            *e = [m[0] - t[0], m[1] - t[1], m[2] - t[2], m[3] / t[3] - 1.0, m[4] / t[4] - 1.0];
+        }
+        let stats = |i: usize| {
+            let mean = err.iter().map(|e| e[i]).sum::<f64>() / n as f64;
+            let sd = (err.iter().map(|e| (e[i] - mean).powi(2)).sum::<f64>() / n as f64).sqrt();
+            (mean, sd)
+        };
+        // Declared defaults: 3 mm, 0.002 rad, 1 %; 2 % is 3 standard errors of σ at n = 20 000.
+        for (i, sigma, offset) in [(0, 0.003, 0.0), (1, 0.003, 0.0), (2, 0.002, 0.01), (3, 0.01, 0.0)] {
+            let (mean, sd) = stats(i);
+            assert!((sd / sigma - 1.0).abs() < 0.02, "signal {i}: σ {sd} vs {sigma}");
+            assert!((mean - offset).abs() < 4.0 * sigma / (n as f64).sqrt(), "signal {i}: mean {mean} vs {offset}");
+        }
+    }
+
+    #[test]
+    fn a_seed_gives_one_sequence_and_another_seed_another() {
+        let run = |seed: i32| {
+            let (mut s, mut values, mut host) = sensors(&[]);
+            values.integer[vr::SEED as usize] = seed;
+            s.initialize(&mut values, &mut host).unwrap();
+            (0..100)
+                .map(|k| {
+                    set(&mut values, &truth(k));
+                    s.step(&mut values, k as f64 * 0.01, 0.01, &mut host).unwrap();
+                    measured(&values)
+                })
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(run(4), run(4));
+        assert_ne!(run(4), run(5));
+    }
+}
