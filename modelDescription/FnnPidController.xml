@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FnnPidController" guid="{240ac6ca-37e3-518e-b68c-6e6219210256}" description="Route guidance and PID track/steering control with gains tuned online by a six-layer fuzzy neural network" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FnnPidController" guid="{c94cf8de-dffb-54d2-9ca7-001e26237629}" description="Route guidance and PID track/steering control with gains tuned online by a six-layer fuzzy neural network" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FnnPidController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -133,6 +133,12 @@
     <ScalarVariable name="stop_tolerance" valueReference="35" description="A stop missed by more than this is homed on (turn to face it, creep onto it); a large value leaves stops where line-following ends" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.0001" max="1000" start="0.0005"/>
     </ScalarVariable>
+    <ScalarVariable name="position_accuracy" valueReference="36" description="Standard deviation of the measured x and y (the sensors' datasheet): stops are accepted within 3 of it" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" max="10" start="0.003"/>
+    </ScalarVariable>
+    <ScalarVariable name="heading_accuracy" valueReference="37" description="Standard deviation of the measured heading (the sensors' datasheet): a turn in place ends within 3 of it" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" min="0" max="1" start="0.002"/>
+    </ScalarVariable>
     <ScalarVariable name="fnn_enabled" valueReference="0" description="FNN gain tuning on; off gives the fixed-gain PID" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="true"/>
     </ScalarVariable>
@@ -160,7 +166,7 @@
       <Unknown index="18" dependencies=""/>
       <Unknown index="19" dependencies=""/>
       <Unknown index="20" dependencies=""/>
-      <Unknown index="38" dependencies=""/>
+      <Unknown index="40" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="6"/>
@@ -178,7 +184,7 @@
       <Unknown index="18"/>
       <Unknown index="19"/>
       <Unknown index="20"/>
-      <Unknown index="38"/>
+      <Unknown index="40"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,4 +1,4 @@
-//! The paper system with its three models called directly in-process: no C ABI, no FMI
+//! The paper system with its four models called directly in-process: no C ABI, no FMI
 //! state machine, no master. It exists to measure what FMI coupling costs (BENCHMARKS.md,
 //! issue 6 item 2), so it must compute exactly what the FMU run computes; a test holds
 //! it to bit-identical rows against [`crate::master::Simulation`] on the same `.ssp`.
@@ -6,13 +6,13 @@
 //! Everything generic happens once in [`DirectSystem::new`]: the components' models are
 //! picked by the FMUs' model identifiers, the SSD's parameter bindings are applied by
 //! variable name to the models' own declarations, and the connections become a flat list
-//! of value copies. The stepping loop is then only those copies plus three `Model::step`
+//! of value copies. The stepping loop is then only those copies plus four `Model::step`
 //! calls, in the master's fixed-step Jacobi order: every model steps from the outputs all
 //! of them had at the communication point, and initial outputs reach the inputs before
 //! the first step (the master's default, not `zero_initial_connectors`).
 
 use fmi2_export::{Causality, Kind, Model, SilentHost, Store, Values, Variable};
-use robot_models::{FnnPidController, Terrain, TrackedRobot};
+use robot_models::{FnnPidController, Sensors, Terrain, TrackedRobot};
 
 use crate::fmu::Fmu;
 use crate::master::Options;
@@ -25,6 +25,7 @@ enum AnyModel {
     Controller(FnnPidController),
     Robot(TrackedRobot),
     Terrain(Terrain),
+    Sensors(Sensors),
 }
 
 macro_rules! each {
@@ -33,6 +34,7 @@ macro_rules! each {
             AnyModel::Controller($m) => $body,
             AnyModel::Robot($m) => $body,
             AnyModel::Terrain($m) => $body,
+            AnyModel::Sensors($m) => $body,
         }
     };
 }
@@ -43,6 +45,7 @@ impl AnyModel {
             "FnnPidController" => Some(AnyModel::Controller(FnnPidController::default())),
             "TrackedRobot" => Some(AnyModel::Robot(TrackedRobot::default())),
             "Terrain" => Some(AnyModel::Terrain(Terrain::default())),
+            "Sensors" => Some(AnyModel::Sensors(Sensors::default())),
             _ => None,
         }
     }
@@ -116,7 +119,7 @@ pub struct DirectSystem {
 
 impl DirectSystem {
     /// Builds and initializes the models of `spec`; `options` may override start, stop and
-    /// step as for the master. Only Jacobi, only our three models, only a stop time that
+    /// step as for the master. Only Jacobi, only our four models, only a stop time that
     /// is a whole number of steps.
     pub fn new(spec: &SystemSpec, options: &Options) -> Result<DirectSystem, Error> {
         let fail = |reason: String| Error::System { system: spec.file.display().to_string(), reason };

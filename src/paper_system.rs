@@ -1,22 +1,25 @@
-//! The paper's closed loop (controller + plant + terrain) coupled through the C ABI of
-//! the three FMU binaries, with a fixed-step Jacobi scheme: every FMU steps from the
+//! The paper's closed loop (controller + plant + sensors + terrain) coupled through the C
+//! ABI of the four FMU binaries, with a fixed-step Jacobi scheme: every FMU steps from the
 //! outputs all of them had at the communication point, and initial outputs propagate
-//! before the first step. The general SSP master builds on the same importer.
+//! before the first step. The controller sees the robot through the sensors, the terrain
+//! sees its truth, as in the shipped scenarios. The general SSP master builds on the same
+//! importer.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use robot_models::{fnn_pid_controller::vr as ctrl, terrain::vr as terr, tracked_robot::vr as plant};
+use robot_models::{fnn_pid_controller::vr as ctrl, sensors::vr as sens, terrain::vr as terr, tracked_robot::vr as plant};
 
 use crate::fmi2::{Binary, Instance, InstantiateOptions};
 use crate::Error;
 
-/// Where the three FMU binaries and the controller's resources are.
+/// Where the four FMU binaries and the controller's resources are.
 #[derive(Clone)]
 pub struct Binaries {
     pub controller: Arc<Binary>,
     pub plant: Arc<Binary>,
     pub terrain: Arc<Binary>,
+    pub sensors: Arc<Binary>,
     pub controller_resources: PathBuf,
 }
 
@@ -28,6 +31,7 @@ impl Binaries {
             controller: load("libfnn_pid_controller_fmu.so")?,
             plant: load("libtracked_robot_fmu.so")?,
             terrain: load("libterrain_fmu.so")?,
+            sensors: load("libsensors_fmu.so")?,
             controller_resources: workspace.join("fmu-model/models/resources/FnnPidController"),
         })
     }
@@ -50,6 +54,35 @@ pub struct Scenario {
     /// Real parameters of the controller set before initialisation, by name
     /// (`learning_rate`, `kp0`, ...); empty keeps the declared defaults.
     pub controller_parameters: Vec<(String, f64)>,
+    /// The Sensors FMU's parameters; its seed is `seed`, as the shipped scenarios bind it.
+    pub sensing: Sensing,
+}
+
+/// What the Sensors FMU adds to the truth (its parameters, SPEC §2).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sensing {
+    /// σ of x and y [m].
+    pub position_noise: f64,
+    /// σ of θ [rad].
+    pub heading_noise: f64,
+    /// σ of the track speeds, a fraction of the speed.
+    pub speed_noise: f64,
+    pub heading_bias: f64,
+    /// [s], whole steps beyond the coupling's one.
+    pub latency: f64,
+}
+
+impl Sensing {
+    /// The Sensors FMU's declared defaults, which the shipped scenarios use.
+    pub fn declared() -> Sensing {
+        let d = |name: &str| declared_real::<robot_models::Sensors>(name).expect("Sensors declares its parameters");
+        Sensing { position_noise: d("position_noise"), heading_noise: d("heading_noise"), speed_noise: d("speed_noise"), heading_bias: d("heading_bias"), latency: d("latency") }
+    }
+
+    /// The truth itself (one step late, the delay of every signal through an FMU).
+    pub fn exact() -> Sensing {
+        Sensing { position_noise: 0.0, heading_noise: 0.0, speed_noise: 0.0, heading_bias: 0.0, latency: 0.0 }
+    }
 }
 
 impl Default for Scenario {
@@ -65,6 +98,7 @@ impl Default for Scenario {
             step: 0.01,
             start: None,
             controller_parameters: Vec::new(),
+            sensing: Sensing::declared(),
         }
     }
 }
@@ -95,11 +129,16 @@ fn uri(path: &Path) -> String {
 /// A Real parameter's default from the controller's declarations, for code that must
 /// agree with the route the FMU builds (its geometry is rarely bound).
 pub fn controller_default(name: &str) -> Result<f64, Error> {
-    <robot_models::FnnPidController as fmi2_export::Model>::VARIABLES
+    declared_real::<robot_models::FnnPidController>(name)
+}
+
+/// The start value a model declares for its Real variable `name`.
+pub fn declared_real<M: fmi2_export::Model>(name: &str) -> Result<f64, Error> {
+    M::VARIABLES
         .iter()
         .find(|v| v.name == name)
         .and_then(|v| if let fmi2_export::Start::Real(x) = v.start { Some(x) } else { None })
-        .ok_or_else(|| Error::Invalid(format!("FnnPidController declares no Real {name}")))
+        .ok_or_else(|| Error::Invalid(format!("{} declares no Real {name}", M::INFO.identifier)))
 }
 
 /// Runs a scenario until the route is finished or `stop_time`, returning every sample.
@@ -108,6 +147,7 @@ pub fn run(b: &Binaries, s: &Scenario) -> Result<Vec<Sample>, Error> {
     let mut c = Instance::instantiate(b.controller.clone(), "controller", &fmi2_export::guid::<robot_models::FnnPidController>(), &opts)?;
     let mut p = Instance::instantiate(b.plant.clone(), "plant", &fmi2_export::guid::<robot_models::TrackedRobot>(), &InstantiateOptions::default())?;
     let mut t = Instance::instantiate(b.terrain.clone(), "terrain", &fmi2_export::guid::<robot_models::Terrain>(), &InstantiateOptions::default())?;
+    let mut m = Instance::instantiate(b.sensors.clone(), "sensors", &fmi2_export::guid::<robot_models::Sensors>(), &InstantiateOptions::default())?;
 
     // The start pose comes from the route the controller will build with its default
     // straight_length and arc_radius: read them from its declarations, not a copy.
@@ -115,7 +155,7 @@ pub fn run(b: &Binaries, s: &Scenario) -> Result<Vec<Sample>, Error> {
         .map_err(Error::Invalid)?;
     let (x0, y0, theta0) = s.start.unwrap_or((route.points[0].0, route.points[0].1, route.heading(0)));
 
-    for inst in [&mut c, &mut p, &mut t] {
+    for inst in [&mut c, &mut p, &mut m, &mut t] {
         inst.call("fmi2SetupExperiment", |i| i.setup_experiment(0.0, Some(s.stop_time)))?;
     }
     c.call("fmi2SetString", |i| i.set_string(&[ctrl::ROUTE], &[&s.route]))?;
@@ -131,7 +171,15 @@ pub fn run(b: &Binaries, s: &Scenario) -> Result<Vec<Sample>, Error> {
     p.call("fmi2SetReal", |i| i.set_real(&[plant::X0, plant::Y0, plant::THETA0], &[x0, y0, theta0]))?;
     t.call("fmi2SetInteger", |i| i.set_integer(&[terr::INTERFERENCE, terr::SCENE, terr::SEED], &[s.interference, s.scene, s.seed]))?;
     t.call("fmi2SetReal", |i| i.set_real(&[terr::AMPLITUDE], &[s.amplitude]))?;
-    for inst in [&mut c, &mut p, &mut t] {
+    let n = &s.sensing;
+    m.call("fmi2SetReal", |i| {
+        i.set_real(
+            &[sens::POSITION_NOISE, sens::HEADING_NOISE, sens::SPEED_NOISE, sens::HEADING_BIAS, sens::LATENCY],
+            &[n.position_noise, n.heading_noise, n.speed_noise, n.heading_bias, n.latency],
+        )
+    })?;
+    m.call("fmi2SetInteger", |i| i.set_integer(&[sens::SEED], &[s.seed]))?;
+    for inst in [&mut c, &mut p, &mut m, &mut t] {
         inst.call("fmi2EnterInitializationMode", |i| i.enter_initialization_mode())?;
         inst.call("fmi2ExitInitializationMode", |i| i.exit_initialization_mode())?;
     }
@@ -143,12 +191,14 @@ pub fn run(b: &Binaries, s: &Scenario) -> Result<Vec<Sample>, Error> {
 
     let steps = (s.stop_time / s.step).round() as usize;
     let mut samples = Vec::with_capacity(steps + 1);
-    let (mut po, mut to, mut co) = ([0.0; 6], [0.0; 7], [0.0; 8]);
+    let sensors_out = [sens::X_MEASURED, sens::Y_MEASURED, sens::THETA_MEASURED, sens::V_LEFT_MEASURED, sens::V_RIGHT_MEASURED];
+    let (mut po, mut to, mut co, mut mo) = ([0.0; 6], [0.0; 7], [0.0; 8], [0.0; 5]);
     let mut finished = [false];
     for k in 0..=steps {
         let time = k as f64 * s.step;
         p.call("fmi2GetReal", |i| i.get_real(&plant_out, &mut po))?;
         t.call("fmi2GetReal", |i| i.get_real(&terrain_out, &mut to))?;
+        m.call("fmi2GetReal", |i| i.get_real(&sensors_out, &mut mo))?;
         c.call("fmi2GetReal", |i| i.get_real(&ctrl_out, &mut co))?;
         c.call("fmi2GetBoolean", |i| i.get_boolean(&[ctrl::FINISHED], &mut finished))?;
         samples.push(Sample {
@@ -170,15 +220,16 @@ pub fn run(b: &Binaries, s: &Scenario) -> Result<Vec<Sample>, Error> {
         if finished[0] || k == steps {
             break;
         }
-        c.call("fmi2SetReal", |i| i.set_real(&[ctrl::X, ctrl::Y, ctrl::THETA, ctrl::V_LEFT, ctrl::V_RIGHT], &po[..5]))?;
+        c.call("fmi2SetReal", |i| i.set_real(&[ctrl::X, ctrl::Y, ctrl::THETA, ctrl::V_LEFT, ctrl::V_RIGHT], &mo))?;
+        m.call("fmi2SetReal", |i| i.set_real(&[sens::X, sens::Y, sens::THETA, sens::V_LEFT, sens::V_RIGHT], &po[..5]))?;
         t.call("fmi2SetReal", |i| i.set_real(&[terr::X, terr::Y, terr::V], &[po[0], po[1], po[5]]))?;
         p.call("fmi2SetReal", |i| i.set_real(&[plant::U_LEFT, plant::U_RIGHT], &co[..2]))?;
         p.call("fmi2SetReal", |i| i.set_real(&plant_terrain_in, &to))?;
-        for inst in [&mut c, &mut p, &mut t] {
+        for inst in [&mut c, &mut p, &mut m, &mut t] {
             inst.call("fmi2DoStep", |i| i.do_step(time, s.step))?;
         }
     }
-    for inst in [&mut c, &mut p, &mut t] {
+    for inst in [&mut c, &mut p, &mut m, &mut t] {
         inst.call("fmi2Terminate", |i| i.terminate())?;
     }
     Ok(samples)

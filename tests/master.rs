@@ -129,7 +129,7 @@ fn output_interval_and_csv_file() {
 fn an_ssd_beside_its_fmus_runs_like_the_ssp() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::create_dir(dir.path().join("resources")).unwrap();
-    for m in ["FnnPidController", "TrackedRobot", "Terrain"] {
+    for m in ["FnnPidController", "TrackedRobot", "Terrain", "Sensors"] {
         std::fs::copy(dist(m), dir.path().join(format!("resources/{m}.fmu"))).unwrap();
     }
     std::fs::copy(root().join("scenarios/straight.ssd"), dir.path().join("straight.ssd")).unwrap();

@@ -179,11 +179,13 @@ fn per_step(plan: Plan, report: &mut Report) {
             "FnnPidController" => direct_steps::<robot_models::FnnPidController>(plan, trace, step, &resources),
             "TrackedRobot" => direct_steps::<robot_models::TrackedRobot>(plan, trace, step, &resources),
             "Terrain" => direct_steps::<robot_models::Terrain>(plan, trace, step, &resources),
+            "Sensors" => direct_steps::<robot_models::Sensors>(plan, trace, step, &resources),
             other => panic!("unknown model {other}"),
         };
         let variables = match identifier.as_str() {
             "FnnPidController" => robot_models::FnnPidController::VARIABLES,
             "TrackedRobot" => robot_models::TrackedRobot::VARIABLES,
+            "Sensors" => robot_models::Sensors::VARIABLES,
             _ => robot_models::Terrain::VARIABLES,
         };
         let fmi = time_runs(plan.repetitions, || lone_instance(&fmu, trace, variables), |mut inst| {
@@ -351,7 +353,7 @@ fn against_fmpy(plan: Plan, report: &mut Report, fmpy: &Fmpy) {
 /// times four one-second runs instead.
 fn sweep(full: bool, report: &mut Report) {
     use tunnel_cosim::experiments::{self, run_all, Config, RunSpec};
-    let config = |threads| Config { scenarios: root().join("scenarios"), results: root().join("target/bench/unused"), threads, step: 0.01, seed: 1 };
+    let config = |threads| Config { scenarios: root().join("scenarios"), results: root().join("target/bench/unused"), threads, step: 0.01, seed: 1, e6_plants: 0 };
     let smoke: Vec<RunSpec> = (0..4)
         .map(|i| RunSpec { label: format!("smoke {i}"), scenario: root().join("scenarios/straight.ssp"), params: vec![format!("terrain.seed={i}")], stop_time: 1.0, step: 0.01 })
         .collect();

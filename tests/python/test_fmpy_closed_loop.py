@@ -1,5 +1,5 @@
 """FnnPidController and Terrain alone in fmpy, and the paper's closed loop (controller +
-plant + terrain) coupled by a Python master on three FMU2Slave instances, compared
+plant + sensors + terrain) coupled by a Python master on four FMU2Slave instances, compared
 with `tunnel-cosim closed-loop` (src/paper_system.rs, `run`) to the last bit."""
 import csv
 import math
@@ -81,14 +81,16 @@ def _python_closed_loop(route, interference, scene, seed, amplitude, fnn_enabled
         c, cv = open_("FnnPidController", "controller")
         p, pv = open_("TrackedRobot", "plant")
         t, tv = open_("Terrain", "terrain")
-        for s in (c, p, t):
+        m, mv = open_("Sensors", "sensors")
+        for s in (c, p, m, t):
             s.setupExperiment(startTime=0.0, stopTime=stop)
         c.setString([cv["route"]], [route])
         c.setBoolean([cv["fnn_enabled"]], [fnn_enabled])
         p.setReal([pv["x0"], pv["y0"], pv["theta0"]], [x0, y0, theta0])
         t.setInteger([tv["interference"], tv["scene"], tv["seed"]], [interference, scene, seed])
         t.setReal([tv["amplitude"]], [amplitude])
-        for s in (c, p, t):
+        m.setInteger([mv["seed"]], [seed])  # the Sensors' declared noise, seeded like the terrain
+        for s in (c, p, m, t):
             s.enterInitializationMode()
             s.exitInitializationMode()
 
@@ -98,6 +100,8 @@ def _python_closed_loop(route, interference, scene, seed, amplitude, fnn_enabled
         ctrl_out = [cv[n] for n in CTRL_OUT]
         ctrl_in = [cv[n] for n in ["x", "y", "theta", "v_left", "v_right"]]
         terrain_in = [tv[n] for n in ["x", "y", "v"]]
+        sensors_in = [mv[n] for n in ["x", "y", "theta", "v_left", "v_right"]]
+        sensors_out = [mv[n + "_measured"] for n in ["x", "y", "theta", "v_left", "v_right"]]
         plant_u = [pv["u_left"], pv["u_right"]]
         finished_vr = [cv["finished"]]
 
@@ -107,18 +111,20 @@ def _python_closed_loop(route, interference, scene, seed, amplitude, fnn_enabled
             time = k * h
             po = p.getReal(plant_out)
             to = t.getReal(terrain_out)
+            mo = m.getReal(sensors_out)
             co = c.getReal(ctrl_out)
             finished = bool(c.getBoolean(finished_vr)[0])
             rows.append([time, po[0], po[1], po[2], po[5], *co, float(finished)])
             if finished or k == steps:
                 break
-            c.setReal(ctrl_in, po[:5])
+            c.setReal(ctrl_in, mo)
+            m.setReal(sensors_in, po[:5])
             t.setReal(terrain_in, [po[0], po[1], po[5]])
             p.setReal(plant_u, co[:2])
             p.setReal(plant_terrain_in, to)
-            for s in (c, p, t):
+            for s in (c, p, m, t):
                 s.doStep(currentCommunicationPoint=time, communicationStepSize=h)
-        for s in (c, p, t):
+        for s in (c, p, m, t):
             s.terminate()
     return np.array(rows)
 

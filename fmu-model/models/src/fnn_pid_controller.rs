@@ -102,6 +102,8 @@ pub mod vr {
     pub const GAIN_CORRECTION_SCALE: u32 = 33;
     pub const DERIVATIVE_CORRECTION_SCALE: u32 = 34;
     pub const STOP_TOLERANCE: u32 = 35;
+    pub const POSITION_ACCURACY: u32 = 36;
+    pub const HEADING_ACCURACY: u32 = 37;
     // Boolean
     pub const FNN_ENABLED: u32 = 0;
     pub const FINISHED: u32 = 1;
@@ -146,6 +148,8 @@ const VARIABLES: &[Variable] = &[
     Variable::parameter_real("gain_correction_scale", vr::GAIN_CORRECTION_SCALE, 2.0, "Bound of |dKp| and |dKi| as a multiple of the base gain").unit("1").range(0.0, 10.0),
     Variable::parameter_real("derivative_correction_scale", vr::DERIVATIVE_CORRECTION_SCALE, 0.05, "Bound of |dKd| as a multiple of the base Kd").unit("1").range(0.0, 10.0),
     Variable::parameter_real("stop_tolerance", vr::STOP_TOLERANCE, 0.0005, "A stop missed by more than this is homed on (turn to face it, creep onto it); a large value leaves stops where line-following ends").unit("m").range(0.0001, 1000.0),
+    Variable::parameter_real("position_accuracy", vr::POSITION_ACCURACY, crate::sensors::DEFAULT_POSITION_NOISE, "Standard deviation of the measured x and y (the sensors' datasheet): stops are accepted within 3 of it").unit("m").range(0.0, 10.0),
+    Variable::parameter_real("heading_accuracy", vr::HEADING_ACCURACY, crate::sensors::DEFAULT_HEADING_NOISE, "Standard deviation of the measured heading (the sensors' datasheet): a turn in place ends within 3 of it").unit("rad").range(0.0, 1.0),
     Variable::parameter_boolean("fnn_enabled", vr::FNN_ENABLED, true, "FNN gain tuning on; off gives the fixed-gain PID"),
     Variable::output_boolean("finished", vr::FINISHED, "The robot reached the end of the route"),
     Variable::parameter_string("route", vr::ROUTE, "straight", "straight, curve, keypoints, or the path of a CSV file of x,y waypoints"),
@@ -224,6 +228,28 @@ impl FnnPidController {
         }
     }
 
+    /// How far from a stop the robot may end and count as on it: `stop_tolerance`, or
+    /// three standard deviations of the measured position when that is larger. A miss
+    /// smaller than the measurement's own noise cannot be seen, and homing on it would
+    /// chase the noise: turning in place towards a point a few millimetres to the side
+    /// means a turn of tens of degrees whose direction is mostly the noise of that sample.
+    fn stop_tolerance(values: &Values) -> f64 {
+        Self::param(values, vr::STOP_TOLERANCE).max(3.0 * Self::param(values, vr::POSITION_ACCURACY))
+    }
+
+    /// When a turn in place is done: |e_θ| below `TURN_TOLERANCE` or 3σ of the measured
+    /// heading, and the steering loop's filtered ė_θ below `TURN_RATE_TOLERANCE` or 3σ of
+    /// what white heading noise alone puts into it. With 2 mrad of heading noise a
+    /// 2 mrad band is left by a third of the samples, and the filtered difference quotient
+    /// of the noise alone (σ·(a/dt)·√(1 + a/(2 − a)), a = dt/(T_f + dt), ≈ 0.035 rad/s at
+    /// 10 ms) is above the 0.02 rad/s bar most of the time: the robot would turn forever.
+    fn turn_tolerances(&self, values: &Values, dt: f64) -> (f64, f64) {
+        let sigma = Self::param(values, vr::HEADING_ACCURACY);
+        let a = dt / (self.steering.derivative_filter + dt);
+        let rate_noise = sigma * a / dt * (1.0 + a / (2.0 - a)).sqrt();
+        (TURN_TOLERANCE.max(3.0 * sigma), TURN_RATE_TOLERANCE.max(3.0 * rate_noise))
+    }
+
     /// Homing on a stop the line-following left off to the side: a stop is where the
     /// robot inspects (Table 4's key positions), and line-following under side slip ends
     /// a segment with the route's lateral error, millimetres to a centimetre. A tracked
@@ -266,7 +292,7 @@ impl FnnPidController {
                     let (vx, vy) = self.route.points[seg + 1];
                     if !stop {
                         self.mode = Mode::Drive(seg + 1);
-                    } else if (vx - x).hypot(vy - y) > Self::param(values, vr::STOP_TOLERANCE) {
+                    } else if (vx - x).hypot(vy - y) > Self::stop_tolerance(values) {
                         self.mode = Mode::Approach(seg, None);
                         self.steering.reset();
                         host.event(&|| format!("stop at waypoint {} missed by {:.1} mm at ({x:.4}, {y:.4}); homing on it", seg + 2, 1e3 * (vx - x).hypot(vy - y)));
@@ -285,7 +311,7 @@ impl FnnPidController {
                         Some(false) => ahead >= 0.0,
                         None => false,
                     };
-                    if dx.hypot(dy) <= Self::param(values, vr::STOP_TOLERANCE) || behind {
+                    if dx.hypot(dy) <= Self::stop_tolerance(values) || behind {
                         self.arrive(seg, x, y, host);
                         continue;
                     }
@@ -293,7 +319,8 @@ impl FnnPidController {
                 }
                 Mode::Turn(seg) => {
                     let error = wrap_angle(self.route.heading(seg) - theta);
-                    if error.abs() < TURN_TOLERANCE && self.steering.derivative.abs() < TURN_RATE_TOLERANCE {
+                    let (heading_tolerance, rate_tolerance) = self.turn_tolerances(values, dt);
+                    if error.abs() < heading_tolerance && self.steering.derivative.abs() < rate_tolerance {
                         self.mode = Mode::Drive(seg);
                         self.steering.reset();
                         continue;
