@@ -198,7 +198,7 @@ def test_fmpy_simulate_ssp_and_our_master_agree_on_the_paper_system(tmp_path):
     assert n == 2000 and len(ours["time"]) == n + 1
     assert np.allclose(reference["time"] + H, ours["time"][1:], rtol=0, atol=1e-9)
     compared = [name for name in reference.dtype.names if name in ours and name != "time"]
-    assert len(compared) == 15, compared  # every connected output: 2 controller, 6 robot, 7 terrain
+    assert len(compared) == 20, compared  # every connected output: 2 controller, 6 robot, 5 sensors, 7 terrain
     for name in compared:
         diff = np.max(np.abs(reference[name].astype(float) - ours[name][1:]))
         assert diff <= 1e-12, f"{name}: max |fmpy - ours| = {diff:.3e}"
