@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="TrackedRobot" guid="{bc8f6718-1b94-56f7-be1e-196f1d16b5c1}" description="Tracked tunnel-inspection robot: differential-drive kinematics (paper eq. 1-3) with drive lag, slip, side slip, ICR expansion and terrain load" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="TrackedRobot" guid="{82a88a00-4fba-5972-88d3-a3eaebb005d2}" description="Tracked tunnel-inspection robot: differential-drive kinematics (paper eq. 1-3) with drive lag, slip, side slip, ICR expansion and terrain load" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="TrackedRobot" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -114,6 +114,9 @@
     </ScalarVariable>
     <ScalarVariable name="grade_sensitivity" valueReference="27" description="Fraction of top sprocket speed lost per unit sin(slope)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" max="10" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="drive_asymmetry" valueReference="28" description="Right drive gain minus left drive gain, relative: the right track's top speed is (1 + a/2) and the left's (1 - a/2) of max_speed" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="-0.5" max="0.5" start="0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -98,9 +98,12 @@ enum Command {
         /// Communication step [s].
         #[arg(long, default_value_t = 0.01)]
         step: f64,
-        /// Terrain seed of every run.
+        /// Terrain and sensor seed of every run (E2, E3 and E6 derive theirs from it).
         #[arg(long, default_value_t = 1)]
         seed: i32,
+        /// Sampled plants of E6, the robustness Monte Carlo.
+        #[arg(long, default_value_t = tunnel_cosim::experiments::e6::E6_PLANTS)]
+        plants: usize,
     },
     /// Show an FMU's model information, capabilities and variables (like `fmpy dump`).
     Info {
@@ -251,7 +254,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             );
             Ok(ExitCode::SUCCESS)
         }
-        Command::Experiments { results, scenarios, threads, step, seed } => {
+        Command::Experiments { results, scenarios, threads, step, seed, plants } => {
             for name in ["straight", "curve", "keypoints"] {
                 let p = scenarios.join(format!("{name}.ssp"));
                 if !p.is_file() {
@@ -259,9 +262,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 }
             }
             let started = std::time::Instant::now();
-            let config = tunnel_cosim::experiments::Config { scenarios, results, threads, step, seed };
+            let config = tunnel_cosim::experiments::Config { scenarios, results, threads, step, seed, e6_plants: plants };
             let r = tunnel_cosim::experiments::run(&config)?;
-            eprintln!("experiments E1-E5 done in {:.1} s; wrote:", started.elapsed().as_secs_f64());
+            eprintln!("experiments E1-E6 done in {:.1} s; wrote:", started.elapsed().as_secs_f64());
             for f in &r.files {
                 eprintln!("  {}", f.display());
             }

@@ -14,8 +14,14 @@ column from the step function and the loop is stable iff the spectral radius of 
 The gain margin of a gain set K is the largest m such that m*K (all three gains, all three
 loops, as the FNN's corrections apply) is still stable.
 
-Usage: tools/gain_margins.py   (numpy; the test venv has it)
+With `--sensor-delay N` the controller sees the plant N communication steps late (the
+Sensors FMU between robot and controller: its one step as an FMU without feedthrough,
+plus its `latency` in steps), on top of the command's step.
+
+Usage: tools/gain_margins.py [--sensor-delay N]   (numpy; the test venv has it)
 """
+import sys
+
 import numpy as np
 
 DT, SUBSTEPS = 0.01, 50
@@ -23,6 +29,8 @@ TM, VMAX, SLIP, CHI, L = 0.1, 1.5, 0.02, 1.05, 0.55
 STEER = dict(scale=4.0, tau=0.3, tf=0.05)
 SPEED = dict(scale=2.0, tau=0.1, tf=0.02)
 K0 = np.array([0.25, 0.65, 0.55])
+SENSOR_DELAY = int(sys.argv[sys.argv.index("--sensor-delay") + 1]) if "--sensor-delay" in sys.argv else 0
+PLANT = 14  # states without the sensor's queue
 
 
 def pid(x, e, k, p):
@@ -35,12 +43,17 @@ def pid(x, e, k, p):
 
 
 def step(x, k):
-    # x: v_l, v_r, theta, u_l, u_r (commands in flight), steering pid (3), speed pids (2 x 3)
+    # x: v_l, v_r, theta, u_l, u_r (commands in flight), steering pid (3), speed pids (2 x 3),
+    # then SENSOR_DELAY samples of (v_l, v_r, theta), oldest first
     x = x.copy()
-    dv = pid(x[5:8], -x[2], k, STEER)  # theta_ref = 0
+    seen = x[PLANT:PLANT + 3].copy() if SENSOR_DELAY else x[0:3].copy()
+    if SENSOR_DELAY:
+        x[PLANT:-3] = x[PLANT + 3:]
+        x[-3:] = x[0:3]
+    dv = pid(x[5:8], -seen[2], k, STEER)  # theta_ref = 0
     u = [0.0, 0.0]
     for s, ref in enumerate((-dv / 2, dv / 2)):
-        u[s] = ref / VMAX + pid(x[8 + 3 * s: 11 + 3 * s], ref - x[s], k, SPEED)
+        u[s] = ref / VMAX + pid(x[8 + 3 * s: 11 + 3 * s], ref - seen[s], k, SPEED)
     h = DT / SUBSTEPS
     for _ in range(SUBSTEPS):  # the plant runs on the command of the previous step
         x[0:2] += (VMAX * (1 - SLIP) * x[3:5] - x[0:2]) / TM * h
@@ -50,7 +63,7 @@ def step(x, k):
 
 
 def spectral_radius(k):
-    n = 14
+    n = PLANT + 3 * SENSOR_DELAY
     a = np.column_stack([step(np.eye(n)[i], k) for i in range(n)])
     return max(abs(np.linalg.eigvals(a)))
 

@@ -1,4 +1,4 @@
-//! The paper's experiments E1-E5 (§3, SPEC §7), through our master on the shipped SSP
+//! The paper's experiments E1-E5 (§3, SPEC §7) and our E6, through our master on the shipped SSP
 //! scenarios: every figure in `results/` comes from simulations run here, with the
 //! metrics of [`crate::metrics`].
 //!
@@ -15,10 +15,10 @@
 //!   the shortest of the three runs reaches the end of the route (eq. 22 in [`crate::metrics::robustness_margin`]). The
 //!   complex scene is the terrain's (cross-roads, slopes, higher slip, ICR expansion);
 //!   curvature is E4's and E5's.
-//! - **E3** (Fig. 6): 150 m straight from 30 cm / 0.2 rad off the route, FNN-PID and the
-//!   fixed-gain PID on the same seed; the deviation is |heading_error| after 25 s while
-//!   driving (the closed-loop test's metric), reported as peak, 95 % band and RMS, and
-//!   the peak ratio's range over five seeds.
+//! - **E3** (Fig. 6): 150 m straight from 30 cm / 0.2 rad off the route; FNN-PID, the
+//!   fixed PID at the base gains, at the FNN's averaged gains and the best of a grid, at
+//!   two declared terrain amplitudes; the deviation is the true steering error after 25 s
+//!   while driving (module docs of `e3.rs` and `baselines.rs`).
 //! - **E4** (Fig. 7): the curve scenario (a quarter arc of the controller's default
 //!   `arc_radius`, 5 m, between two 5 m straights) in the complex scene with intermittent
 //!   bursts; bias is the mean signed cross-track error, curvature the arc's largest error.
@@ -26,7 +26,12 @@
 //!   to each key position, with the controller as shipped (homing on each stop), with the
 //!   fixed PID, and with homing off (`stop_tolerance` 1000 m: where line-following alone
 //!   leaves the robot).
+//! - **E6** (ours, issue 12): a robustness Monte Carlo over sampled plants with the
+//!   sensors on, module doc of `e6.rs`.
 
+pub mod baselines;
+pub mod e3;
+pub mod e6;
 mod paper;
 mod plots;
 mod report;
@@ -36,6 +41,7 @@ use std::path::{Path, PathBuf};
 
 use crate::metrics::{self, KeyPositionDeviation, Series};
 use crate::Error;
+pub use e3::SteeringDeviation;
 pub use runner::{run_all, run_one, RunSpec, Trace};
 
 #[derive(Clone, Debug)]
@@ -47,6 +53,8 @@ pub struct Config {
     pub threads: usize,
     pub step: f64,
     pub seed: i32,
+    /// E6's number of sampled plants ([`e6::E6_PLANTS`] for the report).
+    pub e6_plants: usize,
 }
 
 /// E1: one gain's sweep on one route.
@@ -64,22 +72,15 @@ pub struct GainSweep {
 }
 
 #[derive(Clone, Debug)]
-pub struct SteeringDeviation {
-    pub interference: &'static str,
-    pub scene: &'static str,
-    pub fnn: [f64; 3],
-    pub fixed: [f64; 3],
-    /// Smallest and largest peak ratio fixed ÷ FNN over the seeds `seed … seed + E3_SEEDS − 1`.
-    pub ratio_range: (f64, f64),
-}
-
-#[derive(Clone, Debug)]
 pub struct Results {
     pub e1: GainSweep,
     pub e2: Vec<E2Row>,
     pub e2_worst: E2Worst,
-    /// peak, 95 % band, RMS [°].
+    /// Per amplitude and case: peak, 95 % band, RMS [°] of each controller.
     pub e3: Vec<SteeringDeviation>,
+    /// The best fixed PID of the grid, per amplitude.
+    pub e3_tunings: Vec<baselines::Tuning>,
+    pub e6: e6::E6,
     pub e4: Trajectory,
     /// FNN-PID as shipped (homing on each key position).
     pub e5: Vec<KeyPositionDeviation>,
@@ -103,7 +104,7 @@ pub struct Trajectory {
 }
 
 /// E3's settling time from its 30 cm / 0.2 rad start offset [s].
-const SETTLED_AFTER: f64 = 25.0;
+pub const SETTLED_AFTER: f64 = 25.0;
 const SWEEP: [f64; 10] = [0.05, 0.15, 0.25, 0.35, 0.45, 0.55, 0.65, 0.75, 0.85, 0.95];
 const GAINS: [&str; 3] = ["kp0", "ki0", "kd0"];
 /// Look-aheads [m] around the default 0.6 m for E1's check of what sets the error.
@@ -113,8 +114,13 @@ fn spec(config: &Config, label: String, scenario: &str, params: Vec<String>, sto
     RunSpec { label, scenario: config.scenarios.join(format!("{scenario}.ssp")), params, stop_time, step: config.step }
 }
 
+/// The terrain's and the sensors' seed of a run.
 fn seed(config: &Config) -> String {
     format!("terrain.seed={}", config.seed)
+}
+
+fn sensors_seed(config: &Config) -> String {
+    format!("sensors.seed={}", config.seed)
 }
 
 /// The signed cross-track error of largest magnitude while driving after 5 s [cm].
@@ -130,14 +136,14 @@ pub fn e1_specs(config: &Config) -> Vec<RunSpec> {
     for route in ["straight", "curve"] {
         for gain in GAINS {
             for value in SWEEP {
-                let params = vec![format!("controller.{gain}={value}"), "terrain.interference=continuous".into(), "terrain.scene=single".into(), seed(config)];
+                let params = vec![format!("controller.{gain}={value}"), "terrain.interference=continuous".into(), "terrain.scene=single".into(), seed(config), sensors_seed(config)];
                 specs.push(spec(config, format!("E1 {route} {gain}={value}"), route, params, 150.0));
             }
         }
     }
     for lookahead in LOOKAHEAD_CHECK {
         for route in ["straight", "curve"] {
-            let params = vec![format!("controller.lookahead={lookahead}"), "terrain.interference=continuous".into(), "terrain.scene=single".into(), seed(config)];
+            let params = vec![format!("controller.lookahead={lookahead}"), "terrain.interference=continuous".into(), "terrain.scene=single".into(), seed(config), sensors_seed(config)];
             specs.push(spec(config, format!("E1 {route} lookahead={lookahead}"), route, params, 150.0));
         }
     }
@@ -221,6 +227,7 @@ pub fn e2_specs(config: &Config) -> Vec<RunSpec> {
                         format!("terrain.scene={scene}"),
                         format!("terrain.interference={interference}"),
                         format!("terrain.seed={}", config.seed + k),
+                        format!("sensors.seed={}", config.seed + k),
                     ];
                     specs.push(spec(config, format!("E2 {d} m {scene} {interference} seed {}", config.seed + k), "straight", params, d / 0.5 + 60.0));
                 }
@@ -274,37 +281,8 @@ pub fn e2(config: &Config) -> Result<(Vec<E2Row>, E2Worst), Error> {
 }
 
 
-fn deviation_figures(t: &Trace) -> [f64; 3] {
-    let e = t.column("controller.heading_error");
-    let kept: Vec<f64> = t.driving_after(SETTLED_AFTER).iter().map(|&k| e[k].to_degrees()).collect();
-    let (peak, rms) = metrics::peak_and_rms(kept.iter().copied());
-    [peak, metrics::band(kept.iter().copied(), 0.95), rms]
-}
-
 /// Seeds per E3 case: one run proves nothing about a ratio of two peaks.
 pub const E3_SEEDS: i32 = 5;
-
-/// The eight E3 runs (interference × scene × controller) of one seed.
-fn e3_specs(config: &Config, seed: i32) -> Vec<RunSpec> {
-    let mut specs = Vec::new();
-    for interference in ["continuous", "intermittent"] {
-        for scene in ["single", "complex"] {
-            for fnn in [true, false] {
-                let params = vec![
-                    "controller.straight_length=150".into(),
-                    format!("controller.fnn_enabled={fnn}"),
-                    format!("terrain.interference={interference}"),
-                    format!("terrain.scene={scene}"),
-                    format!("terrain.seed={seed}"),
-                    "robot.y0=0.3".into(),
-                    "robot.theta0=0.2".into(),
-                ];
-                specs.push(spec(config, format!("E3 {interference} {scene} {} seed {seed}", if fnn { "fnn" } else { "fixed" }), "straight", params, 400.0));
-            }
-        }
-    }
-    specs
-}
 
 /// E4's figures; the arc is where the robot's progress lies between the lead-in and the
 /// lead-out straights of the curve route.
@@ -319,7 +297,7 @@ fn trajectory_figures(t: &Trace, route: &robot_models::guidance::Route, arc_radi
     Trajectory { rms, max, mean, max_on_arc, arc_radius, finished: t.finished() }
 }
 
-fn key_positions(t: &Trace) -> Vec<KeyPositionDeviation> {
+pub(crate) fn key_positions(t: &Trace) -> Vec<KeyPositionDeviation> {
     let (x, y) = (t.column("robot.x"), t.column("robot.y"));
     paper::TABLE4.iter().filter_map(|&(key, _)| metrics::key_position_deviation(&t.time, x, y, key)).collect()
 }
@@ -367,38 +345,29 @@ pub fn run(config: &Config) -> Result<Results, Error> {
         &rows,
     )?);
 
-    let specs: Vec<RunSpec> = (0..E3_SEEDS).flat_map(|k| e3_specs(config, config.seed + k)).collect();
-    let all = run_all(&specs, config.threads, "E3")?;
-    let e3_traces = &all[..8];
-    let mut e3 = Vec::new();
-    for (k, pair) in e3_traces.chunks(2).enumerate() {
-        let (interference, scene) = (["continuous", "intermittent"][k / 2], ["single", "complex"][k % 2]);
-        let ratios: Vec<f64> = all.chunks(8).map(|seed_runs| deviation_figures(&seed_runs[2 * k + 1])[0] / deviation_figures(&seed_runs[2 * k])[0]).collect();
-        let ratio_range = (ratios.iter().copied().fold(f64::INFINITY, f64::min), ratios.iter().copied().fold(0.0, f64::max));
-        e3.push(SteeringDeviation { interference, scene, fnn: deviation_figures(&pair[0]), fixed: deviation_figures(&pair[1]), ratio_range });
-    }
+    let e3 = e3::run(config)?;
     let rows: Vec<Vec<String>> = e3
+        .rows
         .iter()
         .flat_map(|d| {
-            [("fnn_pid", d.fnn), ("fixed_pid", d.fixed)].map(|(c, v)| {
-                vec![d.interference.to_string(), d.scene.to_string(), c.to_string(), f(v[0]), f(v[1]), f(v[2]), f(d.ratio_range.0), f(d.ratio_range.1)]
-            })
+            [("fnn_pid", d.fnn), ("fixed_pid_base_gains", d.fixed), ("fixed_pid_fnn_average_gains", d.average), ("fixed_pid_best_of_grid", d.best)]
+                .map(|(c, v)| vec![f(d.amplitude), d.interference.to_string(), d.scene.to_string(), c.to_string(), f(v[0]), f(v[1]), f(v[2])])
         })
         .collect();
-    files.push(write_csv(
-        &out("e3_steering_deviation.csv"),
-        &["interference", "scene", "controller", "peak_deg", "band95_deg", "rms_deg", "peak_ratio_min_over_seeds", "peak_ratio_max_over_seeds"],
-        &rows,
-    )?);
-    files.extend(plots::steering_deviation(&out("fig6_steering_deviation"), &e3_traces[0], &e3_traces[1], SETTLED_AFTER)?);
-    files.extend(plots::kd_correction(&out("fig4_kd_correction"), &e3_traces[0])?);
+    files.push(write_csv(&out("e3_steering_deviation.csv"), &["amplitude", "interference", "scene", "controller", "peak_deg", "band95_deg", "rms_deg"], &rows)?);
+    files.extend(plots::steering_deviation(&out("fig6_steering_deviation"), &e3.plot_fnn, &e3.plot_fixed, SETTLED_AFTER)?);
+    files.extend(plots::kd_correction(&out("fig4_kd_correction"), &e3.plot_fnn)?);
+
+    let best_nominal = e3.tunings.first().map(|t| t.best).ok_or_else(|| Error::Invalid("no E3 tuning".into()))?;
+    let e6 = e6::run(config, best_nominal)?;
+    files.extend(e6::write(config, &e6)?);
 
     let e45 = run_all(
         &[
-            spec(config, "E4 curve complex intermittent".into(), "curve", vec![seed(config)], 150.0),
-            spec(config, "E5 keypoints fnn".into(), "keypoints", vec![seed(config)], 900.0),
-            spec(config, "E5 keypoints fixed".into(), "keypoints", vec![seed(config), "controller.fnn_enabled=false".into()], 900.0),
-            spec(config, "E5 keypoints fnn, no homing".into(), "keypoints", vec![seed(config), "controller.stop_tolerance=1000".into()], 900.0),
+            spec(config, "E4 curve complex intermittent".into(), "curve", vec![seed(config), sensors_seed(config)], 150.0),
+            spec(config, "E5 keypoints fnn".into(), "keypoints", vec![seed(config), sensors_seed(config)], 900.0),
+            spec(config, "E5 keypoints fixed".into(), "keypoints", vec![seed(config), sensors_seed(config), "controller.fnn_enabled=false".into()], 900.0),
+            spec(config, "E5 keypoints fnn, no homing".into(), "keypoints", vec![seed(config), sensors_seed(config), "controller.stop_tolerance=1000".into()], 900.0),
         ],
         config.threads,
         "E4E5",
@@ -444,7 +413,7 @@ pub fn run(config: &Config) -> Result<Results, Error> {
     let keys: Vec<(f64, f64)> = paper::TABLE4.iter().map(|k| k.0).collect();
     files.extend(plots::trajectory(&out("table4_key_positions"), "E5 (Table 4): keypoints route, complex scene, continuous interference", &keys, &e45[1], &keys)?);
 
-    let mut results = Results { e1, e2, e2_worst, e3, e4, e5, e5_fixed, e5_line, files };
+    let mut results = Results { e1, e2, e2_worst, e3: e3.rows, e3_tunings: e3.tunings, e6, e4, e5, e5_fixed, e5_line, files };
     results.files.push(report::write(&out("REPORT.md"), config, &results)?);
     Ok(results)
 }

@@ -179,3 +179,63 @@ pub fn trajectory(stem: &Path, title: &str, ideal: &[(f64, f64)], run: &Trace, m
     };
     write(stem, &plot)
 }
+
+/// E6's box plots, one panel per figure: per controller the box spans the quartiles with
+/// the median across it, the whiskers reach the 5th and 95th percentiles (the report's
+/// p95), and a cross marks the worst run. Runs that did not finish are infinite and
+/// only count in the percentiles, off the scale.
+pub fn box_plots(stem: &Path, title: &str, controllers: &[&str], panels: &[(String, &[Vec<f64>; 3])]) -> Result<Vec<PathBuf>, Error> {
+    font()?;
+    let size = (500 * panels.len() as u32, 560);
+    let png = stem.with_extension("png");
+    let svg = stem.with_extension("svg");
+    let fail = |path: &Path, e: String| Error::Invalid(format!("plotting {}: {e}", path.display()));
+    render_boxes(BitMapBackend::new(&png, size).into_drawing_area(), title, controllers, panels).map_err(|e| fail(&png, e))?;
+    render_boxes(SVGBackend::new(&svg, size).into_drawing_area(), title, controllers, panels).map_err(|e| fail(&svg, e))?;
+    Ok(vec![png, svg])
+}
+
+fn render_boxes<DB: DrawingBackend>(area: DrawingArea<DB, Shift>, title: &str, controllers: &[&str], panels: &[(String, &[Vec<f64>; 3])]) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    area.fill(&WHITE).map_err(e)?;
+    let area = area.titled(title, ("sans-serif", 20)).map_err(e)?;
+    let colours = [BLUE_, ORANGE, GREY];
+    for (panel, (name, values)) in area.split_evenly((1, panels.len())).iter().zip(panels) {
+        let sorted: Vec<Vec<f64>> = values.iter().map(|v| {
+            let mut s = v.clone();
+            s.sort_by(f64::total_cmp);
+            s
+        }).collect();
+        let top = sorted.iter().flat_map(|s| s.iter().copied().filter(|x| x.is_finite())).fold(0.0, f64::max).max(1e-9) * 1.08;
+        let mut chart = ChartBuilder::on(panel)
+            .caption(name, ("sans-serif", 15))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(55)
+            .build_cartesian_2d(-0.5f64..(controllers.len() as f64 - 0.5), 0.0..top)
+            .map_err(e)?;
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .x_labels(controllers.len())
+            .x_label_formatter(&|x| controllers.get(x.round() as usize).map(|c| c.replace("fixed_pid_", "fixed ")).unwrap_or_default())
+            .label_style(("sans-serif", 12))
+            .draw()
+            .map_err(e)?;
+        for (i, s) in sorted.iter().enumerate() {
+            let q = |p: f64| super::e6::quantile(s, p).min(top);
+            let (x, c) = (i as f64, colours[i % colours.len()]);
+            let worst = s.last().copied().unwrap_or(0.0).min(top);
+            chart.draw_series(std::iter::once(Rectangle::new([(x - 0.25, q(0.25)), (x + 0.25, q(0.75))], c.mix(0.35).filled()))).map_err(e)?;
+            chart.draw_series(std::iter::once(Rectangle::new([(x - 0.25, q(0.25)), (x + 0.25, q(0.75))], c.stroke_width(2)))).map_err(e)?;
+            for seg in [vec![(x - 0.25, q(0.5)), (x + 0.25, q(0.5))], vec![(x, q(0.75)), (x, q(0.95))], vec![(x, q(0.25)), (x, q(0.05))], vec![(x - 0.1, q(0.95)), (x + 0.1, q(0.95))], vec![(x - 0.1, q(0.05)), (x + 0.1, q(0.05))]] {
+                chart.draw_series(std::iter::once(PathElement::new(seg, BLACK.stroke_width(2)))).map_err(e)?;
+            }
+            chart.draw_series(std::iter::once(Cross::new((x, worst), 6, BLACK.stroke_width(2)))).map_err(e)?;
+        }
+    }
+    area.present().map_err(e)
+}

@@ -131,43 +131,170 @@ fn e2(s: &mut String, config: &Config, r: &Results) {
     let _ = writeln!(s, "\nEq. 22 compares the sums of the signed once-a-second errors of the three runs; the margin is the size of those differences.\n");
 }
 
+fn gains(c: &super::baselines::Controller) -> String {
+    c.gains().map_or("FNN".into(), |(p, i, d)| format!("{p:.2} / {i:.2} / {d:.2}"))
+}
+
 fn e3(s: &mut String, config: &Config, r: &Results) {
     let (paper_fixed, paper_fnn) = paper::FIG6_BAND_DEG;
     let paper_ratio = paper_fixed / paper_fnn;
-    let _ = writeln!(s, "## E3 (Fig. 6): steering-angle deviation after settling [°]\n");
-    let _ = writeln!(s, "Paper: fixed PID within ±{paper_fixed:.0}°, FNN-PID within ±{paper_fnn:.0}° ({paper_ratio:.0}× narrower).\n");
-    let seeds = format!("seeds {}…{}", config.seed, config.seed + E3_SEEDS - 1);
+    let _ = writeln!(s, "## E3 (Fig. 6): steering-angle deviation after settling, with baselines [°]\n");
     let _ = writeln!(
         s,
-        "| interference | scene | FNN-PID peak / 95 % / RMS | fixed PID peak / 95 % / RMS | fixed ÷ FNN (peak) | {seeds} | FNN within ±{paper_fnn:.0}° | fixed ÷ FNN ≥ {paper_ratio:.0} on every seed |"
+        "Paper: fixed PID within ±{paper_fixed:.0}°, FNN-PID within ±{paper_fnn:.0}° ({paper_ratio:.0}× narrower). Ours: the robot's true steering \
+         error wrap(θ_ref − θ) after 25 s while driving, sensors as shipped, 150 m straight from 30 cm / 0.2 rad off the route; \
+         each cell peak / 95 % band / RMS, the mean over seeds {}…{}. Baselines: the fixed PID at the base gains, (a) at the \
+         gains the FNN averaged in the same run, (b) the best of a {}-point grid (Kp {:?}, Ki {:?}, Kd {:?}) chosen by the mean \
+         peak over tuning seeds {}…{} (40 m runs, every case below, same amplitude), never a scoring seed.\n",
+        config.seed,
+        config.seed + E3_SEEDS - 1,
+        r.e3_tunings.first().map_or(0, |t| t.grid_size),
+        super::baselines::GRID_KP,
+        super::baselines::GRID_KI,
+        super::baselines::GRID_KD,
+        r.e3_tunings.first().map_or(0, |t| t.seeds.0),
+        r.e3_tunings.first().map_or(0, |t| t.seeds.1),
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
-    for d in &r.e3 {
-        let ratio = d.fixed[0] / d.fnn[0];
+    for t in &r.e3_tunings {
         let _ = writeln!(
             s,
-            "| {} | {} | {:.2} / {:.2} / {:.2} | {:.2} / {:.2} / {:.2} | {ratio:.2} | {:.2}…{:.2} | {} | {} |",
-            d.interference,
-            d.scene,
-            d.fnn[0],
-            d.fnn[1],
-            d.fnn[2],
-            d.fixed[0],
-            d.fixed[1],
-            d.fixed[2],
-            d.ratio_range.0,
-            d.ratio_range.1,
-            mark(d.fnn[0] <= paper_fnn),
-            mark(d.ratio_range.0 >= paper_ratio)
+            "- amplitude {}: best of the grid Kp / Ki / Kd = {} (tuning mean peak {:.2}°; the base gains {:.2}°)",
+            t.amplitude,
+            gains(&t.best),
+            t.best_score,
+            t.base_score
         );
     }
-    let fixed_peak = r.e3.iter().map(|d| d.fixed[0]).fold(0.0, f64::max);
-    let min_ratio = r.e3.iter().map(|d| d.ratio_range.0).fold(f64::INFINITY, f64::min);
+    for a in super::e3::AMPLITUDES {
+        let rows: Vec<_> = r.e3.iter().filter(|d| d.amplitude == a).collect();
+        let _ = writeln!(s, "\n### terrain amplitude {a}\n");
+        let _ = writeln!(
+            s,
+            "| interference | scene | FNN-PID | fixed, base gains | fixed, FNN's average gains (Kp / Ki / Kd) | best fixed of the grid | FNN ÷ best fixed (peak, per seed) | FNN within ±{paper_fnn:.0}° | base ÷ FNN ≥ {paper_ratio:.0} on every seed |"
+        );
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+        let cell = |v: [f64; 3]| format!("{:.2} / {:.2} / {:.2}", v[0], v[1], v[2]);
+        for d in &rows {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | {} ({:.2} / {:.2} / {:.3}) | {} | {:.2}…{:.2} | {} | {} |",
+                d.interference,
+                d.scene,
+                cell(d.fnn),
+                cell(d.fixed),
+                cell(d.average),
+                d.average_gains.0,
+                d.average_gains.1,
+                d.average_gains.2,
+                cell(d.best),
+                d.fnn_to_best_range.0,
+                d.fnn_to_best_range.1,
+                mark(d.fnn[0] <= paper_fnn),
+                mark(d.ratio_range.0 >= paper_ratio)
+            );
+        }
+        let fixed_peak = rows.iter().map(|d| d.fixed[0]).fold(0.0, f64::max);
+        let unfinished: usize = rows.iter().map(|d| d.unfinished).sum();
+        let _ = writeln!(
+            s,
+            "\nAt amplitude {a} the fixed PID at the base gains peaks at up to {fixed_peak:.2}° (mean over seeds, worst case), against the paper's ±{paper_fixed:.0}°. \
+             Runs that did not reach the route's end in twice the cruise time (measured up to then): {unfinished}."
+        );
+    }
+    let _ = writeln!(s);
+}
+
+fn e6(s: &mut String, r: &Results) {
+    let e = &r.e6;
+    let _ = writeln!(s, "## E6 (ours): robustness over {} sampled plants, sensors on\n", e.plants);
     let _ = writeln!(
         s,
-        "\nOur fixed PID already stays within ±{fixed_peak:.2}° (the paper's: ±{paper_fixed:.0}°), so the FNN has less to win: \
-         it narrows the band by at least {min_ratio:.2}× on every seed, {} the paper's {paper_ratio:.0}×.\n",
-        if min_ratio >= paper_ratio { "meeting" } else { "short of" }
+        "Plants: track gauge ±10 %, sprocket diameter −5 %…0, motor time constant 0.05…0.3 s, drive asymmetry ±10 %, top speed \
+         ±10 %; each on the 40 m straight in both scenes under both interference kinds ({} runs per controller) and once on the \
+         keypoints route by line-following alone ({} runs per controller). The controller is never told the plant. Best fixed \
+         PID: E3's grid winner at the shipped amplitude, {} (tuned on the nominal plant). How: module doc of `src/experiments/e6.rs`; \
+         the run list is `e6_runs.csv`, box plots `e6_robustness.png`/`.svg` (box: quartiles, whiskers: 5th-95th percentile, \
+         cross: worst). Runs that did not finish their route (counted as infinitely bad): {} FNN-PID, {} fixed at the base gains, \
+         {} best fixed.\n",
+        e.figures[0].values[0].len(),
+        e.figures[2].values[0].len(),
+        gains(&e.best),
+        e.unfinished[0],
+        e.unfinished[1],
+        e.unfinished[2]
+    );
+    let _ = writeln!(s, "| figure | controller | median | p95 | worst |");
+    let _ = writeln!(s, "|---|---|---|---|---|");
+    for f in &e.figures {
+        for (c, d) in super::e6::CONTROLLERS.iter().zip(&f.distributions) {
+            let _ = writeln!(s, "| {} [{}] | {c} | {:.3} | {:.3} | {:.3} |", f.name, f.unit, d.median, d.p95, d.worst);
+        }
+    }
+    let _ = writeln!(s, "\nVerdict, FNN-PID against the best nominal-tuned fixed PID, runs paired (same plant, condition, seeds). Issue 12's target: p95 ratio ≤ 0.67 and no run worse by more than 10 %.\n");
+    let _ = writeln!(s, "| figure | FNN p95 ÷ best fixed p95 | ≤ 0.67 | runs where FNN is worse by > 10 % | largest FNN ÷ best of a run | none worse by > 10 % |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|");
+    for f in &e.figures {
+        let _ = writeln!(
+            s,
+            "| {} | {:.3} | {} | {} of {} | {:.2} | {} |",
+            f.name,
+            f.p95_ratio,
+            mark(f.p95_ratio <= 0.67),
+            f.worse_by_10_percent,
+            f.values[0].len(),
+            f.worst_ratio,
+            mark(f.worse_by_10_percent == 0)
+        );
+    }
+    let _ = writeln!(s);
+}
+
+/// The summary at the top: where FNN-PID beats the best fixed PID, where not, by how much.
+fn summary(s: &mut String, r: &Results) {
+    let _ = writeln!(s, "## Summary: FNN-PID against the best fixed PID\n");
+    for a in super::e3::AMPLITUDES {
+        let rows: Vec<_> = r.e3.iter().filter(|d| d.amplitude == a).collect();
+        let wins: Vec<String> = rows.iter().filter(|d| d.fnn[0] < d.best[0]).map(|d| format!("{} {} ({:.2}° vs {:.2}°)", d.interference, d.scene, d.fnn[0], d.best[0])).collect();
+        let losses: Vec<String> = rows.iter().filter(|d| d.fnn[0] >= d.best[0]).map(|d| format!("{} {} ({:.2}° vs {:.2}°)", d.interference, d.scene, d.fnn[0], d.best[0])).collect();
+        let _ = writeln!(
+            s,
+            "- E3, amplitude {a}, mean peak steering deviation: FNN-PID lower than the best fixed PID in {} of {} cases{}{}.",
+            wins.len(),
+            rows.len(),
+            if wins.is_empty() { String::new() } else { format!(": {}", wins.join(", ")) },
+            if losses.is_empty() { String::new() } else { format!("; not lower in {}", losses.join(", ")) }
+        );
+    }
+    for f in &r.e6.figures {
+        let (fnn, best) = (f.distributions[0], f.distributions[2]);
+        let _ = writeln!(
+            s,
+            "- E6, {} [{}]: FNN-PID median {:.3} / p95 {:.3} / worst {:.3} against the best fixed PID's {:.3} / {:.3} / {:.3}: p95 ratio {:.2} ({}), worse by more than 10 % in {} of {} runs.",
+            f.name,
+            f.unit,
+            fnn.median,
+            fnn.p95,
+            fnn.worst,
+            best.median,
+            best.p95,
+            best.worst,
+            f.p95_ratio,
+            if (f.p95_ratio - 1.0).abs() < 0.01 {
+                "equal to the best fixed's within 1 %"
+            } else if f.p95_ratio < 1.0 {
+                "better than the best fixed"
+            } else {
+                "worse than the best fixed"
+            },
+            f.worse_by_10_percent,
+            f.values[0].len()
+        );
+    }
+    let target = r.e6.figures[0].p95_ratio <= 0.67 && r.e6.figures[0].worse_by_10_percent == 0;
+    let _ = writeln!(
+        s,
+        "- Issue 12's target (E6 peak steering deviation: FNN-PID p95 ≤ 0.67× the best fixed PID's, no plant worse by more than 10 %): **{}**.\n",
+        if target { "reached" } else { "not reached" }
     );
 }
 
@@ -190,16 +317,23 @@ fn e4(s: &mut String, r: &Results) {
 
 fn e5(s: &mut String, config: &Config, r: &Results) {
     let (lim_x, lim_y) = paper::TABLE4_MAX_CM;
+    let declared = |name: &str| crate::paper_system::controller_default(name).unwrap_or(f64::NAN);
+    let tolerance = (declared("stop_tolerance"), declared("position_accuracy"));
     let _ = writeln!(s, "## E5 (Table 4): deviation at the key positions [cm]\n");
     let _ = writeln!(
         s,
         "Paper: maximum (Δx, Δy) = ({lim_x:.1}, {lim_y:.1}) cm (Δy = 0 read as below 0.05 cm, the paper's last digit; the paper's \
          own Table 4 rows differ by up to 0.3 in x and 0.2 in y, and its positions are read as metres). Ours at the closest \
-         approach to each key position, complex scene, continuous interference, seed {}. As shipped, the controller homes on \
-         every key position (it is a stop) to within its `stop_tolerance`, 0.5 mm, so the verdict measures the stop, not the \
-         line-following: key 1 is the start, and the fixed PID homes as well. The \"no homing\" columns show where \
-         line-following alone leaves the robot.\n",
-        config.seed
+         approach to each key position (the robot's truth), complex scene, continuous interference, seed {}, sensors as shipped. \
+         As shipped, the controller homes on every key position (it is a stop) when its measured miss exceeds the stop \
+         tolerance, max(`stop_tolerance` {:.1} mm, 3 × `position_accuracy` {:.1} mm) = {:.1} mm: a miss inside the measurement \
+         noise is not chased (homing on 0.5 mm under this noise never got past key 3). So the verdict measures the stop and \
+         the noise, not the line-following: key 1 is the start, and the fixed PID homes as well. The \"no homing\" columns \
+         show where line-following alone leaves the robot.\n",
+        config.seed,
+        tolerance.0 * 1e3,
+        tolerance.1 * 1e3,
+        tolerance.0.max(3.0 * tolerance.1) * 1e3
     );
     let _ = writeln!(s, "| # | key position [m] | ours closest [m] | Δx [cm] | Δy [cm] | distance [cm] | fixed PID distance [cm] | no homing Δx / Δy [cm] | paper result [m] | |");
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
@@ -236,13 +370,14 @@ fn e5(s: &mut String, config: &Config, r: &Results) {
 
 pub fn write(path: &Path, config: &Config, r: &Results) -> Result<PathBuf, Error> {
     let mut s = String::new();
-    let _ = writeln!(s, "# Experiments E1-E5 against the paper\n");
+    let _ = writeln!(s, "# Experiments E1-E6 against the paper\n");
     let _ = writeln!(
         s,
         "Written by `tunnel-cosim experiments` from simulations of `{}` through the SSP master (fixed-step Jacobi, h = {} s). \
-         Terrain seeds: E1, E4 and E5 seed {}; E2 seeds {}…{}; E3 seeds {}…{}. How each experiment reads the paper: the module \
+         Every system has the Sensors FMU between robot and controller at its declared noise (SPEC §2; `fmu-model/models/src/sensors.rs`); \
+         terrain and sensor seeds: E1, E4 and E5 seed {}; E2 seeds {}…{}; E3 seeds {}…{}; E6 one per plant. How each experiment reads the paper: the module \
          doc of `src/experiments/mod.rs`. Plots: `fig6_steering_deviation`, `fig4_kd_correction`, `fig7_complex_trajectory`, \
-         `table4_key_positions` (PNG and SVG).\n",
+         `table4_key_positions`, `e6_robustness` (PNG and SVG).\n",
         config.scenarios.display(),
         config.step,
         config.seed,
@@ -251,11 +386,13 @@ pub fn write(path: &Path, config: &Config, r: &Results) -> Result<PathBuf, Error
         config.seed,
         config.seed + E3_SEEDS - 1
     );
+    summary(&mut s, r);
     e1(&mut s, r);
     e2(&mut s, config, r);
     e3(&mut s, config, r);
     e4(&mut s, r);
     e5(&mut s, config, r);
+    e6(&mut s, r);
 
     super::write_file(path, s.as_bytes())
 }

@@ -97,6 +97,11 @@ impl Shared {
     }
 }
 
+/// How long a run goes on after the controller reports `finished` [s].
+const IDLE_AFTER_FINISH: f64 = 1.0;
+/// The recorder's way to end a run early: the master stops on the recorder's error.
+const FINISHED: &str = "the route is finished";
+
 pub fn run_one(spec: &RunSpec) -> Result<Trace, Error> {
     run_shared(spec, &Shared::default())
 }
@@ -115,35 +120,54 @@ fn run_shared(spec: &RunSpec, shared: &Shared) -> Result<Trace, Error> {
     let mut sim = Simulation::with_cache(&system, &options, &shared.fmus)?;
     let mut time = Vec::new();
     let mut columns: Vec<(String, Vec<f64>)> = COLUMNS.iter().map(|c| (c.to_string(), Vec::new())).collect();
-    sim.run(|t, values| {
+    let finished = COLUMNS.iter().position(|c| *c == "controller.finished").expect("recorded");
+    let mut finished_at = None;
+    let outcome = sim.run(|t, values| {
         time.push(t);
         for (c, v) in columns.iter_mut().zip(values) {
             c.1.push(*v);
         }
+        // A finished robot idles to the stop time; nothing after the finish is measured
+        // (every metric ends at `Trace::end`), so the run ends a second later.
+        if values[finished] != 0.0 && *finished_at.get_or_insert(t) + IDLE_AFTER_FINISH <= t {
+            return Err(Error::Invalid(FINISHED.into()));
+        }
         Ok(())
-    })?;
+    });
+    match outcome {
+        Err(Error::Invalid(m)) if m == FINISHED => {}
+        other => {
+            other?;
+        }
+    }
     Ok(Trace { label: spec.label.clone(), time, columns })
 }
 
 /// Runs every spec, in parallel, in order of the input. `threads` = 0 uses every core.
 pub fn run_all(specs: &[RunSpec], threads: usize, title: &str) -> Result<Vec<Trace>, Error> {
+    run_all_map(specs, threads, title, |t| t)
+}
+
+/// As [`run_all`], keeping only `measure(trace)` of each run: large sweeps hold their
+/// figures, not every trace.
+pub fn run_all_map<T: Send>(specs: &[RunSpec], threads: usize, title: &str, measure: impl Fn(Trace) -> T + Sync) -> Result<Vec<T>, Error> {
     let bar = ProgressBar::with_draw_target(Some(specs.len() as u64), ProgressDrawTarget::stderr());
-    bar.set_style(ProgressStyle::with_template("{prefix:>4} [{bar:30}] {pos}/{len} runs {elapsed}").unwrap_or_else(|_| ProgressStyle::default_bar()).progress_chars("=> "));
+    bar.set_style(ProgressStyle::with_template("{prefix:>5} [{bar:30}] {pos}/{len} runs {elapsed}").unwrap_or_else(|_| ProgressStyle::default_bar()).progress_chars("=> "));
     bar.set_prefix(title.to_owned());
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| Error::Invalid(format!("thread pool: {e}")))?;
     let shared = Shared::default();
-    let traces = pool.install(|| {
+    let results = pool.install(|| {
         specs
             .par_iter()
             .map(|s| {
                 let trace = run_shared(s, &shared).map_err(|e| Error::Invalid(format!("run {}: {e}", s.label)));
                 bar.inc(1);
-                trace
+                trace.map(&measure)
             })
             .collect::<Result<Vec<_>, _>>()
     });
     bar.finish_and_clear();
-    traces
+    results
 }
 
 #[cfg(test)]

@@ -1,6 +1,7 @@
 //! TrackedRobot: the plant of SPEC §3, the paper's eq. 1-3 with drive lag and terrain.
 //!
-//! * Drive: `T_m·dω_s/dt = ω_max·u_s − ω_s − ω_load,s`, with `ω_max = 2·v_max/D` and the
+//! * Drive: `T_m·dω_s/dt = ω_max,s·u_s − ω_s − ω_load,s`, with `ω_max = 2·v_max/D`,
+//!   `ω_max,l = ω_max·(1 − a/2)`, `ω_max,r = ω_max·(1 + a/2)` (`drive_asymmetry` a) and the
 //!   load speed drop `ω_load,s = ω_max·(load_s·tanh(ω_s/ω_ε) + grade_sensitivity·sin(slope))`:
 //!   resistance opposes the sense of rotation (smoothly, so a robot at rest does not
 //!   creep), gravity on a slope (positive uphill along the heading) slows both tracks.
@@ -49,6 +50,7 @@ pub mod vr {
     pub const THETA0: u32 = 25;
     pub const MAX_SUBSTEP: u32 = 26;
     pub const GRADE_SENSITIVITY: u32 = 27;
+    pub const DRIVE_ASYMMETRY: u32 = 28;
 }
 
 /// Physical range each terrain/drive input is clamped to: (vr, name, min, max).
@@ -98,12 +100,17 @@ const VARIABLES: &[Variable] = &[
     Variable::parameter_real("theta0", vr::THETA0, 0.0, "Initial heading").unit("rad"),
     Variable::parameter_real("max_substep", vr::MAX_SUBSTEP, 1e-3, "Largest internal RK4 substep").unit("s").range(1e-6, 1.0),
     Variable::parameter_real("grade_sensitivity", vr::GRADE_SENSITIVITY, 1.0, "Fraction of top sprocket speed lost per unit sin(slope)").unit("1").range(0.0, 10.0),
+    Variable::parameter_real("drive_asymmetry", vr::DRIVE_ASYMMETRY, 0.0, "Right drive gain minus left drive gain, relative: the right track's top speed is (1 + a/2) and the left's (1 - a/2) of max_speed").unit("1").range(-0.5, 0.5),
 ];
 
 /// Parameters and held inputs of one communication step.
 struct Drive {
     half_d: f64,
     omega_max: f64,
+    /// Sprocket speed at full command per track, `ω_max·(1 ∓ a/2)`: two drives of one
+    /// type differ (motor constants, gearbox losses, controller calibration), by a few
+    /// percent; the speed loops see it as a steady one-sided disturbance.
+    omega_drive: [f64; 2],
     time_constant: f64,
     u: [f64; 2],
     slip: [f64; 2],
@@ -136,9 +143,11 @@ impl Drive {
         let gauge = r[vr::TRACK_GAUGE as usize];
         let omega_max = 2.0 * r[vr::MAX_SPEED as usize] / d;
         let grade_sensitivity = r[vr::GRADE_SENSITIVITY as usize];
+        let asymmetry = r[vr::DRIVE_ASYMMETRY as usize];
         Drive {
             half_d: d / 2.0,
             omega_max,
+            omega_drive: [omega_max * (1.0 - 0.5 * asymmetry), omega_max * (1.0 + 0.5 * asymmetry)],
             time_constant: r[vr::MOTOR_TIME_CONSTANT as usize],
             u: [u_l, u_r],
             slip: [slip_l, slip_r],
@@ -162,7 +171,7 @@ impl Drive {
         let (sin, cos) = s[2].sin_cos();
         let motor = |k: usize, omega: f64| {
             let drop = self.omega_max * (self.load[k] * (omega / self.omega_eps).tanh() + self.grade);
-            (self.omega_max * self.u[k] - omega - drop) / self.time_constant
+            (self.omega_drive[k] * self.u[k] - omega - drop) / self.time_constant
         };
         [v * cos - v_y * sin, v * sin + v_y * cos, yaw_rate, motor(0, s[3]), motor(1, s[4]), v.hypot(v_y)]
     }

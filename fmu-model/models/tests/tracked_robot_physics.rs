@@ -139,3 +139,15 @@ fn out_of_range_inputs_are_clamped_with_one_warning() {
     assert_eq!(p.get(vr::YAW_RATE), 0.0);
     assert!(p.host.warnings.len() <= 100);
 }
+
+#[test]
+fn drive_asymmetry_splits_the_top_speed_between_the_tracks() {
+    // Equal commands, right drive 8 % stronger than the left: steady track speeds
+    // v_max·u·(1 ∓ a/2), so the robot turns left at (v_r − v_l)/L.
+    let (u, a) = (0.4, 0.08);
+    let mut p = Plant::new(&[(vr::U_LEFT, u), (vr::U_RIGHT, u), (vr::DRIVE_ASYMMETRY, a)]);
+    p.run(3.0, 0.01);
+    let (v_l, v_r) = (V_MAX * u * (1.0 - a / 2.0), V_MAX * u * (1.0 + a / 2.0));
+    assert!((p.get(vr::V_LEFT) - v_l).abs() < 1e-9 && (p.get(vr::V_RIGHT) - v_r).abs() < 1e-9, "{} {}", p.get(vr::V_LEFT), p.get(vr::V_RIGHT));
+    assert!((p.get(vr::YAW_RATE) - (v_r - v_l) / L).abs() < 1e-9);
+}
