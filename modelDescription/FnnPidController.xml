@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FnnPidController" guid="{232c50f7-ca15-5479-873c-f4ff378829cd}" description="Route guidance and PID track/steering control with gains tuned online by a six-layer fuzzy neural network" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FnnPidController" guid="{2013dd4a-c7c1-5530-b5bf-fd6024c2c8ea}" description="Route guidance and PID track/steering control with gains tuned online by a six-layer fuzzy neural network" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FnnPidController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -128,7 +128,7 @@
       <Real unit="1" min="0" max="10" start="2"/>
     </ScalarVariable>
     <ScalarVariable name="derivative_correction_scale" valueReference="34" description="Bound of |dKd| as a multiple of the base Kd" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0" max="10" start="0.05"/>
+      <Real unit="1" min="0" max="10" start="0.7"/>
     </ScalarVariable>
     <ScalarVariable name="stop_tolerance" valueReference="35" description="A stop missed by more than this is homed on (turn to face it, creep onto it); a large value leaves stops where line-following ends" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.0001" max="1000" start="0.0005"/>
@@ -138,6 +138,9 @@
     </ScalarVariable>
     <ScalarVariable name="heading_accuracy" valueReference="37" description="Standard deviation of the measured heading (the sensors' datasheet): a turn in place ends within 3 of it" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" min="0" max="1" start="0.002"/>
+    </ScalarVariable>
+    <ScalarVariable name="effort_weight" valueReference="38" description="Weight rho of the loops' derivative action in the FNN's learning cost" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0" max="100" start="3"/>
     </ScalarVariable>
     <ScalarVariable name="fnn_enabled" valueReference="0" description="FNN gain tuning on; off gives the fixed-gain PID" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="true"/>
@@ -166,7 +169,7 @@
       <Unknown index="18" dependencies=""/>
       <Unknown index="19" dependencies=""/>
       <Unknown index="20" dependencies=""/>
-      <Unknown index="40" dependencies=""/>
+      <Unknown index="41" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="6" dependencies=""/>
@@ -177,14 +180,14 @@
       <Unknown index="11" dependencies=""/>
       <Unknown index="12" dependencies=""/>
       <Unknown index="13" dependencies=""/>
-      <Unknown index="14" dependencies="26 27 41"/>
+      <Unknown index="14" dependencies="26 27 42"/>
       <Unknown index="15" dependencies=""/>
-      <Unknown index="16" dependencies="1 2 26 27 41"/>
+      <Unknown index="16" dependencies="1 2 26 27 42"/>
       <Unknown index="17" dependencies=""/>
       <Unknown index="18" dependencies=""/>
       <Unknown index="19" dependencies=""/>
       <Unknown index="20" dependencies=""/>
-      <Unknown index="40" dependencies=""/>
+      <Unknown index="41" dependencies=""/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

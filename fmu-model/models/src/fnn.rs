@@ -30,6 +30,11 @@
 //!   the three loops weigh alike). With the plant's known sign (more command, more
 //!   output: ∂e/∂u = −1 per loop) and `∂u/∂K_k = s·x_k` (x_p = e and the loop's
 //!   [`LoopSignals`] sensitivities x_i, x_d; s the loop's output scale), `∂J/∂w_{k,r} = −Σ_loops c·(e/E²)·s·x_k · Ŷ_k·β·φ_r`.
+//!   With `effort_weight` ρ > 0, J also carries `½ρ·Σ_loops c·(Kd·x_d/E)²`, the derivative
+//!   action of each loop in the units of its error: the part of the command that the
+//!   measurement noise drives (x_d = τ·ė of a noisy error) and that the extra step of
+//!   delay through the sensors destabilises; its gradient lowers Kd in proportion to
+//!   how much derivative action the loops carry.
 //!   [`Fnn::surrogate_cost`] is the J this gradient belongs to (the error after a unit-gain
 //!   linearised plant responds to the change of command), so a finite-difference test can
 //!   check it.
@@ -70,6 +75,11 @@ pub struct FnnConfig {
     pub limit: [f64; 3],
     pub learning_rate: f64,
     pub momentum: f64,
+    /// ρ of the derivative-action term of J (see the module doc); 0 leaves J the
+    /// tracking cost alone.
+    pub effort_weight: f64,
+    /// The base Kd the correction ΔKd adds to, for that term.
+    pub base_kd: f64,
 }
 
 impl Default for FnnConfig {
@@ -82,6 +92,8 @@ impl Default for FnnConfig {
             limit: [0.25, 0.65, 0.55],
             learning_rate: 0.05,
             momentum: 0.5,
+            effort_weight: 0.0,
+            base_kd: 0.55,
         }
     }
 }
@@ -252,11 +264,20 @@ impl Fnn {
 
     /// ∂J/∂w_{k,r} = factor_k·φ_r: the part common to every rule of output k.
     fn gradient_factor(&self, k: usize, loops: &[LoopSignals; 3]) -> f64 {
-        let sensitivity: f64 = loops
+        let mut sensitivity: f64 = loops
             .iter()
             .map(|l| -l.weight * l.error / (l.universe * l.universe) * l.scale * [l.error, l.integral, l.derivative][k])
             .sum();
+        if k == 2 && self.config.effort_weight != 0.0 {
+            let kd = self.derivative_gain(&self.weights[2]);
+            sensitivity += loops.iter().map(|l| self.config.effort_weight * l.weight * kd * l.derivative * l.derivative / (l.universe * l.universe)).sum::<f64>();
+        }
         sensitivity * self.output_gain(k) * self.beta
+    }
+
+    /// Kd = base + ΔKd for derivative weights `w` and the last forward pass's φ and β.
+    fn derivative_gain(&self, w: &[f64]) -> f64 {
+        self.config.base_kd + self.output_gain(2) * self.beta * w.iter().zip(&self.phi).map(|(w, p)| w * p).sum::<f64>()
     }
 
     /// ∂J/∂w for the last forward pass (see the module doc).
@@ -285,6 +306,7 @@ impl Fnn {
             }
             let e_next = l.error - du;
             cost += 0.5 * l.weight * (e_next / l.universe).powi(2);
+            cost += 0.5 * self.config.effort_weight * l.weight * (self.derivative_gain(&weights[2]) * l.derivative / l.universe).powi(2);
         }
         cost
     }

@@ -42,11 +42,21 @@
 //!   4.16/1.39·K0. The output universe (eq. 14, β = 2χ at small errors) makes the
 //!   correction with every active weight at +1 equal to S/2·K0 at small errors: the
 //!   learned operating point is 2·K0, rising towards 3·K0 only while the errors are large.
-//! * `derivative_correction_scale` D = 0.05: Kd ≤ 1.05·Kd0 = 1.47/1.4·Kd0. The base Kd is
-//!   already next to its limit, so the FNN may correct it only a little.
+//! * `derivative_correction_scale` D = 0.7 with `effort_weight` ρ = 3 (issue 12). Without
+//!   sensors D was 0.05 (Kd ≤ 1.47/1.4·Kd0). With the Sensors FMU in the loop the
+//!   controller sees the robot one step later, and the base Kd is at its limit
+//!   (`tools/gain_margins.py --sensor-delay 1`: Kd alone stable to 1.01·Kd0, the base
+//!   gains' margin 1.01): the FNN, learning on tracking error alone, raised Kd to 1.04·Kd0
+//!   and lost to every well-tuned fixed PID, whose grid optimum has Kd ≈ 0.3. The learning
+//!   cost's derivative-action term ρ (see [`crate::fnn`]) makes the FNN lower Kd instead,
+//!   and D = 0.7 gives it the room (Kd ≥ 0.3·Kd0 at full correction). Chosen on E3's
+//!   tuning seeds 1001-1002 only (40 m, four cases, amplitude 1, mean peak steering
+//!   deviation; the best fixed PID there: 1.170°): ρ = 0 (D = 0.05) 2.009°; ρ = 1, 3, 10
+//!   at D = 0.05: 1.945°, 1.947°, 1.945° (Kd pinned at its bound); at D = 0.5: ρ = 1
+//!   2.066°, ρ = 3 1.249°, ρ = 10 1.249°; ρ = 3 with D = 0.7: 1.204°, D = 0.9: 1.203°.
 //!
-//! At the joint corner (3·Kp0, 3·Ki0, 1.05·Kd0) the linearised loops keep a common gain
-//! margin of 1.09; at the operating point 2·K0, 1.23.
+//! Without sensors, at the joint corner (3·Kp0, 3·Ki0, 1.05·Kd0) the linearised loops
+//! kept a common gain margin of 1.09; at the operating point 2·K0, 1.23.
 //!
 //! `learning_rate` = 5: the learning signal of Kp and Ki is ∝ e², so the weights only
 //! move while there are errors. At 0.05 they moved by ~1 % over a whole run (ΔKp ≈ 0.003):
@@ -104,6 +114,7 @@ pub mod vr {
     pub const STOP_TOLERANCE: u32 = 35;
     pub const POSITION_ACCURACY: u32 = 36;
     pub const HEADING_ACCURACY: u32 = 37;
+    pub const EFFORT_WEIGHT: u32 = 38;
     // Boolean
     pub const FNN_ENABLED: u32 = 0;
     pub const FINISHED: u32 = 1;
@@ -146,10 +157,11 @@ const VARIABLES: &[Variable] = &[
     Variable::parameter_real("steering_weight", vr::STEERING_WEIGHT, 1.0, "Weight lambda of the heading error in the learning cost").unit("1").range(0.0, 100.0),
     Variable::parameter_real("lookahead", vr::LOOKAHEAD, 0.6, "Look-ahead distance of the cross-track correction").unit("m").range(0.05, 10.0),
     Variable::parameter_real("gain_correction_scale", vr::GAIN_CORRECTION_SCALE, 2.0, "Bound of |dKp| and |dKi| as a multiple of the base gain").unit("1").range(0.0, 10.0),
-    Variable::parameter_real("derivative_correction_scale", vr::DERIVATIVE_CORRECTION_SCALE, 0.05, "Bound of |dKd| as a multiple of the base Kd").unit("1").range(0.0, 10.0),
+    Variable::parameter_real("derivative_correction_scale", vr::DERIVATIVE_CORRECTION_SCALE, 0.7, "Bound of |dKd| as a multiple of the base Kd").unit("1").range(0.0, 10.0),
     Variable::parameter_real("stop_tolerance", vr::STOP_TOLERANCE, 0.0005, "A stop missed by more than this is homed on (turn to face it, creep onto it); a large value leaves stops where line-following ends").unit("m").range(0.0001, 1000.0),
     Variable::parameter_real("position_accuracy", vr::POSITION_ACCURACY, crate::sensors::DEFAULT_POSITION_NOISE, "Standard deviation of the measured x and y (the sensors' datasheet): stops are accepted within 3 of it").unit("m").range(0.0, 10.0),
     Variable::parameter_real("heading_accuracy", vr::HEADING_ACCURACY, crate::sensors::DEFAULT_HEADING_NOISE, "Standard deviation of the measured heading (the sensors' datasheet): a turn in place ends within 3 of it").unit("rad").range(0.0, 1.0),
+    Variable::parameter_real("effort_weight", vr::EFFORT_WEIGHT, 3.0, "Weight rho of the loops' derivative action in the FNN's learning cost").unit("1").range(0.0, 100.0),
     Variable::parameter_boolean("fnn_enabled", vr::FNN_ENABLED, true, "FNN gain tuning on; off gives the fixed-gain PID"),
     Variable::output_boolean("finished", vr::FINISHED, "The robot reached the end of the route").initial_dependencies(&[]),
     Variable::parameter_string("route", vr::ROUTE, "straight", "straight, curve, keypoints, or the path of a CSV file of x,y waypoints"),
@@ -457,6 +469,8 @@ impl Model for FnnPidController {
             limit: [base[0] * scale, base[1] * scale, base[2] * d_scale],
             learning_rate: Self::param(values, vr::LEARNING_RATE),
             momentum: Self::param(values, vr::MOMENTUM),
+            effort_weight: Self::param(values, vr::EFFORT_WEIGHT),
+            base_kd: base[2],
             ..FnnConfig::default()
         };
         *self = FnnPidController {

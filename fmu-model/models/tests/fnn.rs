@@ -70,7 +70,14 @@ fn corrections_stay_bounded_and_finite_for_extreme_inputs() {
 
 #[test]
 fn learning_gradient_matches_central_finite_differences() {
-    let mut fnn = Fnn::new(FnnConfig::default());
+    // The tracking cost alone, and with the derivative-action term.
+    for config in [FnnConfig::default(), FnnConfig { effort_weight: 2.0, ..FnnConfig::default() }] {
+        gradient_matches_finite_differences(config);
+    }
+}
+
+fn gradient_matches_finite_differences(config: FnnConfig) {
+    let mut fnn = Fnn::new(config);
     for (k, w) in fnn.weights.iter_mut().enumerate() {
         for (r, x) in w.iter_mut().enumerate() {
             *x = 0.4 * ((r * 7 + k * 13) as f64 * 0.37).sin();
