@@ -129,7 +129,28 @@ pub struct Binary {
     /// Set when any instance returned fmi2Fatal: FMI 2.0 then forbids calls to every
     /// instance of the FMU.
     pub fatal: std::sync::atomic::AtomicBool,
-    _library: libloading::Library,
+    /// Where its instances run when the FMU is isolated: `functions` are then the proxies
+    /// of [`super::isolated`] and no library is loaded into this process.
+    pub isolation: Option<super::isolated::Isolated>,
+    _library: Option<libloading::Library>,
+}
+
+/// Opens a library with every symbol bound at once (RTLD_NOW): with lazy binding a
+/// binary needing a symbol nothing provides loads, passes `validate` and dies with
+/// "symbol lookup error" (exit 127) in the middle of a run. Windows binds at load anyway.
+///
+/// # Safety
+/// As `libloading::Library::new`: the library's initialisers run.
+unsafe fn open_library(path: &Path) -> Result<libloading::Library, libloading::Error> {
+    #[cfg(unix)]
+    {
+        use libloading::os::unix::{Library, RTLD_LOCAL, RTLD_NOW};
+        unsafe { Library::open(Some(path), RTLD_NOW | RTLD_LOCAL) }.map(libloading::Library::from)
+    }
+    #[cfg(not(unix))]
+    {
+        unsafe { libloading::Library::new(path) }
+    }
 }
 
 impl Binary {
@@ -140,7 +161,7 @@ impl Binary {
         }
         // SAFETY: loading a shared library runs its initialisers; an FMU binary is code
         // the user asked us to run.
-        let library = unsafe { libloading::Library::new(path) }
+        let library = unsafe { open_library(path) }
             .map_err(|e| {
                 // libloading puts dlerror()'s text (the missing library, the bad ELF) in
                 // the source, not in the message.
@@ -148,6 +169,11 @@ impl Binary {
                 Error::LoadBinary { binary: path.to_owned(), reason: format!("{e}{detail}") }
             })?;
         let functions = unsafe { Functions::resolve(&library, path)? };
-        Ok(Binary { functions, fatal: std::sync::atomic::AtomicBool::new(false), _library: library })
+        Ok(Binary { functions, fatal: std::sync::atomic::AtomicBool::new(false), isolation: None, _library: Some(library) })
+    }
+
+    /// A binary whose instances each run in a child process (see [`super::isolated`]).
+    pub fn isolated(isolated: super::isolated::Isolated) -> Binary {
+        Binary { functions: super::isolated::proxy_functions(), fatal: std::sync::atomic::AtomicBool::new(false), isolation: Some(isolated), _library: None }
     }
 }

@@ -168,3 +168,146 @@ def test_control_characters_never_reach_the_terminal(run, tmp_path):
     assert done.returncode == 0, done.stderr
     assert "\x1b" not in done.stdout and "\x07" not in done.stdout
     assert "\\u{1b}]0;retitled" in done.stdout
+
+
+def zip_with(path, entries):
+    """A zip archive of (name, bytes, or None for a folder entry), in this order, names
+    as given (zipfile warns about a duplicate and writes it anyway)."""
+    import warnings
+    import zipfile
+    with zipfile.ZipFile(path, "w") as z, warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for name, data in entries:
+            info = zipfile.ZipInfo()
+            info.filename = name
+            if data is None:
+                info.external_attr = 0o40755 << 16 | 0x10
+            z.writestr(info, data or b"")
+    return path
+
+
+@pytest.mark.parametrize("entries, reason", [
+    ([("modelDescription.xml", b"<a/>"), ("modelDescription.xml/x", b"y")], "is a file where entry"),
+    ([("binaries", b"x"), ("binaries/linux64/", None)], "is a file where entry"),
+    ([(".", b"x")], "names no file"),
+    ([("", b"x")], "names no file"),
+    ([("modelDescription.xml", b"<a/>"), ("modelDescription.xml", b"<b/>")], "two entries name the same file"),
+])
+def test_archives_that_cannot_unpack_name_the_archive_and_the_entry(run, tmp_path, entries, reason):
+    archive = zip_with(tmp_path / "bad.fmu", entries)
+    done = run("simulate", archive, "--output", tmp_path / "out.csv")
+    assert done.returncode == 3, done.stderr
+    assert "bad.fmu" in done.stderr and reason in done.stderr, done.stderr
+    assert run.leftovers() == []
+
+
+def test_inputs_that_are_no_regular_files_are_refused_at_once(run, faulty_fmu, tmp_path):
+    fifo = tmp_path / "system.ssp"
+    os.mkfifo(fifo)
+    for what in [fifo, tmp_path / "fifo.fmu"]:
+        if not what.exists():
+            os.mkfifo(what)
+        done = run("simulate", what, "--output", tmp_path / "out.csv", timeout=20)
+        assert done.returncode == 3 and "is a FIFO, not a regular file" in done.stderr, done.stderr
+    # A parameter file that never ends (/dev/zero) is refused, not read until memory runs out.
+    ssd = tmp_path / "zero.ssd"
+    (tmp_path / "Faulty.fmu").write_bytes(faulty_fmu.read_bytes())
+    ssd.write_text(
+        '<?xml version="1.0" encoding="UTF-8"?><ssd:SystemStructureDescription version="1.0" name="z" '
+        'xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"><ssd:System name="z">'
+        '<ssd:ParameterBindings><ssd:ParameterBinding source="/dev/zero"/></ssd:ParameterBindings>'
+        '<ssd:Elements><ssd:Component name="f" source="Faulty.fmu"/></ssd:Elements></ssd:System></ssd:SystemStructureDescription>')
+    done = run("simulate", ssd, "--output", tmp_path / "out.csv", timeout=20)
+    assert done.returncode == 3, done.stderr
+    assert "/dev/zero" in done.stderr, done.stderr
+
+
+@pytest.mark.skipif(os.geteuid() != 0 or not pathlib.Path("/usr/bin/setpriv").exists(), reason="needs root and setpriv to read as another user")
+def test_an_unreadable_input_is_a_file_error(tmp_path, faulty_fmu):
+    """Mode 000 stops every user but root, so the master runs as nobody here (in a folder
+    nobody can reach: pytest's own are private to root)."""
+    import tempfile
+    folder = pathlib.Path(tempfile.mkdtemp(prefix="tunnel-cosim-test-"))
+    os.chmod(folder, 0o755)
+    locked = folder / "locked.fmu"
+    locked.write_bytes(faulty_fmu.read_bytes())
+    os.chmod(locked, 0)
+    binary = cosim_binary()
+    done = subprocess.run(["/usr/bin/setpriv", "--reuid=65534", "--regid=65534", "--clear-groups", str(binary), "info", str(locked)],
+                          capture_output=True, text=True, timeout=30)
+    if "Permission denied" in done.stderr and "tunnel-cosim" in done.stderr and done.returncode == 126:
+        pytest.skip(f"nobody cannot run {binary}")
+    locked.unlink()
+    folder.rmdir()
+    assert done.returncode == 5 and "Permission denied" in done.stderr, done.stderr
+
+
+def test_a_binary_with_an_unresolved_symbol_is_refused_when_loaded(run, tmp_path):
+    """Bound lazily it loads and passes validate, and dies with "symbol lookup error" the
+    moment code that needs the symbol runs."""
+    unresolved = faulty(tmp_path, defines=("UNRESOLVED",), name="Unresolved")
+    checked = run("validate", unresolved)
+    assert checked.returncode == 1 and "tunnel_cosim_test_symbol_nobody_defines" in checked.stdout, checked.stdout + checked.stderr
+    out = tmp_path / "out.csv"
+    done = run("simulate", unresolved, "--output", out)
+    assert done.returncode == 3 and "undefined symbol" in done.stderr, done.stderr
+    assert not out.exists() and not list(tmp_path.glob(".*.partial")) and run.leftovers() == []
+
+
+def test_the_whole_run_is_capped_on_unpacked_bytes(run, faulty_fmu, tmp_path):
+    """Four small archives that each unpack to 40 MiB: each is within any per-archive
+    cap, together they are over a run's cap of 100 MiB, refused before one is unpacked."""
+    import zipfile
+    padding = bytes(40 << 20)
+    names = []
+    for k in range(4):
+        name = f"Faulty{k}.fmu"
+        with zipfile.ZipFile(faulty_fmu) as src, zipfile.ZipFile(tmp_path / name, "w", zipfile.ZIP_DEFLATED) as dst:
+            for item in src.infolist():
+                dst.writestr(item, src.read(item))
+            dst.writestr("resources/padding.bin", padding)
+        names.append(name)
+    comps = "".join(f'<ssd:Component name="f{k}" source="{n}"/>' for k, n in enumerate(names))
+    ssd = tmp_path / "four.ssd"
+    ssd.write_text('<?xml version="1.0" encoding="UTF-8"?><ssd:SystemStructureDescription version="1.0" name="four" '
+                   'xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"><ssd:System name="four">'
+                   f'<ssd:Elements>{comps}</ssd:Elements></ssd:System></ssd:SystemStructureDescription>')
+    done = run("simulate", ssd, "--output", tmp_path / "out.csv", "--max-unpacked-mib", "100")
+    assert done.returncode == 3 and "would unpack 160 MiB" in done.stderr, done.stderr
+    assert run.calls() == [] and run.leftovers() == []
+    one = run("simulate", tmp_path / names[0], "--output", tmp_path / "out.csv", "--max-unpacked-mib", "100")
+    assert one.returncode == 0, one.stderr
+
+
+ISOLATED_FAULTS = [
+    ("fmi2Instantiate:segv", "fmi2Instantiate", "SIGSEGV"),
+    ("fmi2DoStep:segv:0.3", "fmi2DoStep", "SIGSEGV"),
+    ("fmi2DoStep:abort:0.3", "fmi2DoStep", "SIGABRT"),
+    ("fmi2DoStep:exit:0.3", "fmi2DoStep", "exited with status 0"),
+    ("fmi2DoStep:overflow:0.3", "fmi2DoStep", "SIG"),
+    ("fmi2DoStep:hang:0.3", "fmi2DoStep", "call timeout"),
+    ("fmi2FreeInstance:segv", "fmi2FreeInstance", "SIGSEGV"),
+]
+
+
+@pytest.mark.parametrize("fault, call, how", ISOLATED_FAULTS, ids=[f[0] for f in ISOLATED_FAULTS])
+def test_isolated_faults_end_the_run_cleanly(run, faulty_fmu, tmp_path, fault, call, how):
+    """With --isolate a crash, an exit or a hang of the FMU's own code is exit 4 with the
+    FMU, the call and the signal named, the previous result intact, no folder left."""
+    out = tmp_path / "out.csv"
+    out.write_text("previous result\n")
+    done = run("simulate", faulty_fmu, "--isolate", "--call-timeout", "2", "--output", out, fault=fault, timeout=60)
+    assert done.returncode == 4, done.stderr
+    assert call in done.stderr and how in done.stderr and "Faulty" in done.stderr, done.stderr
+    assert out.read_text() == "previous result\n"
+    assert not list(tmp_path.glob(".*.partial")) and run.leftovers() == []
+
+
+def test_isolated_runs_equal_in_process_runs(run, tmp_path):
+    system = pathlib.Path(fmu_path("TrackedRobot")).parents[1] / "scenarios" / "straight.ssp"
+    inside, outside = tmp_path / "in.csv", tmp_path / "out.csv"
+    assert run("simulate", system, "--stop-time", "10", "--output", inside).returncode == 0
+    isolated = run("simulate", system, "--stop-time", "10", "--isolate", "--output", outside)
+    assert isolated.returncode == 0, isolated.stderr
+    assert inside.read_bytes() == outside.read_bytes()
+    assert run.leftovers() == []
