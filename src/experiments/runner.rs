@@ -140,6 +140,7 @@ fn run_shared(spec: &RunSpec, shared: &Shared) -> Result<Trace, Error> {
             other?;
         }
     }
+    sim.finish()?;
     Ok(Trace { label: spec.label.clone(), time, columns })
 }
 
