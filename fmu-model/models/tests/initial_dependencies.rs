@@ -7,7 +7,7 @@
 use std::path::PathBuf;
 
 use fmi2_export::{Causality, Kind, Model, SilentHost, Start, Store, Values, Variable};
-use robot_models::{FnnPidController, Terrain, TrackedRobot};
+use robot_models::{FnnPidController, Sensors, Terrain, TrackedRobot};
 
 /// Values to try for `v` besides its start value.
 fn perturbations(v: &Variable, strings: &[(&str, &[&'static str])]) -> Vec<Start> {
@@ -90,6 +90,11 @@ fn tracked_robot_declares_every_initial_dependency() {
 #[test]
 fn terrain_declares_every_initial_dependency() {
     assert!(check::<Terrain>(&[]) > 5);
+}
+
+#[test]
+fn sensors_declare_every_initial_dependency() {
+    assert!(check::<Sensors>(&[]) > 8);
 }
 
 #[test]
