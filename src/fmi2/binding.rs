@@ -7,32 +7,23 @@ use std::path::Path;
 
 use crate::Error;
 
-pub type Component = *mut c_void;
-pub type FmuState = *mut c_void;
+/// The C types come from `fmi2-types`, which the export layer shares: an importer needs
+/// no exporter to know the FMI 2.0 layout. Statuses stay raw C ints here, since a foreign
+/// FMU may answer any int.
+pub use fmi2_types::{CallbackFunctions, Component, FmuState, LoggerFn};
+
 pub type Status = c_int;
 
-pub const OK: Status = 0;
-pub const WARNING: Status = 1;
-pub const DISCARD: Status = 2;
-pub const ERROR: Status = 3;
-pub const FATAL: Status = 4;
-pub const PENDING: Status = 5;
+pub const OK: Status = fmi2_types::Status::Ok.code();
+pub const WARNING: Status = fmi2_types::Status::Warning.code();
+pub const DISCARD: Status = fmi2_types::Status::Discard.code();
+pub const ERROR: Status = fmi2_types::Status::Error.code();
+pub const FATAL: Status = fmi2_types::Status::Fatal.code();
+pub const PENDING: Status = fmi2_types::Status::Pending.code();
 
 pub fn status_name(s: Status) -> &'static str {
-    match s {
-        OK => "fmi2OK",
-        WARNING => "fmi2Warning",
-        DISCARD => "fmi2Discard",
-        ERROR => "fmi2Error",
-        FATAL => "fmi2Fatal",
-        PENDING => "fmi2Pending",
-        _ => "invalid status",
-    }
+    fmi2_types::Status::name_of(s)
 }
-
-/// The C types of `fmi2FunctionTypes.h` are the export layer's: one definition of the
-/// struct layout for both sides of the boundary.
-pub use fmi2_export::ffi::{CallbackFunctions, LoggerFn};
 
 extern "C" {
     /// The variadic logger of `logger_shim.c`.

@@ -4,7 +4,7 @@
 //! end in a status code and a logged message. [`crate::export_fmu!`] turns these generics
 //! into the `#[no_mangle]` symbols of one FMU's shared library.
 
-use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
+use std::ffi::{c_char, c_int, c_uint, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
 
@@ -13,41 +13,8 @@ use crate::instance::{CallResult, Instance, Phase, Snapshot};
 use crate::logger::{Category, Logger};
 use crate::model::Model;
 
-pub type Component = *mut c_void;
-pub type FmuState = *mut c_void;
-pub type LoggerFn = unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, ...);
-
-/// `fmi2CallbackFunctions`, field for field.
-#[repr(C)]
-pub struct CallbackFunctions {
-    pub logger: Option<LoggerFn>,
-    pub allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
-    pub free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
-    pub step_finished: Option<unsafe extern "C" fn(*mut c_void, c_int)>,
-    pub component_environment: *mut c_void,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[repr(i32)]
-pub enum Status {
-    Ok = 0,
-    Warning = 1,
-    Discard = 2,
-    Error = 3,
-    Fatal = 4,
-    Pending = 5,
-}
-
-pub const MODEL_EXCHANGE: c_int = 0;
-pub const CO_SIMULATION: c_int = 1;
-
-pub const DO_STEP_STATUS: c_int = 0;
-pub const PENDING_STATUS: c_int = 1;
-pub const LAST_SUCCESSFUL_TIME: c_int = 2;
-pub const TERMINATED: c_int = 3;
-
-pub static TYPES_PLATFORM: &CStr = c"default";
-pub static VERSION: &CStr = c"2.0";
+// The C types are `fmi2-types`', shared with the master.
+pub use fmi2_types::{CallbackFunctions, Component, FmuState, LoggerFn, Status, CO_SIMULATION, DO_STEP_STATUS, LAST_SUCCESSFUL_TIME, MODEL_EXCHANGE, PENDING_STATUS, TERMINATED, TYPES_PLATFORM, VERSION};
 
 fn panic_text(payload: Box<dyn std::any::Any + Send>) -> String {
     payload
