@@ -31,3 +31,56 @@ pub enum Error {
     #[error("{path}: {source}")]
     File { path: PathBuf, source: std::io::Error },
 }
+
+/// What kind of failure an [`Error`] is, as the CLI's exit code and the Python package's
+/// exception class both tell it. One classification, so the two can never disagree.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ErrorClass {
+    /// An input is broken: archive, XML, binary, system file, parameter, connection.
+    BrokenInput,
+    /// An FMU refused to instantiate or returned fmi2Error/fmi2Fatal (or an unhandled
+    /// fmi2Discard) during the run.
+    SimulationFailed,
+    /// A file could not be read or written.
+    FileError,
+}
+
+impl ErrorClass {
+    /// The CLI's exit code for this class (3, 4, 5; see `tunnel-cosim --help`).
+    pub fn exit_code(self) -> u8 {
+        match self {
+            ErrorClass::BrokenInput => 3,
+            ErrorClass::SimulationFailed => 4,
+            ErrorClass::FileError => 5,
+        }
+    }
+
+    /// The class's name, which is also the Python exception's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            ErrorClass::BrokenInput => "BrokenInput",
+            ErrorClass::SimulationFailed => "SimulationFailed",
+            ErrorClass::FileError => "FileError",
+        }
+    }
+}
+
+impl Error {
+    pub fn class(&self) -> ErrorClass {
+        match self {
+            Error::Call { .. } | Error::Instantiate { .. } => ErrorClass::SimulationFailed,
+            Error::Io(_) | Error::File { .. } => ErrorClass::FileError,
+            _ => ErrorClass::BrokenInput,
+        }
+    }
+}
+
+/// The class of any error the CLI meets: ours by [`Error::class`], a bare I/O error is a
+/// file error, anything else (a usage check of the CLI's own) a broken input.
+pub fn classify(e: &anyhow::Error) -> ErrorClass {
+    match e.downcast_ref::<Error>() {
+        Some(e) => e.class(),
+        None if e.downcast_ref::<std::io::Error>().is_some() => ErrorClass::FileError,
+        None => ErrorClass::BrokenInput,
+    }
+}

@@ -15,7 +15,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use tunnel_cosim::master::{self, Algorithm};
 use tunnel_cosim::paper_system::{self, Binaries, Sample, Scenario};
 use tunnel_cosim::ssp::SystemSpec;
-use tunnel_cosim::{fmu, Error};
+use tunnel_cosim::fmu;
 
 #[derive(Parser)]
 #[command(
@@ -196,22 +196,12 @@ fn keypoints() -> Result<()> {
     Ok(())
 }
 
-fn exit_code(e: &anyhow::Error) -> u8 {
-    match e.downcast_ref::<Error>() {
-        Some(Error::Call { .. } | Error::Instantiate { .. }) => 4,
-        Some(Error::Io(_) | Error::File { .. }) => 5,
-        Some(_) => 3,
-        None if e.downcast_ref::<std::io::Error>().is_some() => 5,
-        None => 3,
-    }
-}
-
 fn main() -> ExitCode {
     match run(Cli::parse()) {
         Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e:#}");
-            ExitCode::from(exit_code(&e))
+            ExitCode::from(tunnel_cosim::error::classify(&e).exit_code())
         }
     }
 }
