@@ -62,7 +62,7 @@ unsafe extern "C" fn sink(env: *mut c_void, instance: *const c_char, status: c_i
 }
 
 fn log_line(r: &LogRecord) {
-    eprintln!("[{}] {} {}: {}", r.instance, binding::status_name(r.status), r.category, r.message);
+    crate::diagnostics::report(format!("[{}] {} {}: {}", r.instance, binding::status_name(r.status), r.category, r.message));
 }
 
 /// Options for [`Instance::instantiate`].

@@ -21,11 +21,13 @@ mod parameters;
 mod results;
 pub mod schedule;
 mod signals;
+mod table;
 
 use std::path::Path;
 use std::sync::Arc;
 
 pub use results::CsvResults;
+pub use table::{simulate_to_table, ColumnType, Table};
 
 use crate::fmi2::binding::{DISCARD, OK, WARNING};
 use crate::fmi2::Instance;
@@ -521,7 +523,7 @@ impl Simulation {
                     outcome.end_time = last;
                 }
                 let name = &self.units[u].name;
-                eprintln!("[{name}] ended the simulation: fmi2Discard with fmi2Terminated at t = {} (in the step from t = {t})", outcome.end_time);
+                crate::diagnostics::report(format!("[{name}] ended the simulation: fmi2Discard with fmi2Terminated at t = {} (in the step from t = {t})", outcome.end_time));
                 outcome.terminated_by = Some(format!("{name} at t = {}", outcome.end_time));
                 break;
             }
@@ -538,7 +540,7 @@ impl Simulation {
         // others still terminate.
         for unit in &mut self.units {
             if let Err(e) = unit.instance.call("fmi2Terminate", |i| i.terminate()) {
-                eprintln!("warning: {e}");
+                crate::diagnostics::report(format!("warning: {e}"));
             }
         }
         Ok(outcome)

@@ -291,10 +291,26 @@ fn read_ssd(file: &Path, base: &Path, inside_archive: bool) -> Result<SystemSpec
 }
 
 impl SystemSpec {
-    /// Adds `component.variable=value` overrides (from the command line); they win over
-    /// the system file's bindings.
+    /// Adds a `component.variable=value` override (from the command line); it wins over
+    /// the system file's bindings. The value is text, parsed by the variable's type when
+    /// it is applied.
     pub fn override_parameter(&mut self, assignment: &str) -> Result<(), Error> {
-        let (path, value) = assignment.split_once('=').ok_or_else(|| self.error(format!("--param {assignment:?}: expected component.variable=value")))?;
+        let what = format!("--param {assignment:?}");
+        let (path, value) = assignment.split_once('=').ok_or_else(|| self.error(format!("{what}: expected component.variable=value")))?;
+        self.set_override(path, ParameterValue::Text(value.to_owned()), &what, "component.variable=value")
+    }
+
+    /// Adds an override of `component.variable` (a system of one also takes the bare
+    /// `variable`) with a typed value, as a program (the Python package) has it; it wins
+    /// over the system file's bindings, and is converted and checked exactly as a bound or
+    /// command-line value is when the system is instantiated.
+    pub fn set_parameter(&mut self, name: &str, value: ParameterValue) -> Result<(), Error> {
+        self.set_override(name, value, &format!("parameter {name:?}"), "component.variable")
+    }
+
+    /// The one place that resolves an override's name; `what` and `expected` word its
+    /// messages for the caller's syntax.
+    fn set_override(&mut self, path: &str, value: ParameterValue, what: &str, expected: &str) -> Result<(), Error> {
         let single = (self.components.len() == 1).then(|| self.components[0].name.clone());
         let (component, variable) = if let Some(name) = single {
             // A system of one: `variable` or `component.variable`; a structured name such
@@ -302,14 +318,14 @@ impl SystemSpec {
             let variable = path.strip_prefix(&format!("{name}.")).unwrap_or(path);
             (name, variable.to_owned())
         } else {
-            let (c, v) = path.split_once('.').ok_or_else(|| self.error(format!("--param {assignment:?}: expected component.variable=value")))?;
+            let (c, v) = path.split_once('.').ok_or_else(|| self.error(format!("{what}: expected {expected}")))?;
             (c.to_owned(), v.to_owned())
         };
         if !self.components.iter().any(|c| c.name == component) {
-            return Err(self.error(format!("--param {assignment:?}: no component {component:?}")));
+            return Err(self.error(format!("{what}: no component {component:?}")));
         }
         self.parameters.retain(|p| !(p.component == component && p.variable == variable));
-        self.parameters.push(Parameter { component, variable, value: ParameterValue::Text(value.to_owned()), unit: None });
+        self.parameters.push(Parameter { component, variable, value, unit: None });
         Ok(())
     }
 }
