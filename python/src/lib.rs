@@ -1,0 +1,135 @@
+//! `tunnel_cosim._native`: the Python face of the master library. Everything a run does
+//! (loading the system, the parameters' conversion and checks, the co-simulation, the
+//! classification of errors) is the library's; this layer only converts values between
+//! Python and Rust, releases the GIL while the master runs, and turns the library's
+//! [`ErrorClass`] into the matching exception. The public API (the numpy structured array,
+//! warnings, sweeps) is `python/tunnel_cosim/`.
+
+use std::path::PathBuf;
+
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::create_exception;
+use pyo3::exceptions::PyException;
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyString};
+use tunnel_cosim::experiments::runner::{self, RunSpec};
+use tunnel_cosim::master::{self, Algorithm, ColumnType};
+use tunnel_cosim::ssp::{ParameterValue, SystemSpec};
+use tunnel_cosim::{diagnostics, Error as MasterError, ErrorClass};
+
+create_exception!(tunnel_cosim, Error, PyException, "Any failure of the master; the subclass says which kind.");
+create_exception!(tunnel_cosim, BrokenInput, Error, "An input is broken: archive, XML, binary, system file, parameter, connection (the CLI's exit code 3).");
+create_exception!(tunnel_cosim, SimulationFailed, Error, "An FMU failed during the run: fmi2Error, fmi2Fatal, a refused instantiation (the CLI's exit code 4).");
+create_exception!(tunnel_cosim, FileError, Error, "A file could not be read or written (the CLI's exit code 5).");
+
+/// The exception of the library's classification, with the message the CLI prints.
+fn to_py(e: MasterError) -> PyErr {
+    let message = e.to_string();
+    match e.class() {
+        ErrorClass::BrokenInput => BrokenInput::new_err(message),
+        ErrorClass::SimulationFailed => SimulationFailed::new_err(message),
+        ErrorClass::FileError => FileError::new_err(message),
+    }
+}
+
+/// A Python value as the library's typed parameter value: bool, int (Integer when it fits
+/// an i32, else its digits as text, which the library parses by the variable's type),
+/// float, str (text: enumeration item names, Strings, or numbers written out). numpy
+/// scalars convert like the Python types they stand for.
+fn parameter_value(value: &Bound<'_, PyAny>) -> PyResult<ParameterValue> {
+    let type_name = value.get_type().name()?.to_string();
+    if value.is_instance_of::<PyBool>() || type_name == "bool" || type_name == "bool_" {
+        return Ok(ParameterValue::Boolean(value.is_truthy()?));
+    }
+    if value.is_instance_of::<PyString>() {
+        return Ok(ParameterValue::Text(value.extract()?));
+    }
+    if let Ok(i) = value.extract::<i64>() {
+        return Ok(i32::try_from(i).map(ParameterValue::Integer).unwrap_or_else(|_| ParameterValue::Text(i.to_string())));
+    }
+    if let Ok(x) = value.extract::<f64>() {
+        return Ok(ParameterValue::Real(x));
+    }
+    Err(pyo3::exceptions::PyTypeError::new_err(format!("a parameter value must be bool, int, float or str, not {type_name}")))
+}
+
+fn column_type(t: ColumnType) -> &'static str {
+    match t {
+        ColumnType::Real => "Real",
+        ColumnType::Integer => "Integer",
+        ColumnType::Boolean => "Boolean",
+    }
+}
+
+/// One run of the master into memory. Returns `(names, types, values, warnings,
+/// terminated_by)`: the column names (without `time`), their FMI types, a float64 array
+/// of shape (rows, 1 + columns) with time first, the warning lines the run reported
+/// (captured, not printed), and who ended the run early, if anyone.
+#[pyfunction]
+#[pyo3(signature = (path, *, start_time=None, stop_time=None, step=None, algorithm=None, parameters=None, columns=None, output_interval=None, fmpy_compatible=false, log=false))]
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+fn simulate<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    start_time: Option<f64>,
+    stop_time: Option<f64>,
+    step: Option<f64>,
+    algorithm: Option<String>,
+    parameters: Option<Bound<'py, PyDict>>,
+    columns: Option<Vec<String>>,
+    output_interval: Option<f64>,
+    fmpy_compatible: bool,
+    log: bool,
+) -> PyResult<(Vec<String>, Vec<&'static str>, Bound<'py, PyAny>, Vec<String>, Option<String>)> {
+    let algorithm = match algorithm {
+        None => None,
+        Some(a) => Some(a.parse::<Algorithm>().map_err(pyo3::exceptions::PyValueError::new_err)?),
+    };
+    let mut overrides = Vec::new();
+    for (name, value) in parameters.iter().flat_map(|d| d.iter()) {
+        let name: String = name.extract().map_err(|_| pyo3::exceptions::PyTypeError::new_err("parameter names must be str: \"component.variable\""))?;
+        let value = parameter_value(&value).map_err(|e| pyo3::exceptions::PyTypeError::new_err(format!("parameter {name:?}: {}", e.value(py))))?;
+        overrides.push((name, value));
+    }
+    let options = master::Options { start_time, stop_time, step_size: step, algorithm, output_interval, columns, zero_initial_connectors: fmpy_compatible, logging_on: log };
+    let (result, warnings) = py.detach(move || {
+        diagnostics::capture(|| {
+            let mut spec = SystemSpec::load(&path)?;
+            for (name, value) in overrides {
+                spec.set_parameter(&name, value)?;
+            }
+            master::simulate_to_table(&spec, &options)
+        })
+    });
+    let table = result.map_err(to_py)?;
+    let (rows, width) = (table.rows(), 1 + table.names.len());
+    let values = PyArray1::from_vec(py, table.values).reshape([rows, width])?;
+    let types = table.types.iter().map(|&t| column_type(t)).collect();
+    Ok((table.names, types, values.into_any(), warnings, table.outcome.terminated_by))
+}
+
+/// The experiments' rayon runner (`runner::run_all`) on `runs` (each a list of
+/// `component.variable=value`) of one scenario; returns its wall time in seconds. Only
+/// for the benchmark that sets Dask sweeps against it (tools/bench_sweep.py).
+#[pyfunction]
+#[pyo3(signature = (path, runs, *, stop_time, step=0.01, threads=0))]
+fn rayon_sweep(py: Python<'_>, path: PathBuf, runs: Vec<Vec<String>>, stop_time: f64, step: f64, threads: usize) -> PyResult<f64> {
+    let specs: Vec<RunSpec> = runs.into_iter().enumerate().map(|(k, params)| RunSpec { label: format!("run {k}"), scenario: path.clone(), params, stop_time, step }).collect();
+    py.detach(move || {
+        let started = std::time::Instant::now();
+        runner::run_all(&specs, threads, "bench").map(|_| started.elapsed().as_secs_f64())
+    })
+    .map_err(to_py)
+}
+
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("Error", py.get_type::<Error>())?;
+    m.add("BrokenInput", py.get_type::<BrokenInput>())?;
+    m.add("SimulationFailed", py.get_type::<SimulationFailed>())?;
+    m.add("FileError", py.get_type::<FileError>())?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(rayon_sweep, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,83 @@
+"""tunnel_cosim: the tunnel-cosim FMI 2.0 co-simulation master, from Python.
+
+The runs are the Rust master's own (the native module calls the library the CLI is built
+on), so ``simulate`` gives the same numbers as ``tunnel-cosim simulate``, bit for bit.
+
+- ``simulate(path, ...)`` runs an ``.fmu``, ``.ssp`` or ``.ssd`` and returns a numpy
+  structured array, ``time`` first and a field per ``component.variable``: the layout of
+  fmpy's ``simulate_fmu`` result, so ``fmpy.util.plot_result`` and
+  ``pandas.DataFrame(result)`` work on it.
+- ``sweep(path, runs, ...)`` runs many parameter sets as Dask tasks (``tunnel_cosim.sweep``
+  needs the ``sweep`` extra: dask[distributed], pandas, pyarrow).
+
+Errors raise ``BrokenInput``, ``SimulationFailed`` or ``FileError``, all subclasses of
+``Error``, with the message the CLI prints. Warnings the master reports (an FMU's logged
+warnings, a component that ended the run early, a failing fmi2Terminate) are issued as
+``SimulationWarning`` through Python's ``warnings`` module, never printed.
+"""
+import os
+import warnings as _warnings
+
+import numpy as _np
+
+from . import _native
+from ._native import BrokenInput, Error, FileError, SimulationFailed
+
+__all__ = ["simulate", "sweep", "Error", "BrokenInput", "SimulationFailed", "FileError", "SimulationWarning"]
+
+
+class SimulationWarning(UserWarning):
+    """A warning the master reported during a run (the line the CLI prints on stderr)."""
+
+
+# The FMI type of a column as the numpy type fmpy's simulate_fmu gives it.
+_DTYPES = {"Real": _np.float64, "Integer": _np.int32, "Boolean": _np.bool_}
+
+
+def simulate(path, *, start_time=None, stop_time=None, step=None, algorithm=None, parameters=None,
+             columns=None, output_interval=None, fmpy_compatible=False, log=False):
+    """Simulates an ``.fmu``, ``.ssp`` or ``.ssd`` with the master and returns its results.
+
+    Every argument means what the CLI option of the same name means (``tunnel-cosim
+    simulate --help``); ``None`` takes the system's own value, as the CLI does:
+
+    - ``start_time``, ``stop_time``, ``step`` [s]: default the system's DefaultExperiment,
+      its master annotation, else the FMUs' DefaultExperiment.
+    - ``algorithm``: ``"jacobi"`` or ``"gauss-seidel"``; default the system's annotation,
+      else Jacobi.
+    - ``parameters``: ``{"component.variable": value}`` with bool, int, float or str values
+      (enumerations by item name); they win over the system's bindings. A system of one FMU
+      also takes bare variable names.
+    - ``columns``: the ``component.variable`` fields to record; default every output.
+    - ``output_interval``: record every this many seconds (a multiple of the step).
+    - ``fmpy_compatible``: start every connection at 0, as fmpy's ``simulate_ssp`` does.
+    - ``log``: the CLI's ``--log``: the FMUs' debug logging on, every message they log
+      issued as a ``SimulationWarning`` (some FMUs, pythonfmu's, say why they failed only
+      with it).
+
+    Returns a numpy structured array with one record per recorded time: ``time`` (float64),
+    then each column as float64 (Real), int32 (Integer, Enumeration) or bool (Boolean).
+    The GIL is released while the master runs, so threads simulate in parallel.
+    """
+    names, types, values, warned, _terminated_by = _native.simulate(
+        os.fspath(path), start_time=start_time, stop_time=stop_time, step=step, algorithm=algorithm,
+        parameters=dict(parameters) if parameters is not None else None,
+        columns=list(columns) if columns is not None else None,
+        output_interval=output_interval, fmpy_compatible=fmpy_compatible, log=log)
+    for line in warned:
+        _warnings.warn(line, SimulationWarning, stacklevel=2)
+    dtype = _np.dtype([("time", _np.float64)] + [(n, _DTYPES[t]) for n, t in zip(names, types)])
+    result = _np.empty(values.shape[0], dtype=dtype)
+    result["time"] = values[:, 0]
+    for j, name in enumerate(names):
+        # Integers and Booleans travel as exact f64 values; the cast restores them.
+        result[name] = values[:, 1 + j]
+    return result
+
+
+def __getattr__(name):
+    # `sweep` imports dask and pandas only when it is used: `simulate` needs neither.
+    if name == "sweep":
+        from ._sweep import sweep
+        return sweep
+    raise AttributeError(f"module 'tunnel_cosim' has no attribute {name!r}")
