@@ -1,0 +1,172 @@
+"""Sweeps: many runs of one system, each a Dask task, on a local cluster or any scheduler.
+
+Why Dask: it already does what a sweep past one machine needs (scheduling on workers
+anywhere, rerunning the tasks of a worker that died, retries), so none of it is written
+here. A run is one call of ``tunnel_cosim.simulate`` on a worker; what comes back to the
+client is one small row per run, while full time series, which can be large, go from the
+workers straight into a Parquet dataset.
+"""
+import math
+import os
+import time
+import uuid
+import warnings
+
+import numpy as np
+import pandas as pd
+
+_RESERVED = ("run", "status", "wall_time", "warnings")
+
+
+def _arrow_type(values):
+    """One Arrow type for a parameter over all runs, so the Parquet files of one dataset
+    agree on their schema (a float given as 1 in one run and 0.5 in another is float64)."""
+    present = [v for v in values if v is not None and not (isinstance(v, float) and math.isnan(v))]
+    if present and all(isinstance(v, (bool, np.bool_)) for v in present):
+        return "bool"
+    if present and all(isinstance(v, (int, np.integer)) and not isinstance(v, (bool, np.bool_)) for v in present):
+        return "int64"
+    if present and all(isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, (bool, np.bool_)) for v in present):
+        return "float64"
+    return "string"
+
+
+def _write_series(directory, run, params, param_types, result):
+    """Writes one run's time series as ``run-NNNNN.parquet`` in the dataset folder, with the
+    run id and its parameters as constant columns; written beside and renamed into place,
+    so a worker killed while writing leaves no partial file in the dataset."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    n = len(result)
+    columns = {"run": pa.array(np.full(n, run, dtype=np.int64))}
+    for name, arrow_type in param_types.items():
+        value = params.get(name)
+        if arrow_type == "string" and value is not None:
+            value = str(value)
+        columns[name] = pa.array([value] * n, type=pa.type_for_alias(arrow_type))
+    for name in result.dtype.names:
+        columns[name] = pa.array(result[name])
+    final = os.path.join(directory, f"run-{run:05d}.parquet")
+    partial = os.path.join(directory, f".run-{run:05d}.{uuid.uuid4().hex}.partial")
+    pq.write_table(pa.table(columns), partial)
+    os.replace(partial, final)
+
+
+def _run_one(path, run, params, simulate_options, metrics, results, param_types):
+    """One run on a worker: its row (parameters, status, wall time, final outputs, metrics).
+
+    The master's own errors are the run's result, not a task failure: they are recorded
+    and not retried (they would fail again). Anything else (a metric that raises, a full
+    disk) propagates, so Dask retries the task and finally reports it."""
+    import tunnel_cosim
+
+    row = {"run": run, **params}
+    started = time.perf_counter()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", tunnel_cosim.SimulationWarning)
+        try:
+            result = tunnel_cosim.simulate(path, parameters=params, **simulate_options)
+        except tunnel_cosim.Error as e:
+            row.update(status=f"{type(e).__name__}: {e}", wall_time=time.perf_counter() - started)
+            row["warnings"] = "\n".join(str(w.message) for w in caught)
+            return row
+    row["wall_time"] = time.perf_counter() - started
+    row["status"] = "ok"
+    row["warnings"] = "\n".join(str(w.message) for w in caught)
+    last = result[-1]
+    for name in result.dtype.names[1:]:
+        row[name] = last[name].item()
+    for name, metric in metrics.items():
+        value = metric(result)
+        row[name] = value.item() if isinstance(value, np.generic) else value
+    if results is not None:
+        _write_series(results, run, params, param_types, result)
+    return row
+
+
+def _as_runs(runs):
+    if isinstance(runs, pd.DataFrame):
+        return [{k: v for k, v in row.items() if not (isinstance(v, float) and math.isnan(v))}
+                for row in runs.to_dict("records")]
+    runs = [dict(r) for r in runs]
+    return runs
+
+
+def _as_metrics(metrics):
+    if metrics is None:
+        return {}
+    if callable(metrics):
+        metrics = [metrics]
+    if not isinstance(metrics, dict):
+        metrics = {m.__name__: m for m in metrics}
+    return dict(metrics)
+
+
+def sweep(path, runs, *, client=None, stop_time=None, metrics=None, results=None, retries=2, **simulate_options):
+    """Runs ``path`` once per parameter set in ``runs``, each run a Dask task.
+
+    - ``runs``: a list of ``{"component.variable": value}`` dicts, or a pandas DataFrame
+      with one run a row and one column per parameter (NaN cells are left unset).
+    - ``client``: a ``dask.distributed.Client``; ``None`` starts a ``LocalCluster`` of
+      worker processes, one per core (one thread each), for this call and closes it after.
+      With a client of a real cluster, ``path`` (and ``results``) must be reachable at the
+      same absolute path on every worker, e.g. on a shared file system.
+    - ``stop_time`` and ``simulate_options`` (``start_time``, ``step``, ``algorithm``,
+      ``columns``, ``output_interval``, ``fmpy_compatible``): as ``tunnel_cosim.simulate``.
+    - ``metrics``: ``{name: f}`` (or a list of functions, named by ``__name__``), each
+      ``f(result)`` of a run's structured array, evaluated on the worker; its value is a
+      column of the run's row.
+    - ``results``: a folder; every run's full time series is written there, by the
+      workers, as one Parquet dataset (``run-NNNNN.parquet``, columns ``run``, the
+      parameters, ``time`` and the outputs): ``pandas.read_parquet(results)`` reads it.
+    - ``retries``: how often Dask reruns a task that raised something other than a
+      simulation error (a metric, a write). A task whose worker died is rerun by Dask
+      itself (up to the scheduler's ``distributed.scheduler.allowed-failures``, 3 by
+      default), on another worker.
+
+    Returns a DataFrame, one row per run in the order of ``runs``: ``run``, the
+    parameters, ``status`` (``"ok"`` or ``"<ErrorClass>: <the master's message>"``),
+    ``wall_time`` [s] (the run on its worker), ``warnings`` (the run's warning lines), the
+    final value of every recorded output, then the metrics. A run that fails is its row;
+    the others go on.
+    """
+    runs = _as_runs(runs)
+    metrics = _as_metrics(metrics)
+    parameter_names = list(dict.fromkeys(name for r in runs for name in r))
+    for name in list(metrics) + parameter_names:
+        if name in _RESERVED:
+            raise ValueError(f"{name!r} names a column of the sweep's own; choose another name")
+    path = os.path.abspath(os.fspath(path))
+    if stop_time is not None:
+        simulate_options["stop_time"] = stop_time
+    param_types = {name: _arrow_type([r.get(name) for r in runs]) for name in parameter_names}
+    if results is not None:
+        results = os.path.abspath(os.fspath(results))
+        os.makedirs(results, exist_ok=True)
+
+    own = None
+    if client is None:
+        from dask.distributed import Client, LocalCluster
+
+        cluster = LocalCluster(n_workers=os.cpu_count() or 1, threads_per_worker=1, processes=True,
+                               dashboard_address=":0")
+        client = Client(cluster)
+        own = (client, cluster)
+    try:
+        futures = [client.submit(_run_one, path, k, params, simulate_options, metrics, results, param_types,
+                                 pure=False, retries=retries) for k, params in enumerate(runs)]
+        rows = []
+        for k, future in enumerate(futures):
+            try:
+                rows.append(future.result())
+            except Exception as e:  # the task failed for good (after Dask's retries and reruns)
+                rows.append({"run": k, **runs[k], "status": f"{type(e).__name__}: {e}", "wall_time": math.nan})
+    finally:
+        if own is not None:
+            own[0].close()
+            own[1].close()
+    frame = pd.DataFrame(rows)
+    leading = ["run", *parameter_names, "status", "wall_time", "warnings"]
+    leading = [c for c in leading if c in frame.columns]
+    return frame[leading + [c for c in frame.columns if c not in leading]]

@@ -1,0 +1,122 @@
+"""tunnel_cosim.sweep on a Dask LocalCluster of 2 worker processes: the same numbers as
+sequential simulate calls, a killed worker's run redone, a failing run one row."""
+import functools
+import os
+import signal
+import subprocess
+import sys
+
+import cloudpickle
+import numpy as np
+import pandas as pd
+import pytest
+from dask.distributed import Client, LocalCluster
+
+import tunnel_cosim
+from conftest import ROOT, cosim_binary
+
+# The metrics below are defined here: the workers cannot import this test module, so
+# they travel by value.
+cloudpickle.register_pickle_by_value(sys.modules[__name__])
+
+STRAIGHT = str(ROOT / "scenarios" / "straight.ssp")
+STOP = 20.0
+RUNS = [{"controller.fnn_enabled": k % 2 == 0, "terrain.seed": k + 1,
+         "terrain.interference": ["none", "intermittent", "continuous"][k % 3], "robot.y0": 0.05 * k}
+        for k in range(8)]
+
+
+def max_cross_track(result):
+    return np.abs(result["controller.cross_track_error"]).max()
+
+
+METRICS = {"max_cross_track": max_cross_track, "samples": len}
+
+
+@pytest.fixture(scope="module")
+def client():
+    if not os.path.isfile(STRAIGHT):
+        pytest.fail(f"{STRAIGHT} is missing: run `cargo run --release -p fmu-pack` (tools/test does)")
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+            Client(cluster) as c:
+        yield c
+
+
+@pytest.fixture(scope="module")
+def sequential():
+    return [tunnel_cosim.simulate(STRAIGHT, stop_time=STOP, parameters=p) for p in RUNS]
+
+
+def assert_rows_equal_sequential(frame, sequential, runs=RUNS):
+    assert list(frame["run"]) == list(range(len(runs)))
+    for k, (params, result) in enumerate(zip(runs, sequential)):
+        row = frame.iloc[k]
+        assert row["status"] == "ok", row["status"]
+        for name, value in params.items():
+            assert row[name] == value
+        for name in result.dtype.names[1:]:
+            assert row[name] == result[name][-1], (k, name)
+        assert row["max_cross_track"] == max_cross_track(result) and row["samples"] == len(result)
+        assert row["wall_time"] > 0
+
+
+def test_a_sweep_equals_sequential_simulate_calls_and_writes_one_parquet_dataset(client, sequential, tmp_path):
+    frame = tunnel_cosim.sweep(STRAIGHT, RUNS, client=client, stop_time=STOP, metrics=METRICS, results=tmp_path / "series")
+    assert len(frame) == 8
+    assert_rows_equal_sequential(frame, sequential)
+    # The runs differ, so equality above is not one run repeated.
+    assert frame["robot.x"].nunique() == 8
+    series = pd.read_parquet(tmp_path / "series")
+    assert sorted(series["run"].unique()) == list(range(8))
+    for k, result in enumerate(sequential):
+        rows = series[series["run"] == k].sort_values("time")
+        for name in result.dtype.names:
+            assert np.array_equal(rows[name].to_numpy(), result[name]), (k, name)
+        for name, value in RUNS[k].items():
+            assert (rows[name] == value).all(), (k, name)
+
+
+def killer(result, marker):
+    """Kills its worker process (SIGKILL, mid-task) the first time any run gets here; the
+    marker file says who died."""
+    try:
+        fd = os.open(marker, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+    except FileExistsError:
+        return 0
+    os.write(fd, str(os.getpid()).encode())
+    os.close(fd)
+    os.kill(os.getpid(), signal.SIGKILL)
+
+
+def test_a_killed_worker_has_its_run_redone(client, sequential, tmp_path):
+    marker = tmp_path / "killed"
+    before = set(client.run(os.getpid).values())
+    # A DataFrame of runs, one a row.
+    frame = tunnel_cosim.sweep(STRAIGHT, pd.DataFrame(RUNS), client=client, stop_time=STOP,
+                               metrics={**METRICS, "killer": functools.partial(killer, marker=str(marker))})
+    killed = int(marker.read_text())
+    assert killed in before, "the marker names one of the workers"
+    client.wait_for_workers(2, timeout=60)
+    assert killed not in set(client.run(os.getpid).values()), "that worker process is gone"
+    assert_rows_equal_sequential(frame, sequential)
+    assert (frame["killer"] == 0).all()
+
+
+def test_a_run_with_a_bad_parameter_is_one_failed_row_with_the_masters_message(client, sequential, tmp_path):
+    runs = [dict(p) for p in RUNS]
+    runs[3]["controller.fnn_enabled"] = "maybe"
+    frame = tunnel_cosim.sweep(STRAIGHT, runs, client=client, stop_time=STOP, metrics=METRICS)
+    done = subprocess.run([str(cosim_binary()), "simulate", STRAIGHT, "--stop-time", str(STOP), "--output", tmp_path / "o.csv",
+                           "--param", "controller.fnn_enabled=maybe"], capture_output=True, text=True)
+    assert done.returncode == 3
+    assert frame.loc[3, "status"] == "BrokenInput: " + done.stderr.strip().removeprefix("error: ")
+    assert np.isnan(frame.loc[3, "robot.x"])
+    ok = frame.drop(index=3)
+    assert (ok["status"] == "ok").all()
+    assert_rows_equal_sequential(ok.reset_index(drop=True).assign(run=range(7)),
+                                 sequential[:3] + sequential[4:], RUNS[:3] + RUNS[4:])
+
+
+def test_without_a_client_a_local_cluster_runs_the_sweep(sequential):
+    frame = tunnel_cosim.sweep(STRAIGHT, RUNS[:2], stop_time=STOP, metrics=METRICS)
+    assert_rows_equal_sequential(frame, sequential[:2], RUNS[:2])
