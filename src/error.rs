@@ -24,12 +24,17 @@ pub enum Error {
     Xml { file: PathBuf, reason: String },
     #[error("{0}")]
     Unsupported(String),
+    /// The run was stopped from outside: a timeout or a signal.
+    #[error("{0}")]
+    Stopped(String),
     #[error("system {system}: {reason}")]
     System { system: String, reason: String },
     #[error(transparent)]
     Io(#[from] std::io::Error),
-    #[error("{path}: {source}")]
-    File { path: PathBuf, source: std::io::Error },
+    /// Not a `#[source]`: the reason is part of the message, and a chain printer (anyhow's
+    /// `{:#}`) would print it twice.
+    #[error("{path}: {reason}")]
+    File { path: PathBuf, reason: std::io::Error },
 }
 
 /// What kind of failure an [`Error`] is, as the CLI's exit code and the Python package's
@@ -43,15 +48,18 @@ pub enum ErrorClass {
     SimulationFailed,
     /// A file could not be read or written.
     FileError,
+    /// The run was stopped from outside: a timeout, the step limit, a signal.
+    Stopped,
 }
 
 impl ErrorClass {
-    /// The CLI's exit code for this class (3, 4, 5; see `tunnel-cosim --help`).
+    /// The CLI's exit code for this class (3, 4, 5, 6; see `tunnel-cosim --help`).
     pub fn exit_code(self) -> u8 {
         match self {
             ErrorClass::BrokenInput => 3,
             ErrorClass::SimulationFailed => 4,
             ErrorClass::FileError => 5,
+            ErrorClass::Stopped => 6,
         }
     }
 
@@ -61,6 +69,7 @@ impl ErrorClass {
             ErrorClass::BrokenInput => "BrokenInput",
             ErrorClass::SimulationFailed => "SimulationFailed",
             ErrorClass::FileError => "FileError",
+            ErrorClass::Stopped => "Stopped",
         }
     }
 }
@@ -70,6 +79,7 @@ impl Error {
         match self {
             Error::Call { .. } | Error::Instantiate { .. } => ErrorClass::SimulationFailed,
             Error::Io(_) | Error::File { .. } => ErrorClass::FileError,
+            Error::Stopped(_) => ErrorClass::Stopped,
             _ => ErrorClass::BrokenInput,
         }
     }

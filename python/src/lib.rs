@@ -21,6 +21,7 @@ create_exception!(tunnel_cosim, Error, PyException, "Any failure of the master; 
 create_exception!(tunnel_cosim, BrokenInput, Error, "An input is broken: archive, XML, binary, system file, parameter, connection (the CLI's exit code 3).");
 create_exception!(tunnel_cosim, SimulationFailed, Error, "An FMU failed during the run: fmi2Error, fmi2Fatal, a refused instantiation (the CLI's exit code 4).");
 create_exception!(tunnel_cosim, FileError, Error, "A file could not be read or written (the CLI's exit code 5).");
+create_exception!(tunnel_cosim, Stopped, Error, "The run was stopped: its timeout or its step limit (the CLI's exit code 6).");
 
 /// The exception of the library's classification, with the message the CLI prints.
 fn to_py(e: MasterError) -> PyErr {
@@ -29,6 +30,7 @@ fn to_py(e: MasterError) -> PyErr {
         ErrorClass::BrokenInput => BrokenInput::new_err(message),
         ErrorClass::SimulationFailed => SimulationFailed::new_err(message),
         ErrorClass::FileError => FileError::new_err(message),
+        ErrorClass::Stopped => Stopped::new_err(message),
     }
 }
 
@@ -66,7 +68,7 @@ fn column_type(t: ColumnType) -> &'static str {
 /// of shape (rows, 1 + columns) with time first, the warning lines the run reported
 /// (captured, not printed), and who ended the run early, if anyone.
 #[pyfunction]
-#[pyo3(signature = (path, *, start_time=None, stop_time=None, step=None, algorithm=None, parameters=None, columns=None, output_interval=None, fmpy_compatible=false, log=false))]
+#[pyo3(signature = (path, *, start_time=None, stop_time=None, step=None, algorithm=None, parameters=None, columns=None, output_interval=None, fmpy_compatible=false, log=false, timeout=None, max_steps=None))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 fn simulate<'py>(
     py: Python<'py>,
@@ -80,6 +82,8 @@ fn simulate<'py>(
     output_interval: Option<f64>,
     fmpy_compatible: bool,
     log: bool,
+    timeout: Option<f64>,
+    max_steps: Option<u64>,
 ) -> PyResult<(Vec<String>, Vec<&'static str>, Bound<'py, PyAny>, Vec<String>, Option<String>)> {
     let algorithm = match algorithm {
         None => None,
@@ -91,7 +95,23 @@ fn simulate<'py>(
         let value = parameter_value(&value).map_err(|e| pyo3::exceptions::PyTypeError::new_err(format!("parameter {name:?}: {}", e.value(py))))?;
         overrides.push((name, value));
     }
-    let options = master::Options { start_time, stop_time, step_size: step, algorithm, output_interval, columns, zero_initial_connectors: fmpy_compatible, logging_on: log };
+    let timeout = match timeout {
+        None => None,
+        Some(s) => Some(std::time::Duration::try_from_secs_f64(s).map_err(|_| pyo3::exceptions::PyValueError::new_err(format!("timeout {s}: expected a number of seconds >= 0")))?),
+    };
+    let options = master::Options {
+        start_time,
+        stop_time,
+        step_size: step,
+        algorithm,
+        output_interval,
+        columns,
+        zero_initial_connectors: fmpy_compatible,
+        logging_on: log,
+        timeout,
+        max_steps,
+        ..master::Options::default()
+    };
     let (result, warnings) = py.detach(move || {
         diagnostics::capture(|| {
             let mut spec = SystemSpec::load(&path)?;
@@ -129,6 +149,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("BrokenInput", py.get_type::<BrokenInput>())?;
     m.add("SimulationFailed", py.get_type::<SimulationFailed>())?;
     m.add("FileError", py.get_type::<FileError>())?;
+    m.add("Stopped", py.get_type::<Stopped>())?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(rayon_sweep, m)?)?;
     Ok(())

@@ -10,8 +10,8 @@ on), so ``simulate`` gives the same numbers as ``tunnel-cosim simulate``, bit fo
 - ``sweep(path, runs, ...)`` runs many parameter sets as Dask tasks (``tunnel_cosim.sweep``
   needs the ``sweep`` extra: dask[distributed], pandas, pyarrow).
 
-Errors raise ``BrokenInput``, ``SimulationFailed`` or ``FileError``, all subclasses of
-``Error``, with the message the CLI prints. Warnings the master reports (an FMU's logged
+Errors raise ``BrokenInput``, ``SimulationFailed``, ``FileError`` or ``Stopped``, all
+subclasses of ``Error``, with the message the CLI prints (its exit codes 3, 4, 5, 6). Warnings the master reports (an FMU's logged
 warnings, a component that ended the run early, a failing fmi2Terminate) are issued as
 ``SimulationWarning`` through Python's ``warnings`` module, never printed.
 """
@@ -21,9 +21,9 @@ import warnings as _warnings
 import numpy as _np
 
 from . import _native
-from ._native import BrokenInput, Error, FileError, SimulationFailed
+from ._native import BrokenInput, Error, FileError, SimulationFailed, Stopped
 
-__all__ = ["simulate", "sweep", "Error", "BrokenInput", "SimulationFailed", "FileError", "SimulationWarning"]
+__all__ = ["simulate", "sweep", "Error", "BrokenInput", "SimulationFailed", "FileError", "Stopped", "SimulationWarning"]
 
 
 class SimulationWarning(UserWarning):
@@ -35,7 +35,8 @@ _DTYPES = {"Real": _np.float64, "Integer": _np.int32, "Boolean": _np.bool_}
 
 
 def simulate(path, *, start_time=None, stop_time=None, step=None, algorithm=None, parameters=None,
-             columns=None, output_interval=None, fmpy_compatible=False, log=False):
+             columns=None, output_interval=None, fmpy_compatible=False, log=False,
+             timeout=None, max_steps=None):
     """Simulates an ``.fmu``, ``.ssp`` or ``.ssd`` with the master and returns its results.
 
     Every argument means what the CLI option of the same name means (``tunnel-cosim
@@ -54,6 +55,9 @@ def simulate(path, *, start_time=None, stop_time=None, step=None, algorithm=None
     - ``log``: the CLI's ``--log``: the FMUs' debug logging on, every message they log
       issued as a ``SimulationWarning`` (some FMUs, pythonfmu's, say why they failed only
       with it).
+    - ``timeout`` [s] and ``max_steps``: the CLI's ``--timeout`` and ``--max-steps``; a run
+      past either raises ``Stopped``. (Ctrl-C reaches Python only once the call returns:
+      bound long runs with ``timeout``.)
 
     Returns a numpy structured array with one record per recorded time: ``time`` (float64),
     then each column as float64 (Real), int32 (Integer, Enumeration) or bool (Boolean).
@@ -63,7 +67,8 @@ def simulate(path, *, start_time=None, stop_time=None, step=None, algorithm=None
         os.fspath(path), start_time=start_time, stop_time=stop_time, step=step, algorithm=algorithm,
         parameters=dict(parameters) if parameters is not None else None,
         columns=list(columns) if columns is not None else None,
-        output_interval=output_interval, fmpy_compatible=fmpy_compatible, log=log)
+        output_interval=output_interval, fmpy_compatible=fmpy_compatible, log=log,
+        timeout=timeout, max_steps=max_steps)
     for line in warned:
         _warnings.warn(line, SimulationWarning, stacklevel=2)
     dtype = _np.dtype([("time", _np.float64)] + [(n, _DTYPES[t]) for n, t in zip(names, types)])

@@ -21,7 +21,7 @@ STRAIGHT = ROOT / "scenarios" / "straight.ssp"
 KEYPOINTS = ROOT / "scenarios" / "keypoints.ssp"
 THIRDPARTY = pathlib.Path(__file__).parent / "thirdparty"
 # The CLI's exit code of each exception class (`tunnel-cosim --help`).
-EXIT_CODE = {tunnel_cosim.BrokenInput: 3, tunnel_cosim.SimulationFailed: 4, tunnel_cosim.FileError: 5}
+EXIT_CODE = {tunnel_cosim.BrokenInput: 3, tunnel_cosim.SimulationFailed: 4, tunnel_cosim.FileError: 5, tunnel_cosim.Stopped: 6}
 
 
 def scenario(path):
