@@ -102,10 +102,12 @@ def test_the_result_has_fmpys_layout(tmp_path):
     (["--param", "nobody.x=1"], {"parameters": {"nobody.x": 1}}, None),
     (["--columns", "robot.nothing"], {"columns": ["robot.nothing"]}, tunnel_cosim.BrokenInput),
     (["--output-interval", "0.015"], {"output_interval": 0.015}, tunnel_cosim.BrokenInput),
+    (["--max-steps", "10"], {"max_steps": 10}, tunnel_cosim.BrokenInput),
+    (["--timeout", "0"], {"timeout": 0.0}, tunnel_cosim.Stopped),
 ])
 def test_errors_raise_the_cli_class_with_the_cli_message(tmp_path, args, kwargs, exception):
     done = cli("simulate", scenario(STRAIGHT), "--stop-time", 1, "--output", tmp_path / "o.csv", *args)
-    assert done.returncode in (3, 4, 5), done.stderr
+    assert done.returncode in (3, 4, 5, 6), done.stderr
     with pytest.raises(tunnel_cosim.Error) as raised:
         tunnel_cosim.simulate(scenario(STRAIGHT), stop_time=1, **kwargs)
     assert EXIT_CODE[type(raised.value)] == done.returncode
