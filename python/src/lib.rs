@@ -68,7 +68,7 @@ fn column_type(t: ColumnType) -> &'static str {
 /// of shape (rows, 1 + columns) with time first, the warning lines the run reported
 /// (captured, not printed), and who ended the run early, if anyone.
 #[pyfunction]
-#[pyo3(signature = (path, *, start_time=None, stop_time=None, step=None, algorithm=None, parameters=None, columns=None, output_interval=None, fmpy_compatible=false, log=false, timeout=None, max_steps=None))]
+#[pyo3(signature = (path, *, start_time=None, stop_time=None, step=None, algorithm=None, parameters=None, columns=None, output_interval=None, fmpy_compatible=false, log=false, timeout=None, max_steps=None, cache=true))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 fn simulate<'py>(
     py: Python<'py>,
@@ -84,6 +84,7 @@ fn simulate<'py>(
     log: bool,
     timeout: Option<f64>,
     max_steps: Option<u64>,
+    cache: bool,
 ) -> PyResult<(Vec<String>, Vec<&'static str>, Bound<'py, PyAny>, Vec<String>, Option<String>)> {
     let algorithm = match algorithm {
         None => None,
@@ -114,11 +115,15 @@ fn simulate<'py>(
     };
     let (result, warnings) = py.detach(move || {
         diagnostics::capture(|| {
-            let mut spec = SystemSpec::load(&path)?;
+            let (mut spec, fmus) = if cache { master::SystemCache::global().load(&path)? } else { (SystemSpec::load(&path)?, Default::default()) };
             for (name, value) in overrides {
                 spec.set_parameter(&name, value)?;
             }
-            master::simulate_to_table(&spec, &options)
+            let table = master::simulate_to_table(&spec, &options, &fmus);
+            if matches!(&table, Err(e) if e.class() == ErrorClass::SimulationFailed) {
+                master::SystemCache::global().forget(&path);
+            }
+            table
         })
     });
     let table = result.map_err(to_py)?;

@@ -36,7 +36,7 @@ _DTYPES = {"Real": _np.float64, "Integer": _np.int32, "Boolean": _np.bool_}
 
 def simulate(path, *, start_time=None, stop_time=None, step=None, algorithm=None, parameters=None,
              columns=None, output_interval=None, fmpy_compatible=False, log=False,
-             timeout=None, max_steps=None):
+             timeout=None, max_steps=None, cache=True):
     """Simulates an ``.fmu``, ``.ssp`` or ``.ssd`` with the master and returns its results.
 
     Every argument means what the CLI option of the same name means (``tunnel-cosim
@@ -58,6 +58,9 @@ def simulate(path, *, start_time=None, stop_time=None, step=None, algorithm=None
     - ``timeout`` [s] and ``max_steps``: the CLI's ``--timeout`` and ``--max-steps``; a run
       past either raises ``Stopped``. (Ctrl-C reaches Python only once the call returns:
       bound long runs with ``timeout``.)
+    - ``cache``: reuse the system and FMUs an earlier call in this process loaded, while
+      the size and modification time of the system file and of every component's source
+      are unchanged (loading is most of a short run); ``False`` loads afresh.
 
     Returns a numpy structured array with one record per recorded time: ``time`` (float64),
     then each column as float64 (Real), int32 (Integer, Enumeration) or bool (Boolean).
@@ -68,7 +71,7 @@ def simulate(path, *, start_time=None, stop_time=None, step=None, algorithm=None
         parameters=dict(parameters) if parameters is not None else None,
         columns=list(columns) if columns is not None else None,
         output_interval=output_interval, fmpy_compatible=fmpy_compatible, log=log,
-        timeout=timeout, max_steps=max_steps)
+        timeout=timeout, max_steps=max_steps, cache=cache)
     for line in warned:
         _warnings.warn(line, SimulationWarning, stacklevel=2)
     dtype = _np.dtype([("time", _np.float64)] + [(n, _DTYPES[t]) for n, t in zip(names, types)])

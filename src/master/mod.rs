@@ -21,6 +21,7 @@
 mod parameters;
 mod results;
 pub mod schedule;
+mod cache;
 mod signals;
 mod table;
 
@@ -28,6 +29,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 pub use results::CsvResults;
+pub use cache::SystemCache;
 pub use table::{simulate_to_table, ColumnType, Table};
 
 use crate::fmi2::binding::{DISCARD, FATAL, OK, WARNING};

@@ -3,6 +3,7 @@
 
 use super::signals::Bank;
 use super::{Options, Outcome, Simulation};
+use crate::fmu::FmuCache;
 use crate::ssp::SystemSpec;
 use crate::Error;
 
@@ -47,9 +48,10 @@ impl Simulation {
     }
 }
 
-/// Simulates `spec` into memory: the same run as [`super::simulate_to_csv`], the rows kept.
-pub fn simulate_to_table(spec: &SystemSpec, options: &Options) -> Result<Table, Error> {
-    let mut sim = Simulation::new(spec, options)?;
+/// Simulates `spec` into memory: the same run as [`super::simulate_to_csv`], the rows
+/// kept, its FMUs opened through `fmus` (a [`super::SystemCache`]'s, or a fresh one).
+pub fn simulate_to_table(spec: &SystemSpec, options: &Options, fmus: &FmuCache) -> Result<Table, Error> {
+    let mut sim = Simulation::with_cache(spec, options, fmus)?;
     let names = sim.column_names().to_vec();
     let types = sim.column_types();
     let mut values = Vec::new();

@@ -203,3 +203,23 @@ def test_the_gil_is_released_while_the_master_runs():
     during = [t for t in ticks if started + 0.05 < t < ended - 0.05]
     assert ended - started > 0.2, "the run is too short to tell"
     assert len(during) >= 20, f"{len(during)} ticks in {ended - started:.2f} s of simulate"
+
+
+def test_the_cache_reuses_a_loaded_system_and_reloads_a_changed_file(tmp_path):
+    import shutil
+    system = tmp_path / "system.ssp"
+    shutil.copyfile(scenario(STRAIGHT), system)
+    fresh = tunnel_cosim.simulate(system, stop_time=5, cache=False)
+    first = tunnel_cosim.simulate(system, stop_time=5)
+    again = tunnel_cosim.simulate(system, stop_time=5, parameters={"controller.fnn_enabled": False})
+    cached = tunnel_cosim.simulate(system, stop_time=5)
+    for r in (first, cached):
+        assert all(np.array_equal(r[n], fresh[n]) for n in fresh.dtype.names)
+    # A parameter of one call does not stay in the cached system.
+    assert not np.array_equal(again["robot.y"], fresh["robot.y"])
+    # The file rebuilt as another system (another size and time): that one runs.
+    shutil.copyfile(scenario(KEYPOINTS), system)
+    other = tunnel_cosim.simulate(system, stop_time=5)
+    expected = tunnel_cosim.simulate(scenario(KEYPOINTS), stop_time=5, cache=False)
+    assert all(np.array_equal(other[n], expected[n]) for n in expected.dtype.names)
+    assert not np.array_equal(other["robot.x"], fresh["robot.x"])
