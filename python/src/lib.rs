@@ -6,6 +6,8 @@
 //! warnings, sweeps) is `python/tunnel_cosim/`.
 
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::create_exception;
@@ -66,7 +68,58 @@ fn column_type(t: ColumnType) -> &'static str {
 /// One run of the master into memory. Returns `(names, types, values, warnings,
 /// terminated_by)`: the column names (without `time`), their FMI types, a float64 array
 /// of shape (rows, 1 + columns) with time first, the warning lines the run reported
-/// (captured, not printed), and who ended the run early, if anyone.
+/// (captured, not printed), and who ended the run early, if anyone. Ctrl-C interrupts it.
+/// Runs `work` on its own thread while this one, without the GIL, looks every 50 ms for
+/// a signal Python wants handled (Ctrl-C): then the master is cancelled at its next step
+/// (`Options::cancel`) and the KeyboardInterrupt raised once it stopped. Without this,
+/// Python's handler could only run after the whole simulation.
+fn run_interruptible<T: Send + 'static>(py: Python<'_>, work: impl FnOnce() -> T + Send + 'static, cancel: &AtomicBool) -> PyResult<T> {
+    let (sender, receiver) = std::sync::mpsc::channel();
+    let worker = std::thread::Builder::new()
+        .name("tunnel-cosim".into())
+        .spawn(move || {
+            let _ = sender.send(work());
+        })
+        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(format!("cannot start the simulation thread: {e}")))?;
+    let mut interrupted = None;
+    let mut receiver = Some(receiver);
+    loop {
+        // The receiver goes into the GIL-free closure and back: it is Send, not Sync.
+        let (back, received) = py.detach({
+            let receiver = receiver.take().expect("put back each round");
+            move || {
+                let received = receiver.recv_timeout(std::time::Duration::from_millis(50));
+                (receiver, received)
+            }
+        });
+        receiver = Some(back);
+        match received {
+            Ok(result) => {
+                let _ = worker.join();
+                return match interrupted {
+                    Some(e) => Err(e),
+                    None => Ok(result),
+                };
+            }
+            Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+                if interrupted.is_none() {
+                    if let Err(e) = py.check_signals() {
+                        cancel.store(true, Ordering::SeqCst);
+                        interrupted = Some(e);
+                    }
+                }
+            }
+            Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
+                let reason = match worker.join() {
+                    Err(payload) => payload.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| payload.downcast_ref::<String>().cloned()).unwrap_or_default(),
+                    Ok(()) => String::new(),
+                };
+                return Err(pyo3::exceptions::PyRuntimeError::new_err(format!("the master panicked: {reason}")));
+            }
+        }
+    }
+}
+
 #[pyfunction]
 #[pyo3(signature = (path, *, start_time=None, stop_time=None, step=None, algorithm=None, parameters=None, columns=None, output_interval=None, fmpy_compatible=false, log=false, timeout=None, max_steps=None, cache=true))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
@@ -100,6 +153,7 @@ fn simulate<'py>(
         None => None,
         Some(s) => Some(std::time::Duration::try_from_secs_f64(s).map_err(|_| pyo3::exceptions::PyValueError::new_err(format!("timeout {s}: expected a number of seconds >= 0")))?),
     };
+    let cancel = Arc::new(AtomicBool::new(false));
     let options = master::Options {
         start_time,
         stop_time,
@@ -111,9 +165,10 @@ fn simulate<'py>(
         logging_on: log,
         timeout,
         max_steps,
+        cancel: Some(cancel.clone()),
         ..master::Options::default()
     };
-    let (result, warnings) = py.detach(move || {
+    let run = move || {
         diagnostics::capture(|| {
             let (mut spec, fmus) = if cache { master::SystemCache::global().load(&path)? } else { (SystemSpec::load(&path)?, Default::default()) };
             for (name, value) in overrides {
@@ -125,7 +180,8 @@ fn simulate<'py>(
             }
             table
         })
-    });
+    };
+    let (result, warnings) = run_interruptible(py, run, &cancel)?;
     let table = result.map_err(to_py)?;
     let (rows, width) = (table.rows(), 1 + table.names.len());
     let values = PyArray1::from_vec(py, table.values).reshape([rows, width])?;

@@ -223,3 +223,20 @@ def test_the_cache_reuses_a_loaded_system_and_reloads_a_changed_file(tmp_path):
     expected = tunnel_cosim.simulate(scenario(KEYPOINTS), stop_time=5, cache=False)
     assert all(np.array_equal(other[n], expected[n]) for n in expected.dtype.names)
     assert not np.array_equal(other["robot.x"], fresh["robot.x"])
+
+
+def test_ctrl_c_interrupts_a_long_run():
+    """SIGINT during simulate: the master stops at its next step and KeyboardInterrupt is
+    raised at once, not after the run."""
+    import signal
+    timer = threading.Timer(0.3, signal.raise_signal, args=(signal.SIGINT,))
+    started = time.perf_counter()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        # 900 s at 1 ms: several seconds of work.
+        tunnel_cosim.simulate(scenario(KEYPOINTS), stop_time=900, step=0.001, columns=["robot.x"])
+    elapsed = time.perf_counter() - started
+    timer.join()
+    assert elapsed < 1.5, f"{elapsed:.2f} s: the run was not cut short"
+    # The package still works afterwards.
+    assert len(tunnel_cosim.simulate(scenario(STRAIGHT), stop_time=1)) == 101
