@@ -86,6 +86,10 @@ def simulate(path, *, start_time=None, stop_time=None, step=None, algorithm=None
 def __getattr__(name):
     # `sweep` imports dask and pandas only when it is used: `simulate` needs neither.
     if name == "sweep":
-        from ._sweep import sweep
+        try:
+            from ._sweep import sweep
+        except ModuleNotFoundError as e:
+            raise ModuleNotFoundError(f"tunnel_cosim.sweep needs dask[distributed], pandas and pyarrow "
+                                      f"(pip install 'tunnel-cosim[sweep]'): {e}", name=e.name) from e
         return sweep
     raise AttributeError(f"module 'tunnel_cosim' has no attribute {name!r}")

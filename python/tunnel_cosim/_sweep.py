@@ -6,8 +6,10 @@ here. A run is one call of ``tunnel_cosim.simulate`` on a worker; what comes bac
 client is one small row per run, while full time series, which can be large, go from the
 workers straight into a Parquet dataset.
 """
+import hashlib
 import math
 import os
+import tempfile
 import time
 import uuid
 import warnings
@@ -53,7 +55,21 @@ def _write_series(directory, run, params, param_types, result):
     os.replace(partial, final)
 
 
-def _run_one(path, run, params, simulate_options, metrics, results, param_types):
+def _materialize(data, digest, name):
+    """A shipped system as a file on this worker: written once per content (the digest
+    names the folder) into the worker's temporary folder, renamed into place complete."""
+    folder = os.path.join(tempfile.gettempdir(), f"tunnel-cosim-shipped-{digest}")
+    target = os.path.join(folder, name)
+    if not os.path.isfile(target):
+        os.makedirs(folder, exist_ok=True)
+        partial = f"{target}.{uuid.uuid4().hex}.partial"
+        with open(partial, "wb") as f:
+            f.write(data)
+        os.replace(partial, target)
+    return target
+
+
+def _run_one(path, run, params, simulate_options, metrics, results, param_types, shipped=None):
     """One run on a worker: its row (parameters, status, wall time, final outputs, metrics).
 
     The master's own errors are the run's result, not a task failure: they are recorded
@@ -61,6 +77,8 @@ def _run_one(path, run, params, simulate_options, metrics, results, param_types)
     disk) propagates, so Dask retries the task and finally reports it."""
     import tunnel_cosim
 
+    if shipped is not None:
+        path = _materialize(*shipped)
     row = {"run": run, **params}
     started = time.perf_counter()
     with warnings.catch_warnings(record=True) as caught:
@@ -103,15 +121,17 @@ def _as_metrics(metrics):
     return dict(metrics)
 
 
-def sweep(path, runs, *, client=None, stop_time=None, metrics=None, results=None, retries=2, **simulate_options):
+def sweep(path, runs, *, client=None, stop_time=None, metrics=None, results=None, retries=2, ship=False,
+          **simulate_options):
     """Runs ``path`` once per parameter set in ``runs``, each run a Dask task.
 
     - ``runs``: a list of ``{"component.variable": value}`` dicts, or a pandas DataFrame
       with one run a row and one column per parameter (NaN cells are left unset).
     - ``client``: a ``dask.distributed.Client``; ``None`` starts a ``LocalCluster`` of
       worker processes, one per core (one thread each), for this call and closes it after.
-      With a client of a real cluster, ``path`` (and ``results``) must be reachable at the
-      same absolute path on every worker, e.g. on a shared file system.
+      With a client of a real cluster, ``path`` (unless shipped, see ``ship``) and
+      ``results`` must be reachable at the same absolute path on every worker, e.g. on a
+      shared file system.
     - ``stop_time`` and ``simulate_options`` (``start_time``, ``step``, ``algorithm``,
       ``columns``, ``output_interval``, ``fmpy_compatible``): as ``tunnel_cosim.simulate``.
     - ``metrics``: ``{name: f}`` (or a list of functions, named by ``__name__``), each
@@ -120,6 +140,9 @@ def sweep(path, runs, *, client=None, stop_time=None, metrics=None, results=None
     - ``results``: a folder; every run's full time series is written there, by the
       workers, as one Parquet dataset (``run-NNNNN.parquet``, columns ``run``, the
       parameters, ``time`` and the outputs): ``pandas.read_parquet(results)`` reads it.
+    - ``ship``: send the system file (an ``.ssp`` or ``.fmu``, which hold everything they
+      need) to the workers with the tasks, once per worker, for workers that do not share
+      the client's file system; their messages then name the worker's copy.
     - ``retries``: how often Dask reruns a task that raised something other than a
       simulation error (a metric, a write). A task whose worker died is rerun by Dask
       itself (up to the scheduler's ``distributed.scheduler.allowed-failures``, 3 by
@@ -154,7 +177,16 @@ def sweep(path, runs, *, client=None, stop_time=None, metrics=None, results=None
         client = Client(cluster)
         own = (client, cluster)
     try:
-        futures = [client.submit(_run_one, path, k, params, simulate_options, metrics, results, param_types,
+        shipped = None
+        if ship:
+            if not (os.path.isfile(path) and path.lower().endswith((".ssp", ".fmu"))):
+                raise ValueError(f"ship=True sends one .ssp or .fmu file; {path} is not one (an .ssd names files beside it)")
+            with open(path, "rb") as f:
+                data = f.read()
+            digest = hashlib.sha256(data).hexdigest()[:16]
+            # One copy to every worker now, not one per task.
+            shipped = (client.scatter(data, broadcast=True), digest, os.path.basename(path))
+        futures = [client.submit(_run_one, path, k, params, simulate_options, metrics, results, param_types, shipped,
                                  pure=False, retries=retries) for k, params in enumerate(runs)]
         rows = []
         for k, future in enumerate(futures):

@@ -120,3 +120,16 @@ def test_a_run_with_a_bad_parameter_is_one_failed_row_with_the_masters_message(c
 def test_without_a_client_a_local_cluster_runs_the_sweep(sequential):
     frame = tunnel_cosim.sweep(STRAIGHT, RUNS[:2], stop_time=STOP, metrics=METRICS)
     assert_rows_equal_sequential(frame, sequential[:2], RUNS[:2])
+
+
+def test_a_shipped_system_runs_from_each_workers_own_copy(client, sequential, tmp_path):
+    import shutil
+    system = tmp_path / "shipped.ssp"
+    shutil.copyfile(STRAIGHT, system)
+    runs = [dict(p) for p in RUNS[:3]] + [{"controller.fnn_enabled": "maybe"}]
+    frame = tunnel_cosim.sweep(system, runs, client=client, stop_time=STOP, metrics=METRICS, ship=True)
+    assert_rows_equal_sequential(frame.iloc[:3], sequential[:3], RUNS[:3])
+    # The failed run's message names the copy the worker ran, not the client's file.
+    assert "tunnel-cosim-shipped-" in frame.loc[3, "status"] and str(tmp_path) not in frame.loc[3, "status"]
+    with pytest.raises(ValueError, match="one .ssp or .fmu"):
+        tunnel_cosim.sweep(ROOT / "scenarios" / "straight.ssd", runs, client=client, ship=True)
