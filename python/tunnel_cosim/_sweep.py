@@ -6,6 +6,7 @@ here. A run is one call of ``tunnel_cosim.simulate`` on a worker; what comes bac
 client is one small row per run, while full time series, which can be large, go from the
 workers straight into a Parquet dataset.
 """
+import functools
 import hashlib
 import math
 import os
@@ -14,6 +15,7 @@ import time
 import uuid
 import warnings
 
+import cloudpickle
 import numpy as np
 import pandas as pd
 
@@ -69,7 +71,13 @@ def _materialize(data, digest, name):
     return target
 
 
-def _run_one(path, run, params, simulate_options, metrics, results, param_types, shipped=None):
+@functools.lru_cache(maxsize=8)
+def _load_metrics(blob):
+    """The metrics as the client pickled them, unpickled once per worker process."""
+    return cloudpickle.loads(blob)
+
+
+def _run_one(path, run, params, simulate_options, metrics_blob, results, param_types, shipped=None):
     """One run on a worker: its row (parameters, status, wall time, final outputs, metrics).
 
     The master's own errors are the run's result, not a task failure: they are recorded
@@ -77,6 +85,7 @@ def _run_one(path, run, params, simulate_options, metrics, results, param_types,
     disk) propagates, so Dask retries the task and finally reports it."""
     import tunnel_cosim
 
+    metrics = _load_metrics(metrics_blob)
     if shipped is not None:
         path = _materialize(*shipped)
     row = {"run": run, **params}
@@ -136,7 +145,10 @@ def sweep(path, runs, *, client=None, stop_time=None, metrics=None, results=None
       ``columns``, ``output_interval``, ``fmpy_compatible``): as ``tunnel_cosim.simulate``.
     - ``metrics``: ``{name: f}`` (or a list of functions, named by ``__name__``), each
       ``f(result)`` of a run's structured array, evaluated on the worker; its value is a
-      column of the run's row.
+      column of the run's row. They travel by cloudpickle: lambdas and functions of the
+      calling script go as they are; a function of another module goes by reference (the
+      workers must be able to import it) unless that module is registered with
+      ``cloudpickle.register_pickle_by_value``.
     - ``results``: a folder; every run's full time series is written there, by the
       workers, as one Parquet dataset (``run-NNNNN.parquet``, columns ``run``, the
       parameters, ``time`` and the outputs): ``pandas.read_parquet(results)`` reads it.
@@ -186,7 +198,12 @@ def sweep(path, runs, *, client=None, stop_time=None, metrics=None, results=None
             digest = hashlib.sha256(data).hexdigest()[:16]
             # One copy to every worker now, not one per task.
             shipped = (client.scatter(data, broadcast=True), digest, os.path.basename(path))
-        futures = [client.submit(_run_one, path, k, params, simulate_options, metrics, results, param_types, shipped,
+        # The metrics travel as cloudpickle's bytes: Dask pickles a function of an
+        # importable module by reference, which a scheduler or worker elsewhere cannot
+        # import; cloudpickle takes lambdas, __main__'s functions and modules registered
+        # with cloudpickle.register_pickle_by_value by value.
+        metrics_blob = cloudpickle.dumps(metrics)
+        futures = [client.submit(_run_one, path, k, params, simulate_options, metrics_blob, results, param_types, shipped,
                                  pure=False, retries=retries) for k, params in enumerate(runs)]
         rows = []
         for k, future in enumerate(futures):

@@ -133,3 +133,38 @@ def test_a_shipped_system_runs_from_each_workers_own_copy(client, sequential, tm
     assert "tunnel-cosim-shipped-" in frame.loc[3, "status"] and str(tmp_path) not in frame.loc[3, "status"]
     with pytest.raises(ValueError, match="one .ssp or .fmu"):
         tunnel_cosim.sweep(ROOT / "scenarios" / "straight.ssd", runs, client=client, ship=True)
+
+
+def test_a_cluster_started_with_the_dask_cli_runs_a_shipped_sweep(tmp_path, sequential):
+    """What the README says for a cluster: `dask scheduler`, `dask worker ADDRESS`, and a
+    Client of that address; the system shipped, not read from a shared path."""
+    import json
+    import shutil
+    import time
+
+    tool = os.path.join(os.path.dirname(sys.executable), "dask")
+    system = tmp_path / "straight.ssp"
+    shutil.copyfile(STRAIGHT, system)
+    scheduler_file = tmp_path / "scheduler.json"
+    # The daemons run in their own folder: the workers see neither this test's files nor its cwd.
+    elsewhere = tmp_path / "cluster"
+    elsewhere.mkdir()
+    scheduler = subprocess.Popen([tool, "scheduler", "--port", "0", "--no-dashboard", "--scheduler-file", str(scheduler_file)],
+                                 cwd=elsewhere, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    worker = None
+    try:
+        deadline = time.monotonic() + 60
+        while not scheduler_file.is_file() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        address = json.loads(scheduler_file.read_text())["address"]
+        worker = subprocess.Popen([tool, "worker", address, "--nthreads", "1", "--nworkers", "2", "--no-dashboard"],
+                                  cwd=elsewhere, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        with Client(address) as c:
+            c.wait_for_workers(2, timeout=60)
+            frame = tunnel_cosim.sweep(system, RUNS[:4], client=c, stop_time=STOP, metrics=METRICS, ship=True)
+    finally:
+        for p in (worker, scheduler):
+            if p is not None:
+                p.terminate()
+                p.wait(timeout=30)
+    assert_rows_equal_sequential(frame, sequential[:4], RUNS[:4])
