@@ -56,8 +56,8 @@ def simulate(path, *, start_time=None, stop_time=None, step=None, algorithm=None
       issued as a ``SimulationWarning`` (some FMUs, pythonfmu's, say why they failed only
       with it).
     - ``timeout`` [s] and ``max_steps``: the CLI's ``--timeout`` and ``--max-steps``; a run
-      past either raises ``Stopped``. (Ctrl-C reaches Python only once the call returns:
-      bound long runs with ``timeout``.)
+      past either raises ``Stopped``. Ctrl-C stops the run at its next step and raises
+      ``KeyboardInterrupt``.
     - ``cache``: reuse the system and FMUs an earlier call in this process loaded, while
       the size and modification time of the system file and of every component's source
       are unchanged (loading is most of a short run); ``False`` loads afresh.
@@ -66,21 +66,28 @@ def simulate(path, *, start_time=None, stop_time=None, step=None, algorithm=None
     then each column as float64 (Real), int32 (Integer, Enumeration) or bool (Boolean).
     The GIL is released while the master runs, so threads simulate in parallel.
     """
-    names, types, values, warned, _terminated_by = _native.simulate(
-        os.fspath(path), start_time=start_time, stop_time=stop_time, step=step, algorithm=algorithm,
-        parameters=dict(parameters) if parameters is not None else None,
-        columns=list(columns) if columns is not None else None,
-        output_interval=output_interval, fmpy_compatible=fmpy_compatible, log=log,
-        timeout=timeout, max_steps=max_steps, cache=cache)
+    result, warned = _run(path, start_time=start_time, stop_time=stop_time, step=step, algorithm=algorithm,
+                          parameters=parameters, columns=columns, output_interval=output_interval,
+                          fmpy_compatible=fmpy_compatible, log=log, timeout=timeout, max_steps=max_steps, cache=cache)
     for line in warned:
         _warnings.warn(line, SimulationWarning, stacklevel=2)
+    return result
+
+
+def _run(path, *, parameters=None, columns=None, **options):
+    """``simulate``'s run: the structured array and the warning lines, for callers that
+    keep the lines rather than issue them (a sweep's worker records them in its row, where
+    the ``warnings`` module's global filters would mix up concurrent tasks)."""
+    names, types, values, warned, _terminated_by = _native.simulate(
+        os.fspath(path), parameters=dict(parameters) if parameters is not None else None,
+        columns=list(columns) if columns is not None else None, **options)
     dtype = _np.dtype([("time", _np.float64)] + [(n, _DTYPES[t]) for n, t in zip(names, types)])
     result = _np.empty(values.shape[0], dtype=dtype)
     result["time"] = values[:, 0]
     for j, name in enumerate(names):
         # Integers and Booleans travel as exact f64 values; the cast restores them.
         result[name] = values[:, 1 + j]
-    return result
+    return result, warned
 
 
 def __getattr__(name):

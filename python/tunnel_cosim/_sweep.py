@@ -13,7 +13,6 @@ import os
 import tempfile
 import time
 import uuid
-import warnings
 
 import cloudpickle
 import numpy as np
@@ -90,17 +89,12 @@ def _run_one(path, run, params, simulate_options, metrics_blob, results, param_t
         path = _materialize(*shipped)
     row = {"run": run, **params}
     started = time.perf_counter()
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", tunnel_cosim.SimulationWarning)
-        try:
-            result = tunnel_cosim.simulate(path, parameters=params, **simulate_options)
-        except tunnel_cosim.Error as e:
-            row.update(status=f"{type(e).__name__}: {e}", wall_time=time.perf_counter() - started)
-            row["warnings"] = "\n".join(str(w.message) for w in caught)
-            return row
-    row["wall_time"] = time.perf_counter() - started
-    row["status"] = "ok"
-    row["warnings"] = "\n".join(str(w.message) for w in caught)
+    try:
+        result, warned = tunnel_cosim._run(path, parameters=params, **simulate_options)
+    except tunnel_cosim.Error as e:
+        row.update(status=f"{type(e).__name__}: {e}", wall_time=time.perf_counter() - started, warnings="")
+        return row
+    row.update(status="ok", wall_time=time.perf_counter() - started, warnings="\n".join(warned))
     last = result[-1]
     for name in result.dtype.names[1:]:
         row[name] = last[name].item()

@@ -229,14 +229,20 @@ def test_ctrl_c_interrupts_a_long_run():
     """SIGINT during simulate: the master stops at its next step and KeyboardInterrupt is
     raised at once, not after the run."""
     import signal
+    # Python's own handler, whatever this process inherited: a shell starts background
+    # jobs with SIGINT ignored, and Python then keeps it ignored.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(0.3, signal.raise_signal, args=(signal.SIGINT,))
     started = time.perf_counter()
-    timer.start()
-    with pytest.raises(KeyboardInterrupt):
-        # 900 s at 1 ms: several seconds of work.
-        tunnel_cosim.simulate(scenario(KEYPOINTS), stop_time=900, step=0.001, columns=["robot.x"])
-    elapsed = time.perf_counter() - started
-    timer.join()
+    try:
+        timer.start()
+        with pytest.raises(KeyboardInterrupt):
+            # 900 s at 1 ms: several seconds of work.
+            tunnel_cosim.simulate(scenario(KEYPOINTS), stop_time=900, step=0.001, columns=["robot.x"])
+        elapsed = time.perf_counter() - started
+    finally:
+        timer.join()
+        signal.signal(signal.SIGINT, previous)
     assert elapsed < 1.5, f"{elapsed:.2f} s: the run was not cut short"
     # The package still works afterwards.
     assert len(tunnel_cosim.simulate(scenario(STRAIGHT), stop_time=1)) == 101

@@ -168,3 +168,23 @@ def test_a_cluster_started_with_the_dask_cli_runs_a_shipped_sweep(tmp_path, sequ
                 p.terminate()
                 p.wait(timeout=30)
     assert_rows_equal_sequential(frame, sequential[:4], RUNS[:4])
+
+
+def picky(result):
+    if result["robot.y"][0] > 0.1:
+        raise ValueError("picky metric refuses this run")
+    return 1
+
+
+def test_a_failing_metric_is_its_runs_row_and_warnings_are_kept_per_run(client):
+    runs = [{"robot.y0": 0.0}, {"robot.y0": 0.2}, {"robot.y0": 0.05}]
+    # fmpy_compatible: every connection starts at 0, which the robot clamps with a warning.
+    frame = tunnel_cosim.sweep(STRAIGHT, runs, client=client, stop_time=1.0, metrics={"picky": picky}, retries=0,
+                               fmpy_compatible=True)
+    assert list(frame["status"]) == ["ok", "ValueError: picky metric refuses this run", "ok"]
+    import warnings
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        tunnel_cosim.simulate(STRAIGHT, stop_time=1.0, parameters=runs[0], fmpy_compatible=True)
+    expected = "\n".join(str(w.message) for w in caught if w.category is tunnel_cosim.SimulationWarning)
+    assert expected and frame.loc[0, "warnings"] == expected and frame.loc[2, "warnings"] == expected
