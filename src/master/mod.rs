@@ -80,7 +80,16 @@ pub struct Options {
     pub timeout: Option<std::time::Duration>,
     /// Set from elsewhere (a signal handler) to stop the run at the next step.
     pub cancel: Option<Arc<std::sync::atomic::AtomicBool>>,
+    /// Largest total a run may unpack (the `.ssp` and every FMU); `None` is
+    /// [`MAX_UNPACKED_BYTES`].
+    pub max_unpacked_bytes: Option<u64>,
+    /// Run every instance in a host process of its own (`--isolate`).
+    pub isolation: Option<crate::fmi2::isolated::Isolation>,
 }
+
+/// Default of [`Options::max_unpacked_bytes`]: what one archive may unpack, for the whole
+/// run (the paper's system unpacks about 6 MiB).
+pub const MAX_UNPACKED_BYTES: u64 = crate::fmu::archive::MAX_UNCOMPRESSED_BYTES;
 
 /// Default of [`Options::max_steps`]: 900 s at 10 µs, well past any run of the paper's
 /// system (900 s at 1 ms is 900,000 steps).
@@ -139,6 +148,20 @@ impl Simulation {
 
     /// [`Simulation::new`] with FMUs taken from (and kept in) `cache`.
     pub fn with_cache(spec: &SystemSpec, options: &Options, cache: &FmuCache) -> Result<Simulation, Error> {
+        // What the run unpacks, before anything is: every archive is capped on its own,
+        // and a system of several must not write several times that cap.
+        let limit = options.max_unpacked_bytes.unwrap_or(MAX_UNPACKED_BYTES);
+        let mut sources: Vec<&Path> = spec.components.iter().map(|c| c.source.as_path()).filter(|s| !s.is_dir()).collect();
+        sources.sort();
+        sources.dedup();
+        let mut unpacked = spec.unpacked_bytes;
+        for source in sources {
+            unpacked = unpacked.saturating_add(crate::fmu::archive::uncompressed_size(source)?);
+        }
+        if unpacked > limit {
+            return Err(system_error(spec, format!("the run would unpack {} MiB of archives, more than the limit of {} MiB (raise it with --max-unpacked-mib)", unpacked >> 20, limit >> 20)));
+        }
+
         // Load and check everything before the first instance exists.
         let mut fmus: Vec<Arc<Fmu>> = Vec::new();
         for c in &spec.components {
@@ -288,7 +311,10 @@ impl Simulation {
         // Instances, parameters, initialization.
         let mut units = Vec::with_capacity(fmus.len());
         for (name, fmu) in names.iter().zip(&fmus) {
-            let mut instance = fmu.instantiate(name, options.logging_on)?;
+            let mut instance = match &options.isolation {
+                Some(isolation) => fmu.instantiate_isolated(name, options.logging_on, isolation)?,
+                None => fmu.instantiate(name, options.logging_on)?,
+            };
             // The FMU's own DefaultExperiment tolerance, for FMUs with an internal solver.
             let tolerance = fmu.description.default_experiment.and_then(|d| d.tolerance);
             instance.call("fmi2SetupExperiment", |i| i.setup_experiment_with_tolerance(tolerance, start, Some(stop)))?;
@@ -622,6 +648,20 @@ pub fn check_system(spec: &SystemSpec) -> Vec<String> {
     problems
 }
 
+impl Simulation {
+    /// Frees every instance and reports a failure of fmi2FreeInstance (an isolated FMU
+    /// whose host crashes there), which dropping the simulation cannot.
+    pub fn finish(self) -> Result<(), Error> {
+        let mut first = None;
+        for unit in self.units {
+            if let Err(e) = unit.instance.free() {
+                first = first.or(Some(e));
+            }
+        }
+        first.map_or(Ok(()), Err)
+    }
+}
+
 /// Simulates `spec` into the CSV file `output` (complete or not at all).
 pub fn simulate_to_csv(spec: &SystemSpec, options: &Options, output: &Path) -> Result<Outcome, Error> {
     let inputs: Vec<&Path> = std::iter::once(spec.file.as_path()).chain(spec.components.iter().map(|c| c.source.as_path())).collect();
@@ -629,6 +669,7 @@ pub fn simulate_to_csv(spec: &SystemSpec, options: &Options, output: &Path) -> R
     let mut sim = Simulation::new(spec, options)?;
     let mut csv = CsvResults::create(output, sim.column_names())?;
     let outcome = sim.run(|t, values| csv.row(t, values))?;
+    sim.finish()?;
     csv.finish()?;
     Ok(outcome)
 }
