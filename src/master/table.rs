@@ -60,5 +60,7 @@ pub fn simulate_to_table(spec: &SystemSpec, options: &Options, fmus: &FmuCache) 
         values.extend_from_slice(row);
         Ok(())
     })?;
+    // As simulate_to_csv: a failure to free an instance fails the run.
+    sim.finish()?;
     Ok(Table { names, types, values, outcome })
 }
