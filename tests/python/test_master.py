@@ -166,7 +166,7 @@ def test_info_and_validate(thirdparty, tmp_path):
     assert "PythonFMU" in done.stdout and "Gain" in done.stdout
     for line in ["k ", "u ", "y "]:
         assert any(l.startswith(line) for l in done.stdout.splitlines()), done.stdout
-    for name in ["TrackedRobot", "FnnPidController", "Terrain"]:
+    for name in ["TrackedRobot", "FnnPidController", "Terrain", "Sensors"]:
         done = cosim("validate", fmu_path(name))
         assert done.returncode == 0 and "no problems" in done.stdout, done.stdout + done.stderr
     # pythonfmu leaves InitialUnknowns out: fmpy's validator and ours both say so.
@@ -198,7 +198,7 @@ def test_fmpy_simulate_ssp_and_our_master_agree_on_the_paper_system(tmp_path):
     assert n == 2000 and len(ours["time"]) == n + 1
     assert np.allclose(reference["time"] + H, ours["time"][1:], rtol=0, atol=1e-9)
     compared = [name for name in reference.dtype.names if name in ours and name != "time"]
-    assert len(compared) == 15, compared  # every connected output: 2 controller, 6 robot, 7 terrain
+    assert len(compared) == 20, compared  # every connected output: 2 controller, 6 robot, 5 sensors, 7 terrain
     for name in compared:
         diff = np.max(np.abs(reference[name].astype(float) - ours[name][1:]))
         assert diff <= 1e-12, f"{name}: max |fmpy - ours| = {diff:.3e}"
