@@ -16,8 +16,8 @@ use clap::{Parser, Subcommand, ValueEnum};
 use tunnel_cosim::master::{self, Algorithm};
 use tunnel_cosim::paper_system::{self, Binaries, Sample, Scenario};
 use tunnel_cosim::ssp::SystemSpec;
+use tunnel_cosim::fmu;
 use tunnel_cosim::terminal::escape_controls;
-use tunnel_cosim::{fmu, Error};
 
 /// `println!` that returns the write error instead of panicking on it, so `info | head`
 /// ends quietly when the reader goes away (see [`main`]).
@@ -230,17 +230,6 @@ fn keypoints() -> Result<()> {
     Ok(())
 }
 
-fn exit_code(e: &anyhow::Error) -> u8 {
-    match e.downcast_ref::<Error>() {
-        Some(Error::Call { .. } | Error::Instantiate { .. }) => 4,
-        Some(Error::Io(_) | Error::File { .. }) => 5,
-        Some(Error::Stopped(_)) => 6,
-        Some(_) => 3,
-        None if e.downcast_ref::<std::io::Error>().is_some() => 5,
-        None => 3,
-    }
-}
-
 fn main() -> ExitCode {
     let code = match run(Cli::parse()) {
         Ok(code) => code,
@@ -248,7 +237,7 @@ fn main() -> ExitCode {
         Err(e) if e.downcast_ref::<std::io::Error>().is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {}", escape_controls(&format!("{e:#}"), true));
-            ExitCode::from(exit_code(&e))
+            ExitCode::from(tunnel_cosim::error::classify(&e).exit_code())
         }
     };
     tunnel_cosim::fmi2::instance::remove_folders_of_fatal_fmus();

@@ -64,7 +64,7 @@ unsafe extern "C" fn sink(env: *mut c_void, instance: *const c_char, status: c_i
 
 fn log_line(r: &LogRecord) {
     use crate::terminal::escape_controls as esc;
-    eprintln!("[{}] {} {}: {}", esc(&r.instance, false), binding::status_name(r.status), esc(&r.category, false), esc(&r.message, false));
+    crate::diagnostics::report(format!("[{}] {} {}: {}", esc(&r.instance, false), binding::status_name(r.status), esc(&r.category, false), esc(&r.message, false)));
 }
 
 /// Options for [`Instance::instantiate`].

@@ -21,12 +21,16 @@
 mod parameters;
 mod results;
 pub mod schedule;
+mod cache;
 mod signals;
+mod table;
 
 use std::path::Path;
 use std::sync::Arc;
 
 pub use results::CsvResults;
+pub use cache::SystemCache;
+pub use table::{simulate_to_table, ColumnType, Table};
 
 use crate::fmi2::binding::{DISCARD, FATAL, OK, WARNING};
 use crate::fmi2::Instance;
@@ -604,7 +608,7 @@ impl Simulation {
                 }
                 let name = &self.units[u].name;
                 let name = crate::terminal::escape_controls(name, false);
-                eprintln!("[{name}] ended the simulation: fmi2Discard with fmi2Terminated at t = {} (in the step from t = {t})", outcome.end_time);
+                crate::diagnostics::report(format!("[{name}] ended the simulation: fmi2Discard with fmi2Terminated at t = {} (in the step from t = {t})", outcome.end_time));
                 outcome.terminated_by = Some(format!("{name} at t = {}", outcome.end_time));
                 break;
             }
@@ -624,7 +628,7 @@ impl Simulation {
         for unit in &mut self.units {
             match unit.instance.call("fmi2Terminate", |i| i.terminate()) {
                 Err(e) if unit.instance.is_fatal() => fatal = fatal.or(Some(e)),
-                Err(e) => eprintln!("warning: {}", crate::terminal::escape_controls(&e.to_string(), false)),
+                Err(e) => crate::diagnostics::report(format!("warning: {}", crate::terminal::escape_controls(&e.to_string(), false))),
                 Ok(_) => {}
             }
         }

@@ -1,0 +1,217 @@
+//! `tunnel_cosim._native`: the Python face of the master library. Everything a run does
+//! (loading the system, the parameters' conversion and checks, the co-simulation, the
+//! classification of errors) is the library's; this layer only converts values between
+//! Python and Rust, releases the GIL while the master runs, and turns the library's
+//! [`ErrorClass`] into the matching exception. The public API (the numpy structured array,
+//! warnings, sweeps) is `python/tunnel_cosim/`.
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::create_exception;
+use pyo3::exceptions::PyException;
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyString};
+use tunnel_cosim::experiments::runner::{self, RunSpec};
+use tunnel_cosim::master::{self, Algorithm, ColumnType};
+use tunnel_cosim::ssp::{ParameterValue, SystemSpec};
+use tunnel_cosim::{diagnostics, Error as MasterError, ErrorClass};
+
+create_exception!(tunnel_cosim, Error, PyException, "Any failure of the master; the subclass says which kind.");
+create_exception!(tunnel_cosim, BrokenInput, Error, "An input is broken: archive, XML, binary, system file, parameter, connection (the CLI's exit code 3).");
+create_exception!(tunnel_cosim, SimulationFailed, Error, "An FMU failed during the run: fmi2Error, fmi2Fatal, a refused instantiation (the CLI's exit code 4).");
+create_exception!(tunnel_cosim, FileError, Error, "A file could not be read or written (the CLI's exit code 5).");
+create_exception!(tunnel_cosim, Stopped, Error, "The run was stopped: its timeout or its step limit (the CLI's exit code 6).");
+
+/// The exception of the library's classification, with the message the CLI prints.
+fn to_py(e: MasterError) -> PyErr {
+    let message = e.to_string();
+    match e.class() {
+        ErrorClass::BrokenInput => BrokenInput::new_err(message),
+        ErrorClass::SimulationFailed => SimulationFailed::new_err(message),
+        ErrorClass::FileError => FileError::new_err(message),
+        ErrorClass::Stopped => Stopped::new_err(message),
+    }
+}
+
+/// A Python value as the library's typed parameter value: bool, int (Integer when it fits
+/// an i32, else its digits as text, which the library parses by the variable's type),
+/// float, str (text: enumeration item names, Strings, or numbers written out). numpy
+/// scalars convert like the Python types they stand for.
+fn parameter_value(value: &Bound<'_, PyAny>) -> PyResult<ParameterValue> {
+    let type_name = value.get_type().name()?.to_string();
+    if value.is_instance_of::<PyBool>() || type_name == "bool" || type_name == "bool_" {
+        return Ok(ParameterValue::Boolean(value.is_truthy()?));
+    }
+    if value.is_instance_of::<PyString>() {
+        return Ok(ParameterValue::Text(value.extract()?));
+    }
+    if let Ok(i) = value.extract::<i64>() {
+        return Ok(i32::try_from(i).map(ParameterValue::Integer).unwrap_or_else(|_| ParameterValue::Text(i.to_string())));
+    }
+    if let Ok(x) = value.extract::<f64>() {
+        return Ok(ParameterValue::Real(x));
+    }
+    Err(pyo3::exceptions::PyTypeError::new_err(format!("a parameter value must be bool, int, float or str, not {type_name}")))
+}
+
+fn column_type(t: ColumnType) -> &'static str {
+    match t {
+        ColumnType::Real => "Real",
+        ColumnType::Integer => "Integer",
+        ColumnType::Boolean => "Boolean",
+    }
+}
+
+/// One run of the master into memory. Returns `(names, types, values, warnings,
+/// terminated_by)`: the column names (without `time`), their FMI types, a float64 array
+/// of shape (rows, 1 + columns) with time first, the warning lines the run reported
+/// (captured, not printed), and who ended the run early, if anyone. Ctrl-C interrupts it.
+/// Runs `work` on its own thread while this one, without the GIL, looks every 50 ms for
+/// a signal Python wants handled (Ctrl-C): then the master is cancelled at its next step
+/// (`Options::cancel`) and the KeyboardInterrupt raised once it stopped. Without this,
+/// Python's handler could only run after the whole simulation.
+fn run_interruptible<T: Send + 'static>(py: Python<'_>, work: impl FnOnce() -> T + Send + 'static, cancel: &AtomicBool) -> PyResult<T> {
+    let (sender, receiver) = std::sync::mpsc::channel();
+    let worker = std::thread::Builder::new()
+        .name("tunnel-cosim".into())
+        .spawn(move || {
+            let _ = sender.send(work());
+        })
+        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(format!("cannot start the simulation thread: {e}")))?;
+    let mut interrupted = None;
+    let mut receiver = Some(receiver);
+    loop {
+        // The receiver goes into the GIL-free closure and back: it is Send, not Sync.
+        let (back, received) = py.detach({
+            let receiver = receiver.take().expect("put back each round");
+            move || {
+                let received = receiver.recv_timeout(std::time::Duration::from_millis(50));
+                (receiver, received)
+            }
+        });
+        receiver = Some(back);
+        match received {
+            Ok(result) => {
+                let _ = worker.join();
+                return match interrupted {
+                    Some(e) => Err(e),
+                    None => Ok(result),
+                };
+            }
+            Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+                if interrupted.is_none() {
+                    if let Err(e) = py.check_signals() {
+                        cancel.store(true, Ordering::SeqCst);
+                        interrupted = Some(e);
+                    }
+                }
+            }
+            Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
+                let reason = match worker.join() {
+                    Err(payload) => payload.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| payload.downcast_ref::<String>().cloned()).unwrap_or_default(),
+                    Ok(()) => String::new(),
+                };
+                return Err(pyo3::exceptions::PyRuntimeError::new_err(format!("the master panicked: {reason}")));
+            }
+        }
+    }
+}
+
+#[pyfunction]
+#[pyo3(signature = (path, *, start_time=None, stop_time=None, step=None, algorithm=None, parameters=None, columns=None, output_interval=None, fmpy_compatible=false, log=false, timeout=None, max_steps=None, cache=true))]
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+fn simulate<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    start_time: Option<f64>,
+    stop_time: Option<f64>,
+    step: Option<f64>,
+    algorithm: Option<String>,
+    parameters: Option<Bound<'py, PyDict>>,
+    columns: Option<Vec<String>>,
+    output_interval: Option<f64>,
+    fmpy_compatible: bool,
+    log: bool,
+    timeout: Option<f64>,
+    max_steps: Option<u64>,
+    cache: bool,
+) -> PyResult<(Vec<String>, Vec<&'static str>, Bound<'py, PyAny>, Vec<String>, Option<String>)> {
+    let algorithm = match algorithm {
+        None => None,
+        Some(a) => Some(a.parse::<Algorithm>().map_err(pyo3::exceptions::PyValueError::new_err)?),
+    };
+    let mut overrides = Vec::new();
+    for (name, value) in parameters.iter().flat_map(|d| d.iter()) {
+        let name: String = name.extract().map_err(|_| pyo3::exceptions::PyTypeError::new_err("parameter names must be str: \"component.variable\""))?;
+        let value = parameter_value(&value).map_err(|e| pyo3::exceptions::PyTypeError::new_err(format!("parameter {name:?}: {}", e.value(py))))?;
+        overrides.push((name, value));
+    }
+    let timeout = match timeout {
+        None => None,
+        Some(s) => Some(std::time::Duration::try_from_secs_f64(s).map_err(|_| pyo3::exceptions::PyValueError::new_err(format!("timeout {s}: expected a number of seconds >= 0")))?),
+    };
+    let cancel = Arc::new(AtomicBool::new(false));
+    let options = master::Options {
+        start_time,
+        stop_time,
+        step_size: step,
+        algorithm,
+        output_interval,
+        columns,
+        zero_initial_connectors: fmpy_compatible,
+        logging_on: log,
+        timeout,
+        max_steps,
+        cancel: Some(cancel.clone()),
+        ..master::Options::default()
+    };
+    let run = move || {
+        diagnostics::capture(|| {
+            let (mut spec, fmus) = if cache { master::SystemCache::global().load(&path)? } else { (SystemSpec::load(&path)?, Default::default()) };
+            for (name, value) in overrides {
+                spec.set_parameter(&name, value)?;
+            }
+            let table = master::simulate_to_table(&spec, &options, &fmus);
+            if matches!(&table, Err(e) if e.class() == ErrorClass::SimulationFailed) {
+                master::SystemCache::global().forget(&path);
+            }
+            table
+        })
+    };
+    let (result, warnings) = run_interruptible(py, run, &cancel)?;
+    let table = result.map_err(to_py)?;
+    let (rows, width) = (table.rows(), 1 + table.names.len());
+    let values = PyArray1::from_vec(py, table.values).reshape([rows, width])?;
+    let types = table.types.iter().map(|&t| column_type(t)).collect();
+    Ok((table.names, types, values.into_any(), warnings, table.outcome.terminated_by))
+}
+
+/// The experiments' rayon runner (`runner::run_all`) on `runs` (each a list of
+/// `component.variable=value`) of one scenario; returns its wall time in seconds. Only
+/// for the benchmark that sets Dask sweeps against it (tools/bench_sweep.py).
+#[pyfunction]
+#[pyo3(signature = (path, runs, *, stop_time, step=0.01, threads=0))]
+fn rayon_sweep(py: Python<'_>, path: PathBuf, runs: Vec<Vec<String>>, stop_time: f64, step: f64, threads: usize) -> PyResult<f64> {
+    let specs: Vec<RunSpec> = runs.into_iter().enumerate().map(|(k, params)| RunSpec { label: format!("run {k}"), scenario: path.clone(), params, stop_time, step }).collect();
+    py.detach(move || {
+        let started = std::time::Instant::now();
+        runner::run_all(&specs, threads, "bench").map(|_| started.elapsed().as_secs_f64())
+    })
+    .map_err(to_py)
+}
+
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("Error", py.get_type::<Error>())?;
+    m.add("BrokenInput", py.get_type::<BrokenInput>())?;
+    m.add("SimulationFailed", py.get_type::<SimulationFailed>())?;
+    m.add("FileError", py.get_type::<FileError>())?;
+    m.add("Stopped", py.get_type::<Stopped>())?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(rayon_sweep, m)?)?;
+    Ok(())
+}
