@@ -2,23 +2,11 @@
 //! names the platforms the FMU does offer (issue 11): on this Linux machine an FMU with
 //! only Windows and macOS binaries is refused with both named.
 
-use std::io::Write;
-use std::path::Path;
+mod common;
 
+use common::{robot_xml, zip_file};
 use tunnel_cosim::fmu::{host_platform, Fmu};
 
-fn zip_file(path: &Path, entries: &[(&str, &[u8])]) {
-    let mut zip = zip::ZipWriter::new(std::fs::File::create(path).unwrap());
-    for (name, bytes) in entries {
-        zip.start_file(*name, zip::write::SimpleFileOptions::default()).unwrap();
-        zip.write_all(bytes).unwrap();
-    }
-    zip.finish().unwrap();
-}
-
-fn robot_xml() -> String {
-    std::fs::read_to_string(tunnel_cosim::workspace_root().join("modelDescription/TrackedRobot.xml")).unwrap()
-}
 
 #[cfg(all(target_os = "linux", target_arch = "x86_64"))]
 #[test]

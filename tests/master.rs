@@ -2,8 +2,11 @@
 //! reproduces the in-process coupled run, and every broken input ends in an error that
 //! names the problem and writes no result.
 
-use std::io::Write;
+mod common;
+
 use std::path::{Path, PathBuf};
+
+use common::{robot_xml, zip_file};
 
 use tunnel_cosim::fmu::{archive, Fmu};
 use tunnel_cosim::master::{self, Algorithm, Options, Simulation};
@@ -199,19 +202,6 @@ fn a_single_fmu_is_a_system_of_one() {
 
 // ---- broken inputs ----------------------------------------------------------------
 
-/// Writes a zip archive of `(name, bytes)` entries.
-fn zip_file(path: &Path, entries: &[(&str, &[u8])]) {
-    let mut zip = zip::ZipWriter::new(std::fs::File::create(path).unwrap());
-    for (name, bytes) in entries {
-        zip.start_file(*name, zip::write::SimpleFileOptions::default()).unwrap();
-        zip.write_all(bytes).unwrap();
-    }
-    zip.finish().unwrap();
-}
-
-fn robot_xml() -> String {
-    std::fs::read_to_string(root().join("modelDescription/TrackedRobot.xml")).unwrap()
-}
 
 fn robot_so() -> Vec<u8> {
     std::fs::read(root().join("target/release/libtracked_robot_fmu.so")).unwrap()

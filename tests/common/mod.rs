@@ -1,7 +1,8 @@
 //! Shared helpers of the C-ABI tests: the built FMU binaries and their GUIDs.
 #![allow(dead_code)]
 
-use std::path::PathBuf;
+use std::io::Write;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use tunnel_cosim::fmi2::{Binary, Instance, InstantiateOptions};
@@ -53,4 +54,19 @@ pub fn every_fmu() -> Vec<Shipped> {
         shipped::<robot_models::Terrain>("libterrain_fmu.so"),
         shipped::<robot_models::Sensors>("libsensors_fmu.so"),
     ]
+}
+
+/// Writes a zip archive of `(name, bytes)` entries.
+pub fn zip_file(path: &Path, entries: &[(&str, &[u8])]) {
+    let mut zip = zip::ZipWriter::new(std::fs::File::create(path).unwrap());
+    for (name, bytes) in entries {
+        zip.start_file(*name, zip::write::SimpleFileOptions::default()).unwrap();
+        zip.write_all(bytes).unwrap();
+    }
+    zip.finish().unwrap();
+}
+
+/// The robot's committed modelDescription.xml.
+pub fn robot_xml() -> String {
+    std::fs::read_to_string(tunnel_cosim::workspace_root().join("modelDescription/TrackedRobot.xml")).unwrap()
 }
