@@ -23,6 +23,7 @@ mod results;
 pub mod schedule;
 mod cache;
 mod signals;
+mod stepping;
 mod table;
 
 use std::path::Path;
@@ -32,7 +33,6 @@ pub use results::CsvResults;
 pub use cache::SystemCache;
 pub use table::{simulate_to_table, ColumnType, Table};
 
-use crate::fmi2::binding::{DISCARD, FATAL, OK, WARNING};
 use crate::fmi2::Instance;
 use crate::fmu::{Causality, Fmu, FmuCache, VariableType};
 use crate::ssp::SystemSpec;
@@ -452,191 +452,6 @@ impl Simulation {
         self.algorithm
     }
 
-    /// Copies the current outputs along the links into unit `u`'s inputs.
-    fn gather(&mut self, u: usize) {
-        let real_links = std::mem::take(&mut self.units[u].real_links);
-        for l in &real_links {
-            let value = self.units[l.from].outputs.real[l.from_index];
-            self.units[u].inputs.real[l.to_index] = value * l.factor + l.offset;
-        }
-        self.units[u].real_links = real_links;
-        for k in 0..self.units[u].links.len() {
-            let link = self.units[u].links[k];
-            let value = self.units[link.from].outputs.get(link.from_slot);
-            let inputs = &mut self.units[u].inputs;
-            match link.to_slot {
-                (Bank::Real, i) => inputs.real[i] = value * link.factor + link.offset,
-                (Bank::Integer, i) => inputs.integer[i] = value as i32,
-                (Bank::Boolean, i) => inputs.boolean[i] = value != 0.0,
-            }
-        }
-    }
-
-    fn row(&self, values: &mut Vec<f64>) {
-        values.clear();
-        values.extend(self.columns.iter().map(|&(u, slot)| self.units[u].outputs.get(slot)));
-    }
-
-    /// Steps one unit (or, `started`, collects the step [`Instance::start_step`] began);
-    /// `Ok(false)` when it ended the simulation (Discard + Terminated).
-    fn step_unit(&mut self, u: usize, t: f64, h: f64, started: bool) -> Result<bool, Error> {
-        let unit = &mut self.units[u];
-        let status = if started {
-            unit.instance.finish_step() // start_step marked the log
-        } else {
-            unit.instance.mark_log();
-            unit.instance.do_step(t, h)
-        };
-        if status == DISCARD {
-            let mut terminated = false;
-            unit.instance.mark_log();
-            let asked = unit.instance.get_boolean_status(3, &mut terminated);
-            if asked == OK && terminated {
-                return Ok(false);
-            }
-            if asked == FATAL {
-                return Err(unit.instance.check("fmi2GetBooleanStatus", asked).expect_err("Fatal is an error"));
-            }
-            let mut e = unit.instance.check("fmi2DoStep", status).expect_err("Discard is an error");
-            if let Error::Call { messages, .. } = &mut e {
-                messages.retain(|m| !m.starts_with("the FMU logged no reason"));
-                messages.push(format!("the step from t = {t} was discarded without fmi2Terminated; a fixed-step master cannot retry a smaller step"));
-            }
-            return Err(e);
-        }
-        if status != OK && status != WARNING {
-            unit.instance.check("fmi2DoStep", status).map_err(|mut e| {
-                if let Error::Call { messages, .. } = &mut e {
-                    messages.insert(0, format!("in the step from t = {t}"));
-                }
-                e
-            })?;
-        }
-        Ok(true)
-    }
-
-    /// Where unit `u`, which ended the run inside the step from `t` to `t_next`, got to:
-    /// `fmi2GetRealStatus(fmi2LastSuccessfulTime)`, with its outputs fetched there, so the
-    /// result's last row is the FMU's last state (as fmpy and the FMU's own reference
-    /// results have it). `None` when the FMU cannot say or names a time outside the step.
-    /// The other components' outputs in that row are those the master holds then: with
-    /// Jacobi every component stepped, so theirs at the end of the step; with Gauss-Seidel
-    /// the components after `u` in the order were not stepped and still show the start.
-    fn last_successful_time(&mut self, u: usize, t: f64, t_next: f64) -> Result<Option<f64>, Error> {
-        let slack = 1e-9 * self.step;
-        let unit = &mut self.units[u];
-        let mut last = f64::NAN;
-        if unit.instance.get_real_status(2, &mut last) != OK || !(last > t && last <= t_next + slack) {
-            return Ok(None);
-        }
-        unit.outputs.fetch(&mut unit.instance)?;
-        Ok(Some(last))
-    }
-
-    /// Runs to the stop time, handing each recorded row to `record(time, values)`.
-    pub fn run(&mut self, mut record: impl FnMut(f64, &[f64]) -> Result<(), Error>) -> Result<Outcome, Error> {
-        let span = self.stop - self.start;
-        let ratio = span / self.step;
-        let steps = if (ratio - ratio.round()).abs() <= 1e-9 * ratio.max(1.0) { ratio.round() } else { ratio.ceil() } as usize;
-        let mut values = Vec::with_capacity(self.columns.len());
-        self.row(&mut values);
-        record(self.start, &values)?;
-        let mut rows = 1;
-        let mut outcome = Outcome { steps: 0, rows: 0, end_time: self.start, terminated_by: None };
-        let started = std::time::Instant::now();
-        for k in 0..steps {
-            let t = self.start + k as f64 * self.step;
-            if self.cancel.as_ref().is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed)) {
-                return Err(Error::Stopped(format!("{}: interrupted at t = {t} s; no result written", self.name)));
-            }
-            if let Some(limit) = self.timeout {
-                if k % 16 == 0 && started.elapsed() > limit {
-                    return Err(Error::Stopped(format!("{}: stopped by --timeout {} s at t = {t} s of {} s; no result written", self.name, limit.as_secs_f64(), self.stop)));
-                }
-            }
-            let t_next = if k + 1 == steps { self.stop } else { self.start + (k + 1) as f64 * self.step };
-            let h = if k + 1 == steps && (t_next - t - self.step).abs() > 1e-9 * self.step { t_next - t } else { self.step };
-            // With zero initial connectors the first Jacobi step sees the zeros the input
-            // buffers start with.
-            let zero = std::mem::take(&mut self.zero_first_step);
-            let mut ended = None;
-            match self.algorithm {
-                Algorithm::Jacobi => {
-                    for u in 0..self.units.len() {
-                        if !zero {
-                            self.gather(u);
-                        }
-                        let unit = &mut self.units[u];
-                        unit.inputs.push(&mut unit.instance)?;
-                    }
-                    // Every step is started before any is waited for: isolated FMUs then
-                    // step in their processes at the same time.
-                    for unit in &mut self.units {
-                        unit.instance.start_step(t, h);
-                    }
-                    for u in 0..self.units.len() {
-                        if !self.step_unit(u, t, h, true)? && ended.is_none() {
-                            ended = Some(u);
-                        }
-                    }
-                    for unit in &mut self.units {
-                        unit.outputs.fetch(&mut unit.instance)?;
-                    }
-                }
-                Algorithm::GaussSeidel => {
-                    for k in 0..self.order.len() {
-                        let u = self.order[k];
-                        self.gather(u);
-                        let unit = &mut self.units[u];
-                        unit.inputs.push(&mut unit.instance)?;
-                        if !self.step_unit(u, t, h, false)? {
-                            ended = Some(u);
-                            break;
-                        }
-                        let unit = &mut self.units[u];
-                        unit.outputs.fetch(&mut unit.instance)?;
-                    }
-                }
-            }
-            if let Some(u) = ended {
-                outcome.end_time = t;
-                if let Some(last) = self.last_successful_time(u, t, t_next)? {
-                    self.row(&mut values);
-                    record(last, &values)?;
-                    rows += 1;
-                    outcome.end_time = last;
-                }
-                let name = &self.units[u].name;
-                let name = crate::terminal::escape_controls(name, false);
-                crate::diagnostics::report(format!("[{name}] ended the simulation: fmi2Discard with fmi2Terminated at t = {} (in the step from t = {t})", outcome.end_time));
-                outcome.terminated_by = Some(format!("{name} at t = {}", outcome.end_time));
-                break;
-            }
-            outcome.steps = k + 1;
-            outcome.end_time = t_next;
-            if (k + 1) % self.record_every == 0 || k + 1 == steps {
-                self.row(&mut values);
-                record(t_next, &values)?;
-                rows += 1;
-            }
-        }
-        outcome.rows = rows;
-        // The run is complete: a component that fails to terminate is reported, and the
-        // others still terminate. A Fatal is not a failed clean-up but an FMU in an
-        // undefined state: it fails the run (and no further call reaches that FMU).
-        let mut fatal = None;
-        for unit in &mut self.units {
-            match unit.instance.call("fmi2Terminate", |i| i.terminate()) {
-                Err(e) if unit.instance.is_fatal() => fatal = fatal.or(Some(e)),
-                Err(e) => crate::diagnostics::report(format!("warning: {}", crate::terminal::escape_controls(&e.to_string(), false))),
-                Ok(_) => {}
-            }
-        }
-        match fatal {
-            Some(e) => Err(e),
-            None => Ok(outcome),
-        }
-    }
 }
 
 /// Every problem of a system without running it: each component's FMU (model description
