@@ -163,11 +163,16 @@ impl Instance {
     /// recorded here, whichever function returned it and whether or not its caller
     /// checks it, so nothing reaches the FMU after it.
     fn guarded(&mut self, call: impl FnOnce(&Functions, Component) -> Status) -> Status {
-        self.refused = self.fatal || self.binary.fatal.load(std::sync::atomic::Ordering::SeqCst);
+        self.refused = self.is_fatal();
         if self.refused {
             return binding::FATAL;
         }
         let status = call(&self.binary.functions, self.component);
+        self.record(status)
+    }
+
+    /// Notes a fatal status for this instance and every other of its FMU.
+    fn record(&mut self, status: Status) -> Status {
         if status == binding::FATAL {
             self.fatal = true;
             self.binary.fatal.store(true, std::sync::atomic::Ordering::SeqCst);
@@ -260,10 +265,7 @@ impl Instance {
         if status == binding::OK || status == binding::WARNING {
             return Ok(status);
         }
-        if status == binding::FATAL {
-            self.fatal = true;
-            self.binary.fatal.store(true, std::sync::atomic::Ordering::SeqCst);
-        }
+        self.record(status);
         let since = self.messages_since_mark();
         let mut messages: Vec<String> = since[since.len().saturating_sub(5)..].to_vec();
         if self.refused {
@@ -316,9 +318,9 @@ impl Instance {
             Some(_) => Some(binding::FATAL),
             None => Some(self.do_step(t, h)),
         };
-        if self.started == Some(binding::FATAL) {
-            self.fatal = true;
-            self.binary.fatal.store(true, std::sync::atomic::Ordering::SeqCst);
+        // Marked now, not at finish_step: the other components' steps start in between.
+        if let Some(status) = self.started {
+            self.record(status);
         }
     }
 
@@ -328,11 +330,7 @@ impl Instance {
             Some(done) => done,
             None => unsafe { super::isolated::finish_step(self.component) },
         };
-        if status == binding::FATAL {
-            self.fatal = true;
-            self.binary.fatal.store(true, std::sync::atomic::Ordering::SeqCst);
-        }
-        status
+        self.record(status)
     }
 
     pub fn do_step(&mut self, t: f64, h: f64) -> Status {

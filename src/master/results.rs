@@ -79,6 +79,15 @@ fn resolve_target(requested: &Path) -> Result<Option<PathBuf>, Error> {
     }
 }
 
+/// The folder a result file is written in (its temporary twin goes there too, so the
+/// rename stays on one file system).
+fn folder_of(file: &Path) -> &Path {
+    match file.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    }
+}
+
 /// Checks before a run that `output` can take its result: not a directory, FIFO,
 /// socket or block device, not one of the run's `inputs` (an `--output` naming the FMU
 /// would overwrite it), and in a folder where a file can be created.
@@ -90,11 +99,7 @@ pub fn check_output(output: &Path, inputs: &[&Path]) -> Result<(), Error> {
             return Err(file_error(std::io::Error::other(format!("is an input of this run ({}); refusing to overwrite it", input.display()))));
         }
     }
-    let dir = match resolved.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    tempfile::Builder::new().prefix(".tunnel-cosim-check.").tempfile_in(dir).map(drop).map_err(file_error)
+    tempfile::Builder::new().prefix(".tunnel-cosim-check.").tempfile_in(folder_of(&resolved)).map(drop).map_err(file_error)
 }
 
 impl CsvResults {
@@ -105,10 +110,7 @@ impl CsvResults {
         let (resolved, sink) = match resolve_target(target)? {
             None => (target.to_owned(), Sink::Device(std::fs::OpenOptions::new().write(true).open(target).map_err(file_error)?)),
             Some(resolved) => {
-                let dir = match resolved.parent() {
-                    Some(p) if !p.as_os_str().is_empty() => p,
-                    _ => Path::new("."),
-                };
+                let dir = folder_of(&resolved);
                 let name = resolved.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
                 let partial = tempfile::Builder::new().prefix(&format!(".{name}.")).suffix(".partial").tempfile_in(dir).map_err(file_error)?;
                 // tempfile creates 0600; a result file is for sharing, like any file the user writes.
