@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="TrackedRobot" guid="{7e115cbd-b7bf-5466-9346-f0588c4ab285}" description="Tracked tunnel-inspection robot: differential-drive kinematics (paper eq. 1-3) with drive lag, slip, side slip, ICR expansion and terrain load" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="TrackedRobot" guid="{b377839e-094c-547e-88df-c7d391c59292}" description="Tracked tunnel-inspection robot: differential-drive kinematics (paper eq. 1-3) with drive lag, slip, side slip, ICR expansion and terrain load" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="TrackedRobot" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -21,6 +21,14 @@
       <BaseUnit s="1"/>
     </Unit>
   </UnitDefinitions>
+  <TypeDefinitions>
+    <SimpleType name="Integrator" description="How the plant integrates its ODE over a communication step">
+      <Enumeration>
+        <Item name="dormand_prince" value="1" description="Dormand-Prince 5(4), error-controlled (integration_tolerance)"/>
+        <Item name="rk4" value="2" description="Classic RK4 in equal substeps of at most max_substep (the plant before issue 15)"/>
+      </Enumeration>
+    </SimpleType>
+  </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Model events: initialization, route changes, clamped inputs"/>
     <Category name="logStatusWarning" description="Calls that returned fmi2Warning"/>
@@ -109,7 +117,7 @@
     <ScalarVariable name="theta0" valueReference="25" description="Initial heading" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="max_substep" valueReference="26" description="Largest internal RK4 substep" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="max_substep" valueReference="26" description="Largest internal substep of integrator = rk4" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0.000001" max="1" start="0.001"/>
     </ScalarVariable>
     <ScalarVariable name="grade_sensitivity" valueReference="27" description="Fraction of top sprocket speed lost per unit sin(slope)" causality="parameter" variability="fixed" initial="exact">
@@ -117,6 +125,12 @@
     </ScalarVariable>
     <ScalarVariable name="drive_asymmetry" valueReference="28" description="Right drive gain minus left drive gain, relative: the right track's top speed is (1 + a/2) and the left's (1 - a/2) of max_speed" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="-0.5" max="0.5" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="integration_tolerance" valueReference="29" description="Largest local error per internal step of integrator = dormand_prince, absolute in each state's unit (m, rad, rad/s)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.00000000000001" max="0.01" start="0.000000001"/>
+    </ScalarVariable>
+    <ScalarVariable name="integrator" valueReference="0" description="dormand_prince (error-controlled) or rk4 (equal substeps of max_substep)" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="Integrator" start="1"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

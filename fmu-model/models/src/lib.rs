@@ -8,6 +8,7 @@
 //! Models added here should do the same; `sqrt` and `powi` are exact or compiled inline
 //! and stay as they are.
 
+pub mod dopri;
 pub mod fnn;
 pub mod fnn_pid_controller;
 pub mod guidance;

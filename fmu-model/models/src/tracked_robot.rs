@@ -7,9 +7,19 @@
 //!   creep), gravity on a slope (positive uphill along the heading) slows both tracks.
 //! * Ground speed `v_s = (D/2)·ω_s·(1 − i_s)`; body `v = (v_l + v_r)/2`,
 //!   `ω = (v_r − v_l)/(χ·L)`, lateral `v_y = v·tan α`.
-//! * Pose `ẋ = v cosθ − v_y sinθ`, `ẏ = v sinθ + v_y cosθ`, `θ̇ = ω`, integrated by RK4
-//!   in `ceil(h / max_substep)` equal substeps per communication step, so results do not
-//!   depend on the master's step size beyond the integration error.
+//! * Pose `ẋ = v cosθ − v_y sinθ`, `ẏ = v sinθ + v_y cosθ`, `θ̇ = ω`.
+//! * Integration (issue 15), `integrator`: by default Dormand-Prince 5(4) with error
+//!   control ([`crate::dopri`]), each component's local error below
+//!   `integration_tolerance` (absolute: m, rad, rad/s), taking the steps the dynamics
+//!   need: on the keypoints route at 10 ms, 91,426 accepted and 316 rejected steps for
+//!   90,000 communication steps, 7.1 evaluations of the ODE per communication step (the
+//!   drive lag's time constant is 50-300 ms). `rk4` is the method of the plant before:
+//!   classic RK4 in `ceil(h / max_substep)` equal substeps, 40 evaluations per 10 ms at
+//!   the 1 ms default. `rk4` at 0.1 ms is the reference the default is held to, within
+//!   1e-6 m and rad: over the keypoints route in the closed loop
+//!   (`tests/plant_integrator.rs`) and over 300 s of random commands and terrain open
+//!   loop (`tests/tracked_robot_physics.rs`). Either way the results do not depend on
+//!   the master's step size beyond the integration error.
 //!
 //! Sign convention: θ counter-clockwise from +x, so a faster right track turns left
 //! (ω > 0). The paper's eq. 2 writes `(ṽ − v̄)/L` with the opposite sign; with zero slip,
@@ -17,7 +27,7 @@
 //! Inputs outside their physical range (fmpy's SSP master sends 0 for every input on its
 //! first step, also for `icr_expansion`) are clamped with one warning per input.
 
-use fmi2_export::{Host, Model, ModelError, ModelInfo, Values, Variable};
+use fmi2_export::{EnumType, Host, Model, ModelError, ModelInfo, Values, Variable};
 use serde::{Deserialize, Serialize};
 
 /// Real value references, grouped as declared.
@@ -51,7 +61,26 @@ pub mod vr {
     pub const MAX_SUBSTEP: u32 = 26;
     pub const GRADE_SENSITIVITY: u32 = 27;
     pub const DRIVE_ASYMMETRY: u32 = 28;
+    pub const INTEGRATION_TOLERANCE: u32 = 29;
+    // Integer (enumeration)
+    pub const INTEGRATOR: u32 = 0;
 }
+
+pub const INTEGRATOR: EnumType = EnumType {
+    name: "Integrator",
+    description: "How the plant integrates its ODE over a communication step",
+    items: &[
+        ("dormand_prince", "Dormand-Prince 5(4), error-controlled (integration_tolerance)"),
+        ("rk4", "Classic RK4 in equal substeps of at most max_substep (the plant before issue 15)"),
+    ],
+};
+
+/// `integration_tolerance`'s default: the largest local error per step, absolute. Measured
+/// against RK4 at 0.1 ms: 1e-7 gives at most 3.9e-9 rad (closed loop, keypoints) and
+/// 3.9e-8 m (open loop), 250x and 25x inside the 1e-6 the plant is held to; 1e-8 gives
+/// 3.2e-9 and 1.3e-9 for 30 % more evaluations (9.3 a step instead of 7.1); 1e-6 is
+/// already 3.9e-6 rad off on keypoints.
+pub const DEFAULT_TOLERANCE: f64 = 1e-7;
 
 /// Physical range each terrain/drive input is clamped to: (vr, name, min, max).
 const INPUT_RANGES: [(u32, &str, f64, f64); 9] = [
@@ -98,9 +127,11 @@ const VARIABLES: &[Variable] = &[
     Variable::parameter_real("x0", vr::X0, 0.0, "Initial position x").unit("m"),
     Variable::parameter_real("y0", vr::Y0, 0.0, "Initial position y").unit("m"),
     Variable::parameter_real("theta0", vr::THETA0, 0.0, "Initial heading").unit("rad"),
-    Variable::parameter_real("max_substep", vr::MAX_SUBSTEP, 1e-3, "Largest internal RK4 substep").unit("s").range(1e-6, 1.0),
+    Variable::parameter_real("max_substep", vr::MAX_SUBSTEP, 1e-3, "Largest internal substep of integrator = rk4").unit("s").range(1e-6, 1.0),
     Variable::parameter_real("grade_sensitivity", vr::GRADE_SENSITIVITY, 1.0, "Fraction of top sprocket speed lost per unit sin(slope)").unit("1").range(0.0, 10.0),
     Variable::parameter_real("drive_asymmetry", vr::DRIVE_ASYMMETRY, 0.0, "Right drive gain minus left drive gain, relative: the right track's top speed is (1 + a/2) and the left's (1 - a/2) of max_speed").unit("1").range(-0.5, 0.5),
+    Variable::parameter_real("integration_tolerance", vr::INTEGRATION_TOLERANCE, DEFAULT_TOLERANCE, "Largest local error per internal step of integrator = dormand_prince, absolute in each state's unit (m, rad, rad/s)").unit("1").range(1e-14, 1e-2),
+    Variable::parameter_enumeration("integrator", vr::INTEGRATOR, "Integrator", 1, "dormand_prince (error-controlled) or rk4 (equal substeps of max_substep)"),
 ];
 
 /// Parameters and held inputs of one communication step.
@@ -116,6 +147,9 @@ struct Drive {
     slip: [f64; 2],
     load: [f64; 2],
     tan_alpha: f64,
+    /// `√(1 + tan²α)`: the path speed `hypot(v, v·tanα)` is `|v|` times it, one
+    /// multiplication per evaluation instead of a `hypot`.
+    sec_alpha: f64,
     /// Held for the whole communication step, so computed once per step instead of in
     /// each of the 4 RK4 evaluations of each substep (same expressions, same bits):
     /// `χ·L`, the smoothing speed `ω_ε = 0.02·ω_max` and `grade_sensitivity·sin(slope)`.
@@ -143,6 +177,7 @@ impl Drive {
         let gauge = r[vr::TRACK_GAUGE as usize];
         let omega_max = 2.0 * r[vr::MAX_SPEED as usize] / d;
         let grade_sensitivity = r[vr::GRADE_SENSITIVITY as usize];
+        let tan_alpha = libm::tan(alpha);
         let asymmetry = r[vr::DRIVE_ASYMMETRY as usize];
         Drive {
             half_d: d / 2.0,
@@ -152,7 +187,8 @@ impl Drive {
             u: [u_l, u_r],
             slip: [slip_l, slip_r],
             load: [load_l, load_r],
-            tan_alpha: libm::tan(alpha),
+            tan_alpha,
+            sec_alpha: (1.0 + tan_alpha * tan_alpha).sqrt(),
             chi_gauge: chi * gauge,
             omega_eps: 0.02 * omega_max,
             grade: grade_sensitivity * libm::sin(slope),
@@ -170,10 +206,13 @@ impl Drive {
         let v_y = v * self.tan_alpha;
         let (sin, cos) = libm::sincos(s[2]);
         let motor = |k: usize, omega: f64| {
-            let drop = self.omega_max * (self.load[k] * libm::tanh(omega / self.omega_eps) + self.grade);
+            // No load, no `tanh` (the single scene's clean floor): 0·tanh(·) is ±0, and
+            // adding ±0 to the grade term changes nothing.
+            let resistance = if self.load[k] == 0.0 { 0.0 } else { self.load[k] * libm::tanh(omega / self.omega_eps) };
+            let drop = self.omega_max * (resistance + self.grade);
             (self.omega_drive[k] * self.u[k] - omega - drop) / self.time_constant
         };
-        [v * cos - v_y * sin, v * sin + v_y * cos, yaw_rate, motor(0, s[3]), motor(1, s[4]), libm::hypot(v, v_y)]
+        [v * cos - v_y * sin, v * sin + v_y * cos, yaw_rate, motor(0, s[3]), motor(1, s[4]), v.abs() * self.sec_alpha]
     }
 
     fn rk4(&self, s: &State, dt: f64) -> State {
@@ -189,6 +228,9 @@ impl Drive {
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct TrackedRobot {
     state: State,
+    /// Dormand-Prince's proposed first step for the next communication step (0: none
+    /// yet, the whole step is tried first).
+    next_step: f64,
 }
 
 impl TrackedRobot {
@@ -218,10 +260,12 @@ impl Model for TrackedRobot {
         step_size: 0.01,
     };
     const VARIABLES: &'static [Variable] = VARIABLES;
+    const ENUMERATIONS: &'static [EnumType] = &[INTEGRATOR];
 
     fn initialize(&mut self, values: &mut Values, host: &mut dyn Host) -> Result<(), ModelError> {
         let r = &values.real;
         self.state = [r[vr::X0 as usize], r[vr::Y0 as usize], r[vr::THETA0 as usize], 0.0, 0.0, 0.0];
+        self.next_step = 0.0;
         let drive = Drive::from_values(values, host);
         self.write_outputs(&drive, values);
         Ok(())
@@ -229,14 +273,21 @@ impl Model for TrackedRobot {
 
     fn step(&mut self, values: &mut Values, _time: f64, step: f64, host: &mut dyn Host) -> Result<(), ModelError> {
         let drive = Drive::from_values(values, host);
-        let max_substep = values.real[vr::MAX_SUBSTEP as usize];
-        let substeps = (step / max_substep).ceil().max(1.0);
-        if substeps > 1e7 {
-            return Err(format!("step {step} s needs {substeps} substeps of at most {max_substep} s; refusing").into());
-        }
-        let dt = step / substeps;
-        for _ in 0..substeps as u64 {
-            self.state = drive.rk4(&self.state, dt);
+        if values.integer[vr::INTEGRATOR as usize] == 2 {
+            let max_substep = values.real[vr::MAX_SUBSTEP as usize];
+            let substeps = (step / max_substep).ceil().max(1.0);
+            if substeps > 1e7 {
+                return Err(format!("step {step} s needs {substeps} substeps of at most {max_substep} s; refusing").into());
+            }
+            let dt = step / substeps;
+            for _ in 0..substeps as u64 {
+                self.state = drive.rk4(&self.state, dt);
+            }
+        } else {
+            let tolerance = values.real[vr::INTEGRATION_TOLERANCE as usize];
+            let first = if self.next_step > 0.0 { self.next_step } else { step };
+            let outcome = crate::dopri::integrate(|s| drive.derivative(s), &mut self.state, step, first, tolerance).map_err(|e| format!("integrating over {step} s: {e}"))?;
+            self.next_step = outcome.next_step;
         }
         if self.state.iter().any(|x| !x.is_finite()) {
             return Err(format!("the state became non-finite: {:?}", self.state).into());

@@ -151,3 +151,52 @@ fn drive_asymmetry_splits_the_top_speed_between_the_tracks() {
     assert!((p.get(vr::V_LEFT) - v_l).abs() < 1e-9 && (p.get(vr::V_RIGHT) - v_r).abs() < 1e-9, "{} {}", p.get(vr::V_LEFT), p.get(vr::V_RIGHT));
     assert!((p.get(vr::YAW_RATE) - (v_r - v_l) / L).abs() < 1e-9);
 }
+
+/// Issue 15: the error-controlled default against RK4 at 0.1 ms, open loop (the closed
+/// loop's comparison is tests/plant_integrator.rs), where the closed loop would not go:
+/// commands held for 0.1-2 s and drawn across the whole range, reversing through zero
+/// (the `tanh` of the rolling resistance and the kink of |v| in the distance), the
+/// fastest drive of E6 (T_m = 50 ms), rough ground, slip, side slip and slope, 300 s.
+#[test]
+fn dormand_prince_follows_rk4_at_a_tenth_of_a_millisecond_open_loop() {
+    let base = [(vr::MOTOR_TIME_CONSTANT, 0.05), (vr::DRIVE_ASYMMETRY, 0.08)];
+    let mut shipped = Plant::new(&base);
+    let mut reference = Plant::new(&base);
+    reference.values.integer[vr::INTEGRATOR as usize] = 2;
+    reference.values.real[vr::MAX_SUBSTEP as usize] = 1e-4;
+    let mut rng = robot_models::rng::SplitMix64::new(15);
+    let (mut worst_position, mut worst_heading) = (0.0f64, 0.0f64);
+    let mut held_until = 0.0;
+    let h = 0.01;
+    for k in 0..30_000 {
+        let t = k as f64 * h;
+        if t >= held_until {
+            held_until = t + 0.1 + 1.9 * rng.uniform();
+            let mut draw = |lo: f64, hi: f64| lo + (hi - lo) * rng.uniform();
+            let inputs = [
+                (vr::U_LEFT, draw(-1.0, 1.0)),
+                (vr::U_RIGHT, draw(-1.0, 1.0)),
+                (vr::SLIP_LEFT, draw(0.0, 0.2)),
+                (vr::SLIP_RIGHT, draw(0.0, 0.2)),
+                (vr::SIDE_SLIP, draw(-0.05, 0.05)),
+                (vr::ICR_EXPANSION, draw(1.0, 1.5)),
+                (vr::LOAD_LEFT, draw(0.0, 0.3)),
+                (vr::LOAD_RIGHT, draw(0.0, 0.3)),
+                (vr::SLOPE, draw(-0.1, 0.1)),
+            ];
+            for p in [&mut shipped, &mut reference] {
+                for &(vr, x) in &inputs {
+                    p.values.real[vr as usize] = x;
+                }
+            }
+        }
+        shipped.run(h, h);
+        reference.run(h, h);
+        let (a, b) = (shipped.pose(), reference.pose());
+        worst_position = worst_position.max((a.0 - b.0).abs()).max((a.1 - b.1).abs());
+        worst_heading = worst_heading.max((a.2 - b.2).abs());
+    }
+    eprintln!("open loop, 300 s: largest |dormand_prince - rk4 at 0.1 ms| {worst_position:.3e} m, {worst_heading:.3e} rad");
+    assert!(reference.get(vr::DISTANCE) > 50.0, "the plant moved: {} m", reference.get(vr::DISTANCE));
+    assert!(worst_position <= 1e-6 && worst_heading <= 1e-6, "{worst_position:e} m, {worst_heading:e} rad");
+}
