@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="TrackedRobot" guid="{b377839e-094c-547e-88df-c7d391c59292}" description="Tracked tunnel-inspection robot: differential-drive kinematics (paper eq. 1-3) with drive lag, slip, side slip, ICR expansion and terrain load" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="TrackedRobot" guid="{29e52cb5-46cf-5e98-bc48-7981eaec504e}" description="Tracked tunnel-inspection robot: differential-drive kinematics (paper eq. 1-3) with drive lag, slip, side slip, ICR expansion and terrain load" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="TrackedRobot" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -127,7 +127,7 @@
       <Real unit="1" min="-0.5" max="0.5" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="integration_tolerance" valueReference="29" description="Largest local error per internal step of integrator = dormand_prince, absolute in each state's unit (m, rad, rad/s)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" min="0.00000000000001" max="0.01" start="0.000000001"/>
+      <Real unit="1" min="0.00000000000001" max="0.01" start="0.0000001"/>
     </ScalarVariable>
     <ScalarVariable name="integrator" valueReference="0" description="dormand_prince (error-controlled) or rk4 (equal substeps of max_substep)" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Integrator" start="1"/>

@@ -145,7 +145,8 @@ fn bad_values_are_rejected_by_name() {
         (Box::new(|i| i.set_real(&[vr::TRACK_GAUGE], &[-1.0])), "outside its range"),
         (Box::new(|i| i.set_real(&[999], &[1.0])), "999"),
         (Box::new(|i| i.set_real(&[vr::X], &[1.0])), "x has causality output"),
-        (Box::new(|i| i.set_integer(&[0], &[1])), "unknown value reference 0"),
+        (Box::new(|i| i.set_integer(&[1], &[1])), "unknown value reference 1"),
+        (Box::new(|i| i.set_integer(&[vr::INTEGRATOR], &[3])), "integrator"),
     ];
     for (call, needle) in &cases {
         assert_eq!(inst.reset(), OK);

@@ -75,14 +75,14 @@ fn options(step: f64, stop: f64) -> Options {
 /// Item 1 and 2: master with and without CSV, and the direct loop, on keypoints.
 fn closed_loop(plan: Plan, report: &mut Report, csv_dir: &Path) {
     let spec = scenario("keypoints");
-    // Not the scenario as shipped: the plant integrating with one RK4 step per 10 ms
-    // instead of ten, to show the master's rate when the plant is not the bottleneck.
-    let mut one_substep = spec.clone();
-    one_substep.override_parameter("robot.max_substep=0.01").unwrap();
+    // The plant as it was before issue 15 (RK4 in 1 ms substeps, 40 ODE evaluations per
+    // 10 ms step), against the shipped Dormand-Prince plant in the same run.
+    let mut rk4 = spec.clone();
+    rk4.override_parameter("robot.integrator=rk4").unwrap();
     for (spec, step, stop, label) in [
         (&spec, 0.01, plan.stop_10ms, "10 ms"),
         (&spec, 0.001, plan.stop_1ms, "1 ms"),
-        (&one_substep, 0.01, plan.stop_10ms, "10 ms, robot.max_substep = 10 ms (not the shipped plant)"),
+        (&rk4, 0.01, plan.stop_10ms, "10 ms, robot.integrator = rk4 (the plant before issue 15)"),
     ] {
         let o = options(step, stop);
         let master = time_runs(plan.repetitions, || Simulation::new(spec, &o).unwrap(), |mut sim| {

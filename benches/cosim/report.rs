@@ -66,14 +66,15 @@ impl Report {
         let us = |s: f64| s / steps * 1e6;
         let rows = self.section(
             "1-2. Closed loop on keypoints.ssp (4 FMUs, Jacobi): real-time factor = simulated s / wall s, median (min–max)",
-            &["step", "simulated", "master, no CSV", "µs/step", "master + CSV", "µs/step", "direct in-process", "µs/step", "FMU / direct", "Simulation::new"],
+            &["step", "simulated", "master, no CSV", "µs/step", "master + CSV of every output", "µs/step", "recording cost", "direct in-process", "µs/step", "FMU / direct", "Simulation::new"],
         );
         rows.push(format!(
-            "| {step} | {stop} s | {} | {:.2} | {} | {:.2} | {} | {:.2} | {:.3} | {:.1} ms |",
+            "| {step} | {stop} s | {} | {:.2} | {} | {:.2} | {:.0} % | {} | {:.2} | {:.3} | {:.1} ms |",
             master.spread(rtf, 0),
             us(master.median()),
             csv.spread(rtf, 0),
             us(csv.median()),
+            (csv.median() / master.median() - 1.0) * 100.0,
             direct.spread(rtf, 0),
             us(direct.median()),
             master.median() / direct.median(),
