@@ -1,10 +1,20 @@
 //! CSV results written beside their final name and renamed when complete, so a run that
 //! fails leaves either no file or the previous complete one, never a partial file that
 //! looks finished.
+//!
+//! The text is made on a writer thread (issue 15): the stepping thread only copies each
+//! row's f64s into a block, and full blocks travel to the writer, which formats them
+//! (`zmij`, shortest round trip) and writes them while the simulation goes on. Formatting
+//! 38 values costs about as much as a third of a keypoints step; on a machine with a
+//! free core it no longer adds to the run's wall time (its CPU time stays spent, which
+//! `tools/bench` reports beside the wall time). A write error reaches the run at the
+//! next block it hands over, at most [`QUEUED_BLOCKS`] blocks after the failing one.
 
 use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::mpsc::{channel, sync_channel, Receiver, SyncSender};
+use std::thread::JoinHandle;
 
 use tempfile::NamedTempFile;
 
@@ -33,14 +43,72 @@ impl Write for Sink {
     }
 }
 
+impl Sink {
+    /// Starts the kernel writing `length` bytes from `offset` to the disk now, without
+    /// waiting (Linux `sync_file_range`), so the fsync before the rename finds little
+    /// left to write; without it a result of tens of MB written in a fraction of a second
+    /// sits in the page cache until that fsync. Advisory: an error here is not one, the
+    /// fsync reports real ones.
+    fn start_writeback(&self, offset: u64, length: usize) {
+        #[cfg(target_os = "linux")]
+        if let Sink::Replace(f) = self {
+            use std::os::fd::AsRawFd;
+            // SAFETY: a plain system call on an open descriptor; it reads no memory.
+            unsafe { libc::sync_file_range(f.as_file().as_raw_fd(), offset as i64, length as i64, libc::SYNC_FILE_RANGE_WRITE) };
+        }
+        #[cfg(not(target_os = "linux"))]
+        let _ = (offset, length);
+    }
+}
+
+/// Values per block handed to the writer thread (512 KiB: about 1,700 rows of the
+/// paper's system), and how many blocks may wait for it before the run waits too.
+const BLOCK_VALUES: usize = 1 << 16;
+pub const QUEUED_BLOCKS: usize = 2;
+
+/// The writer thread's ends: full blocks go, emptied blocks come back for reuse.
+struct Writer {
+    blocks: SyncSender<Vec<f64>>,
+    spare: Receiver<Vec<f64>>,
+    thread: JoinHandle<std::io::Result<Sink>>,
+}
+
 pub struct CsvResults {
     /// The file the rows end up in: `--output` with its symbolic links followed, so a
     /// link is written through, not replaced.
     target: PathBuf,
-    out: BufWriter<Sink>,
-    /// One row's text, reused.
-    row: Vec<u8>,
-    numbers: ryu::Buffer,
+    /// `time` plus the columns: the values of one row.
+    width: usize,
+    /// Rows not yet handed to the writer, `width` values each, up to `block_values`.
+    block: Vec<f64>,
+    block_values: usize,
+    /// `None` once finished.
+    writer: Option<Writer>,
+}
+
+/// The writer thread: formats every block's rows and writes them, until the run hangs
+/// up (or a write fails, which ends it with the error).
+fn write_blocks(mut sink: Sink, mut written: u64, width: usize, blocks: Receiver<Vec<f64>>, spare: std::sync::mpsc::Sender<Vec<f64>>) -> std::io::Result<Sink> {
+    let mut numbers = zmij::Buffer::new();
+    let mut text = Vec::new();
+    for mut block in blocks {
+        for row in block.chunks_exact(width) {
+            text.extend_from_slice(numbers.format(row[0]).as_bytes());
+            for &x in &row[1..] {
+                text.push(b',');
+                text.extend_from_slice(numbers.format(x).as_bytes());
+            }
+            text.push(b'\n');
+        }
+        sink.write_all(&text)?;
+        sink.start_writeback(written, text.len());
+        written += text.len() as u64;
+        text.clear();
+        block.clear();
+        let _ = spare.send(block);
+    }
+    sink.write_all(&text)?;
+    Ok(sink)
 }
 
 /// Where a result file named `requested` really goes, refused when it cannot be one:
@@ -128,30 +196,65 @@ impl CsvResults {
         let mut header = csv::Writer::from_writer(Vec::new());
         header.write_record(std::iter::once("time").chain(columns.iter().map(String::as_str))).map_err(|e| csv_error(e, target))?;
         let header = header.into_inner().map_err(|e| file_error(std::io::Error::other(e.to_string())))?;
-        let mut out = BufWriter::with_capacity(1 << 20, sink);
-        out.write_all(&header).map_err(file_error)?;
-        Ok(CsvResults { target: resolved, out, row: Vec::with_capacity(64 * (columns.len() + 1)), numbers: ryu::Buffer::new() })
+        let mut sink = sink;
+        sink.write_all(&header).map_err(file_error)?;
+        let width = columns.len() + 1;
+        let block_values = (BLOCK_VALUES / width).max(1) * width;
+        let (blocks, to_write) = sync_channel(QUEUED_BLOCKS);
+        let (give_back, spare) = channel();
+        let written = header.len() as u64;
+        let thread = std::thread::Builder::new()
+            .name("csv writer".into())
+            .spawn(move || write_blocks(sink, written, width, to_write, give_back))
+            .map_err(file_error)?;
+        Ok(CsvResults { target: resolved, width, block_values, block: Vec::with_capacity(block_values), writer: Some(Writer { blocks, spare, thread }) })
     }
 
-    /// One row; values print in their shortest round-trip form (ryu: `0.1`, `1e-7`,
-    /// `-0.0`, `NaN`, `inf`), so a reader gets the exact f64 back, formatted into one
-    /// reused buffer and written in one piece.
+    /// One row (`values` as wide as the columns); values print in their shortest
+    /// round-trip form (`0.1`, `1e-7`, `1e+16`, `-0.0`, `NaN`, `inf`), so a reader gets
+    /// the exact f64 back.
     pub fn row(&mut self, time: f64, values: &[f64]) -> Result<(), Error> {
-        self.row.clear();
-        self.row.extend_from_slice(self.numbers.format(time).as_bytes());
-        for &x in values {
-            self.row.push(b',');
-            self.row.extend_from_slice(self.numbers.format(x).as_bytes());
+        debug_assert_eq!(values.len() + 1, self.width);
+        self.block.push(time);
+        self.block.extend_from_slice(values);
+        if self.block.len() + self.width > self.block_values {
+            self.hand_over()?;
         }
-        self.row.push(b'\n');
-        self.out.write_all(&self.row).map_err(|reason| Error::File { path: self.target.clone(), reason })
+        Ok(())
     }
 
-    /// Flushes and renames the file into place.
-    pub fn finish(self) -> Result<PathBuf, Error> {
+    /// Sends the block to the writer and starts a new one; a writer that has stopped
+    /// returns its write error.
+    fn hand_over(&mut self) -> Result<(), Error> {
+        let Some(writer) = &self.writer else { return Ok(()) };
+        let next = writer.spare.try_recv().unwrap_or_else(|_| Vec::with_capacity(self.block_values));
+        let block = std::mem::replace(&mut self.block, next);
+        if writer.blocks.send(block).is_ok() {
+            return Ok(());
+        }
+        // The writer stopped: it failed. Its error, or (it cannot end otherwise) a note.
+        match self.join() {
+            Err(e) => Err(e),
+            Ok(_) => Err(Error::File { path: self.target.clone(), reason: std::io::Error::other("the CSV writer stopped early") }),
+        }
+    }
+
+    /// Ends the writer thread after it wrote what it was given; its sink, or its error.
+    fn join(&mut self) -> Result<Sink, Error> {
+        let writer = self.writer.take().expect("the writer runs until joined");
+        drop(writer.blocks);
+        let written = writer.thread.join().unwrap_or_else(|_| Err(std::io::Error::other("the CSV writer thread panicked")));
+        written.map_err(|reason| Error::File { path: self.target.clone(), reason })
+    }
+
+    /// Writes what is left, flushes and renames the file into place.
+    pub fn finish(mut self) -> Result<PathBuf, Error> {
         let target = self.target.clone();
         let file_error = |source| Error::File { path: target.clone(), reason: source };
-        match self.out.into_inner().map_err(|e| file_error(e.into_error()))? {
+        if !self.block.is_empty() {
+            self.hand_over()?;
+        }
+        match self.join()? {
             Sink::Device(mut device) => device.flush().map_err(file_error)?,
             Sink::Replace(mut file) => {
                 file.flush().map_err(file_error)?;
@@ -160,6 +263,16 @@ impl CsvResults {
             }
         }
         Ok(target)
+    }
+}
+
+impl Drop for CsvResults {
+    /// A run that failed: the writer is stopped and waited for, so its temporary file is
+    /// gone (deleted with the sink) when the caller goes on or the process exits.
+    fn drop(&mut self) {
+        if self.writer.is_some() {
+            let _ = self.join();
+        }
     }
 }
 
