@@ -43,4 +43,8 @@ fn the_shipped_fmus_offer_every_platform_they_were_built_for() {
     let fmu = Fmu::open(&dist.join("TrackedRobot.fmu")).unwrap();
     assert_eq!(fmu.platforms(), built);
     fmu.binary().expect("the linux64 binary loads");
+    // Only this machine's binary is unpacked; the others stay in the archive.
+    let (host, _) = host_platform().unwrap();
+    let unpacked: Vec<String> = std::fs::read_dir(fmu.root().join("binaries")).unwrap().map(|d| d.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert_eq!(unpacked, [host], "binaries/ holds {unpacked:?}");
 }

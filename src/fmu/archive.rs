@@ -52,6 +52,16 @@ pub fn extract(archive: &Path, prefix: &str) -> Result<TempDir, Error> {
 }
 
 pub fn extract_with_limit(archive: &Path, prefix: &str, limit: u64) -> Result<TempDir, Error> {
+    extract_except(archive, prefix, limit, |_| false).map(|(dir, _)| dir)
+}
+
+/// Extracts `archive` like [`extract_with_limit`] (every entry checked), except the files
+/// and folders `skip` names by their path inside the archive; returns the skipped files'
+/// paths beside the folder.
+/// An FMU's binaries for other platforms are most of its bytes (a universal macOS
+/// library alone is two), and a run loads only its own: unpacking them took a setup of
+/// the paper's four FMUs from 7 to 170 ms.
+pub fn extract_except(archive: &Path, prefix: &str, limit: u64, skip: impl Fn(&Path) -> bool) -> Result<(TempDir, Vec<PathBuf>), Error> {
     let file = crate::input::open(archive)?;
     let mut zip = zip::ZipArchive::new(file).map_err(|e| refuse(archive, format!("not a zip archive: {e}")))?;
     // The zip crate keeps the last of entries that share a name; which one a tool
@@ -101,9 +111,16 @@ pub fn extract_with_limit(archive: &Path, prefix: &str, limit: u64) -> Result<Te
     }
 
     let dir = tempfile::Builder::new().prefix(&format!("{prefix}-")).tempdir()?;
+    let mut skipped = Vec::new();
     for i in 0..zip.len() {
         let mut entry = zip.by_index(i).map_err(|e| refuse(archive, format!("entry {i}: {e}")))?;
         let relative = entry.enclosed_name().expect("checked above");
+        if skip(&relative) {
+            if !entry.is_dir() {
+                skipped.push(relative);
+            }
+            continue;
+        }
         let target = dir.path().join(&relative);
         let writing = |e: io::Error| Error::File { path: archive.join(&relative), reason: e };
         if entry.is_dir() {
@@ -126,7 +143,7 @@ pub fn extract_with_limit(archive: &Path, prefix: &str, limit: u64) -> Result<Te
             fs::set_permissions(&target, fs::Permissions::from_mode(mode & 0o755 | 0o600))?;
         }
     }
-    Ok(dir)
+    Ok((dir, skipped))
 }
 
 #[cfg(test)]

@@ -23,16 +23,34 @@ use crate::Error;
 /// The unpacked files: a temporary folder we own, or a folder the user unpacked.
 #[derive(Debug)]
 enum Files {
-    Temporary(TempDir),
+    /// An unpacked archive, and the files left packed: other platforms' binaries.
+    Temporary(TempDir, Vec<PathBuf>),
     Borrowed(PathBuf),
 }
 
 impl Files {
     fn path(&self) -> &Path {
         match self {
-            Files::Temporary(t) => t.path(),
+            Files::Temporary(t, _) => t.path(),
             Files::Borrowed(p) => p,
         }
+    }
+
+    fn left_packed(&self) -> &[PathBuf] {
+        match self {
+            Files::Temporary(_, skipped) => skipped,
+            Files::Borrowed(_) => &[],
+        }
+    }
+}
+
+/// Whether `entry` (a path inside an FMU) is in the binaries folder of a platform other
+/// than this machine's, which a run never loads and so is not unpacked.
+fn other_platforms_binary(entry: &Path) -> bool {
+    let mut parts = entry.components().map(|c| c.as_os_str());
+    match (host_platform(), parts.next(), parts.next()) {
+        (Some((host, _)), Some(top), Some(platform)) => top == "binaries" && platform != host,
+        _ => false,
     }
 }
 
@@ -63,7 +81,8 @@ impl Fmu {
             Files::Borrowed(source.to_owned())
         } else {
             let stem = source.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "fmu".into());
-            Files::Temporary(archive::extract(source, &format!("tunnel-cosim-{stem}"))?)
+            let (dir, skipped) = archive::extract_except(source, &format!("tunnel-cosim-{stem}"), archive::MAX_UNCOMPRESSED_BYTES, other_platforms_binary)?;
+            Files::Temporary(dir, skipped)
         };
         let xml_path = files.path().join("modelDescription.xml");
         let xml = crate::input::read_xml(&xml_path).map_err(|e| match e {
@@ -114,7 +133,13 @@ impl Fmu {
             .filter(|dir| std::fs::read_dir(dir.path()).into_iter().flatten().flatten().any(|f| f.file_name().to_string_lossy().starts_with(&stem)))
             .map(|dir| dir.file_name().to_string_lossy().into_owned())
             .collect();
+        // Those left packed: binaries/<platform>/<file>.
+        found.extend(self.files.left_packed().iter().filter_map(|p| {
+            let parts: Vec<_> = p.components().map(|c| c.as_os_str().to_string_lossy()).collect();
+            (parts.len() == 3 && parts[2].starts_with(&stem)).then(|| parts[1].to_string())
+        }));
         found.sort();
+        found.dedup();
         found
     }
 
