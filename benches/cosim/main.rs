@@ -68,6 +68,32 @@ fn time_runs<S>(reps: usize, mut setup: impl FnMut() -> S, mut run: impl FnMut(S
         .collect()
 }
 
+/// CPU seconds of the whole process, every thread (the CSV writer's included).
+fn process_cpu_seconds() -> f64 {
+    #[cfg(unix)]
+    {
+        let mut t = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+        // SAFETY: clock_gettime writes the timespec it is given.
+        let ok = unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut t) };
+        assert_eq!(ok, 0, "clock_gettime(CLOCK_PROCESS_CPUTIME_ID)");
+        t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
+    }
+    #[cfg(not(unix))]
+    f64::NAN
+}
+
+/// As [`time_runs`], and the process CPU seconds of each run.
+fn time_runs_with_cpu<S>(reps: usize, mut setup: impl FnMut() -> S, mut run: impl FnMut(S)) -> (Vec<f64>, Vec<f64>) {
+    (0..reps)
+        .map(|_| {
+            let s = setup();
+            let (t0, c0) = (Instant::now(), process_cpu_seconds());
+            run(s);
+            (t0.elapsed().as_secs_f64(), process_cpu_seconds() - c0)
+        })
+        .unzip()
+}
+
 fn options(step: f64, stop: f64) -> Options {
     Options { step_size: Some(step), stop_time: Some(stop), ..Options::default() }
 }
@@ -85,7 +111,7 @@ fn closed_loop(plan: Plan, report: &mut Report, csv_dir: &Path) {
         (&rk4, 0.01, plan.stop_10ms, "10 ms, robot.integrator = rk4 (the plant before issue 15)"),
     ] {
         let o = options(step, stop);
-        let master = time_runs(plan.repetitions, || Simulation::new(spec, &o).unwrap(), |mut sim| {
+        let (master, master_cpu) = time_runs_with_cpu(plan.repetitions, || Simulation::new(spec, &o).unwrap(), |mut sim| {
             sim.run(|_, v| {
                 black_box(v);
                 Ok(())
@@ -93,7 +119,7 @@ fn closed_loop(plan: Plan, report: &mut Report, csv_dir: &Path) {
             .unwrap();
         });
         let csv_path = csv_dir.join("keypoints.csv");
-        let with_csv = time_runs(plan.repetitions, || Simulation::new(spec, &o).unwrap(), |mut sim| {
+        let (with_csv, with_csv_cpu) = time_runs_with_cpu(plan.repetitions, || Simulation::new(spec, &o).unwrap(), |mut sim| {
             let mut csv = CsvResults::create(&csv_path, sim.column_names()).unwrap();
             sim.run(|t, v| csv.row(t, v)).unwrap();
             csv.finish().unwrap();
@@ -106,7 +132,8 @@ fn closed_loop(plan: Plan, report: &mut Report, csv_dir: &Path) {
         });
         let setup = time_runs(plan.repetitions, || (), |_| drop(Simulation::new(spec, &o).unwrap()));
         let steps = (stop / step).round();
-        report.throughput(label, stop, steps, Figure::new(master), Figure::new(with_csv), Figure::new(direct), Figure::new(setup));
+        let cpu = (Figure::new(master_cpu), Figure::new(with_csv_cpu));
+        report.throughput(label, stop, steps, Figure::new(master), Figure::new(with_csv), cpu, Figure::new(direct), Figure::new(setup));
     }
 }
 

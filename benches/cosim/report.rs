@@ -61,20 +61,24 @@ impl Report {
 
     /// Item 1 + 2: one step size. Real-time factors are simulated s per wall s.
     #[allow(clippy::too_many_arguments)]
-    pub fn throughput(&mut self, step: &str, stop: f64, steps: f64, master: Figure, csv: Figure, direct: Figure, setup: Figure) {
+    /// `cpu`: the process CPU seconds of the runs without and with CSV (the writer
+    /// thread formats on another core, so wall and CPU cost differ).
+    #[allow(clippy::too_many_arguments)]
+    pub fn throughput(&mut self, step: &str, stop: f64, steps: f64, master: Figure, csv: Figure, cpu: (Figure, Figure), direct: Figure, setup: Figure) {
         let rtf = |s: f64| stop / s;
         let us = |s: f64| s / steps * 1e6;
         let rows = self.section(
             "1-2. Closed loop on keypoints.ssp (4 FMUs, Jacobi): real-time factor = simulated s / wall s, median (min–max)",
-            &["step", "simulated", "master, no CSV", "µs/step", "master + CSV of every output", "µs/step", "recording cost", "direct in-process", "µs/step", "FMU / direct", "Simulation::new"],
+            &["step", "simulated", "master, no CSV", "µs/step", "master + CSV of every output", "µs/step", "recording cost, wall", "recording cost, CPU", "direct in-process", "µs/step", "FMU / direct", "Simulation::new"],
         );
         rows.push(format!(
-            "| {step} | {stop} s | {} | {:.2} | {} | {:.2} | {:.0} % | {} | {:.2} | {:.3} | {:.1} ms |",
+            "| {step} | {stop} s | {} | {:.2} | {} | {:.2} | {:.0} % | {:.0} % | {} | {:.2} | {:.3} | {:.1} ms |",
             master.spread(rtf, 0),
             us(master.median()),
             csv.spread(rtf, 0),
             us(csv.median()),
             (csv.median() / master.median() - 1.0) * 100.0,
+            (cpu.1.median() / cpu.0.median() - 1.0) * 100.0,
             direct.spread(rtf, 0),
             us(direct.median()),
             master.median() / direct.median(),
