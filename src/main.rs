@@ -280,6 +280,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 isolation,
                 timeout,
                 cancel: Some(cancel),
+                end_after: None,
             };
             // The system's name comes from its file: keep only a plain file name of it.
             let stem: String = spec.name.chars().map(|c| if c.is_alphanumeric() || "-_.".contains(c) { c } else { '_' }).collect();

@@ -129,6 +129,36 @@ fn output_interval_and_csv_file() {
 }
 
 #[test]
+fn end_after_ends_the_run_at_the_first_row_that_long_after_a_column_first_read_true() {
+    let mut spec = SystemSpec::load(&scenario("straight")).unwrap();
+    spec.override_parameter("controller.straight_length=10").unwrap();
+    let options = Options { stop_time: Some(60.0), columns: Some(vec!["robot.x".into(), "controller.finished".into()]), ..Options::default() };
+    let (_, full) = run(&spec, &options).unwrap();
+    let first = full.iter().position(|r| r[2] != 0.0).expect("the 10 m route finishes within 60 s");
+    let last = full.iter().position(|r| r[2] != 0.0 && full[first][0] + 1.5 <= r[0]).unwrap();
+    assert!(last + 100 < full.len(), "the full run goes on long after: {last} of {} rows", full.len());
+
+    let ending = Options { end_after: Some(master::EndAfter { column: "controller.finished".into(), seconds: 1.5 }), ..options.clone() };
+    let mut sim = Simulation::new(&spec, &ending).unwrap();
+    let mut rows = Vec::new();
+    let outcome = sim
+        .run(|t, values| {
+            rows.push(std::iter::once(t).chain(values.iter().copied()).collect::<Vec<f64>>());
+            Ok(())
+        })
+        .unwrap();
+    assert_eq!(rows, full[..=last], "the rows of the full run up to that row");
+    assert_eq!((outcome.steps, outcome.rows, outcome.end_time, outcome.terminated_by), (last, last + 1, full[last][0], None));
+    sim.finish().unwrap();
+
+    for (column, seconds, expected) in [("robot.y", 1.0, "not a recorded column"), ("controller.finished", -1.0, "expected a number of seconds >= 0")] {
+        let bad = Options { end_after: Some(master::EndAfter { column: column.into(), seconds }), ..options.clone() };
+        let e = Simulation::new(&spec, &bad).err().unwrap_or_else(|| panic!("{column} {seconds} accepted")).to_string();
+        assert!(e.contains(expected), "{e}");
+    }
+}
+
+#[test]
 fn an_ssd_beside_its_fmus_runs_like_the_ssp() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::create_dir(dir.path().join("resources")).unwrap();

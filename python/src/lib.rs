@@ -121,7 +121,7 @@ fn run_interruptible<T: Send + 'static>(py: Python<'_>, work: impl FnOnce() -> T
 }
 
 #[pyfunction]
-#[pyo3(signature = (path, *, start_time=None, stop_time=None, step=None, algorithm=None, parameters=None, columns=None, output_interval=None, fmpy_compatible=false, log=false, timeout=None, max_steps=None, cache=true))]
+#[pyo3(signature = (path, *, start_time=None, stop_time=None, step=None, algorithm=None, parameters=None, columns=None, output_interval=None, fmpy_compatible=false, log=false, timeout=None, max_steps=None, cache=true, end_after=None))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 fn simulate<'py>(
     py: Python<'py>,
@@ -138,6 +138,7 @@ fn simulate<'py>(
     timeout: Option<f64>,
     max_steps: Option<u64>,
     cache: bool,
+    end_after: Option<(String, f64)>,
 ) -> PyResult<(Vec<String>, Vec<&'static str>, Bound<'py, PyAny>, Vec<String>, Option<String>)> {
     let algorithm = match algorithm {
         None => None,
@@ -166,6 +167,7 @@ fn simulate<'py>(
         timeout,
         max_steps,
         cancel: Some(cancel.clone()),
+        end_after: end_after.map(|(column, seconds)| master::EndAfter { column, seconds }),
         ..master::Options::default()
     };
     let run = move || {

@@ -36,7 +36,7 @@ _DTYPES = {"Real": _np.float64, "Integer": _np.int32, "Boolean": _np.bool_}
 
 def simulate(path, *, start_time=None, stop_time=None, step=None, algorithm=None, parameters=None,
              columns=None, output_interval=None, fmpy_compatible=False, log=False,
-             timeout=None, max_steps=None, cache=True):
+             timeout=None, max_steps=None, cache=True, end_after=None):
     """Simulates an ``.fmu``, ``.ssp`` or ``.ssd`` with the master and returns its results.
 
     Every argument means what the CLI option of the same name means (``tunnel-cosim
@@ -61,6 +61,10 @@ def simulate(path, *, start_time=None, stop_time=None, step=None, algorithm=None
     - ``cache``: reuse the system and FMUs an earlier call in this process loaded, while
       the size and modification time of the system file and of every component's source
       are unchanged (loading is most of a short run); ``False`` loads afresh.
+    - ``end_after``: ``(column, seconds)`` ends the run early, as a complete run, at the
+      first recorded row at least ``seconds`` after the recorded ``column`` first read
+      non-zero (and still does): the experiments end their runs with
+      ``("controller.finished", 1.0)``. The rows up to there are those of the full run.
 
     Returns a numpy structured array with one record per recorded time: ``time`` (float64),
     then each column as float64 (Real), int32 (Integer, Enumeration) or bool (Boolean).
@@ -68,7 +72,8 @@ def simulate(path, *, start_time=None, stop_time=None, step=None, algorithm=None
     """
     result, warned = _run(path, start_time=start_time, stop_time=stop_time, step=step, algorithm=algorithm,
                           parameters=parameters, columns=columns, output_interval=output_interval,
-                          fmpy_compatible=fmpy_compatible, log=log, timeout=timeout, max_steps=max_steps, cache=cache)
+                          fmpy_compatible=fmpy_compatible, log=log, timeout=timeout, max_steps=max_steps, cache=cache,
+                          end_after=end_after)
     for line in warned:
         _warnings.warn(line, SimulationWarning, stacklevel=2)
     return result

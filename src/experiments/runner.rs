@@ -8,7 +8,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 
 use crate::fmu::FmuCache;
-use crate::master::{Options, Simulation};
+use crate::master::{EndAfter, Options, Simulation};
 use crate::ssp::SystemSpec;
 use crate::Error;
 
@@ -97,10 +97,26 @@ impl Shared {
     }
 }
 
-/// How long a run goes on after the controller reports `finished` [s].
+/// How long a run goes on after the controller reports `finished` [s]: a finished robot
+/// idles to the stop time, and nothing after the finish is measured (every metric ends
+/// at [`Trace::end`]).
 const IDLE_AFTER_FINISH: f64 = 1.0;
-/// The recorder's way to end a run early: the master stops on the recorder's error.
-const FINISHED: &str = "the route is finished";
+
+impl RunSpec {
+    /// The master's options of this run: its stop time and step, the [`COLUMNS`], and
+    /// its end a second after `controller.finished`. The runner's, and those a sweep of
+    /// the same runs on another engine takes.
+    pub fn options(&self) -> Options {
+        Options {
+            stop_time: Some(self.stop_time),
+            step_size: Some(self.step),
+            columns: Some(COLUMNS.iter().map(|c| c.to_string()).collect()),
+            end_after: Some(EndAfter { column: "controller.finished".into(), seconds: IDLE_AFTER_FINISH }),
+            ..Options::default()
+        }
+    }
+
+}
 
 pub fn run_one(spec: &RunSpec) -> Result<Trace, Error> {
     run_shared(spec, &Shared::default())
@@ -111,35 +127,16 @@ fn run_shared(spec: &RunSpec, shared: &Shared) -> Result<Trace, Error> {
     for p in &spec.params {
         system.override_parameter(p)?;
     }
-    let options = Options {
-        stop_time: Some(spec.stop_time),
-        step_size: Some(spec.step),
-        columns: Some(COLUMNS.iter().map(|c| c.to_string()).collect()),
-        ..Options::default()
-    };
-    let mut sim = Simulation::with_cache(&system, &options, &shared.fmus)?;
+    let mut sim = Simulation::with_cache(&system, &spec.options(), &shared.fmus)?;
     let mut time = Vec::new();
     let mut columns: Vec<(String, Vec<f64>)> = COLUMNS.iter().map(|c| (c.to_string(), Vec::new())).collect();
-    let finished = COLUMNS.iter().position(|c| *c == "controller.finished").expect("recorded");
-    let mut finished_at = None;
-    let outcome = sim.run(|t, values| {
+    sim.run(|t, values| {
         time.push(t);
         for (c, v) in columns.iter_mut().zip(values) {
             c.1.push(*v);
         }
-        // A finished robot idles to the stop time; nothing after the finish is measured
-        // (every metric ends at `Trace::end`), so the run ends a second later.
-        if values[finished] != 0.0 && *finished_at.get_or_insert(t) + IDLE_AFTER_FINISH <= t {
-            return Err(Error::Invalid(FINISHED.into()));
-        }
         Ok(())
-    });
-    match outcome {
-        Err(Error::Invalid(m)) if m == FINISHED => {}
-        other => {
-            other?;
-        }
-    }
+    })?;
     sim.finish()?;
     Ok(Trace { label: spec.label.clone(), time, columns })
 }

@@ -85,6 +85,21 @@ pub struct Options {
     pub max_unpacked_bytes: Option<u64>,
     /// Run every instance in a host process of its own (`--isolate`).
     pub isolation: Option<crate::fmi2::isolated::Isolation>,
+    /// End the run early, as a complete run, once a recorded column has read non-zero
+    /// for [`EndAfter::seconds`] (the experiments end each run a second after the
+    /// controller's `finished`: nothing later is measured).
+    pub end_after: Option<EndAfter>,
+}
+
+/// [`Options::end_after`]: the run ends at the first recorded row, at or more than
+/// `seconds` after the row where `column` (one of the recorded columns, a Boolean such as
+/// `controller.finished` or any number) first read non-zero, in which it still reads
+/// non-zero. The rows up to there are those of the full run; `fmi2Terminate` follows as
+/// at the stop time, and [`Outcome::end_time`] says where the run ended.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EndAfter {
+    pub column: String,
+    pub seconds: f64,
 }
 
 /// Default of [`Options::max_unpacked_bytes`]: what one archive may unpack, for the whole
@@ -134,6 +149,8 @@ pub struct Simulation {
     zero_first_step: bool,
     timeout: Option<std::time::Duration>,
     cancel: Option<Arc<std::sync::atomic::AtomicBool>>,
+    /// [`Options::end_after`]: the index of its column in `columns`, and its seconds.
+    end_after: Option<(usize, f64)>,
     /// The unpacked system archive: an FMU given as a folder inside it must outlive the
     /// spec the simulation was built from.
     _system_files: Option<Arc<tempfile::TempDir>>,
@@ -384,6 +401,16 @@ impl Simulation {
                 }
             }
         }
+        let end_after = match &options.end_after {
+            None => None,
+            Some(EndAfter { column, seconds }) => {
+                let index = column_names.iter().position(|n| n == column).ok_or_else(|| system_error(spec, format!("end after {column:?}: not a recorded column")))?;
+                if !(seconds.is_finite() && *seconds >= 0.0) {
+                    return Err(system_error(spec, format!("end after {column:?}: {seconds} s, expected a number of seconds >= 0")));
+                }
+                Some((index, *seconds))
+            }
+        };
 
         for unit in &mut units {
             unit.instance.call("fmi2EnterInitializationMode", |i| i.enter_initialization_mode())?;
@@ -408,6 +435,7 @@ impl Simulation {
             zero_first_step: options.zero_initial_connectors,
             timeout: options.timeout,
             cancel: options.cancel.clone(),
+            end_after,
             _system_files: spec.files(),
         };
         // Initial outputs, propagated along the Gauss-Seidel order. Components can feed

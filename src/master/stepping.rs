@@ -89,7 +89,8 @@ impl Simulation {
         Ok(Some(last))
     }
 
-    /// Runs to the stop time, handing each recorded row to `record(time, values)`.
+    /// Runs to the stop time (or to where [`super::Options::end_after`] ends it), handing
+    /// each recorded row to `record(time, values)`.
     pub fn run(&mut self, mut record: impl FnMut(f64, &[f64]) -> Result<(), Error>) -> Result<Outcome, Error> {
         let span = self.stop - self.start;
         let ratio = span / self.step;
@@ -100,6 +101,14 @@ impl Simulation {
         let mut rows = 1;
         let mut outcome = Outcome { steps: 0, rows: 0, end_time: self.start, terminated_by: None };
         let started = std::time::Instant::now();
+        // Options::end_after: when its column first read non-zero; `ends` says whether
+        // the row just recorded is the run's last.
+        let mut since = None;
+        let end_after = self.end_after;
+        let mut ends = |t: f64, values: &[f64]| {
+            end_after.is_some_and(|(column, seconds)| values[column] != 0.0 && *since.get_or_insert(t) + seconds <= t)
+        };
+        let steps = if ends(self.start, &values) { 0 } else { steps };
         for k in 0..steps {
             let t = self.start + k as f64 * self.step;
             if self.cancel.as_ref().is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed)) {
@@ -174,6 +183,9 @@ impl Simulation {
                 self.row(&mut values);
                 record(t_next, &values)?;
                 rows += 1;
+                if ends(t_next, &values) {
+                    break;
+                }
             }
         }
         outcome.rows = rows;

@@ -246,3 +246,17 @@ def test_ctrl_c_interrupts_a_long_run():
     assert elapsed < 1.5, f"{elapsed:.2f} s: the run was not cut short"
     # The package still works afterwards.
     assert len(tunnel_cosim.simulate(scenario(STRAIGHT), stop_time=1)) == 101
+
+
+def test_end_after_ends_a_run_a_given_time_after_a_column_first_reads_true():
+    parameters = {"controller.straight_length": 10.0}
+    full = tunnel_cosim.simulate(scenario(STRAIGHT), stop_time=60, parameters=parameters)
+    finished = np.flatnonzero(full["controller.finished"])
+    assert len(finished) > 100, "the 10 m route finishes well within 60 s"
+    since = full["time"][finished[0]]
+    last = next(k for k in finished if since + 1.0 <= full["time"][k])
+    ended = tunnel_cosim.simulate(scenario(STRAIGHT), stop_time=60, parameters=parameters,
+                                  end_after=("controller.finished", 1.0))
+    assert np.array_equal(ended, full[:last + 1]), "the full run's rows, up to the first a second after the finish"
+    with pytest.raises(tunnel_cosim.BrokenInput, match="not a recorded column"):
+        tunnel_cosim.simulate(scenario(STRAIGHT), stop_time=60, columns=["robot.x"], end_after=("controller.finished", 1.0))
