@@ -20,6 +20,7 @@ fn experiments_write_every_table_plot_and_the_report() {
     assert_eq!(lines("e5_key_positions.csv"), 11, "header + 10 key positions");
     assert_eq!(lines("e6_runs.csv"), 1 + 4 * 5 * 3, "header + 4 plants x (4 straight + 1 keypoints) x 3 controllers");
     assert_eq!(lines("e6_distributions.csv"), 1 + 3 * 3, "header + 3 figures x 3 controllers");
+    assert_eq!(lines("e6_figures.csv"), 1 + 4 * 5 * 3, "header + a row per run");
     for stem in ["fig6_steering_deviation", "fig4_kd_correction", "fig7_complex_trajectory", "table4_key_positions", "e6_robustness"] {
         let png = std::fs::read(results.path().join(format!("{stem}.png"))).unwrap();
         assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{stem}.png is a PNG");

@@ -42,6 +42,7 @@ use std::path::{Path, PathBuf};
 use crate::metrics::{self, KeyPositionDeviation, Series};
 use crate::Error;
 pub use e3::SteeringDeviation;
+pub use report::e6_tables;
 pub use runner::{run_all, run_one, RunSpec, Trace};
 
 #[derive(Clone, Debug)]

@@ -213,7 +213,7 @@ fn e6(s: &mut String, r: &Results) {
          ±10 %; each on the 40 m straight in both scenes under both interference kinds ({} runs per controller) and once on the \
          keypoints route by line-following alone ({} runs per controller). The controller is never told the plant. Best fixed \
          PID: E3's grid winner at the shipped amplitude, {} (tuned on the nominal plant). How: module doc of `src/experiments/e6.rs`; \
-         the run list is `e6_runs.csv`, box plots `e6_robustness.png`/`.svg` (box: quartiles, whiskers: 5th-95th percentile, \
+         the run list is `e6_runs.csv`, each run's figures `e6_figures.csv`, box plots `e6_robustness.png`/`.svg` (box: quartiles, whiskers: 5th-95th percentile, \
          cross: worst). Runs that did not finish their route (counted as infinitely bad): {} FNN-PID, {} fixed at the base gains, \
          {} best fixed.\n",
         e.figures[0].values[0].len(),
@@ -223,6 +223,15 @@ fn e6(s: &mut String, r: &Results) {
         e.unfinished[1],
         e.unfinished[2]
     );
+    s.push_str(&e6_tables(e));
+    let _ = writeln!(s);
+}
+
+/// E6's two tables: each figure's median, p95 and worst per controller, and the verdict
+/// of FNN-PID against the best fixed PID. The report's, and what `tools/e6_sweep.py`
+/// prints for a sweep of the same runs.
+pub fn e6_tables(e: &super::e6::E6) -> String {
+    let mut s = String::new();
     let _ = writeln!(s, "| figure | controller | median | p95 | worst |");
     let _ = writeln!(s, "|---|---|---|---|---|");
     for f in &e.figures {
@@ -246,7 +255,7 @@ fn e6(s: &mut String, r: &Results) {
             mark(f.worse_by_10_percent == 0)
         );
     }
-    let _ = writeln!(s);
+    s
 }
 
 /// The summary at the top: where FNN-PID beats the best fixed PID, where not, by how much.

@@ -49,6 +49,19 @@ pub struct Trace {
 }
 
 impl Trace {
+    /// A trace recorded elsewhere (the rows of a sweep's run): every one of [`COLUMNS`]
+    /// must be there, each as long as `time`.
+    pub fn new(label: String, time: Vec<f64>, columns: Vec<(String, Vec<f64>)>) -> Result<Trace, Error> {
+        for name in COLUMNS {
+            match columns.iter().find(|(n, _)| n == name) {
+                None => return Err(Error::Invalid(format!("{label}: no column {name}"))),
+                Some((_, v)) if v.len() != time.len() => return Err(Error::Invalid(format!("{label}: column {name} has {} values for {} times", v.len(), time.len()))),
+                _ => {}
+            }
+        }
+        Ok(Trace { label, time, columns })
+    }
+
     pub fn column(&self, name: &str) -> &[f64] {
         self.columns.iter().find(|(n, _)| n == name).map(|(_, v)| v.as_slice()).unwrap_or_else(|| panic!("{}: no column {name}", self.label))
     }
@@ -105,7 +118,7 @@ const IDLE_AFTER_FINISH: f64 = 1.0;
 impl RunSpec {
     /// The master's options of this run: its stop time and step, the [`COLUMNS`], and
     /// its end a second after `controller.finished`. The runner's, and those a sweep of
-    /// the same runs on another engine takes.
+    /// the same runs on another engine takes (the Python package's `_native.e6_specs`).
     pub fn options(&self) -> Options {
         Options {
             stop_time: Some(self.stop_time),
@@ -116,6 +129,14 @@ impl RunSpec {
         }
     }
 
+    /// `params` as (`component.variable`, value) pairs, split where the master's
+    /// `override_parameter` splits them.
+    pub fn parameters(&self) -> Result<Vec<(String, String)>, Error> {
+        self.params
+            .iter()
+            .map(|p| p.split_once('=').map(|(n, v)| (n.to_string(), v.to_string())).ok_or_else(|| Error::Invalid(format!("{}: parameter {p:?} is not component.variable=value", self.label))))
+            .collect()
+    }
 }
 
 pub fn run_one(spec: &RunSpec) -> Result<Trace, Error> {
@@ -149,6 +170,11 @@ pub fn run_all(specs: &[RunSpec], threads: usize, title: &str) -> Result<Vec<Tra
 /// As [`run_all`], keeping only `measure(trace)` of each run: large sweeps hold their
 /// figures, not every trace.
 pub fn run_all_map<T: Send>(specs: &[RunSpec], threads: usize, title: &str, measure: impl Fn(Trace) -> T + Sync) -> Result<Vec<T>, Error> {
+    run_all_indexed(specs, threads, title, |_, t| measure(t))
+}
+
+/// As [`run_all_map`], `measure(k, trace)` told which spec `k` the trace is of.
+pub fn run_all_indexed<T: Send>(specs: &[RunSpec], threads: usize, title: &str, measure: impl Fn(usize, Trace) -> T + Sync) -> Result<Vec<T>, Error> {
     let bar = ProgressBar::with_draw_target(Some(specs.len() as u64), ProgressDrawTarget::stderr());
     bar.set_style(ProgressStyle::with_template("{prefix:>5} [{bar:30}] {pos}/{len} runs {elapsed}").unwrap_or_else(|_| ProgressStyle::default_bar()).progress_chars("=> "));
     bar.set_prefix(title.to_owned());
@@ -157,10 +183,11 @@ pub fn run_all_map<T: Send>(specs: &[RunSpec], threads: usize, title: &str, meas
     let results = pool.install(|| {
         specs
             .par_iter()
-            .map(|s| {
+            .enumerate()
+            .map(|(k, s)| {
                 let trace = run_shared(s, &shared).map_err(|e| Error::Invalid(format!("run {}: {e}", s.label)));
                 bar.inc(1);
-                trace.map(&measure)
+                trace.map(|t| measure(k, t))
             })
             .collect::<Result<Vec<_>, _>>()
     });
