@@ -3,18 +3,21 @@
 //! classification of errors) is the library's; this layer only converts values between
 //! Python and Rust, releases the GIL while the master runs, and turns the library's
 //! [`ErrorClass`] into the matching exception. The public API (the numpy structured array,
-//! warnings, sweeps) is `python/tunnel_cosim/`.
+//! warnings, sweeps) is `python/tunnel_cosim/`. The `e6_*` functions hand E6's run list,
+//! per-run figures and summary, the experiments' own code, to `tools/e6_sweep.py`.
 
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
-use numpy::{PyArray1, PyArrayMethods};
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1};
 use pyo3::create_exception;
 use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyString};
+use tunnel_cosim::experiments::baselines::Controller;
 use tunnel_cosim::experiments::runner::{self, RunSpec};
+use tunnel_cosim::experiments::{self, e6};
 use tunnel_cosim::master::{self, Algorithm, ColumnType};
 use tunnel_cosim::ssp::{ParameterValue, SystemSpec};
 use tunnel_cosim::{diagnostics, Error as MasterError, ErrorClass};
@@ -205,6 +208,126 @@ fn rayon_sweep(py: Python<'_>, path: PathBuf, runs: Vec<Vec<String>>, stop_time:
     .map_err(to_py)
 }
 
+/// E6's run list: the runs of the first `plants` plants (all with `None`) of an
+/// `e6_runs.csv`, each as what a sweep needs to run it exactly as the rayon runner does:
+/// a dict of `run`, `route`, `label`, `scenario`, `parameters` (`{"component.variable":
+/// text}`, converted by the master as the CLI's `--param` is), `stop_time`, `step`,
+/// `columns` and `end_after` (`(column, seconds)`). `E6Run::spec` and `RunSpec::options`
+/// make them; nothing here decides anything.
+#[pyfunction]
+#[pyo3(signature = (runs_csv, *, scenarios, step=0.01, plants=None))]
+fn e6_specs<'py>(py: Python<'py>, runs_csv: PathBuf, scenarios: PathBuf, step: f64, plants: Option<usize>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    let list = e6::first_plants(e6::read_runs(&runs_csv).map_err(to_py)?, plants);
+    let config = experiments::Config { scenarios, results: PathBuf::new(), threads: 0, step, seed: 0, e6_plants: 0 };
+    list.iter()
+        .map(|run| {
+            let spec = run.spec(&config);
+            let options = spec.options();
+            let d = PyDict::new(py);
+            d.set_item("run", run.run)?;
+            d.set_item("route", run.route)?;
+            d.set_item("label", &spec.label)?;
+            d.set_item("scenario", &spec.scenario)?;
+            let parameters = PyDict::new(py);
+            for (name, value) in spec.parameters().map_err(to_py)? {
+                parameters.set_item(name, value)?;
+            }
+            d.set_item("parameters", parameters)?;
+            d.set_item("stop_time", options.stop_time)?;
+            d.set_item("step", options.step_size)?;
+            d.set_item("columns", options.columns)?;
+            d.set_item("end_after", options.end_after.map(|e| (e.column, e.seconds)))?;
+            Ok(d)
+        })
+        .collect()
+}
+
+/// One E6 run's figures (`e6::measure`) from its result, the structured array
+/// `tunnel_cosim.simulate` returns with at least `time` and the experiments' columns:
+/// `(finished, peak_deg, rms_cm, miss_cm)`, NaN where a figure is not the route's.
+#[pyfunction]
+fn e6_figures(route: &str, result: &Bound<'_, PyAny>) -> PyResult<(bool, f64, f64, f64)> {
+    let column = |name: &str| -> PyResult<Vec<f64>> {
+        // Booleans and Integers as the f64 values the master recorded them as.
+        let values = result.get_item(name)?.call_method1("astype", ("float64",))?;
+        let values: PyReadonlyArray1<'_, f64> = values.extract()?;
+        Ok(values.as_array().to_vec())
+    };
+    let time = column("time")?;
+    let columns = runner::COLUMNS.iter().map(|c| Ok((c.to_string(), column(c)?))).collect::<PyResult<Vec<_>>>()?;
+    let trace = runner::Trace::new(format!("E6 {route} run"), time, columns).map_err(to_py)?;
+    let f = e6::measure(route, &trace).map_err(to_py)?;
+    Ok((f.finished, f.peak_deg, f.rms_cm, f.miss_cm))
+}
+
+/// What [`e6_report`] and [`e6_rayon`] return: the summary tables (`e6_tables`), the
+/// number of plants, the unfinished runs per controller and the files written.
+fn e6_outcome<'py>(py: Python<'py>, e: &e6::E6, files: Vec<PathBuf>) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("summary", experiments::e6_tables(e))?;
+    d.set_item("plants", e.plants)?;
+    d.set_item("unfinished", e.unfinished.to_vec())?;
+    d.set_item("files", files)?;
+    Ok(d)
+}
+
+/// E6 from figures measured elsewhere: `figures` a list of `(run, finished, peak_deg,
+/// rms_cm, miss_cm)`, one per run of the first `plants` plants of `runs_csv`, in any
+/// order. Assembles them (`e6::assemble`: distributions, verdict), writes `e6_figures.csv`,
+/// `e6_distributions.csv` and the box plots into `results` (`e6::write_figures`), and
+/// returns the summary.
+#[pyfunction]
+#[pyo3(signature = (runs_csv, figures, results, *, plants=None))]
+fn e6_report<'py>(py: Python<'py>, runs_csv: PathBuf, figures: Vec<(usize, bool, f64, f64, f64)>, results: PathBuf, plants: Option<usize>) -> PyResult<Bound<'py, PyDict>> {
+    let list = e6::first_plants(e6::read_runs(&runs_csv).map_err(to_py)?, plants);
+    let mut by_run: std::collections::HashMap<usize, e6::RunFigures> = std::collections::HashMap::new();
+    for (run, finished, peak_deg, rms_cm, miss_cm) in figures {
+        if by_run.insert(run, e6::RunFigures { finished, peak_deg, rms_cm, miss_cm }).is_some() {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!("figures of run {run} given twice")));
+        }
+    }
+    let measured = list.iter().map(|r| by_run.remove(&r.run).ok_or_else(|| pyo3::exceptions::PyValueError::new_err(format!("no figures of run {}", r.run)))).collect::<PyResult<Vec<_>>>()?;
+    if let Some(run) = by_run.keys().min() {
+        return Err(pyo3::exceptions::PyValueError::new_err(format!("figures of run {run}, which is not in the run list")));
+    }
+    let e = e6::assemble(list, measured).map_err(to_py)?;
+    std::fs::create_dir_all(&results).map_err(|e| to_py(MasterError::File { path: results.clone(), reason: e }))?;
+    let files = e6::write_figures(&results, &e).map_err(to_py)?;
+    e6_outcome(py, &e, files)
+}
+
+/// E6 on the built-in rayon runner, as `tunnel-cosim experiments` runs it (`e6::run_list`),
+/// on the runs of the first `plants` plants of `runs_csv`; writes what [`e6_report`]
+/// writes and returns the same summary.
+#[pyfunction]
+#[pyo3(signature = (runs_csv, results, *, scenarios, step=0.01, plants=None, threads=0))]
+fn e6_rayon<'py>(py: Python<'py>, runs_csv: PathBuf, results: PathBuf, scenarios: PathBuf, step: f64, plants: Option<usize>, threads: usize) -> PyResult<Bound<'py, PyDict>> {
+    let list = e6::first_plants(e6::read_runs(&runs_csv).map_err(to_py)?, plants);
+    let config = experiments::Config { scenarios, results: results.clone(), threads, step, seed: 0, e6_plants: 0 };
+    let (e, files) = py
+        .detach(move || -> Result<_, MasterError> {
+            let e = e6::run_list(&config, list)?;
+            std::fs::create_dir_all(&results).map_err(|reason| MasterError::File { path: results.clone(), reason })?;
+            let files = e6::write_figures(&results, &e)?;
+            Ok((e, files))
+        })
+        .map_err(to_py)?;
+    e6_outcome(py, &e, files)
+}
+
+/// Writes E6's run list as `tunnel-cosim experiments --seed SEED --plants PLANTS` would
+/// (`e6::sample_plants`, `e6::runs`), with `best` (Kp, Ki, Kd) as the best fixed PID
+/// instead of E3's grid search; returns the number of runs.
+#[pyfunction]
+#[pyo3(signature = (path, *, seed, plants, best))]
+fn e6_new_runs(path: PathBuf, seed: i32, plants: usize, best: (f64, f64, f64)) -> PyResult<usize> {
+    let config = experiments::Config { scenarios: PathBuf::new(), results: PathBuf::new(), threads: 0, step: 0.01, seed, e6_plants: plants };
+    let (kp, ki, kd) = best;
+    let list = e6::runs(&config, &e6::sample_plants(&config, plants), Controller::Fixed { kp, ki, kd }).map_err(to_py)?;
+    e6::write_runs(&path, &list).map_err(to_py)?;
+    Ok(list.len())
+}
+
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -215,5 +338,11 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("Stopped", py.get_type::<Stopped>())?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(rayon_sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(e6_specs, m)?)?;
+    m.add_function(wrap_pyfunction!(e6_figures, m)?)?;
+    m.add_function(wrap_pyfunction!(e6_report, m)?)?;
+    m.add_function(wrap_pyfunction!(e6_rayon, m)?)?;
+    m.add_function(wrap_pyfunction!(e6_new_runs, m)?)?;
+    m.add("E6_PLANTS", e6::E6_PLANTS)?;
     Ok(())
 }
