@@ -3,6 +3,7 @@
 //! error can carry the FMU's own explanation.
 
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
 use super::binding::{self, Binary, CallbackFunctions, Component, FmuState, Functions, Status};
@@ -23,6 +24,9 @@ pub struct LogRecord {
 struct LogEnv {
     sink: unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char),
     records: Mutex<Log>,
+    /// `Log::total`, readable without the lock: the master marks the log before every
+    /// call (the lock alone was 4 % of a keypoints run).
+    logged: AtomicUsize,
     echo: bool,
     silent: bool,
 }
@@ -58,6 +62,7 @@ unsafe extern "C" fn sink(env: *mut c_void, instance: *const c_char, status: c_i
             }
             log.records.push(record);
             log.total += 1;
+            env.logged.store(log.total, Ordering::Release);
         }
     });
 }
@@ -124,7 +129,7 @@ unsafe impl Send for Instance {}
 
 impl Instance {
     pub fn instantiate(binary: Arc<Binary>, name: &str, guid: &str, options: &InstantiateOptions) -> Result<Instance, Error> {
-        let mut env = Box::new(LogEnv { sink, records: Mutex::new(Log::default()), echo: options.echo, silent: options.silent });
+        let mut env = Box::new(LogEnv { sink, records: Mutex::new(Log::default()), logged: AtomicUsize::new(0), echo: options.echo, silent: options.silent });
         let callbacks = Box::new(CallbackFunctions {
             logger: Some(binding::tunnel_cosim_fmi2_logger),
             allocate_memory: Some(binding::calloc_callback),
@@ -213,7 +218,7 @@ impl Instance {
     /// Remembers where the log stands, so an error reports only what the FMU logged from
     /// here on ([`Instance::call`] does this itself).
     pub fn mark_log(&mut self) {
-        self.mark = self.env.records.lock().map(|r| r.total).unwrap_or(0);
+        self.mark = self.env.logged.load(Ordering::Acquire);
     }
 
     /// The messages logged after the first `seen` the instance ever logged, and how many
@@ -473,7 +478,7 @@ impl Drop for Instance {
             // (its library, our logger environment, its resources) must stay valid: leak
             // them rather than free them under it.
             std::mem::forget(self.binary.clone());
-            std::mem::forget(std::mem::replace(&mut self.env, Box::new(LogEnv { sink, records: Mutex::new(Log::default()), echo: false, silent: true })));
+            std::mem::forget(std::mem::replace(&mut self.env, Box::new(LogEnv { sink, records: Mutex::new(Log::default()), logged: AtomicUsize::new(0), echo: false, silent: true })));
             std::mem::forget(std::mem::replace(
                 &mut self._callbacks,
                 Box::new(CallbackFunctions { logger: None, allocate_memory: None, free_memory: None, step_finished: None, component_environment: std::ptr::null_mut() }),
