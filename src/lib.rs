@@ -1,33 +1,17 @@
-//! tunnel-cosim: the master side of the toolkit. It loads FMI 2.0 co-simulation FMUs
-//! (ours or anyone's), couples them and runs the paper's scenarios.
+//! tunnel-cosim: the application crate of the workspace, a thin CLI (`src/main.rs`) over
+//! two libraries with one job each:
+//! * `cosim-master` (`crates/master`): the generic FMI 2.0 / SSP master, usable alone;
+//! * `paper-experiments` (`crates/experiments`): the paper's system and experiments on
+//!   top of it.
+//!
+//! This library only gathers both under one name for the CLI, the integration tests in
+//! `tests/`, the benchmarks and the Python binding; the code lives in the two crates.
 
-pub mod diagnostics;
-pub mod direct;
-pub mod error;
-pub mod experiments;
-pub mod fmi2;
-pub mod fmu;
-pub mod input;
-pub mod master;
-pub mod metrics;
-pub mod paper_system;
-pub mod ssp;
-pub mod terminal;
-
-pub use error::{Error, ErrorClass};
+pub use cosim_master::{diagnostics, error, fmi2, fmu, input, master, ssp, terminal, Error, ErrorClass};
+pub use paper_experiments as experiments;
+pub use paper_experiments::{direct, metrics, paper_system};
 
 /// The workspace root, for locating the FMU binaries built by `fmu-pack`.
 pub fn workspace_root() -> std::path::PathBuf {
     std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-/// CPU seconds the calling thread has used: for the scaling tests, which compare the cost
-/// of an input with that of one sixteen times larger and must not see other processes.
-#[cfg(all(test, unix))]
-pub(crate) fn thread_cpu_seconds() -> f64 {
-    let mut t = libc::timespec { tv_sec: 0, tv_nsec: 0 };
-    // SAFETY: clock_gettime writes the timespec it is given.
-    let ok = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) };
-    assert_eq!(ok, 0, "clock_gettime(CLOCK_THREAD_CPUTIME_ID)");
-    t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
 }

@@ -1,7 +1,7 @@
 //! The experiments pipeline end to end on the packaged scenarios: every file the report
 //! promises is written, with the rows each table needs, and the report carries every
 //! section with a verdict per row. (The figures themselves are the report's business;
-//! the metrics have their own known-answer tests in `src/metrics.rs`.)
+//! the metrics have their own known-answer tests in `crates/experiments/src/metrics.rs`.)
 
 use tunnel_cosim::experiments::{run, Config};
 

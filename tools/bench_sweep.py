@@ -26,7 +26,7 @@ from tunnel_cosim import _native
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 STRAIGHT = str(ROOT / "scenarios" / "straight.ssp")
-# src/experiments/runner.rs COLUMNS: what the rayon runner records.
+# crates/experiments/src/runner.rs COLUMNS: what the rayon runner records.
 COLUMNS = ["robot.x", "robot.y", "robot.theta", "robot.v", "controller.heading_error", "controller.cross_track_error",
            "controller.theta_ref", "controller.kp", "controller.ki", "controller.kd", "controller.progress",
            "controller.finished"]

@@ -1,4 +1,4 @@
-"""E6, the robustness Monte Carlo (src/experiments/e6.rs), as Dask sweeps: E6's run list
+"""E6, the robustness Monte Carlo (crates/experiments/src/e6.rs), as Dask sweeps: E6's run list
 through ``tunnel_cosim.sweep`` on a LocalCluster (the default) or the workers of a
 scheduler (``--scheduler ADDRESS``), giving the same per-run figures and the same summary
 as the rayon runner of ``tunnel-cosim experiments``.

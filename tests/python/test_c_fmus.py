@@ -16,7 +16,7 @@ an independent computation (a Python RK4, the closed-form bounce times, the inpu
 themselves), so an error both masters share would still show.
 
 Strings: our master sets String parameters and inputs but neither records nor connects
-String variables (src/master/signals.rs), and fmpy's recorder keeps no Strings either;
+String variables (crates/master/src/master/signals.rs), and fmpy's recorder keeps no Strings either;
 the Feedthrough makes them observable through Integer outputs (the UTF-8 lengths)."""
 import csv
 import math

@@ -1,6 +1,6 @@
 """FnnPidController and Terrain alone in fmpy, and the paper's closed loop (controller +
 plant + sensors + terrain) coupled by a Python master on four FMU2Slave instances, compared
-with `tunnel-cosim closed-loop` (src/paper_system.rs, `run`) to the last bit."""
+with `tunnel-cosim closed-loop` (crates/experiments/src/paper_system.rs, `run`) to the last bit."""
 import csv
 import math
 import shutil

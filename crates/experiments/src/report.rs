@@ -6,7 +6,7 @@ use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
 use super::{paper, paper_rule, Config, Results, E2_SEEDS, E3_SEEDS};
-use crate::Error;
+use cosim_master::Error;
 
 fn mark(ok: bool) -> &'static str {
     if ok {
@@ -212,7 +212,7 @@ fn e6(s: &mut String, r: &Results) {
         "Plants: track gauge ±10 %, sprocket diameter −5 %…0, motor time constant 0.05…0.3 s, drive asymmetry ±10 %, top speed \
          ±10 %; each on the 40 m straight in both scenes under both interference kinds ({} runs per controller) and once on the \
          keypoints route by line-following alone ({} runs per controller). The controller is never told the plant. Best fixed \
-         PID: E3's grid winner at the shipped amplitude, {} (tuned on the nominal plant). How: module doc of `src/experiments/e6.rs`; \
+         PID: E3's grid winner at the shipped amplitude, {} (tuned on the nominal plant). How: module doc of `crates/experiments/src/e6.rs`; \
          the run list is `e6_runs.csv`, each run's figures `e6_figures.csv`, box plots `e6_robustness.png`/`.svg` (box: quartiles, whiskers: 5th-95th percentile, \
          cross: worst). Runs that did not finish their route (counted as infinitely bad): {} FNN-PID, {} fixed at the base gains, \
          {} best fixed.\n",
@@ -385,7 +385,7 @@ pub fn write(path: &Path, config: &Config, r: &Results) -> Result<PathBuf, Error
         "Written by `tunnel-cosim experiments` from simulations of `{}` through the SSP master (fixed-step Jacobi, h = {} s). \
          Every system has the Sensors FMU between robot and controller at its declared noise (SPEC §2; `fmu-model/models/src/sensors.rs`); \
          terrain and sensor seeds: E1, E4 and E5 seed {}; E2 seeds {}…{}; E3 seeds {}…{}; E6 one per plant. How each experiment reads the paper: the module \
-         doc of `src/experiments/mod.rs`. Plots: `fig6_steering_deviation`, `fig4_kd_correction`, `fig7_complex_trajectory`, \
+         doc of `crates/experiments/src/lib.rs`. Plots: `fig6_steering_deviation`, `fig4_kd_correction`, `fig7_complex_trajectory`, \
          `table4_key_positions`, `e6_robustness` (PNG and SVG).\n",
         config.scenarios.display(),
         config.step,

@@ -1,7 +1,7 @@
 //! The paper system with its four models called directly in-process: no C ABI, no FMI
 //! state machine, no master. It exists to measure what FMI coupling costs (BENCHMARKS.md,
 //! issue 6 item 2), so it must compute exactly what the FMU run computes; a test holds
-//! it to bit-identical rows against [`crate::master::Simulation`] on the same `.ssp`.
+//! it to bit-identical rows against [`cosim_master::master::Simulation`] on the same `.ssp`.
 //!
 //! Everything generic happens once in [`DirectSystem::new`]: the components' models are
 //! picked by the FMUs' model identifiers, the SSD's parameter bindings are applied by
@@ -14,10 +14,10 @@
 use fmi2_export::{Causality, Kind, Model, SilentHost, Store, Values, Variable};
 use robot_models::{FnnPidController, Sensors, Terrain, TrackedRobot};
 
-use crate::fmu::Fmu;
-use crate::master::Options;
-use crate::ssp::{ParameterValue, SystemSpec};
-use crate::Error;
+use cosim_master::fmu::Fmu;
+use cosim_master::master::Options;
+use cosim_master::ssp::{ParameterValue, SystemSpec};
+use cosim_master::Error;
 
 /// One of the workspace's models, by value, so calls are static and can inline.
 #[derive(Clone)]

@@ -7,10 +7,10 @@ use std::path::PathBuf;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 
-use crate::fmu::FmuCache;
-use crate::master::{EndAfter, Options, Simulation};
-use crate::ssp::SystemSpec;
-use crate::Error;
+use cosim_master::fmu::FmuCache;
+use cosim_master::master::{EndAfter, Options, Simulation};
+use cosim_master::ssp::SystemSpec;
+use cosim_master::Error;
 
 /// One simulation: a scenario file, its overrides and what to record.
 #[derive(Clone, Debug)]

@@ -35,7 +35,7 @@ use serde::Serialize;
 use super::baselines::{cross_track_rms, deviation_figures, straight_run, Controller, CASES};
 use super::runner::run_all_indexed;
 use super::{key_positions, plots, write_csv, Config, RunSpec, Trace, SETTLED_AFTER};
-use crate::Error;
+use cosim_master::Error;
 use robot_models::guidance::Route;
 use robot_models::rng::SplitMix64;
 

@@ -13,7 +13,7 @@ use std::collections::HashMap;
 use super::baselines::{average_gains, deviation_figures, straight_run, tune, Controller, Tuning, CASES};
 use super::runner::run_all_map;
 use super::{run_all, Config, Trace, E3_SEEDS, SETTLED_AFTER};
-use crate::Error;
+use cosim_master::Error;
 
 /// The terrain amplitudes E3 runs at: the shipped one, and the one where the fixed PID
 /// at the base gains shows the paper's ±4°. Issue 12 found 2.5 on the system without

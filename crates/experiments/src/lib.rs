@@ -1,6 +1,12 @@
+//! paper-experiments: the paper's system and its experiments, on top of the generic
+//! master (`cosim-master`), which knows nothing of them. A user who wants only to run
+//! FMUs takes the master; this crate is what reproduces the paper.
+//!
 //! The paper's experiments E1-E5 (§3, SPEC §7) and our E6, through our master on the shipped SSP
 //! scenarios: every figure in `results/` comes from simulations run here, with the
-//! metrics of [`crate::metrics`].
+//! metrics of [`crate::metrics`]. Beside them: [`paper_system`] (the four FMUs wired by
+//! hand through the FMI layer, for the closed-loop tests) and [`direct`] (the same models
+//! called in-process, the baseline of the FMI-overhead benchmark).
 //!
 //! Readings the paper leaves open, and ours:
 //! - **E1** (Table 2): the FNN-PID with base gain K̃ swept over 0.05…0.95, one gain at
@@ -30,17 +36,20 @@
 //!   sensors on, module doc of `e6.rs`.
 
 pub mod baselines;
+pub mod direct;
 pub mod e3;
 pub mod e6;
+pub mod metrics;
 mod paper;
+pub mod paper_system;
 mod plots;
 mod report;
 pub mod runner;
 
 use std::path::{Path, PathBuf};
 
-use crate::metrics::{self, KeyPositionDeviation, Series};
-use crate::Error;
+use crate::metrics::{KeyPositionDeviation, Series};
+use cosim_master::Error;
 pub use e3::SteeringDeviation;
 pub use report::e6_tables;
 pub use runner::{run_all, run_one, RunSpec, Trace};

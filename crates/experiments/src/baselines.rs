@@ -18,7 +18,7 @@ use serde::Serialize;
 use super::runner::run_all_map;
 use super::{Config, RunSpec, Trace};
 use crate::metrics;
-use crate::Error;
+use cosim_master::Error;
 
 /// One controller under test.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]

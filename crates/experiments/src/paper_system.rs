@@ -10,8 +10,8 @@ use std::sync::Arc;
 
 use robot_models::{fnn_pid_controller::vr as ctrl, sensors::vr as sens, terrain::vr as terr, tracked_robot::vr as plant};
 
-use crate::fmi2::{Binary, Instance, InstantiateOptions};
-use crate::Error;
+use cosim_master::fmi2::{Binary, Instance, InstantiateOptions};
+use cosim_master::Error;
 
 /// Where the four FMU binaries and the controller's resources are.
 #[derive(Clone)]

@@ -1,0 +1,43 @@
+//! cosim-master: an FMI 2.0 co-simulation master. It loads any FMI 2.0 co-simulation FMU
+//! (ours or anyone's), couples FMUs as an SSP system describes them, runs them in
+//! process or each in a host process of its own, and writes exact CSV results. It knows
+//! nothing of the tunnel robot: the paper's system and experiments are the crate
+//! `paper-experiments`, the CLI is `tunnel-cosim`.
+//!
+//! ```no_run
+//! use cosim_master::master::{Options, Simulation};
+//! use cosim_master::ssp::SystemSpec;
+//!
+//! # fn main() -> Result<(), cosim_master::Error> {
+//! let mut system = SystemSpec::load("scenarios/straight.ssp".as_ref())?; // or an .fmu, an .ssd
+//! system.override_parameter("controller.fnn_enabled=false")?;
+//! let options = Options { stop_time: Some(30.0), ..Options::default() };
+//! let mut sim = Simulation::new(&system, &options)?;
+//! let x = sim.column_names().iter().position(|c| c == "robot.x").unwrap();
+//! sim.run(|t, row| Ok(println!("{t} {}", row[x])))?;
+//! sim.finish()?;
+//! # Ok(())
+//! # }
+//! ```
+
+pub mod diagnostics;
+pub mod error;
+pub mod fmi2;
+pub mod fmu;
+pub mod input;
+pub mod master;
+pub mod ssp;
+pub mod terminal;
+
+pub use error::{Error, ErrorClass};
+
+/// CPU seconds the calling thread has used: for the scaling tests, which compare the cost
+/// of an input with that of one sixteen times larger and must not see other processes.
+#[cfg(all(test, unix))]
+pub(crate) fn thread_cpu_seconds() -> f64 {
+    let mut t = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: clock_gettime writes the timespec it is given.
+    let ok = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) };
+    assert_eq!(ok, 0, "clock_gettime(CLOCK_THREAD_CPUTIME_ID)");
+    t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
+}
