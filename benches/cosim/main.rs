@@ -111,25 +111,35 @@ fn closed_loop(plan: Plan, report: &mut Report, csv_dir: &Path) {
         (&rk4, 0.01, plan.stop_10ms, "10 ms, robot.integrator = rk4 (the plant before issue 15)"),
     ] {
         let o = options(step, stop);
-        let (master, master_cpu) = time_runs_with_cpu(plan.repetitions, || Simulation::new(spec, &o).unwrap(), |mut sim| {
-            sim.run(|_, v| {
-                black_box(v);
-                Ok(())
-            })
-            .unwrap();
-        });
         let csv_path = csv_dir.join("keypoints.csv");
-        let (with_csv, with_csv_cpu) = time_runs_with_cpu(plan.repetitions, || Simulation::new(spec, &o).unwrap(), |mut sim| {
-            let mut csv = CsvResults::create(&csv_path, sim.column_names()).unwrap();
-            sim.run(|t, v| csv.row(t, v)).unwrap();
-            csv.finish().unwrap();
-        });
-        let direct = time_runs(plan.repetitions, || DirectSystem::new(spec, &o).unwrap(), |mut d| {
-            d.run(|_, v| {
-                black_box(v);
-            })
-            .unwrap();
-        });
+        // Interleaved, one of each per round, and more rounds than elsewhere: on a
+        // shared virtual machine the speed drifts by tens of per cent within a minute,
+        // and the recording cost is the difference of two such figures.
+        let (mut master, mut master_cpu, mut with_csv, mut with_csv_cpu, mut direct) = (vec![], vec![], vec![], vec![], vec![]);
+        for _ in 0..plan.repetitions * 2 + 1 {
+            let (wall, cpu) = time_runs_with_cpu(1, || Simulation::new(spec, &o).unwrap(), |mut sim| {
+                sim.run(|_, v| {
+                    black_box(v);
+                    Ok(())
+                })
+                .unwrap();
+            });
+            master.extend(wall);
+            master_cpu.extend(cpu);
+            let (wall, cpu) = time_runs_with_cpu(1, || Simulation::new(spec, &o).unwrap(), |mut sim| {
+                let mut csv = CsvResults::create(&csv_path, sim.column_names()).unwrap();
+                sim.run(|t, v| csv.row(t, v)).unwrap();
+                csv.finish().unwrap();
+            });
+            with_csv.extend(wall);
+            with_csv_cpu.extend(cpu);
+            direct.extend(time_runs(1, || DirectSystem::new(spec, &o).unwrap(), |mut d| {
+                d.run(|_, v| {
+                    black_box(v);
+                })
+                .unwrap();
+            }));
+        }
         let setup = time_runs(plan.repetitions, || (), |_| drop(Simulation::new(spec, &o).unwrap()));
         let steps = (stop / step).round();
         let cpu = (Figure::new(master_cpu), Figure::new(with_csv_cpu));

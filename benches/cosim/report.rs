@@ -68,7 +68,7 @@ impl Report {
         let rtf = |s: f64| stop / s;
         let us = |s: f64| s / steps * 1e6;
         let rows = self.section(
-            "1-2. Closed loop on keypoints.ssp (4 FMUs, Jacobi): real-time factor = simulated s / wall s, median (min–max)",
+            "1-2. Closed loop on keypoints.ssp (4 FMUs, Jacobi): real-time factor = simulated s / wall s, median (min–max) of 11 interleaved rounds",
             &["step", "simulated", "master, no CSV", "µs/step", "master + CSV of every output", "µs/step", "recording cost, wall", "recording cost, CPU", "direct in-process", "µs/step", "FMU / direct", "Simulation::new"],
         );
         rows.push(format!(
