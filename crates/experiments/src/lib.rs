@@ -13,8 +13,10 @@
 //!   a time (the others at 0.25 / 0.65 / 0.55), on the straight and the curve route,
 //!   single scene under continuous interference (without interference every value tracks
 //!   to a fraction of a millimetre and the sweep says nothing). The signed tracking error
-//!   is the cross-track error of largest magnitude while driving after 5 s, with its sign
-//!   (positive: left of the route). Best value per gain: the smallest |straight| + |curve|.
+//!   is the true cross-track error (the robot's pose against the route,
+//!   [`metrics::true_cross_track`], not the controller's estimate from the noisy measured
+//!   pose) of largest magnitude while driving after 5 s, with its sign (positive: left of
+//!   the route). Best value per gain: the smallest |straight| + |curve|.
 //! - **E2** (Table 3): straight routes of 15…150 m in both scenes, each run without,
 //!   with intermittent and with continuous interference (same seed); Δθ is the signed
 //!   steering-angle error `heading_error`, sampled once a second from the start until
@@ -27,7 +29,8 @@
 //!   while driving (module docs of `e3.rs` and `baselines.rs`).
 //! - **E4** (Fig. 7): the curve scenario (a quarter arc of the controller's default
 //!   `arc_radius`, 5 m, between two 5 m straights) in the complex scene with intermittent
-//!   bursts; bias is the mean signed cross-track error, curvature the arc's largest error.
+//!   bursts; bias is the mean signed true cross-track error, curvature the arc's largest
+//!   error.
 //! - **E5** (Table 4): the keypoints scenario; the deviation is at the closest approach
 //!   to each key position, with the controller as shipped (homing on each stop), with the
 //!   fixed PID, and with homing off (`stop_tolerance` 1000 m: where line-following alone
@@ -49,6 +52,7 @@ pub mod runner;
 use std::path::{Path, PathBuf};
 
 use crate::metrics::{KeyPositionDeviation, Series};
+use robot_models::guidance::Route;
 use cosim_master::Error;
 pub use e3::SteeringDeviation;
 pub use report::e6_tables;
@@ -133,10 +137,17 @@ fn sensors_seed(config: &Config) -> String {
     format!("sensors.seed={}", config.seed)
 }
 
-/// The signed cross-track error of largest magnitude while driving after 5 s [cm].
-fn signed_tracking_error(t: &Trace) -> f64 {
-    let e = t.column("controller.cross_track_error");
-    t.driving_after(5.0).iter().map(|&k| e[k]).fold(0.0, |worst: f64, v| if v.abs() > worst.abs() { v } else { worst }) * 100.0
+/// The signed true cross-track error of largest magnitude while driving after 5 s [cm].
+fn signed_tracking_error(t: &Trace, route: &Route) -> f64 {
+    let (x, y) = (t.column("robot.x"), t.column("robot.y"));
+    t.driving_after(5.0).iter().map(|&k| metrics::true_cross_track(route, x[k], y[k])).fold(0.0, |worst: f64, v| if v.abs() > worst.abs() { v } else { worst }) * 100.0
+}
+
+/// The ideal routes of the straight and the curve scenario (the controller's defaults,
+/// which the scenarios do not override).
+fn ideal_routes() -> Result<[Route; 2], Error> {
+    let d = crate::paper_system::controller_default;
+    Ok([Route::straight(d("straight_length")?).map_err(Error::Invalid)?, Route::curve(d("arc_radius")?).map_err(Error::Invalid)?])
 }
 
 /// Public for the sweep-scaling benchmark (benches/cosim), which times E1 and E2 alone.
@@ -167,7 +178,8 @@ pub fn e1(config: &Config) -> Result<GainSweep, Error> {
     if let Some(t) = checks.iter().find(|t| !t.finished()) {
         return Err(Error::Invalid(format!("{} did not finish", t.label)));
     }
-    let lookahead = LOOKAHEAD_CHECK.iter().zip(checks.chunks(2)).map(|(&l, pair)| (l, signed_tracking_error(&pair[0]), signed_tracking_error(&pair[1]))).collect();
+    let routes = ideal_routes()?;
+    let lookahead = LOOKAHEAD_CHECK.iter().zip(checks.chunks(2)).map(|(&l, pair)| (l, signed_tracking_error(&pair[0], &routes[0]), signed_tracking_error(&pair[1], &routes[1]))).collect();
     let mut errors = vec![[0.0; 6]; SWEEP.len()];
     for (i, t) in sweep.iter().enumerate() {
         let (route, rest) = (i / 30, i % 30);
@@ -175,7 +187,7 @@ pub fn e1(config: &Config) -> Result<GainSweep, Error> {
         if !t.finished() {
             return Err(Error::Invalid(format!("{} did not finish", t.label)));
         }
-        errors[value][route * 3 + gain] = signed_tracking_error(t);
+        errors[value][route * 3 + gain] = signed_tracking_error(t, &routes[route]);
     }
     let (best, best_margin) = paper_rule(&errors);
     Ok(GainSweep { values: SWEEP.to_vec(), best: (SWEEP[best[0]], SWEEP[best[1]], SWEEP[best[2]]), best_margin, errors, lookahead })
@@ -296,8 +308,9 @@ pub const E3_SEEDS: i32 = 5;
 
 /// E4's figures; the arc is where the robot's progress lies between the lead-in and the
 /// lead-out straights of the curve route.
-fn trajectory_figures(t: &Trace, route: &robot_models::guidance::Route, arc_radius: f64) -> Trajectory {
-    let (ct, progress) = (t.column("controller.cross_track_error"), t.column("controller.progress"));
+fn trajectory_figures(t: &Trace, route: &Route, arc_radius: f64) -> Trajectory {
+    let (x, y, progress) = (t.column("robot.x"), t.column("robot.y"), t.column("controller.progress"));
+    let ct: Vec<f64> = x.iter().zip(y).map(|(&x, &y)| metrics::true_cross_track(route, x, y)).collect();
     let kept = t.driving_after(0.0);
     let (max, rms) = metrics::peak_and_rms(kept.iter().map(|&k| ct[k] * 100.0));
     let mean = kept.iter().map(|&k| ct[k] * 100.0).sum::<f64>() / kept.len().max(1) as f64;
@@ -384,7 +397,7 @@ pub fn run(config: &Config) -> Result<Results, Error> {
     )?;
     let curve = &e45[0];
     let arc_radius = crate::paper_system::controller_default("arc_radius")?;
-    let ideal = robot_models::guidance::Route::curve(arc_radius).map_err(Error::Invalid)?;
+    let ideal = Route::curve(arc_radius).map_err(Error::Invalid)?;
     let e4 = trajectory_figures(curve, &ideal, arc_radius);
     files.push(write_csv(
         &out("e4_complex_trajectory.csv"),

@@ -93,9 +93,48 @@ pub fn band(values: impl IntoIterator<Item = f64>, fraction: f64) -> f64 {
     v[k - 1]
 }
 
+/// The robot's true cross-track error [m]: the signed distance from `(x, y)` to the
+/// nearest point of the route's polyline, positive left of its direction of travel. The
+/// controller's own `cross_track_error` is the same quantity of the *measured* pose, so
+/// with the Sensors FMU in the loop it carries the position noise (3 mm σ by default),
+/// which is no error of the robot's; the tracking figures (E1, E4) take this one.
+pub fn true_cross_track(route: &robot_models::guidance::Route, x: f64, y: f64) -> f64 {
+    let mut best = (f64::INFINITY, 0.0);
+    for w in route.points.windows(2) {
+        let ((ax, ay), (bx, by)) = (w[0], w[1]);
+        let (sx, sy) = (bx - ax, by - ay);
+        let length2 = sx * sx + sy * sy;
+        let along = (((x - ax) * sx + (y - ay) * sy) / length2).clamp(0.0, 1.0);
+        let (dx, dy) = (x - (ax + along * sx), y - (ay + along * sy));
+        let distance = (dx * dx + dy * dy).sqrt();
+        if distance < best.0 {
+            let side = sx * (y - ay) - sy * (x - ax);
+            best = (distance, if side < 0.0 { -distance } else { distance });
+        }
+    }
+    best.1
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn true_cross_track_is_the_signed_distance_to_the_nearest_segment() {
+        use robot_models::guidance::Route;
+        let straight = Route::straight(10.0).unwrap();
+        assert_eq!(true_cross_track(&straight, 3.0, 0.25), 0.25);
+        assert_eq!(true_cross_track(&straight, 3.0, -0.5), -0.5);
+        // Beyond the end: the distance to the last point, on the side of the line.
+        assert!((true_cross_track(&straight, 13.0, 4.0) - 5.0).abs() < 1e-12);
+        // An L: along +x to (4, 0), then along +y to (4, 4). A point inside the corner
+        // is left of both legs; one outside is right of both.
+        let l = Route::new(vec![(0.0, 0.0), (4.0, 0.0), (4.0, 4.0)]).unwrap();
+        assert!((true_cross_track(&l, 3.0, 0.5) - 0.5).abs() < 1e-12);
+        assert!((true_cross_track(&l, 3.8, 2.0) - 0.2).abs() < 1e-12);
+        assert!((true_cross_track(&l, 4.3, 2.0) + 0.3).abs() < 1e-12);
+        assert!((true_cross_track(&l, 5.0, -1.0) + 2f64.sqrt()).abs() < 1e-12);
+    }
 
     #[test]
     fn robustness_margin_of_known_sums() {
