@@ -115,6 +115,10 @@ pub struct Fnn {
     memberships: Vec<f64>,
     /// β of the last forward pass.
     pub beta: f64,
+    /// Σ_r w_{d,r}·φ_r of the last forward pass (its ΔKd before scaling), kept for the
+    /// learning step's Kd: recomputing it there was a second 400-long chain of dependent
+    /// additions, most of `learn`'s time. Same sum, same order, same bits.
+    derivative_sum: f64,
 }
 
 /// Result of a forward pass.
@@ -149,6 +153,7 @@ impl Fnn {
             velocity: [vec![0.0; rules], vec![0.0; rules], vec![0.0; rules]],
             phi: vec![0.0; rules],
             beta: 0.0,
+            derivative_sum: 0.0,
         }
     }
 
@@ -253,6 +258,7 @@ impl Fnn {
             o5[1] += b * p;
             o5[2] += c * p;
         }
+        self.derivative_sum = o5[2];
         let delta = std::array::from_fn(|k| self.output_gain(k) * self.beta * o5[k]);
         Correction { delta, beta: self.beta }
     }
@@ -269,7 +275,8 @@ impl Fnn {
             .map(|l| -l.weight * l.error / (l.universe * l.universe) * l.scale * [l.error, l.integral, l.derivative][k])
             .sum();
         if k == 2 && self.config.effort_weight != 0.0 {
-            let kd = self.derivative_gain(&self.weights[2]);
+            // derivative_gain(&self.weights[2]) of the last forward pass, from its sum.
+            let kd = self.config.base_kd + self.output_gain(2) * self.beta * self.derivative_sum;
             sensitivity += loops.iter().map(|l| self.config.effort_weight * l.weight * kd * l.derivative * l.derivative / (l.universe * l.universe)).sum::<f64>();
         }
         sensitivity * self.output_gain(k) * self.beta
