@@ -195,7 +195,8 @@ def test_the_gil_is_released_while_the_master_runs():
     thread = threading.Thread(target=ticker)
     thread.start()
     try:
-        tunnel_cosim.simulate(scenario(KEYPOINTS), stop_time=600, columns=["robot.x"])
+        # 1 ms steps: long enough (about a second here) that the ticks can tell.
+        tunnel_cosim.simulate(scenario(KEYPOINTS), stop_time=200, step=0.001, columns=["robot.x"])
         ended = time.perf_counter()
     finally:
         stop.set()
