@@ -5,7 +5,8 @@
 //!   top of it.
 //!
 //! This library only gathers both under one name for the CLI, the integration tests in
-//! `tests/`, the benchmarks and the Python binding; the code lives in the two crates.
+//! `tests/` and the benchmarks; the code lives in the two crates (the Python binding
+//! depends on them directly).
 
 pub use cosim_master::{diagnostics, error, fmi2, fmu, input, master, ssp, terminal, Error, ErrorClass};
 pub use paper_experiments as experiments;

@@ -2,7 +2,7 @@
  * the status and kind enumerations and the callback struct, written from the FMI 2.0
  * specification (§2.1.2-§2.1.5, §4.2.3) rather than copied from the standard headers, so
  * that the test FMUs are a second, independent reading of the ABI our master binds in
- * src/fmi2/binding.rs. The layout (int Booleans, unsigned int value references, the
+ * crates/master/src/fmi2/binding.rs. The layout (int Booleans, unsigned int value references, the
  * order of the enumerators and of the callback fields) is what the standard fixes. */
 #ifndef TEST_FMU_FMI2_ABI_H
 #define TEST_FMU_FMI2_ABI_H

@@ -98,13 +98,19 @@ pub fn band(values: impl IntoIterator<Item = f64>, fraction: f64) -> f64 {
 /// controller's own `cross_track_error` is the same quantity of the *measured* pose, so
 /// with the Sensors FMU in the loop it carries the position noise (3 mm σ by default),
 /// which is no error of the robot's; the tracking figures (E1, E4) take this one.
+///
+/// Before the first and past the last point the route goes on as the line of its first
+/// and last segment, as the controller's own error does, so a robot that overshoots
+/// the end along the route is not counted off it.
 pub fn true_cross_track(route: &robot_models::guidance::Route, x: f64, y: f64) -> f64 {
     let mut best = (f64::INFINITY, 0.0);
-    for w in route.points.windows(2) {
+    let segments = route.points.len().saturating_sub(1);
+    for (i, w) in route.points.windows(2).enumerate() {
         let ((ax, ay), (bx, by)) = (w[0], w[1]);
         let (sx, sy) = (bx - ax, by - ay);
         let length2 = sx * sx + sy * sy;
-        let along = (((x - ax) * sx + (y - ay) * sy) / length2).clamp(0.0, 1.0);
+        let (from, to) = (if i == 0 { f64::NEG_INFINITY } else { 0.0 }, if i + 1 == segments { f64::INFINITY } else { 1.0 });
+        let along = (((x - ax) * sx + (y - ay) * sy) / length2).clamp(from, to);
         let (dx, dy) = (x - (ax + along * sx), y - (ay + along * sy));
         let distance = (dx * dx + dy * dy).sqrt();
         if distance < best.0 {
@@ -125,8 +131,9 @@ mod tests {
         let straight = Route::straight(10.0).unwrap();
         assert_eq!(true_cross_track(&straight, 3.0, 0.25), 0.25);
         assert_eq!(true_cross_track(&straight, 3.0, -0.5), -0.5);
-        // Beyond the end: the distance to the last point, on the side of the line.
-        assert!((true_cross_track(&straight, 13.0, 4.0) - 5.0).abs() < 1e-12);
+        // Beyond either end: the distance to the route's line, as the controller has it.
+        assert!((true_cross_track(&straight, 13.0, 4.0) - 4.0).abs() < 1e-12);
+        assert!((true_cross_track(&straight, -2.0, -0.1) + 0.1).abs() < 1e-12);
         // An L: along +x to (4, 0), then along +y to (4, 4). A point inside the corner
         // is left of both legs; one outside is right of both.
         let l = Route::new(vec![(0.0, 0.0), (4.0, 0.0), (4.0, 4.0)]).unwrap();

@@ -26,8 +26,9 @@ pub const MAX_ATTEMPTS: usize = 100_000;
 /// What one [`integrate`] call did, for the caller's next call and its diagnostics.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Outcome {
-    /// The step size the controller proposes after the last accepted step (not cut to
-    /// the interval's end): a good first try for the next interval.
+    /// The step size the controller proposes after the last accepted step (from that
+    /// step, which may have been cut to land on the interval's end): the next interval's
+    /// first try.
     pub next_step: f64,
     pub accepted: usize,
     pub rejected: usize,
@@ -69,13 +70,16 @@ pub fn integrate<const N: usize>(f: impl Fn(&[f64; N]) -> [f64; N], y: &mut [f64
         k[5] = f(&stage(&state, step, &A6, &k));
         let next = stage(&state, step, &B, &k);
         k[6] = f(&next);
-        let mut error: f64 = 0.0;
+        // The largest component error; a NaN one (f64::max would drop it) and a
+        // non-finite result count as infinite.
+        let mut error: f64 = if next.iter().all(|x| x.is_finite()) { 0.0 } else { f64::INFINITY };
         for i in 0..N {
             let mut e = 0.0;
             for j in 0..7 {
                 e += E[j] * k[j][i];
             }
-            error = error.max((step * e).abs());
+            let e = (step * e).abs();
+            error = error.max(if e.is_nan() { f64::INFINITY } else { e });
         }
         let ratio = error / tolerance;
         // Step-size factor 0.9·ratio^(-1/5), kept within [0.2, 5]; a non-finite estimate
@@ -145,6 +149,15 @@ mod tests {
         let out = integrate(|y| [-1.0, y[0].abs()], &mut y, 2.0, 2.0, 1e-12).unwrap();
         assert!((y[1] - 1.0).abs() < 1e-9, "{y:?}");
         assert!(out.rejected > 0, "{out:?}");
+    }
+
+    #[test]
+    fn a_nan_derivative_is_an_error_and_the_state_stays() {
+        let mut y = [1.0, 2.0];
+        let before = y;
+        let err = integrate(|y| [if y[0] > 1.05 { f64::NAN } else { 1.0 }, 0.0], &mut y, 1.0, 1.0, 1e-9);
+        assert!(err.is_err(), "{err:?}");
+        assert_eq!(y, before);
     }
 
     #[test]

@@ -287,7 +287,8 @@ impl Fnn {
         self.config.base_kd + self.output_gain(2) * self.beta * w.iter().zip(&self.phi).map(|(w, p)| w * p).sum::<f64>()
     }
 
-    /// ∂J/∂w for the last forward pass (see the module doc).
+    /// ∂J/∂w for the last forward pass (see the module doc): call after [`Fnn::forward`],
+    /// with the weights that pass used (as [`Fnn::learn`] does).
     pub fn gradient(&self, loops: &[LoopSignals; 3]) -> [Vec<f64>; 3] {
         let mut g = [vec![0.0; self.phi.len()], vec![0.0; self.phi.len()], vec![0.0; self.phi.len()]];
         for (k, gk) in g.iter_mut().enumerate() {
@@ -331,5 +332,31 @@ impl Fnn {
                 *w = (*w + *v).clamp(-1.0, 1.0);
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The learning step's Kd from the forward pass's sum is, bit for bit, the Kd
+    /// recomputed from the weights, over a learning run with the derivative term on.
+    #[test]
+    fn cached_derivative_gain_equals_the_recomputed_one() {
+        let config = FnnConfig { learning_rate: 5.0, effort_weight: 3.0, ..FnnConfig::default() };
+        let mut fnn = Fnn::new(config.clone());
+        let mut rng = crate::rng::SplitMix64::new(11);
+        let mut nonzero = 0;
+        for step in 0..2000 {
+            let spread = [0.01, 0.3, 1.0, 5.0][step % 4];
+            let x: [f64; 6] = std::array::from_fn(|i| config.universe[i] * spread * rng.normal());
+            fnn.forward(&x);
+            let cached = config.base_kd + fnn.output_gain(2) * fnn.beta * fnn.derivative_sum;
+            assert_eq!(cached.to_bits(), fnn.derivative_gain(&fnn.weights[2]).to_bits(), "step {step}");
+            nonzero += (fnn.derivative_sum != 0.0) as usize;
+            let loops = std::array::from_fn(|l| LoopSignals { error: x[2 * l], integral: x[2 * l], derivative: 0.1 * x[2 * l + 1], scale: 2.0, universe: config.universe[2 * l], weight: 1.0 });
+            fnn.learn(&loops);
+        }
+        assert!(nonzero > 1000, "the derivative weights learned: {nonzero}");
     }
 }

@@ -134,7 +134,7 @@ fn fast_forward_pass_is_bit_identical_to_the_per_rule_loop() {
     use robot_models::fnn::reference;
     use robot_models::rng::SplitMix64;
     for terms in [[2, 2, 2, 2, 5, 5], [3, 1, 2, 4, 1, 5], [1; 6]] {
-        let config = FnnConfig { terms, learning_rate: 5.0, ..FnnConfig::default() };
+        let config = FnnConfig { terms, learning_rate: 5.0, effort_weight: 3.0, ..FnnConfig::default() };
         let (mut fast, mut slow) = (Fnn::new(config.clone()), Fnn::new(config.clone()));
         let mut rng = SplitMix64::new(7);
         for step in 0..3000 {

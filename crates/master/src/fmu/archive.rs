@@ -37,10 +37,20 @@ fn entry_is_enclosed(name: &str) -> bool {
 /// extracted; a lying size header is still caught while copying): for the cap on a
 /// whole run, checked before the first archive is unpacked.
 pub fn uncompressed_size(archive: &Path) -> Result<u64, Error> {
+    uncompressed_size_except(archive, |_| false)
+}
+
+/// [`uncompressed_size`] without the entries `skip` names (those
+/// [`extract_except`] leaves packed).
+pub fn uncompressed_size_except(archive: &Path, skip: impl Fn(&Path) -> bool) -> Result<u64, Error> {
     let mut zip = zip::ZipArchive::new(crate::input::open(archive)?).map_err(|e| refuse(archive, format!("not a zip archive: {e}")))?;
     let mut total: u64 = 0;
     for i in 0..zip.len() {
-        total = total.saturating_add(zip.by_index_raw(i).map_err(|e| refuse(archive, format!("entry {i}: {e}")))?.size());
+        let entry = zip.by_index_raw(i).map_err(|e| refuse(archive, format!("entry {i}: {e}")))?;
+        if entry.enclosed_name().is_some_and(|p| skip(&p)) {
+            continue;
+        }
+        total = total.saturating_add(entry.size());
     }
     Ok(total)
 }
@@ -99,7 +109,9 @@ pub fn extract_except(archive: &Path, prefix: &str, limit: u64, skip: impl Fn(&P
         for ancestor in path.ancestors().skip(1).filter(|a| !a.as_os_str().is_empty()) {
             folders.entry(ancestor.to_owned()).or_insert_with(|| name.clone());
         }
-        total = total.saturating_add(entry.size());
+        if !skip(&path) {
+            total = total.saturating_add(entry.size());
+        }
         if total > limit {
             return Err(refuse(archive, format!("uncompressed size exceeds {limit} bytes")));
         }

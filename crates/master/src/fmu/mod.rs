@@ -44,6 +44,12 @@ impl Files {
     }
 }
 
+/// What opening the FMU archive `source` unpacks, in bytes (this machine's binaries and
+/// everything outside `binaries/`): its share of a run's unpack cap.
+pub fn unpacked_size(source: &Path) -> Result<u64, Error> {
+    archive::uncompressed_size_except(source, other_platforms_binary)
+}
+
 /// Whether `entry` (a path inside an FMU) is in the binaries folder of a platform other
 /// than this machine's, which a run never loads and so is not unpacked.
 fn other_platforms_binary(entry: &Path) -> bool {

@@ -173,7 +173,7 @@ impl Simulation {
         sources.dedup();
         let mut unpacked = spec.unpacked_bytes;
         for source in sources {
-            unpacked = unpacked.saturating_add(crate::fmu::archive::uncompressed_size(source)?);
+            unpacked = unpacked.saturating_add(crate::fmu::unpacked_size(source)?);
         }
         if unpacked > limit {
             return Err(system_error(spec, format!("the run would unpack {} MiB of archives, more than the limit of {} MiB (raise it with --max-unpacked-mib)", unpacked >> 20, limit >> 20)));

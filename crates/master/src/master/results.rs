@@ -214,7 +214,7 @@ impl CsvResults {
     /// round-trip form (`0.1`, `1e-7`, `1e+16`, `-0.0`, `NaN`, `inf`), so a reader gets
     /// the exact f64 back.
     pub fn row(&mut self, time: f64, values: &[f64]) -> Result<(), Error> {
-        debug_assert_eq!(values.len() + 1, self.width);
+        assert_eq!(values.len() + 1, self.width, "a CSV row must have a value for every column");
         self.block.push(time);
         self.block.extend_from_slice(values);
         if self.block.len() + self.width > self.block_values {
@@ -226,7 +226,7 @@ impl CsvResults {
     /// Sends the block to the writer and starts a new one; a writer that has stopped
     /// returns its write error.
     fn hand_over(&mut self) -> Result<(), Error> {
-        let Some(writer) = &self.writer else { return Ok(()) };
+        let Some(writer) = &self.writer else { return Err(self.stopped()) };
         let next = writer.spare.try_recv().unwrap_or_else(|_| Vec::with_capacity(self.block_values));
         let block = std::mem::replace(&mut self.block, next);
         if writer.blocks.send(block).is_ok() {
@@ -239,9 +239,14 @@ impl CsvResults {
         }
     }
 
+    /// The error of a call after the writer has stopped (it reported why once).
+    fn stopped(&self) -> Error {
+        Error::File { path: self.target.clone(), reason: std::io::Error::other("the CSV writer stopped after an earlier error") }
+    }
+
     /// Ends the writer thread after it wrote what it was given; its sink, or its error.
     fn join(&mut self) -> Result<Sink, Error> {
-        let writer = self.writer.take().expect("the writer runs until joined");
+        let Some(writer) = self.writer.take() else { return Err(self.stopped()) };
         drop(writer.blocks);
         let written = writer.thread.join().unwrap_or_else(|_| Err(std::io::Error::other("the CSV writer thread panicked")));
         written.map_err(|reason| Error::File { path: self.target.clone(), reason })

@@ -40,7 +40,9 @@ pub struct Isolation {
 }
 
 impl Isolation {
-    /// Isolation by this very executable.
+    /// Isolation by this very executable, run as `<exe> fmu-host ...`: a program built
+    /// on this library must answer that command line by calling [`serve`] (as the
+    /// `tunnel-cosim` CLI does), or set `host` to an executable that does.
     pub fn new(call_timeout: Option<Duration>) -> Result<Isolation, Error> {
         Ok(Isolation { host: std::env::current_exe()?, call_timeout })
     }
