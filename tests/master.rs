@@ -122,7 +122,7 @@ fn output_interval_and_csv_file() {
     assert_eq!((outcome.steps, outcome.rows, outcome.end_time), (200, 5, 2.0));
     let text = std::fs::read_to_string(&out).unwrap();
     let times: Vec<&str> = text.lines().skip(1).map(|l| l.split(',').next().unwrap()).collect();
-    assert_eq!(times, ["0.0", "0.5", "1.0", "1.5", "2.0"], "shortest round-trip text (ryu)");
+    assert_eq!(times, ["0.0", "0.5", "1.0", "1.5", "2.0"], "shortest round-trip text (zmij)");
     assert!(text.starts_with("time,controller.u_left,"));
     let leftovers: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(leftovers.len(), 1, "only the result file: {leftovers:?}");
