@@ -125,7 +125,7 @@ fn run_interruptible<T: Send + 'static>(py: Python<'_>, work: impl FnOnce() -> T
 }
 
 #[pyfunction]
-#[pyo3(signature = (path, *, start_time=None, stop_time=None, step=None, algorithm=None, parameters=None, columns=None, output_interval=None, fmpy_compatible=false, log=false, timeout=None, max_steps=None, cache=true, end_after=None))]
+#[pyo3(signature = (path, *, start_time=None, stop_time=None, step=None, algorithm=None, parameters=None, columns=None, output_interval=None, fmpy_compatible=false, log=false, timeout=None, max_steps=None, cache=true, end_after=None, isolation_host=None, call_timeout=None))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 fn simulate<'py>(
     py: Python<'py>,
@@ -143,6 +143,8 @@ fn simulate<'py>(
     max_steps: Option<u64>,
     cache: bool,
     end_after: Option<(String, f64)>,
+    isolation_host: Option<PathBuf>,
+    call_timeout: Option<f64>,
 ) -> PyResult<(Vec<String>, Vec<&'static str>, Bound<'py, PyAny>, Vec<String>, Option<String>)> {
     let algorithm = match algorithm {
         None => None,
@@ -158,8 +160,20 @@ fn simulate<'py>(
         None => None,
         Some(s) => Some(std::time::Duration::try_from_secs_f64(s).map_err(|_| pyo3::exceptions::PyValueError::new_err(format!("timeout {s}: expected a number of seconds >= 0")))?),
     };
+    let seconds = |what: &str, s: Option<f64>| match s {
+        None => Ok(None),
+        Some(s) => std::time::Duration::try_from_secs_f64(s).map(Some).map_err(|_| pyo3::exceptions::PyValueError::new_err(format!("{what} {s}: expected a number of seconds >= 0"))),
+    };
+    // Every instance in a host process of its own: the executable that serves
+    // `fmu-host` (the tunnel-cosim CLI; the Python side finds it).
+    let isolation = match isolation_host {
+        Some(host) => Some(cosim_master::fmi2::isolated::Isolation { host, call_timeout: seconds("call_timeout", call_timeout)? }),
+        None if call_timeout.is_some() => return Err(pyo3::exceptions::PyValueError::new_err("call_timeout needs isolate")),
+        None => None,
+    };
     let cancel = Arc::new(AtomicBool::new(false));
     let options = master::Options {
+        isolation,
         start_time,
         stop_time,
         step_size: step,

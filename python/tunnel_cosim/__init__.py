@@ -36,7 +36,7 @@ _DTYPES = {"Real": _np.float64, "Integer": _np.int32, "Boolean": _np.bool_}
 
 def simulate(path, *, start_time=None, stop_time=None, step=None, algorithm=None, parameters=None,
              columns=None, output_interval=None, fmpy_compatible=False, log=False,
-             timeout=None, max_steps=None, cache=True, end_after=None):
+             timeout=None, max_steps=None, cache=True, end_after=None, isolate=False, call_timeout=None):
     """Simulates an ``.fmu``, ``.ssp`` or ``.ssd`` with the master and returns its results.
 
     Every argument means what the CLI option of the same name means (``tunnel-cosim
@@ -65,6 +65,13 @@ def simulate(path, *, start_time=None, stop_time=None, step=None, algorithm=None
       first recorded row at least ``seconds`` after the recorded ``column`` first read
       non-zero (and still does): the experiments end their runs with
       ``("controller.finished", 1.0)``. The rows up to there are those of the full run.
+    - ``isolate``: the CLI's ``--isolate``: every FMU instance runs in a host process of
+      its own, so an FMU that crashes, aborts, exits or hangs raises ``SimulationFailed``
+      (naming the call and the signal) instead of taking Python down. The host is the
+      ``tunnel-cosim`` executable (its ``fmu-host`` command): ``True`` takes the one named
+      by the environment variable ``TUNNEL_COSIM_HOST``, else the one on ``PATH``; a path
+      names it. ``call_timeout`` [s]: the CLI's ``--call-timeout``, a host whose call takes
+      longer is killed.
 
     Returns a numpy structured array with one record per recorded time: ``time`` (float64),
     then each column as float64 (Real), int32 (Integer, Enumeration) or bool (Boolean).
@@ -73,19 +80,37 @@ def simulate(path, *, start_time=None, stop_time=None, step=None, algorithm=None
     result, warned = _run(path, start_time=start_time, stop_time=stop_time, step=step, algorithm=algorithm,
                           parameters=parameters, columns=columns, output_interval=output_interval,
                           fmpy_compatible=fmpy_compatible, log=log, timeout=timeout, max_steps=max_steps, cache=cache,
-                          end_after=end_after)
+                          end_after=end_after, isolate=isolate, call_timeout=call_timeout)
     for line in warned:
         _warnings.warn(line, SimulationWarning, stacklevel=2)
     return result
 
 
-def _run(path, *, parameters=None, columns=None, **options):
+def _isolation_host(isolate):
+    """The executable serving ``fmu-host`` for ``isolate``, or None for in-process runs."""
+    if isolate is False or isolate is None:
+        return None
+    if isolate is True:
+        import shutil
+        host = os.environ.get("TUNNEL_COSIM_HOST") or shutil.which("tunnel-cosim")
+        if not host:
+            raise FileError("isolate=True needs the tunnel-cosim executable, whose fmu-host command runs each "
+                            "isolated FMU: put it on PATH, set TUNNEL_COSIM_HOST, or pass its path as isolate=")
+        return host
+    host = os.fspath(isolate)
+    if not os.path.isfile(host):
+        raise FileError(f"isolate={host!r}: no such executable (the tunnel-cosim CLI, which serves fmu-host)")
+    return host
+
+
+def _run(path, *, parameters=None, columns=None, isolate=False, **options):
     """``simulate``'s run: the structured array and the warning lines, for callers that
     keep the lines rather than issue them (a sweep's worker records them in its row, where
-    the ``warnings`` module's global filters would mix up concurrent tasks)."""
+    the ``warnings`` module's global filters would mix up concurrent tasks). The host of
+    ``isolate=True`` is looked up where the run runs (a sweep's worker)."""
     names, types, values, warned, _terminated_by = _native.simulate(
         os.fspath(path), parameters=dict(parameters) if parameters is not None else None,
-        columns=list(columns) if columns is not None else None, **options)
+        columns=list(columns) if columns is not None else None, isolation_host=_isolation_host(isolate), **options)
     dtype = _np.dtype([("time", _np.float64)] + [(n, _DTYPES[t]) for n, t in zip(names, types)])
     result = _np.empty(values.shape[0], dtype=dtype)
     result["time"] = values[:, 0]

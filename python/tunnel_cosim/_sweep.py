@@ -136,8 +136,9 @@ def sweep(path, runs, *, client=None, stop_time=None, metrics=None, results=None
       ``results`` must be reachable at the same absolute path on every worker, e.g. on a
       shared file system.
     - ``stop_time`` and ``simulate_options`` (``start_time``, ``step``, ``algorithm``,
-      ``columns``, ``output_interval``, ``fmpy_compatible``, ``end_after``): as
-      ``tunnel_cosim.simulate``.
+      ``columns``, ``output_interval``, ``fmpy_compatible``, ``end_after``, ``isolate``,
+      ``call_timeout``): as ``tunnel_cosim.simulate`` (``isolate=True`` finds the host
+      executable on each worker).
     - ``metrics``: ``{name: f}`` (or a list of functions, named by ``__name__``), each
       ``f(result)`` of a run's structured array, evaluated on the worker; its value is a
       column of the run's row. They travel by cloudpickle: lambdas and functions of the

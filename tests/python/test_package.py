@@ -261,3 +261,36 @@ def test_end_after_ends_a_run_a_given_time_after_a_column_first_reads_true():
     assert np.array_equal(ended, full[:last + 1]), "the full run's rows, up to the first a second after the finish"
     with pytest.raises(tunnel_cosim.BrokenInput, match="not a recorded column"):
         tunnel_cosim.simulate(scenario(STRAIGHT), stop_time=60, columns=["robot.x"], end_after=("controller.finished", 1.0))
+
+
+def test_isolated_simulate_equals_in_process_and_survives_a_crashing_fmu(tmp_path, monkeypatch):
+    """isolate= runs every instance in a tunnel-cosim fmu-host process: the same results
+    bit for bit, and an FMU that segfaults in fmi2DoStep raises SimulationFailed naming the
+    call and the signal, where in-process it would take this Python process down."""
+    from conftest import cosim_binary
+    from test_hostile import faulty
+    host = str(cosim_binary())
+    crashing = faulty(tmp_path / "fmus")
+    inside = tunnel_cosim.simulate(scenario(STRAIGHT), stop_time=5, cache=False)
+    outside = tunnel_cosim.simulate(scenario(STRAIGHT), stop_time=5, cache=False, isolate=host)
+    assert inside.dtype == outside.dtype and len(inside) == 501
+    for name in inside.dtype.names:
+        assert inside[name].tobytes() == outside[name].tobytes(), name
+    # isolate=True finds the host through TUNNEL_COSIM_HOST (or PATH).
+    monkeypatch.setenv("TUNNEL_COSIM_HOST", host)
+    found = tunnel_cosim.simulate(scenario(STRAIGHT), stop_time=1, cache=False, isolate=True)
+    assert found["robot.x"].tobytes() == inside["robot.x"][:101].tobytes()
+    monkeypatch.delenv("TUNNEL_COSIM_HOST")
+    monkeypatch.setenv("PATH", str(tmp_path))
+    with pytest.raises(tunnel_cosim.FileError, match="tunnel-cosim executable"):
+        tunnel_cosim.simulate(scenario(STRAIGHT), stop_time=1, isolate=True)
+    with pytest.raises(ValueError, match="call_timeout needs isolate"):
+        tunnel_cosim.simulate(scenario(STRAIGHT), stop_time=1, call_timeout=1.0)
+
+    monkeypatch.setenv("TEST_FMU_FAULT", "fmi2DoStep:segv:0.3")
+    monkeypatch.setenv("TEST_FMU_TRACE", str(tmp_path / "trace.txt"))
+    with pytest.raises(tunnel_cosim.SimulationFailed, match="fmi2DoStep") as failed:
+        tunnel_cosim.simulate(crashing, stop_time=1, cache=False, isolate=host, call_timeout=5)
+    assert "SIGSEGV" in str(failed.value), failed.value
+    # This process is still here and still simulates.
+    assert len(tunnel_cosim.simulate(scenario(STRAIGHT), stop_time=1)) == 101
