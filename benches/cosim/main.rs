@@ -57,15 +57,8 @@ fn scenario(name: &str) -> SystemSpec {
 }
 
 /// Wall seconds of `reps` runs of `f`, each after a fresh `setup` (untimed).
-fn time_runs<S>(reps: usize, mut setup: impl FnMut() -> S, mut run: impl FnMut(S)) -> Vec<f64> {
-    (0..reps)
-        .map(|_| {
-            let s = setup();
-            let t0 = Instant::now();
-            run(s);
-            t0.elapsed().as_secs_f64()
-        })
-        .collect()
+fn time_runs<S>(reps: usize, setup: impl FnMut() -> S, run: impl FnMut(S)) -> Vec<f64> {
+    time_runs_with_cpu(reps, setup, run).0
 }
 
 /// CPU seconds of the whole process, every thread (the CSV writer's included).
@@ -82,14 +75,17 @@ fn process_cpu_seconds() -> f64 {
     f64::NAN
 }
 
-/// As [`time_runs`], and the process CPU seconds of each run.
+/// The wall seconds of each run, as [`time_runs`], and its process CPU seconds.
 fn time_runs_with_cpu<S>(reps: usize, mut setup: impl FnMut() -> S, mut run: impl FnMut(S)) -> (Vec<f64>, Vec<f64>) {
     (0..reps)
         .map(|_| {
             let s = setup();
-            let (t0, c0) = (Instant::now(), process_cpu_seconds());
+            // The CPU clock is read outside the wall-timed span.
+            let c0 = process_cpu_seconds();
+            let t0 = Instant::now();
             run(s);
-            (t0.elapsed().as_secs_f64(), process_cpu_seconds() - c0)
+            let wall = t0.elapsed().as_secs_f64();
+            (wall, process_cpu_seconds() - c0)
         })
         .unzip()
 }

@@ -156,14 +156,11 @@ fn simulate<'py>(
         let value = parameter_value(&value).map_err(|e| pyo3::exceptions::PyTypeError::new_err(format!("parameter {name:?}: {}", e.value(py))))?;
         overrides.push((name, value));
     }
-    let timeout = match timeout {
-        None => None,
-        Some(s) => Some(std::time::Duration::try_from_secs_f64(s).map_err(|_| pyo3::exceptions::PyValueError::new_err(format!("timeout {s}: expected a number of seconds >= 0")))?),
-    };
     let seconds = |what: &str, s: Option<f64>| match s {
         None => Ok(None),
         Some(s) => std::time::Duration::try_from_secs_f64(s).map(Some).map_err(|_| pyo3::exceptions::PyValueError::new_err(format!("{what} {s}: expected a number of seconds >= 0"))),
     };
+    let timeout = seconds("timeout", timeout)?;
     // Every instance in a host process of its own: the executable that serves
     // `fmu-host` (the tunnel-cosim CLI; the Python side finds it).
     let isolation = match isolation_host {

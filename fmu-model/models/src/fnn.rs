@@ -276,7 +276,7 @@ impl Fnn {
             .sum();
         if k == 2 && self.config.effort_weight != 0.0 {
             // derivative_gain(&self.weights[2]) of the last forward pass, from its sum.
-            let kd = self.config.base_kd + self.output_gain(2) * self.beta * self.derivative_sum;
+            let kd = self.kd_of_sum(self.derivative_sum);
             sensitivity += loops.iter().map(|l| self.config.effort_weight * l.weight * kd * l.derivative * l.derivative / (l.universe * l.universe)).sum::<f64>();
         }
         sensitivity * self.output_gain(k) * self.beta
@@ -284,7 +284,12 @@ impl Fnn {
 
     /// Kd = base + ΔKd for derivative weights `w` and the last forward pass's φ and β.
     fn derivative_gain(&self, w: &[f64]) -> f64 {
-        self.config.base_kd + self.output_gain(2) * self.beta * w.iter().zip(&self.phi).map(|(w, p)| w * p).sum::<f64>()
+        self.kd_of_sum(w.iter().zip(&self.phi).map(|(w, p)| w * p).sum::<f64>())
+    }
+
+    /// Kd from the rule sum Σ w_{d,r}·φ_r and the last forward pass's β.
+    fn kd_of_sum(&self, sum: f64) -> f64 {
+        self.config.base_kd + self.output_gain(2) * self.beta * sum
     }
 
     /// ∂J/∂w for the last forward pass (see the module doc): call after [`Fnn::forward`],
@@ -351,7 +356,7 @@ mod tests {
             let spread = [0.01, 0.3, 1.0, 5.0][step % 4];
             let x: [f64; 6] = std::array::from_fn(|i| config.universe[i] * spread * rng.normal());
             fnn.forward(&x);
-            let cached = config.base_kd + fnn.output_gain(2) * fnn.beta * fnn.derivative_sum;
+            let cached = fnn.kd_of_sum(fnn.derivative_sum);
             assert_eq!(cached.to_bits(), fnn.derivative_gain(&fnn.weights[2]).to_bits(), "step {step}");
             nonzero += (fnn.derivative_sum != 0.0) as usize;
             let loops = std::array::from_fn(|l| LoopSignals { error: x[2 * l], integral: x[2 * l], derivative: 0.1 * x[2 * l + 1], scale: 2.0, universe: config.universe[2 * l], weight: 1.0 });

@@ -107,7 +107,6 @@ fn write_blocks(mut sink: Sink, mut written: u64, width: usize, blocks: Receiver
         block.clear();
         let _ = spare.send(block);
     }
-    sink.write_all(&text)?;
     Ok(sink)
 }
 
@@ -175,7 +174,7 @@ impl CsvResults {
     /// file unwritable is found here, before a simulation runs.
     pub fn create(target: &Path, columns: &[String]) -> Result<CsvResults, Error> {
         let file_error = |source| Error::File { path: target.to_owned(), reason: source };
-        let (resolved, sink) = match resolve_target(target)? {
+        let (resolved, mut sink) = match resolve_target(target)? {
             None => (target.to_owned(), Sink::Device(std::fs::OpenOptions::new().write(true).open(target).map_err(file_error)?)),
             Some(resolved) => {
                 let dir = folder_of(&resolved);
@@ -196,7 +195,6 @@ impl CsvResults {
         let mut header = csv::Writer::from_writer(Vec::new());
         header.write_record(std::iter::once("time").chain(columns.iter().map(String::as_str))).map_err(|e| csv_error(e, target))?;
         let header = header.into_inner().map_err(|e| file_error(std::io::Error::other(e.to_string())))?;
-        let mut sink = sink;
         sink.write_all(&header).map_err(file_error)?;
         let width = columns.len() + 1;
         let block_values = (BLOCK_VALUES / width).max(1) * width;
@@ -235,13 +233,17 @@ impl CsvResults {
         // The writer stopped: it failed. Its error, or (it cannot end otherwise) a note.
         match self.join() {
             Err(e) => Err(e),
-            Ok(_) => Err(Error::File { path: self.target.clone(), reason: std::io::Error::other("the CSV writer stopped early") }),
+            Ok(_) => Err(self.file_error(std::io::Error::other("the CSV writer stopped early"))),
         }
+    }
+
+    fn file_error(&self, reason: std::io::Error) -> Error {
+        Error::File { path: self.target.clone(), reason }
     }
 
     /// The error of a call after the writer has stopped (it reported why once).
     fn stopped(&self) -> Error {
-        Error::File { path: self.target.clone(), reason: std::io::Error::other("the CSV writer stopped after an earlier error") }
+        self.file_error(std::io::Error::other("the CSV writer stopped after an earlier error"))
     }
 
     /// Ends the writer thread after it wrote what it was given; its sink, or its error.
@@ -249,25 +251,25 @@ impl CsvResults {
         let Some(writer) = self.writer.take() else { return Err(self.stopped()) };
         drop(writer.blocks);
         let written = writer.thread.join().unwrap_or_else(|_| Err(std::io::Error::other("the CSV writer thread panicked")));
-        written.map_err(|reason| Error::File { path: self.target.clone(), reason })
+        written.map_err(|reason| self.file_error(reason))
     }
 
     /// Writes what is left, flushes and renames the file into place.
     pub fn finish(mut self) -> Result<PathBuf, Error> {
-        let target = self.target.clone();
-        let file_error = |source| Error::File { path: target.clone(), reason: source };
         if !self.block.is_empty() {
             self.hand_over()?;
         }
-        match self.join()? {
+        let sink = self.join()?;
+        let file_error = |reason| self.file_error(reason);
+        match sink {
             Sink::Device(mut device) => device.flush().map_err(file_error)?,
             Sink::Replace(mut file) => {
                 file.flush().map_err(file_error)?;
                 file.as_file().sync_all().map_err(file_error)?;
-                file.persist(&target).map_err(|e| file_error(e.error))?;
+                file.persist(&self.target).map_err(|e| file_error(e.error))?;
             }
         }
-        Ok(target)
+        Ok(self.target.clone())
     }
 }
 
