@@ -8,7 +8,9 @@
 //! `tests/` and the benchmarks; the code lives in the two crates (the Python binding
 //! depends on them directly).
 
-pub use cosim_master::{diagnostics, error, fmi2, fmu, input, master, ssp, terminal, Error, ErrorClass};
+pub use cosim_master::{
+    diagnostics, error, fmi2, fmu, input, master, ssp, terminal, Error, ErrorClass,
+};
 pub use paper_experiments as experiments;
 pub use paper_experiments::{direct, metrics, paper_system};
 

@@ -13,10 +13,10 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
+use tunnel_cosim::fmu;
 use tunnel_cosim::master::{self, Algorithm};
 use tunnel_cosim::paper_system::{self, Binaries, Sample, Scenario};
 use tunnel_cosim::ssp::SystemSpec;
-use tunnel_cosim::fmu;
 use tunnel_cosim::terminal::escape_controls;
 
 /// `println!` that returns the write error instead of panicking on it, so `info | head`
@@ -137,9 +137,7 @@ enum Command {
         library: PathBuf,
     },
     /// Show an FMU's model information, capabilities and variables (like `fmpy dump`).
-    Info {
-        fmu: PathBuf,
-    },
+    Info { fmu: PathBuf },
     /// Check an FMU (model description and binary) or a system (.ssp/.ssd: every FMU, then a dry initialization); exit code 1 when it has problems.
     Validate {
         /// The .fmu, .ssp or .ssd to check.
@@ -177,16 +175,31 @@ enum Command {
 
 fn binaries() -> Result<Binaries> {
     let root = tunnel_cosim::workspace_root();
-    Binaries::from_target(&root.join("target/release"), &root).context("build the FMUs first: cargo run --release -p fmu-pack")
+    Binaries::from_target(&root.join("target/release"), &root)
+        .context("build the FMUs first: cargo run --release -p fmu-pack")
 }
 
-const CSV_HEADER: &str = "t,x,y,theta,v,u_left,u_right,heading_error,cross_track_error,kp,ki,kd,progress,finished";
+const CSV_HEADER: &str =
+    "t,x,y,theta,v,u_left,u_right,heading_error,cross_track_error,kp,ki,kd,progress,finished";
 
 fn csv_line(s: &Sample) -> String {
     // `{:e}` prints the shortest representation that round-trips: bit-exact comparisons.
     format!(
         "{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{}",
-        s.t, s.x, s.y, s.theta, s.v, s.u_left, s.u_right, s.heading_error, s.cross_track_error, s.kp, s.ki, s.kd, s.progress, s.finished as u8
+        s.t,
+        s.x,
+        s.y,
+        s.theta,
+        s.v,
+        s.u_left,
+        s.u_right,
+        s.heading_error,
+        s.cross_track_error,
+        s.kp,
+        s.ki,
+        s.kd,
+        s.progress,
+        s.finished as u8
     )
 }
 
@@ -198,8 +211,13 @@ fn keypoints() -> Result<()> {
     if !scenario.is_file() {
         bail!("{} is missing: build the FMUs and scenarios first with `cargo run --release -p fmu-pack` (tools/run does)", scenario.display());
     }
-    let text = std::fs::read_to_string(tunnel_cosim::workspace_root().join("fmu-model/models/resources/FnnPidController/keypoints.csv"))?;
-    let keys = robot_models::guidance::Route::parse_csv(&text).map_err(anyhow::Error::msg)?.points;
+    let text = std::fs::read_to_string(
+        tunnel_cosim::workspace_root()
+            .join("fmu-model/models/resources/FnnPidController/keypoints.csv"),
+    )?;
+    let keys = robot_models::guidance::Route::parse_csv(&text)
+        .map_err(anyhow::Error::msg)?
+        .points;
     for fnn_enabled in [true, false] {
         let spec = RunSpec {
             label: "keypoints".into(),
@@ -214,18 +232,40 @@ fn keypoints() -> Result<()> {
             "\n{} through the master, complex scene, continuous interference, {}: {} after {:.1} s",
             scenario.display(),
             if fnn_enabled { "FNN-PID" } else { "fixed PID" },
-            if trace.finished() { "finished" } else { "NOT finished" },
+            if trace.finished() {
+                "finished"
+            } else {
+                "NOT finished"
+            },
             trace.time[end]
         );
-        outln!("{:>3} {:>16} {:>22} {:>10}", "#", "key position [m]", "closest approach [m]", "miss [cm]");
+        outln!(
+            "{:>3} {:>16} {:>22} {:>10}",
+            "#",
+            "key position [m]",
+            "closest approach [m]",
+            "miss [cm]"
+        );
         let (x, y) = (trace.column("robot.x"), trace.column("robot.y"));
         for (k, &key) in keys.iter().enumerate() {
-            let d = tunnel_cosim::metrics::key_position_deviation(&trace.time, x, y, key).context("no samples")?;
-            outln!("{:>3} {:>16} {:>22} {:>10.3}", k + 1, format!("({:.1}, {:.1})", key.0, key.1), format!("({:.4}, {:.4})", d.closest.0, d.closest.1), 100.0 * d.distance);
+            let d = tunnel_cosim::metrics::key_position_deviation(&trace.time, x, y, key)
+                .context("no samples")?;
+            outln!(
+                "{:>3} {:>16} {:>22} {:>10.3}",
+                k + 1,
+                format!("({:.1}, {:.1})", key.0, key.1),
+                format!("({:.4}, {:.4})", d.closest.0, d.closest.1),
+                100.0 * d.distance
+            );
         }
         let ct = trace.column("controller.cross_track_error");
-        let (max_ct, rms_ct) = tunnel_cosim::metrics::peak_and_rms(trace.driving_after(0.0).iter().map(|&k| ct[k]));
-        outln!("while driving (v > 0.2 m/s): cross-track error RMS {:.2} cm, max {:.2} cm", 100.0 * rms_ct, 100.0 * max_ct);
+        let (max_ct, rms_ct) =
+            tunnel_cosim::metrics::peak_and_rms(trace.driving_after(0.0).iter().map(|&k| ct[k]));
+        outln!(
+            "while driving (v > 0.2 m/s): cross-track error RMS {:.2} cm, max {:.2} cm",
+            100.0 * rms_ct,
+            100.0 * max_ct
+        );
     }
     Ok(())
 }
@@ -234,7 +274,12 @@ fn main() -> ExitCode {
     let code = match run(Cli::parse()) {
         Ok(code) => code,
         // The reader of our output went away (`info big.fmu | head`): nothing to say.
-        Err(e) if e.downcast_ref::<std::io::Error>().is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe) => ExitCode::SUCCESS,
+        Err(e)
+            if e.downcast_ref::<std::io::Error>()
+                .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe) =>
+        {
+            ExitCode::SUCCESS
+        }
         Err(e) => {
             eprintln!("error: {}", escape_controls(&format!("{e:#}"), true));
             ExitCode::from(tunnel_cosim::error::classify(&e).exit_code())
@@ -246,17 +291,49 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> Result<ExitCode> {
     match cli.command.unwrap_or(Command::Keypoints) {
-        Command::Simulate { system, stop_time, start_time, step, algorithm, params, output, output_interval, columns, fmpy_compatible, log, timeout, max_steps, isolate, call_timeout, max_unpacked_mib } => {
+        Command::Simulate {
+            system,
+            stop_time,
+            start_time,
+            step,
+            algorithm,
+            params,
+            output,
+            output_interval,
+            columns,
+            fmpy_compatible,
+            log,
+            timeout,
+            max_steps,
+            isolate,
+            call_timeout,
+            max_unpacked_mib,
+        } => {
             let seconds = |flag: &str, value: Option<f64>| {
-                value.map(|s| std::time::Duration::try_from_secs_f64(s).map_err(|_| anyhow::anyhow!("{flag} {s}: expected a number of seconds >= 0"))).transpose()
+                value
+                    .map(|s| {
+                        std::time::Duration::try_from_secs_f64(s).map_err(|_| {
+                            anyhow::anyhow!("{flag} {s}: expected a number of seconds >= 0")
+                        })
+                    })
+                    .transpose()
             };
             let timeout = seconds("--timeout", timeout)?;
-            let isolation = if isolate { Some(tunnel_cosim::fmi2::isolated::Isolation::new(seconds("--call-timeout", call_timeout)?)?) } else { None };
+            let isolation = if isolate {
+                Some(tunnel_cosim::fmi2::isolated::Isolation::new(seconds(
+                    "--call-timeout",
+                    call_timeout,
+                )?)?)
+            } else {
+                None
+            };
             // SIGINT, SIGTERM and SIGHUP stop the run at the next step, so the partial
             // result and the unpacked FMUs are removed as after any failed run.
             let cancel = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
             let flag = cancel.clone();
-            if let Err(e) = ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::SeqCst)) {
+            if let Err(e) =
+                ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::SeqCst))
+            {
                 eprintln!("warning: no signal handler ({e}): an interrupted run leaves its temporary files behind");
             }
             let mut spec = SystemSpec::load(&system)?;
@@ -283,8 +360,20 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 end_after: None,
             };
             // The system's name comes from its file: keep only a plain file name of it.
-            let stem: String = spec.name.chars().map(|c| if c.is_alphanumeric() || "-_.".contains(c) { c } else { '_' }).collect();
-            let output = output.unwrap_or_else(|| PathBuf::from(format!("{}_out.csv", stem.trim_start_matches('.'))));
+            let stem: String = spec
+                .name
+                .chars()
+                .map(|c| {
+                    if c.is_alphanumeric() || "-_.".contains(c) {
+                        c
+                    } else {
+                        '_'
+                    }
+                })
+                .collect();
+            let output = output.unwrap_or_else(|| {
+                PathBuf::from(format!("{}_out.csv", stem.trim_start_matches('.')))
+            });
             let outcome = master::simulate_to_csv(&spec, &options, &output)?;
             eprintln!(
                 "{}: {} steps to t = {} s, {} rows written to {}{}",
@@ -293,11 +382,21 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 outcome.end_time,
                 outcome.rows,
                 output.display(),
-                outcome.terminated_by.map(|t| format!(" (ended early by {t})")).unwrap_or_default()
+                outcome
+                    .terminated_by
+                    .map(|t| format!(" (ended early by {t})"))
+                    .unwrap_or_default()
             );
             Ok(ExitCode::SUCCESS)
         }
-        Command::Experiments { results, scenarios, threads, step, seed, plants } => {
+        Command::Experiments {
+            results,
+            scenarios,
+            threads,
+            step,
+            seed,
+            plants,
+        } => {
             for name in ["straight", "curve", "keypoints"] {
                 let p = scenarios.join(format!("{name}.ssp"));
                 if !p.is_file() {
@@ -305,23 +404,46 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 }
             }
             let started = std::time::Instant::now();
-            let config = tunnel_cosim::experiments::Config { scenarios, results, threads, step, seed, e6_plants: plants };
+            let config = tunnel_cosim::experiments::Config {
+                scenarios,
+                results,
+                threads,
+                step,
+                seed,
+                e6_plants: plants,
+            };
             let r = tunnel_cosim::experiments::run(&config)?;
-            eprintln!("experiments E1-E6 done in {:.1} s; wrote:", started.elapsed().as_secs_f64());
+            eprintln!(
+                "experiments E1-E6 done in {:.1} s; wrote:",
+                started.elapsed().as_secs_f64()
+            );
             for f in &r.files {
                 eprintln!("  {}", f.display());
             }
             Ok(ExitCode::SUCCESS)
         }
-        Command::FmuHost { check, library } => Ok(ExitCode::from(tunnel_cosim::fmi2::isolated::serve(&library, check) as u8)),
+        Command::FmuHost { check, library } => Ok(ExitCode::from(
+            tunnel_cosim::fmi2::isolated::serve(&library, check) as u8,
+        )),
         Command::Info { fmu } => {
             let fmu = fmu::Fmu::open(&fmu)?;
-            write!(std::io::stdout(), "{}", escape_controls(&fmu::describe(&fmu), true))?;
+            write!(
+                std::io::stdout(),
+                "{}",
+                escape_controls(&fmu::describe(&fmu), true)
+            )?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Validate { fmu: path } => {
-            let is_system = matches!(path.extension().and_then(|e| e.to_str()), Some("ssp" | "ssd"));
-            let problems = if is_system { master::check_system(&SystemSpec::load(&path)?) } else { fmu::validate(&fmu::Fmu::open(&path)?) };
+            let is_system = matches!(
+                path.extension().and_then(|e| e.to_str()),
+                Some("ssp" | "ssd")
+            );
+            let problems = if is_system {
+                master::check_system(&SystemSpec::load(&path)?)
+            } else {
+                fmu::validate(&fmu::Fmu::open(&path)?)
+            };
             if problems.is_empty() {
                 outln!("{}: no problems found", path.display());
                 Ok(ExitCode::SUCCESS)
@@ -333,11 +455,26 @@ fn run(cli: Cli) -> Result<ExitCode> {
             }
         }
         Command::Keypoints => keypoints().map(|_| ExitCode::SUCCESS),
-        Command::ClosedLoop { route, interference, scene, seed, stop_time, step, start, fixed_pid, set, output } => {
+        Command::ClosedLoop {
+            route,
+            interference,
+            scene,
+            seed,
+            stop_time,
+            step,
+            start,
+            fixed_pid,
+            set,
+            output,
+        } => {
             let mut controller_parameters = Vec::new();
             for item in &set {
-                let (name, value) = item.split_once('=').with_context(|| format!("--set {item}: expected name=value"))?;
-                let value: f64 = value.parse().with_context(|| format!("--set {item}: {value:?} is not a number"))?;
+                let (name, value) = item
+                    .split_once('=')
+                    .with_context(|| format!("--set {item}: expected name=value"))?;
+                let value: f64 = value
+                    .parse()
+                    .with_context(|| format!("--set {item}: {value:?} is not a number"))?;
                 controller_parameters.push((name.to_string(), value));
             }
             let start = match start.as_deref() {

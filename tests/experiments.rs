@@ -9,40 +9,111 @@ use tunnel_cosim::experiments::{run, Config};
 fn experiments_write_every_table_plot_and_the_report() {
     let root = tunnel_cosim::workspace_root();
     let results = tempfile::tempdir().unwrap();
-    let config = Config { scenarios: root.join("scenarios"), results: results.path().to_owned(), threads: 0, step: 0.01, seed: 1, e6_plants: 4 };
-    let r = run(&config).expect("E1-E5 run (needs `cargo run --release -p fmu-pack` first; tools/test does)");
+    let config = Config {
+        scenarios: root.join("scenarios"),
+        results: results.path().to_owned(),
+        threads: 0,
+        step: 0.01,
+        seed: 1,
+        e6_plants: 4,
+    };
+    let r = run(&config)
+        .expect("E1-E5 run (needs `cargo run --release -p fmu-pack` first; tools/test does)");
 
-    let lines = |name: &str| std::fs::read_to_string(results.path().join(name)).unwrap().lines().count();
+    let lines = |name: &str| {
+        std::fs::read_to_string(results.path().join(name))
+            .unwrap()
+            .lines()
+            .count()
+    };
     assert_eq!(lines("e1_gain_sweep.csv"), 11, "header + 10 swept values");
-    assert_eq!(lines("e2_robustness_margin.csv"), 11, "header + 10 distances");
-    assert_eq!(lines("e3_steering_deviation.csv"), 33, "header + 2 amplitudes x 2 interferences x 2 scenes x 4 controllers");
+    assert_eq!(
+        lines("e2_robustness_margin.csv"),
+        11,
+        "header + 10 distances"
+    );
+    assert_eq!(
+        lines("e3_steering_deviation.csv"),
+        33,
+        "header + 2 amplitudes x 2 interferences x 2 scenes x 4 controllers"
+    );
     assert_eq!(lines("e4_complex_trajectory.csv"), 2);
-    assert_eq!(lines("e5_key_positions.csv"), 11, "header + 10 key positions");
-    assert_eq!(lines("e6_runs.csv"), 1 + 4 * 5 * 3, "header + 4 plants x (4 straight + 1 keypoints) x 3 controllers");
-    assert_eq!(lines("e6_distributions.csv"), 1 + 3 * 3, "header + 3 figures x 3 controllers");
-    assert_eq!(lines("e6_figures.csv"), 1 + 4 * 5 * 3, "header + a row per run");
-    for stem in ["fig6_steering_deviation", "fig4_kd_correction", "fig7_complex_trajectory", "table4_key_positions", "e6_robustness"] {
+    assert_eq!(
+        lines("e5_key_positions.csv"),
+        11,
+        "header + 10 key positions"
+    );
+    assert_eq!(
+        lines("e6_runs.csv"),
+        1 + 4 * 5 * 3,
+        "header + 4 plants x (4 straight + 1 keypoints) x 3 controllers"
+    );
+    assert_eq!(
+        lines("e6_distributions.csv"),
+        1 + 3 * 3,
+        "header + 3 figures x 3 controllers"
+    );
+    assert_eq!(
+        lines("e6_figures.csv"),
+        1 + 4 * 5 * 3,
+        "header + a row per run"
+    );
+    for stem in [
+        "fig6_steering_deviation",
+        "fig4_kd_correction",
+        "fig7_complex_trajectory",
+        "table4_key_positions",
+        "e6_robustness",
+    ] {
         let png = std::fs::read(results.path().join(format!("{stem}.png"))).unwrap();
         assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{stem}.png is a PNG");
         let svg = std::fs::read_to_string(results.path().join(format!("{stem}.svg"))).unwrap();
-        assert!(svg.contains("<svg") && svg.contains("polyline"), "{stem}.svg has its lines");
+        assert!(
+            svg.contains("<svg") && svg.contains("polyline"),
+            "{stem}.svg has its lines"
+        );
     }
     let report = std::fs::read_to_string(results.path().join("REPORT.md")).unwrap();
-    for section in ["## Summary", "## E1 (Table 2)", "## E2 (Table 3)", "## E3 (Fig. 6)", "## E4 (Fig. 7)", "## E5 (Table 4)", "## E6"] {
+    for section in [
+        "## Summary",
+        "## E1 (Table 2)",
+        "## E2 (Table 3)",
+        "## E3 (Fig. 6)",
+        "## E4 (Fig. 7)",
+        "## E5 (Table 4)",
+        "## E6",
+    ] {
         assert!(report.contains(section), "REPORT.md lacks {section}");
     }
     // Every row of Tables 2, 3 (two scenes) and 4, and of the Fig. 6 band, carries verdicts.
-    let section = |from: &str, to: &str| report[report.find(from).unwrap()..report.find(to).unwrap()].to_string();
-    let verdicts = |text: &str| text.matches("| meets |").count() + text.matches("| **misses** |").count();
+    let section = |from: &str, to: &str| {
+        report[report.find(from).unwrap()..report.find(to).unwrap()].to_string()
+    };
+    let verdicts =
+        |text: &str| text.matches("| meets |").count() + text.matches("| **misses** |").count();
     assert_eq!(verdicts(&section("## E1", "## E2")), 10, "Table 2");
     assert_eq!(verdicts(&section("## E2", "## E3")), 20, "Table 3");
     assert_eq!(verdicts(&section("## E5", "Ours: maximum")), 10, "Table 4");
     let e3 = section("## E3", "## E4");
-    assert_eq!(e3.lines().filter(|l| l.starts_with("| continuous") || l.starts_with("| intermittent")).count(), 8, "4 cases at each of 2 amplitudes");
+    assert_eq!(
+        e3.lines()
+            .filter(|l| l.starts_with("| continuous") || l.starts_with("| intermittent"))
+            .count(),
+        8,
+        "4 cases at each of 2 amplitudes"
+    );
     // E6's verdict table has a row per figure, and each controller ran every run of the list.
     let e6 = &report[report.find("## E6").unwrap()..];
-    assert_eq!(e6.matches("| meets |").count() + e6.matches("| **misses** |").count(), 6, "2 verdicts per figure");
-    assert!(r.e6.figures.iter().all(|f| f.values.iter().all(|v| v.len() == f.values[0].len())));
+    assert_eq!(
+        e6.matches("| meets |").count() + e6.matches("| **misses** |").count(),
+        6,
+        "2 verdicts per figure"
+    );
+    assert!(r
+        .e6
+        .figures
+        .iter()
+        .all(|f| f.values.iter().all(|v| v.len() == f.values[0].len())));
     // Each E3 pair ran the two controllers on the same seed: the fixed PID keeps its gains
     // and the FNN-PID's differ, so the two rows cannot be the same run twice.
     assert!(r.e3.iter().all(|d| d.fnn != d.fixed));

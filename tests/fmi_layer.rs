@@ -21,7 +21,11 @@ fn initialized(inst: &mut Instance) {
 
 fn last_error(inst: &Instance) -> String {
     let records = inst.messages();
-    let r = records.iter().rev().find(|r| r.status == ERROR).unwrap_or_else(|| panic!("no error logged; log: {records:?}"));
+    let r = records
+        .iter()
+        .rev()
+        .find(|r| r.status == ERROR)
+        .unwrap_or_else(|| panic!("no error logged; log: {records:?}"));
     assert_eq!(r.category, "logStatusError");
     assert_eq!(r.instance, inst.name);
     r.message.clone()
@@ -46,17 +50,31 @@ fn run(inst: &mut Instance, t0: f64, steps: usize) -> Vec<[f64; 3]> {
 fn versions_and_platform() {
     let b = robot_binary();
     unsafe {
-        assert_eq!(std::ffi::CStr::from_ptr((b.functions.get_version)()).to_str().unwrap(), "2.0");
-        assert_eq!(std::ffi::CStr::from_ptr((b.functions.get_types_platform)()).to_str().unwrap(), "default");
+        assert_eq!(
+            std::ffi::CStr::from_ptr((b.functions.get_version)())
+                .to_str()
+                .unwrap(),
+            "2.0"
+        );
+        assert_eq!(
+            std::ffi::CStr::from_ptr((b.functions.get_types_platform)())
+                .to_str()
+                .unwrap(),
+            "default"
+        );
     }
 }
 
 #[test]
 fn instantiate_refuses_bad_arguments_with_a_reason() {
     let b = robot_binary();
-    let err = Instance::instantiate(b.clone(), "r", "{wrong}", &InstantiateOptions::default()).err().expect("wrong GUID refused");
+    let err = Instance::instantiate(b.clone(), "r", "{wrong}", &InstantiateOptions::default())
+        .err()
+        .expect("wrong GUID refused");
     assert!(err.to_string().contains("does not match"), "{err}");
-    let err = Instance::instantiate(b.clone(), "", &robot_guid(), &InstantiateOptions::default()).err().expect("empty name refused");
+    let err = Instance::instantiate(b.clone(), "", &robot_guid(), &InstantiateOptions::default())
+        .err()
+        .expect("empty name refused");
     assert!(err.to_string().contains("instanceName"), "{err}");
     let guid = CString::new(robot_guid()).unwrap();
     let name = c"r";
@@ -69,17 +87,49 @@ fn instantiate_refuses_bad_arguments_with_a_reason() {
             step_finished: None,
             component_environment: std::ptr::null_mut(),
         };
-        assert!((b.functions.instantiate)(name.as_ptr(), 0, guid.as_ptr(), std::ptr::null(), &callbacks, 0, 0).is_null());
-        assert!((b.functions.instantiate)(name.as_ptr(), 1, guid.as_ptr(), std::ptr::null(), std::ptr::null(), 0, 0).is_null());
-        assert!((b.functions.instantiate)(std::ptr::null(), 1, std::ptr::null(), std::ptr::null(), std::ptr::null(), 0, 0).is_null());
+        assert!((b.functions.instantiate)(
+            name.as_ptr(),
+            0,
+            guid.as_ptr(),
+            std::ptr::null(),
+            &callbacks,
+            0,
+            0
+        )
+        .is_null());
+        assert!((b.functions.instantiate)(
+            name.as_ptr(),
+            1,
+            guid.as_ptr(),
+            std::ptr::null(),
+            std::ptr::null(),
+            0,
+            0
+        )
+        .is_null());
+        assert!((b.functions.instantiate)(
+            std::ptr::null(),
+            1,
+            std::ptr::null(),
+            std::ptr::null(),
+            std::ptr::null(),
+            0,
+            0
+        )
+        .is_null());
     }
 }
 
 #[test]
 fn model_exchange_is_refused_with_a_logged_reason() {
     let b = robot_binary();
-    let options = InstantiateOptions { model_exchange: true, ..InstantiateOptions::default() };
-    let err = Instance::instantiate(b, "me", &robot_guid(), &options).err().expect("Model Exchange refused");
+    let options = InstantiateOptions {
+        model_exchange: true,
+        ..InstantiateOptions::default()
+    };
+    let err = Instance::instantiate(b, "me", &robot_guid(), &options)
+        .err()
+        .expect("Model Exchange refused");
     assert!(err.to_string().contains("co-simulation only"), "{err}");
 }
 
@@ -87,22 +137,35 @@ fn model_exchange_is_refused_with_a_logged_reason() {
 fn null_component_and_null_arrays_are_errors_not_crashes() {
     let b = robot_binary();
     unsafe {
-        assert_eq!((b.functions.do_step)(std::ptr::null_mut(), 0.0, H, 1), ERROR);
-        assert_eq!((b.functions.get_real)(std::ptr::null_mut(), std::ptr::null(), 1, std::ptr::null_mut()), ERROR);
+        assert_eq!(
+            (b.functions.do_step)(std::ptr::null_mut(), 0.0, H, 1),
+            ERROR
+        );
+        assert_eq!(
+            (b.functions.get_real)(
+                std::ptr::null_mut(),
+                std::ptr::null(),
+                1,
+                std::ptr::null_mut()
+            ),
+            ERROR
+        );
         (b.functions.free_instance)(std::ptr::null_mut());
     }
     let mut inst = robot(&b, "nulls");
     initialized(&mut inst);
     let vrs = [vr::X];
     unsafe {
-        let s = (inst.functions().get_real)(inst.component(), vrs.as_ptr(), 1, std::ptr::null_mut());
+        let s =
+            (inst.functions().get_real)(inst.component(), vrs.as_ptr(), 1, std::ptr::null_mut());
         assert_eq!(s, ERROR);
     }
     assert!(last_error(&inst).contains("value"), "{}", last_error(&inst));
     assert_eq!(inst.reset(), OK);
     initialized(&mut inst);
     unsafe {
-        let s = (inst.functions().set_real)(inst.component(), std::ptr::null(), 2, [1.0, 2.0].as_ptr());
+        let s =
+            (inst.functions().set_real)(inst.component(), std::ptr::null(), 2, [1.0, 2.0].as_ptr());
         assert_eq!(s, ERROR);
         assert!(last_error(&inst).contains("vr"));
     }
@@ -110,7 +173,15 @@ fn null_component_and_null_arrays_are_errors_not_crashes() {
     assert_eq!(inst.reset(), OK);
     initialized(&mut inst);
     unsafe {
-        assert_eq!((inst.functions().get_real)(inst.component(), std::ptr::null(), 0, std::ptr::null_mut()), OK);
+        assert_eq!(
+            (inst.functions().get_real)(
+                inst.component(),
+                std::ptr::null(),
+                0,
+                std::ptr::null_mut()
+            ),
+            OK
+        );
     }
 }
 
@@ -120,7 +191,10 @@ fn calls_in_the_wrong_state_name_the_call_and_the_state() {
     let mut inst = robot(&b, "order");
     assert_eq!(inst.do_step(0.0, H), ERROR);
     let msg = last_error(&inst);
-    assert!(msg.contains("fmi2DoStep") && msg.contains("instantiated"), "{msg}");
+    assert!(
+        msg.contains("fmi2DoStep") && msg.contains("instantiated"),
+        "{msg}"
+    );
     // After an error the instance refuses work until reset.
     assert_eq!(inst.setup_experiment(0.0, None), ERROR);
     assert!(last_error(&inst).contains("state error"));
@@ -140,13 +214,31 @@ fn bad_values_are_rejected_by_name() {
     let b = robot_binary();
     let mut inst = robot(&b, "values");
     let cases: Vec<(Box<dyn Fn(&mut Instance) -> i32>, &str)> = vec![
-        (Box::new(|i| i.set_real(&[vr::U_LEFT], &[f64::NAN])), "u_left"),
-        (Box::new(|i| i.set_real(&[vr::TRACK_GAUGE], &[f64::INFINITY])), "track_gauge"),
-        (Box::new(|i| i.set_real(&[vr::TRACK_GAUGE], &[-1.0])), "outside its range"),
+        (
+            Box::new(|i| i.set_real(&[vr::U_LEFT], &[f64::NAN])),
+            "u_left",
+        ),
+        (
+            Box::new(|i| i.set_real(&[vr::TRACK_GAUGE], &[f64::INFINITY])),
+            "track_gauge",
+        ),
+        (
+            Box::new(|i| i.set_real(&[vr::TRACK_GAUGE], &[-1.0])),
+            "outside its range",
+        ),
         (Box::new(|i| i.set_real(&[999], &[1.0])), "999"),
-        (Box::new(|i| i.set_real(&[vr::X], &[1.0])), "x has causality output"),
-        (Box::new(|i| i.set_integer(&[1], &[1])), "unknown value reference 1"),
-        (Box::new(|i| i.set_integer(&[vr::INTEGRATOR], &[3])), "integrator"),
+        (
+            Box::new(|i| i.set_real(&[vr::X], &[1.0])),
+            "x has causality output",
+        ),
+        (
+            Box::new(|i| i.set_integer(&[1], &[1])),
+            "unknown value reference 1",
+        ),
+        (
+            Box::new(|i| i.set_integer(&[vr::INTEGRATOR], &[3])),
+            "integrator",
+        ),
     ];
     for (call, needle) in &cases {
         assert_eq!(inst.reset(), OK);
@@ -160,7 +252,12 @@ fn bad_values_are_rejected_by_name() {
     assert_eq!(inst.set_real(&[vr::TRACK_GAUGE], &[0.6]), ERROR);
     assert!(last_error(&inst).contains("track_gauge is a fixed parameter"));
     // Step size and communication point.
-    for (t, h, needle) in [(0.0, 0.0, "communicationStepSize"), (0.0, -H, "communicationStepSize"), (0.5, H, "does not match"), (f64::NAN, H, "does not match")] {
+    for (t, h, needle) in [
+        (0.0, 0.0, "communicationStepSize"),
+        (0.0, -H, "communicationStepSize"),
+        (0.5, H, "does not match"),
+        (f64::NAN, H, "does not match"),
+    ] {
         assert_eq!(inst.reset(), OK);
         initialized(&mut inst);
         assert_eq!(inst.do_step(t, h), ERROR);
@@ -176,7 +273,10 @@ fn bad_values_are_rejected_by_name() {
     assert_eq!(inst.set_debug_logging(true, &["noSuchCategory"]), ERROR);
     assert!(last_error(&inst).contains("noSuchCategory"));
     assert_eq!(inst.reset(), OK);
-    assert_eq!(inst.set_debug_logging(true, &["logEvents", "logStatusError"]), OK);
+    assert_eq!(
+        inst.set_debug_logging(true, &["logEvents", "logStatusError"]),
+        OK
+    );
 }
 
 #[test]
@@ -202,10 +302,17 @@ fn clamped_inputs_warn_once() {
     let mut inst = robot(&b, "clamp");
     initialized(&mut inst);
     for k in 0..5 {
-        assert_eq!(inst.set_real(&[vr::U_LEFT, vr::ICR_EXPANSION], &[3.0, 0.0]), OK);
+        assert_eq!(
+            inst.set_real(&[vr::U_LEFT, vr::ICR_EXPANSION], &[3.0, 0.0]),
+            OK
+        );
         assert_eq!(inst.do_step(k as f64 * H, H), OK);
     }
-    let warnings: Vec<_> = inst.messages().into_iter().filter(|r| r.status == binding::WARNING).collect();
+    let warnings: Vec<_> = inst
+        .messages()
+        .into_iter()
+        .filter(|r| r.status == binding::WARNING)
+        .collect();
     assert_eq!(warnings.len(), 2, "{warnings:?}");
     assert!(warnings.iter().all(|w| w.category == "logStatusWarning"));
     assert!(warnings.iter().any(|w| w.message.contains("u_left")));
@@ -236,9 +343,15 @@ fn fmu_state_get_set_and_serialize_continue_bit_for_bit() {
 
     // Corrupt bytes are an error, not a crash.
     let mut junk = std::ptr::null_mut();
-    assert_eq!(other.deserialize_fmu_state(&bytes[..bytes.len() / 2], &mut junk), ERROR);
+    assert_eq!(
+        other.deserialize_fmu_state(&bytes[..bytes.len() / 2], &mut junk),
+        ERROR
+    );
     assert!(last_error(&other).contains("fmi2DeSerializeFMUstate"));
-    assert_eq!(other.deserialize_fmu_state(b"not a state", &mut junk), ERROR);
+    assert_eq!(
+        other.deserialize_fmu_state(b"not a state", &mut junk),
+        ERROR
+    );
     assert_eq!(a.free_fmu_state(&mut state), OK);
     assert!(state.is_null());
     assert_eq!(other.reset(), OK);
@@ -289,7 +402,17 @@ fn unsupported_capabilities_answer_error_with_the_reason() {
     assert!(last_error(&inst).contains("synchronously"));
     assert_eq!(inst.reset(), OK);
     initialized(&mut inst);
-    let s = unsafe { (inst.functions().get_directional_derivative)(inst.component(), std::ptr::null(), 0, std::ptr::null(), 0, std::ptr::null(), std::ptr::null_mut()) };
+    let s = unsafe {
+        (inst.functions().get_directional_derivative)(
+            inst.component(),
+            std::ptr::null(),
+            0,
+            std::ptr::null(),
+            0,
+            std::ptr::null(),
+            std::ptr::null_mut(),
+        )
+    };
     assert_eq!(s, ERROR);
     assert!(last_error(&inst).contains("providesDirectionalDerivative"));
 }
@@ -309,31 +432,78 @@ fn every_shipped_fmu_refuses_misuse_by_name_and_steps_after_reset() {
     use fmi2_export::{Causality, Kind, Variability};
     for fmu in every_fmu() {
         let id = fmu.identifier;
-        let resources = tunnel_cosim::workspace_root().join("fmu-model/models/resources").join(id);
-        let options = InstantiateOptions { resource_uri: resources.is_dir().then(|| format!("file://{}", resources.display())), ..InstantiateOptions::default() };
-        let mut inst = Instance::instantiate(fmu.binary.clone(), id, &fmu.guid, &options).unwrap_or_else(|e| panic!("{id}: {e}"));
-        let real = |causality: Causality| fmu.variables.iter().find(|v| v.kind == Kind::Real && v.causality == causality).unwrap_or_else(|| panic!("{id}: no Real {causality:?}"));
+        let resources = tunnel_cosim::workspace_root()
+            .join("fmu-model/models/resources")
+            .join(id);
+        let options = InstantiateOptions {
+            resource_uri: resources
+                .is_dir()
+                .then(|| format!("file://{}", resources.display())),
+            ..InstantiateOptions::default()
+        };
+        let mut inst = Instance::instantiate(fmu.binary.clone(), id, &fmu.guid, &options)
+            .unwrap_or_else(|e| panic!("{id}: {e}"));
+        let real = |causality: Causality| {
+            fmu.variables
+                .iter()
+                .find(|v| v.kind == Kind::Real && v.causality == causality)
+                .unwrap_or_else(|| panic!("{id}: no Real {causality:?}"))
+        };
         let (input, output) = (real(Causality::Input), real(Causality::Output));
-        let fixed = fmu.variables.iter().find(|v| v.kind == Kind::Real && v.causality == Causality::Parameter && v.variability == Variability::Fixed).expect("a fixed Real parameter");
-        let unknown = fmu.variables.iter().filter(|v| v.kind == Kind::Real).map(|v| v.vr).max().unwrap() + 1;
+        let fixed = fmu
+            .variables
+            .iter()
+            .find(|v| {
+                v.kind == Kind::Real
+                    && v.causality == Causality::Parameter
+                    && v.variability == Variability::Fixed
+            })
+            .expect("a fixed Real parameter");
+        let unknown = fmu
+            .variables
+            .iter()
+            .filter(|v| v.kind == Kind::Real)
+            .map(|v| v.vr)
+            .max()
+            .unwrap()
+            + 1;
 
         assert_eq!(inst.do_step(0.0, H), ERROR, "{id}");
         assert!(last_error(&inst).contains("fmi2DoStep"), "{id}");
         let cases: Vec<(Box<dyn Fn(&mut Instance) -> i32>, String)> = vec![
-            (Box::new(|i| i.set_real(&[input.vr], &[f64::NAN])), input.name.to_string()),
-            (Box::new(|i| i.set_real(&[output.vr], &[1.0])), format!("{} has causality output", output.name)),
-            (Box::new(move |i| i.set_real(&[unknown], &[1.0])), unknown.to_string()),
+            (
+                Box::new(|i| i.set_real(&[input.vr], &[f64::NAN])),
+                input.name.to_string(),
+            ),
+            (
+                Box::new(|i| i.set_real(&[output.vr], &[1.0])),
+                format!("{} has causality output", output.name),
+            ),
+            (
+                Box::new(move |i| i.set_real(&[unknown], &[1.0])),
+                unknown.to_string(),
+            ),
         ];
         for (call, needle) in &cases {
             assert_eq!(inst.reset(), OK);
             assert_eq!(call(&mut inst), ERROR, "{id}: {needle}");
-            assert!(last_error(&inst).contains(needle.as_str()), "{id}: {needle}: {}", last_error(&inst));
+            assert!(
+                last_error(&inst).contains(needle.as_str()),
+                "{id}: {needle}: {}",
+                last_error(&inst)
+            );
         }
         assert_eq!(inst.reset(), OK);
         initialized(&mut inst);
         assert_eq!(inst.set_real(&[fixed.vr], &[0.5]), ERROR, "{id}");
-        assert!(last_error(&inst).contains(&format!("{} is a fixed parameter", fixed.name)), "{id}");
-        for (t, h, needle) in [(0.0, 0.0, "communicationStepSize"), (0.5, H, "does not match")] {
+        assert!(
+            last_error(&inst).contains(&format!("{} is a fixed parameter", fixed.name)),
+            "{id}"
+        );
+        for (t, h, needle) in [
+            (0.0, 0.0, "communicationStepSize"),
+            (0.5, H, "does not match"),
+        ] {
             assert_eq!(inst.reset(), OK);
             initialized(&mut inst);
             assert_eq!(inst.do_step(t, h), ERROR, "{id}");
@@ -343,7 +513,12 @@ fn every_shipped_fmu_refuses_misuse_by_name_and_steps_after_reset() {
         assert_eq!(inst.reset(), OK);
         initialized(&mut inst);
         for k in 0..10 {
-            assert_eq!(inst.do_step(k as f64 * H, H), OK, "{id}: {:?}", inst.messages());
+            assert_eq!(
+                inst.do_step(k as f64 * H, H),
+                OK,
+                "{id}: {:?}",
+                inst.messages()
+            );
         }
         let mut out = [f64::NAN];
         assert_eq!(inst.get_real(&[output.vr], &mut out), OK);

@@ -43,8 +43,18 @@ struct Plan {
     micro_steps: usize,
 }
 
-const FULL: Plan = Plan { stop_10ms: 900.0, stop_1ms: 300.0, repetitions: 5, micro_steps: 20_000 };
-const SMOKE: Plan = Plan { stop_10ms: 2.0, stop_1ms: 0.2, repetitions: 1, micro_steps: 50 };
+const FULL: Plan = Plan {
+    stop_10ms: 900.0,
+    stop_1ms: 300.0,
+    repetitions: 5,
+    micro_steps: 20_000,
+};
+const SMOKE: Plan = Plan {
+    stop_10ms: 2.0,
+    stop_1ms: 0.2,
+    repetitions: 1,
+    micro_steps: 50,
+};
 
 fn root() -> PathBuf {
     tunnel_cosim::workspace_root()
@@ -52,7 +62,11 @@ fn root() -> PathBuf {
 
 fn scenario(name: &str) -> SystemSpec {
     let p = root().join("scenarios").join(format!("{name}.ssp"));
-    assert!(p.is_file(), "{} is missing: run `cargo run --release -p fmu-pack` (tools/bench does)", p.display());
+    assert!(
+        p.is_file(),
+        "{} is missing: run `cargo run --release -p fmu-pack` (tools/bench does)",
+        p.display()
+    );
     SystemSpec::load(&p).expect("scenario loads")
 }
 
@@ -65,7 +79,10 @@ fn time_runs<S>(reps: usize, setup: impl FnMut() -> S, run: impl FnMut(S)) -> Ve
 fn process_cpu_seconds() -> f64 {
     #[cfg(unix)]
     {
-        let mut t = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+        let mut t = libc::timespec {
+            tv_sec: 0,
+            tv_nsec: 0,
+        };
         // SAFETY: clock_gettime writes the timespec it is given.
         let ok = unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut t) };
         assert_eq!(ok, 0, "clock_gettime(CLOCK_PROCESS_CPUTIME_ID)");
@@ -76,7 +93,11 @@ fn process_cpu_seconds() -> f64 {
 }
 
 /// The wall seconds of each run, as [`time_runs`], and its process CPU seconds.
-fn time_runs_with_cpu<S>(reps: usize, mut setup: impl FnMut() -> S, mut run: impl FnMut(S)) -> (Vec<f64>, Vec<f64>) {
+fn time_runs_with_cpu<S>(
+    reps: usize,
+    mut setup: impl FnMut() -> S,
+    mut run: impl FnMut(S),
+) -> (Vec<f64>, Vec<f64>) {
     (0..reps)
         .map(|_| {
             let s = setup();
@@ -91,7 +112,11 @@ fn time_runs_with_cpu<S>(reps: usize, mut setup: impl FnMut() -> S, mut run: imp
 }
 
 fn options(step: f64, stop: f64) -> Options {
-    Options { step_size: Some(step), stop_time: Some(stop), ..Options::default() }
+    Options {
+        step_size: Some(step),
+        stop_time: Some(stop),
+        ..Options::default()
+    }
 }
 
 /// Item 1 and 2: master with and without CSV, and the direct loop, on keypoints.
@@ -104,42 +129,73 @@ fn closed_loop(plan: Plan, report: &mut Report, csv_dir: &Path) {
     for (spec, step, stop, label) in [
         (&spec, 0.01, plan.stop_10ms, "10 ms"),
         (&spec, 0.001, plan.stop_1ms, "1 ms"),
-        (&rk4, 0.01, plan.stop_10ms, "10 ms, robot.integrator = rk4 (the plant before issue 15)"),
+        (
+            &rk4,
+            0.01,
+            plan.stop_10ms,
+            "10 ms, robot.integrator = rk4 (the plant before issue 15)",
+        ),
     ] {
         let o = options(step, stop);
         let csv_path = csv_dir.join("keypoints.csv");
         // Interleaved, one of each per round, and more rounds than elsewhere: on a
         // shared virtual machine the speed drifts by tens of per cent within a minute,
         // and the recording cost is the difference of two such figures.
-        let (mut master, mut master_cpu, mut with_csv, mut with_csv_cpu, mut direct) = (vec![], vec![], vec![], vec![], vec![]);
+        let (mut master, mut master_cpu, mut with_csv, mut with_csv_cpu, mut direct) =
+            (vec![], vec![], vec![], vec![], vec![]);
         for _ in 0..plan.repetitions * 2 + 1 {
-            let (wall, cpu) = time_runs_with_cpu(1, || Simulation::new(spec, &o).unwrap(), |mut sim| {
-                sim.run(|_, v| {
-                    black_box(v);
-                    Ok(())
-                })
-                .unwrap();
-            });
+            let (wall, cpu) = time_runs_with_cpu(
+                1,
+                || Simulation::new(spec, &o).unwrap(),
+                |mut sim| {
+                    sim.run(|_, v| {
+                        black_box(v);
+                        Ok(())
+                    })
+                    .unwrap();
+                },
+            );
             master.extend(wall);
             master_cpu.extend(cpu);
-            let (wall, cpu) = time_runs_with_cpu(1, || Simulation::new(spec, &o).unwrap(), |mut sim| {
-                let mut csv = CsvResults::create(&csv_path, sim.column_names()).unwrap();
-                sim.run(|t, v| csv.row(t, v)).unwrap();
-                csv.finish().unwrap();
-            });
+            let (wall, cpu) = time_runs_with_cpu(
+                1,
+                || Simulation::new(spec, &o).unwrap(),
+                |mut sim| {
+                    let mut csv = CsvResults::create(&csv_path, sim.column_names()).unwrap();
+                    sim.run(|t, v| csv.row(t, v)).unwrap();
+                    csv.finish().unwrap();
+                },
+            );
             with_csv.extend(wall);
             with_csv_cpu.extend(cpu);
-            direct.extend(time_runs(1, || DirectSystem::new(spec, &o).unwrap(), |mut d| {
-                d.run(|_, v| {
-                    black_box(v);
-                })
-                .unwrap();
-            }));
+            direct.extend(time_runs(
+                1,
+                || DirectSystem::new(spec, &o).unwrap(),
+                |mut d| {
+                    d.run(|_, v| {
+                        black_box(v);
+                    })
+                    .unwrap();
+                },
+            ));
         }
-        let setup = time_runs(plan.repetitions, || (), |_| drop(Simulation::new(spec, &o).unwrap()));
+        let setup = time_runs(
+            plan.repetitions,
+            || (),
+            |_| drop(Simulation::new(spec, &o).unwrap()),
+        );
         let steps = (stop / step).round();
         let cpu = (Figure::new(master_cpu), Figure::new(with_csv_cpu));
-        report.throughput(label, stop, steps, Figure::new(master), Figure::new(with_csv), cpu, Figure::new(direct), Figure::new(setup));
+        report.throughput(
+            label,
+            stop,
+            steps,
+            Figure::new(master),
+            Figure::new(with_csv),
+            cpu,
+            Figure::new(direct),
+            Figure::new(setup),
+        );
     }
 }
 
@@ -162,14 +218,26 @@ fn record_traces(spec: &SystemSpec, step: f64, steps: usize) -> Vec<Trace> {
         .enumerate()
         .map(|(u, c)| {
             let values = d.values(u).clone();
-            let input_vrs = d.variables(u).iter().filter(|v| v.causality == Causality::Input && v.kind.store() == Store::Real).map(|v| v.vr).collect();
-            Trace { component: c.name.clone(), source: c.source.clone(), parameters: values, input_vrs, inputs: Vec::with_capacity(steps) }
+            let input_vrs = d
+                .variables(u)
+                .iter()
+                .filter(|v| v.causality == Causality::Input && v.kind.store() == Store::Real)
+                .map(|v| v.vr)
+                .collect();
+            Trace {
+                component: c.name.clone(),
+                source: c.source.clone(),
+                parameters: values,
+                input_vrs,
+                inputs: Vec::with_capacity(steps),
+            }
         })
         .collect();
     for k in 0..steps {
         for (u, t) in traces.iter_mut().enumerate() {
             let v = d.values(u);
-            t.inputs.push(t.input_vrs.iter().map(|&vr| v.real[vr as usize]).collect());
+            t.inputs
+                .push(t.input_vrs.iter().map(|&vr| v.real[vr as usize]).collect());
         }
         d.step_once(k).unwrap();
     }
@@ -179,9 +247,13 @@ fn record_traces(spec: &SystemSpec, step: f64, steps: usize) -> Vec<Trace> {
 /// An instance of the trace's FMU alone, with the trace's parameters, initialized.
 fn lone_instance(fmu: &Fmu, trace: &Trace, variables: &[fmi2_export::Variable]) -> Instance {
     let mut inst = fmu.instantiate(&trace.component, false).unwrap();
-    inst.call("fmi2SetupExperiment", |i| i.setup_experiment(0.0, None)).unwrap();
+    inst.call("fmi2SetupExperiment", |i| i.setup_experiment(0.0, None))
+        .unwrap();
     let p = &trace.parameters;
-    for v in variables.iter().filter(|v| v.causality == Causality::Parameter) {
+    for v in variables
+        .iter()
+        .filter(|v| v.causality == Causality::Parameter)
+    {
         let vr = [v.vr];
         let i = v.vr as usize;
         let status = match v.kind.store() {
@@ -192,8 +264,14 @@ fn lone_instance(fmu: &Fmu, trace: &Trace, variables: &[fmi2_export::Variable]) 
         };
         inst.check("fmi2Set*", status).unwrap();
     }
-    inst.call("fmi2EnterInitializationMode", |i| i.enter_initialization_mode()).unwrap();
-    inst.call("fmi2ExitInitializationMode", |i| i.exit_initialization_mode()).unwrap();
+    inst.call("fmi2EnterInitializationMode", |i| {
+        i.enter_initialization_mode()
+    })
+    .unwrap();
+    inst.call("fmi2ExitInitializationMode", |i| {
+        i.exit_initialization_mode()
+    })
+    .unwrap();
     inst
 }
 
@@ -209,8 +287,12 @@ fn per_step(plan: Plan, report: &mut Report) {
         let identifier = fmu.model_identifier().to_owned();
         let resources = fmu.root().join("resources");
         let direct = match identifier.as_str() {
-            "FnnPidController" => direct_steps::<robot_models::FnnPidController>(plan, trace, step, &resources),
-            "TrackedRobot" => direct_steps::<robot_models::TrackedRobot>(plan, trace, step, &resources),
+            "FnnPidController" => {
+                direct_steps::<robot_models::FnnPidController>(plan, trace, step, &resources)
+            }
+            "TrackedRobot" => {
+                direct_steps::<robot_models::TrackedRobot>(plan, trace, step, &resources)
+            }
             "Terrain" => direct_steps::<robot_models::Terrain>(plan, trace, step, &resources),
             "Sensors" => direct_steps::<robot_models::Sensors>(plan, trace, step, &resources),
             other => panic!("unknown model {other}"),
@@ -221,23 +303,41 @@ fn per_step(plan: Plan, report: &mut Report) {
             "Sensors" => robot_models::Sensors::VARIABLES,
             _ => robot_models::Terrain::VARIABLES,
         };
-        let fmi = time_runs(plan.repetitions, || lone_instance(&fmu, trace, variables), |mut inst| {
-            for (k, inputs) in trace.inputs.iter().enumerate() {
-                inst.set_real(&trace.input_vrs, inputs);
-                let s = inst.do_step(k as f64 * step, step);
-                assert_eq!(s, 0, "{} step {k}", trace.component);
-            }
-        });
+        let fmi = time_runs(
+            plan.repetitions,
+            || lone_instance(&fmu, trace, variables),
+            |mut inst| {
+                for (k, inputs) in trace.inputs.iter().enumerate() {
+                    inst.set_real(&trace.input_vrs, inputs);
+                    let s = inst.do_step(k as f64 * step, step);
+                    assert_eq!(s, 0, "{} step {k}", trace.component);
+                }
+            },
+        );
         // One get of every Real output, as the master does after each step.
-        let outputs: Vec<u32> = variables.iter().filter(|v| v.causality == Causality::Output && v.kind.store() == Store::Real).map(|v| v.vr).collect();
+        let outputs: Vec<u32> = variables
+            .iter()
+            .filter(|v| v.causality == Causality::Output && v.kind.store() == Store::Real)
+            .map(|v| v.vr)
+            .collect();
         let mut out = vec![0.0; outputs.len()];
-        let get = time_runs(plan.repetitions, || lone_instance(&fmu, trace, variables), |mut inst| {
-            for _ in 0..steps {
-                assert_eq!(inst.get_real(black_box(&outputs), &mut out), 0);
-                black_box(&out);
-            }
-        });
-        report.per_step(&format!("{} ({identifier})", trace.component), steps, Figure::new(direct), Figure::new(fmi), (outputs.len(), Figure::new(get)));
+        let get = time_runs(
+            plan.repetitions,
+            || lone_instance(&fmu, trace, variables),
+            |mut inst| {
+                for _ in 0..steps {
+                    assert_eq!(inst.get_real(black_box(&outputs), &mut out), 0);
+                    black_box(&out);
+                }
+            },
+        );
+        report.per_step(
+            &format!("{} ({identifier})", trace.component),
+            steps,
+            Figure::new(direct),
+            Figure::new(fmi),
+            (outputs.len(), Figure::new(get)),
+        );
     }
 }
 
@@ -246,7 +346,10 @@ fn direct_steps<M: Model>(plan: Plan, trace: &Trace, step: f64, resources: &Path
         plan.repetitions,
         || {
             let mut values = trace.parameters.clone();
-            let mut host = fmi2_export::SilentHost { resources: Some(resources.to_owned()), warnings: Vec::new() };
+            let mut host = fmi2_export::SilentHost {
+                resources: Some(resources.to_owned()),
+                warnings: Vec::new(),
+            };
             let mut model = M::default();
             model.initialize(&mut values, &mut host).unwrap();
             (model, values, host)
@@ -256,7 +359,9 @@ fn direct_steps<M: Model>(plan: Plan, trace: &Trace, step: f64, resources: &Path
                 for (&vr, &x) in trace.input_vrs.iter().zip(inputs) {
                     values.real[vr as usize] = x;
                 }
-                model.step(&mut values, k as f64 * step, step, &mut host).unwrap();
+                model
+                    .step(&mut values, k as f64 * step, step, &mut host)
+                    .unwrap();
             }
             black_box(&values);
         },
@@ -266,33 +371,65 @@ fn direct_steps<M: Model>(plan: Plan, trace: &Trace, step: f64, resources: &Path
 /// Item 4: the FNN's forward pass and learning update alone, on inputs drawn across the
 /// input universes (errors and rates of the size the closed loop sees).
 fn fnn_alone(plan: Plan, report: &mut Report) {
-    let config = FnnConfig { learning_rate: 5.0, ..FnnConfig::default() };
+    let config = FnnConfig {
+        learning_rate: 5.0,
+        ..FnnConfig::default()
+    };
     let n = plan.micro_steps;
     let mut rng = SplitMix64::new(42);
     let universe = config.universe;
-    let inputs: Vec<[f64; 6]> = (0..n).map(|_| std::array::from_fn(|i| universe[i] * 0.5 * rng.normal())).collect();
+    let inputs: Vec<[f64; 6]> = (0..n)
+        .map(|_| std::array::from_fn(|i| universe[i] * 0.5 * rng.normal()))
+        .collect();
     let loops: Vec<[LoopSignals; 3]> = inputs
         .iter()
-        .map(|x| std::array::from_fn(|l| LoopSignals { error: x[2 * l], integral: x[2 * l], derivative: 0.1 * x[2 * l + 1], scale: 2.0, universe: universe[2 * l], weight: 1.0 }))
+        .map(|x| {
+            std::array::from_fn(|l| LoopSignals {
+                error: x[2 * l],
+                integral: x[2 * l],
+                derivative: 0.1 * x[2 * l + 1],
+                scale: 2.0,
+                universe: universe[2 * l],
+                weight: 1.0,
+            })
+        })
         .collect();
-    let reference = time_runs(plan.repetitions, || Fnn::new(config.clone()), |mut f| {
-        for x in &inputs {
-            black_box(robot_models::fnn::reference::forward(&mut f, x));
-        }
-    });
-    let forward = time_runs(plan.repetitions, || Fnn::new(config.clone()), |mut f| {
-        for x in &inputs {
-            black_box(f.forward(x));
-        }
-    });
-    let both = time_runs(plan.repetitions, || Fnn::new(config.clone()), |mut f| {
-        for (x, l) in inputs.iter().zip(&loops) {
-            black_box(f.forward(x));
-            f.learn(l);
-        }
-        black_box(&f.weights);
-    });
-    report.fnn(Fnn::new(config.clone()).rules(), n, Figure::new(reference), Figure::new(forward), Figure::new(both));
+    let reference = time_runs(
+        plan.repetitions,
+        || Fnn::new(config.clone()),
+        |mut f| {
+            for x in &inputs {
+                black_box(robot_models::fnn::reference::forward(&mut f, x));
+            }
+        },
+    );
+    let forward = time_runs(
+        plan.repetitions,
+        || Fnn::new(config.clone()),
+        |mut f| {
+            for x in &inputs {
+                black_box(f.forward(x));
+            }
+        },
+    );
+    let both = time_runs(
+        plan.repetitions,
+        || Fnn::new(config.clone()),
+        |mut f| {
+            for (x, l) in inputs.iter().zip(&loops) {
+                black_box(f.forward(x));
+                f.learn(l);
+            }
+            black_box(&f.weights);
+        },
+    );
+    report.fnn(
+        Fnn::new(config.clone()).rules(),
+        n,
+        Figure::new(reference),
+        Figure::new(forward),
+        Figure::new(both),
+    );
 }
 
 /// What a side script measured (tools/bench_fmpy.py, tools/bench_c_loop.py): `key value...` lines.
@@ -302,7 +439,8 @@ struct Measured {
 
 impl Measured {
     fn read(path: &Path) -> Measured {
-        let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e} (tools/bench writes it)", path.display()));
+        let text = std::fs::read_to_string(path)
+            .unwrap_or_else(|e| panic!("{}: {e} (tools/bench writes it)", path.display()));
         let lines = text
             .lines()
             .filter_map(|l| {
@@ -314,7 +452,11 @@ impl Measured {
     }
 
     fn words(&self, key: &str) -> &[String] {
-        self.lines.iter().find(|(k, _)| k == key).map(|(_, w)| w.as_slice()).unwrap_or_else(|| panic!("the measured side lacks {key}"))
+        self.lines
+            .iter()
+            .find(|(k, _)| k == key)
+            .map(|(_, w)| w.as_slice())
+            .unwrap_or_else(|| panic!("the measured side lacks {key}"))
     }
 
     fn number(&self, key: &str) -> f64 {
@@ -327,7 +469,10 @@ impl Measured {
 
     /// `final component.variable value` lines.
     fn finals(&self) -> impl Iterator<Item = (&str, f64)> {
-        self.lines.iter().filter(|(k, _)| k == "final").map(|(_, w)| (w[0].as_str(), w[1].parse().unwrap()))
+        self.lines
+            .iter()
+            .filter(|(k, _)| k == "final")
+            .map(|(_, w)| (w[0].as_str(), w[1].parse().unwrap()))
     }
 }
 
@@ -340,37 +485,62 @@ fn against_fmpy(plan: Plan, report: &mut Report, fmpy: &Measured) {
     let o = options(step, stop);
     let mut last = Vec::new();
     let mut names = Vec::new();
-    let ours = time_runs(plan.repetitions, || Simulation::new(&spec, &o).unwrap(), |mut sim| {
-        names = sim.column_names().to_vec();
-        sim.run(|_, v| {
-            last.clear();
-            last.extend_from_slice(black_box(v));
-            Ok(())
-        })
-        .unwrap();
-    });
+    let ours = time_runs(
+        plan.repetitions,
+        || Simulation::new(&spec, &o).unwrap(),
+        |mut sim| {
+            names = sim.column_names().to_vec();
+            sim.run(|_, v| {
+                last.clear();
+                last.extend_from_slice(black_box(v));
+                Ok(())
+            })
+            .unwrap();
+        },
+    );
     // Same FMUs, same coupling, so the same numbers: the largest difference of the final
     // connected outputs (0 means bit-identical).
     let differences: Vec<f64> = fmpy
         .finals()
         .map(|(name, x)| {
-            let i = names.iter().position(|n| n == name).unwrap_or_else(|| panic!("master has no column {name}"));
+            let i = names
+                .iter()
+                .position(|n| n == name)
+                .unwrap_or_else(|| panic!("master has no column {name}"));
             (last[i] - x).abs()
         })
         .collect();
-    let agreement = format!("{} outputs compared, max |difference| {:e}", differences.len(), differences.iter().cloned().fold(0.0, f64::max));
-    report.versus(&format!("FMU2Slave loop (fmpy {version}), keypoints, run only"), stop, step, fmpy.runs("loop.runs"), Figure::new(ours), agreement);
+    let agreement = format!(
+        "{} outputs compared, max |difference| {:e}",
+        differences.len(),
+        differences.iter().cloned().fold(0.0, f64::max)
+    );
+    report.versus(
+        &format!("FMU2Slave loop (fmpy {version}), keypoints, run only"),
+        stop,
+        step,
+        fmpy.runs("loop.runs"),
+        Figure::new(ours),
+        agreement,
+    );
 
     let (stop, spec) = (fmpy.number("ssp.stop"), scenario("straight"));
-    let o = Options { zero_initial_connectors: true, ..options(step, stop) };
-    let ours = time_runs(plan.repetitions, || (), |_| {
-        let mut sim = Simulation::new(&spec, &o).unwrap();
-        sim.run(|_, v| {
-            black_box(v);
-            Ok(())
-        })
-        .unwrap();
-    });
+    let o = Options {
+        zero_initial_connectors: true,
+        ..options(step, stop)
+    };
+    let ours = time_runs(
+        plan.repetitions,
+        || (),
+        |_| {
+            let mut sim = Simulation::new(&spec, &o).unwrap();
+            sim.run(|_, v| {
+                black_box(v);
+                Ok(())
+            })
+            .unwrap();
+        },
+    );
     report.versus(
         &format!("fmpy.ssp.simulate_ssp (fmpy {version}), straight, setup included on both sides"),
         stop,
@@ -386,9 +556,22 @@ fn against_fmpy(plan: Plan, report: &mut Report, fmpy: &Measured) {
 /// times four one-second runs instead.
 fn sweep(full: bool, report: &mut Report) {
     use tunnel_cosim::experiments::{self, run_all, Config, RunSpec};
-    let config = |threads| Config { scenarios: root().join("scenarios"), results: root().join("target/bench/unused"), threads, step: 0.01, seed: 1, e6_plants: 0 };
+    let config = |threads| Config {
+        scenarios: root().join("scenarios"),
+        results: root().join("target/bench/unused"),
+        threads,
+        step: 0.01,
+        seed: 1,
+        e6_plants: 0,
+    };
     let smoke: Vec<RunSpec> = (0..4)
-        .map(|i| RunSpec { label: format!("smoke {i}"), scenario: root().join("scenarios/straight.ssp"), params: vec![format!("terrain.seed={i}")], stop_time: 1.0, step: 0.01 })
+        .map(|i| RunSpec {
+            label: format!("smoke {i}"),
+            scenario: root().join("scenarios/straight.ssp"),
+            params: vec![format!("terrain.seed={i}")],
+            stop_time: 1.0,
+            step: 0.01,
+        })
         .collect();
     let mut seconds = Vec::new();
     for threads in [1, 2] {
@@ -402,7 +585,14 @@ fn sweep(full: bool, report: &mut Report) {
         seconds.push(t0.elapsed().as_secs_f64());
     }
     // What ran, counted from the experiments' own run lists.
-    let plan: Vec<RunSpec> = if full { experiments::e1_specs(&config(1)).into_iter().chain(experiments::e2_specs(&config(1))).collect() } else { smoke };
+    let plan: Vec<RunSpec> = if full {
+        experiments::e1_specs(&config(1))
+            .into_iter()
+            .chain(experiments::e2_specs(&config(1)))
+            .collect()
+    } else {
+        smoke
+    };
     let steps: f64 = plan.iter().map(|r| (r.stop_time / r.step).round()).sum();
     report.sweep(plan.len(), steps, seconds[0], seconds[1]);
 }
@@ -412,23 +602,43 @@ fn sweep(full: bool, report: &mut Report) {
 fn isolation(plan: Plan, report: &mut Report) {
     use tunnel_cosim::fmi2::isolated::Isolation;
     // The bench is not the CLI: the host processes are the CLI built beside it.
-    let isolation = Isolation { host: PathBuf::from(env!("CARGO_BIN_EXE_tunnel-cosim")), call_timeout: None };
+    let isolation = Isolation {
+        host: PathBuf::from(env!("CARGO_BIN_EXE_tunnel-cosim")),
+        call_timeout: None,
+    };
     let spec = scenario("keypoints");
     let o = options(0.01, plan.stop_10ms);
-    let isolated_options = Options { isolation: Some(isolation.clone()), ..o.clone() };
+    let isolated_options = Options {
+        isolation: Some(isolation.clone()),
+        ..o.clone()
+    };
     let run = |options: &Options| {
-        time_runs(plan.repetitions, || Simulation::new(&spec, options).unwrap(), |mut sim| {
-            sim.run(|_, v| {
-                black_box(v);
-                Ok(())
-            })
-            .unwrap();
-        })
+        time_runs(
+            plan.repetitions,
+            || Simulation::new(&spec, options).unwrap(),
+            |mut sim| {
+                sim.run(|_, v| {
+                    black_box(v);
+                    Ok(())
+                })
+                .unwrap();
+            },
+        )
     };
     let (in_process, isolated) = (run(&o), run(&isolated_options));
-    let robot = spec.components.iter().find(|c| c.name == "robot").expect("keypoints has a robot");
+    let robot = spec
+        .components
+        .iter()
+        .find(|c| c.name == "robot")
+        .expect("keypoints has a robot");
     let fmu = Fmu::open(&robot.source).unwrap();
-    let outputs: Vec<u32> = fmu.description.variables().iter().filter(|v| v.causality == tunnel_cosim::fmu::Causality::Output).map(|v| v.value_reference).collect();
+    let outputs: Vec<u32> = fmu
+        .description
+        .variables()
+        .iter()
+        .filter(|v| v.causality == tunnel_cosim::fmu::Causality::Output)
+        .map(|v| v.value_reference)
+        .collect();
     let calls = plan.micro_steps;
     let mut out = vec![0.0; outputs.len()];
     let mut get = |inst: &mut Instance| {
@@ -438,52 +648,123 @@ fn isolation(plan: Plan, report: &mut Report) {
         black_box(&out);
     };
     let initialized = |mut inst: Instance| {
-        inst.call("fmi2SetupExperiment", |i| i.setup_experiment(0.0, None)).unwrap();
-        inst.call("fmi2EnterInitializationMode", |i| i.enter_initialization_mode()).unwrap();
-        inst.call("fmi2ExitInitializationMode", |i| i.exit_initialization_mode()).unwrap();
+        inst.call("fmi2SetupExperiment", |i| i.setup_experiment(0.0, None))
+            .unwrap();
+        inst.call("fmi2EnterInitializationMode", |i| {
+            i.enter_initialization_mode()
+        })
+        .unwrap();
+        inst.call("fmi2ExitInitializationMode", |i| {
+            i.exit_initialization_mode()
+        })
+        .unwrap();
         inst
     };
-    let local = time_runs(plan.repetitions, || initialized(fmu.instantiate("robot", false).unwrap()), |mut i| get(&mut i));
-    let remote = time_runs(plan.repetitions, || initialized(fmu.instantiate_isolated("robot", false, &isolation).unwrap()), |mut i| get(&mut i));
-    report.isolation(plan.stop_10ms, (plan.stop_10ms / 0.01).round(), Figure::new(in_process), Figure::new(isolated), calls, Figure::new(local), Figure::new(remote));
+    let local = time_runs(
+        plan.repetitions,
+        || initialized(fmu.instantiate("robot", false).unwrap()),
+        |mut i| get(&mut i),
+    );
+    let remote = time_runs(
+        plan.repetitions,
+        || {
+            initialized(
+                fmu.instantiate_isolated("robot", false, &isolation)
+                    .unwrap(),
+            )
+        },
+        |mut i| get(&mut i),
+    );
+    report.isolation(
+        plan.stop_10ms,
+        (plan.stop_10ms / 0.01).round(),
+        Figure::new(in_process),
+        Figure::new(isolated),
+        calls,
+        Figure::new(local),
+        Figure::new(remote),
+    );
 }
 
 /// Issue 15: the master on the C loop's system, timed here; the C loop's own times come
 /// from tools/bench_c_loop.py (`--c-loop FILE`).
 fn against_c_loop(plan: Plan, report: &mut Report, c_loop: &Measured, csv_dir: &Path) {
-    let spec = SystemSpec::load(Path::new(&c_loop.words("system")[0])).expect("the C loop's system loads");
+    let spec =
+        SystemSpec::load(Path::new(&c_loop.words("system")[0])).expect("the C loop's system loads");
     let (steps, step) = (c_loop.number("steps"), c_loop.number("step"));
-    let steps = if plan.repetitions > 1 { steps } else { steps.min(100.0) };
-    let o = Options { columns: Some(Vec::new()), ..options(step, steps * step) };
-    let master = time_runs(plan.repetitions, || Simulation::new(&spec, &o).unwrap(), |mut sim| {
-        sim.run(|_, v| {
-            black_box(v);
-            Ok(())
-        })
-        .unwrap();
-    });
-    let columns: Vec<String> = ["vdp.x0", "vdp.x1", "ft.real_continuous_out", "ft.real_discrete_out", "ft.integer_out", "ft.boolean_out"].map(String::from).to_vec();
-    let recorded = Options { columns: Some(columns.clone()), ..o.clone() };
+    let steps = if plan.repetitions > 1 {
+        steps
+    } else {
+        steps.min(100.0)
+    };
+    let o = Options {
+        columns: Some(Vec::new()),
+        ..options(step, steps * step)
+    };
+    let master = time_runs(
+        plan.repetitions,
+        || Simulation::new(&spec, &o).unwrap(),
+        |mut sim| {
+            sim.run(|_, v| {
+                black_box(v);
+                Ok(())
+            })
+            .unwrap();
+        },
+    );
+    let columns: Vec<String> = [
+        "vdp.x0",
+        "vdp.x1",
+        "ft.real_continuous_out",
+        "ft.real_discrete_out",
+        "ft.integer_out",
+        "ft.boolean_out",
+    ]
+    .map(String::from)
+    .to_vec();
+    let recorded = Options {
+        columns: Some(columns.clone()),
+        ..o.clone()
+    };
     let csv_path = csv_dir.join("vdp_ft.csv");
-    let with_csv = time_runs(plan.repetitions, || Simulation::new(&spec, &recorded).unwrap(), |mut sim| {
-        let mut csv = CsvResults::create(&csv_path, sim.column_names()).unwrap();
-        sim.run(|t, v| csv.row(t, v)).unwrap();
-        csv.finish().unwrap();
-    });
-    report.c_loop(steps, columns.len() + 1, c_loop.runs("runs"), Figure::new(master), Figure::new(with_csv));
+    let with_csv = time_runs(
+        plan.repetitions,
+        || Simulation::new(&spec, &recorded).unwrap(),
+        |mut sim| {
+            let mut csv = CsvResults::create(&csv_path, sim.column_names()).unwrap();
+            sim.run(|t, v| csv.row(t, v)).unwrap();
+            csv.finish().unwrap();
+        },
+    );
+    report.c_loop(
+        steps,
+        columns.len() + 1,
+        c_loop.runs("runs"),
+        Figure::new(master),
+        Figure::new(with_csv),
+    );
 }
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let full = args.iter().any(|a| a == "--bench");
-    let value = |flag: &str| args.iter().position(|a| a == flag).and_then(|i| args.get(i + 1)).map(PathBuf::from);
+    let value = |flag: &str| {
+        args.iter()
+            .position(|a| a == flag)
+            .and_then(|i| args.get(i + 1))
+            .map(PathBuf::from)
+    };
     let plan = if full { FULL } else { SMOKE };
     let out_dir = root().join("target/bench");
     std::fs::create_dir_all(&out_dir).unwrap();
     let mut report = Report::new(full);
 
     // `--only closed-loop|fmpy|c-loop|per-step|fnn|sweep|isolation`: one section, for profiling.
-    let only = args.iter().position(|a| a == "--only").and_then(|i| args.get(i + 1)).cloned();
+    let only = args
+        .iter()
+        .position(|a| a == "--only")
+        .and_then(|i| args.get(i + 1))
+        .cloned();
     let runs = |section: &str| only.as_deref().is_none_or(|o| o == section);
     if runs("closed-loop") {
         closed_loop(plan, &mut report, &out_dir);

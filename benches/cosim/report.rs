@@ -37,7 +37,15 @@ impl Figure {
     fn spread(&self, per: impl Fn(f64) -> f64, digits: usize) -> String {
         let (a, b) = (per(self.min()), per(self.max()));
         let (lo, hi) = if a <= b { (a, b) } else { (b, a) };
-        format!("{:.*} ({:.*}–{:.*})", digits, per(self.median()), digits, lo, digits, hi)
+        format!(
+            "{:.*} ({:.*}–{:.*})",
+            digits,
+            per(self.median()),
+            digits,
+            lo,
+            digits,
+            hi
+        )
     }
 }
 
@@ -48,15 +56,26 @@ pub struct Report {
 
 impl Report {
     pub fn new(full: bool) -> Report {
-        Report { full, sections: Vec::new() }
+        Report {
+            full,
+            sections: Vec::new(),
+        }
     }
 
     fn section(&mut self, title: &str, header: &[&str]) -> &mut Vec<String> {
         if !self.sections.iter().any(|(t, _)| t == title) {
-            let rows = vec![format!("| {} |", header.join(" | ")), format!("|{}", "---|".repeat(header.len()))];
+            let rows = vec![
+                format!("| {} |", header.join(" | ")),
+                format!("|{}", "---|".repeat(header.len())),
+            ];
             self.sections.push((title.to_owned(), rows));
         }
-        &mut self.sections.iter_mut().find(|(t, _)| t == title).unwrap().1
+        &mut self
+            .sections
+            .iter_mut()
+            .find(|(t, _)| t == title)
+            .unwrap()
+            .1
     }
 
     /// Item 1 + 2: one step size. Real-time factors are simulated s per wall s.
@@ -64,7 +83,17 @@ impl Report {
     /// `cpu`: the process CPU seconds of the runs without and with CSV (the writer
     /// thread formats on another core, so wall and CPU cost differ).
     #[allow(clippy::too_many_arguments)]
-    pub fn throughput(&mut self, step: &str, stop: f64, steps: f64, master: Figure, csv: Figure, cpu: (Figure, Figure), direct: Figure, setup: Figure) {
+    pub fn throughput(
+        &mut self,
+        step: &str,
+        stop: f64,
+        steps: f64,
+        master: Figure,
+        csv: Figure,
+        cpu: (Figure, Figure),
+        direct: Figure,
+        setup: Figure,
+    ) {
         let rtf = |s: f64| stop / s;
         let us = |s: f64| s / steps * 1e6;
         let rows = self.section(
@@ -87,7 +116,14 @@ impl Report {
     }
 
     /// Item 4: one component's step, direct and through its FMU.
-    pub fn per_step(&mut self, component: &str, steps: usize, direct: Figure, fmi: Figure, (outputs, get): (usize, Figure)) {
+    pub fn per_step(
+        &mut self,
+        component: &str,
+        steps: usize,
+        direct: Figure,
+        fmi: Figure,
+        (outputs, get): (usize, Figure),
+    ) {
         let ns = |s: f64| s / steps as f64 * 1e9;
         let rows = self.section(
             "4. Cost of one step of each component alone (10 ms, the closed loop's inputs replayed), ns, median (min–max)",
@@ -103,7 +139,14 @@ impl Report {
     }
 
     /// Item 4: the FNN alone.
-    pub fn fnn(&mut self, rules: usize, steps: usize, reference: Figure, forward: Figure, both: Figure) {
+    pub fn fnn(
+        &mut self,
+        rules: usize,
+        steps: usize,
+        reference: Figure,
+        forward: Figure,
+        both: Figure,
+    ) {
         let ns = |s: f64| s / steps as f64 * 1e9;
         let rows = self.section(
             "4. FNN alone (six inputs, normal draws across the universes), ns per call, median (min–max)",
@@ -120,7 +163,15 @@ impl Report {
     }
 
     /// Item 3: fmpy against our master on the same run.
-    pub fn versus(&mut self, what: &str, stop: f64, step: f64, fmpy: Figure, ours: Figure, agreement: String) {
+    pub fn versus(
+        &mut self,
+        what: &str,
+        stop: f64,
+        step: f64,
+        fmpy: Figure,
+        ours: Figure,
+        agreement: String,
+    ) {
         let rtf = |s: f64| stop / s;
         let steps = (stop / step).round();
         let rows = self.section(
@@ -156,7 +207,16 @@ impl Report {
     /// Issue 13: the same run with every FMU in a child process (`--isolate`), and one
     /// call's round trip to a host process against the same call in-process.
     #[allow(clippy::too_many_arguments)]
-    pub fn isolation(&mut self, stop: f64, steps: f64, in_process: Figure, isolated: Figure, calls: usize, local_call: Figure, remote_call: Figure) {
+    pub fn isolation(
+        &mut self,
+        stop: f64,
+        steps: f64,
+        in_process: Figure,
+        isolated: Figure,
+        calls: usize,
+        local_call: Figure,
+        remote_call: Figure,
+    ) {
         let rtf = |s: f64| stop / s;
         let us = |s: f64| s / calls as f64 * 1e6;
         let rows = self.section(
@@ -176,7 +236,14 @@ impl Report {
 
     /// Issue 15: our master on two minimal C FMUs against a bare C loop of the same
     /// coupling, without and with a CSV of the named columns.
-    pub fn c_loop(&mut self, steps: f64, columns: usize, c_loop: Figure, master: Figure, csv: Figure) {
+    pub fn c_loop(
+        &mut self,
+        steps: f64,
+        columns: usize,
+        c_loop: Figure,
+        master: Figure,
+        csv: Figure,
+    ) {
         let us = |s: f64| s / steps * 1e6;
         let rows = self.section(
             "8. Master overhead: VanDerPol -> Feedthrough (C test FMUs), 10 ms steps, µs per communication step, median (min–max)",
@@ -200,7 +267,11 @@ impl Report {
     pub fn markdown(&self) -> String {
         let mut out = String::new();
         if !self.full {
-            writeln!(out, "(smoke run: one short iteration each, figures mean nothing)\n").unwrap();
+            writeln!(
+                out,
+                "(smoke run: one short iteration each, figures mean nothing)\n"
+            )
+            .unwrap();
         }
         for (title, rows) in &self.sections {
             writeln!(out, "### {title}\n").unwrap();

@@ -10,24 +10,39 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
-use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1};
-use pyo3::create_exception;
-use pyo3::exceptions::PyException;
-use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict, PyString};
 use cosim_master::master::{self, Algorithm, ColumnType};
 use cosim_master::ssp::{ParameterValue, SystemSpec};
 use cosim_master::{diagnostics, Error as MasterError, ErrorClass};
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1};
 use paper_experiments as experiments;
 use paper_experiments::baselines::Controller;
 use paper_experiments::e6;
 use paper_experiments::runner::{self, RunSpec};
+use pyo3::create_exception;
+use pyo3::exceptions::PyException;
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyString};
 
-create_exception!(tunnel_cosim, Error, PyException, "Any failure of the master; the subclass says which kind.");
+create_exception!(
+    tunnel_cosim,
+    Error,
+    PyException,
+    "Any failure of the master; the subclass says which kind."
+);
 create_exception!(tunnel_cosim, BrokenInput, Error, "An input is broken: archive, XML, binary, system file, parameter, connection (the CLI's exit code 3).");
 create_exception!(tunnel_cosim, SimulationFailed, Error, "An FMU failed during the run: fmi2Error, fmi2Fatal, a refused instantiation (the CLI's exit code 4).");
-create_exception!(tunnel_cosim, FileError, Error, "A file could not be read or written (the CLI's exit code 5).");
-create_exception!(tunnel_cosim, Stopped, Error, "The run was stopped: its timeout or its step limit (the CLI's exit code 6).");
+create_exception!(
+    tunnel_cosim,
+    FileError,
+    Error,
+    "A file could not be read or written (the CLI's exit code 5)."
+);
+create_exception!(
+    tunnel_cosim,
+    Stopped,
+    Error,
+    "The run was stopped: its timeout or its step limit (the CLI's exit code 6)."
+);
 
 /// The exception of the library's classification, with the message the CLI prints.
 fn to_py(e: MasterError) -> PyErr {
@@ -53,12 +68,16 @@ fn parameter_value(value: &Bound<'_, PyAny>) -> PyResult<ParameterValue> {
         return Ok(ParameterValue::Text(value.extract()?));
     }
     if let Ok(i) = value.extract::<i64>() {
-        return Ok(i32::try_from(i).map(ParameterValue::Integer).unwrap_or_else(|_| ParameterValue::Text(i.to_string())));
+        return Ok(i32::try_from(i)
+            .map(ParameterValue::Integer)
+            .unwrap_or_else(|_| ParameterValue::Text(i.to_string())));
     }
     if let Ok(x) = value.extract::<f64>() {
         return Ok(ParameterValue::Real(x));
     }
-    Err(pyo3::exceptions::PyTypeError::new_err(format!("a parameter value must be bool, int, float or str, not {type_name}")))
+    Err(pyo3::exceptions::PyTypeError::new_err(format!(
+        "a parameter value must be bool, int, float or str, not {type_name}"
+    )))
 }
 
 fn column_type(t: ColumnType) -> &'static str {
@@ -77,14 +96,22 @@ fn column_type(t: ColumnType) -> &'static str {
 /// a signal Python wants handled (Ctrl-C): then the master is cancelled at its next step
 /// (`Options::cancel`) and the KeyboardInterrupt raised once it stopped. Without this,
 /// Python's handler could only run after the whole simulation.
-fn run_interruptible<T: Send + 'static>(py: Python<'_>, work: impl FnOnce() -> T + Send + 'static, cancel: &AtomicBool) -> PyResult<T> {
+fn run_interruptible<T: Send + 'static>(
+    py: Python<'_>,
+    work: impl FnOnce() -> T + Send + 'static,
+    cancel: &AtomicBool,
+) -> PyResult<T> {
     let (sender, receiver) = std::sync::mpsc::channel();
     let worker = std::thread::Builder::new()
         .name("tunnel-cosim".into())
         .spawn(move || {
             let _ = sender.send(work());
         })
-        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(format!("cannot start the simulation thread: {e}")))?;
+        .map_err(|e| {
+            pyo3::exceptions::PyRuntimeError::new_err(format!(
+                "cannot start the simulation thread: {e}"
+            ))
+        })?;
     let mut interrupted = None;
     let mut receiver = Some(receiver);
     loop {
@@ -115,10 +142,16 @@ fn run_interruptible<T: Send + 'static>(py: Python<'_>, work: impl FnOnce() -> T
             }
             Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
                 let reason = match worker.join() {
-                    Err(payload) => payload.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| payload.downcast_ref::<String>().cloned()).unwrap_or_default(),
+                    Err(payload) => payload
+                        .downcast_ref::<&str>()
+                        .map(|s| s.to_string())
+                        .or_else(|| payload.downcast_ref::<String>().cloned())
+                        .unwrap_or_default(),
                     Ok(()) => String::new(),
                 };
-                return Err(pyo3::exceptions::PyRuntimeError::new_err(format!("the master panicked: {reason}")));
+                return Err(pyo3::exceptions::PyRuntimeError::new_err(format!(
+                    "the master panicked: {reason}"
+                )));
             }
         }
     }
@@ -145,27 +178,55 @@ fn simulate<'py>(
     end_after: Option<(String, f64)>,
     isolation_host: Option<PathBuf>,
     call_timeout: Option<f64>,
-) -> PyResult<(Vec<String>, Vec<&'static str>, Bound<'py, PyAny>, Vec<String>, Option<String>)> {
+) -> PyResult<(
+    Vec<String>,
+    Vec<&'static str>,
+    Bound<'py, PyAny>,
+    Vec<String>,
+    Option<String>,
+)> {
     let algorithm = match algorithm {
         None => None,
-        Some(a) => Some(a.parse::<Algorithm>().map_err(pyo3::exceptions::PyValueError::new_err)?),
+        Some(a) => Some(
+            a.parse::<Algorithm>()
+                .map_err(pyo3::exceptions::PyValueError::new_err)?,
+        ),
     };
     let mut overrides = Vec::new();
     for (name, value) in parameters.iter().flat_map(|d| d.iter()) {
-        let name: String = name.extract().map_err(|_| pyo3::exceptions::PyTypeError::new_err("parameter names must be str: \"component.variable\""))?;
-        let value = parameter_value(&value).map_err(|e| pyo3::exceptions::PyTypeError::new_err(format!("parameter {name:?}: {}", e.value(py))))?;
+        let name: String = name.extract().map_err(|_| {
+            pyo3::exceptions::PyTypeError::new_err(
+                "parameter names must be str: \"component.variable\"",
+            )
+        })?;
+        let value = parameter_value(&value).map_err(|e| {
+            pyo3::exceptions::PyTypeError::new_err(format!("parameter {name:?}: {}", e.value(py)))
+        })?;
         overrides.push((name, value));
     }
     let seconds = |what: &str, s: Option<f64>| match s {
         None => Ok(None),
-        Some(s) => std::time::Duration::try_from_secs_f64(s).map(Some).map_err(|_| pyo3::exceptions::PyValueError::new_err(format!("{what} {s}: expected a number of seconds >= 0"))),
+        Some(s) => std::time::Duration::try_from_secs_f64(s)
+            .map(Some)
+            .map_err(|_| {
+                pyo3::exceptions::PyValueError::new_err(format!(
+                    "{what} {s}: expected a number of seconds >= 0"
+                ))
+            }),
     };
     let timeout = seconds("timeout", timeout)?;
     // Every instance in a host process of its own: the executable that serves
     // `fmu-host` (the tunnel-cosim CLI; the Python side finds it).
     let isolation = match isolation_host {
-        Some(host) => Some(cosim_master::fmi2::isolated::Isolation { host, call_timeout: seconds("call_timeout", call_timeout)? }),
-        None if call_timeout.is_some() => return Err(pyo3::exceptions::PyValueError::new_err("call_timeout needs isolate")),
+        Some(host) => Some(cosim_master::fmi2::isolated::Isolation {
+            host,
+            call_timeout: seconds("call_timeout", call_timeout)?,
+        }),
+        None if call_timeout.is_some() => {
+            return Err(pyo3::exceptions::PyValueError::new_err(
+                "call_timeout needs isolate",
+            ))
+        }
         None => None,
     };
     let cancel = Arc::new(AtomicBool::new(false));
@@ -187,7 +248,11 @@ fn simulate<'py>(
     };
     let run = move || {
         diagnostics::capture(|| {
-            let (mut spec, fmus) = if cache { master::SystemCache::global().load(&path)? } else { (SystemSpec::load(&path)?, Default::default()) };
+            let (mut spec, fmus) = if cache {
+                master::SystemCache::global().load(&path)?
+            } else {
+                (SystemSpec::load(&path)?, Default::default())
+            };
             for (name, value) in overrides {
                 spec.set_parameter(&name, value)?;
             }
@@ -203,7 +268,13 @@ fn simulate<'py>(
     let (rows, width) = (table.rows(), 1 + table.names.len());
     let values = PyArray1::from_vec(py, table.values).reshape([rows, width])?;
     let types = table.types.iter().map(|&t| column_type(t)).collect();
-    Ok((table.names, types, values.into_any(), warnings, table.outcome.terminated_by))
+    Ok((
+        table.names,
+        types,
+        values.into_any(),
+        warnings,
+        table.outcome.terminated_by,
+    ))
 }
 
 /// The experiments' rayon runner (`runner::run_all`) on `runs` (each a list of
@@ -211,8 +282,25 @@ fn simulate<'py>(
 /// for the benchmark that sets Dask sweeps against it (tools/bench_sweep.py).
 #[pyfunction]
 #[pyo3(signature = (path, runs, *, stop_time, step=0.01, threads=0))]
-fn rayon_sweep(py: Python<'_>, path: PathBuf, runs: Vec<Vec<String>>, stop_time: f64, step: f64, threads: usize) -> PyResult<f64> {
-    let specs: Vec<RunSpec> = runs.into_iter().enumerate().map(|(k, params)| RunSpec { label: format!("run {k}"), scenario: path.clone(), params, stop_time, step }).collect();
+fn rayon_sweep(
+    py: Python<'_>,
+    path: PathBuf,
+    runs: Vec<Vec<String>>,
+    stop_time: f64,
+    step: f64,
+    threads: usize,
+) -> PyResult<f64> {
+    let specs: Vec<RunSpec> = runs
+        .into_iter()
+        .enumerate()
+        .map(|(k, params)| RunSpec {
+            label: format!("run {k}"),
+            scenario: path.clone(),
+            params,
+            stop_time,
+            step,
+        })
+        .collect();
     py.detach(move || {
         let started = std::time::Instant::now();
         runner::run_all(&specs, threads, "bench").map(|_| started.elapsed().as_secs_f64())
@@ -228,9 +316,22 @@ fn rayon_sweep(py: Python<'_>, path: PathBuf, runs: Vec<Vec<String>>, stop_time:
 /// make them; nothing here decides anything.
 #[pyfunction]
 #[pyo3(signature = (runs_csv, *, scenarios, step=0.01, plants=None))]
-fn e6_specs<'py>(py: Python<'py>, runs_csv: PathBuf, scenarios: PathBuf, step: f64, plants: Option<usize>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+fn e6_specs<'py>(
+    py: Python<'py>,
+    runs_csv: PathBuf,
+    scenarios: PathBuf,
+    step: f64,
+    plants: Option<usize>,
+) -> PyResult<Vec<Bound<'py, PyDict>>> {
     let list = e6::first_plants(e6::read_runs(&runs_csv).map_err(to_py)?, plants);
-    let config = experiments::Config { scenarios, results: PathBuf::new(), threads: 0, step, seed: 0, e6_plants: 0 };
+    let config = experiments::Config {
+        scenarios,
+        results: PathBuf::new(),
+        threads: 0,
+        step,
+        seed: 0,
+        e6_plants: 0,
+    };
     list.iter()
         .map(|run| {
             let spec = run.spec(&config);
@@ -248,7 +349,10 @@ fn e6_specs<'py>(py: Python<'py>, runs_csv: PathBuf, scenarios: PathBuf, step: f
             d.set_item("stop_time", options.stop_time)?;
             d.set_item("step", options.step_size)?;
             d.set_item("columns", options.columns)?;
-            d.set_item("end_after", options.end_after.map(|e| (e.column, e.seconds)))?;
+            d.set_item(
+                "end_after",
+                options.end_after.map(|e| (e.column, e.seconds)),
+            )?;
             Ok(d)
         })
         .collect()
@@ -261,12 +365,17 @@ fn e6_specs<'py>(py: Python<'py>, runs_csv: PathBuf, scenarios: PathBuf, step: f
 fn e6_figures(route: &str, result: &Bound<'_, PyAny>) -> PyResult<(bool, f64, f64, f64)> {
     let column = |name: &str| -> PyResult<Vec<f64>> {
         // Booleans and Integers as the f64 values the master recorded them as.
-        let values = result.get_item(name)?.call_method1("astype", ("float64",))?;
+        let values = result
+            .get_item(name)?
+            .call_method1("astype", ("float64",))?;
         let values: PyReadonlyArray1<'_, f64> = values.extract()?;
         Ok(values.as_array().to_vec())
     };
     let time = column("time")?;
-    let columns = runner::COLUMNS.iter().map(|c| Ok((c.to_string(), column(c)?))).collect::<PyResult<Vec<_>>>()?;
+    let columns = runner::COLUMNS
+        .iter()
+        .map(|c| Ok((c.to_string(), column(c)?)))
+        .collect::<PyResult<Vec<_>>>()?;
     let trace = runner::Trace::new(format!("E6 {route} run"), time, columns).map_err(to_py)?;
     let f = e6::measure(route, &trace).map_err(to_py)?;
     Ok((f.finished, f.peak_deg, f.rms_cm, f.miss_cm))
@@ -274,7 +383,11 @@ fn e6_figures(route: &str, result: &Bound<'_, PyAny>) -> PyResult<(bool, f64, f6
 
 /// What [`e6_report`] and [`e6_rayon`] return: the summary tables (`e6_tables`), the
 /// number of plants, the unfinished runs per controller and the files written.
-fn e6_outcome<'py>(py: Python<'py>, e: &e6::E6, files: Vec<PathBuf>) -> PyResult<Bound<'py, PyDict>> {
+fn e6_outcome<'py>(
+    py: Python<'py>,
+    e: &e6::E6,
+    files: Vec<PathBuf>,
+) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("summary", experiments::e6_tables(e))?;
     d.set_item("plants", e.plants)?;
@@ -290,20 +403,54 @@ fn e6_outcome<'py>(py: Python<'py>, e: &e6::E6, files: Vec<PathBuf>) -> PyResult
 /// returns the summary.
 #[pyfunction]
 #[pyo3(signature = (runs_csv, figures, results, *, plants=None))]
-fn e6_report<'py>(py: Python<'py>, runs_csv: PathBuf, figures: Vec<(usize, bool, f64, f64, f64)>, results: PathBuf, plants: Option<usize>) -> PyResult<Bound<'py, PyDict>> {
+fn e6_report<'py>(
+    py: Python<'py>,
+    runs_csv: PathBuf,
+    figures: Vec<(usize, bool, f64, f64, f64)>,
+    results: PathBuf,
+    plants: Option<usize>,
+) -> PyResult<Bound<'py, PyDict>> {
     let list = e6::first_plants(e6::read_runs(&runs_csv).map_err(to_py)?, plants);
-    let mut by_run: std::collections::HashMap<usize, e6::RunFigures> = std::collections::HashMap::new();
+    let mut by_run: std::collections::HashMap<usize, e6::RunFigures> =
+        std::collections::HashMap::new();
     for (run, finished, peak_deg, rms_cm, miss_cm) in figures {
-        if by_run.insert(run, e6::RunFigures { finished, peak_deg, rms_cm, miss_cm }).is_some() {
-            return Err(pyo3::exceptions::PyValueError::new_err(format!("figures of run {run} given twice")));
+        if by_run
+            .insert(
+                run,
+                e6::RunFigures {
+                    finished,
+                    peak_deg,
+                    rms_cm,
+                    miss_cm,
+                },
+            )
+            .is_some()
+        {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "figures of run {run} given twice"
+            )));
         }
     }
-    let measured = list.iter().map(|r| by_run.remove(&r.run).ok_or_else(|| pyo3::exceptions::PyValueError::new_err(format!("no figures of run {}", r.run)))).collect::<PyResult<Vec<_>>>()?;
+    let measured = list
+        .iter()
+        .map(|r| {
+            by_run.remove(&r.run).ok_or_else(|| {
+                pyo3::exceptions::PyValueError::new_err(format!("no figures of run {}", r.run))
+            })
+        })
+        .collect::<PyResult<Vec<_>>>()?;
     if let Some(run) = by_run.keys().min() {
-        return Err(pyo3::exceptions::PyValueError::new_err(format!("figures of run {run}, which is not in the run list")));
+        return Err(pyo3::exceptions::PyValueError::new_err(format!(
+            "figures of run {run}, which is not in the run list"
+        )));
     }
     let e = e6::assemble(list, measured).map_err(to_py)?;
-    std::fs::create_dir_all(&results).map_err(|e| to_py(MasterError::File { path: results.clone(), reason: e }))?;
+    std::fs::create_dir_all(&results).map_err(|e| {
+        to_py(MasterError::File {
+            path: results.clone(),
+            reason: e,
+        })
+    })?;
     let files = e6::write_figures(&results, &e).map_err(to_py)?;
     e6_outcome(py, &e, files)
 }
@@ -313,13 +460,31 @@ fn e6_report<'py>(py: Python<'py>, runs_csv: PathBuf, figures: Vec<(usize, bool,
 /// writes and returns the same summary.
 #[pyfunction]
 #[pyo3(signature = (runs_csv, results, *, scenarios, step=0.01, plants=None, threads=0))]
-fn e6_rayon<'py>(py: Python<'py>, runs_csv: PathBuf, results: PathBuf, scenarios: PathBuf, step: f64, plants: Option<usize>, threads: usize) -> PyResult<Bound<'py, PyDict>> {
+fn e6_rayon<'py>(
+    py: Python<'py>,
+    runs_csv: PathBuf,
+    results: PathBuf,
+    scenarios: PathBuf,
+    step: f64,
+    plants: Option<usize>,
+    threads: usize,
+) -> PyResult<Bound<'py, PyDict>> {
     let list = e6::first_plants(e6::read_runs(&runs_csv).map_err(to_py)?, plants);
-    let config = experiments::Config { scenarios, results: results.clone(), threads, step, seed: 0, e6_plants: 0 };
+    let config = experiments::Config {
+        scenarios,
+        results: results.clone(),
+        threads,
+        step,
+        seed: 0,
+        e6_plants: 0,
+    };
     let (e, files) = py
         .detach(move || -> Result<_, MasterError> {
             let e = e6::run_list(&config, list)?;
-            std::fs::create_dir_all(&results).map_err(|reason| MasterError::File { path: results.clone(), reason })?;
+            std::fs::create_dir_all(&results).map_err(|reason| MasterError::File {
+                path: results.clone(),
+                reason,
+            })?;
             let files = e6::write_figures(&results, &e)?;
             Ok((e, files))
         })
@@ -333,9 +498,21 @@ fn e6_rayon<'py>(py: Python<'py>, runs_csv: PathBuf, results: PathBuf, scenarios
 #[pyfunction]
 #[pyo3(signature = (path, *, seed, plants, best))]
 fn e6_new_runs(path: PathBuf, seed: i32, plants: usize, best: (f64, f64, f64)) -> PyResult<usize> {
-    let config = experiments::Config { scenarios: PathBuf::new(), results: PathBuf::new(), threads: 0, step: 0.01, seed, e6_plants: plants };
+    let config = experiments::Config {
+        scenarios: PathBuf::new(),
+        results: PathBuf::new(),
+        threads: 0,
+        step: 0.01,
+        seed,
+        e6_plants: plants,
+    };
     let (kp, ki, kd) = best;
-    let list = e6::runs(&config, &e6::sample_plants(&config, plants), Controller::Fixed { kp, ki, kd }).map_err(to_py)?;
+    let list = e6::runs(
+        &config,
+        &e6::sample_plants(&config, plants),
+        Controller::Fixed { kp, ki, kd },
+    )
+    .map_err(to_py)?;
     e6::write_runs(&path, &list).map_err(to_py)?;
     Ok(list.len())
 }

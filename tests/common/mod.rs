@@ -12,7 +12,11 @@ pub fn library(file: &str) -> PathBuf {
         .map(PathBuf::from)
         .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target"));
     let path = target.join("release").join(file);
-    assert!(path.is_file(), "{} is missing: run `cargo run --release -p fmu-pack` first (tools/test does)", path.display());
+    assert!(
+        path.is_file(),
+        "{} is missing: run `cargo run --release -p fmu-pack` first (tools/test does)",
+        path.display()
+    );
     path
 }
 
@@ -25,7 +29,13 @@ pub fn robot_guid() -> String {
 }
 
 pub fn robot(binary: &Arc<Binary>, name: &str) -> Instance {
-    Instance::instantiate(binary.clone(), name, &robot_guid(), &InstantiateOptions::default()).expect("instantiate")
+    Instance::instantiate(
+        binary.clone(),
+        name,
+        &robot_guid(),
+        &InstantiateOptions::default(),
+    )
+    .expect("instantiate")
 }
 
 /// One shipped FMU binary: its model identifier, its release cdylib, its GUID and its
@@ -40,7 +50,10 @@ pub struct Shipped {
 fn shipped<M: fmi2_export::Model>(library_file: &str) -> Shipped {
     Shipped {
         identifier: M::INFO.identifier,
-        binary: Arc::new(Binary::load(&library(library_file)).unwrap_or_else(|e| panic!("{library_file} loads: {e}"))),
+        binary: Arc::new(
+            Binary::load(&library(library_file))
+                .unwrap_or_else(|e| panic!("{library_file} loads: {e}")),
+        ),
         guid: fmi2_export::guid::<M>(),
         variables: M::VARIABLES,
     }
@@ -60,7 +73,8 @@ pub fn every_fmu() -> Vec<Shipped> {
 pub fn zip_file(path: &Path, entries: &[(&str, &[u8])]) {
     let mut zip = zip::ZipWriter::new(std::fs::File::create(path).unwrap());
     for (name, bytes) in entries {
-        zip.start_file(*name, zip::write::SimpleFileOptions::default()).unwrap();
+        zip.start_file(*name, zip::write::SimpleFileOptions::default())
+            .unwrap();
         zip.write_all(bytes).unwrap();
     }
     zip.finish().unwrap();
@@ -68,5 +82,8 @@ pub fn zip_file(path: &Path, entries: &[(&str, &[u8])]) {
 
 /// The robot's committed modelDescription.xml.
 pub fn robot_xml() -> String {
-    std::fs::read_to_string(tunnel_cosim::workspace_root().join("modelDescription/TrackedRobot.xml")).unwrap()
+    std::fs::read_to_string(
+        tunnel_cosim::workspace_root().join("modelDescription/TrackedRobot.xml"),
+    )
+    .unwrap()
 }

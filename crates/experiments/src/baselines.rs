@@ -33,14 +33,23 @@ impl Controller {
     /// The fixed PID at the controller's declared base gains (Table 2's choice).
     pub fn base() -> Result<Controller, Error> {
         let d = crate::paper_system::controller_default;
-        Ok(Controller::Fixed { kp: d("kp0")?, ki: d("ki0")?, kd: d("kd0")? })
+        Ok(Controller::Fixed {
+            kp: d("kp0")?,
+            ki: d("ki0")?,
+            kd: d("kd0")?,
+        })
     }
 
     pub fn params(&self) -> Vec<String> {
         match *self {
             Controller::Fnn => vec!["controller.fnn_enabled=true".into()],
             Controller::Fixed { kp, ki, kd } => {
-                vec!["controller.fnn_enabled=false".into(), format!("controller.kp0={kp}"), format!("controller.ki0={ki}"), format!("controller.kd0={kd}")]
+                vec![
+                    "controller.fnn_enabled=false".into(),
+                    format!("controller.kp0={kp}"),
+                    format!("controller.ki0={ki}"),
+                    format!("controller.kd0={kd}"),
+                ]
             }
         }
     }
@@ -58,7 +67,16 @@ impl Controller {
 /// sensor seed; time for twice the route at cruise speed (a run ends a second after the
 /// finish, so the margin costs nothing).
 #[allow(clippy::too_many_arguments)]
-pub fn straight_run(config: &Config, label: String, length: f64, controller: Controller, interference: &str, scene: &str, seed: i32, amplitude: f64) -> RunSpec {
+pub fn straight_run(
+    config: &Config,
+    label: String,
+    length: f64,
+    controller: Controller,
+    interference: &str,
+    scene: &str,
+    seed: i32,
+    amplitude: f64,
+) -> RunSpec {
     let mut params = controller.params();
     params.extend([
         format!("controller.straight_length={length}"),
@@ -70,14 +88,23 @@ pub fn straight_run(config: &Config, label: String, length: f64, controller: Con
         "robot.y0=0.3".into(),
         "robot.theta0=0.2".into(),
     ]);
-    RunSpec { label, scenario: config.scenarios.join("straight.ssp"), params, stop_time: 2.0 * length / 0.5 + 60.0, step: config.step }
+    RunSpec {
+        label,
+        scenario: config.scenarios.join("straight.ssp"),
+        params,
+        stop_time: 2.0 * length / 0.5 + 60.0,
+        step: config.step,
+    }
 }
 
 /// The robot's true steering error `wrap(θ_ref − θ)` [°] at the samples E3 measures
 /// (after `settled_after` s, while driving).
 pub fn true_steering_deviation(t: &Trace, settled_after: f64) -> Vec<f64> {
     let (reference, theta) = (t.column("controller.theta_ref"), t.column("robot.theta"));
-    t.driving_after(settled_after).iter().map(|&k| wrap_angle(reference[k] - theta[k]).to_degrees()).collect()
+    t.driving_after(settled_after)
+        .iter()
+        .map(|&k| wrap_angle(reference[k] - theta[k]).to_degrees())
+        .collect()
 }
 
 /// Peak, 95 % band and RMS of the true steering deviation after settling [°].
@@ -91,7 +118,12 @@ pub fn deviation_figures(t: &Trace, settled_after: f64) -> [f64; 3] {
 /// after settling while driving.
 pub fn cross_track_rms(t: &Trace, route: &Route, settled_after: f64) -> f64 {
     let (x, y) = (t.column("robot.x"), t.column("robot.y"));
-    metrics::peak_and_rms(t.driving_after(settled_after).iter().map(|&k| route.project(0, x[k], y[k]).cross_track * 100.0)).1
+    metrics::peak_and_rms(
+        t.driving_after(settled_after)
+            .iter()
+            .map(|&k| route.project(0, x[k], y[k]).cross_track * 100.0),
+    )
+    .1
 }
 
 /// The FNN's gains averaged over the run while the robot drives: the fixed PID that
@@ -102,7 +134,11 @@ pub fn average_gains(t: &Trace) -> Controller {
         let v = t.column(c);
         kept.iter().map(|&k| v[k]).sum::<f64>() / kept.len().max(1) as f64
     };
-    Controller::Fixed { kp: mean("controller.kp"), ki: mean("controller.ki"), kd: mean("controller.kd") }
+    Controller::Fixed {
+        kp: mean("controller.kp"),
+        ki: mean("controller.ki"),
+        kd: mean("controller.kd"),
+    }
 }
 
 /// The grid the best fixed PID is chosen from: Kp and Ki from the base gains to 4× them
@@ -118,7 +154,12 @@ pub const TUNING_SEED_OFFSET: i32 = 1000;
 pub const TUNING_SEEDS: i32 = 2;
 /// Tuning runs are shorter than E3's 150 m: the grid is large, the ranking is stable.
 pub const TUNING_LENGTH: f64 = 40.0;
-pub const CASES: [(&str, &str); 4] = [("continuous", "single"), ("continuous", "complex"), ("intermittent", "single"), ("intermittent", "complex")];
+pub const CASES: [(&str, &str); 4] = [
+    ("continuous", "single"),
+    ("continuous", "complex"),
+    ("intermittent", "single"),
+    ("intermittent", "complex"),
+];
 
 /// The outcome of a grid search at one terrain amplitude.
 #[derive(Clone, Debug)]
@@ -147,21 +188,58 @@ pub fn grid() -> Vec<Controller> {
 /// Grid search on the tuning seeds, nominal plant, sensors as shipped, every E3 case.
 pub fn tune(config: &Config, amplitude: f64, settled_after: f64) -> Result<Tuning, Error> {
     let grid = grid();
-    let seeds: Vec<i32> = (0..TUNING_SEEDS).map(|k| config.seed + TUNING_SEED_OFFSET + k).collect();
+    let seeds: Vec<i32> = (0..TUNING_SEEDS)
+        .map(|k| config.seed + TUNING_SEED_OFFSET + k)
+        .collect();
     let mut specs = Vec::new();
     for c in &grid {
         for (interference, scene) in CASES {
             for &seed in &seeds {
-                specs.push(straight_run(config, format!("tuning a={amplitude} {c:?} {interference} {scene} seed {seed}"), TUNING_LENGTH, *c, interference, scene, seed, amplitude));
+                specs.push(straight_run(
+                    config,
+                    format!("tuning a={amplitude} {c:?} {interference} {scene} seed {seed}"),
+                    TUNING_LENGTH,
+                    *c,
+                    interference,
+                    scene,
+                    seed,
+                    amplitude,
+                ));
             }
         }
     }
     // A run that does not finish scores infinity, and so does its gain set.
-    let peaks = run_all_map(&specs, config.threads, &format!("grid {amplitude}"), |t| if t.finished() { deviation_figures(&t, settled_after)[0] } else { f64::INFINITY })?;
+    let peaks = run_all_map(&specs, config.threads, &format!("grid {amplitude}"), |t| {
+        if t.finished() {
+            deviation_figures(&t, settled_after)[0]
+        } else {
+            f64::INFINITY
+        }
+    })?;
     let per = CASES.len() * seeds.len();
-    let scores: Vec<f64> = peaks.chunks(per).map(|p| p.iter().sum::<f64>() / p.len() as f64).map(|s| if s.is_nan() { f64::INFINITY } else { s }).collect();
-    let (i, best_score) = scores.iter().copied().enumerate().min_by(|a, b| a.1.total_cmp(&b.1)).expect("a non-empty grid");
+    let scores: Vec<f64> = peaks
+        .chunks(per)
+        .map(|p| p.iter().sum::<f64>() / p.len() as f64)
+        .map(|s| if s.is_nan() { f64::INFINITY } else { s })
+        .collect();
+    let (i, best_score) = scores
+        .iter()
+        .copied()
+        .enumerate()
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .expect("a non-empty grid");
     let base = Controller::base()?;
-    let base_score = grid.iter().position(|c| *c == base).map(|j| scores[j]).unwrap_or(f64::NAN);
-    Ok(Tuning { amplitude, best: grid[i], best_score, base_score, seeds: (seeds[0], *seeds.last().unwrap()), grid_size: grid.len() })
+    let base_score = grid
+        .iter()
+        .position(|c| *c == base)
+        .map(|j| scores[j])
+        .unwrap_or(f64::NAN);
+    Ok(Tuning {
+        amplitude,
+        best: grid[i],
+        best_score,
+        base_score,
+        seeds: (seeds[0], *seeds.last().unwrap()),
+        grid_size: grid.len(),
+    })
 }

@@ -69,7 +69,13 @@ impl AnyModel {
     }
 
     #[inline]
-    fn step(&mut self, values: &mut Values, time: f64, step: f64, host: &mut SilentHost) -> Result<(), String> {
+    fn step(
+        &mut self,
+        values: &mut Values,
+        time: f64,
+        step: f64,
+        host: &mut SilentHost,
+    ) -> Result<(), String> {
         each!(self, m => m.step(values, time, step, host)).map_err(|e| e.0)
     }
 }
@@ -122,21 +128,48 @@ impl DirectSystem {
     /// step as for the master. Only Jacobi, only our four models, only a stop time that
     /// is a whole number of steps.
     pub fn new(spec: &SystemSpec, options: &Options) -> Result<DirectSystem, Error> {
-        let fail = |reason: String| Error::System { system: spec.file.display().to_string(), reason };
+        let fail = |reason: String| Error::System {
+            system: spec.file.display().to_string(),
+            reason,
+        };
         let mut units = Vec::new();
         let mut fmus = Vec::new();
         for c in &spec.components {
             let fmu = Fmu::open(&c.source)?;
-            let model = AnyModel::for_identifier(fmu.model_identifier())
-                .ok_or_else(|| fail(format!("{}: model {} is not one of this workspace's models", c.name, fmu.model_identifier())))?;
+            let model = AnyModel::for_identifier(fmu.model_identifier()).ok_or_else(|| {
+                fail(format!(
+                    "{}: model {} is not one of this workspace's models",
+                    c.name,
+                    fmu.model_identifier()
+                ))
+            })?;
             let values = Values::from_start(model.variables());
-            let host = SilentHost { resources: Some(fmu.root().join("resources")), warnings: Vec::new() };
-            units.push(Unit { name: c.name.clone(), model, values, host });
+            let host = SilentHost {
+                resources: Some(fmu.root().join("resources")),
+                warnings: Vec::new(),
+            };
+            units.push(Unit {
+                name: c.name.clone(),
+                model,
+                values,
+                host,
+            });
             fmus.push(fmu);
         }
-        let unit_of = |units: &[Unit], name: &str| units.iter().position(|u| u.name == name).ok_or_else(|| fail(format!("no component {name:?}")));
+        let unit_of = |units: &[Unit], name: &str| {
+            units
+                .iter()
+                .position(|u| u.name == name)
+                .ok_or_else(|| fail(format!("no component {name:?}")))
+        };
         let variable = |units: &[Unit], u: usize, name: &str| {
-            units[u].model.variables().iter().find(|v| v.name == name).copied().ok_or_else(|| fail(format!("{}.{name}: no such variable", units[u].name)))
+            units[u]
+                .model
+                .variables()
+                .iter()
+                .find(|v| v.name == name)
+                .copied()
+                .ok_or_else(|| fail(format!("{}.{name}: no such variable", units[u].name)))
         };
 
         for p in &spec.parameters {
@@ -144,21 +177,37 @@ impl DirectSystem {
             let v = variable(&units, u, &p.variable)?;
             let model = units[u].model.clone();
             let what = format!("parameter {}.{}", p.component, p.variable);
-            let bad = || fail(format!("{what}: {:?} does not fit a {:?} variable", p.value, v.kind));
+            let bad = || {
+                fail(format!(
+                    "{what}: {:?} does not fit a {:?} variable",
+                    p.value, v.kind
+                ))
+            };
             let values = &mut units[u].values;
             let i = v.vr as usize;
             match (v.kind, &p.value) {
                 (Kind::Real, ParameterValue::Real(x)) => values.real[i] = *x,
                 (Kind::Real, ParameterValue::Integer(n)) => values.real[i] = *n as f64,
-                (Kind::Real, ParameterValue::Text(t)) => values.real[i] = t.trim().parse().map_err(|_| bad())?,
-                (Kind::Integer | Kind::Enumeration(_), ParameterValue::Integer(n)) => values.integer[i] = *n,
-                (Kind::Integer, ParameterValue::Text(t)) => values.integer[i] = t.trim().parse().map_err(|_| bad())?,
-                (Kind::Enumeration(t), ParameterValue::Enumeration(item) | ParameterValue::Text(item)) => {
-                    values.integer[i] = model.enumeration_value(t, item).ok_or_else(bad)?
+                (Kind::Real, ParameterValue::Text(t)) => {
+                    values.real[i] = t.trim().parse().map_err(|_| bad())?
                 }
+                (Kind::Integer | Kind::Enumeration(_), ParameterValue::Integer(n)) => {
+                    values.integer[i] = *n
+                }
+                (Kind::Integer, ParameterValue::Text(t)) => {
+                    values.integer[i] = t.trim().parse().map_err(|_| bad())?
+                }
+                (
+                    Kind::Enumeration(t),
+                    ParameterValue::Enumeration(item) | ParameterValue::Text(item),
+                ) => values.integer[i] = model.enumeration_value(t, item).ok_or_else(bad)?,
                 (Kind::Boolean, ParameterValue::Boolean(b)) => values.boolean[i] = *b,
-                (Kind::Boolean, ParameterValue::Text(t)) => values.boolean[i] = matches!(t.trim(), "true" | "1"),
-                (Kind::String, ParameterValue::String(s) | ParameterValue::Text(s)) => values.string[i] = s.clone(),
+                (Kind::Boolean, ParameterValue::Text(t)) => {
+                    values.boolean[i] = matches!(t.trim(), "true" | "1")
+                }
+                (Kind::String, ParameterValue::String(s) | ParameterValue::Text(s)) => {
+                    values.string[i] = s.clone()
+                }
                 _ => return Err(bad()),
             }
         }
@@ -166,9 +215,18 @@ impl DirectSystem {
         let mut links = Vec::new();
         for c in &spec.connections {
             let (from, to) = (unit_of(&units, &c.from.0)?, unit_of(&units, &c.to.0)?);
-            let (vf, vt) = (variable(&units, from, &c.from.1)?, variable(&units, to, &c.to.1)?);
-            if vf.causality != Causality::Output || vt.causality != Causality::Input || vf.kind.store() == Store::String {
-                return Err(fail(format!("connection {}.{} → {}.{}: not an output to an input of a non-String type", c.from.0, c.from.1, c.to.0, c.to.1)));
+            let (vf, vt) = (
+                variable(&units, from, &c.from.1)?,
+                variable(&units, to, &c.to.1)?,
+            );
+            if vf.causality != Causality::Output
+                || vt.causality != Causality::Input
+                || vf.kind.store() == Store::String
+            {
+                return Err(fail(format!(
+                    "connection {}.{} → {}.{}: not an output to an input of a non-String type",
+                    c.from.0, c.from.1, c.to.0, c.to.1
+                )));
             }
             links.push(Link {
                 from,
@@ -185,29 +243,57 @@ impl DirectSystem {
         let mut columns = Vec::new();
         let mut column_names = Vec::new();
         for (u, unit) in units.iter().enumerate() {
-            for v in unit.model.variables().iter().filter(|v| v.causality == Causality::Output && v.kind.store() != Store::String) {
+            for v in unit
+                .model
+                .variables()
+                .iter()
+                .filter(|v| v.causality == Causality::Output && v.kind.store() != Store::String)
+            {
                 columns.push((u, v.kind.store(), v.vr as usize));
                 column_names.push(format!("{}.{}", unit.name, v.name));
             }
         }
 
         let start = options.start_time.or(spec.start_time).unwrap_or(0.0);
-        let stop = options.stop_time.or(spec.stop_time).ok_or_else(|| fail("no stop time".into()))?;
-        let step = options.step_size.or(spec.step_size).ok_or_else(|| fail("no step size".into()))?;
+        let stop = options
+            .stop_time
+            .or(spec.stop_time)
+            .ok_or_else(|| fail("no stop time".into()))?;
+        let step = options
+            .step_size
+            .or(spec.step_size)
+            .ok_or_else(|| fail("no step size".into()))?;
         let ratio = (stop - start) / step;
         if !(step > 0.0) || (ratio - ratio.round()).abs() > 1e-9 * ratio.max(1.0) {
             return Err(fail(format!("the direct loop needs a stop time that is a whole number of steps ({start} to {stop} by {step})")));
         }
-        if let Some(a) = options.algorithm.map(|a| format!("{a:?}")).or(spec.algorithm.clone()) {
+        if let Some(a) = options
+            .algorithm
+            .map(|a| format!("{a:?}"))
+            .or(spec.algorithm.clone())
+        {
             if !a.eq_ignore_ascii_case("jacobi") {
-                return Err(fail(format!("the direct loop couples with Jacobi only, not {a}")));
+                return Err(fail(format!(
+                    "the direct loop couples with Jacobi only, not {a}"
+                )));
             }
         }
 
-        let mut system = DirectSystem { units, links, columns, column_names, start, stop, step, _fmus: fmus };
+        let mut system = DirectSystem {
+            units,
+            links,
+            columns,
+            column_names,
+            start,
+            stop,
+            step,
+            _fmus: fmus,
+        };
         for unit in &mut system.units {
             let name = unit.name.clone();
-            unit.model.initialize(&mut unit.values, &mut unit.host).map_err(|e| fail(format!("{name}: initialization failed: {e}")))?;
+            unit.model
+                .initialize(&mut unit.values, &mut unit.host)
+                .map_err(|e| fail(format!("{name}: initialization failed: {e}")))?;
         }
         system.couple();
         Ok(system)
@@ -235,7 +321,11 @@ impl DirectSystem {
 
     fn row(&self, out: &mut Vec<f64>) {
         out.clear();
-        out.extend(self.columns.iter().map(|&(u, store, vr)| read(&self.units[u].values, store, vr)));
+        out.extend(
+            self.columns
+                .iter()
+                .map(|&(u, store, vr)| read(&self.units[u].values, store, vr)),
+        );
     }
 
     /// Runs to the stop time; `record(time, outputs)` gets the initial row and one row

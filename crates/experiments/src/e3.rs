@@ -10,7 +10,9 @@
 
 use std::collections::HashMap;
 
-use super::baselines::{average_gains, deviation_figures, straight_run, tune, Controller, Tuning, CASES};
+use super::baselines::{
+    average_gains, deviation_figures, straight_run, tune, Controller, Tuning, CASES,
+};
 use super::runner::run_all_map;
 use super::{run_all, Config, Trace, E3_SEEDS, SETTLED_AFTER};
 use cosim_master::Error;
@@ -63,11 +65,16 @@ fn mean3(v: &[[f64; 3]]) -> [f64; 3] {
 }
 
 fn range(v: impl Iterator<Item = f64>) -> (f64, f64) {
-    v.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| (lo.min(x), hi.max(x)))
+    v.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+        (lo.min(x), hi.max(x))
+    })
 }
 
 pub fn run(config: &Config) -> Result<E3, Error> {
-    let tunings = AMPLITUDES.iter().map(|&a| tune(config, a, SETTLED_AFTER)).collect::<Result<Vec<_>, _>>()?;
+    let tunings = AMPLITUDES
+        .iter()
+        .map(|&a| tune(config, a, SETTLED_AFTER))
+        .collect::<Result<Vec<_>, _>>()?;
     let base = Controller::base()?;
     // Phase 1: FNN-PID, base gains, best of the grid; every amplitude, case and seed.
     let mut specs = Vec::new();
@@ -76,21 +83,45 @@ pub fn run(config: &Config) -> Result<E3, Error> {
         for (c, (interference, scene)) in CASES.iter().enumerate() {
             for k in 0..E3_SEEDS {
                 let seed = config.seed + k;
-                for (j, controller) in [Controller::Fnn, base, tuning.best].into_iter().enumerate() {
-                    specs.push(straight_run(config, format!("E3 a={a} {interference} {scene} {controller:?} seed {seed}"), LENGTH, controller, interference, scene, seed, *a));
+                for (j, controller) in [Controller::Fnn, base, tuning.best].into_iter().enumerate()
+                {
+                    specs.push(straight_run(
+                        config,
+                        format!("E3 a={a} {interference} {scene} {controller:?} seed {seed}"),
+                        LENGTH,
+                        controller,
+                        interference,
+                        scene,
+                        seed,
+                        *a,
+                    ));
                     keys.push((a.to_bits(), c, k as usize, j));
                 }
             }
         }
     }
-    let plot_index = |j: usize| keys.iter().position(|&key| key == (AMPLITUDES[0].to_bits(), 0, 0, j)).expect("the plotted runs");
+    let plot_index = |j: usize| {
+        keys.iter()
+            .position(|&key| key == (AMPLITUDES[0].to_bits(), 0, 0, j))
+            .expect("the plotted runs")
+    };
     let (plot_fnn, plot_fixed) = {
-        let traces = run_all(&[specs[plot_index(0)].clone(), specs[plot_index(1)].clone()], config.threads, "Fig6")?;
+        let traces = run_all(
+            &[specs[plot_index(0)].clone(), specs[plot_index(1)].clone()],
+            config.threads,
+            "Fig6",
+        )?;
         let mut it = traces.into_iter();
         (it.next().expect("two"), it.next().expect("two"))
     };
     // A run that does not finish in time is measured up to its stop time and counted.
-    let figures = run_all_map(&specs, config.threads, "E3", |t| (deviation_figures(&t, SETTLED_AFTER), average_gains(&t), t.finished()))?;
+    let figures = run_all_map(&specs, config.threads, "E3", |t| {
+        (
+            deviation_figures(&t, SETTLED_AFTER),
+            average_gains(&t),
+            t.finished(),
+        )
+    })?;
     let mut unfinished: HashMap<(u64, usize), usize> = HashMap::new();
     let mut by_key: HashMap<(u64, usize, usize, usize), ([f64; 3], Controller)> = HashMap::new();
     for (key, (d, g, finished)) in keys.iter().zip(figures) {
@@ -104,11 +135,22 @@ pub fn run(config: &Config) -> Result<E3, Error> {
             for k in 0..E3_SEEDS {
                 let gains = by_key[&(a.to_bits(), c, k as usize, 0)].1;
                 let seed = config.seed + k;
-                average_specs.push(straight_run(config, format!("E3 a={a} {interference} {scene} average {gains:?} seed {seed}"), LENGTH, gains, interference, scene, seed, a));
+                average_specs.push(straight_run(
+                    config,
+                    format!("E3 a={a} {interference} {scene} average {gains:?} seed {seed}"),
+                    LENGTH,
+                    gains,
+                    interference,
+                    scene,
+                    seed,
+                    a,
+                ));
             }
         }
     }
-    let average = run_all_map(&average_specs, config.threads, "E3avg", |t| (deviation_figures(&t, SETTLED_AFTER), t.finished()))?;
+    let average = run_all_map(&average_specs, config.threads, "E3avg", |t| {
+        (deviation_figures(&t, SETTLED_AFTER), t.finished())
+    })?;
     let mut keys_avg = Vec::new();
     for a in AMPLITUDES {
         for c in 0..CASES.len() {
@@ -124,10 +166,16 @@ pub fn run(config: &Config) -> Result<E3, Error> {
     let mut next_average = average.chunks(E3_SEEDS as usize);
     for a in AMPLITUDES {
         for (c, &(interference, scene)) in CASES.iter().enumerate() {
-            let of = |j: usize| (0..E3_SEEDS as usize).map(|k| by_key[&(a.to_bits(), c, k, j)].0).collect::<Vec<_>>();
+            let of = |j: usize| {
+                (0..E3_SEEDS as usize)
+                    .map(|k| by_key[&(a.to_bits(), c, k, j)].0)
+                    .collect::<Vec<_>>()
+            };
             let (fnn, fixed, best) = (of(0), of(1), of(2));
             let avg = next_average.next().expect("one chunk per case");
-            let gains: Vec<(f64, f64, f64)> = (0..E3_SEEDS as usize).filter_map(|k| by_key[&(a.to_bits(), c, k, 0)].1.gains()).collect();
+            let gains: Vec<(f64, f64, f64)> = (0..E3_SEEDS as usize)
+                .filter_map(|k| by_key[&(a.to_bits(), c, k, 0)].1.gains())
+                .collect();
             let n = gains.len().max(1) as f64;
             rows.push(SteeringDeviation {
                 amplitude: a,
@@ -136,7 +184,11 @@ pub fn run(config: &Config) -> Result<E3, Error> {
                 fnn: mean3(&fnn),
                 fixed: mean3(&fixed),
                 average: mean3(avg),
-                average_gains: (gains.iter().map(|g| g.0).sum::<f64>() / n, gains.iter().map(|g| g.1).sum::<f64>() / n, gains.iter().map(|g| g.2).sum::<f64>() / n),
+                average_gains: (
+                    gains.iter().map(|g| g.0).sum::<f64>() / n,
+                    gains.iter().map(|g| g.1).sum::<f64>() / n,
+                    gains.iter().map(|g| g.2).sum::<f64>() / n,
+                ),
                 best: mean3(&best),
                 ratio_range: range(fixed.iter().zip(&fnn).map(|(x, f)| x[0] / f[0])),
                 fnn_to_best_range: range(fnn.iter().zip(&best).map(|(f, b)| f[0] / b[0])),
@@ -144,5 +196,10 @@ pub fn run(config: &Config) -> Result<E3, Error> {
             });
         }
     }
-    Ok(E3 { rows, tunings, plot_fnn, plot_fixed })
+    Ok(E3 {
+        rows,
+        tunings,
+        plot_fnn,
+        plot_fixed,
+    })
 }

@@ -98,7 +98,19 @@ pub fn runs(config: &Config, plants: &[Plant], best: Controller) -> Result<Vec<E
     let mut push = |plant: &Plant, route, (interference, scene): (&'static str, &'static str)| {
         for (name, c) in CONTROLLERS.iter().zip(controllers) {
             let (kp0, ki0, kd0) = c.gains().unwrap_or((f64::NAN, f64::NAN, f64::NAN));
-            list.push(E6Run { run: list.len(), plant: *plant, route, scene, interference, seed: config.seed + 1 + plant.plant as i32, controller: name, fnn_enabled: c == Controller::Fnn, kp0, ki0, kd0 });
+            list.push(E6Run {
+                run: list.len(),
+                plant: *plant,
+                route,
+                scene,
+                interference,
+                seed: config.seed + 1 + plant.plant as i32,
+                controller: name,
+                fnn_enabled: c == Controller::Fnn,
+                kp0,
+                ki0,
+                kd0,
+            });
         }
     };
     for p in plants {
@@ -115,14 +127,30 @@ impl E6Run {
         if self.fnn_enabled {
             Controller::Fnn
         } else {
-            Controller::Fixed { kp: self.kp0, ki: self.ki0, kd: self.kd0 }
+            Controller::Fixed {
+                kp: self.kp0,
+                ki: self.ki0,
+                kd: self.kd0,
+            }
         }
     }
 
     pub fn spec(&self, config: &Config) -> RunSpec {
-        let label = format!("E6 plant {} {} {} {} {}", self.plant.plant, self.route, self.scene, self.interference, self.controller);
+        let label = format!(
+            "E6 plant {} {} {} {} {}",
+            self.plant.plant, self.route, self.scene, self.interference, self.controller
+        );
         let mut spec = match self.route {
-            "straight" => straight_run(config, label, LENGTH, self.controller(), self.interference, self.scene, self.seed, 1.0),
+            "straight" => straight_run(
+                config,
+                label,
+                LENGTH,
+                self.controller(),
+                self.interference,
+                self.scene,
+                self.seed,
+                1.0,
+            ),
             _ => {
                 let mut params = self.controller().params();
                 params.extend([
@@ -132,7 +160,13 @@ impl E6Run {
                     format!("terrain.seed={}", self.seed),
                     format!("sensors.seed={}", self.seed),
                 ]);
-                RunSpec { label, scenario: config.scenarios.join("keypoints.ssp"), params, stop_time: 900.0, step: config.step }
+                RunSpec {
+                    label,
+                    scenario: config.scenarios.join("keypoints.ssp"),
+                    params,
+                    stop_time: 900.0,
+                    step: config.step,
+                }
             }
         };
         let p = &self.plant;
@@ -168,7 +202,11 @@ pub fn quantile(sorted: &[f64], q: f64) -> f64 {
 fn distribution(values: &[f64]) -> Distribution {
     let mut v = values.to_vec();
     v.sort_by(f64::total_cmp);
-    Distribution { median: quantile(&v, 0.5), p95: quantile(&v, 0.95), worst: *v.last().unwrap_or(&f64::NAN) }
+    Distribution {
+        median: quantile(&v, 0.5),
+        p95: quantile(&v, 0.95),
+        worst: *v.last().unwrap_or(&f64::NAN),
+    }
 }
 
 /// One figure of E6: the values per controller (paired: same index, same run) and their
@@ -189,7 +227,11 @@ pub struct Figure {
 impl Figure {
     fn new(name: &'static str, unit: &'static str, values: [Vec<f64>; 3]) -> Figure {
         let distributions = std::array::from_fn(|i| distribution(&values[i]));
-        let ratios: Vec<f64> = values[0].iter().zip(&values[2]).map(|(f, b)| f / b).collect();
+        let ratios: Vec<f64> = values[0]
+            .iter()
+            .zip(&values[2])
+            .map(|(f, b)| f / b)
+            .collect();
         Figure {
             name,
             unit,
@@ -233,14 +275,31 @@ pub fn measure(route: &str, t: &Trace) -> Result<RunFigures, Error> {
     let finished = t.finished();
     match route {
         "keypoints" => {
-            let miss_cm = key_positions(t).iter().map(|d| d.distance * 100.0).fold(0.0, f64::max);
-            Ok(RunFigures { finished, peak_deg: f64::NAN, rms_cm: f64::NAN, miss_cm })
+            let miss_cm = key_positions(t)
+                .iter()
+                .map(|d| d.distance * 100.0)
+                .fold(0.0, f64::max);
+            Ok(RunFigures {
+                finished,
+                peak_deg: f64::NAN,
+                rms_cm: f64::NAN,
+                miss_cm,
+            })
         }
         "straight" => {
             let straight = Route::straight(LENGTH).map_err(Error::Invalid)?;
-            Ok(RunFigures { finished, peak_deg: deviation_figures(t, SETTLED_AFTER)[0], rms_cm: cross_track_rms(t, &straight, SETTLED_AFTER), miss_cm: f64::NAN })
+            Ok(RunFigures {
+                finished,
+                peak_deg: deviation_figures(t, SETTLED_AFTER)[0],
+                rms_cm: cross_track_rms(t, &straight, SETTLED_AFTER),
+                miss_cm: f64::NAN,
+            })
         }
-        other => Err(Error::Invalid(format!("{}: E6 has no route {other:?} ({})", t.label, ROUTES.join(", ")))),
+        other => Err(Error::Invalid(format!(
+            "{}: E6 has no route {other:?} ({})",
+            t.label,
+            ROUTES.join(", ")
+        ))),
     }
 }
 
@@ -254,7 +313,11 @@ pub fn run(config: &Config, best: Controller) -> Result<E6, Error> {
 /// assembles its figures.
 pub fn run_list(config: &Config, list: Vec<E6Run>) -> Result<E6, Error> {
     let specs: Vec<RunSpec> = list.iter().map(|r| r.spec(config)).collect();
-    let measured = run_all_indexed(&specs, config.threads, "E6", |k, t| measure(list[k].route, &t))?.into_iter().collect::<Result<Vec<_>, _>>()?;
+    let measured = run_all_indexed(&specs, config.threads, "E6", |k, t| {
+        measure(list[k].route, &t)
+    })?
+    .into_iter()
+    .collect::<Result<Vec<_>, _>>()?;
     assemble(list, measured)
 }
 
@@ -277,17 +340,34 @@ pub fn first_plants(list: Vec<E6Run>, plants: Option<usize>) -> Vec<E6Run> {
 /// plants, conditions and seeds in the same order for each.
 pub fn assemble(list: Vec<E6Run>, measured: Vec<RunFigures>) -> Result<E6, Error> {
     if list.len() != measured.len() {
-        return Err(Error::Invalid(format!("E6: {} runs but figures of {}", list.len(), measured.len())));
+        return Err(Error::Invalid(format!(
+            "E6: {} runs but figures of {}",
+            list.len(),
+            measured.len()
+        )));
     }
-    let best = list.iter().find(|r| r.controller == CONTROLLERS[2]).map(E6Run::controller).ok_or_else(|| Error::Invalid(format!("E6: the run list has no {} run", CONTROLLERS[2])))?;
+    let best = list
+        .iter()
+        .find(|r| r.controller == CONTROLLERS[2])
+        .map(E6Run::controller)
+        .ok_or_else(|| Error::Invalid(format!("E6: the run list has no {} run", CONTROLLERS[2])))?;
     let mut values: [[Vec<f64>; 3]; 3] = Default::default();
     let mut unfinished = [0; 3];
     // Per controller, each run's plant, route, scene, interference and seed.
     type Condition = (usize, &'static str, &'static str, &'static str, i32);
     let mut conditions: [Vec<Condition>; 3] = Default::default();
     for (run, m) in list.iter().zip(&measured) {
-        let c = CONTROLLERS.iter().position(|n| *n == run.controller).expect("a known controller");
-        conditions[c].push((run.plant.plant, run.route, run.scene, run.interference, run.seed));
+        let c = CONTROLLERS
+            .iter()
+            .position(|n| *n == run.controller)
+            .expect("a known controller");
+        conditions[c].push((
+            run.plant.plant,
+            run.route,
+            run.scene,
+            run.interference,
+            run.seed,
+        ));
         unfinished[c] += usize::from(!m.finished);
         // An unfinished run counts as infinitely bad, not as missing.
         let penalise = |x: f64| if m.finished { x } else { f64::INFINITY };
@@ -308,13 +388,39 @@ pub fn assemble(list: Vec<E6Run>, measured: Vec<RunFigures>) -> Result<E6, Error
     let figures = [
         Figure::new("peak steering deviation after settling", "°", peak),
         Figure::new("cross-track RMS after settling", "cm", rms),
-        Figure::new("largest key-position miss, line-following alone", "cm", miss),
+        Figure::new(
+            "largest key-position miss, line-following alone",
+            "cm",
+            miss,
+        ),
     ];
-    Ok(E6 { plants: plants.len(), runs: list, measured, best, figures, unfinished })
+    Ok(E6 {
+        plants: plants.len(),
+        runs: list,
+        measured,
+        best,
+        figures,
+        unfinished,
+    })
 }
 
 const RUNS_HEADER: [&str; 16] = [
-    "run", "plant", "track_gauge", "sprocket_diameter", "motor_time_constant", "drive_asymmetry", "max_speed", "route", "scene", "interference", "seed", "controller", "fnn_enabled", "kp0", "ki0", "kd0",
+    "run",
+    "plant",
+    "track_gauge",
+    "sprocket_diameter",
+    "motor_time_constant",
+    "drive_asymmetry",
+    "max_speed",
+    "route",
+    "scene",
+    "interference",
+    "seed",
+    "controller",
+    "fnn_enabled",
+    "kp0",
+    "ki0",
+    "kd0",
 ];
 
 /// Writes the run list as `e6_runs.csv`; every number as Rust prints it, the shortest text
@@ -325,8 +431,25 @@ pub fn write_runs(path: &Path, list: &[E6Run]) -> Result<PathBuf, Error> {
         .map(|r| {
             let p = &r.plant;
             let mut row = vec![r.run.to_string(), p.plant.to_string()];
-            row.extend([p.track_gauge, p.sprocket_diameter, p.motor_time_constant, p.drive_asymmetry, p.max_speed].iter().map(|x| x.to_string()));
-            row.extend([r.route.to_string(), r.scene.to_string(), r.interference.to_string(), r.seed.to_string(), r.controller.to_string(), r.fnn_enabled.to_string()]);
+            row.extend(
+                [
+                    p.track_gauge,
+                    p.sprocket_diameter,
+                    p.motor_time_constant,
+                    p.drive_asymmetry,
+                    p.max_speed,
+                ]
+                .iter()
+                .map(|x| x.to_string()),
+            );
+            row.extend([
+                r.route.to_string(),
+                r.scene.to_string(),
+                r.interference.to_string(),
+                r.seed.to_string(),
+                r.controller.to_string(),
+                r.fnn_enabled.to_string(),
+            ]);
             row.extend([r.kp0, r.ki0, r.kd0].iter().map(|x| x.to_string()));
             row
         })
@@ -338,26 +461,54 @@ pub fn write_runs(path: &Path, list: &[E6Run]) -> Result<PathBuf, Error> {
 /// routes, scenes, interferences and controllers, and a controller whose `fnn_enabled`
 /// says otherwise, are refused with their line.
 pub fn read_runs(path: &Path) -> Result<Vec<E6Run>, Error> {
-    let file = std::fs::File::open(path).map_err(|reason| Error::File { path: path.to_owned(), reason })?;
+    let file = std::fs::File::open(path).map_err(|reason| Error::File {
+        path: path.to_owned(),
+        reason,
+    })?;
     let mut reader = csv::Reader::from_reader(file);
-    let bad = |line: u64, what: String| Error::Invalid(format!("{}: line {line}: {what}", path.display()));
+    let bad = |line: u64, what: String| {
+        Error::Invalid(format!("{}: line {line}: {what}", path.display()))
+    };
     let header = reader.headers().map_err(|e| bad(1, e.to_string()))?.clone();
     if header.iter().ne(RUNS_HEADER) {
-        return Err(bad(1, format!("expected the columns {}", RUNS_HEADER.join(","))));
+        return Err(bad(
+            1,
+            format!("expected the columns {}", RUNS_HEADER.join(",")),
+        ));
     }
-    let known = |value: &str, names: &[&'static str], line: u64, what: &str| names.iter().copied().find(|n| *n == value).ok_or_else(|| bad(line, format!("{what} {value:?} is none of {}", names.join(", "))));
-    let (interferences, scenes): (Vec<&'static str>, Vec<&'static str>) = CASES.iter().copied().unzip();
+    let known = |value: &str, names: &[&'static str], line: u64, what: &str| {
+        names.iter().copied().find(|n| *n == value).ok_or_else(|| {
+            bad(
+                line,
+                format!("{what} {value:?} is none of {}", names.join(", ")),
+            )
+        })
+    };
+    let (interferences, scenes): (Vec<&'static str>, Vec<&'static str>) =
+        CASES.iter().copied().unzip();
     let mut list = Vec::new();
     for (k, record) in reader.records().enumerate() {
         let line = k as u64 + 2;
         let record = record.map_err(|e| bad(line, e.to_string()))?;
         let field = |i: usize| record.get(i).unwrap_or("");
-        let number = |i: usize| field(i).parse::<f64>().map_err(|e| bad(line, format!("{} {:?}: {e}", RUNS_HEADER[i], field(i))));
-        let integer = |i: usize| field(i).parse::<i64>().map_err(|e| bad(line, format!("{} {:?}: {e}", RUNS_HEADER[i], field(i))));
+        let number = |i: usize| {
+            field(i)
+                .parse::<f64>()
+                .map_err(|e| bad(line, format!("{} {:?}: {e}", RUNS_HEADER[i], field(i))))
+        };
+        let integer = |i: usize| {
+            field(i)
+                .parse::<i64>()
+                .map_err(|e| bad(line, format!("{} {:?}: {e}", RUNS_HEADER[i], field(i))))
+        };
         let run = E6Run {
-            run: integer(0)?.try_into().map_err(|_| bad(line, "a negative run".into()))?,
+            run: integer(0)?
+                .try_into()
+                .map_err(|_| bad(line, "a negative run".into()))?,
             plant: Plant {
-                plant: integer(1)?.try_into().map_err(|_| bad(line, "a negative plant".into()))?,
+                plant: integer(1)?
+                    .try_into()
+                    .map_err(|_| bad(line, "a negative plant".into()))?,
                 track_gauge: number(2)?,
                 sprocket_diameter: number(3)?,
                 motor_time_constant: number(4)?,
@@ -367,15 +518,25 @@ pub fn read_runs(path: &Path) -> Result<Vec<E6Run>, Error> {
             route: known(field(7), &ROUTES, line, "route")?,
             scene: known(field(8), &scenes, line, "scene")?,
             interference: known(field(9), &interferences, line, "interference")?,
-            seed: integer(10)?.try_into().map_err(|_| bad(line, format!("seed {} is no i32", field(10))))?,
+            seed: integer(10)?
+                .try_into()
+                .map_err(|_| bad(line, format!("seed {} is no i32", field(10))))?,
             controller: known(field(11), &CONTROLLERS, line, "controller")?,
-            fnn_enabled: field(12).parse().map_err(|e| bad(line, format!("fnn_enabled {:?}: {e}", field(12))))?,
+            fnn_enabled: field(12)
+                .parse()
+                .map_err(|e| bad(line, format!("fnn_enabled {:?}: {e}", field(12))))?,
             kp0: number(13)?,
             ki0: number(14)?,
             kd0: number(15)?,
         };
         if run.fnn_enabled != (run.controller == CONTROLLERS[0]) {
-            return Err(bad(line, format!("controller {} with fnn_enabled {}", run.controller, run.fnn_enabled)));
+            return Err(bad(
+                line,
+                format!(
+                    "controller {} with fnn_enabled {}",
+                    run.controller, run.fnn_enabled
+                ),
+            ));
         }
         list.push(run);
     }
@@ -399,25 +560,71 @@ pub fn write_figures(dir: &Path, e6: &E6) -> Result<Vec<PathBuf>, Error> {
         .iter()
         .zip(&e6.measured)
         .map(|(r, m)| {
-            let mut row = vec![r.run.to_string(), r.plant.plant.to_string(), r.route.to_string(), r.scene.to_string(), r.interference.to_string(), r.seed.to_string(), r.controller.to_string(), m.finished.to_string()];
-            row.extend([m.peak_deg, m.rms_cm, m.miss_cm].iter().map(|x| x.to_string()));
+            let mut row = vec![
+                r.run.to_string(),
+                r.plant.plant.to_string(),
+                r.route.to_string(),
+                r.scene.to_string(),
+                r.interference.to_string(),
+                r.seed.to_string(),
+                r.controller.to_string(),
+                m.finished.to_string(),
+            ];
+            row.extend(
+                [m.peak_deg, m.rms_cm, m.miss_cm]
+                    .iter()
+                    .map(|x| x.to_string()),
+            );
             row
         })
         .collect();
     files.push(write_csv(
         &out("e6_figures.csv"),
-        &["run", "plant", "route", "scene", "interference", "seed", "controller", "finished", "peak_steering_deg", "cross_track_rms_cm", "key_position_miss_cm"],
+        &[
+            "run",
+            "plant",
+            "route",
+            "scene",
+            "interference",
+            "seed",
+            "controller",
+            "finished",
+            "peak_steering_deg",
+            "cross_track_rms_cm",
+            "key_position_miss_cm",
+        ],
         &rows,
     )?);
     let rows: Vec<Vec<String>> = e6
         .figures
         .iter()
         .flat_map(|f| {
-            CONTROLLERS.iter().zip(&f.distributions).map(|(c, d)| vec![f.name.to_string(), f.unit.to_string(), c.to_string(), format!("{:.4}", d.median), format!("{:.4}", d.p95), format!("{:.4}", d.worst)])
+            CONTROLLERS.iter().zip(&f.distributions).map(|(c, d)| {
+                vec![
+                    f.name.to_string(),
+                    f.unit.to_string(),
+                    c.to_string(),
+                    format!("{:.4}", d.median),
+                    format!("{:.4}", d.p95),
+                    format!("{:.4}", d.worst),
+                ]
+            })
         })
         .collect();
-    files.push(write_csv(&out("e6_distributions.csv"), &["figure", "unit", "controller", "median", "p95", "worst"], &rows)?);
-    files.extend(plots::box_plots(&out("e6_robustness"), &format!("E6: {} sampled plants, sensors on", e6.plants), &CONTROLLERS, &e6.figures.iter().map(|f| (format!("{} [{}]", f.name, f.unit), &f.values)).collect::<Vec<_>>())?);
+    files.push(write_csv(
+        &out("e6_distributions.csv"),
+        &["figure", "unit", "controller", "median", "p95", "worst"],
+        &rows,
+    )?);
+    files.extend(plots::box_plots(
+        &out("e6_robustness"),
+        &format!("E6: {} sampled plants, sensors on", e6.plants),
+        &CONTROLLERS,
+        &e6.figures
+            .iter()
+            .map(|f| (format!("{} [{}]", f.name, f.unit), &f.values))
+            .collect::<Vec<_>>(),
+    )?);
     Ok(files)
 }
 
@@ -426,11 +633,27 @@ mod tests {
     use super::*;
 
     fn config() -> Config {
-        Config { scenarios: PathBuf::from("scenarios"), results: PathBuf::new(), threads: 1, step: 0.01, seed: 7, e6_plants: 3 }
+        Config {
+            scenarios: PathBuf::from("scenarios"),
+            results: PathBuf::new(),
+            threads: 1,
+            step: 0.01,
+            seed: 7,
+            e6_plants: 3,
+        }
     }
 
     fn list() -> Vec<E6Run> {
-        runs(&config(), &sample_plants(&config(), 3), Controller::Fixed { kp: 0.5, ki: 1.3, kd: 0.3 }).unwrap()
+        runs(
+            &config(),
+            &sample_plants(&config(), 3),
+            Controller::Fixed {
+                kp: 0.5,
+                ki: 1.3,
+                kd: 0.3,
+            },
+        )
+        .unwrap()
     }
 
     #[test]
@@ -443,7 +666,11 @@ mod tests {
         let back = read_runs(&path).unwrap();
         // Debug prints every f64 exactly (NaN as NaN), so equal text is equal bits.
         assert_eq!(format!("{back:?}"), format!("{list:?}"));
-        let specs = |l: &[E6Run]| l.iter().map(|r| format!("{:?}", r.spec(&config()))).collect::<Vec<_>>();
+        let specs = |l: &[E6Run]| {
+            l.iter()
+                .map(|r| format!("{:?}", r.spec(&config())))
+                .collect::<Vec<_>>()
+        };
         assert_eq!(specs(&back), specs(&list));
     }
 
@@ -453,7 +680,19 @@ mod tests {
         let path = dir.path().join("e6_runs.csv");
         write_runs(&path, &list()).unwrap();
         let text = std::fs::read_to_string(&path).unwrap();
-        for (from, to, expected) in [(",fnn_pid,true,", ",fnn_pid,false,", "line 2: controller fnn_pid with fnn_enabled false"), (",straight,single,", ",curve,single,", "line 2: route \"curve\""), ("0.5,1.3,0.3", "0.5,x,0.3", "ki0 \"x\"")] {
+        for (from, to, expected) in [
+            (
+                ",fnn_pid,true,",
+                ",fnn_pid,false,",
+                "line 2: controller fnn_pid with fnn_enabled false",
+            ),
+            (
+                ",straight,single,",
+                ",curve,single,",
+                "line 2: route \"curve\"",
+            ),
+            ("0.5,1.3,0.3", "0.5,x,0.3", "ki0 \"x\""),
+        ] {
             std::fs::write(&path, text.replacen(from, to, 1)).unwrap();
             let e = read_runs(&path).unwrap_err().to_string();
             assert!(e.contains(expected), "{e}");
@@ -464,19 +703,48 @@ mod tests {
     fn first_plants_keeps_whole_plants_in_order() {
         let subset = first_plants(list(), Some(2));
         assert_eq!(subset.len(), 2 * 15);
-        assert!(subset.iter().enumerate().all(|(k, r)| r.run == k && r.plant.plant == k / 15));
+        assert!(subset
+            .iter()
+            .enumerate()
+            .all(|(k, r)| r.run == k && r.plant.plant == k / 15));
         assert_eq!(first_plants(list(), None).len(), 45);
     }
 
     #[test]
     fn assemble_pairs_the_controllers_runs_and_refuses_lists_that_do_not_pair() {
         let list = list();
-        let measured: Vec<RunFigures> = list.iter().map(|r| RunFigures { finished: r.run != 4, peak_deg: r.run as f64, rms_cm: 1.0, miss_cm: 2.0 }).collect();
+        let measured: Vec<RunFigures> = list
+            .iter()
+            .map(|r| RunFigures {
+                finished: r.run != 4,
+                peak_deg: r.run as f64,
+                rms_cm: 1.0,
+                miss_cm: 2.0,
+            })
+            .collect();
         let e = assemble(list.clone(), measured.clone()).unwrap();
-        assert_eq!((e.plants, e.unfinished, e.best), (3, [0, 1, 0], Controller::Fixed { kp: 0.5, ki: 1.3, kd: 0.3 }));
+        assert_eq!(
+            (e.plants, e.unfinished, e.best),
+            (
+                3,
+                [0, 1, 0],
+                Controller::Fixed {
+                    kp: 0.5,
+                    ki: 1.3,
+                    kd: 0.3
+                }
+            )
+        );
         // Run 3 is plant 0's second straight run of FNN-PID; run 5 that of the best fixed.
-        assert_eq!((e.figures[0].values[0][1], e.figures[0].values[2][1]), (3.0, 5.0));
-        assert_eq!(e.figures[0].values[1][1], f64::INFINITY, "an unfinished run counts as infinitely bad");
+        assert_eq!(
+            (e.figures[0].values[0][1], e.figures[0].values[2][1]),
+            (3.0, 5.0)
+        );
+        assert_eq!(
+            e.figures[0].values[1][1],
+            f64::INFINITY,
+            "an unfinished run counts as infinitely bad"
+        );
         let mut swapped = list;
         swapped.swap(0, 3);
         let err = assemble(swapped, measured).unwrap_err().to_string();

@@ -52,10 +52,10 @@ pub mod runner;
 use std::path::{Path, PathBuf};
 
 use crate::metrics::{KeyPositionDeviation, Series};
-use robot_models::guidance::Route;
 use cosim_master::Error;
 pub use e3::SteeringDeviation;
 pub use report::e6_tables;
+use robot_models::guidance::Route;
 pub use runner::{run_all, run_one, RunSpec, Trace};
 
 #[derive(Clone, Debug)]
@@ -124,8 +124,20 @@ const GAINS: [&str; 3] = ["kp0", "ki0", "kd0"];
 /// Look-aheads [m] around the default 0.6 m for E1's check of what sets the error.
 const LOOKAHEAD_CHECK: [f64; 2] = [0.3, 1.2];
 
-fn spec(config: &Config, label: String, scenario: &str, params: Vec<String>, stop_time: f64) -> RunSpec {
-    RunSpec { label, scenario: config.scenarios.join(format!("{scenario}.ssp")), params, stop_time, step: config.step }
+fn spec(
+    config: &Config,
+    label: String,
+    scenario: &str,
+    params: Vec<String>,
+    stop_time: f64,
+) -> RunSpec {
+    RunSpec {
+        label,
+        scenario: config.scenarios.join(format!("{scenario}.ssp")),
+        params,
+        stop_time,
+        step: config.step,
+    }
 }
 
 /// The terrain's and the sensors' seed of a run.
@@ -140,14 +152,24 @@ fn sensors_seed(config: &Config) -> String {
 /// The signed true cross-track error of largest magnitude while driving after 5 s [cm].
 fn signed_tracking_error(t: &Trace, route: &Route) -> f64 {
     let (x, y) = (t.column("robot.x"), t.column("robot.y"));
-    t.driving_after(5.0).iter().map(|&k| metrics::true_cross_track(route, x[k], y[k])).fold(0.0, |worst: f64, v| if v.abs() > worst.abs() { v } else { worst }) * 100.0
+    t.driving_after(5.0)
+        .iter()
+        .map(|&k| metrics::true_cross_track(route, x[k], y[k]))
+        .fold(
+            0.0,
+            |worst: f64, v| if v.abs() > worst.abs() { v } else { worst },
+        )
+        * 100.0
 }
 
 /// The ideal routes of the straight and the curve scenario (the controller's defaults,
 /// which the scenarios do not override).
 fn ideal_routes() -> Result<[Route; 2], Error> {
     let d = crate::paper_system::controller_default;
-    Ok([Route::straight(d("straight_length")?).map_err(Error::Invalid)?, Route::curve(d("arc_radius")?).map_err(Error::Invalid)?])
+    Ok([
+        Route::straight(d("straight_length")?).map_err(Error::Invalid)?,
+        Route::curve(d("arc_radius")?).map_err(Error::Invalid)?,
+    ])
 }
 
 /// Public for the sweep-scaling benchmark (benches/cosim), which times E1 and E2 alone.
@@ -157,15 +179,39 @@ pub fn e1_specs(config: &Config) -> Vec<RunSpec> {
     for route in ["straight", "curve"] {
         for gain in GAINS {
             for value in SWEEP {
-                let params = vec![format!("controller.{gain}={value}"), "terrain.interference=continuous".into(), "terrain.scene=single".into(), seed(config), sensors_seed(config)];
-                specs.push(spec(config, format!("E1 {route} {gain}={value}"), route, params, 150.0));
+                let params = vec![
+                    format!("controller.{gain}={value}"),
+                    "terrain.interference=continuous".into(),
+                    "terrain.scene=single".into(),
+                    seed(config),
+                    sensors_seed(config),
+                ];
+                specs.push(spec(
+                    config,
+                    format!("E1 {route} {gain}={value}"),
+                    route,
+                    params,
+                    150.0,
+                ));
             }
         }
     }
     for lookahead in LOOKAHEAD_CHECK {
         for route in ["straight", "curve"] {
-            let params = vec![format!("controller.lookahead={lookahead}"), "terrain.interference=continuous".into(), "terrain.scene=single".into(), seed(config), sensors_seed(config)];
-            specs.push(spec(config, format!("E1 {route} lookahead={lookahead}"), route, params, 150.0));
+            let params = vec![
+                format!("controller.lookahead={lookahead}"),
+                "terrain.interference=continuous".into(),
+                "terrain.scene=single".into(),
+                seed(config),
+                sensors_seed(config),
+            ];
+            specs.push(spec(
+                config,
+                format!("E1 {route} lookahead={lookahead}"),
+                route,
+                params,
+                150.0,
+            ));
         }
     }
     specs
@@ -179,7 +225,17 @@ pub fn e1(config: &Config) -> Result<GainSweep, Error> {
         return Err(Error::Invalid(format!("{} did not finish", t.label)));
     }
     let routes = ideal_routes()?;
-    let lookahead = LOOKAHEAD_CHECK.iter().zip(checks.chunks(2)).map(|(&l, pair)| (l, signed_tracking_error(&pair[0], &routes[0]), signed_tracking_error(&pair[1], &routes[1]))).collect();
+    let lookahead = LOOKAHEAD_CHECK
+        .iter()
+        .zip(checks.chunks(2))
+        .map(|(&l, pair)| {
+            (
+                l,
+                signed_tracking_error(&pair[0], &routes[0]),
+                signed_tracking_error(&pair[1], &routes[1]),
+            )
+        })
+        .collect();
     let mut errors = vec![[0.0; 6]; SWEEP.len()];
     for (i, t) in sweep.iter().enumerate() {
         let (route, rest) = (i / 30, i % 30);
@@ -190,7 +246,13 @@ pub fn e1(config: &Config) -> Result<GainSweep, Error> {
         errors[value][route * 3 + gain] = signed_tracking_error(t, &routes[route]);
     }
     let (best, best_margin) = paper_rule(&errors);
-    Ok(GainSweep { values: SWEEP.to_vec(), best: (SWEEP[best[0]], SWEEP[best[1]], SWEEP[best[2]]), best_margin, errors, lookahead })
+    Ok(GainSweep {
+        values: SWEEP.to_vec(),
+        best: (SWEEP[best[0]], SWEEP[best[1]], SWEEP[best[2]]),
+        best_margin,
+        errors,
+        lookahead,
+    })
 }
 
 /// Table 2's selection: per gain, the value with the smallest |straight| + |curve| error,
@@ -200,7 +262,11 @@ pub fn paper_rule(errors: &[[f64; 6]]) -> ([usize; 3], [f64; 3]) {
     let mut best = [0; 3];
     let mut margin = [0.0; 3];
     for g in 0..3 {
-        let mut scores: Vec<(f64, usize)> = errors.iter().enumerate().map(|(v, e)| (e[g].abs() + e[3 + g].abs(), v)).collect();
+        let mut scores: Vec<(f64, usize)> = errors
+            .iter()
+            .enumerate()
+            .map(|(v, e)| (e[g].abs() + e[3 + g].abs(), v))
+            .collect();
         scores.sort_by(|a, b| a.0.total_cmp(&b.0));
         best[g] = scores[0].1;
         margin[g] = scores.get(1).map_or(0.0, |s| s.0 - scores[0].0);
@@ -211,7 +277,10 @@ pub fn paper_rule(errors: &[[f64; 6]]) -> ([usize; 3], [f64; 3]) {
 /// Δθ(t) of eq. 22 over the inspection: from the start to the end of the route.
 fn heading_series(t: &Trace) -> (Vec<f64>, Vec<f64>) {
     let end = t.route_end() + 1;
-    (t.time[..end].to_vec(), t.column("controller.heading_error")[..end].to_vec())
+    (
+        t.time[..end].to_vec(),
+        t.column("controller.heading_error")[..end].to_vec(),
+    )
 }
 
 /// E2's table: per distance, the margin of the reported seed and the range over
@@ -234,7 +303,9 @@ pub const E2_SEEDS: i32 = 3;
 
 /// Public for the sweep-scaling benchmark, as [`e1`].
 /// E2's inspection distances [m].
-const E2_DISTANCES: [f64; 10] = [15.0, 30.0, 45.0, 60.0, 75.0, 90.0, 105.0, 120.0, 135.0, 150.0];
+const E2_DISTANCES: [f64; 10] = [
+    15.0, 30.0, 45.0, 60.0, 75.0, 90.0, 105.0, 120.0, 135.0, 150.0,
+];
 
 /// E2's runs: per seed, distance and scene, the three interference conditions.
 pub fn e2_specs(config: &Config) -> Vec<RunSpec> {
@@ -251,7 +322,13 @@ pub fn e2_specs(config: &Config) -> Vec<RunSpec> {
                         format!("terrain.seed={}", config.seed + k),
                         format!("sensors.seed={}", config.seed + k),
                     ];
-                    specs.push(spec(config, format!("E2 {d} m {scene} {interference} seed {}", config.seed + k), "straight", params, d / 0.5 + 60.0));
+                    specs.push(spec(
+                        config,
+                        format!("E2 {d} m {scene} {interference} seed {}", config.seed + k),
+                        "straight",
+                        params,
+                        d / 0.5 + 60.0,
+                    ));
                 }
             }
         }
@@ -283,8 +360,18 @@ pub fn e2(config: &Config) -> Result<(Vec<E2Row>, E2Worst), Error> {
                 .map(|(j, name)| {
                     let deg: Vec<f64> = series[j].1.iter().map(|v| v.to_degrees()).collect();
                     let mean = deg.iter().sum::<f64>() / deg.len().max(1) as f64;
-                    let sum = s(j).each_second(seconds).iter().map(|v| v.to_degrees()).sum::<f64>();
-                    (*name, sum, mean, metrics::peak_and_rms(deg.iter().copied()).1, seconds)
+                    let sum = s(j)
+                        .each_second(seconds)
+                        .iter()
+                        .map(|v| v.to_degrees())
+                        .sum::<f64>();
+                    (
+                        *name,
+                        sum,
+                        mean,
+                        metrics::peak_and_rms(deg.iter().copied()).1,
+                        seconds,
+                    )
                 })
                 .collect();
             worst = (margin, (distances[i], ["single", "complex"][scene], stats));
@@ -292,16 +379,24 @@ pub fn e2(config: &Config) -> Result<(Vec<E2Row>, E2Worst), Error> {
     }
     let range = |i: usize, scene: usize| {
         let v = margins.iter().map(|m| m[i][scene]);
-        (v.clone().fold(f64::INFINITY, f64::min), v.fold(0.0, f64::max))
+        (
+            v.clone().fold(f64::INFINITY, f64::min),
+            v.fold(0.0, f64::max),
+        )
     };
     let rows = distances
         .iter()
         .enumerate()
-        .map(|(i, &distance)| E2Row { distance, single: margins[0][i][0], complex: margins[0][i][1], single_range: range(i, 0), complex_range: range(i, 1) })
+        .map(|(i, &distance)| E2Row {
+            distance,
+            single: margins[0][i][0],
+            complex: margins[0][i][1],
+            single_range: range(i, 0),
+            complex_range: range(i, 1),
+        })
         .collect();
     Ok((rows, worst.1))
 }
-
 
 /// Seeds per E3 case: one run proves nothing about a ratio of two peaks.
 pub const E3_SEEDS: i32 = 5;
@@ -309,20 +404,42 @@ pub const E3_SEEDS: i32 = 5;
 /// E4's figures; the arc is where the robot's progress lies between the lead-in and the
 /// lead-out straights of the curve route.
 fn trajectory_figures(t: &Trace, route: &Route, arc_radius: f64) -> Trajectory {
-    let (x, y, progress) = (t.column("robot.x"), t.column("robot.y"), t.column("controller.progress"));
-    let ct: Vec<f64> = x.iter().zip(y).map(|(&x, &y)| metrics::true_cross_track(route, x, y)).collect();
+    let (x, y, progress) = (
+        t.column("robot.x"),
+        t.column("robot.y"),
+        t.column("controller.progress"),
+    );
+    let ct: Vec<f64> = x
+        .iter()
+        .zip(y)
+        .map(|(&x, &y)| metrics::true_cross_track(route, x, y))
+        .collect();
     let kept = t.driving_after(0.0);
     let (max, rms) = metrics::peak_and_rms(kept.iter().map(|&k| ct[k] * 100.0));
     let mean = kept.iter().map(|&k| ct[k] * 100.0).sum::<f64>() / kept.len().max(1) as f64;
     let (length, lead) = (route.length(), route.cumulative[1]);
     let on_arc = |k: usize| (lead..=length - lead).contains(&(progress[k] * length));
-    let max_on_arc = kept.iter().filter(|&&k| on_arc(k)).map(|&k| (ct[k] * 100.0).abs()).fold(0.0, f64::max);
-    Trajectory { rms, max, mean, max_on_arc, arc_radius, finished: t.finished() }
+    let max_on_arc = kept
+        .iter()
+        .filter(|&&k| on_arc(k))
+        .map(|&k| (ct[k] * 100.0).abs())
+        .fold(0.0, f64::max);
+    Trajectory {
+        rms,
+        max,
+        mean,
+        max_on_arc,
+        arc_radius,
+        finished: t.finished(),
+    }
 }
 
 pub(crate) fn key_positions(t: &Trace) -> Vec<KeyPositionDeviation> {
     let (x, y) = (t.column("robot.x"), t.column("robot.y"));
-    paper::TABLE4.iter().filter_map(|&(key, _)| metrics::key_position_deviation(&t.time, x, y, key)).collect()
+    paper::TABLE4
+        .iter()
+        .filter_map(|&(key, _)| metrics::key_position_deviation(&t.time, x, y, key))
+        .collect()
 }
 
 fn write_csv(path: &Path, header: &[&str], rows: &[Vec<String>]) -> Result<PathBuf, Error> {
@@ -332,7 +449,9 @@ fn write_csv(path: &Path, header: &[&str], rows: &[Vec<String>]) -> Result<PathB
     for r in rows {
         w.write_record(r).map_err(io)?;
     }
-    let bytes = w.into_inner().map_err(|e| Error::Io(std::io::Error::other(e.to_string())))?;
+    let bytes = w
+        .into_inner()
+        .map_err(|e| Error::Io(std::io::Error::other(e.to_string())))?;
     write_file(path, &bytes)
 }
 
@@ -356,15 +475,56 @@ pub fn run(config: &Config) -> Result<Results, Error> {
     let mut files = Vec::new();
 
     let e1 = e1(config)?;
-    let rows: Vec<Vec<String>> = e1.values.iter().zip(&e1.errors).map(|(v, e)| std::iter::once(f(*v)).chain(e.iter().map(|x| f(*x))).collect()).collect();
-    files.push(write_csv(&out("e1_gain_sweep.csv"), &["value", "straight_kp_cm", "straight_ki_cm", "straight_kd_cm", "curve_kp_cm", "curve_ki_cm", "curve_kd_cm"], &rows)?);
+    let rows: Vec<Vec<String>> = e1
+        .values
+        .iter()
+        .zip(&e1.errors)
+        .map(|(v, e)| {
+            std::iter::once(f(*v))
+                .chain(e.iter().map(|x| f(*x)))
+                .collect()
+        })
+        .collect();
+    files.push(write_csv(
+        &out("e1_gain_sweep.csv"),
+        &[
+            "value",
+            "straight_kp_cm",
+            "straight_ki_cm",
+            "straight_kd_cm",
+            "curve_kp_cm",
+            "curve_ki_cm",
+            "curve_kd_cm",
+        ],
+        &rows,
+    )?);
 
     let (e2, e2_worst) = e2(config)?;
-    let rows: Vec<Vec<String>> =
-        e2.iter().map(|r| vec![f(r.distance), f(r.single), f(r.complex), f(r.single_range.0), f(r.single_range.1), f(r.complex_range.0), f(r.complex_range.1)]).collect();
+    let rows: Vec<Vec<String>> = e2
+        .iter()
+        .map(|r| {
+            vec![
+                f(r.distance),
+                f(r.single),
+                f(r.complex),
+                f(r.single_range.0),
+                f(r.single_range.1),
+                f(r.complex_range.0),
+                f(r.complex_range.1),
+            ]
+        })
+        .collect();
     files.push(write_csv(
         &out("e2_robustness_margin.csv"),
-        &["distance_m", "single_deg", "complex_deg", "single_min_over_seeds", "single_max_over_seeds", "complex_min_over_seeds", "complex_max_over_seeds"],
+        &[
+            "distance_m",
+            "single_deg",
+            "complex_deg",
+            "single_min_over_seeds",
+            "single_max_over_seeds",
+            "complex_min_over_seeds",
+            "complex_max_over_seeds",
+        ],
         &rows,
     )?);
 
@@ -373,24 +533,95 @@ pub fn run(config: &Config) -> Result<Results, Error> {
         .rows
         .iter()
         .flat_map(|d| {
-            [("fnn_pid", d.fnn), ("fixed_pid_base_gains", d.fixed), ("fixed_pid_fnn_average_gains", d.average), ("fixed_pid_best_of_grid", d.best)]
-                .map(|(c, v)| vec![f(d.amplitude), d.interference.to_string(), d.scene.to_string(), c.to_string(), f(v[0]), f(v[1]), f(v[2])])
+            [
+                ("fnn_pid", d.fnn),
+                ("fixed_pid_base_gains", d.fixed),
+                ("fixed_pid_fnn_average_gains", d.average),
+                ("fixed_pid_best_of_grid", d.best),
+            ]
+            .map(|(c, v)| {
+                vec![
+                    f(d.amplitude),
+                    d.interference.to_string(),
+                    d.scene.to_string(),
+                    c.to_string(),
+                    f(v[0]),
+                    f(v[1]),
+                    f(v[2]),
+                ]
+            })
         })
         .collect();
-    files.push(write_csv(&out("e3_steering_deviation.csv"), &["amplitude", "interference", "scene", "controller", "peak_deg", "band95_deg", "rms_deg"], &rows)?);
-    files.extend(plots::steering_deviation(&out("fig6_steering_deviation"), &e3.plot_fnn, &e3.plot_fixed, SETTLED_AFTER)?);
-    files.extend(plots::kd_correction(&out("fig4_kd_correction"), &e3.plot_fnn)?);
+    files.push(write_csv(
+        &out("e3_steering_deviation.csv"),
+        &[
+            "amplitude",
+            "interference",
+            "scene",
+            "controller",
+            "peak_deg",
+            "band95_deg",
+            "rms_deg",
+        ],
+        &rows,
+    )?);
+    files.extend(plots::steering_deviation(
+        &out("fig6_steering_deviation"),
+        &e3.plot_fnn,
+        &e3.plot_fixed,
+        SETTLED_AFTER,
+    )?);
+    files.extend(plots::kd_correction(
+        &out("fig4_kd_correction"),
+        &e3.plot_fnn,
+    )?);
 
-    let best_nominal = e3.tunings.first().map(|t| t.best).ok_or_else(|| Error::Invalid("no E3 tuning".into()))?;
+    let best_nominal = e3
+        .tunings
+        .first()
+        .map(|t| t.best)
+        .ok_or_else(|| Error::Invalid("no E3 tuning".into()))?;
     let e6 = e6::run(config, best_nominal)?;
     files.extend(e6::write(config, &e6)?);
 
     let e45 = run_all(
         &[
-            spec(config, "E4 curve complex intermittent".into(), "curve", vec![seed(config), sensors_seed(config)], 150.0),
-            spec(config, "E5 keypoints fnn".into(), "keypoints", vec![seed(config), sensors_seed(config)], 900.0),
-            spec(config, "E5 keypoints fixed".into(), "keypoints", vec![seed(config), sensors_seed(config), "controller.fnn_enabled=false".into()], 900.0),
-            spec(config, "E5 keypoints fnn, no homing".into(), "keypoints", vec![seed(config), sensors_seed(config), "controller.stop_tolerance=1000".into()], 900.0),
+            spec(
+                config,
+                "E4 curve complex intermittent".into(),
+                "curve",
+                vec![seed(config), sensors_seed(config)],
+                150.0,
+            ),
+            spec(
+                config,
+                "E5 keypoints fnn".into(),
+                "keypoints",
+                vec![seed(config), sensors_seed(config)],
+                900.0,
+            ),
+            spec(
+                config,
+                "E5 keypoints fixed".into(),
+                "keypoints",
+                vec![
+                    seed(config),
+                    sensors_seed(config),
+                    "controller.fnn_enabled=false".into(),
+                ],
+                900.0,
+            ),
+            spec(
+                config,
+                "E5 keypoints fnn, no homing".into(),
+                "keypoints",
+                vec![
+                    seed(config),
+                    sensors_seed(config),
+                    "controller.stop_tolerance=1000".into(),
+                ],
+                900.0,
+            ),
         ],
         config.threads,
         "E4E5",
@@ -401,12 +632,36 @@ pub fn run(config: &Config) -> Result<Results, Error> {
     let e4 = trajectory_figures(curve, &ideal, arc_radius);
     files.push(write_csv(
         &out("e4_complex_trajectory.csv"),
-        &["rms_cross_track_cm", "max_cross_track_cm", "mean_cross_track_cm", "max_on_arc_cm", "arc_radius_m", "finished"],
-        &[vec![f(e4.rms), f(e4.max), f(e4.mean), f(e4.max_on_arc), f(e4.arc_radius), e4.finished.to_string()]],
+        &[
+            "rms_cross_track_cm",
+            "max_cross_track_cm",
+            "mean_cross_track_cm",
+            "max_on_arc_cm",
+            "arc_radius_m",
+            "finished",
+        ],
+        &[vec![
+            f(e4.rms),
+            f(e4.max),
+            f(e4.mean),
+            f(e4.max_on_arc),
+            f(e4.arc_radius),
+            e4.finished.to_string(),
+        ]],
     )?);
-    files.extend(plots::trajectory(&out("fig7_complex_trajectory"), "E4 (Fig. 7): curve route, complex scene, intermittent interference", &ideal.points, curve, &[])?);
+    files.extend(plots::trajectory(
+        &out("fig7_complex_trajectory"),
+        "E4 (Fig. 7): curve route, complex scene, intermittent interference",
+        &ideal.points,
+        curve,
+        &[],
+    )?);
 
-    let (e5, e5_fixed, e5_line) = (key_positions(&e45[1]), key_positions(&e45[2]), key_positions(&e45[3]));
+    let (e5, e5_fixed, e5_line) = (
+        key_positions(&e45[1]),
+        key_positions(&e45[2]),
+        key_positions(&e45[3]),
+    );
     let rows: Vec<Vec<String>> = (0..e5.len())
         .map(|k| {
             let (d, x, l, paper) = (&e5[k], &e5_fixed[k], &e5_line[k], paper::TABLE4[k].1);
@@ -430,13 +685,48 @@ pub fn run(config: &Config) -> Result<Results, Error> {
         .collect();
     files.push(write_csv(
         &out("e5_key_positions.csv"),
-        &["key", "key_x_m", "key_y_m", "x_m", "y_m", "dx_cm", "dy_cm", "distance_cm", "fixed_pid_distance_cm", "no_homing_dx_cm", "no_homing_dy_cm", "no_homing_distance_cm", "paper_x_m", "paper_y_m"],
+        &[
+            "key",
+            "key_x_m",
+            "key_y_m",
+            "x_m",
+            "y_m",
+            "dx_cm",
+            "dy_cm",
+            "distance_cm",
+            "fixed_pid_distance_cm",
+            "no_homing_dx_cm",
+            "no_homing_dy_cm",
+            "no_homing_distance_cm",
+            "paper_x_m",
+            "paper_y_m",
+        ],
         &rows,
     )?);
     let keys: Vec<(f64, f64)> = paper::TABLE4.iter().map(|k| k.0).collect();
-    files.extend(plots::trajectory(&out("table4_key_positions"), "E5 (Table 4): keypoints route, complex scene, continuous interference", &keys, &e45[1], &keys)?);
+    files.extend(plots::trajectory(
+        &out("table4_key_positions"),
+        "E5 (Table 4): keypoints route, complex scene, continuous interference",
+        &keys,
+        &e45[1],
+        &keys,
+    )?);
 
-    let mut results = Results { e1, e2, e2_worst, e3: e3.rows, e3_tunings: e3.tunings, e6, e4, e5, e5_fixed, e5_line, files };
-    results.files.push(report::write(&out("REPORT.md"), config, &results)?);
+    let mut results = Results {
+        e1,
+        e2,
+        e2_worst,
+        e3: e3.rows,
+        e3_tunings: e3.tunings,
+        e6,
+        e4,
+        e5,
+        e5_fixed,
+        e5_line,
+        files,
+    };
+    results
+        .files
+        .push(report::write(&out("REPORT.md"), config, &results)?);
     Ok(results)
 }

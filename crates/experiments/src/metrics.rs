@@ -44,8 +44,16 @@ impl<'a> Series<'a> {
 /// intermittent and with continuous interference, sampled once a second. T is the
 /// shortest of the three runs in whole seconds, so the three sums cover the same times.
 pub fn robustness_margin(none: Series, intermittent: Series, continuous: Series) -> f64 {
-    let seconds = none.whole_seconds().min(intermittent.whole_seconds()).min(continuous.whole_seconds());
-    let sum = |s: Series| s.each_second(seconds).iter().map(|v| v.to_degrees()).sum::<f64>();
+    let seconds = none
+        .whole_seconds()
+        .min(intermittent.whole_seconds())
+        .min(continuous.whole_seconds());
+    let sum = |s: Series| {
+        s.each_second(seconds)
+            .iter()
+            .map(|v| v.to_degrees())
+            .sum::<f64>()
+    };
     let (s1, s2, s3) = (sum(none), sum(intermittent), sum(continuous));
     (s1 - s2).abs() + (s1 - s3).abs()
 }
@@ -63,10 +71,26 @@ pub struct KeyPositionDeviation {
 }
 
 /// Table 4's deviation at a key position: where the trajectory comes closest to it.
-pub fn key_position_deviation(time: &[f64], x: &[f64], y: &[f64], key: (f64, f64)) -> Option<KeyPositionDeviation> {
-    let best = (0..x.len()).min_by(|&a, &b| (x[a] - key.0).hypot(y[a] - key.1).total_cmp(&(x[b] - key.0).hypot(y[b] - key.1)))?;
+pub fn key_position_deviation(
+    time: &[f64],
+    x: &[f64],
+    y: &[f64],
+    key: (f64, f64),
+) -> Option<KeyPositionDeviation> {
+    let best = (0..x.len()).min_by(|&a, &b| {
+        (x[a] - key.0)
+            .hypot(y[a] - key.1)
+            .total_cmp(&(x[b] - key.0).hypot(y[b] - key.1))
+    })?;
     let (dx, dy) = (x[best] - key.0, y[best] - key.1);
-    Some(KeyPositionDeviation { key, closest: (x[best], y[best]), dx, dy, distance: dx.hypot(dy), time: time[best] })
+    Some(KeyPositionDeviation {
+        key,
+        closest: (x[best], y[best]),
+        dx,
+        dy,
+        distance: dx.hypot(dy),
+        time: time[best],
+    })
 }
 
 /// Peak and RMS of |value| (for the steering-angle deviation after settling, the caller
@@ -109,7 +133,14 @@ pub fn true_cross_track(route: &robot_models::guidance::Route, x: f64, y: f64) -
         let ((ax, ay), (bx, by)) = (w[0], w[1]);
         let (sx, sy) = (bx - ax, by - ay);
         let length2 = sx * sx + sy * sy;
-        let (from, to) = (if i == 0 { f64::NEG_INFINITY } else { 0.0 }, if i + 1 == segments { f64::INFINITY } else { 1.0 });
+        let (from, to) = (
+            if i == 0 { f64::NEG_INFINITY } else { 0.0 },
+            if i + 1 == segments {
+                f64::INFINITY
+            } else {
+                1.0
+            },
+        );
         let along = (((x - ax) * sx + (y - ay) * sy) / length2).clamp(from, to);
         let (dx, dy) = (x - (ax + along * sx), y - (ay + along * sy));
         let distance = (dx * dx + dy * dy).sqrt();
@@ -148,14 +179,28 @@ mod tests {
         // 10 Hz samples over 3 s; each second's sample is the one at t = 1, 2, 3.
         let time: Vec<f64> = (0..=30).map(|k| k as f64 * 0.1).collect();
         let deg = |d: f64| d.to_radians();
-        let none: Vec<f64> = time.iter().map(|&t| deg(if t >= 1.0 { 1.0 } else { 99.0 })).collect();
+        let none: Vec<f64> = time
+            .iter()
+            .map(|&t| deg(if t >= 1.0 { 1.0 } else { 99.0 }))
+            .collect();
         let inter: Vec<f64> = time.iter().map(|_| deg(2.0)).collect();
         let cont: Vec<f64> = time.iter().map(|&t| deg(-t)).collect();
         // Σ none = 3°, Σ inter = 6°, Σ cont = −(1 + 2 + 3)° = −6°: |3 − 6| + |3 + 6| = 12°.
-        let m = robustness_margin(Series::new(&time, &none), Series::new(&time, &inter), Series::new(&time, &cont));
+        let m = robustness_margin(
+            Series::new(&time, &none),
+            Series::new(&time, &inter),
+            Series::new(&time, &cont),
+        );
         assert!((m - 12.0).abs() < 1e-9, "{m}");
         // Identical runs have no margin to lose.
-        assert_eq!(robustness_margin(Series::new(&time, &none), Series::new(&time, &none), Series::new(&time, &none)), 0.0);
+        assert_eq!(
+            robustness_margin(
+                Series::new(&time, &none),
+                Series::new(&time, &none),
+                Series::new(&time, &none)
+            ),
+            0.0
+        );
     }
 
     #[test]
@@ -166,7 +211,11 @@ mod tests {
         // T = 2 s: Σ = 2° each; the long run's values after 2 s do not count.
         let mut tail = one(51);
         tail[40] = 50f64.to_radians();
-        let m = robustness_margin(Series::new(&long, &tail), Series::new(&short, &one(21)), Series::new(&short, &one(21)));
+        let m = robustness_margin(
+            Series::new(&long, &tail),
+            Series::new(&short, &one(21)),
+            Series::new(&short, &one(21)),
+        );
         assert!(m.abs() < 1e-9, "{m}");
     }
 
@@ -186,7 +235,11 @@ mod tests {
         let y = [0.0, 0.1, 0.003, -0.2];
         let d = key_position_deviation(&time, &x, &y, (2.0, 0.0)).unwrap();
         assert_eq!((d.closest, d.time), ((2.0, 0.003), 2.0));
-        assert!((d.dx - 0.0).abs() < 1e-15 && (d.dy - 0.003).abs() < 1e-15 && (d.distance - 0.003).abs() < 1e-15);
+        assert!(
+            (d.dx - 0.0).abs() < 1e-15
+                && (d.dy - 0.003).abs() < 1e-15
+                && (d.distance - 0.003).abs() < 1e-15
+        );
         assert!(key_position_deviation(&[], &[], &[], (0.0, 0.0)).is_none());
     }
 
@@ -196,7 +249,9 @@ mod tests {
         assert_eq!(peak, 4.0);
         assert!((rms - (12.5f64).sqrt()).abs() < 1e-12);
         assert_eq!(peak_and_rms(std::iter::empty()), (0.0, 0.0));
-        let v: Vec<f64> = (1..=100).map(|k| if k % 2 == 0 { k as f64 } else { -(k as f64) }).collect();
+        let v: Vec<f64> = (1..=100)
+            .map(|k| if k % 2 == 0 { k as f64 } else { -(k as f64) })
+            .collect();
         assert_eq!(band(v.iter().copied(), 0.95), 95.0);
         assert_eq!(band(v.iter().copied(), 1.0), 100.0);
     }

@@ -8,7 +8,10 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use robot_models::{fnn_pid_controller::vr as ctrl, sensors::vr as sens, terrain::vr as terr, tracked_robot::vr as plant};
+use robot_models::{
+    fnn_pid_controller::vr as ctrl, sensors::vr as sens, terrain::vr as terr,
+    tracked_robot::vr as plant,
+};
 
 use cosim_master::fmi2::{Binary, Instance, InstantiateOptions};
 use cosim_master::Error;
@@ -78,13 +81,27 @@ pub struct Sensing {
 impl Sensing {
     /// The Sensors FMU's declared defaults, which the shipped scenarios use.
     pub fn declared() -> Sensing {
-        let d = |name: &str| declared_real::<robot_models::Sensors>(name).expect("Sensors declares its parameters");
-        Sensing { position_noise: d("position_noise"), heading_noise: d("heading_noise"), speed_noise: d("speed_noise"), heading_bias: d("heading_bias"), latency: d("latency") }
+        let d = |name: &str| {
+            declared_real::<robot_models::Sensors>(name).expect("Sensors declares its parameters")
+        };
+        Sensing {
+            position_noise: d("position_noise"),
+            heading_noise: d("heading_noise"),
+            speed_noise: d("speed_noise"),
+            heading_bias: d("heading_bias"),
+            latency: d("latency"),
+        }
     }
 
     /// The truth itself (one step late, the delay of every signal through an FMU).
     pub fn exact() -> Sensing {
-        Sensing { position_noise: 0.0, heading_noise: 0.0, speed_noise: 0.0, heading_bias: 0.0, latency: 0.0 }
+        Sensing {
+            position_noise: 0.0,
+            heading_noise: 0.0,
+            speed_noise: 0.0,
+            heading_bias: 0.0,
+            latency: 0.0,
+        }
     }
 }
 
@@ -171,60 +188,175 @@ pub fn declared_real<M: fmi2_export::Model>(name: &str) -> Result<f64, Error> {
     M::VARIABLES
         .iter()
         .find(|v| v.name == name)
-        .and_then(|v| if let fmi2_export::Start::Real(x) = v.start { Some(x) } else { None })
+        .and_then(|v| {
+            if let fmi2_export::Start::Real(x) = v.start {
+                Some(x)
+            } else {
+                None
+            }
+        })
         .ok_or_else(|| Error::Invalid(format!("{} declares no Real {name}", M::INFO.identifier)))
 }
 
 /// Runs a scenario until the route is finished or `stop_time`, returning every sample.
 pub fn run(b: &Binaries, s: &Scenario) -> Result<Vec<Sample>, Error> {
-    let opts = InstantiateOptions { resource_uri: Some(uri(&b.controller_resources)), ..Default::default() };
-    let mut c = Instance::instantiate(b.controller.clone(), "controller", &fmi2_export::guid::<robot_models::FnnPidController>(), &opts)?;
-    let mut p = Instance::instantiate(b.plant.clone(), "plant", &fmi2_export::guid::<robot_models::TrackedRobot>(), &InstantiateOptions::default())?;
-    let mut t = Instance::instantiate(b.terrain.clone(), "terrain", &fmi2_export::guid::<robot_models::Terrain>(), &InstantiateOptions::default())?;
-    let mut m = Instance::instantiate(b.sensors.clone(), "sensors", &fmi2_export::guid::<robot_models::Sensors>(), &InstantiateOptions::default())?;
+    let opts = InstantiateOptions {
+        resource_uri: Some(uri(&b.controller_resources)),
+        ..Default::default()
+    };
+    let mut c = Instance::instantiate(
+        b.controller.clone(),
+        "controller",
+        &fmi2_export::guid::<robot_models::FnnPidController>(),
+        &opts,
+    )?;
+    let mut p = Instance::instantiate(
+        b.plant.clone(),
+        "plant",
+        &fmi2_export::guid::<robot_models::TrackedRobot>(),
+        &InstantiateOptions::default(),
+    )?;
+    let mut t = Instance::instantiate(
+        b.terrain.clone(),
+        "terrain",
+        &fmi2_export::guid::<robot_models::Terrain>(),
+        &InstantiateOptions::default(),
+    )?;
+    let mut m = Instance::instantiate(
+        b.sensors.clone(),
+        "sensors",
+        &fmi2_export::guid::<robot_models::Sensors>(),
+        &InstantiateOptions::default(),
+    )?;
 
     // The start pose comes from the route the controller will build with its default
     // straight_length and arc_radius: read them from its declarations, not a copy.
-    let route = robot_models::guidance::Route::load(&s.route, controller_default("straight_length")?, controller_default("arc_radius")?, Some(&b.controller_resources))
-        .map_err(Error::Invalid)?;
-    let (x0, y0, theta0) = s.start.unwrap_or((route.points[0].0, route.points[0].1, route.heading(0)));
+    let route = robot_models::guidance::Route::load(
+        &s.route,
+        controller_default("straight_length")?,
+        controller_default("arc_radius")?,
+        Some(&b.controller_resources),
+    )
+    .map_err(Error::Invalid)?;
+    let (x0, y0, theta0) =
+        s.start
+            .unwrap_or((route.points[0].0, route.points[0].1, route.heading(0)));
 
     for inst in [&mut c, &mut p, &mut m, &mut t] {
-        inst.call("fmi2SetupExperiment", |i| i.setup_experiment(0.0, Some(s.stop_time)))?;
+        inst.call("fmi2SetupExperiment", |i| {
+            i.setup_experiment(0.0, Some(s.stop_time))
+        })?;
     }
-    c.call("fmi2SetString", |i| i.set_string(&[ctrl::ROUTE], &[&s.route]))?;
-    c.call("fmi2SetBoolean", |i| i.set_boolean(&[ctrl::FNN_ENABLED], &[s.fnn_enabled]))?;
+    c.call("fmi2SetString", |i| {
+        i.set_string(&[ctrl::ROUTE], &[&s.route])
+    })?;
+    c.call("fmi2SetBoolean", |i| {
+        i.set_boolean(&[ctrl::FNN_ENABLED], &[s.fnn_enabled])
+    })?;
     for (name, value) in &s.controller_parameters {
         let vr = <robot_models::FnnPidController as fmi2_export::Model>::VARIABLES
             .iter()
-            .find(|v| v.name == *name && v.causality == fmi2_export::Causality::Parameter && matches!(v.start, fmi2_export::Start::Real(_)))
+            .find(|v| {
+                v.name == *name
+                    && v.causality == fmi2_export::Causality::Parameter
+                    && matches!(v.start, fmi2_export::Start::Real(_))
+            })
             .map(|v| v.vr)
-            .ok_or_else(|| Error::Invalid(format!("FnnPidController declares no Real parameter {name}")))?;
+            .ok_or_else(|| {
+                Error::Invalid(format!(
+                    "FnnPidController declares no Real parameter {name}"
+                ))
+            })?;
         c.call("fmi2SetReal", |i| i.set_real(&[vr], &[*value]))?;
     }
-    p.call("fmi2SetReal", |i| i.set_real(&[plant::X0, plant::Y0, plant::THETA0], &[x0, y0, theta0]))?;
-    t.call("fmi2SetInteger", |i| i.set_integer(&[terr::INTERFERENCE, terr::SCENE, terr::SEED], &[s.interference, s.scene, s.seed]))?;
-    t.call("fmi2SetReal", |i| i.set_real(&[terr::AMPLITUDE], &[s.amplitude]))?;
+    p.call("fmi2SetReal", |i| {
+        i.set_real(&[plant::X0, plant::Y0, plant::THETA0], &[x0, y0, theta0])
+    })?;
+    t.call("fmi2SetInteger", |i| {
+        i.set_integer(
+            &[terr::INTERFERENCE, terr::SCENE, terr::SEED],
+            &[s.interference, s.scene, s.seed],
+        )
+    })?;
+    t.call("fmi2SetReal", |i| {
+        i.set_real(&[terr::AMPLITUDE], &[s.amplitude])
+    })?;
     let n = &s.sensing;
     m.call("fmi2SetReal", |i| {
         i.set_real(
-            &[sens::POSITION_NOISE, sens::HEADING_NOISE, sens::SPEED_NOISE, sens::HEADING_BIAS, sens::LATENCY],
-            &[n.position_noise, n.heading_noise, n.speed_noise, n.heading_bias, n.latency],
+            &[
+                sens::POSITION_NOISE,
+                sens::HEADING_NOISE,
+                sens::SPEED_NOISE,
+                sens::HEADING_BIAS,
+                sens::LATENCY,
+            ],
+            &[
+                n.position_noise,
+                n.heading_noise,
+                n.speed_noise,
+                n.heading_bias,
+                n.latency,
+            ],
         )
     })?;
-    m.call("fmi2SetInteger", |i| i.set_integer(&[sens::SEED], &[s.seed]))?;
+    m.call("fmi2SetInteger", |i| {
+        i.set_integer(&[sens::SEED], &[s.seed])
+    })?;
     for inst in [&mut c, &mut p, &mut m, &mut t] {
-        inst.call("fmi2EnterInitializationMode", |i| i.enter_initialization_mode())?;
-        inst.call("fmi2ExitInitializationMode", |i| i.exit_initialization_mode())?;
+        inst.call("fmi2EnterInitializationMode", |i| {
+            i.enter_initialization_mode()
+        })?;
+        inst.call("fmi2ExitInitializationMode", |i| {
+            i.exit_initialization_mode()
+        })?;
     }
 
-    let plant_out = [plant::X, plant::Y, plant::THETA, plant::V_LEFT, plant::V_RIGHT, plant::V];
-    let terrain_out = [terr::SLIP_LEFT, terr::SLIP_RIGHT, terr::SIDE_SLIP, terr::ICR_EXPANSION, terr::LOAD_LEFT, terr::LOAD_RIGHT, terr::SLOPE];
-    let plant_terrain_in = [plant::SLIP_LEFT, plant::SLIP_RIGHT, plant::SIDE_SLIP, plant::ICR_EXPANSION, plant::LOAD_LEFT, plant::LOAD_RIGHT, plant::SLOPE];
-    let ctrl_out = [ctrl::U_LEFT, ctrl::U_RIGHT, ctrl::HEADING_ERROR, ctrl::CROSS_TRACK_ERROR, ctrl::KP, ctrl::KI, ctrl::KD, ctrl::PROGRESS];
+    let plant_out = [
+        plant::X,
+        plant::Y,
+        plant::THETA,
+        plant::V_LEFT,
+        plant::V_RIGHT,
+        plant::V,
+    ];
+    let terrain_out = [
+        terr::SLIP_LEFT,
+        terr::SLIP_RIGHT,
+        terr::SIDE_SLIP,
+        terr::ICR_EXPANSION,
+        terr::LOAD_LEFT,
+        terr::LOAD_RIGHT,
+        terr::SLOPE,
+    ];
+    let plant_terrain_in = [
+        plant::SLIP_LEFT,
+        plant::SLIP_RIGHT,
+        plant::SIDE_SLIP,
+        plant::ICR_EXPANSION,
+        plant::LOAD_LEFT,
+        plant::LOAD_RIGHT,
+        plant::SLOPE,
+    ];
+    let ctrl_out = [
+        ctrl::U_LEFT,
+        ctrl::U_RIGHT,
+        ctrl::HEADING_ERROR,
+        ctrl::CROSS_TRACK_ERROR,
+        ctrl::KP,
+        ctrl::KI,
+        ctrl::KD,
+        ctrl::PROGRESS,
+    ];
 
     let mut samples = Vec::with_capacity((s.stop_time / s.step).round() as usize + 1);
-    let sensors_out = [sens::X_MEASURED, sens::Y_MEASURED, sens::THETA_MEASURED, sens::V_LEFT_MEASURED, sens::V_RIGHT_MEASURED];
+    let sensors_out = [
+        sens::X_MEASURED,
+        sens::Y_MEASURED,
+        sens::THETA_MEASURED,
+        sens::V_LEFT_MEASURED,
+        sens::V_RIGHT_MEASURED,
+    ];
     let (mut po, mut to, mut co, mut mo) = ([0.0; 6], [0.0; 7], [0.0; 8], [0.0; 5]);
     let mut finished = [false];
     let mut time = 0.0;
@@ -233,7 +365,9 @@ pub fn run(b: &Binaries, s: &Scenario) -> Result<Vec<Sample>, Error> {
         t.call("fmi2GetReal", |i| i.get_real(&terrain_out, &mut to))?;
         m.call("fmi2GetReal", |i| i.get_real(&sensors_out, &mut mo))?;
         c.call("fmi2GetReal", |i| i.get_real(&ctrl_out, &mut co))?;
-        c.call("fmi2GetBoolean", |i| i.get_boolean(&[ctrl::FINISHED], &mut finished))?;
+        c.call("fmi2GetBoolean", |i| {
+            i.get_boolean(&[ctrl::FINISHED], &mut finished)
+        })?;
         samples.push(Sample {
             t: time,
             x: po[0],
@@ -254,10 +388,24 @@ pub fn run(b: &Binaries, s: &Scenario) -> Result<Vec<Sample>, Error> {
             Some(h) if !finished[0] => h,
             _ => break,
         };
-        c.call("fmi2SetReal", |i| i.set_real(&[ctrl::X, ctrl::Y, ctrl::THETA, ctrl::V_LEFT, ctrl::V_RIGHT], &mo))?;
-        m.call("fmi2SetReal", |i| i.set_real(&[sens::X, sens::Y, sens::THETA, sens::V_LEFT, sens::V_RIGHT], &po[..5]))?;
-        t.call("fmi2SetReal", |i| i.set_real(&[terr::X, terr::Y, terr::V], &[po[0], po[1], po[5]]))?;
-        p.call("fmi2SetReal", |i| i.set_real(&[plant::U_LEFT, plant::U_RIGHT], &co[..2]))?;
+        c.call("fmi2SetReal", |i| {
+            i.set_real(
+                &[ctrl::X, ctrl::Y, ctrl::THETA, ctrl::V_LEFT, ctrl::V_RIGHT],
+                &mo,
+            )
+        })?;
+        m.call("fmi2SetReal", |i| {
+            i.set_real(
+                &[sens::X, sens::Y, sens::THETA, sens::V_LEFT, sens::V_RIGHT],
+                &po[..5],
+            )
+        })?;
+        t.call("fmi2SetReal", |i| {
+            i.set_real(&[terr::X, terr::Y, terr::V], &[po[0], po[1], po[5]])
+        })?;
+        p.call("fmi2SetReal", |i| {
+            i.set_real(&[plant::U_LEFT, plant::U_RIGHT], &co[..2])
+        })?;
         p.call("fmi2SetReal", |i| i.set_real(&plant_terrain_in, &to))?;
         for inst in [&mut c, &mut p, &mut m, &mut t] {
             inst.call("fmi2DoStep", |i| i.do_step(time, h))?;
@@ -285,5 +433,9 @@ pub fn run(b: &Binaries, s: &Scenario) -> Result<Vec<Sample>, Error> {
 /// `settled_after` must exclude the acquisition of the route from the start pose: that is
 /// reference tracking, not disturbance rejection.
 pub fn peak_deviation_after_settling(samples: &[Sample], settled_after: f64) -> f64 {
-    samples.iter().filter(|s| s.t >= settled_after && s.v > 0.2).map(|s| s.heading_error.abs()).fold(0.0, f64::max)
+    samples
+        .iter()
+        .filter(|s| s.t >= settled_after && s.v > 0.2)
+        .map(|s| s.heading_error.abs())
+        .fold(0.0, f64::max)
 }

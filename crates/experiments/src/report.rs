@@ -21,7 +21,10 @@ fn max_abs(values: impl IntoIterator<Item = f64>) -> f64 {
 }
 
 fn e1(s: &mut String, r: &Results) {
-    let _ = writeln!(s, "## E1 (Table 2): base gains swept 0.05…0.95, signed tracking error [cm]\n");
+    let _ = writeln!(
+        s,
+        "## E1 (Table 2): base gains swept 0.05…0.95, signed tracking error [cm]\n"
+    );
     let _ = writeln!(s, "A row meets when each of our six errors is no larger in magnitude than the largest of the paper's row.\n");
     let _ = writeln!(s, "| value | straight Kp | Ki | Kd | curve Kp | Ki | Kd | paper straight Kp / Ki / Kd | paper curve Kp / Ki / Kd | |");
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
@@ -36,11 +39,23 @@ fn e1(s: &mut String, r: &Results) {
     }
     let spread = |c: usize| {
         let v: Vec<f64> = r.e1.errors.iter().map(|e| e[c].abs()).collect();
-        v.iter().copied().fold(f64::NEG_INFINITY, f64::max) - v.iter().copied().fold(f64::INFINITY, f64::min)
+        v.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+            - v.iter().copied().fold(f64::INFINITY, f64::min)
     };
     let widest = (0..6).map(spread).fold(0.0, f64::max);
-    let typical = r.e1.errors.iter().flat_map(|e| e.iter()).map(|e| e.abs()).sum::<f64>() / (6 * r.e1.errors.len()).max(1) as f64;
-    let negative = r.e1.errors.iter().flat_map(|e| e.iter()).filter(|e| **e < 0.0).count();
+    let typical =
+        r.e1.errors
+            .iter()
+            .flat_map(|e| e.iter())
+            .map(|e| e.abs())
+            .sum::<f64>()
+            / (6 * r.e1.errors.len()).max(1) as f64;
+    let negative =
+        r.e1.errors
+            .iter()
+            .flat_map(|e| e.iter())
+            .filter(|e| **e < 0.0)
+            .count();
     let _ = writeln!(
         s,
         "\nAcross any one sweep |error| changes by at most {widest:.3} cm, against a typical |error| of {typical:.3} cm; \
@@ -48,7 +63,15 @@ fn e1(s: &mut String, r: &Results) {
         6 * r.e1.errors.len()
     );
     let base = (r.e1.errors[2][0], r.e1.errors[2][3]);
-    let lookahead_effect = r.e1.lookahead.iter().map(|(_, a, b)| (a.abs() - base.0.abs()).abs().max((b.abs() - base.1.abs()).abs())).fold(0.0, f64::max);
+    let lookahead_effect =
+        r.e1.lookahead
+            .iter()
+            .map(|(_, a, b)| {
+                (a.abs() - base.0.abs())
+                    .abs()
+                    .max((b.abs() - base.1.abs()).abs())
+            })
+            .fold(0.0, f64::max);
     let _ = writeln!(
         s,
         "At the base gains, changing the guidance look-ahead from 0.6 m to {} (straight / curve): |error| moves by up to \
@@ -83,15 +106,26 @@ fn e1(s: &mut String, r: &Results) {
 }
 
 fn e2(s: &mut String, config: &Config, r: &Results) {
-    let _ = writeln!(s, "## E2 (Table 3): robustness margin Δθ̂_z (eq. 22) [°], bar < {:.1}°\n", paper::TABLE3_LIMIT);
+    let _ = writeln!(
+        s,
+        "## E2 (Table 3): robustness margin Δθ̂_z (eq. 22) [°], bar < {:.1}°\n",
+        paper::TABLE3_LIMIT
+    );
     let seeds = format!("seeds {}…{}", config.seed, config.seed + E2_SEEDS - 1);
-    let _ = writeln!(s, "Ours on seed {}, with the range over {seeds} beside it; the verdict is on seed {}.\n", config.seed, config.seed);
+    let _ = writeln!(
+        s,
+        "Ours on seed {}, with the range over {seeds} beside it; the verdict is on seed {}.\n",
+        config.seed, config.seed
+    );
     let _ = writeln!(s, "| distance [m] | single (ours) | {seeds} | single (paper) | | complex (ours) | {seeds} | complex (paper) | |");
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
     let mut all = true;
     for (k, row) in r.e2.iter().enumerate() {
         let (_, ps, pc) = paper::TABLE3[k];
-        let (ok_s, ok_c) = (row.single < paper::TABLE3_LIMIT, row.complex < paper::TABLE3_LIMIT);
+        let (ok_s, ok_c) = (
+            row.single < paper::TABLE3_LIMIT,
+            row.complex < paper::TABLE3_LIMIT,
+        );
         all &= ok_s && ok_c;
         let _ = writeln!(
             s,
@@ -107,9 +141,21 @@ fn e2(s: &mut String, config: &Config, r: &Results) {
             mark(ok_c)
         );
     }
-    let worst = r.e2.iter().map(|row| row.single.max(row.complex)).fold(0.0, f64::max);
-    let worst_any = r.e2.iter().map(|row| row.single_range.1.max(row.complex_range.1)).fold(0.0, f64::max);
-    let over_any = r.e2.iter().map(|row| (row.single_range.1 >= paper::TABLE3_LIMIT) as usize + (row.complex_range.1 >= paper::TABLE3_LIMIT) as usize).sum::<usize>();
+    let worst =
+        r.e2.iter()
+            .map(|row| row.single.max(row.complex))
+            .fold(0.0, f64::max);
+    let worst_any =
+        r.e2.iter()
+            .map(|row| row.single_range.1.max(row.complex_range.1))
+            .fold(0.0, f64::max);
+    let over_any =
+        r.e2.iter()
+            .map(|row| {
+                (row.single_range.1 >= paper::TABLE3_LIMIT) as usize
+                    + (row.complex_range.1 >= paper::TABLE3_LIMIT) as usize
+            })
+            .sum::<usize>();
     let complex_lower = r.e2.iter().filter(|row| row.complex < row.single).count();
     let _ = writeln!(
         s,
@@ -122,8 +168,15 @@ fn e2(s: &mut String, config: &Config, r: &Results) {
         r.e2.len()
     );
     let (d, scene, stats) = &r.e2_worst;
-    let _ = writeln!(s, "The worst cell of seed {} ({d:.0} m, {scene} scene), run by run:\n", config.seed);
-    let _ = writeln!(s, "| interference | Σ Δθ(t), t = 1…T [°] | mean Δθ [°] | RMS Δθ [°] | T [s] |");
+    let _ = writeln!(
+        s,
+        "The worst cell of seed {} ({d:.0} m, {scene} scene), run by run:\n",
+        config.seed
+    );
+    let _ = writeln!(
+        s,
+        "| interference | Σ Δθ(t), t = 1…T [°] | mean Δθ [°] | RMS Δθ [°] | T [s] |"
+    );
     let _ = writeln!(s, "|---|---|---|---|---|");
     for (name, sum, mean, rms, t) in stats {
         let _ = writeln!(s, "| {name} | {sum:+.3} | {mean:+.5} | {rms:.4} | {t} |");
@@ -132,13 +185,18 @@ fn e2(s: &mut String, config: &Config, r: &Results) {
 }
 
 fn gains(c: &super::baselines::Controller) -> String {
-    c.gains().map_or("FNN".into(), |(p, i, d)| format!("{p:.2} / {i:.2} / {d:.2}"))
+    c.gains().map_or("FNN".into(), |(p, i, d)| {
+        format!("{p:.2} / {i:.2} / {d:.2}")
+    })
 }
 
 fn e3(s: &mut String, config: &Config, r: &Results) {
     let (paper_fixed, paper_fnn) = paper::FIG6_BAND_DEG;
     let paper_ratio = paper_fixed / paper_fnn;
-    let _ = writeln!(s, "## E3 (Fig. 6): steering-angle deviation after settling, with baselines [°]\n");
+    let _ = writeln!(
+        s,
+        "## E3 (Fig. 6): steering-angle deviation after settling, with baselines [°]\n"
+    );
     let _ = writeln!(
         s,
         "Paper: fixed PID within ±{paper_fixed:.0}°, FNN-PID within ±{paper_fnn:.0}° ({paper_ratio:.0}× narrower). Ours: the robot's true steering \
@@ -206,7 +264,11 @@ fn e3(s: &mut String, config: &Config, r: &Results) {
 
 fn e6(s: &mut String, r: &Results) {
     let e = &r.e6;
-    let _ = writeln!(s, "## E6 (ours): robustness over {} sampled plants, sensors on\n", e.plants);
+    let _ = writeln!(
+        s,
+        "## E6 (ours): robustness over {} sampled plants, sensors on\n",
+        e.plants
+    );
     let _ = writeln!(
         s,
         "Plants: track gauge ±10 %, sprocket diameter −5 %…0, motor time constant 0.05…0.3 s, drive asymmetry ±10 %, top speed \
@@ -236,7 +298,11 @@ pub fn e6_tables(e: &super::e6::E6) -> String {
     let _ = writeln!(s, "|---|---|---|---|---|");
     for f in &e.figures {
         for (c, d) in super::e6::CONTROLLERS.iter().zip(&f.distributions) {
-            let _ = writeln!(s, "| {} [{}] | {c} | {:.3} | {:.3} | {:.3} |", f.name, f.unit, d.median, d.p95, d.worst);
+            let _ = writeln!(
+                s,
+                "| {} [{}] | {c} | {:.3} | {:.3} | {:.3} |",
+                f.name, f.unit, d.median, d.p95, d.worst
+            );
         }
     }
     let _ = writeln!(s, "\nVerdict, FNN-PID against the best nominal-tuned fixed PID, runs paired (same plant, condition, seeds). Issue 12's target: p95 ratio ≤ 0.67 and no run worse by more than 10 %.\n");
@@ -263,8 +329,26 @@ fn summary(s: &mut String, r: &Results) {
     let _ = writeln!(s, "## Summary: FNN-PID against the best fixed PID\n");
     for a in super::e3::AMPLITUDES {
         let rows: Vec<_> = r.e3.iter().filter(|d| d.amplitude == a).collect();
-        let wins: Vec<String> = rows.iter().filter(|d| d.fnn[0] < d.best[0]).map(|d| format!("{} {} ({:.2}° vs {:.2}°)", d.interference, d.scene, d.fnn[0], d.best[0])).collect();
-        let losses: Vec<String> = rows.iter().filter(|d| d.fnn[0] >= d.best[0]).map(|d| format!("{} {} ({:.2}° vs {:.2}°)", d.interference, d.scene, d.fnn[0], d.best[0])).collect();
+        let wins: Vec<String> = rows
+            .iter()
+            .filter(|d| d.fnn[0] < d.best[0])
+            .map(|d| {
+                format!(
+                    "{} {} ({:.2}° vs {:.2}°)",
+                    d.interference, d.scene, d.fnn[0], d.best[0]
+                )
+            })
+            .collect();
+        let losses: Vec<String> = rows
+            .iter()
+            .filter(|d| d.fnn[0] >= d.best[0])
+            .map(|d| {
+                format!(
+                    "{} {} ({:.2}° vs {:.2}°)",
+                    d.interference, d.scene, d.fnn[0], d.best[0]
+                )
+            })
+            .collect();
         let _ = writeln!(
             s,
             "- E3, amplitude {a}, mean peak steering deviation: FNN-PID lower than the best fixed PID in {} of {} cases{}{}.",
@@ -309,7 +393,10 @@ fn summary(s: &mut String, r: &Results) {
 
 fn e4(s: &mut String, r: &Results) {
     let t = &r.e4;
-    let _ = writeln!(s, "## E4 (Fig. 7): complex-scene trajectory on the curve route\n");
+    let _ = writeln!(
+        s,
+        "## E4 (Fig. 7): complex-scene trajectory on the curve route\n"
+    );
     let _ = writeln!(
         s,
         "Cross-track error while driving: RMS {:.2} cm, max {:.2} cm, mean (bias) {:+.3} cm; on the {:.0} m-radius arc at most {:.2} cm; {}. \
@@ -368,7 +455,12 @@ fn e5(s: &mut String, config: &Config, r: &Results) {
             mark(ok)
         );
     }
-    let max_of = |v: &[crate::metrics::KeyPositionDeviation]| (max_abs(v.iter().map(|d| d.dx * 100.0)), max_abs(v.iter().map(|d| d.dy * 100.0)));
+    let max_of = |v: &[crate::metrics::KeyPositionDeviation]| {
+        (
+            max_abs(v.iter().map(|d| d.dx * 100.0)),
+            max_abs(v.iter().map(|d| d.dy * 100.0)),
+        )
+    };
     let (ours, line) = (max_of(&r.e5), max_of(&r.e5_line));
     let _ = writeln!(
         s,

@@ -51,30 +51,54 @@ pub struct Trace {
 impl Trace {
     /// A trace recorded elsewhere (the rows of a sweep's run): every one of [`COLUMNS`]
     /// must be there, each as long as `time`.
-    pub fn new(label: String, time: Vec<f64>, columns: Vec<(String, Vec<f64>)>) -> Result<Trace, Error> {
+    pub fn new(
+        label: String,
+        time: Vec<f64>,
+        columns: Vec<(String, Vec<f64>)>,
+    ) -> Result<Trace, Error> {
         for name in COLUMNS {
             match columns.iter().find(|(n, _)| n == name) {
                 None => return Err(Error::Invalid(format!("{label}: no column {name}"))),
-                Some((_, v)) if v.len() != time.len() => return Err(Error::Invalid(format!("{label}: column {name} has {} values for {} times", v.len(), time.len()))),
+                Some((_, v)) if v.len() != time.len() => {
+                    return Err(Error::Invalid(format!(
+                        "{label}: column {name} has {} values for {} times",
+                        v.len(),
+                        time.len()
+                    )))
+                }
                 _ => {}
             }
         }
-        Ok(Trace { label, time, columns })
+        Ok(Trace {
+            label,
+            time,
+            columns,
+        })
     }
 
     pub fn column(&self, name: &str) -> &[f64] {
-        self.columns.iter().find(|(n, _)| n == name).map(|(_, v)| v.as_slice()).unwrap_or_else(|| panic!("{}: no column {name}", self.label))
+        self.columns
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.as_slice())
+            .unwrap_or_else(|| panic!("{}: no column {name}", self.label))
     }
 
     /// Index of the first sample with `controller.finished`, or the last sample.
     pub fn end(&self) -> usize {
-        self.column("controller.finished").iter().position(|&f| f != 0.0).unwrap_or(self.time.len() - 1)
+        self.column("controller.finished")
+            .iter()
+            .position(|&f| f != 0.0)
+            .unwrap_or(self.time.len() - 1)
     }
 
     /// Index of the first sample at the end of the route (progress 1), before any homing
     /// on the final stop; the last sample when it never got there.
     pub fn route_end(&self) -> usize {
-        self.column("controller.progress").iter().position(|&p| p >= 1.0).unwrap_or(self.time.len() - 1)
+        self.column("controller.progress")
+            .iter()
+            .position(|&p| p >= 1.0)
+            .unwrap_or(self.time.len() - 1)
     }
 
     pub fn finished(&self) -> bool {
@@ -86,7 +110,9 @@ impl Trace {
     /// the stop at the end.
     pub fn driving_after(&self, settled_after: f64) -> Vec<usize> {
         let v = self.column("robot.v");
-        (0..self.end()).filter(|&k| self.time[k] >= settled_after && v[k].abs() > 0.2).collect()
+        (0..self.end())
+            .filter(|&k| self.time[k] >= settled_after && v[k].abs() > 0.2)
+            .collect()
     }
 }
 
@@ -124,7 +150,10 @@ impl RunSpec {
             stop_time: Some(self.stop_time),
             step_size: Some(self.step),
             columns: Some(COLUMNS.iter().map(|c| c.to_string()).collect()),
-            end_after: Some(EndAfter { column: "controller.finished".into(), seconds: IDLE_AFTER_FINISH }),
+            end_after: Some(EndAfter {
+                column: "controller.finished".into(),
+                seconds: IDLE_AFTER_FINISH,
+            }),
             ..Options::default()
         }
     }
@@ -134,7 +163,16 @@ impl RunSpec {
     pub fn parameters(&self) -> Result<Vec<(String, String)>, Error> {
         self.params
             .iter()
-            .map(|p| p.split_once('=').map(|(n, v)| (n.to_string(), v.to_string())).ok_or_else(|| Error::Invalid(format!("{}: parameter {p:?} is not component.variable=value", self.label))))
+            .map(|p| {
+                p.split_once('=')
+                    .map(|(n, v)| (n.to_string(), v.to_string()))
+                    .ok_or_else(|| {
+                        Error::Invalid(format!(
+                            "{}: parameter {p:?} is not component.variable=value",
+                            self.label
+                        ))
+                    })
+            })
             .collect()
     }
 }
@@ -150,7 +188,10 @@ fn run_shared(spec: &RunSpec, shared: &Shared) -> Result<Trace, Error> {
     }
     let mut sim = Simulation::with_cache(&system, &spec.options(), &shared.fmus)?;
     let mut time = Vec::new();
-    let mut columns: Vec<(String, Vec<f64>)> = COLUMNS.iter().map(|c| (c.to_string(), Vec::new())).collect();
+    let mut columns: Vec<(String, Vec<f64>)> = COLUMNS
+        .iter()
+        .map(|c| (c.to_string(), Vec::new()))
+        .collect();
     sim.run(|t, values| {
         time.push(t);
         for (c, v) in columns.iter_mut().zip(values) {
@@ -159,7 +200,11 @@ fn run_shared(spec: &RunSpec, shared: &Shared) -> Result<Trace, Error> {
         Ok(())
     })?;
     sim.finish()?;
-    Ok(Trace { label: spec.label.clone(), time, columns })
+    Ok(Trace {
+        label: spec.label.clone(),
+        time,
+        columns,
+    })
 }
 
 /// Runs every spec, in parallel, in order of the input. `threads` = 0 uses every core.
@@ -169,23 +214,41 @@ pub fn run_all(specs: &[RunSpec], threads: usize, title: &str) -> Result<Vec<Tra
 
 /// As [`run_all`], keeping only `measure(trace)` of each run: large sweeps hold their
 /// figures, not every trace.
-pub fn run_all_map<T: Send>(specs: &[RunSpec], threads: usize, title: &str, measure: impl Fn(Trace) -> T + Sync) -> Result<Vec<T>, Error> {
+pub fn run_all_map<T: Send>(
+    specs: &[RunSpec],
+    threads: usize,
+    title: &str,
+    measure: impl Fn(Trace) -> T + Sync,
+) -> Result<Vec<T>, Error> {
     run_all_indexed(specs, threads, title, |_, t| measure(t))
 }
 
 /// As [`run_all_map`], `measure(k, trace)` told which spec `k` the trace is of.
-pub fn run_all_indexed<T: Send>(specs: &[RunSpec], threads: usize, title: &str, measure: impl Fn(usize, Trace) -> T + Sync) -> Result<Vec<T>, Error> {
+pub fn run_all_indexed<T: Send>(
+    specs: &[RunSpec],
+    threads: usize,
+    title: &str,
+    measure: impl Fn(usize, Trace) -> T + Sync,
+) -> Result<Vec<T>, Error> {
     let bar = ProgressBar::with_draw_target(Some(specs.len() as u64), ProgressDrawTarget::stderr());
-    bar.set_style(ProgressStyle::with_template("{prefix:>5} [{bar:30}] {pos}/{len} runs {elapsed}").unwrap_or_else(|_| ProgressStyle::default_bar()).progress_chars("=> "));
+    bar.set_style(
+        ProgressStyle::with_template("{prefix:>5} [{bar:30}] {pos}/{len} runs {elapsed}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
     bar.set_prefix(title.to_owned());
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| Error::Invalid(format!("thread pool: {e}")))?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Error::Invalid(format!("thread pool: {e}")))?;
     let shared = Shared::default();
     let results = pool.install(|| {
         specs
             .par_iter()
             .enumerate()
             .map(|(k, s)| {
-                let trace = run_shared(s, &shared).map_err(|e| Error::Invalid(format!("run {}: {e}", s.label)));
+                let trace = run_shared(s, &shared)
+                    .map_err(|e| Error::Invalid(format!("run {}: {e}", s.label)));
                 bar.inc(1);
                 trace.map(|t| measure(k, t))
             })
@@ -201,7 +264,10 @@ mod tests {
 
     fn trace(time: &[f64], v: &[f64], finished: &[f64]) -> Trace {
         let n = time.len();
-        let mut columns: Vec<(String, Vec<f64>)> = COLUMNS.iter().map(|c| (c.to_string(), vec![0.0; n])).collect();
+        let mut columns: Vec<(String, Vec<f64>)> = COLUMNS
+            .iter()
+            .map(|c| (c.to_string(), vec![0.0; n]))
+            .collect();
         for (name, values) in &mut columns {
             match name.as_str() {
                 "robot.v" => *values = v.to_vec(),
@@ -210,7 +276,11 @@ mod tests {
                 _ => {}
             }
         }
-        Trace { label: "test".into(), time: time.to_vec(), columns }
+        Trace {
+            label: "test".into(),
+            time: time.to_vec(),
+            columns,
+        }
     }
 
     #[test]

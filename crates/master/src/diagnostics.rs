@@ -65,7 +65,11 @@ mod tests {
         assert_eq!(inner_lines, ["inner"]);
         assert_eq!(outer_lines, ["outer 1", "outer 2"]);
         // Another thread is not captured by this one's capture.
-        let (_, lines) = capture(|| std::thread::spawn(|| CAPTURED.with(|c| c.borrow().is_some())).join().unwrap());
+        let (_, lines) = capture(|| {
+            std::thread::spawn(|| CAPTURED.with(|c| c.borrow().is_some()))
+                .join()
+                .unwrap()
+        });
         assert!(lines.is_empty());
     }
 

@@ -15,15 +15,30 @@ pub enum Error {
     /// `binary` is the path inside the FMU (`binaries/linux64/M.so`), `fmu` the file the
     /// user named: the folder it was unpacked into is gone by the time anyone reads this.
     #[error("{} inside {} does not exist; {}", binary.display(), fmu.display(), offered_platforms(offered))]
-    MissingBinary { binary: PathBuf, fmu: PathBuf, offered: Vec<String> },
+    MissingBinary {
+        binary: PathBuf,
+        fmu: PathBuf,
+        offered: Vec<String>,
+    },
     #[error("cannot load binary {binary}: {reason}")]
     LoadBinary { binary: PathBuf, reason: String },
     #[error("binary {binary} does not export {symbol}")]
-    MissingSymbol { binary: PathBuf, symbol: &'static str },
+    MissingSymbol {
+        binary: PathBuf,
+        symbol: &'static str,
+    },
     #[error("fmi2Instantiate of {instance} returned NULL: {}", messages.join("; "))]
-    Instantiate { instance: String, messages: Vec<String> },
+    Instantiate {
+        instance: String,
+        messages: Vec<String>,
+    },
     #[error("{instance}: {call} returned {status}: {}", messages.join("; "))]
-    Call { instance: String, call: &'static str, status: &'static str, messages: Vec<String> },
+    Call {
+        instance: String,
+        call: &'static str,
+        status: &'static str,
+        messages: Vec<String>,
+    },
     #[error("{0}")]
     Invalid(String),
     #[error("{0} does not exist")]
@@ -44,7 +59,10 @@ pub enum Error {
     /// Not a `#[source]`: the reason is part of the message, and a chain printer (anyhow's
     /// `{:#}`) would print it twice.
     #[error("{path}: {reason}")]
-    File { path: PathBuf, reason: std::io::Error },
+    File {
+        path: PathBuf,
+        reason: std::io::Error,
+    },
 }
 
 /// What kind of failure an [`Error`] is, as the CLI's exit code and the Python package's

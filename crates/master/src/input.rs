@@ -16,12 +16,22 @@ pub const MAX_XML_BYTES: u64 = 256 << 20;
 /// Refuses `path` unless it is a regular file (exit 3: a broken input); a file that
 /// exists but cannot be read is a file error (exit 5).
 pub fn require_regular(path: &Path) -> Result<(), Error> {
-    let metadata = std::fs::metadata(path).map_err(|reason| Error::File { path: path.to_owned(), reason })?;
+    let metadata = std::fs::metadata(path).map_err(|reason| Error::File {
+        path: path.to_owned(),
+        reason,
+    })?;
     if metadata.is_file() {
         return Ok(());
     }
-    let kind = if metadata.is_dir() { "a directory" } else { file_kind(&metadata) };
-    Err(Error::Invalid(format!("{}: is {kind}, not a regular file", path.display())))
+    let kind = if metadata.is_dir() {
+        "a directory"
+    } else {
+        file_kind(&metadata)
+    };
+    Err(Error::Invalid(format!(
+        "{}: is {kind}, not a regular file",
+        path.display()
+    )))
 }
 
 #[cfg(unix)]
@@ -49,15 +59,31 @@ fn file_kind(_: &std::fs::Metadata) -> &'static str {
 /// Opens a regular file for reading.
 pub fn open(path: &Path) -> Result<File, Error> {
     require_regular(path)?;
-    File::open(path).map_err(|reason| Error::File { path: path.to_owned(), reason })
+    File::open(path).map_err(|reason| Error::File {
+        path: path.to_owned(),
+        reason,
+    })
 }
 
 /// Reads a regular text file of at most [`MAX_XML_BYTES`].
 pub fn read_xml(path: &Path) -> Result<String, Error> {
     let mut bytes = Vec::new();
-    open(path)?.take(MAX_XML_BYTES + 1).read_to_end(&mut bytes).map_err(|reason| Error::File { path: path.to_owned(), reason })?;
+    open(path)?
+        .take(MAX_XML_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|reason| Error::File {
+            path: path.to_owned(),
+            reason,
+        })?;
     if bytes.len() as u64 > MAX_XML_BYTES {
-        return Err(Error::Invalid(format!("{}: larger than {} MiB; refusing to read it", path.display(), MAX_XML_BYTES >> 20)));
+        return Err(Error::Invalid(format!(
+            "{}: larger than {} MiB; refusing to read it",
+            path.display(),
+            MAX_XML_BYTES >> 20
+        )));
     }
-    String::from_utf8(bytes).map_err(|e| Error::Xml { file: path.to_owned(), reason: format!("not UTF-8: {e}") })
+    String::from_utf8(bytes).map_err(|e| Error::Xml {
+        file: path.to_owned(),
+        reason: format!("not UTF-8: {e}"),
+    })
 }

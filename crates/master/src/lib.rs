@@ -35,7 +35,10 @@ pub use error::{Error, ErrorClass};
 /// of an input with that of one sixteen times larger and must not see other processes.
 #[cfg(all(test, unix))]
 pub(crate) fn thread_cpu_seconds() -> f64 {
-    let mut t = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    let mut t = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
     // SAFETY: clock_gettime writes the timespec it is given.
     let ok = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) };
     assert_eq!(ok, 0, "clock_gettime(CLOCK_THREAD_CPUTIME_ID)");

@@ -30,7 +30,10 @@ mod tests {
     #[test]
     fn escapes_terminal_sequences_and_keeps_plain_text() {
         assert_eq!(escape_controls("speed [m/s]", false), "speed [m/s]");
-        assert_eq!(escape_controls("\u{1b}]0;pwned\u{7}\u{1b}[2J", false), "\\u{1b}]0;pwned\\u{7}\\u{1b}[2J");
+        assert_eq!(
+            escape_controls("\u{1b}]0;pwned\u{7}\u{1b}[2J", false),
+            "\\u{1b}]0;pwned\\u{7}\\u{1b}[2J"
+        );
         assert_eq!(escape_controls("a\nb\tc\u{9b}", true), "a\nb\tc\\u{9b}");
         assert_eq!(escape_controls("a\nb", false), "a\\u{a}b");
     }

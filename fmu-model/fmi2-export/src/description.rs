@@ -13,7 +13,10 @@ use crate::variable::{Causality, Initial, Kind, Start, Variable};
 
 /// Log categories every FMU of ours declares; `fmi2SetDebugLogging` accepts these names.
 pub const LOG_CATEGORIES: &[(&str, &str)] = &[
-    ("logEvents", "Model events: initialization, route changes, clamped inputs"),
+    (
+        "logEvents",
+        "Model events: initialization, route changes, clamped inputs",
+    ),
     ("logStatusWarning", "Calls that returned fmi2Warning"),
     ("logStatusDiscard", "Calls that returned fmi2Discard"),
     ("logStatusError", "Calls that returned fmi2Error"),
@@ -43,9 +46,15 @@ struct Fmd {
     event_indicators: u32,
     #[serde(rename = "CoSimulation")]
     co_simulation: CoSimulation,
-    #[serde(rename = "UnitDefinitions", skip_serializing_if = "UnitDefinitions::is_empty")]
+    #[serde(
+        rename = "UnitDefinitions",
+        skip_serializing_if = "UnitDefinitions::is_empty"
+    )]
     unit_definitions: UnitDefinitions,
-    #[serde(rename = "TypeDefinitions", skip_serializing_if = "TypeDefinitions::is_empty")]
+    #[serde(
+        rename = "TypeDefinitions",
+        skip_serializing_if = "TypeDefinitions::is_empty"
+    )]
     type_definitions: TypeDefinitions,
     #[serde(rename = "LogCategories")]
     log_categories: LogCategories,
@@ -276,18 +285,42 @@ fn type_element(v: &Variable) -> TypeElement {
             unit: v.unit,
             min: v.min,
             max: v.max,
-            start: if let Start::Real(x) = s { Some(x) } else { None },
+            start: if let Start::Real(x) = s {
+                Some(x)
+            } else {
+                None
+            },
         },
         (Kind::Integer, s) => TypeElement::Integer {
             min: int_bound(v.min),
             max: int_bound(v.max),
-            start: if let Start::Integer(x) = s { Some(x) } else { None },
+            start: if let Start::Integer(x) = s {
+                Some(x)
+            } else {
+                None
+            },
         },
-        (Kind::Boolean, s) => TypeElement::Boolean { start: if let Start::Boolean(x) = s { Some(x) } else { None } },
-        (Kind::String, s) => TypeElement::String { start: if let Start::String(x) = s { Some(x) } else { None } },
+        (Kind::Boolean, s) => TypeElement::Boolean {
+            start: if let Start::Boolean(x) = s {
+                Some(x)
+            } else {
+                None
+            },
+        },
+        (Kind::String, s) => TypeElement::String {
+            start: if let Start::String(x) = s {
+                Some(x)
+            } else {
+                None
+            },
+        },
         (Kind::Enumeration(t), s) => TypeElement::Enumeration {
             declared_type: t,
-            start: if let Start::Integer(x) = s { Some(x) } else { None },
+            start: if let Start::Integer(x) = s {
+                Some(x)
+            } else {
+                None
+            },
         },
     }
 }
@@ -301,7 +334,15 @@ fn build<M: Model>(guid: String) -> Fmd {
         .iter()
         .map(|n| {
             let u = units::lookup(n).unwrap_or_else(|| panic!("unit {n} has no definition"));
-            UnitXml { name: u.name, base: BaseUnit { m: u.m, s: u.s, kg: u.kg, rad: u.rad } }
+            UnitXml {
+                name: u.name,
+                base: BaseUnit {
+                    m: u.m,
+                    s: u.s,
+                    kg: u.kg,
+                    rad: u.rad,
+                },
+            }
         })
         .collect();
     // Our co-simulation outputs change only in fmi2DoStep / initialization: none depends
@@ -314,7 +355,10 @@ fn build<M: Model>(guid: String) -> Fmd {
         .iter()
         .enumerate()
         .filter(|(_, v)| v.causality == Causality::Output)
-        .map(|(i, _)| Unknown { index: i + 1, dependencies: Some(String::new()) })
+        .map(|(i, _)| Unknown {
+            index: i + 1,
+            dependencies: Some(String::new()),
+        })
         .collect();
     let initial_unknowns = vars
         .iter()
@@ -325,12 +369,25 @@ fn build<M: Model>(guid: String) -> Fmd {
         })
         .map(|(i, v)| {
             let dependencies = v.initial_dependencies.map(|names| {
-                let mut indices: Vec<usize> = names.iter().map(|n| index_of(n).unwrap_or_else(|| panic!("{}: unknown initial dependency {n}", v.name))).collect();
+                let mut indices: Vec<usize> = names
+                    .iter()
+                    .map(|n| {
+                        index_of(n)
+                            .unwrap_or_else(|| panic!("{}: unknown initial dependency {n}", v.name))
+                    })
+                    .collect();
                 indices.sort_unstable();
                 indices.dedup();
-                indices.iter().map(|i| i.to_string()).collect::<Vec<_>>().join(" ")
+                indices
+                    .iter()
+                    .map(|i| i.to_string())
+                    .collect::<Vec<_>>()
+                    .join(" ")
             });
-            Unknown { index: i + 1, dependencies }
+            Unknown {
+                index: i + 1,
+                dependencies,
+            }
         })
         .collect();
     Fmd {
@@ -366,14 +423,21 @@ fn build<M: Model>(guid: String) -> Fmd {
                             .items
                             .iter()
                             .enumerate()
-                            .map(|(i, (name, description))| ItemXml { name, value: i as i32 + 1, description })
+                            .map(|(i, (name, description))| ItemXml {
+                                name,
+                                value: i as i32 + 1,
+                                description,
+                            })
                             .collect(),
                     },
                 })
                 .collect(),
         },
         log_categories: LogCategories {
-            categories: LOG_CATEGORIES.iter().map(|(name, description)| CategoryXml { name, description }).collect(),
+            categories: LOG_CATEGORIES
+                .iter()
+                .map(|(name, description)| CategoryXml { name, description })
+                .collect(),
         },
         default_experiment: DefaultExperiment {
             start_time: M::INFO.start_time,
@@ -389,14 +453,19 @@ fn build<M: Model>(guid: String) -> Fmd {
                     description: v.description,
                     causality: v.causality.as_str(),
                     variability: v.variability.as_str(),
-                    initial: v.initial.filter(|_| v.causality != Causality::Input).map(Initial::as_str),
+                    initial: v
+                        .initial
+                        .filter(|_| v.causality != Causality::Input)
+                        .map(Initial::as_str),
                     type_element: type_element(v),
                 })
                 .collect(),
         },
         model_structure: ModelStructure {
             outputs: Unknowns { unknowns: outputs },
-            initial_unknowns: Unknowns { unknowns: initial_unknowns },
+            initial_unknowns: Unknowns {
+                unknowns: initial_unknowns,
+            },
         },
     }
 }
@@ -413,13 +482,22 @@ fn render(fmd: &Fmd) -> String {
 pub fn guid<M: Model>() -> String {
     // Every fmi2Instantiate checks the GUID; rendering the description each time cost
     // milliseconds per instance, so each model's GUID is computed once per process.
-    static CACHE: std::sync::OnceLock<std::sync::Mutex<std::collections::HashMap<&'static str, String>>> = std::sync::OnceLock::new();
+    static CACHE: std::sync::OnceLock<
+        std::sync::Mutex<std::collections::HashMap<&'static str, String>>,
+    > = std::sync::OnceLock::new();
     let cache = CACHE.get_or_init(Default::default);
-    if let Some(g) = cache.lock().ok().and_then(|c| c.get(M::INFO.identifier).cloned()) {
+    if let Some(g) = cache
+        .lock()
+        .ok()
+        .and_then(|c| c.get(M::INFO.identifier).cloned())
+    {
         return g;
     }
     let template = render(&build::<M>(GUID_PLACEHOLDER.to_owned()));
-    let g = format!("{{{}}}", uuid::Uuid::new_v5(&GUID_NAMESPACE, template.as_bytes()));
+    let g = format!(
+        "{{{}}}",
+        uuid::Uuid::new_v5(&GUID_NAMESPACE, template.as_bytes())
+    );
     if let Ok(mut c) = cache.lock() {
         c.insert(M::INFO.identifier, g.clone());
     }
@@ -462,7 +540,12 @@ pub fn variable_table<M: Model>() -> String {
     }
     for e in M::ENUMERATIONS {
         out.push_str(&format!("\n{}: ", e.name));
-        let items: Vec<String> = e.items.iter().enumerate().map(|(i, (n, _))| format!("{} = {n}", i + 1)).collect();
+        let items: Vec<String> = e
+            .items
+            .iter()
+            .enumerate()
+            .map(|(i, (n, _))| format!("{} = {n}", i + 1))
+            .collect();
         out.push_str(&items.join(", "));
         out.push('\n');
     }

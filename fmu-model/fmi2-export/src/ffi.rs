@@ -14,7 +14,10 @@ use crate::logger::{Category, Logger};
 use crate::model::Model;
 
 // The C types are `fmi2-types`', shared with the master.
-pub use fmi2_types::{CallbackFunctions, Component, FmuState, LoggerFn, Status, CO_SIMULATION, DO_STEP_STATUS, LAST_SUCCESSFUL_TIME, MODEL_EXCHANGE, PENDING_STATUS, TERMINATED, TYPES_PLATFORM, VERSION};
+pub use fmi2_types::{
+    CallbackFunctions, Component, FmuState, LoggerFn, Status, CO_SIMULATION, DO_STEP_STATUS,
+    LAST_SUCCESSFUL_TIME, MODEL_EXCHANGE, PENDING_STATUS, TERMINATED, TYPES_PLATFORM, VERSION,
+};
 
 fn panic_text(payload: Box<dyn std::any::Any + Send>) -> String {
     payload
@@ -30,7 +33,11 @@ fn panic_text(payload: Box<dyn std::any::Any + Send>) -> String {
 /// # Safety
 /// `c` must be NULL or a pointer returned by [`instantiate`] for the same `M` and not yet
 /// freed, and not in use on another thread.
-pub unsafe fn with_instance<M: Model>(c: Component, call: &str, body: impl FnOnce(&mut Instance<M>) -> CallResult) -> c_int {
+pub unsafe fn with_instance<M: Model>(
+    c: Component,
+    call: &str,
+    body: impl FnOnce(&mut Instance<M>) -> CallResult,
+) -> c_int {
     if c.is_null() {
         return Status::Error as c_int;
     }
@@ -53,17 +60,26 @@ unsafe fn slice<'a, T>(call: &str, what: &str, ptr: *const T, n: usize) -> Resul
     if n == 0 {
         Ok(&[])
     } else if ptr.is_null() {
-        Err(format!("{call}: argument {what} is NULL but its length is {n}"))
+        Err(format!(
+            "{call}: argument {what} is NULL but its length is {n}"
+        ))
     } else {
         Ok(std::slice::from_raw_parts(ptr, n))
     }
 }
 
-unsafe fn slice_mut<'a, T>(call: &str, what: &str, ptr: *mut T, n: usize) -> Result<&'a mut [T], String> {
+unsafe fn slice_mut<'a, T>(
+    call: &str,
+    what: &str,
+    ptr: *mut T,
+    n: usize,
+) -> Result<&'a mut [T], String> {
     if n == 0 {
         Ok(&mut [])
     } else if ptr.is_null() {
-        Err(format!("{call}: argument {what} is NULL but its length is {n}"))
+        Err(format!(
+            "{call}: argument {what} is NULL but its length is {n}"
+        ))
     } else {
         Ok(std::slice::from_raw_parts_mut(ptr, n))
     }
@@ -94,10 +110,21 @@ fn resource_path_on(location: &str, windows: bool) -> Option<PathBuf> {
         return None;
     }
     let trimmed = rest.trim_start_matches('/');
-    let path = if rest.starts_with('/') { format!("/{trimmed}") } else { trimmed.to_owned() };
-    let decoded = percent_encoding::percent_decode_str(&path).decode_utf8().ok()?;
+    let path = if rest.starts_with('/') {
+        format!("/{trimmed}")
+    } else {
+        trimmed.to_owned()
+    };
+    let decoded = percent_encoding::percent_decode_str(&path)
+        .decode_utf8()
+        .ok()?;
     let bytes = decoded.as_bytes();
-    if windows && bytes.len() >= 3 && bytes[0] == b'/' && bytes[1].is_ascii_alphabetic() && bytes[2] == b':' {
+    if windows
+        && bytes.len() >= 3
+        && bytes[0] == b'/'
+        && bytes[1].is_ascii_alphabetic()
+        && bytes[2] == b':'
+    {
         return Some(PathBuf::from(&decoded[1..]));
     }
     Some(PathBuf::from(decoded.as_ref()))
@@ -122,7 +149,16 @@ pub unsafe fn instantiate<M: Model>(
         let callback = callbacks.and_then(|f| f.logger);
         let environment = callbacks.map_or(std::ptr::null_mut(), |f| f.component_environment);
         let name = string_arg(instance_name).unwrap_or_default();
-        let logger = Logger::new(callback, environment, if name.is_empty() { M::INFO.identifier } else { &name }, logging_on != 0);
+        let logger = Logger::new(
+            callback,
+            environment,
+            if name.is_empty() {
+                M::INFO.identifier
+            } else {
+                &name
+            },
+            logging_on != 0,
+        );
         let refuse = |why: String| {
             logger.log(Category::StatusError, &format!("fmi2Instantiate: {why}"));
             std::ptr::null_mut()
@@ -162,17 +198,25 @@ pub unsafe fn free_instance<M: Model>(c: Component) {
     if c.is_null() {
         return;
     }
-    let _ = catch_unwind(AssertUnwindSafe(|| drop(Box::from_raw(c as *mut Instance<M>))));
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        drop(Box::from_raw(c as *mut Instance<M>))
+    }));
 }
 
 /// # Safety
 /// As [`with_instance`]; `categories` holds `n` C strings.
-pub unsafe fn set_debug_logging<M: Model>(c: Component, on: c_int, n: usize, categories: *const *const c_char) -> c_int {
+pub unsafe fn set_debug_logging<M: Model>(
+    c: Component,
+    on: c_int,
+    n: usize,
+    categories: *const *const c_char,
+) -> c_int {
     with_instance::<M>(c, "fmi2SetDebugLogging", |inst| {
         let ptrs = slice("fmi2SetDebugLogging", "categories", categories, n)?;
         let mut names = Vec::with_capacity(n);
         for &p in ptrs {
-            names.push(string_arg(p).ok_or("fmi2SetDebugLogging: a category is NULL or not UTF-8")?);
+            names
+                .push(string_arg(p).ok_or("fmi2SetDebugLogging: a category is NULL or not UTF-8")?);
         }
         let names: Vec<&str> = names.iter().map(String::as_str).collect();
         inst.set_debug_logging(on != 0, &names)
@@ -181,8 +225,17 @@ pub unsafe fn set_debug_logging<M: Model>(c: Component, on: c_int, n: usize, cat
 
 /// # Safety
 /// As [`with_instance`].
-pub unsafe fn setup_experiment<M: Model>(c: Component, _tol_defined: c_int, _tol: f64, start: f64, stop_defined: c_int, stop: f64) -> c_int {
-    with_instance::<M>(c, "fmi2SetupExperiment", |inst| inst.setup_experiment(start, (stop_defined != 0).then_some(stop)))
+pub unsafe fn setup_experiment<M: Model>(
+    c: Component,
+    _tol_defined: c_int,
+    _tol: f64,
+    start: f64,
+    stop_defined: c_int,
+    stop: f64,
+) -> c_int {
+    with_instance::<M>(c, "fmi2SetupExperiment", |inst| {
+        inst.setup_experiment(start, (stop_defined != 0).then_some(stop))
+    })
 }
 
 macro_rules! simple_call {
@@ -196,14 +249,27 @@ macro_rules! simple_call {
     };
 }
 
-simple_call!(enter_initialization_mode, "fmi2EnterInitializationMode", enter_initialization_mode);
-simple_call!(exit_initialization_mode, "fmi2ExitInitializationMode", exit_initialization_mode);
+simple_call!(
+    enter_initialization_mode,
+    "fmi2EnterInitializationMode",
+    enter_initialization_mode
+);
+simple_call!(
+    exit_initialization_mode,
+    "fmi2ExitInitializationMode",
+    exit_initialization_mode
+);
 simple_call!(terminate, "fmi2Terminate", terminate);
 simple_call!(reset, "fmi2Reset", reset);
 
 /// # Safety
 /// As [`with_instance`]; arrays hold `n` elements.
-pub unsafe fn get_real<M: Model>(c: Component, vr: *const c_uint, n: usize, value: *mut f64) -> c_int {
+pub unsafe fn get_real<M: Model>(
+    c: Component,
+    vr: *const c_uint,
+    n: usize,
+    value: *mut f64,
+) -> c_int {
     with_instance::<M>(c, "fmi2GetReal", |inst| {
         let vrs = slice("fmi2GetReal", "vr", vr, n)?;
         let out = slice_mut("fmi2GetReal", "value", value, n)?;
@@ -213,7 +279,12 @@ pub unsafe fn get_real<M: Model>(c: Component, vr: *const c_uint, n: usize, valu
 
 /// # Safety
 /// As [`with_instance`]; arrays hold `n` elements.
-pub unsafe fn get_integer<M: Model>(c: Component, vr: *const c_uint, n: usize, value: *mut c_int) -> c_int {
+pub unsafe fn get_integer<M: Model>(
+    c: Component,
+    vr: *const c_uint,
+    n: usize,
+    value: *mut c_int,
+) -> c_int {
     with_instance::<M>(c, "fmi2GetInteger", |inst| {
         let vrs = slice("fmi2GetInteger", "vr", vr, n)?;
         let out = slice_mut("fmi2GetInteger", "value", value, n)?;
@@ -223,7 +294,12 @@ pub unsafe fn get_integer<M: Model>(c: Component, vr: *const c_uint, n: usize, v
 
 /// # Safety
 /// As [`with_instance`]; arrays hold `n` elements.
-pub unsafe fn get_boolean<M: Model>(c: Component, vr: *const c_uint, n: usize, value: *mut c_int) -> c_int {
+pub unsafe fn get_boolean<M: Model>(
+    c: Component,
+    vr: *const c_uint,
+    n: usize,
+    value: *mut c_int,
+) -> c_int {
     with_instance::<M>(c, "fmi2GetBoolean", |inst| {
         let vrs = slice("fmi2GetBoolean", "vr", vr, n)?;
         let out = slice_mut("fmi2GetBoolean", "value", value, n)?;
@@ -239,12 +315,20 @@ pub unsafe fn get_boolean<M: Model>(c: Component, vr: *const c_uint, n: usize, v
 /// # Safety
 /// As [`with_instance`]; arrays hold `n` elements. The returned strings stay valid until
 /// the next `fmi2GetString` on this instance.
-pub unsafe fn get_string<M: Model>(c: Component, vr: *const c_uint, n: usize, value: *mut *const c_char) -> c_int {
+pub unsafe fn get_string<M: Model>(
+    c: Component,
+    vr: *const c_uint,
+    n: usize,
+    value: *mut *const c_char,
+) -> c_int {
     with_instance::<M>(c, "fmi2GetString", |inst| {
         let vrs = slice("fmi2GetString", "vr", vr, n)?;
         let out = slice_mut("fmi2GetString", "value", value, n)?;
         let strings = inst.get_string(vrs)?;
-        inst.string_out = strings.into_iter().map(|s| CString::new(s.replace('\0', "")).unwrap_or_default()).collect();
+        inst.string_out = strings
+            .into_iter()
+            .map(|s| CString::new(s.replace('\0', "")).unwrap_or_default())
+            .collect();
         for (o, s) in out.iter_mut().zip(&inst.string_out) {
             *o = s.as_ptr();
         }
@@ -254,7 +338,12 @@ pub unsafe fn get_string<M: Model>(c: Component, vr: *const c_uint, n: usize, va
 
 /// # Safety
 /// As [`with_instance`]; arrays hold `n` elements.
-pub unsafe fn set_real<M: Model>(c: Component, vr: *const c_uint, n: usize, value: *const f64) -> c_int {
+pub unsafe fn set_real<M: Model>(
+    c: Component,
+    vr: *const c_uint,
+    n: usize,
+    value: *const f64,
+) -> c_int {
     with_instance::<M>(c, "fmi2SetReal", |inst| {
         let vrs = slice("fmi2SetReal", "vr", vr, n)?;
         let values = slice("fmi2SetReal", "value", value, n)?;
@@ -264,7 +353,12 @@ pub unsafe fn set_real<M: Model>(c: Component, vr: *const c_uint, n: usize, valu
 
 /// # Safety
 /// As [`with_instance`]; arrays hold `n` elements.
-pub unsafe fn set_integer<M: Model>(c: Component, vr: *const c_uint, n: usize, value: *const c_int) -> c_int {
+pub unsafe fn set_integer<M: Model>(
+    c: Component,
+    vr: *const c_uint,
+    n: usize,
+    value: *const c_int,
+) -> c_int {
     with_instance::<M>(c, "fmi2SetInteger", |inst| {
         let vrs = slice("fmi2SetInteger", "vr", vr, n)?;
         let values = slice("fmi2SetInteger", "value", value, n)?;
@@ -274,7 +368,12 @@ pub unsafe fn set_integer<M: Model>(c: Component, vr: *const c_uint, n: usize, v
 
 /// # Safety
 /// As [`with_instance`]; arrays hold `n` elements.
-pub unsafe fn set_boolean<M: Model>(c: Component, vr: *const c_uint, n: usize, value: *const c_int) -> c_int {
+pub unsafe fn set_boolean<M: Model>(
+    c: Component,
+    vr: *const c_uint,
+    n: usize,
+    value: *const c_int,
+) -> c_int {
     with_instance::<M>(c, "fmi2SetBoolean", |inst| {
         let vrs = slice("fmi2SetBoolean", "vr", vr, n)?;
         let values = slice("fmi2SetBoolean", "value", value, n)?;
@@ -285,13 +384,20 @@ pub unsafe fn set_boolean<M: Model>(c: Component, vr: *const c_uint, n: usize, v
 
 /// # Safety
 /// As [`with_instance`]; arrays hold `n` elements.
-pub unsafe fn set_string<M: Model>(c: Component, vr: *const c_uint, n: usize, value: *const *const c_char) -> c_int {
+pub unsafe fn set_string<M: Model>(
+    c: Component,
+    vr: *const c_uint,
+    n: usize,
+    value: *const *const c_char,
+) -> c_int {
     with_instance::<M>(c, "fmi2SetString", |inst| {
         let vrs = slice("fmi2SetString", "vr", vr, n)?;
         let ptrs = slice("fmi2SetString", "value", value, n)?;
         let mut strings = Vec::with_capacity(n);
         for (&p, &r) in ptrs.iter().zip(vrs) {
-            strings.push(string_arg(p).ok_or_else(|| format!("fmi2SetString: value for value reference {r} is NULL or not UTF-8"))?);
+            strings.push(string_arg(p).ok_or_else(|| {
+                format!("fmi2SetString: value for value reference {r} is NULL or not UTF-8")
+            })?);
         }
         inst.set_string(vrs, strings)
     })
@@ -299,8 +405,15 @@ pub unsafe fn set_string<M: Model>(c: Component, vr: *const c_uint, n: usize, va
 
 /// # Safety
 /// As [`with_instance`].
-pub unsafe fn do_step<M: Model>(c: Component, current: f64, step: f64, no_set_prior: c_int) -> c_int {
-    with_instance::<M>(c, "fmi2DoStep", |inst| inst.do_step(current, step, no_set_prior != 0))
+pub unsafe fn do_step<M: Model>(
+    c: Component,
+    current: f64,
+    step: f64,
+    no_set_prior: c_int,
+) -> c_int {
+    with_instance::<M>(c, "fmi2DoStep", |inst| {
+        inst.do_step(current, step, no_set_prior != 0)
+    })
 }
 
 /// Entry points for capabilities the modelDescription declares absent: they exist
@@ -316,7 +429,10 @@ pub unsafe fn unsupported<M: Model>(c: Component, call: &str, reason: &str) -> c
 /// As [`with_instance`]; `value` points to one element.
 pub unsafe fn get_status<M: Model>(c: Component, kind: c_int, value: *mut c_int) -> c_int {
     with_instance::<M>(c, "fmi2GetStatus", |inst| {
-        inst.require("fmi2GetStatus", &[Phase::StepComplete, Phase::StepFailed, Phase::Terminated])?;
+        inst.require(
+            "fmi2GetStatus",
+            &[Phase::StepComplete, Phase::StepFailed, Phase::Terminated],
+        )?;
         let out = slice_mut("fmi2GetStatus", "value", value, 1)?;
         match kind {
             DO_STEP_STATUS => {
@@ -332,7 +448,10 @@ pub unsafe fn get_status<M: Model>(c: Component, kind: c_int, value: *mut c_int)
 /// As [`with_instance`]; `value` points to one element.
 pub unsafe fn get_real_status<M: Model>(c: Component, kind: c_int, value: *mut f64) -> c_int {
     with_instance::<M>(c, "fmi2GetRealStatus", |inst| {
-        inst.require("fmi2GetRealStatus", &[Phase::StepComplete, Phase::StepFailed, Phase::Terminated])?;
+        inst.require(
+            "fmi2GetRealStatus",
+            &[Phase::StepComplete, Phase::StepFailed, Phase::Terminated],
+        )?;
         let out = slice_mut("fmi2GetRealStatus", "value", value, 1)?;
         match kind {
             LAST_SUCCESSFUL_TIME => {
@@ -348,7 +467,10 @@ pub unsafe fn get_real_status<M: Model>(c: Component, kind: c_int, value: *mut f
 /// As [`with_instance`]; `value` points to one element.
 pub unsafe fn get_integer_status<M: Model>(c: Component, kind: c_int, _value: *mut c_int) -> c_int {
     with_instance::<M>(c, "fmi2GetIntegerStatus", |inst| {
-        inst.require("fmi2GetIntegerStatus", &[Phase::StepComplete, Phase::StepFailed, Phase::Terminated])?;
+        inst.require(
+            "fmi2GetIntegerStatus",
+            &[Phase::StepComplete, Phase::StepFailed, Phase::Terminated],
+        )?;
         Ok(discard(inst, &format!("fmi2GetIntegerStatus: status kind {kind} is not available; FMI 2.0 defines no integer status")))
     })
 }
@@ -364,7 +486,10 @@ fn discard<M: Model>(inst: &Instance<M>, message: &str) -> Status {
 /// As [`with_instance`]; `value` points to one element.
 pub unsafe fn get_boolean_status<M: Model>(c: Component, kind: c_int, value: *mut c_int) -> c_int {
     with_instance::<M>(c, "fmi2GetBooleanStatus", |inst| {
-        inst.require("fmi2GetBooleanStatus", &[Phase::StepComplete, Phase::StepFailed, Phase::Terminated])?;
+        inst.require(
+            "fmi2GetBooleanStatus",
+            &[Phase::StepComplete, Phase::StepFailed, Phase::Terminated],
+        )?;
         let out = slice_mut("fmi2GetBooleanStatus", "value", value, 1)?;
         match kind {
             TERMINATED => {
@@ -379,9 +504,16 @@ pub unsafe fn get_boolean_status<M: Model>(c: Component, kind: c_int, value: *mu
 
 /// # Safety
 /// As [`with_instance`]; `value` points to one element.
-pub unsafe fn get_string_status<M: Model>(c: Component, kind: c_int, value: *mut *const c_char) -> c_int {
+pub unsafe fn get_string_status<M: Model>(
+    c: Component,
+    kind: c_int,
+    value: *mut *const c_char,
+) -> c_int {
     with_instance::<M>(c, "fmi2GetStringStatus", |inst| {
-        inst.require("fmi2GetStringStatus", &[Phase::StepComplete, Phase::StepFailed, Phase::Terminated])?;
+        inst.require(
+            "fmi2GetStringStatus",
+            &[Phase::StepComplete, Phase::StepFailed, Phase::Terminated],
+        )?;
         let out = slice_mut("fmi2GetStringStatus", "value", value, 1)?;
         match kind {
             PENDING_STATUS => {
@@ -403,24 +535,41 @@ struct StateBox<M> {
 
 /// FNV-1a of the model identifier: tells our FMUs' states apart.
 fn state_magic<M: Model>() -> u64 {
-    M::INFO.identifier.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3))
+    M::INFO
+        .identifier
+        .bytes()
+        .fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+            (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
+        })
 }
 
 const SERIAL_MAGIC: &[u8; 8] = b"FNNFMUST";
 const SERIAL_VERSION: u32 = 1;
 
-unsafe fn state_ref<'a, M: Model>(call: &str, state: FmuState) -> Result<&'a mut StateBox<M>, String> {
+unsafe fn state_ref<'a, M: Model>(
+    call: &str,
+    state: FmuState,
+) -> Result<&'a mut StateBox<M>, String> {
     if state.is_null() {
         return Err(format!("{call}: FMUstate is NULL"));
     }
     let boxed = state as *mut StateBox<M>;
     if (*boxed).magic != state_magic::<M>() {
-        return Err(format!("{call}: FMUstate was not created by an instance of {}", M::INFO.identifier));
+        return Err(format!(
+            "{call}: FMUstate was not created by an instance of {}",
+            M::INFO.identifier
+        ));
     }
     Ok(&mut *boxed)
 }
 
-const STATE_PHASES: &[Phase] = &[Phase::Instantiated, Phase::InitializationMode, Phase::StepComplete, Phase::StepFailed, Phase::Terminated];
+const STATE_PHASES: &[Phase] = &[
+    Phase::Instantiated,
+    Phase::InitializationMode,
+    Phase::StepComplete,
+    Phase::StepFailed,
+    Phase::Terminated,
+];
 
 /// # Safety
 /// As [`with_instance`]; `state` points to NULL or to a state of this FMU.
@@ -429,7 +578,10 @@ pub unsafe fn get_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> c_i
         inst.require("fmi2GetFMUstate", STATE_PHASES)?;
         let slot = slice_mut("fmi2GetFMUstate", "FMUstate", state, 1)?;
         if slot[0].is_null() {
-            let boxed = Box::new(StateBox { magic: state_magic::<M>(), snapshot: inst.data.clone() });
+            let boxed = Box::new(StateBox {
+                magic: state_magic::<M>(),
+                snapshot: inst.data.clone(),
+            });
             slot[0] = Box::into_raw(boxed) as FmuState;
         } else {
             state_ref::<M>("fmi2GetFMUstate", slot[0])?.snapshot = inst.data.clone();
@@ -474,23 +626,31 @@ fn serialize_snapshot<M: Model>(snapshot: &Snapshot<M>) -> Result<Vec<u8>, Strin
     bytes.extend_from_slice(&SERIAL_VERSION.to_le_bytes());
     bytes.extend_from_slice(&(guid.len() as u32).to_le_bytes());
     bytes.extend_from_slice(guid.as_bytes());
-    let body = postcard::to_allocvec(snapshot).map_err(|e| format!("serializing the FMU state failed: {e}"))?;
+    let body = postcard::to_allocvec(snapshot)
+        .map_err(|e| format!("serializing the FMU state failed: {e}"))?;
     bytes.extend_from_slice(&body);
     Ok(bytes)
 }
 
 fn deserialize_snapshot<M: Model>(bytes: &[u8]) -> Result<Snapshot<M>, String> {
     let call = "fmi2DeSerializeFMUstate";
-    let rest = bytes
-        .strip_prefix(SERIAL_MAGIC.as_slice())
-        .ok_or_else(|| format!("{call}: the bytes are not a serialized FMU state of ours (bad magic)"))?;
-    let word = |b: &[u8]| b.get(..4).map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]]));
+    let rest = bytes.strip_prefix(SERIAL_MAGIC.as_slice()).ok_or_else(|| {
+        format!("{call}: the bytes are not a serialized FMU state of ours (bad magic)")
+    })?;
+    let word = |b: &[u8]| {
+        b.get(..4)
+            .map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]]))
+    };
     let version = word(rest).ok_or_else(|| format!("{call}: truncated header"))?;
     if version != SERIAL_VERSION {
-        return Err(format!("{call}: state format version {version}, this binary reads version {SERIAL_VERSION}"));
+        return Err(format!(
+            "{call}: state format version {version}, this binary reads version {SERIAL_VERSION}"
+        ));
     }
     let len = word(&rest[4..]).ok_or_else(|| format!("{call}: truncated header"))? as usize;
-    let guid_bytes = rest.get(8..8 + len).ok_or_else(|| format!("{call}: truncated header"))?;
+    let guid_bytes = rest
+        .get(8..8 + len)
+        .ok_or_else(|| format!("{call}: truncated header"))?;
     let expected = guid::<M>();
     if guid_bytes != expected.as_bytes() {
         return Err(format!(
@@ -498,9 +658,13 @@ fn deserialize_snapshot<M: Model>(bytes: &[u8]) -> Result<Snapshot<M>, String> {
             String::from_utf8_lossy(guid_bytes)
         ));
     }
-    let snapshot: Snapshot<M> = postcard::from_bytes(&rest[8 + len..]).map_err(|e| format!("{call}: corrupt state: {e}"))?;
+    let snapshot: Snapshot<M> = postcard::from_bytes(&rest[8 + len..])
+        .map_err(|e| format!("{call}: corrupt state: {e}"))?;
     if !shape_matches::<M>(&snapshot) {
-        return Err(format!("{call}: the state's variable counts do not match {}", M::INFO.identifier));
+        return Err(format!(
+            "{call}: the state's variable counts do not match {}",
+            M::INFO.identifier
+        ));
     }
     Ok(snapshot)
 }
@@ -515,7 +679,11 @@ fn shape_matches<M: Model>(s: &Snapshot<M>) -> bool {
 
 /// # Safety
 /// As [`with_instance`]; `size` points to one element.
-pub unsafe fn serialized_fmu_state_size<M: Model>(c: Component, state: FmuState, size: *mut usize) -> c_int {
+pub unsafe fn serialized_fmu_state_size<M: Model>(
+    c: Component,
+    state: FmuState,
+    size: *mut usize,
+) -> c_int {
     with_instance::<M>(c, "fmi2SerializedFMUstateSize", |_| {
         let out = slice_mut("fmi2SerializedFMUstateSize", "size", size, 1)?;
         let boxed = state_ref::<M>("fmi2SerializedFMUstateSize", state)?;
@@ -526,14 +694,24 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(c: Component, state: FmuState,
 
 /// # Safety
 /// As [`with_instance`]; `bytes` holds `size` bytes.
-pub unsafe fn serialize_fmu_state<M: Model>(c: Component, state: FmuState, bytes: *mut c_char, size: usize) -> c_int {
+pub unsafe fn serialize_fmu_state<M: Model>(
+    c: Component,
+    state: FmuState,
+    bytes: *mut c_char,
+    size: usize,
+) -> c_int {
     with_instance::<M>(c, "fmi2SerializeFMUstate", |_| {
         let boxed = state_ref::<M>("fmi2SerializeFMUstate", state)?;
         let data = serialize_snapshot(&boxed.snapshot)?;
         if data.len() != size {
             return Err(format!("fmi2SerializeFMUstate: size {size} given, the state needs {} bytes (fmi2SerializedFMUstateSize)", data.len()));
         }
-        let out = slice_mut("fmi2SerializeFMUstate", "serializedState", bytes as *mut u8, size)?;
+        let out = slice_mut(
+            "fmi2SerializeFMUstate",
+            "serializedState",
+            bytes as *mut u8,
+            size,
+        )?;
         out.copy_from_slice(&data);
         Ok(Status::Ok)
     })
@@ -541,12 +719,25 @@ pub unsafe fn serialize_fmu_state<M: Model>(c: Component, state: FmuState, bytes
 
 /// # Safety
 /// As [`with_instance`]; `bytes` holds `size` bytes, `state` points to one element.
-pub unsafe fn deserialize_fmu_state<M: Model>(c: Component, bytes: *const c_char, size: usize, state: *mut FmuState) -> c_int {
+pub unsafe fn deserialize_fmu_state<M: Model>(
+    c: Component,
+    bytes: *const c_char,
+    size: usize,
+    state: *mut FmuState,
+) -> c_int {
     with_instance::<M>(c, "fmi2DeSerializeFMUstate", |_| {
-        let data = slice("fmi2DeSerializeFMUstate", "serializedState", bytes as *const u8, size)?;
+        let data = slice(
+            "fmi2DeSerializeFMUstate",
+            "serializedState",
+            bytes as *const u8,
+            size,
+        )?;
         let slot = slice_mut("fmi2DeSerializeFMUstate", "FMUstate", state, 1)?;
         let snapshot = deserialize_snapshot::<M>(data)?;
-        slot[0] = Box::into_raw(Box::new(StateBox { magic: state_magic::<M>(), snapshot })) as FmuState;
+        slot[0] = Box::into_raw(Box::new(StateBox {
+            magic: state_magic::<M>(),
+            snapshot,
+        })) as FmuState;
         Ok(Status::Ok)
     })
 }
@@ -559,11 +750,17 @@ mod tests {
     #[test]
     fn windows_drive_letters_keep_their_root() {
         let want = Some(PathBuf::from("C:/fmu dir/resources"));
-        assert_eq!(resource_path_on("file:///C:/fmu%20dir/resources", true), want);
+        assert_eq!(
+            resource_path_on("file:///C:/fmu%20dir/resources", true),
+            want
+        );
         assert_eq!(resource_path_on("file:/C:/fmu%20dir/resources", true), want);
         assert_eq!(resource_path_on("C:/fmu dir/resources", true), want);
         // Elsewhere /C:/x is an ordinary absolute path.
-        assert_eq!(resource_path_on("file:///C:/x", false), Some(PathBuf::from("/C:/x")));
+        assert_eq!(
+            resource_path_on("file:///C:/x", false),
+            Some(PathBuf::from("/C:/x"))
+        );
     }
 
     #[test]
@@ -572,7 +769,10 @@ mod tests {
         assert_eq!(resource_path("file:///tmp/fmu%20dir/resources"), want);
         assert_eq!(resource_path("file:////tmp/fmu%20dir/resources"), want);
         assert_eq!(resource_path("file:/tmp/fmu%20dir/resources"), want);
-        assert_eq!(resource_path("file://localhost/tmp/fmu%20dir/resources"), want);
+        assert_eq!(
+            resource_path("file://localhost/tmp/fmu%20dir/resources"),
+            want
+        );
         assert_eq!(resource_path("/tmp/fmu dir/resources"), want);
         assert_eq!(resource_path("file:"), None);
     }

@@ -145,7 +145,14 @@ impl Host for InstanceHost<'_> {
 
 impl<M: Model> Instance<M> {
     pub fn new(logger: Logger, resource_dir: Option<PathBuf>) -> Self {
-        Instance { index: VrIndex::new(M::VARIABLES), logger, resource_dir, data: Snapshot::fresh(), warned: HashSet::new(), string_out: Vec::new() }
+        Instance {
+            index: VrIndex::new(M::VARIABLES),
+            logger,
+            resource_dir,
+            data: Snapshot::fresh(),
+            warned: HashSet::new(),
+            string_out: Vec::new(),
+        }
     }
 
     pub fn phase(&self) -> Phase {
@@ -190,13 +197,26 @@ impl<M: Model> Instance<M> {
     }
 
     fn lookup(&self, call: &str, store: Store, vr: u32) -> Result<&'static Variable, String> {
-        self.index
-            .get(M::VARIABLES, store, vr)
-            .ok_or_else(|| format!("{call}: unknown value reference {vr} (no {} variable has it)", store.name()))
+        self.index.get(M::VARIABLES, store, vr).ok_or_else(|| {
+            format!(
+                "{call}: unknown value reference {vr} (no {} variable has it)",
+                store.name()
+            )
+        })
     }
 
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> CallResult {
-        self.require("fmi2SetDebugLogging", &[Instantiated, InitializationMode, StepComplete, StepFailed, Terminated, Error])?;
+        self.require(
+            "fmi2SetDebugLogging",
+            &[
+                Instantiated,
+                InitializationMode,
+                StepComplete,
+                StepFailed,
+                Terminated,
+                Error,
+            ],
+        )?;
         self.logger.set_debug_logging(on, categories)?;
         Ok(Status::Ok)
     }
@@ -204,7 +224,9 @@ impl<M: Model> Instance<M> {
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> CallResult {
         self.require("fmi2SetupExperiment", &[Instantiated])?;
         if !start.is_finite() {
-            return Err(format!("fmi2SetupExperiment: startTime {start} is not finite"));
+            return Err(format!(
+                "fmi2SetupExperiment: startTime {start} is not finite"
+            ));
         }
         if let Some(stop) = stop {
             if !(stop.is_finite() && stop >= start) {
@@ -232,7 +254,11 @@ impl<M: Model> Instance<M> {
         if self.data.initialized {
             return Ok(());
         }
-        let mut host = InstanceHost { logger: &self.logger, warned: &mut self.warned, resource_dir: self.resource_dir.as_deref() };
+        let mut host = InstanceHost {
+            logger: &self.logger,
+            warned: &mut self.warned,
+            resource_dir: self.resource_dir.as_deref(),
+        };
         let d = &mut self.data;
         d.model
             .initialize(&mut d.values, &mut host)
@@ -256,14 +282,30 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn reset(&mut self) -> CallResult {
-        self.require("fmi2Reset", &[Instantiated, InitializationMode, StepComplete, StepFailed, Terminated, Error])?;
+        self.require(
+            "fmi2Reset",
+            &[
+                Instantiated,
+                InitializationMode,
+                StepComplete,
+                StepFailed,
+                Terminated,
+                Error,
+            ],
+        )?;
         self.data = Snapshot::fresh();
         self.warned.clear();
         self.string_out.clear();
         Ok(Status::Ok)
     }
 
-    const READABLE: &'static [Phase] = &[InitializationMode, StepComplete, StepFailed, Terminated, Error];
+    const READABLE: &'static [Phase] = &[
+        InitializationMode,
+        StepComplete,
+        StepFailed,
+        Terminated,
+        Error,
+    ];
 
     /// Common part of every getter: state, NULL/length, value references; brings initial
     /// outputs up to date in initialization mode.
@@ -304,7 +346,10 @@ impl<M: Model> Instance<M> {
 
     pub fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>, String> {
         self.prepare_get("fmi2GetString", Store::String, vrs)?;
-        Ok(vrs.iter().map(|&vr| self.data.values.string[vr as usize].clone()).collect())
+        Ok(vrs
+            .iter()
+            .map(|&vr| self.data.values.string[vr as usize].clone())
+            .collect())
     }
 
     /// Common part of every setter: state, causality/variability against the phase.
@@ -325,22 +370,39 @@ impl<M: Model> Instance<M> {
             return Ok(());
         }
         Err(match (v.causality, initialized) {
-            (Causality::Parameter, true) => format!("{call}: {} is a {} parameter and cannot be set after initialization", v.name, v.variability.as_str()),
-            _ => format!("{call}: {} has causality {} and variability {}; it cannot be set", v.name, v.causality.as_str(), v.variability.as_str()),
+            (Causality::Parameter, true) => format!(
+                "{call}: {} is a {} parameter and cannot be set after initialization",
+                v.name,
+                v.variability.as_str()
+            ),
+            _ => format!(
+                "{call}: {} has causality {} and variability {}; it cannot be set",
+                v.name,
+                v.causality.as_str(),
+                v.variability.as_str()
+            ),
         })
     }
 
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
         // prepare_set's checks and the value checks in one pass over the value references
         // (this is the call a master makes every step).
-        self.require("fmi2SetReal", &[Instantiated, InitializationMode, StepComplete])?;
+        self.require(
+            "fmi2SetReal",
+            &[Instantiated, InitializationMode, StepComplete],
+        )?;
         for (&vr, &x) in vrs.iter().zip(values) {
             let v = self.lookup("fmi2SetReal", Store::Real, vr)?;
             self.check_settable("fmi2SetReal", v)?;
             if !x.is_finite() {
-                return Err(format!("fmi2SetReal: {} = {x} is not a finite number", v.name));
+                return Err(format!(
+                    "fmi2SetReal: {} = {x} is not a finite number",
+                    v.name
+                ));
             }
-            if v.causality == Causality::Parameter && (v.min.is_some_and(|m| x < m) || v.max.is_some_and(|m| x > m)) {
+            if v.causality == Causality::Parameter
+                && (v.min.is_some_and(|m| x < m) || v.max.is_some_and(|m| x > m))
+            {
                 return Err(format!(
                     "fmi2SetReal: parameter {} = {x} is outside its range [{}, {}]",
                     v.name,
@@ -363,10 +425,17 @@ impl<M: Model> Instance<M> {
             if let Kind::Enumeration(t) = v.kind {
                 let e: Option<&EnumType> = M::ENUMERATIONS.iter().find(|e| e.name == t);
                 if e.and_then(|e| e.name_of(x)).is_none() {
-                    return Err(format!("fmi2SetInteger: {x} is no item of enumeration {t} (variable {})", v.name));
+                    return Err(format!(
+                        "fmi2SetInteger: {x} is no item of enumeration {t} (variable {})",
+                        v.name
+                    ));
                 }
-            } else if v.min.is_some_and(|m| (x as f64) < m) || v.max.is_some_and(|m| (x as f64) > m) {
-                return Err(format!("fmi2SetInteger: {} = {x} is outside its range", v.name));
+            } else if v.min.is_some_and(|m| (x as f64) < m) || v.max.is_some_and(|m| (x as f64) > m)
+            {
+                return Err(format!(
+                    "fmi2SetInteger: {} = {x} is outside its range",
+                    v.name
+                ));
             }
         }
         for (&vr, &x) in vrs.iter().zip(values) {
@@ -409,11 +478,14 @@ impl<M: Model> Instance<M> {
     pub fn do_step(&mut self, current: f64, step: f64, _no_set_prior: bool) -> CallResult {
         self.require("fmi2DoStep", &[StepComplete])?;
         if !(step.is_finite() && step > 0.0) {
-            return Err(format!("fmi2DoStep: communicationStepSize {step} must be a finite number > 0"));
+            return Err(format!(
+                "fmi2DoStep: communicationStepSize {step} must be a finite number > 0"
+            ));
         }
         let d = &mut self.data;
         let previous_step = if d.step > 0.0 { d.step } else { step };
-        let tolerance = 1e-6 * previous_step + (d.steps as f64 / 2.0 + 4.0) * f64::EPSILON * d.time.abs().max(previous_step);
+        let tolerance = 1e-6 * previous_step
+            + (d.steps as f64 / 2.0 + 4.0) * f64::EPSILON * d.time.abs().max(previous_step);
         if !current.is_finite() || (current - d.time).abs() > tolerance {
             return Err(format!(
                 "fmi2DoStep: currentCommunicationPoint {current} does not match the instance's time {} (tolerance {tolerance:e}: a millionth of the previous step and the rounding of the master's clock)",
@@ -435,7 +507,11 @@ impl<M: Model> Instance<M> {
             d.steps = 0;
             d.step = step;
         }
-        let mut host = InstanceHost { logger: &self.logger, warned: &mut self.warned, resource_dir: self.resource_dir.as_deref() };
+        let mut host = InstanceHost {
+            logger: &self.logger,
+            warned: &mut self.warned,
+            resource_dir: self.resource_dir.as_deref(),
+        };
         let (time, h) = (d.time, d.step);
         if let Err(e) = d.model.step(&mut d.values, time, h, &mut host) {
             return Err(format!("fmi2DoStep at t = {time}: {}", e.0));

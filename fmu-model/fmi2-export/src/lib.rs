@@ -14,7 +14,9 @@ pub mod variable;
 
 pub use description::{guid, model_description, variable_table};
 pub use model::{Host, Model, ModelError, ModelInfo, SilentHost, Values};
-pub use variable::{check_declarations, Causality, EnumType, Initial, Kind, Start, Store, Variability, Variable};
+pub use variable::{
+    check_declarations, Causality, EnumType, Initial, Kind, Start, Store, Variability, Variable,
+};
 
 /// Exports every FMI 2.0 common and co-simulation function for `$model`. Importers
 /// (fmpy, OMSimulator) resolve all of them by name, so capabilities we do not offer still
@@ -36,7 +38,12 @@ macro_rules! export_fmu {
                 ffi::VERSION.as_ptr()
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetDebugLogging(c: Component, on: c_int, n: usize, categories: *const *const c_char) -> c_int {
+            pub unsafe extern "C" fn fmi2SetDebugLogging(
+                c: Component,
+                on: c_int,
+                n: usize,
+                categories: *const *const c_char,
+            ) -> c_int {
                 ffi::set_debug_logging::<M>(c, on, n, categories)
             }
             #[no_mangle]
@@ -49,14 +56,23 @@ macro_rules! export_fmu {
                 visible: c_int,
                 logging_on: c_int,
             ) -> Component {
-                ffi::instantiate::<M>(name, fmu_type, guid, resources, functions, visible, logging_on)
+                ffi::instantiate::<M>(
+                    name, fmu_type, guid, resources, functions, visible, logging_on,
+                )
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2FreeInstance(c: Component) {
                 ffi::free_instance::<M>(c)
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetupExperiment(c: Component, tol_defined: c_int, tol: f64, start: f64, stop_defined: c_int, stop: f64) -> c_int {
+            pub unsafe extern "C" fn fmi2SetupExperiment(
+                c: Component,
+                tol_defined: c_int,
+                tol: f64,
+                start: f64,
+                stop_defined: c_int,
+                stop: f64,
+            ) -> c_int {
                 ffi::setup_experiment::<M>(c, tol_defined, tol, start, stop_defined, stop)
             }
             #[no_mangle]
@@ -76,35 +92,75 @@ macro_rules! export_fmu {
                 ffi::reset::<M>(c)
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetReal(c: Component, vr: *const c_uint, n: usize, v: *mut f64) -> c_int {
+            pub unsafe extern "C" fn fmi2GetReal(
+                c: Component,
+                vr: *const c_uint,
+                n: usize,
+                v: *mut f64,
+            ) -> c_int {
                 ffi::get_real::<M>(c, vr, n, v)
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetInteger(c: Component, vr: *const c_uint, n: usize, v: *mut c_int) -> c_int {
+            pub unsafe extern "C" fn fmi2GetInteger(
+                c: Component,
+                vr: *const c_uint,
+                n: usize,
+                v: *mut c_int,
+            ) -> c_int {
                 ffi::get_integer::<M>(c, vr, n, v)
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetBoolean(c: Component, vr: *const c_uint, n: usize, v: *mut c_int) -> c_int {
+            pub unsafe extern "C" fn fmi2GetBoolean(
+                c: Component,
+                vr: *const c_uint,
+                n: usize,
+                v: *mut c_int,
+            ) -> c_int {
                 ffi::get_boolean::<M>(c, vr, n, v)
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetString(c: Component, vr: *const c_uint, n: usize, v: *mut *const c_char) -> c_int {
+            pub unsafe extern "C" fn fmi2GetString(
+                c: Component,
+                vr: *const c_uint,
+                n: usize,
+                v: *mut *const c_char,
+            ) -> c_int {
                 ffi::get_string::<M>(c, vr, n, v)
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetReal(c: Component, vr: *const c_uint, n: usize, v: *const f64) -> c_int {
+            pub unsafe extern "C" fn fmi2SetReal(
+                c: Component,
+                vr: *const c_uint,
+                n: usize,
+                v: *const f64,
+            ) -> c_int {
                 ffi::set_real::<M>(c, vr, n, v)
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetInteger(c: Component, vr: *const c_uint, n: usize, v: *const c_int) -> c_int {
+            pub unsafe extern "C" fn fmi2SetInteger(
+                c: Component,
+                vr: *const c_uint,
+                n: usize,
+                v: *const c_int,
+            ) -> c_int {
                 ffi::set_integer::<M>(c, vr, n, v)
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetBoolean(c: Component, vr: *const c_uint, n: usize, v: *const c_int) -> c_int {
+            pub unsafe extern "C" fn fmi2SetBoolean(
+                c: Component,
+                vr: *const c_uint,
+                n: usize,
+                v: *const c_int,
+            ) -> c_int {
                 ffi::set_boolean::<M>(c, vr, n, v)
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetString(c: Component, vr: *const c_uint, n: usize, v: *const *const c_char) -> c_int {
+            pub unsafe extern "C" fn fmi2SetString(
+                c: Component,
+                vr: *const c_uint,
+                n: usize,
+                v: *const *const c_char,
+            ) -> c_int {
                 ffi::set_string::<M>(c, vr, n, v)
             }
             #[no_mangle]
@@ -120,15 +176,29 @@ macro_rules! export_fmu {
                 ffi::free_fmu_state::<M>(c, state)
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: Component, state: FmuState, size: *mut usize) -> c_int {
+            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+                c: Component,
+                state: FmuState,
+                size: *mut usize,
+            ) -> c_int {
                 ffi::serialized_fmu_state_size::<M>(c, state, size)
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SerializeFMUstate(c: Component, state: FmuState, bytes: *mut c_char, size: usize) -> c_int {
+            pub unsafe extern "C" fn fmi2SerializeFMUstate(
+                c: Component,
+                state: FmuState,
+                bytes: *mut c_char,
+                size: usize,
+            ) -> c_int {
                 ffi::serialize_fmu_state::<M>(c, state, bytes, size)
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: Component, bytes: *const c_char, size: usize, state: *mut FmuState) -> c_int {
+            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+                c: Component,
+                bytes: *const c_char,
+                size: usize,
+                state: *mut FmuState,
+            ) -> c_int {
                 ffi::deserialize_fmu_state::<M>(c, bytes, size, state)
             }
             #[no_mangle]
@@ -141,42 +211,95 @@ macro_rules! export_fmu {
                 _dv_known: *const f64,
                 _dv_unknown: *mut f64,
             ) -> c_int {
-                ffi::unsupported::<M>(c, "fmi2GetDirectionalDerivative", "not provided (providesDirectionalDerivative=\"false\")")
+                ffi::unsupported::<M>(
+                    c,
+                    "fmi2GetDirectionalDerivative",
+                    "not provided (providesDirectionalDerivative=\"false\")",
+                )
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetRealInputDerivatives(c: Component, _vr: *const c_uint, _n: usize, _order: *const c_int, _v: *const f64) -> c_int {
-                ffi::unsupported::<M>(c, "fmi2SetRealInputDerivatives", "inputs are not interpolated (canInterpolateInputs=\"false\")")
+            pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+                c: Component,
+                _vr: *const c_uint,
+                _n: usize,
+                _order: *const c_int,
+                _v: *const f64,
+            ) -> c_int {
+                ffi::unsupported::<M>(
+                    c,
+                    "fmi2SetRealInputDerivatives",
+                    "inputs are not interpolated (canInterpolateInputs=\"false\")",
+                )
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(c: Component, _vr: *const c_uint, _n: usize, _order: *const c_int, _v: *mut f64) -> c_int {
-                ffi::unsupported::<M>(c, "fmi2GetRealOutputDerivatives", "no output derivatives (maxOutputDerivativeOrder=\"0\")")
+            pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+                c: Component,
+                _vr: *const c_uint,
+                _n: usize,
+                _order: *const c_int,
+                _v: *mut f64,
+            ) -> c_int {
+                ffi::unsupported::<M>(
+                    c,
+                    "fmi2GetRealOutputDerivatives",
+                    "no output derivatives (maxOutputDerivativeOrder=\"0\")",
+                )
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2DoStep(c: Component, t: f64, h: f64, no_set_prior: c_int) -> c_int {
+            pub unsafe extern "C" fn fmi2DoStep(
+                c: Component,
+                t: f64,
+                h: f64,
+                no_set_prior: c_int,
+            ) -> c_int {
                 ffi::do_step::<M>(c, t, h, no_set_prior)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2CancelStep(c: Component) -> c_int {
-                ffi::unsupported::<M>(c, "fmi2CancelStep", "no step is in progress: fmi2DoStep runs synchronously")
+                ffi::unsupported::<M>(
+                    c,
+                    "fmi2CancelStep",
+                    "no step is in progress: fmi2DoStep runs synchronously",
+                )
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetStatus(c: Component, kind: c_int, v: *mut c_int) -> c_int {
+            pub unsafe extern "C" fn fmi2GetStatus(
+                c: Component,
+                kind: c_int,
+                v: *mut c_int,
+            ) -> c_int {
                 ffi::get_status::<M>(c, kind, v)
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetRealStatus(c: Component, kind: c_int, v: *mut f64) -> c_int {
+            pub unsafe extern "C" fn fmi2GetRealStatus(
+                c: Component,
+                kind: c_int,
+                v: *mut f64,
+            ) -> c_int {
                 ffi::get_real_status::<M>(c, kind, v)
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetIntegerStatus(c: Component, kind: c_int, v: *mut c_int) -> c_int {
+            pub unsafe extern "C" fn fmi2GetIntegerStatus(
+                c: Component,
+                kind: c_int,
+                v: *mut c_int,
+            ) -> c_int {
                 ffi::get_integer_status::<M>(c, kind, v)
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetBooleanStatus(c: Component, kind: c_int, v: *mut c_int) -> c_int {
+            pub unsafe extern "C" fn fmi2GetBooleanStatus(
+                c: Component,
+                kind: c_int,
+                v: *mut c_int,
+            ) -> c_int {
                 ffi::get_boolean_status::<M>(c, kind, v)
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetStringStatus(c: Component, kind: c_int, v: *mut *const c_char) -> c_int {
+            pub unsafe extern "C" fn fmi2GetStringStatus(
+                c: Component,
+                kind: c_int,
+                v: *mut *const c_char,
+            ) -> c_int {
                 ffi::get_string_status::<M>(c, kind, v)
             }
         };

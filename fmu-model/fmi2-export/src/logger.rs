@@ -9,7 +9,7 @@
 use std::ffi::{c_char, c_int, c_void, CString};
 
 use crate::description::LOG_CATEGORIES;
-use crate::ffi::{Status, LoggerFn};
+use crate::ffi::{LoggerFn, Status};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Category {
@@ -49,9 +49,19 @@ pub struct Logger {
 }
 
 impl Logger {
-    pub fn new(callback: Option<LoggerFn>, environment: *mut c_void, instance_name: &str, logging_on: bool) -> Self {
+    pub fn new(
+        callback: Option<LoggerFn>,
+        environment: *mut c_void,
+        instance_name: &str,
+        logging_on: bool,
+    ) -> Self {
         let instance_name = CString::new(instance_name.replace('\0', "")).unwrap_or_default();
-        let mut logger = Logger { callback, environment, instance_name, enabled: [true; 5] };
+        let mut logger = Logger {
+            callback,
+            environment,
+            instance_name,
+            enabled: [true; 5],
+        };
         logger.enabled[Category::Events.index()] = logging_on;
         logger
     }
@@ -68,7 +78,10 @@ impl Logger {
                 Some(_) => self.enabled = [on; 5],
                 None => {
                     let known: Vec<&str> = LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
-                    return Err(format!("fmi2SetDebugLogging: unknown log category \"{name}\"; known: {}", known.join(", ")));
+                    return Err(format!(
+                        "fmi2SetDebugLogging: unknown log category \"{name}\"; known: {}",
+                        known.join(", ")
+                    ));
                 }
             }
         }
@@ -76,7 +89,9 @@ impl Logger {
     }
 
     pub fn log(&self, category: Category, message: &str) {
-        let Some(callback) = self.callback else { return };
+        let Some(callback) = self.callback else {
+            return;
+        };
         if !self.enabled[category.index()] {
             return;
         }

@@ -108,5 +108,11 @@ pub trait Model: Clone + Default + Serialize + DeserializeOwned + Send + 'static
 
     /// Advances from `time` by `step` seconds with the inputs in `values`, and writes the
     /// outputs at `time + step`.
-    fn step(&mut self, values: &mut Values, time: f64, step: f64, host: &mut dyn Host) -> Result<(), ModelError>;
+    fn step(
+        &mut self,
+        values: &mut Values,
+        time: f64,
+        step: f64,
+        host: &mut dyn Host,
+    ) -> Result<(), ModelError>;
 }

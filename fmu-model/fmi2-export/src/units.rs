@@ -14,7 +14,13 @@ pub struct UnitDef {
 }
 
 const fn unit(name: &'static str, m: i32, s: i32, kg: i32, rad: i32) -> UnitDef {
-    UnitDef { name, m, s, kg, rad }
+    UnitDef {
+        name,
+        m,
+        s,
+        kg,
+        rad,
+    }
 }
 
 pub const KNOWN_UNITS: &[UnitDef] = &[

@@ -170,20 +170,76 @@ impl Variable {
     }
 
     /// A fixed Real parameter (set before initialization only).
-    pub const fn parameter_real(name: &'static str, vr: u32, start: f64, description: &'static str) -> Self {
-        Self::new(name, vr, Kind::Real, Causality::Parameter, Variability::Fixed, Some(Initial::Exact), Start::Real(start), description)
+    pub const fn parameter_real(
+        name: &'static str,
+        vr: u32,
+        start: f64,
+        description: &'static str,
+    ) -> Self {
+        Self::new(
+            name,
+            vr,
+            Kind::Real,
+            Causality::Parameter,
+            Variability::Fixed,
+            Some(Initial::Exact),
+            Start::Real(start),
+            description,
+        )
     }
 
-    pub const fn parameter_integer(name: &'static str, vr: u32, start: i32, description: &'static str) -> Self {
-        Self::new(name, vr, Kind::Integer, Causality::Parameter, Variability::Fixed, Some(Initial::Exact), Start::Integer(start), description)
+    pub const fn parameter_integer(
+        name: &'static str,
+        vr: u32,
+        start: i32,
+        description: &'static str,
+    ) -> Self {
+        Self::new(
+            name,
+            vr,
+            Kind::Integer,
+            Causality::Parameter,
+            Variability::Fixed,
+            Some(Initial::Exact),
+            Start::Integer(start),
+            description,
+        )
     }
 
-    pub const fn parameter_boolean(name: &'static str, vr: u32, start: bool, description: &'static str) -> Self {
-        Self::new(name, vr, Kind::Boolean, Causality::Parameter, Variability::Fixed, Some(Initial::Exact), Start::Boolean(start), description)
+    pub const fn parameter_boolean(
+        name: &'static str,
+        vr: u32,
+        start: bool,
+        description: &'static str,
+    ) -> Self {
+        Self::new(
+            name,
+            vr,
+            Kind::Boolean,
+            Causality::Parameter,
+            Variability::Fixed,
+            Some(Initial::Exact),
+            Start::Boolean(start),
+            description,
+        )
     }
 
-    pub const fn parameter_string(name: &'static str, vr: u32, start: &'static str, description: &'static str) -> Self {
-        Self::new(name, vr, Kind::String, Causality::Parameter, Variability::Fixed, Some(Initial::Exact), Start::String(start), description)
+    pub const fn parameter_string(
+        name: &'static str,
+        vr: u32,
+        start: &'static str,
+        description: &'static str,
+    ) -> Self {
+        Self::new(
+            name,
+            vr,
+            Kind::String,
+            Causality::Parameter,
+            Variability::Fixed,
+            Some(Initial::Exact),
+            Start::String(start),
+            description,
+        )
     }
 
     /// A fixed enumeration parameter; `start` is the 1-based item index.
@@ -194,20 +250,61 @@ impl Variable {
         start: i32,
         description: &'static str,
     ) -> Self {
-        Self::new(name, vr, Kind::Enumeration(type_name), Causality::Parameter, Variability::Fixed, Some(Initial::Exact), Start::Integer(start), description)
+        Self::new(
+            name,
+            vr,
+            Kind::Enumeration(type_name),
+            Causality::Parameter,
+            Variability::Fixed,
+            Some(Initial::Exact),
+            Start::Integer(start),
+            description,
+        )
     }
 
-    pub const fn input_real(name: &'static str, vr: u32, start: f64, description: &'static str) -> Self {
-        Self::new(name, vr, Kind::Real, Causality::Input, Variability::Continuous, None, Start::Real(start), description)
+    pub const fn input_real(
+        name: &'static str,
+        vr: u32,
+        start: f64,
+        description: &'static str,
+    ) -> Self {
+        Self::new(
+            name,
+            vr,
+            Kind::Real,
+            Causality::Input,
+            Variability::Continuous,
+            None,
+            Start::Real(start),
+            description,
+        )
     }
 
     /// A continuous Real output, computed by the model at initialization and each step.
     pub const fn output_real(name: &'static str, vr: u32, description: &'static str) -> Self {
-        Self::new(name, vr, Kind::Real, Causality::Output, Variability::Continuous, Some(Initial::Calculated), Start::None, description)
+        Self::new(
+            name,
+            vr,
+            Kind::Real,
+            Causality::Output,
+            Variability::Continuous,
+            Some(Initial::Calculated),
+            Start::None,
+            description,
+        )
     }
 
     pub const fn output_boolean(name: &'static str, vr: u32, description: &'static str) -> Self {
-        Self::new(name, vr, Kind::Boolean, Causality::Output, Variability::Discrete, Some(Initial::Calculated), Start::None, description)
+        Self::new(
+            name,
+            vr,
+            Kind::Boolean,
+            Causality::Output,
+            Variability::Discrete,
+            Some(Initial::Calculated),
+            Start::None,
+            description,
+        )
     }
 
     pub const fn unit(mut self, unit: &'static str) -> Self {
@@ -268,11 +365,17 @@ pub struct EnumType {
 impl EnumType {
     /// Item value of `name`, 1-based.
     pub fn value_of(&self, name: &str) -> Option<i32> {
-        self.items.iter().position(|(n, _)| *n == name).map(|i| i as i32 + 1)
+        self.items
+            .iter()
+            .position(|(n, _)| *n == name)
+            .map(|i| i as i32 + 1)
     }
 
     pub fn name_of(&self, value: i32) -> Option<&'static str> {
-        usize::try_from(value - 1).ok().and_then(|i| self.items.get(i)).map(|(n, _)| *n)
+        usize::try_from(value - 1)
+            .ok()
+            .and_then(|i| self.items.get(i))
+            .map(|(n, _)| *n)
     }
 }
 
@@ -294,11 +397,17 @@ pub fn check_declarations(vars: &[Variable], enums: &[EnumType]) -> Result<(), S
                 | (Store::String, Start::String(_))
         );
         if !type_ok {
-            return Err(format!("variable {}: start value of the wrong type", v.name));
+            return Err(format!(
+                "variable {}: start value of the wrong type",
+                v.name
+            ));
         }
         let needs_start = v.causality == Causality::Input || v.initial == Some(Initial::Exact);
         if needs_start == matches!(v.start, Start::None) {
-            return Err(format!("variable {}: start value required exactly when initial=exact or input", v.name));
+            return Err(format!(
+                "variable {}: start value required exactly when initial=exact or input",
+                v.name
+            ));
         }
         if let Start::Real(s) = v.start {
             if v.min.is_some_and(|m| s < m) || v.max.is_some_and(|m| s > m) {
@@ -315,7 +424,8 @@ pub fn check_declarations(vars: &[Variable], enums: &[EnumType]) -> Result<(), S
                 }
             }
         }
-        let calculated_output = v.causality == Causality::Output && v.initial == Some(Initial::Calculated);
+        let calculated_output =
+            v.causality == Causality::Output && v.initial == Some(Initial::Calculated);
         match (calculated_output, v.initial_dependencies) {
             (true, None) => return Err(format!("output {}: declare its initial_dependencies (the parameters and inputs it is initialized from)", v.name)),
             (false, Some(_)) => return Err(format!("variable {}: initial_dependencies belong to calculated outputs only", v.name)),
@@ -336,10 +446,17 @@ pub fn check_declarations(vars: &[Variable], enums: &[EnumType]) -> Result<(), S
         }
     }
     for store in [Store::Real, Store::Integer, Store::Boolean, Store::String] {
-        let mut vrs: Vec<u32> = vars.iter().filter(|v| v.kind.store() == store).map(|v| v.vr).collect();
+        let mut vrs: Vec<u32> = vars
+            .iter()
+            .filter(|v| v.kind.store() == store)
+            .map(|v| v.vr)
+            .collect();
         vrs.sort_unstable();
         if vrs.iter().enumerate().any(|(i, &vr)| vr != i as u32) {
-            return Err(format!("{} value references must be 0..n without gaps or repeats: {vrs:?}", store.name()));
+            return Err(format!(
+                "{} value references must be 0..n without gaps or repeats: {vrs:?}",
+                store.name()
+            ));
         }
     }
     Ok(())

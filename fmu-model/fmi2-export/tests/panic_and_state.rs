@@ -12,8 +12,15 @@ use serde::{Deserialize, Serialize};
 struct Exploding;
 
 impl Model for Exploding {
-    const INFO: ModelInfo = ModelInfo { identifier: "Exploding", description: "panics in its step", start_time: 0.0, stop_time: 1.0, step_size: 0.1 };
-    const VARIABLES: &'static [Variable] = &[Variable::output_real("y", 0, "output").initial_dependencies(&[])];
+    const INFO: ModelInfo = ModelInfo {
+        identifier: "Exploding",
+        description: "panics in its step",
+        start_time: 0.0,
+        stop_time: 1.0,
+        step_size: 0.1,
+    };
+    const VARIABLES: &'static [Variable] =
+        &[Variable::output_real("y", 0, "output").initial_dependencies(&[])];
     fn initialize(&mut self, _: &mut Values, _: &mut dyn Host) -> Result<(), ModelError> {
         Ok(())
     }
@@ -27,7 +34,14 @@ static LOG: Mutex<Vec<(c_int, String, String)>> = Mutex::new(Vec::new());
 /// Called with exactly the arguments our layer passes ("%s" and one string). On x86-64
 /// System V a variadic call with pointer arguments reaches a non-variadic callee
 /// unchanged; stable Rust cannot define a variadic function.
-unsafe extern "C" fn logger(_env: *mut c_void, _name: *const c_char, status: c_int, category: *const c_char, format: *const c_char, message: *const c_char) {
+unsafe extern "C" fn logger(
+    _env: *mut c_void,
+    _name: *const c_char,
+    status: c_int,
+    category: *const c_char,
+    format: *const c_char,
+    message: *const c_char,
+) {
     assert_eq!(CStr::from_ptr(format).to_str().unwrap(), "%s");
     let text = CStr::from_ptr(message).to_string_lossy().into_owned();
     let cat = CStr::from_ptr(category).to_string_lossy().into_owned();
@@ -38,7 +52,9 @@ unsafe extern "C" fn logger(_env: *mut c_void, _name: *const c_char, status: c_i
 #[cfg(all(target_arch = "x86_64", target_os = "linux"))]
 fn a_panic_becomes_fatal_with_its_message() {
     let callbacks = CallbackFunctions {
-        logger: Some(unsafe { std::mem::transmute::<*const (), ffi::LoggerFn>(logger as *const ()) }),
+        logger: Some(unsafe {
+            std::mem::transmute::<*const (), ffi::LoggerFn>(logger as *const ())
+        }),
         allocate_memory: None,
         free_memory: None,
         step_finished: None,
@@ -46,17 +62,37 @@ fn a_panic_becomes_fatal_with_its_message() {
     };
     let guid = std::ffi::CString::new(fmi2_export::guid::<Exploding>()).unwrap();
     unsafe {
-        let c = ffi::instantiate::<Exploding>(c"boom".as_ptr(), 1, guid.as_ptr(), std::ptr::null(), &callbacks, 0, 0);
+        let c = ffi::instantiate::<Exploding>(
+            c"boom".as_ptr(),
+            1,
+            guid.as_ptr(),
+            std::ptr::null(),
+            &callbacks,
+            0,
+            0,
+        );
         assert!(!c.is_null());
-        assert_eq!(ffi::enter_initialization_mode::<Exploding>(c), Status::Ok as c_int);
-        assert_eq!(ffi::exit_initialization_mode::<Exploding>(c), Status::Ok as c_int);
-        assert_eq!(ffi::do_step::<Exploding>(c, 0.0, 0.1, 1), Status::Fatal as c_int);
+        assert_eq!(
+            ffi::enter_initialization_mode::<Exploding>(c),
+            Status::Ok as c_int
+        );
+        assert_eq!(
+            ffi::exit_initialization_mode::<Exploding>(c),
+            Status::Ok as c_int
+        );
+        assert_eq!(
+            ffi::do_step::<Exploding>(c, 0.0, 0.1, 1),
+            Status::Fatal as c_int
+        );
         {
             let log = LOG.lock().unwrap();
             let (status, cat, text) = log.last().unwrap();
             assert_eq!(*status, Status::Fatal as c_int);
             assert_eq!(cat, "logStatusFatal");
-            assert!(text.contains("deliberate test panic") && text.contains("fmi2DoStep"), "{text}");
+            assert!(
+                text.contains("deliberate test panic") && text.contains("fmi2DoStep"),
+                "{text}"
+            );
         }
         assert_eq!(ffi::reset::<Exploding>(c), Status::Fatal as c_int);
         ffi::free_instance::<Exploding>(c);

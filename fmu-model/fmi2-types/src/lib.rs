@@ -10,7 +10,8 @@ pub type Component = *mut c_void;
 /// `fmi2FMUstate`: a saved state, opaque to the importer.
 pub type FmuState = *mut c_void;
 /// `fmi2CallbackLogger`: variadic in C (printf-style `message`).
-pub type LoggerFn = unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, ...);
+pub type LoggerFn =
+    unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, ...);
 
 /// `fmi2CallbackFunctions`, field for field.
 #[repr(C)]

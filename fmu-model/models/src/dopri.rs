@@ -13,12 +13,38 @@
 const A2: [f64; 1] = [1.0 / 5.0];
 const A3: [f64; 2] = [3.0 / 40.0, 9.0 / 40.0];
 const A4: [f64; 3] = [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0];
-const A5: [f64; 4] = [19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0];
-const A6: [f64; 5] = [9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0];
+const A5: [f64; 4] = [
+    19372.0 / 6561.0,
+    -25360.0 / 2187.0,
+    64448.0 / 6561.0,
+    -212.0 / 729.0,
+];
+const A6: [f64; 5] = [
+    9017.0 / 3168.0,
+    -355.0 / 33.0,
+    46732.0 / 5247.0,
+    49.0 / 176.0,
+    -5103.0 / 18656.0,
+];
 /// The 5th-order weights (also the 7th stage's row: FSAL); the 2nd weight is 0.
-const B: [f64; 6] = [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0];
+const B: [f64; 6] = [
+    35.0 / 384.0,
+    0.0,
+    500.0 / 1113.0,
+    125.0 / 192.0,
+    -2187.0 / 6784.0,
+    11.0 / 84.0,
+];
 /// 5th- minus 4th-order weights, stages 1..7 (the 2nd is 0).
-const E: [f64; 7] = [71.0 / 57600.0, 0.0, -71.0 / 16695.0, 71.0 / 1920.0, -17253.0 / 339200.0, 22.0 / 525.0, -1.0 / 40.0];
+const E: [f64; 7] = [
+    71.0 / 57600.0,
+    0.0,
+    -71.0 / 16695.0,
+    71.0 / 1920.0,
+    -17253.0 / 339200.0,
+    22.0 / 525.0,
+    -1.0 / 40.0,
+];
 
 /// Largest number of attempted steps in one [`integrate`] call before it gives up.
 pub const MAX_ATTEMPTS: usize = 100_000;
@@ -36,7 +62,12 @@ pub struct Outcome {
 
 /// `y + h·Σ a_j·k_j`.
 #[inline(always)]
-fn stage<const N: usize, const S: usize>(y: &[f64; N], h: f64, a: &[f64; S], k: &[[f64; N]; 7]) -> [f64; N] {
+fn stage<const N: usize, const S: usize>(
+    y: &[f64; N],
+    h: f64,
+    a: &[f64; S],
+    k: &[[f64; N]; 7],
+) -> [f64; N] {
     std::array::from_fn(|i| {
         let mut sum = 0.0;
         for j in 0..S {
@@ -50,13 +81,23 @@ fn stage<const N: usize, const S: usize>(y: &[f64; N], h: f64, a: &[f64; S], k: 
 /// a step of at most `first_step`, keeping every component's estimated local error below
 /// `tolerance` (absolute, in the state's own units). Errors when the step size underflows
 /// or more than [`MAX_ATTEMPTS`] steps are needed (the state is then left as it was).
-pub fn integrate<const N: usize>(f: impl Fn(&[f64; N]) -> [f64; N], y: &mut [f64; N], length: f64, first_step: f64, tolerance: f64) -> Result<Outcome, String> {
+pub fn integrate<const N: usize>(
+    f: impl Fn(&[f64; N]) -> [f64; N],
+    y: &mut [f64; N],
+    length: f64,
+    first_step: f64,
+    tolerance: f64,
+) -> Result<Outcome, String> {
     let mut k = [[0.0; N]; 7];
     k[0] = f(y);
     let mut state = *y;
     let mut done = 0.0;
     let mut h = first_step.min(length);
-    let mut outcome = Outcome { next_step: h, accepted: 0, rejected: 0 };
+    let mut outcome = Outcome {
+        next_step: h,
+        accepted: 0,
+        rejected: 0,
+    };
     while outcome.accepted + outcome.rejected < MAX_ATTEMPTS {
         let remaining = length - done;
         // The last step lands on the end exactly, and a step that would leave a sliver
@@ -72,7 +113,11 @@ pub fn integrate<const N: usize>(f: impl Fn(&[f64; N]) -> [f64; N], y: &mut [f64
         k[6] = f(&next);
         // The largest component error; a NaN one (f64::max would drop it) and a
         // non-finite result count as infinite.
-        let mut error: f64 = if next.iter().all(|x| x.is_finite()) { 0.0 } else { f64::INFINITY };
+        let mut error: f64 = if next.iter().all(|x| x.is_finite()) {
+            0.0
+        } else {
+            f64::INFINITY
+        };
         for i in 0..N {
             let mut e = 0.0;
             for j in 0..7 {
@@ -106,7 +151,9 @@ pub fn integrate<const N: usize>(f: impl Fn(&[f64; N]) -> [f64; N], y: &mut [f64
             outcome.rejected += 1;
             h = step * factor.min(1.0);
             if !(h > length * 1e-14) {
-                return Err(format!("the step size fell to {h} s (error estimate {error}, tolerance {tolerance})"));
+                return Err(format!(
+                    "the step size fell to {h} s (error estimate {error}, tolerance {tolerance})"
+                ));
             }
         }
     }
@@ -155,7 +202,13 @@ mod tests {
     fn a_nan_derivative_is_an_error_and_the_state_stays() {
         let mut y = [1.0, 2.0];
         let before = y;
-        let err = integrate(|y| [if y[0] > 1.05 { f64::NAN } else { 1.0 }, 0.0], &mut y, 1.0, 1.0, 1e-9);
+        let err = integrate(
+            |y| [if y[0] > 1.05 { f64::NAN } else { 1.0 }, 0.0],
+            &mut y,
+            1.0,
+            1.0,
+            1e-9,
+        );
         assert!(err.is_err(), "{err:?}");
         assert_eq!(y, before);
     }

@@ -138,7 +138,11 @@ impl Fnn {
             let spacing = if n > 1 { 2.0 / (n - 1) as f64 } else { 2.0 };
             sigmas[i] = 0.6 * spacing;
             for j in 0..n {
-                centres.push(if n > 1 { -1.0 + spacing * j as f64 } else { 0.0 });
+                centres.push(if n > 1 {
+                    -1.0 + spacing * j as f64
+                } else {
+                    0.0
+                });
             }
             offsets[i + 1] = centres.len();
         }
@@ -163,7 +167,10 @@ impl Fnn {
 
     /// η of eq. 11 for one input pair, clamped.
     pub fn eta(&self, pair: usize, error: f64, rate: f64) -> f64 {
-        let (e1, e2) = (self.config.universe[2 * pair], self.config.universe[2 * pair + 1]);
+        let (e1, e2) = (
+            self.config.universe[2 * pair],
+            self.config.universe[2 * pair + 1],
+        );
         const U: f64 = 1e-9;
         let eta = 1.0 / (error.abs() * (e1 + e2) + U) + 1.0 / (rate.abs() * (e1 + e2) + U);
         eta.clamp(self.config.eta_range.0, self.config.eta_range.1)
@@ -189,7 +196,13 @@ impl Fnn {
     /// Layer 1 (eq. 11-14): β and the inputs scaled into their contracted/expanded
     /// universes; layer 2 (eq. 6): the memberships of every term.
     fn fuzzify(&mut self, inputs: &[f64; 6]) {
-        let inputs: [f64; 6] = std::array::from_fn(|i| if inputs[i].is_finite() { inputs[i] } else { 0.0 });
+        let inputs: [f64; 6] = std::array::from_fn(|i| {
+            if inputs[i].is_finite() {
+                inputs[i]
+            } else {
+                0.0
+            }
+        });
         let chi = self.config.chi;
         let mut beta_sum = 0.0;
         let mut z = [0.0; 6];
@@ -229,7 +242,10 @@ impl Fnn {
             // Higher terms first: they write above `size`, term 0 then rewrites in place.
             for j in (1..m.len()).rev() {
                 let (lower, upper) = self.phi.split_at_mut(j * size);
-                upper[..size].iter_mut().zip(&lower[..size]).for_each(|(t, &p)| *t = p * m[j]);
+                upper[..size]
+                    .iter_mut()
+                    .zip(&lower[..size])
+                    .for_each(|(t, &p)| *t = p * m[j]);
             }
             self.phi[..size].iter_mut().for_each(|p| *p *= m[0]);
             size *= m.len();
@@ -260,7 +276,10 @@ impl Fnn {
         }
         self.derivative_sum = o5[2];
         let delta = std::array::from_fn(|k| self.output_gain(k) * self.beta * o5[k]);
-        Correction { delta, beta: self.beta }
+        Correction {
+            delta,
+            beta: self.beta,
+        }
     }
 
     /// Ŷ_k of eq. 17.
@@ -272,12 +291,22 @@ impl Fnn {
     fn gradient_factor(&self, k: usize, loops: &[LoopSignals; 3]) -> f64 {
         let mut sensitivity: f64 = loops
             .iter()
-            .map(|l| -l.weight * l.error / (l.universe * l.universe) * l.scale * [l.error, l.integral, l.derivative][k])
+            .map(|l| {
+                -l.weight * l.error / (l.universe * l.universe)
+                    * l.scale
+                    * [l.error, l.integral, l.derivative][k]
+            })
             .sum();
         if k == 2 && self.config.effort_weight != 0.0 {
             // derivative_gain(&self.weights[2]) of the last forward pass, from its sum.
             let kd = self.kd_of_sum(self.derivative_sum);
-            sensitivity += loops.iter().map(|l| self.config.effort_weight * l.weight * kd * l.derivative * l.derivative / (l.universe * l.universe)).sum::<f64>();
+            sensitivity += loops
+                .iter()
+                .map(|l| {
+                    self.config.effort_weight * l.weight * kd * l.derivative * l.derivative
+                        / (l.universe * l.universe)
+                })
+                .sum::<f64>();
         }
         sensitivity * self.output_gain(k) * self.beta
     }
@@ -295,7 +324,11 @@ impl Fnn {
     /// ∂J/∂w for the last forward pass (see the module doc): call after [`Fnn::forward`],
     /// with the weights that pass used (as [`Fnn::learn`] does).
     pub fn gradient(&self, loops: &[LoopSignals; 3]) -> [Vec<f64>; 3] {
-        let mut g = [vec![0.0; self.phi.len()], vec![0.0; self.phi.len()], vec![0.0; self.phi.len()]];
+        let mut g = [
+            vec![0.0; self.phi.len()],
+            vec![0.0; self.phi.len()],
+            vec![0.0; self.phi.len()],
+        ];
         for (k, gk) in g.iter_mut().enumerate() {
             let factor = self.gradient_factor(k, loops);
             for (gr, p) in gk.iter_mut().zip(&self.phi) {
@@ -314,25 +347,41 @@ impl Fnn {
             let x = [l.error, l.integral, l.derivative];
             let mut du = 0.0;
             for k in 0..3 {
-                let dw: f64 = weights[k].iter().zip(&self.weights[k]).zip(&self.phi).map(|((w, w0), p)| (w - w0) * p).sum();
+                let dw: f64 = weights[k]
+                    .iter()
+                    .zip(&self.weights[k])
+                    .zip(&self.phi)
+                    .map(|((w, w0), p)| (w - w0) * p)
+                    .sum();
                 du += l.scale * self.output_gain(k) * self.beta * dw * x[k];
             }
             let e_next = l.error - du;
             cost += 0.5 * l.weight * (e_next / l.universe).powi(2);
-            cost += 0.5 * self.config.effort_weight * l.weight * (self.derivative_gain(&weights[2]) * l.derivative / l.universe).powi(2);
+            cost += 0.5
+                * self.config.effort_weight
+                * l.weight
+                * (self.derivative_gain(&weights[2]) * l.derivative / l.universe).powi(2);
         }
         cost
     }
 
     /// One gradient step with momentum; weights stay in [−1, 1] and finite.
     pub fn learn(&mut self, loops: &[LoopSignals; 3]) {
-        if loops.iter().any(|l| ![l.error, l.integral, l.derivative].iter().all(|x| x.is_finite())) {
+        if loops.iter().any(|l| {
+            ![l.error, l.integral, l.derivative]
+                .iter()
+                .all(|x| x.is_finite())
+        }) {
             return;
         }
         let (rate, momentum) = (self.config.learning_rate, self.config.momentum);
         for k in 0..3 {
             let factor = self.gradient_factor(k, loops);
-            for ((w, v), p) in self.weights[k].iter_mut().zip(self.velocity[k].iter_mut()).zip(&self.phi) {
+            for ((w, v), p) in self.weights[k]
+                .iter_mut()
+                .zip(self.velocity[k].iter_mut())
+                .zip(&self.phi)
+            {
                 *v = momentum * *v - rate * factor * p;
                 *w = (*w + *v).clamp(-1.0, 1.0);
             }
@@ -348,7 +397,11 @@ mod tests {
     /// recomputed from the weights, over a learning run with the derivative term on.
     #[test]
     fn cached_derivative_gain_equals_the_recomputed_one() {
-        let config = FnnConfig { learning_rate: 5.0, effort_weight: 3.0, ..FnnConfig::default() };
+        let config = FnnConfig {
+            learning_rate: 5.0,
+            effort_weight: 3.0,
+            ..FnnConfig::default()
+        };
         let mut fnn = Fnn::new(config.clone());
         let mut rng = crate::rng::SplitMix64::new(11);
         let mut nonzero = 0;
@@ -357,9 +410,20 @@ mod tests {
             let x: [f64; 6] = std::array::from_fn(|i| config.universe[i] * spread * rng.normal());
             fnn.forward(&x);
             let cached = fnn.kd_of_sum(fnn.derivative_sum);
-            assert_eq!(cached.to_bits(), fnn.derivative_gain(&fnn.weights[2]).to_bits(), "step {step}");
+            assert_eq!(
+                cached.to_bits(),
+                fnn.derivative_gain(&fnn.weights[2]).to_bits(),
+                "step {step}"
+            );
             nonzero += (fnn.derivative_sum != 0.0) as usize;
-            let loops = std::array::from_fn(|l| LoopSignals { error: x[2 * l], integral: x[2 * l], derivative: 0.1 * x[2 * l + 1], scale: 2.0, universe: config.universe[2 * l], weight: 1.0 });
+            let loops = std::array::from_fn(|l| LoopSignals {
+                error: x[2 * l],
+                integral: x[2 * l],
+                derivative: 0.1 * x[2 * l + 1],
+                scale: 2.0,
+                universe: config.universe[2 * l],
+                weight: 1.0,
+            });
             fnn.learn(&loops);
         }
         assert!(nonzero > 1000, "the derivative weights learned: {nonzero}");

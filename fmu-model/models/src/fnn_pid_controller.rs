@@ -236,7 +236,12 @@ impl FnnPidController {
             self.mode = Mode::Turn(seg + 1);
             self.steering.reset();
             self.cross_track_integral = 0.0;
-            host.event(&|| format!("corner at waypoint {} reached at ({x:.4}, {y:.4}); turning in place", seg + 2));
+            host.event(&|| {
+                format!(
+                    "corner at waypoint {} reached at ({x:.4}, {y:.4}); turning in place",
+                    seg + 2
+                )
+            });
         }
     }
 
@@ -246,7 +251,8 @@ impl FnnPidController {
     /// chase the noise: turning in place towards a point a few millimetres to the side
     /// means a turn of tens of degrees whose direction is mostly the noise of that sample.
     fn stop_tolerance(values: &Values) -> f64 {
-        Self::param(values, vr::STOP_TOLERANCE).max(3.0 * Self::param(values, vr::POSITION_ACCURACY))
+        Self::param(values, vr::STOP_TOLERANCE)
+            .max(3.0 * Self::param(values, vr::POSITION_ACCURACY))
     }
 
     /// When a turn in place is done: |e_θ| below `TURN_TOLERANCE` or 3σ of the measured
@@ -259,7 +265,10 @@ impl FnnPidController {
         let sigma = Self::param(values, vr::HEADING_ACCURACY);
         let a = dt / (self.steering.derivative_filter + dt);
         let rate_noise = sigma * a / dt * (1.0 + a / (2.0 - a)).sqrt();
-        (TURN_TOLERANCE.max(3.0 * sigma), TURN_RATE_TOLERANCE.max(3.0 * rate_noise))
+        (
+            TURN_TOLERANCE.max(3.0 * sigma),
+            TURN_RATE_TOLERANCE.max(3.0 * rate_noise),
+        )
     }
 
     /// Homing on a stop the line-following left off to the side: a stop is where the
@@ -268,12 +277,24 @@ impl FnnPidController {
     /// robot can turn in place, so it turns to face the stop (forwards or backwards,
     /// whichever is the smaller turn), then creeps to it at `d/τ` (at most the creep
     /// speed); the direction is fixed once aligned. Returns (θ_ref, v_ref, creeping).
-    fn approach(stop: (f64, f64), x: f64, y: f64, theta: f64, creeping: Option<bool>) -> (f64, f64, Option<bool>) {
+    fn approach(
+        stop: (f64, f64),
+        x: f64,
+        y: f64,
+        theta: f64,
+        creeping: Option<bool>,
+    ) -> (f64, f64, Option<bool>) {
         let (dx, dy) = (stop.0 - x, stop.1 - y);
         let bearing = libm::atan2(dy, dx);
-        let forwards = creeping.unwrap_or(wrap_angle(bearing - theta).abs() <= std::f64::consts::FRAC_PI_2);
-        let theta_ref = if forwards { bearing } else { wrap_angle(bearing + std::f64::consts::PI) };
-        let creeping = creeping.or((wrap_angle(theta_ref - theta).abs() < APPROACH_ALIGNMENT).then_some(forwards));
+        let forwards =
+            creeping.unwrap_or(wrap_angle(bearing - theta).abs() <= std::f64::consts::FRAC_PI_2);
+        let theta_ref = if forwards {
+            bearing
+        } else {
+            wrap_angle(bearing + std::f64::consts::PI)
+        };
+        let creeping = creeping
+            .or((wrap_angle(theta_ref - theta).abs() < APPROACH_ALIGNMENT).then_some(forwards));
         let speed = (libm::hypot(dx, dy) / APPROACH_TIME_CONSTANT).min(CREEP_SPEED);
         let v_ref = match creeping {
             None => 0.0,
@@ -284,8 +305,17 @@ impl FnnPidController {
     }
 
     /// Guidance: (θ_ref, v_ref, cross-track error, curvature, progress along the route).
-    fn guide(&mut self, values: &Values, dt: f64, host: &mut dyn Host) -> (f64, f64, f64, f64, f64) {
-        let (x, y, theta) = (Self::param(values, vr::X), Self::param(values, vr::Y), Self::param(values, vr::THETA));
+    fn guide(
+        &mut self,
+        values: &Values,
+        dt: f64,
+        host: &mut dyn Host,
+    ) -> (f64, f64, f64, f64, f64) {
+        let (x, y, theta) = (
+            Self::param(values, vr::X),
+            Self::param(values, vr::Y),
+            Self::param(values, vr::THETA),
+        );
         let threshold = Self::param(values, vr::CORNER_THRESHOLD);
         let cruise = Self::param(values, vr::CRUISE_SPEED);
         let lookahead = Self::param(values, vr::LOOKAHEAD);
@@ -332,7 +362,9 @@ impl FnnPidController {
                 Mode::Turn(seg) => {
                     let error = wrap_angle(self.route.heading(seg) - theta);
                     let (heading_tolerance, rate_tolerance) = self.turn_tolerances(values, dt);
-                    if error.abs() < heading_tolerance && self.steering.derivative.abs() < rate_tolerance {
+                    if error.abs() < heading_tolerance
+                        && self.steering.derivative.abs() < rate_tolerance
+                    {
                         self.mode = Mode::Drive(seg);
                         self.steering.reset();
                         continue;
@@ -345,24 +377,58 @@ impl FnnPidController {
         match self.mode {
             Mode::Drive(seg) => {
                 let p = self.route.project(seg, x, y);
-                self.cross_track_integral = (self.cross_track_integral + p.cross_track * dt).clamp(-CROSS_TRACK_INTEGRAL_LIMIT, CROSS_TRACK_INTEGRAL_LIMIT);
-                let correction = -libm::atan((p.cross_track + CROSS_TRACK_INTEGRAL_GAIN * self.cross_track_integral) / lookahead);
+                self.cross_track_integral = (self.cross_track_integral + p.cross_track * dt)
+                    .clamp(-CROSS_TRACK_INTEGRAL_LIMIT, CROSS_TRACK_INTEGRAL_LIMIT);
+                let correction = -libm::atan(
+                    (p.cross_track + CROSS_TRACK_INTEGRAL_GAIN * self.cross_track_integral)
+                        / lookahead,
+                );
                 let d = self.stop_distance(seg, p.along, threshold);
-                let v_ref = if d > ARRIVE_TOLERANCE { (2.0 * BRAKE_DECELERATION * d).sqrt().clamp(CREEP_SPEED, cruise) } else { 0.0 };
+                let v_ref = if d > ARRIVE_TOLERANCE {
+                    (2.0 * BRAKE_DECELERATION * d)
+                        .sqrt()
+                        .clamp(CREEP_SPEED, cruise)
+                } else {
+                    0.0
+                };
                 let corner = self.route.corner(seg);
-                let curvature = if corner.abs() <= threshold { corner / p.length } else { 0.0 };
-                let progress = (self.route.cumulative[seg] + p.along.clamp(0.0, p.length)) / self.route.length();
-                (p.heading + correction, v_ref, p.cross_track, curvature, progress)
+                let curvature = if corner.abs() <= threshold {
+                    corner / p.length
+                } else {
+                    0.0
+                };
+                let progress = (self.route.cumulative[seg] + p.along.clamp(0.0, p.length))
+                    / self.route.length();
+                (
+                    p.heading + correction,
+                    v_ref,
+                    p.cross_track,
+                    curvature,
+                    progress,
+                )
             }
             Mode::Approach(seg, creeping) => {
-                let (theta_ref, v_ref, creeping) = Self::approach(self.route.points[seg + 1], x, y, theta, creeping);
+                let (theta_ref, v_ref, creeping) =
+                    Self::approach(self.route.points[seg + 1], x, y, theta, creeping);
                 self.mode = Mode::Approach(seg, creeping);
                 let p = self.route.project(seg, x, y);
-                (theta_ref, v_ref, p.cross_track, 0.0, self.route.cumulative[seg + 1] / self.route.length())
+                (
+                    theta_ref,
+                    v_ref,
+                    p.cross_track,
+                    0.0,
+                    self.route.cumulative[seg + 1] / self.route.length(),
+                )
             }
             Mode::Turn(seg) => {
                 let p = self.route.project(seg, x, y);
-                (self.route.heading(seg), 0.0, p.cross_track, 0.0, self.route.cumulative[seg] / self.route.length())
+                (
+                    self.route.heading(seg),
+                    0.0,
+                    p.cross_track,
+                    0.0,
+                    self.route.cumulative[seg] / self.route.length(),
+                )
             }
             Mode::Start | Mode::Finished => {
                 let p = self.route.project(last, x, y);
@@ -372,27 +438,58 @@ impl FnnPidController {
     }
 
     fn update(&mut self, values: &Values, dt: f64, host: &mut dyn Host) -> Report {
-        let (theta, v_meas) = (Self::param(values, vr::THETA), [Self::param(values, vr::V_LEFT), Self::param(values, vr::V_RIGHT)]);
+        let (theta, v_meas) = (
+            Self::param(values, vr::THETA),
+            [
+                Self::param(values, vr::V_LEFT),
+                Self::param(values, vr::V_RIGHT),
+            ],
+        );
         let (theta_ref, v_ref, cross_track, curvature, progress) = self.guide(values, dt, host);
         let heading_error = wrap_angle(theta_ref - theta);
-        let heading_rate = self.steering.previous_error.map_or(0.0, |p| wrap_angle(heading_error - p) / dt);
+        let heading_rate = self
+            .steering
+            .previous_error
+            .map_or(0.0, |p| wrap_angle(heading_error - p) / dt);
 
         let fnn_enabled = values.boolean[vr::FNN_ENABLED as usize];
-        let base = Gains { kp: Self::param(values, vr::KP0), ki: Self::param(values, vr::KI0), kd: Self::param(values, vr::KD0) };
+        let base = Gains {
+            kp: Self::param(values, vr::KP0),
+            ki: Self::param(values, vr::KI0),
+            kd: Self::param(values, vr::KD0),
+        };
         self.correction = if fnn_enabled {
-            let inputs = [self.speed_errors[0], self.speed_error_rates[0], self.speed_errors[1], self.speed_error_rates[1], heading_error, heading_rate];
+            let inputs = [
+                self.speed_errors[0],
+                self.speed_error_rates[0],
+                self.speed_errors[1],
+                self.speed_error_rates[1],
+                heading_error,
+                heading_rate,
+            ];
             self.fnn.forward(&inputs)
         } else {
             Correction::default()
         };
         let d = self.correction.delta;
-        let gains = Gains { kp: (base.kp + d[0]).max(0.0), ki: (base.ki + d[1]).max(0.0), kd: (base.kd + d[2]).max(0.0) };
+        let gains = Gains {
+            kp: (base.kp + d[0]).max(0.0),
+            ki: (base.ki + d[1]).max(0.0),
+            kd: (base.kd + d[2]).max(0.0),
+        };
 
-        let steering_active = matches!(self.mode, Mode::Drive(_) | Mode::Approach(..) | Mode::Turn(_));
+        let steering_active = matches!(
+            self.mode,
+            Mode::Drive(_) | Mode::Approach(..) | Mode::Turn(_)
+        );
         let gauge = Self::param(values, vr::TRACK_GAUGE);
         let delta_v = if steering_active {
             let feed_forward = curvature * v_ref * gauge;
-            (self.steering.update(heading_error, dt, gains, |e, p| wrap_angle(e - p)) + feed_forward).clamp(-self.steering.limit, self.steering.limit)
+            (self
+                .steering
+                .update(heading_error, dt, gains, |e, p| wrap_angle(e - p))
+                + feed_forward)
+                .clamp(-self.steering.limit, self.steering.limit)
         } else {
             self.steering.reset();
             0.0
@@ -412,16 +509,36 @@ impl FnnPidController {
             let universe = self.fnn.config.universe;
             let signal = |pid: &Pid, e: f64, universe: f64, weight: f64| {
                 let [_, integral, derivative] = pid.sensitivities(e);
-                LoopSignals { error: e, integral, derivative, scale: pid.scale, universe, weight }
+                LoopSignals {
+                    error: e,
+                    integral,
+                    derivative,
+                    scale: pid.scale,
+                    universe,
+                    weight,
+                }
             };
             let loops = [
                 signal(&self.speed[0], self.speed_errors[0], universe[0], 1.0),
                 signal(&self.speed[1], self.speed_errors[1], universe[2], 1.0),
-                signal(&self.steering, if steering_active { heading_error } else { 0.0 }, universe[4], Self::param(values, vr::STEERING_WEIGHT)),
+                signal(
+                    &self.steering,
+                    if steering_active { heading_error } else { 0.0 },
+                    universe[4],
+                    Self::param(values, vr::STEERING_WEIGHT),
+                ),
             ];
             self.fnn.learn(&loops);
         }
-        Report { u, gains, heading_error, theta_ref, v_ref, cross_track, progress }
+        Report {
+            u,
+            gains,
+            heading_error,
+            theta_ref,
+            v_ref,
+            cross_track,
+            progress,
+        }
     }
 
     fn write(&self, report: &Report, values: &mut Values) {
@@ -462,7 +579,11 @@ impl Model for FnnPidController {
             Self::param(values, vr::ARC_RADIUS),
             host.resource_dir(),
         )?;
-        let base = [Self::param(values, vr::KP0), Self::param(values, vr::KI0), Self::param(values, vr::KD0)];
+        let base = [
+            Self::param(values, vr::KP0),
+            Self::param(values, vr::KI0),
+            Self::param(values, vr::KD0),
+        ];
         let scale = Self::param(values, vr::GAIN_CORRECTION_SCALE);
         let d_scale = Self::param(values, vr::DERIVATIVE_CORRECTION_SCALE);
         let config = FnnConfig {
@@ -481,21 +602,40 @@ impl Model for FnnPidController {
             fnn: Fnn::new(config),
             ..FnnPidController::default()
         };
-        host.event(&|| format!("route with {} waypoints, {:.2} m", self.route.points.len(), self.route.length()));
+        host.event(&|| {
+            format!(
+                "route with {} waypoints, {:.2} m",
+                self.route.points.len(),
+                self.route.length()
+            )
+        });
         let report = Report {
             u: [0.0; 2],
-            gains: Gains { kp: base[0], ki: base[1], kd: base[2] },
+            gains: Gains {
+                kp: base[0],
+                ki: base[1],
+                kd: base[2],
+            },
             heading_error: 0.0,
             theta_ref: self.route.heading(0),
             v_ref: 0.0,
-            cross_track: self.route.project(0, Self::param(values, vr::X), Self::param(values, vr::Y)).cross_track,
+            cross_track: self
+                .route
+                .project(0, Self::param(values, vr::X), Self::param(values, vr::Y))
+                .cross_track,
             progress: 0.0,
         };
         self.write(&report, values);
         Ok(())
     }
 
-    fn step(&mut self, values: &mut Values, _time: f64, step: f64, host: &mut dyn Host) -> Result<(), ModelError> {
+    fn step(
+        &mut self,
+        values: &mut Values,
+        _time: f64,
+        step: f64,
+        host: &mut dyn Host,
+    ) -> Result<(), ModelError> {
         let report = self.update(values, step, host);
         self.write(&report, values);
         Ok(())

@@ -50,7 +50,10 @@ impl Route {
             if !(p.0.is_finite() && p.1.is_finite()) {
                 return Err(format!("waypoint {p:?} is not finite"));
             }
-            if clean.last().is_none_or(|q| libm::hypot(p.0 - q.0, p.1 - q.1) > 1e-9) {
+            if clean
+                .last()
+                .is_none_or(|q| libm::hypot(p.0 - q.0, p.1 - q.1) > 1e-9)
+            {
                 clean.push(p);
             }
         }
@@ -59,9 +62,13 @@ impl Route {
         }
         let mut cumulative = vec![0.0];
         for w in clean.windows(2) {
-            cumulative.push(cumulative.last().unwrap() + libm::hypot(w[1].0 - w[0].0, w[1].1 - w[0].1));
+            cumulative
+                .push(cumulative.last().unwrap() + libm::hypot(w[1].0 - w[0].0, w[1].1 - w[0].1));
         }
-        Ok(Route { points: clean, cumulative })
+        Ok(Route {
+            points: clean,
+            cumulative,
+        })
     }
 
     pub fn straight(length: f64) -> Result<Route, String> {
@@ -74,7 +81,10 @@ impl Route {
         let n = ((FRAC_PI_2 * radius) / 0.05).ceil().max(4.0) as usize;
         for k in 1..=n {
             let phi = FRAC_PI_2 * k as f64 / n as f64;
-            points.push((lead + radius * libm::sin(phi), radius * (1.0 - libm::cos(phi))));
+            points.push((
+                lead + radius * libm::sin(phi),
+                radius * (1.0 - libm::cos(phi)),
+            ));
         }
         points.push((lead + radius, radius + lead));
         Route::new(points)
@@ -92,7 +102,12 @@ impl Route {
                 [x, y, ..] => match (x.parse::<f64>(), y.parse::<f64>()) {
                     (Ok(x), Ok(y)) => points.push((x, y)),
                     _ if points.is_empty() => {} // header line
-                    _ => return Err(format!("line {}: expected two numbers, found {line:?}", i + 1)),
+                    _ => {
+                        return Err(format!(
+                            "line {}: expected two numbers, found {line:?}",
+                            i + 1
+                        ))
+                    }
                 },
                 _ => return Err(format!("line {}: expected x,y, found {line:?}", i + 1)),
             }
@@ -101,14 +116,20 @@ impl Route {
     }
 
     /// Resolves the `route` parameter.
-    pub fn load(route: &str, straight_length: f64, arc_radius: f64, resources: Option<&Path>) -> Result<Route, String> {
+    pub fn load(
+        route: &str,
+        straight_length: f64,
+        arc_radius: f64,
+        resources: Option<&Path>,
+    ) -> Result<Route, String> {
         match route {
             "straight" => Route::straight(straight_length),
             "curve" => Route::curve(arc_radius),
             "keypoints" => {
                 let dir = resources.ok_or("route keypoints needs the FMU's resources folder, and the importer passed no usable fmuResourceLocation")?;
                 let path = dir.join("keypoints.csv");
-                let text = std::fs::read_to_string(&path).map_err(|e| format!("reading {}: {e}", path.display()))?;
+                let text = std::fs::read_to_string(&path)
+                    .map_err(|e| format!("reading {}: {e}", path.display()))?;
                 Route::parse_csv(&text).map_err(|e| format!("{}: {e}", path.display()))
             }
             file => {
@@ -152,7 +173,12 @@ impl Route {
         let length = self.cumulative[segment + 1] - self.cumulative[segment];
         let (tx, ty) = ((b.0 - a.0) / length, (b.1 - a.1) / length);
         let (dx, dy) = (x - a.0, y - a.1);
-        Projection { along: dx * tx + dy * ty, cross_track: tx * dy - ty * dx, heading: libm::atan2(ty, tx), length }
+        Projection {
+            along: dx * tx + dy * ty,
+            cross_track: tx * dy - ty * dx,
+            heading: libm::atan2(ty, tx),
+            length,
+        }
     }
 }
 

@@ -44,7 +44,13 @@ pub struct Pid {
 
 impl Pid {
     pub fn new(scale: f64, time_scale: f64, limit: f64, derivative_filter: f64) -> Pid {
-        Pid { scale, time_scale, limit, derivative_filter, ..Pid::default() }
+        Pid {
+            scale,
+            time_scale,
+            limit,
+            derivative_filter,
+            ..Pid::default()
+        }
     }
 
     pub fn reset(&mut self) {
@@ -55,12 +61,22 @@ impl Pid {
 
     /// One update with error `e` over `dt`; `error_difference` maps (e, e_prev) to the
     /// change of the error (a wrapped difference for angles).
-    pub fn update(&mut self, e: f64, dt: f64, gains: Gains, error_difference: impl Fn(f64, f64) -> f64) -> f64 {
-        let raw = self.previous_error.map_or(0.0, |p| error_difference(e, p) / dt);
+    pub fn update(
+        &mut self,
+        e: f64,
+        dt: f64,
+        gains: Gains,
+        error_difference: impl Fn(f64, f64) -> f64,
+    ) -> f64 {
+        let raw = self
+            .previous_error
+            .map_or(0.0, |p| error_difference(e, p) / dt);
         self.derivative += (raw - self.derivative) * dt / (self.derivative_filter + dt);
         self.previous_error = Some(e);
         let tau = self.time_scale;
-        let unclamped = |integral: f64| self.scale * (gains.kp * e + integral + gains.kd * tau * self.derivative);
+        let unclamped = |integral: f64| {
+            self.scale * (gains.kp * e + integral + gains.kd * tau * self.derivative)
+        };
         let candidate = self.integral + gains.ki / tau * e * dt;
         let u = unclamped(candidate);
         // Conditional integration: keep the new integral unless it drives a saturated output further.

@@ -72,18 +72,83 @@ const VARIABLES: &[Variable] = &[
     Variable::input_real("x", vr::X, 0.0, "True position x of the robot").unit("m"),
     Variable::input_real("y", vr::Y, 0.0, "True position y of the robot").unit("m"),
     Variable::input_real("theta", vr::THETA, 0.0, "True heading of the robot").unit("rad"),
-    Variable::input_real("v_left", vr::V_LEFT, 0.0, "True ground speed of the left track").unit("m/s"),
-    Variable::input_real("v_right", vr::V_RIGHT, 0.0, "True ground speed of the right track").unit("m/s"),
-    Variable::output_real("x_measured", vr::X_MEASURED, "Measured position x").unit("m").initial_dependencies(&["x", "position_noise", "seed"]),
-    Variable::output_real("y_measured", vr::Y_MEASURED, "Measured position y").unit("m").initial_dependencies(&["y", "position_noise", "seed"]),
-    Variable::output_real("theta_measured", vr::THETA_MEASURED, "Measured heading").unit("rad").initial_dependencies(&["theta", "heading_noise", "heading_bias", "seed"]),
-    Variable::output_real("v_left_measured", vr::V_LEFT_MEASURED, "Measured ground speed of the left track").unit("m/s").initial_dependencies(&["v_left", "speed_noise", "seed"]),
-    Variable::output_real("v_right_measured", vr::V_RIGHT_MEASURED, "Measured ground speed of the right track").unit("m/s").initial_dependencies(&["v_right", "speed_noise", "seed"]),
-    Variable::parameter_real("position_noise", vr::POSITION_NOISE, DEFAULT_POSITION_NOISE, "Standard deviation of the x and y measurement noise").unit("m").range(0.0, 10.0),
-    Variable::parameter_real("heading_noise", vr::HEADING_NOISE, DEFAULT_HEADING_NOISE, "Standard deviation of the heading measurement noise").unit("rad").range(0.0, 1.0),
-    Variable::parameter_real("speed_noise", vr::SPEED_NOISE, 0.01, "Standard deviation of the track speed noise, as a fraction of the speed").unit("1").range(0.0, 1.0),
-    Variable::parameter_real("heading_bias", vr::HEADING_BIAS, 0.0, "Constant error added to the measured heading").unit("rad").range(-1.0, 1.0),
-    Variable::parameter_real("latency", vr::LATENCY, 0.0, "Delay of every measurement beyond the coupling's one step, a whole number of steps").unit("s").range(0.0, 10.0),
+    Variable::input_real(
+        "v_left",
+        vr::V_LEFT,
+        0.0,
+        "True ground speed of the left track",
+    )
+    .unit("m/s"),
+    Variable::input_real(
+        "v_right",
+        vr::V_RIGHT,
+        0.0,
+        "True ground speed of the right track",
+    )
+    .unit("m/s"),
+    Variable::output_real("x_measured", vr::X_MEASURED, "Measured position x")
+        .unit("m")
+        .initial_dependencies(&["x", "position_noise", "seed"]),
+    Variable::output_real("y_measured", vr::Y_MEASURED, "Measured position y")
+        .unit("m")
+        .initial_dependencies(&["y", "position_noise", "seed"]),
+    Variable::output_real("theta_measured", vr::THETA_MEASURED, "Measured heading")
+        .unit("rad")
+        .initial_dependencies(&["theta", "heading_noise", "heading_bias", "seed"]),
+    Variable::output_real(
+        "v_left_measured",
+        vr::V_LEFT_MEASURED,
+        "Measured ground speed of the left track",
+    )
+    .unit("m/s")
+    .initial_dependencies(&["v_left", "speed_noise", "seed"]),
+    Variable::output_real(
+        "v_right_measured",
+        vr::V_RIGHT_MEASURED,
+        "Measured ground speed of the right track",
+    )
+    .unit("m/s")
+    .initial_dependencies(&["v_right", "speed_noise", "seed"]),
+    Variable::parameter_real(
+        "position_noise",
+        vr::POSITION_NOISE,
+        DEFAULT_POSITION_NOISE,
+        "Standard deviation of the x and y measurement noise",
+    )
+    .unit("m")
+    .range(0.0, 10.0),
+    Variable::parameter_real(
+        "heading_noise",
+        vr::HEADING_NOISE,
+        DEFAULT_HEADING_NOISE,
+        "Standard deviation of the heading measurement noise",
+    )
+    .unit("rad")
+    .range(0.0, 1.0),
+    Variable::parameter_real(
+        "speed_noise",
+        vr::SPEED_NOISE,
+        0.01,
+        "Standard deviation of the track speed noise, as a fraction of the speed",
+    )
+    .unit("1")
+    .range(0.0, 1.0),
+    Variable::parameter_real(
+        "heading_bias",
+        vr::HEADING_BIAS,
+        0.0,
+        "Constant error added to the measured heading",
+    )
+    .unit("rad")
+    .range(-1.0, 1.0),
+    Variable::parameter_real(
+        "latency",
+        vr::LATENCY,
+        0.0,
+        "Delay of every measurement beyond the coupling's one step, a whole number of steps",
+    )
+    .unit("s")
+    .range(0.0, 10.0),
     Variable::parameter_integer("seed", vr::SEED, 1, "Seed of the measurement noise"),
 ];
 
@@ -106,7 +171,11 @@ pub struct Sensors {
 impl Sensors {
     fn measure(&mut self, values: &Values) -> Sample {
         let r = &values.real;
-        let (position, heading, speed) = (r[vr::POSITION_NOISE as usize], r[vr::HEADING_NOISE as usize], r[vr::SPEED_NOISE as usize]);
+        let (position, heading, speed) = (
+            r[vr::POSITION_NOISE as usize],
+            r[vr::HEADING_NOISE as usize],
+            r[vr::SPEED_NOISE as usize],
+        );
         let bias = r[vr::HEADING_BIAS as usize];
         // Draw every number even when its σ is zero, so one signal's noise never changes
         // another's sequence.
@@ -117,13 +186,20 @@ impl Sensors {
             plus(r[vr::X as usize], position * n[0]),
             plus(r[vr::Y as usize], position * n[1]),
             plus(r[vr::THETA as usize], bias + heading * n[2]),
-            plus(r[vr::V_LEFT as usize], r[vr::V_LEFT as usize] * speed * n[3]),
-            plus(r[vr::V_RIGHT as usize], r[vr::V_RIGHT as usize] * speed * n[4]),
+            plus(
+                r[vr::V_LEFT as usize],
+                r[vr::V_LEFT as usize] * speed * n[3],
+            ),
+            plus(
+                r[vr::V_RIGHT as usize],
+                r[vr::V_RIGHT as usize] * speed * n[4],
+            ),
         ]
     }
 
     fn write(sample: &Sample, values: &mut Values) {
-        values.real[vr::X_MEASURED as usize..=vr::V_RIGHT_MEASURED as usize].copy_from_slice(sample);
+        values.real[vr::X_MEASURED as usize..=vr::V_RIGHT_MEASURED as usize]
+            .copy_from_slice(sample);
     }
 }
 
@@ -139,14 +215,23 @@ impl Model for Sensors {
 
     fn initialize(&mut self, values: &mut Values, _host: &mut dyn Host) -> Result<(), ModelError> {
         let seed = values.integer[vr::SEED as usize] as u32 as u64;
-        *self = Sensors { rng: SplitMix64::new(seed ^ 0x5E45_0000_0000), queue: None };
+        *self = Sensors {
+            rng: SplitMix64::new(seed ^ 0x5E45_0000_0000),
+            queue: None,
+        };
         // The initial outputs are the start values of the inputs, measured.
         let first = self.clone().measure(values);
         Self::write(&first, values);
         Ok(())
     }
 
-    fn step(&mut self, values: &mut Values, _time: f64, step: f64, host: &mut dyn Host) -> Result<(), ModelError> {
+    fn step(
+        &mut self,
+        values: &mut Values,
+        _time: f64,
+        step: f64,
+        host: &mut dyn Host,
+    ) -> Result<(), ModelError> {
         let sample = self.measure(values);
         let queue = self.queue.get_or_insert_with(|| {
             let latency = values.real[vr::LATENCY as usize];
@@ -157,7 +242,9 @@ impl Model for Sensors {
             VecDeque::from(vec![sample; steps as usize])
         });
         queue.push_back(sample);
-        let delivered = queue.pop_front().expect("the queue holds the sample just pushed");
+        let delivered = queue
+            .pop_front()
+            .expect("the queue holds the sample just pushed");
         Self::write(&delivered, values);
         Ok(())
     }
@@ -181,7 +268,13 @@ mod tests {
 
     fn truth(k: usize) -> Sample {
         let t = k as f64 * 0.01;
-        [0.5 * t + 1e-17, -0.0 * t, -2.0 * t + 0.1, 0.3 + t.cos() / 3.0, -0.7 * t - 1e-3]
+        [
+            0.5 * t + 1e-17,
+            -0.0 * t,
+            -2.0 * t + 0.1,
+            0.3 + t.cos() / 3.0,
+            -0.7 * t - 1e-3,
+        ]
     }
 
     fn set(values: &mut Values, s: &Sample) {
@@ -189,19 +282,30 @@ mod tests {
     }
 
     fn measured(values: &Values) -> Sample {
-        values.real[vr::X_MEASURED as usize..=vr::V_RIGHT_MEASURED as usize].try_into().unwrap()
+        values.real[vr::X_MEASURED as usize..=vr::V_RIGHT_MEASURED as usize]
+            .try_into()
+            .unwrap()
     }
 
-    const EXACT: [(u32, f64); 4] = [(vr::POSITION_NOISE, 0.0), (vr::HEADING_NOISE, 0.0), (vr::SPEED_NOISE, 0.0), (vr::LATENCY, 0.0)];
+    const EXACT: [(u32, f64); 4] = [
+        (vr::POSITION_NOISE, 0.0),
+        (vr::HEADING_NOISE, 0.0),
+        (vr::SPEED_NOISE, 0.0),
+        (vr::LATENCY, 0.0),
+    ];
 
     #[test]
     fn zero_noise_and_latency_pass_the_inputs_through_bit_for_bit() {
         let (mut s, mut values, mut host) = sensors(&EXACT);
         for k in 0..200 {
             set(&mut values, &truth(k));
-            s.step(&mut values, k as f64 * 0.01, 0.01, &mut host).unwrap();
+            s.step(&mut values, k as f64 * 0.01, 0.01, &mut host)
+                .unwrap();
             let (m, t) = (measured(&values), truth(k));
-            assert!(m.iter().zip(&t).all(|(a, b)| a.to_bits() == b.to_bits()), "step {k}: {m:?} vs {t:?}");
+            assert!(
+                m.iter().zip(&t).all(|(a, b)| a.to_bits() == b.to_bits()),
+                "step {k}: {m:?} vs {t:?}"
+            );
         }
     }
 
@@ -212,7 +316,8 @@ mod tests {
         let (mut s, mut values, mut host) = sensors(&params);
         for k in 0..50 {
             set(&mut values, &truth(k));
-            s.step(&mut values, k as f64 * 0.01, 0.01, &mut host).unwrap();
+            s.step(&mut values, k as f64 * 0.01, 0.01, &mut host)
+                .unwrap();
             assert_eq!(measured(&values), truth(k.saturating_sub(3)), "step {k}");
         }
         assert!(host.warnings.is_empty());
@@ -220,20 +325,32 @@ mod tests {
         odd[3].1 = 0.025;
         let (mut s, mut values, mut host) = sensors(&odd);
         s.step(&mut values, 0.0, 0.01, &mut host).unwrap();
-        assert_eq!(host.warnings.len(), 1, "a latency between steps is reported");
+        assert_eq!(
+            host.warnings.len(),
+            1,
+            "a latency between steps is reported"
+        );
     }
 
     #[test]
     fn noise_has_the_declared_spread_and_the_bias_its_offset() {
-        let (mut s, mut values, mut host) = sensors(&[(vr::LATENCY, 0.0), (vr::HEADING_BIAS, 0.01)]);
+        let (mut s, mut values, mut host) =
+            sensors(&[(vr::LATENCY, 0.0), (vr::HEADING_BIAS, 0.01)]);
         let n = 20_000;
         let mut err = vec![[0.0; 5]; n];
         for (k, e) in err.iter_mut().enumerate() {
             let t = truth(k);
             set(&mut values, &t);
-            s.step(&mut values, k as f64 * 0.01, 0.01, &mut host).unwrap();
+            s.step(&mut values, k as f64 * 0.01, 0.01, &mut host)
+                .unwrap();
             let m = measured(&values);
-            *e = [m[0] - t[0], m[1] - t[1], m[2] - t[2], m[3] / t[3] - 1.0, m[4] / t[4] - 1.0];
+            *e = [
+                m[0] - t[0],
+                m[1] - t[1],
+                m[2] - t[2],
+                m[3] / t[3] - 1.0,
+                m[4] / t[4] - 1.0,
+            ];
         }
         let stats = |i: usize| {
             let mean = err.iter().map(|e| e[i]).sum::<f64>() / n as f64;
@@ -241,10 +358,21 @@ mod tests {
             (mean, sd)
         };
         // Declared defaults: 3 mm, 0.002 rad, 1 %; 2 % is 3 standard errors of σ at n = 20 000.
-        for (i, sigma, offset) in [(0, 0.003, 0.0), (1, 0.003, 0.0), (2, 0.002, 0.01), (3, 0.01, 0.0)] {
+        for (i, sigma, offset) in [
+            (0, 0.003, 0.0),
+            (1, 0.003, 0.0),
+            (2, 0.002, 0.01),
+            (3, 0.01, 0.0),
+        ] {
             let (mean, sd) = stats(i);
-            assert!((sd / sigma - 1.0).abs() < 0.02, "signal {i}: σ {sd} vs {sigma}");
-            assert!((mean - offset).abs() < 4.0 * sigma / (n as f64).sqrt(), "signal {i}: mean {mean} vs {offset}");
+            assert!(
+                (sd / sigma - 1.0).abs() < 0.02,
+                "signal {i}: σ {sd} vs {sigma}"
+            );
+            assert!(
+                (mean - offset).abs() < 4.0 * sigma / (n as f64).sqrt(),
+                "signal {i}: mean {mean} vs {offset}"
+            );
         }
     }
 
@@ -257,7 +385,8 @@ mod tests {
             (0..100)
                 .map(|k| {
                     set(&mut values, &truth(k));
-                    s.step(&mut values, k as f64 * 0.01, 0.01, &mut host).unwrap();
+                    s.step(&mut values, k as f64 * 0.01, 0.01, &mut host)
+                        .unwrap();
                     measured(&values)
                 })
                 .collect::<Vec<_>>()

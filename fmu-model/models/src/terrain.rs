@@ -47,8 +47,14 @@ pub const INTERFERENCE: EnumType = EnumType {
     description: "Disturbance condition of the paper's robustness tests",
     items: &[
         ("none", "No interference"),
-        ("intermittent", "Bursts: obstacles, one-sided resistance, slip spikes"),
-        ("continuous", "Persistent coloured noise on slip, side slip and load"),
+        (
+            "intermittent",
+            "Bursts: obstacles, one-sided resistance, slip spikes",
+        ),
+        (
+            "continuous",
+            "Persistent coloured noise on slip, side slip and load",
+        ),
     ],
 };
 
@@ -57,7 +63,10 @@ pub const SCENE: EnumType = EnumType {
     description: "Inspection scene of the paper's Table 3",
     items: &[
         ("single", "Simple, clean, repetitive roadway"),
-        ("complex", "Curved, narrow, cross-roads, slopes, higher slip"),
+        (
+            "complex",
+            "Curved, narrow, cross-roads, slopes, higher slip",
+        ),
     ],
 };
 
@@ -65,15 +74,73 @@ const VARIABLES: &[Variable] = &[
     Variable::input_real("x", vr::X, 0.0, "Robot position x").unit("m"),
     Variable::input_real("y", vr::Y, 0.0, "Robot position y").unit("m"),
     Variable::input_real("v", vr::V, 0.0, "Robot longitudinal speed").unit("m/s"),
-    Variable::output_real("slip_left", vr::SLIP_LEFT, "Longitudinal slip ratio of the left track").unit("1").range(0.0, 1.0).initial_dependencies(&["scene"]),
-    Variable::output_real("slip_right", vr::SLIP_RIGHT, "Longitudinal slip ratio of the right track").unit("1").range(0.0, 1.0).initial_dependencies(&["scene"]),
-    Variable::output_real("side_slip", vr::SIDE_SLIP, "Side-slip angle").unit("rad").range(-0.5, 0.5).initial_dependencies(&["scene"]),
-    Variable::output_real("icr_expansion", vr::ICR_EXPANSION, "ICR expansion factor chi").unit("1").range(1.0, 5.0).initial_dependencies(&["scene"]),
-    Variable::output_real("load_left", vr::LOAD_LEFT, "Rolling resistance of the left track").unit("1").range(0.0, 1.0).initial_dependencies(&["scene"]),
-    Variable::output_real("load_right", vr::LOAD_RIGHT, "Rolling resistance of the right track").unit("1").range(0.0, 1.0).initial_dependencies(&["scene"]),
-    Variable::output_real("slope", vr::SLOPE, "Ground slope along the heading, positive uphill").unit("rad").range(-0.8, 0.8).initial_dependencies(&["scene"]),
-    Variable::parameter_real("amplitude", vr::AMPLITUDE, 1.0, "Scale of every interference term").unit("1").range(0.0, 10.0),
-    Variable::parameter_enumeration("interference", vr::INTERFERENCE, "Interference", 1, "none, intermittent or continuous"),
+    Variable::output_real(
+        "slip_left",
+        vr::SLIP_LEFT,
+        "Longitudinal slip ratio of the left track",
+    )
+    .unit("1")
+    .range(0.0, 1.0)
+    .initial_dependencies(&["scene"]),
+    Variable::output_real(
+        "slip_right",
+        vr::SLIP_RIGHT,
+        "Longitudinal slip ratio of the right track",
+    )
+    .unit("1")
+    .range(0.0, 1.0)
+    .initial_dependencies(&["scene"]),
+    Variable::output_real("side_slip", vr::SIDE_SLIP, "Side-slip angle")
+        .unit("rad")
+        .range(-0.5, 0.5)
+        .initial_dependencies(&["scene"]),
+    Variable::output_real(
+        "icr_expansion",
+        vr::ICR_EXPANSION,
+        "ICR expansion factor chi",
+    )
+    .unit("1")
+    .range(1.0, 5.0)
+    .initial_dependencies(&["scene"]),
+    Variable::output_real(
+        "load_left",
+        vr::LOAD_LEFT,
+        "Rolling resistance of the left track",
+    )
+    .unit("1")
+    .range(0.0, 1.0)
+    .initial_dependencies(&["scene"]),
+    Variable::output_real(
+        "load_right",
+        vr::LOAD_RIGHT,
+        "Rolling resistance of the right track",
+    )
+    .unit("1")
+    .range(0.0, 1.0)
+    .initial_dependencies(&["scene"]),
+    Variable::output_real(
+        "slope",
+        vr::SLOPE,
+        "Ground slope along the heading, positive uphill",
+    )
+    .unit("rad")
+    .range(-0.8, 0.8)
+    .initial_dependencies(&["scene"]),
+    Variable::parameter_real(
+        "amplitude",
+        vr::AMPLITUDE,
+        1.0,
+        "Scale of every interference term",
+    )
+    .unit("1")
+    .range(0.0, 10.0),
+    Variable::parameter_enumeration(
+        "interference",
+        vr::INTERFERENCE,
+        "Interference",
+        1,
+        "none, intermittent or continuous",
+    ),
     Variable::parameter_enumeration("scene", vr::SCENE, "Scene", 1, "single or complex"),
     Variable::parameter_integer("seed", vr::SEED, 1, "Seed of the disturbance sequence"),
 ];
@@ -81,7 +148,13 @@ const VARIABLES: &[Variable] = &[
 /// Channels of the disturbance: slip left/right, side slip, load left/right.
 const CHANNELS: usize = 5;
 /// Gauss-Markov (σ, τ [s]) per channel for continuous interference.
-const NOISE: [(f64, f64); CHANNELS] = [(0.03, 0.8), (0.03, 0.8), (0.012, 1.5), (0.04, 1.0), (0.04, 1.0)];
+const NOISE: [(f64, f64); CHANNELS] = [
+    (0.03, 0.8),
+    (0.03, 0.8),
+    (0.012, 1.5),
+    (0.04, 1.0),
+    (0.04, 1.0),
+];
 const BURST_RATE: f64 = 0.25;
 
 #[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
@@ -123,12 +196,20 @@ impl Terrain {
     fn write_outputs(&self, values: &mut Values) {
         let amplitude = values.real[vr::AMPLITUDE as usize];
         let complex = Self::complex(values);
-        let (base_slip, chi, base_load) = if complex { (0.05, 1.2, 0.03) } else { (0.02, 1.05, 0.0) };
-        let disturbance: [f64; CHANNELS] = std::array::from_fn(|i| amplitude * (self.noise[i] + self.burst.offset[i]));
+        let (base_slip, chi, base_load) = if complex {
+            (0.05, 1.2, 0.03)
+        } else {
+            (0.02, 1.05, 0.0)
+        };
+        let disturbance: [f64; CHANNELS] =
+            std::array::from_fn(|i| amplitude * (self.noise[i] + self.burst.offset[i]));
         let (slope, cross_road_slip) = if complex {
             let s = self.travelled;
             let band = (s % 25.0) > 20.0;
-            (0.08 * libm::sin(2.0 * std::f64::consts::PI * s / 40.0), if band { 0.015 } else { 0.0 })
+            (
+                0.08 * libm::sin(2.0 * std::f64::consts::PI * s / 40.0),
+                if band { 0.015 } else { 0.0 },
+            )
         } else {
             (0.0, 0.0)
         };
@@ -148,11 +229,14 @@ impl Terrain {
         let strength = 0.5 + 0.5 * self.rng.uniform();
         let mut offset = [0.0; CHANNELS];
         match (self.rng.uniform() * 3.0) as u32 {
-            0 => offset[3 + side] = 0.25 * strength,                   // one-sided resistance (obstacle)
-            1 => offset[side] = 0.25 * strength,                       // slip spike on one track
+            0 => offset[3 + side] = 0.25 * strength, // one-sided resistance (obstacle)
+            1 => offset[side] = 0.25 * strength,     // slip spike on one track
             _ => offset[2] = 0.04 * strength * if side == 0 { 1.0 } else { -1.0 }, // side-slip kick
         }
-        self.burst = Burst { remaining: duration, offset };
+        self.burst = Burst {
+            remaining: duration,
+            offset,
+        };
     }
 }
 
@@ -169,12 +253,21 @@ impl Model for Terrain {
 
     fn initialize(&mut self, values: &mut Values, _host: &mut dyn Host) -> Result<(), ModelError> {
         let seed = values.integer[vr::SEED as usize] as u32 as u64;
-        *self = Terrain { rng: SplitMix64::new(seed ^ 0x5EED_0000_0000), ..Terrain::default() };
+        *self = Terrain {
+            rng: SplitMix64::new(seed ^ 0x5EED_0000_0000),
+            ..Terrain::default()
+        };
         self.write_outputs(values);
         Ok(())
     }
 
-    fn step(&mut self, values: &mut Values, _time: f64, step: f64, _host: &mut dyn Host) -> Result<(), ModelError> {
+    fn step(
+        &mut self,
+        values: &mut Values,
+        _time: f64,
+        step: f64,
+        _host: &mut dyn Host,
+    ) -> Result<(), ModelError> {
         let (x, y) = (values.real[vr::X as usize], values.real[vr::Y as usize]);
         if let Some((x0, y0)) = self.last_xy {
             self.travelled += libm::hypot(x - x0, y - y0);

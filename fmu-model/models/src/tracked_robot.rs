@@ -70,8 +70,14 @@ pub const INTEGRATOR: EnumType = EnumType {
     name: "Integrator",
     description: "How the plant integrates its ODE over a communication step",
     items: &[
-        ("dormand_prince", "Dormand-Prince 5(4), error-controlled (integration_tolerance)"),
-        ("rk4", "Classic RK4 in equal substeps of at most max_substep (the plant before issue 15)"),
+        (
+            "dormand_prince",
+            "Dormand-Prince 5(4), error-controlled (integration_tolerance)",
+        ),
+        (
+            "rk4",
+            "Classic RK4 in equal substeps of at most max_substep (the plant before issue 15)",
+        ),
     ],
 };
 
@@ -97,7 +103,9 @@ const INPUT_RANGES: [(u32, &str, f64, f64); 9] = [
 
 const fn input(i: usize, start: f64, unit: &'static str, description: &'static str) -> Variable {
     let (vr, name, min, max) = INPUT_RANGES[i];
-    Variable::input_real(name, vr, start, description).unit(unit).range(min, max)
+    Variable::input_real(name, vr, start, description)
+        .unit(unit)
+        .range(min, max)
 }
 
 const VARIABLES: &[Variable] = &[
@@ -182,7 +190,10 @@ impl Drive {
         Drive {
             half_d: d / 2.0,
             omega_max,
-            omega_drive: [omega_max * (1.0 - 0.5 * asymmetry), omega_max * (1.0 + 0.5 * asymmetry)],
+            omega_drive: [
+                omega_max * (1.0 - 0.5 * asymmetry),
+                omega_max * (1.0 + 0.5 * asymmetry),
+            ],
             time_constant: r[vr::MOTOR_TIME_CONSTANT as usize],
             u: [u_l, u_r],
             slip: [slip_l, slip_r],
@@ -196,7 +207,10 @@ impl Drive {
     }
 
     fn track_speeds(&self, s: &State) -> [f64; 2] {
-        [self.half_d * s[3] * (1.0 - self.slip[0]), self.half_d * s[4] * (1.0 - self.slip[1])]
+        [
+            self.half_d * s[3] * (1.0 - self.slip[0]),
+            self.half_d * s[4] * (1.0 - self.slip[1]),
+        ]
     }
 
     fn derivative(&self, s: &State) -> State {
@@ -208,15 +222,27 @@ impl Drive {
         let motor = |k: usize, omega: f64| {
             // No load, no `tanh` (the single scene's clean floor): 0·tanh(·) is ±0, and
             // adding ±0 to the grade term changes nothing.
-            let resistance = if self.load[k] == 0.0 { 0.0 } else { self.load[k] * libm::tanh(omega / self.omega_eps) };
+            let resistance = if self.load[k] == 0.0 {
+                0.0
+            } else {
+                self.load[k] * libm::tanh(omega / self.omega_eps)
+            };
             let drop = self.omega_max * (resistance + self.grade);
             (self.omega_drive[k] * self.u[k] - omega - drop) / self.time_constant
         };
-        [v * cos - v_y * sin, v * sin + v_y * cos, yaw_rate, motor(0, s[3]), motor(1, s[4]), v.abs() * self.sec_alpha]
+        [
+            v * cos - v_y * sin,
+            v * sin + v_y * cos,
+            yaw_rate,
+            motor(0, s[3]),
+            motor(1, s[4]),
+            v.abs() * self.sec_alpha,
+        ]
     }
 
     fn rk4(&self, s: &State, dt: f64) -> State {
-        let add = |a: &State, k: &State, f: f64| -> State { std::array::from_fn(|i| a[i] + f * k[i]) };
+        let add =
+            |a: &State, k: &State, f: f64| -> State { std::array::from_fn(|i| a[i] + f * k[i]) };
         let k1 = self.derivative(s);
         let k2 = self.derivative(&add(s, &k1, dt / 2.0));
         let k3 = self.derivative(&add(s, &k2, dt / 2.0));
@@ -264,20 +290,36 @@ impl Model for TrackedRobot {
 
     fn initialize(&mut self, values: &mut Values, host: &mut dyn Host) -> Result<(), ModelError> {
         let r = &values.real;
-        self.state = [r[vr::X0 as usize], r[vr::Y0 as usize], r[vr::THETA0 as usize], 0.0, 0.0, 0.0];
+        self.state = [
+            r[vr::X0 as usize],
+            r[vr::Y0 as usize],
+            r[vr::THETA0 as usize],
+            0.0,
+            0.0,
+            0.0,
+        ];
         self.next_step = 0.0;
         let drive = Drive::from_values(values, host);
         self.write_outputs(&drive, values);
         Ok(())
     }
 
-    fn step(&mut self, values: &mut Values, _time: f64, step: f64, host: &mut dyn Host) -> Result<(), ModelError> {
+    fn step(
+        &mut self,
+        values: &mut Values,
+        _time: f64,
+        step: f64,
+        host: &mut dyn Host,
+    ) -> Result<(), ModelError> {
         let drive = Drive::from_values(values, host);
         if values.integer[vr::INTEGRATOR as usize] == 2 {
             let max_substep = values.real[vr::MAX_SUBSTEP as usize];
             let substeps = (step / max_substep).ceil().max(1.0);
             if substeps > 1e7 {
-                return Err(format!("step {step} s needs {substeps} substeps of at most {max_substep} s; refusing").into());
+                return Err(format!(
+                    "step {step} s needs {substeps} substeps of at most {max_substep} s; refusing"
+                )
+                .into());
             }
             let dt = step / substeps;
             for _ in 0..substeps as u64 {
@@ -285,8 +327,19 @@ impl Model for TrackedRobot {
             }
         } else {
             let tolerance = values.real[vr::INTEGRATION_TOLERANCE as usize];
-            let first = if self.next_step > 0.0 { self.next_step } else { step };
-            let outcome = crate::dopri::integrate(|s| drive.derivative(s), &mut self.state, step, first, tolerance).map_err(|e| format!("integrating over {step} s: {e}"))?;
+            let first = if self.next_step > 0.0 {
+                self.next_step
+            } else {
+                step
+            };
+            let outcome = crate::dopri::integrate(
+                |s| drive.derivative(s),
+                &mut self.state,
+                step,
+                first,
+                tolerance,
+            )
+            .map_err(|e| format!("integrating over {step} s: {e}"))?;
             self.next_step = outcome.next_step;
         }
         if self.state.iter().any(|x| !x.is_finite()) {

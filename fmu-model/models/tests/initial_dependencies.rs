@@ -13,13 +13,22 @@ use robot_models::{FnnPidController, Sensors, Terrain, TrackedRobot};
 fn perturbations(v: &Variable, strings: &[(&str, &[&'static str])]) -> Vec<Start> {
     match (v.kind, v.start) {
         (Kind::Real, Start::Real(s)) => match (v.min, v.max) {
-            (Some(lo), Some(hi)) => vec![Start::Real(lo + 0.3 * (hi - lo)), Start::Real(lo + 0.7 * (hi - lo))],
+            (Some(lo), Some(hi)) => vec![
+                Start::Real(lo + 0.3 * (hi - lo)),
+                Start::Real(lo + 0.7 * (hi - lo)),
+            ],
             _ => vec![Start::Real(s + 0.5), Start::Real(s - 0.7)],
         },
-        (Kind::Enumeration(_), Start::Integer(s)) => (1..=3).filter(|&k| k != s).map(Start::Integer).collect(),
+        (Kind::Enumeration(_), Start::Integer(s)) => {
+            (1..=3).filter(|&k| k != s).map(Start::Integer).collect()
+        }
         (Kind::Integer, Start::Integer(s)) => vec![Start::Integer(s + 1), Start::Integer(s + 7)],
         (Kind::Boolean, Start::Boolean(b)) => vec![Start::Boolean(!b)],
-        (Kind::String, _) => strings.iter().filter(|(n, _)| *n == v.name).flat_map(|(_, alts)| alts.iter().map(|a| Start::String(a))).collect(),
+        (Kind::String, _) => strings
+            .iter()
+            .filter(|(n, _)| *n == v.name)
+            .flat_map(|(_, alts)| alts.iter().map(|a| Start::String(a)))
+            .collect(),
         _ => Vec::new(),
     }
 }
@@ -35,9 +44,17 @@ fn set(values: &mut Values, v: &Variable, x: Start) {
     }
 }
 
-fn initial_outputs<M: Model>(values: &mut Values, resources: &PathBuf) -> Result<Vec<(&'static str, u64)>, String> {
-    let mut host = SilentHost { resources: Some(resources.clone()), ..SilentHost::default() };
-    M::default().initialize(values, &mut host).map_err(|e| e.0)?;
+fn initial_outputs<M: Model>(
+    values: &mut Values,
+    resources: &PathBuf,
+) -> Result<Vec<(&'static str, u64)>, String> {
+    let mut host = SilentHost {
+        resources: Some(resources.clone()),
+        ..SilentHost::default()
+    };
+    M::default()
+        .initialize(values, &mut host)
+        .map_err(|e| e.0)?;
     Ok(M::VARIABLES
         .iter()
         .filter(|v| v.causality == Causality::Output)
@@ -56,20 +73,32 @@ fn initial_outputs<M: Model>(values: &mut Values, resources: &PathBuf) -> Result
 /// Checks every output's declaration against the perturbation; returns how many
 /// (known, value) perturbations were tried, so a test also fails when none was.
 fn check<M: Model>(strings: &[(&str, &[&'static str])]) -> usize {
-    let resources = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("resources").join(M::INFO.identifier);
-    let base = initial_outputs::<M>(&mut Values::from_start(M::VARIABLES), &resources).expect("initializes at its start values");
+    let resources = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("resources")
+        .join(M::INFO.identifier);
+    let base = initial_outputs::<M>(&mut Values::from_start(M::VARIABLES), &resources)
+        .expect("initializes at its start values");
     let mut tried = 0;
-    for known in M::VARIABLES.iter().filter(|v| matches!(v.causality, Causality::Parameter | Causality::Input)) {
+    for known in M::VARIABLES
+        .iter()
+        .filter(|v| matches!(v.causality, Causality::Parameter | Causality::Input))
+    {
         for x in perturbations(known, strings) {
             let mut values = Values::from_start(M::VARIABLES);
             set(&mut values, known, x);
-            let Ok(outputs) = initial_outputs::<M>(&mut values, &resources) else { continue };
+            let Ok(outputs) = initial_outputs::<M>(&mut values, &resources) else {
+                continue;
+            };
             tried += 1;
             for ((name, before), (_, after)) in base.iter().zip(&outputs) {
                 if before == after {
                     continue;
                 }
-                let declared = M::VARIABLES.iter().find(|v| v.name == *name).and_then(|v| v.initial_dependencies).unwrap_or(&[]);
+                let declared = M::VARIABLES
+                    .iter()
+                    .find(|v| v.name == *name)
+                    .and_then(|v| v.initial_dependencies)
+                    .unwrap_or(&[]);
                 assert!(
                     declared.contains(&known.name),
                     "{}: initial {name} changes with {} = {x:?} but its initial_dependencies {declared:?} do not name it",
@@ -109,10 +138,18 @@ fn perturbation_sees_the_pose_dependency() {
     let resources = PathBuf::new();
     let mut values = Values::from_start(TrackedRobot::VARIABLES);
     let base = initial_outputs::<TrackedRobot>(&mut values, &resources).unwrap();
-    let x0 = TrackedRobot::VARIABLES.iter().find(|v| v.name == "x0").unwrap();
+    let x0 = TrackedRobot::VARIABLES
+        .iter()
+        .find(|v| v.name == "x0")
+        .unwrap();
     let mut values = Values::from_start(TrackedRobot::VARIABLES);
     set(&mut values, x0, Start::Real(3.0));
     let moved = initial_outputs::<TrackedRobot>(&mut values, &resources).unwrap();
-    let changed: Vec<&str> = base.iter().zip(&moved).filter(|(a, b)| a.1 != b.1).map(|(a, _)| a.0).collect();
+    let changed: Vec<&str> = base
+        .iter()
+        .zip(&moved)
+        .filter(|(a, b)| a.1 != b.1)
+        .map(|(a, _)| a.0)
+        .collect();
     assert_eq!(changed, ["x"]);
 }

@@ -18,15 +18,25 @@ impl Plant {
         for &(vr, x) in set {
             values.real[vr as usize] = x;
         }
-        let mut plant = Plant { model: TrackedRobot::default(), values, host: SilentHost::default(), t: 0.0 };
-        plant.model.initialize(&mut plant.values, &mut plant.host).unwrap();
+        let mut plant = Plant {
+            model: TrackedRobot::default(),
+            values,
+            host: SilentHost::default(),
+            t: 0.0,
+        };
+        plant
+            .model
+            .initialize(&mut plant.values, &mut plant.host)
+            .unwrap();
         plant
     }
 
     fn run(&mut self, seconds: f64, h: f64) {
         let n = (seconds / h).round() as usize;
         for _ in 0..n {
-            self.model.step(&mut self.values, self.t, h, &mut self.host).unwrap();
+            self.model
+                .step(&mut self.values, self.t, h, &mut self.host)
+                .unwrap();
             self.t += h;
         }
     }
@@ -84,7 +94,12 @@ fn constant_track_speeds_give_the_closed_form_circle() {
 
 #[test]
 fn slip_lowers_ground_speed_by_one_minus_i() {
-    let mut p = Plant::new(&[(vr::U_LEFT, 0.5), (vr::U_RIGHT, 0.5), (vr::SLIP_LEFT, 0.2), (vr::SLIP_RIGHT, 0.2)]);
+    let mut p = Plant::new(&[
+        (vr::U_LEFT, 0.5),
+        (vr::U_RIGHT, 0.5),
+        (vr::SLIP_LEFT, 0.2),
+        (vr::SLIP_RIGHT, 0.2),
+    ]);
     p.run(3.0, 0.01);
     assert!((p.get(vr::V) - 0.75 * 0.8).abs() < 1e-9);
     // The sprocket still turns at full speed; only the ground speed drops.
@@ -94,7 +109,11 @@ fn slip_lowers_ground_speed_by_one_minus_i() {
 #[test]
 fn icr_expansion_lowers_the_yaw_rate() {
     let mut base = Plant::new(&[(vr::U_LEFT, 0.2), (vr::U_RIGHT, 0.5)]);
-    let mut wide = Plant::new(&[(vr::U_LEFT, 0.2), (vr::U_RIGHT, 0.5), (vr::ICR_EXPANSION, 1.6)]);
+    let mut wide = Plant::new(&[
+        (vr::U_LEFT, 0.2),
+        (vr::U_RIGHT, 0.5),
+        (vr::ICR_EXPANSION, 1.6),
+    ]);
     base.run(2.0, 0.01);
     wide.run(2.0, 0.01);
     assert!((wide.get(vr::YAW_RATE) * 1.6 - base.get(vr::YAW_RATE)).abs() < 1e-12);
@@ -112,7 +131,13 @@ fn side_slip_moves_the_body_sideways() {
 #[test]
 fn load_and_slope_reduce_speed() {
     let mut flat = Plant::new(&[(vr::U_LEFT, 0.6), (vr::U_RIGHT, 0.6)]);
-    let mut hill = Plant::new(&[(vr::U_LEFT, 0.6), (vr::U_RIGHT, 0.6), (vr::SLOPE, 0.2), (vr::LOAD_LEFT, 0.1), (vr::LOAD_RIGHT, 0.1)]);
+    let mut hill = Plant::new(&[
+        (vr::U_LEFT, 0.6),
+        (vr::U_RIGHT, 0.6),
+        (vr::SLOPE, 0.2),
+        (vr::LOAD_LEFT, 0.1),
+        (vr::LOAD_RIGHT, 0.1),
+    ]);
     flat.run(2.0, 0.01);
     hill.run(2.0, 0.01);
     assert!(hill.get(vr::V) < flat.get(vr::V) - 0.1);
@@ -128,12 +153,19 @@ fn results_agree_across_communication_step_sizes() {
     fine.run(4.0, 0.001);
     coarse.run(4.0, 0.05);
     let (a, b) = (fine.pose(), coarse.pose());
-    assert!((a.0 - b.0).abs() < 1e-9 && (a.1 - b.1).abs() < 1e-9 && (a.2 - b.2).abs() < 1e-9, "{a:?} vs {b:?}");
+    assert!(
+        (a.0 - b.0).abs() < 1e-9 && (a.1 - b.1).abs() < 1e-9 && (a.2 - b.2).abs() < 1e-9,
+        "{a:?} vs {b:?}"
+    );
 }
 
 #[test]
 fn out_of_range_inputs_are_clamped_with_one_warning() {
-    let mut p = Plant::new(&[(vr::U_LEFT, 2.0), (vr::U_RIGHT, 1.0), (vr::ICR_EXPANSION, 0.0)]);
+    let mut p = Plant::new(&[
+        (vr::U_LEFT, 2.0),
+        (vr::U_RIGHT, 1.0),
+        (vr::ICR_EXPANSION, 0.0),
+    ]);
     p.run(1.0, 0.01);
     assert!((p.get(vr::V_LEFT) - V_MAX).abs() < 1e-3);
     assert_eq!(p.get(vr::YAW_RATE), 0.0);
@@ -148,7 +180,12 @@ fn drive_asymmetry_splits_the_top_speed_between_the_tracks() {
     let mut p = Plant::new(&[(vr::U_LEFT, u), (vr::U_RIGHT, u), (vr::DRIVE_ASYMMETRY, a)]);
     p.run(3.0, 0.01);
     let (v_l, v_r) = (V_MAX * u * (1.0 - a / 2.0), V_MAX * u * (1.0 + a / 2.0));
-    assert!((p.get(vr::V_LEFT) - v_l).abs() < 1e-9 && (p.get(vr::V_RIGHT) - v_r).abs() < 1e-9, "{} {}", p.get(vr::V_LEFT), p.get(vr::V_RIGHT));
+    assert!(
+        (p.get(vr::V_LEFT) - v_l).abs() < 1e-9 && (p.get(vr::V_RIGHT) - v_r).abs() < 1e-9,
+        "{} {}",
+        p.get(vr::V_LEFT),
+        p.get(vr::V_RIGHT)
+    );
     assert!((p.get(vr::YAW_RATE) - (v_r - v_l) / L).abs() < 1e-9);
 }
 
@@ -197,6 +234,13 @@ fn dormand_prince_follows_rk4_at_a_tenth_of_a_millisecond_open_loop() {
         worst_heading = worst_heading.max((a.2 - b.2).abs());
     }
     eprintln!("open loop, 300 s: largest |dormand_prince - rk4 at 0.1 ms| {worst_position:.3e} m, {worst_heading:.3e} rad");
-    assert!(reference.get(vr::DISTANCE) > 50.0, "the plant moved: {} m", reference.get(vr::DISTANCE));
-    assert!(worst_position <= 1e-6 && worst_heading <= 1e-6, "{worst_position:e} m, {worst_heading:e} rad");
+    assert!(
+        reference.get(vr::DISTANCE) > 50.0,
+        "the plant moved: {} m",
+        reference.get(vr::DISTANCE)
+    );
+    assert!(
+        worst_position <= 1e-6 && worst_heading <= 1e-6,
+        "{worst_position:e} m, {worst_heading:e} rad"
+    );
 }

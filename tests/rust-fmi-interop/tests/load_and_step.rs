@@ -8,13 +8,18 @@ use fmi::traits::{FmiImport, FmiInstance};
 #[test]
 fn rust_fmi_loads_and_steps_the_tracked_robot() {
     let fmu = concat!(env!("CARGO_MANIFEST_DIR"), "/../../dist/TrackedRobot.fmu");
-    assert!(std::path::Path::new(fmu).is_file(), "{fmu} missing: run `cargo run --release -p fmu-pack` (tools/test does)");
+    assert!(
+        std::path::Path::new(fmu).is_file(),
+        "{fmu} missing: run `cargo run --release -p fmu-pack` (tools/test does)"
+    );
     let import: Fmi2Import = fmi::import::from_path(fmu).expect("rust-fmi imports the FMU");
     let md = import.model_description();
     assert_eq!(md.model_name, "TrackedRobot");
     let vr = |name: &str| md.model_variable_by_name(name).expect(name).value_reference;
     let (u_l, u_r, v, x) = (vr("u_left"), vr("u_right"), vr("v"), vr("x"));
-    let mut inst = import.instantiate_cs("rust-fmi", false, true).expect("instantiate");
+    let mut inst = import
+        .instantiate_cs("rust-fmi", false, true)
+        .expect("instantiate");
     FmiInstance::enter_initialization_mode(&mut inst, None, 0.0, Some(3.0)).expect("init");
     FmiInstance::exit_initialization_mode(&mut inst).expect("exit init");
     let h = 0.01;
@@ -33,15 +38,27 @@ fn rust_fmi_loads_and_steps_the_tracked_robot() {
 #[test]
 fn rust_fmi_loads_the_sensors_and_without_noise_they_pass_the_truth_through() {
     let fmu = concat!(env!("CARGO_MANIFEST_DIR"), "/../../dist/Sensors.fmu");
-    assert!(std::path::Path::new(fmu).is_file(), "{fmu} missing: run `cargo run --release -p fmu-pack` (tools/test does)");
+    assert!(
+        std::path::Path::new(fmu).is_file(),
+        "{fmu} missing: run `cargo run --release -p fmu-pack` (tools/test does)"
+    );
     let import: Fmi2Import = fmi::import::from_path(fmu).expect("rust-fmi imports the FMU");
     let md = import.model_description();
     assert_eq!(md.model_name, "Sensors");
     let vr = |name: &str| md.model_variable_by_name(name).expect(name).value_reference;
     let inputs = ["x", "y", "theta", "v_left", "v_right"].map(vr);
-    let outputs = ["x_measured", "y_measured", "theta_measured", "v_left_measured", "v_right_measured"].map(vr);
+    let outputs = [
+        "x_measured",
+        "y_measured",
+        "theta_measured",
+        "v_left_measured",
+        "v_right_measured",
+    ]
+    .map(vr);
     let exact = ["position_noise", "heading_noise", "speed_noise", "latency"].map(vr);
-    let mut inst = import.instantiate_cs("rust-fmi", false, true).expect("instantiate");
+    let mut inst = import
+        .instantiate_cs("rust-fmi", false, true)
+        .expect("instantiate");
     inst.set_real(&exact, &[0.0; 4]).expect("parameters");
     FmiInstance::enter_initialization_mode(&mut inst, None, 0.0, Some(1.0)).expect("init");
     FmiInstance::exit_initialization_mode(&mut inst).expect("exit init");

@@ -31,7 +31,10 @@ pub struct FmuSpec {
 impl FmuSpec {
     /// The crate's library name, which names its binary on every target.
     pub fn lib_name(&self) -> &'static str {
-        self.library.strip_prefix("lib").and_then(|l| l.strip_suffix(".so")).expect("FmuSpec::library is lib<name>.so")
+        self.library
+            .strip_prefix("lib")
+            .and_then(|l| l.strip_suffix(".so"))
+            .expect("FmuSpec::library is lib<name>.so")
     }
 }
 
@@ -50,7 +53,10 @@ fn spec<M: Model>(package: &'static str, library: &'static str) -> FmuSpec {
 pub fn fmus() -> Vec<FmuSpec> {
     vec![
         spec::<robot_models::TrackedRobot>("tracked-robot-fmu", "libtracked_robot_fmu.so"),
-        spec::<robot_models::FnnPidController>("fnn-pid-controller-fmu", "libfnn_pid_controller_fmu.so"),
+        spec::<robot_models::FnnPidController>(
+            "fnn-pid-controller-fmu",
+            "libfnn_pid_controller_fmu.so",
+        ),
         spec::<robot_models::Terrain>("terrain-fmu", "libterrain_fmu.so"),
         spec::<robot_models::Sensors>("sensors-fmu", "libsensors_fmu.so"),
     ]
@@ -58,12 +64,17 @@ pub fn fmus() -> Vec<FmuSpec> {
 
 /// The workspace root (two levels above this crate).
 pub fn workspace_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().expect("workspace root exists")
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .canonicalize()
+        .expect("workspace root exists")
 }
 
 /// Where the shipped resources of an FMU live in the source tree.
 pub fn resource_source(identifier: &str) -> PathBuf {
-    workspace_root().join("fmu-model/models/resources").join(identifier)
+    workspace_root()
+        .join("fmu-model/models/resources")
+        .join(identifier)
 }
 
 fn add_tree(zip: &mut zip::ZipWriter<fs::File>, dir: &Path, prefix: &str) -> Result<()> {
@@ -86,7 +97,10 @@ fn add_tree(zip: &mut zip::ZipWriter<fs::File>, dir: &Path, prefix: &str) -> Res
 
 fn documentation_html(spec: &FmuSpec) -> String {
     let table = (spec.documentation)();
-    let escaped = table.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;");
+    let escaped = table
+        .replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;");
     format!("<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{0}</title></head>\n<body><h1>{0}</h1><pre>\n{escaped}</pre></body></html>\n", spec.identifier)
 }
 
@@ -94,21 +108,40 @@ fn documentation_html(spec: &FmuSpec) -> String {
 /// built library)` checked by [`inspect::check`] first: a binary that is not what its
 /// folder promises is refused rather than shipped. The archive is written beside its
 /// final name and renamed, so a failure never leaves a partial FMU.
-pub fn package(spec: &FmuSpec, binaries: &[(&Platform, PathBuf)], out_dir: &Path) -> Result<PathBuf> {
+pub fn package(
+    spec: &FmuSpec,
+    binaries: &[(&Platform, PathBuf)],
+    out_dir: &Path,
+) -> Result<PathBuf> {
     (spec.check)().map_err(|e| anyhow::anyhow!("{}: {e}", spec.identifier))?;
     let mut contents = Vec::new();
     for (platform, library) in binaries {
-        let bytes = fs::read(library).with_context(|| format!("{} ({}): build it first, or run without --no-build", library.display(), platform.folder))?;
-        inspect::check(platform.folder, &bytes).map_err(|e| anyhow::anyhow!("{} for {}: {e}", library.display(), platform.folder))?;
-        contents.push((platform.folder, platform.binary_name(spec.identifier), bytes));
+        let bytes = fs::read(library).with_context(|| {
+            format!(
+                "{} ({}): build it first, or run without --no-build",
+                library.display(),
+                platform.folder
+            )
+        })?;
+        inspect::check(platform.folder, &bytes)
+            .map_err(|e| anyhow::anyhow!("{} for {}: {e}", library.display(), platform.folder))?;
+        contents.push((
+            platform.folder,
+            platform.binary_name(spec.identifier),
+            bytes,
+        ));
     }
-    if !contents.iter().any(|(folder, _, _)| platforms::required(folder)) {
+    if !contents
+        .iter()
+        .any(|(folder, _, _)| platforms::required(folder))
+    {
         bail!("{}: no binary for a required platform", spec.identifier);
     }
     fs::create_dir_all(out_dir)?;
     let target = out_dir.join(format!("{}.fmu", spec.identifier));
     let partial = out_dir.join(format!(".{}.fmu.partial", spec.identifier));
-    let file = fs::File::create(&partial).with_context(|| format!("creating {}", partial.display()))?;
+    let file =
+        fs::File::create(&partial).with_context(|| format!("creating {}", partial.display()))?;
     let mut zip = zip::ZipWriter::new(file);
     let options = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
     zip.start_file("modelDescription.xml", options)?;
@@ -116,7 +149,10 @@ pub fn package(spec: &FmuSpec, binaries: &[(&Platform, PathBuf)], out_dir: &Path
     zip.add_directory("binaries/", options)?;
     for (folder, name, bytes) in &contents {
         zip.add_directory(format!("binaries/{folder}/"), options)?;
-        zip.start_file(format!("binaries/{folder}/{name}"), options.unix_permissions(0o755))?;
+        zip.start_file(
+            format!("binaries/{folder}/{name}"),
+            options.unix_permissions(0o755),
+        )?;
         zip.write_all(bytes)?;
     }
     zip.add_directory("documentation/", options)?;
@@ -147,15 +183,23 @@ pub fn write_model_description(spec: &FmuSpec, dir: &Path) -> Result<PathBuf> {
 /// `fmu_dir`). Like the FMUs, each archive is written beside its name and renamed.
 pub fn package_scenarios(scenario_dir: &Path, fmu_dir: &Path) -> Result<Vec<PathBuf>> {
     let mut written = Vec::new();
-    let mut ssds: Vec<PathBuf> = fs::read_dir(scenario_dir)?.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|e| e == "ssd")).collect();
+    let mut ssds: Vec<PathBuf> = fs::read_dir(scenario_dir)?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "ssd"))
+        .collect();
     ssds.sort();
     for ssd in ssds {
         let text = fs::read_to_string(&ssd)?;
-        let stem = ssd.file_stem().context("scenario file name")?.to_string_lossy().into_owned();
+        let stem = ssd
+            .file_stem()
+            .context("scenario file name")?
+            .to_string_lossy()
+            .into_owned();
         let target = scenario_dir.join(format!("{stem}.ssp"));
         let partial = scenario_dir.join(format!(".{stem}.ssp.partial"));
         let mut zip = zip::ZipWriter::new(fs::File::create(&partial)?);
-        let options = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+        let options =
+            SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
         zip.start_file("SystemStructure.ssd", options)?;
         zip.write_all(text.as_bytes())?;
         zip.add_directory("resources/", options)?;
@@ -163,8 +207,12 @@ pub fn package_scenarios(scenario_dir: &Path, fmu_dir: &Path) -> Result<Vec<Path
             let source = format!("source=\"resources/{}.fmu\"", spec.identifier);
             if text.contains(&source) {
                 let fmu = fmu_dir.join(format!("{}.fmu", spec.identifier));
-                let bytes = fs::read(&fmu).with_context(|| format!("{} needs {}", ssd.display(), fmu.display()))?;
-                zip.start_file(format!("resources/{}.fmu", spec.identifier), options.compression_method(zip::CompressionMethod::Stored))?;
+                let bytes = fs::read(&fmu)
+                    .with_context(|| format!("{} needs {}", ssd.display(), fmu.display()))?;
+                zip.start_file(
+                    format!("resources/{}.fmu", spec.identifier),
+                    options.compression_method(zip::CompressionMethod::Stored),
+                )?;
                 zip.write_all(&bytes)?;
             }
         }

@@ -28,7 +28,9 @@ fn main() -> Result<()> {
     }
     let fmus = fmu_pack::fmus();
     let packages: Vec<&str> = fmus.iter().map(|f| f.package).collect();
-    let target = std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| root.join("target"));
+    let target = std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root.join("target"));
     if build {
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
         let mut cmd = Command::new(cargo);
@@ -45,8 +47,12 @@ fn main() -> Result<()> {
     let mut outcomes = Vec::new();
     for platform in platforms() {
         let outcome = if build {
-            platforms::ready(&platform, &root).map(|()| platforms::build(&platform, &root, &target, &packages))
-        } else if fmus.iter().all(|f| platform.built_library(&target, f.lib_name()).is_file()) {
+            platforms::ready(&platform, &root)
+                .map(|()| platforms::build(&platform, &root, &target, &packages))
+        } else if fmus
+            .iter()
+            .all(|f| platform.built_library(&target, f.lib_name()).is_file())
+        {
             Ok(Ok(()))
         } else {
             Err("not built (--no-build, and no earlier build in the target folder)".to_owned())
@@ -56,7 +62,9 @@ fn main() -> Result<()> {
                 built?;
                 Ok(())
             }
-            Err(reason) if platforms::required(platform.folder) => bail!("{} cannot be built: {reason}", platform.folder),
+            Err(reason) if platforms::required(platform.folder) => {
+                bail!("{} cannot be built: {reason}", platform.folder)
+            }
             Err(reason) => {
                 eprintln!("\n!! fmu-pack: SKIPPING {}: {reason}\n!! the FMUs in {} will have no binaries/{}/\n", platform.folder, out.display(), platform.folder);
                 Err(reason)
@@ -67,20 +75,37 @@ fn main() -> Result<()> {
 
     for f in &fmus {
         fmu_pack::write_model_description(f, &root.join("modelDescription"))?;
-        let binaries: Vec<_> = outcomes.iter().filter(|(_, o)| o.is_ok()).map(|(p, _)| (p, p.built_library(&target, f.lib_name()))).collect();
+        let binaries: Vec<_> = outcomes
+            .iter()
+            .filter(|(_, o)| o.is_ok())
+            .map(|(p, _)| (p, p.built_library(&target, f.lib_name())))
+            .collect();
         let path = fmu_pack::package(f, &binaries, &out)?;
         let size = std::fs::metadata(&path)?.len();
-        println!("wrote {} ({:.1} MiB; {})", path.display(), size as f64 / 1048576.0, binaries.iter().map(|(p, _)| p.folder).collect::<Vec<_>>().join(", "));
+        println!(
+            "wrote {} ({:.1} MiB; {})",
+            path.display(),
+            size as f64 / 1048576.0,
+            binaries
+                .iter()
+                .map(|(p, _)| p.folder)
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
     }
     // The facts of the last FMU's binaries stand for the platform: all are built alike.
     for (platform, outcome) in &mut outcomes {
         if let Ok(facts) = outcome {
             let last = fmus.last().context("no FMU")?;
             let bytes = std::fs::read(platform.built_library(&target, last.lib_name()))?;
-            *facts = fmu_pack::inspect::check(platform.folder, &bytes).map_err(anyhow::Error::msg)?;
+            *facts =
+                fmu_pack::inspect::check(platform.folder, &bytes).map_err(anyhow::Error::msg)?;
         }
     }
-    std::fs::write(out.join(platforms::MANIFEST), platforms::manifest(&outcomes))?;
+    std::fs::write(
+        out.join(platforms::MANIFEST),
+        platforms::manifest(&outcomes),
+    )?;
     for path in fmu_pack::package_scenarios(&root.join("scenarios"), &out)? {
         println!("wrote {}", path.display());
     }

@@ -53,7 +53,13 @@ impl Platform {
 
     /// Where the build of cargo library `lib_name` lands.
     pub fn built_library(&self, target_dir: &Path, lib_name: &str) -> PathBuf {
-        target_dir.join(self.output_dir).join("release").join(format!("{}{lib_name}.{}", self.library_prefix, self.extension))
+        target_dir
+            .join(self.output_dir)
+            .join("release")
+            .join(format!(
+                "{}{lib_name}.{}",
+                self.library_prefix, self.extension
+            ))
     }
 }
 
@@ -75,7 +81,9 @@ pub fn platforms() -> Vec<Platform> {
             cargo_target: "x86_64-pc-windows-gnu",
             output_dir: "x86_64-pc-windows-gnu",
             rust_std: &["x86_64-pc-windows-gnu"],
-            linker: Linker::Cargo { linker: "x86_64-w64-mingw32-gcc" },
+            linker: Linker::Cargo {
+                linker: "x86_64-w64-mingw32-gcc",
+            },
             library_prefix: "",
             extension: "dll",
             env: &[],
@@ -116,7 +124,11 @@ pub fn manifest(outcomes: &[(Platform, Result<String, String>)]) -> String {
 
 /// Reads [`MANIFEST`]: the reason each skipped platform was skipped.
 pub fn skipped(manifest: &str) -> Vec<(String, String)> {
-    manifest.lines().filter_map(|l| l.split_once(" skipped: ")).map(|(p, r)| (p.to_owned(), r.to_owned())).collect()
+    manifest
+        .lines()
+        .filter_map(|l| l.split_once(" skipped: "))
+        .map(|(p, r)| (p.to_owned(), r.to_owned()))
+        .collect()
 }
 
 fn cargo() -> String {
@@ -129,8 +141,16 @@ fn runs(program: &str, args: &[&str]) -> Result<(), String> {
         Ok(o) => {
             // The first error line says why (rustup's last line is a bare error code).
             let stderr = String::from_utf8_lossy(&o.stderr);
-            let why = stderr.lines().find(|l| l.trim_start().starts_with("error")).or_else(|| stderr.lines().rev().find(|l| !l.trim().is_empty())).unwrap_or("no message");
-            Err(format!("`{program} {}` failed: {}", args.join(" "), why.trim()))
+            let why = stderr
+                .lines()
+                .find(|l| l.trim_start().starts_with("error"))
+                .or_else(|| stderr.lines().rev().find(|l| !l.trim().is_empty()))
+                .unwrap_or("no message");
+            Err(format!(
+                "`{program} {}` failed: {}",
+                args.join(" "),
+                why.trim()
+            ))
         }
         Err(e) => Err(format!("`{program}` not found ({e})")),
     }
@@ -147,9 +167,17 @@ pub fn zig_python(root: &Path) -> Option<PathBuf> {
 }
 
 fn std_installed(target: &str) -> bool {
-    let Ok(out) = Command::new("rustc").args(["--print", "target-libdir", "--target", target]).output() else { return false };
+    let Ok(out) = Command::new("rustc")
+        .args(["--print", "target-libdir", "--target", target])
+        .output()
+    else {
+        return false;
+    };
     let dir = PathBuf::from(String::from_utf8_lossy(&out.stdout).trim());
-    out.status.success() && std::fs::read_dir(&dir).is_ok_and(|mut d| d.any(|e| e.is_ok_and(|e| e.file_name().to_string_lossy().starts_with("libstd-"))))
+    out.status.success()
+        && std::fs::read_dir(&dir).is_ok_and(|mut d| {
+            d.any(|e| e.is_ok_and(|e| e.file_name().to_string_lossy().starts_with("libstd-")))
+        })
 }
 
 /// Checks, and where it can installs, what building `platform` needs; the reason it
@@ -158,22 +186,29 @@ pub fn ready(platform: &Platform, root: &Path) -> Result<(), String> {
     for target in platform.rust_std {
         if !std_installed(target) {
             eprintln!("== fmu-pack: the Rust standard library for {target} is missing; trying `rustup target add {target}`");
-            runs("rustup", &["target", "add", target]).map_err(|e| format!("no Rust standard library for {target}: {e}"))?;
+            runs("rustup", &["target", "add", target])
+                .map_err(|e| format!("no Rust standard library for {target}: {e}"))?;
             if !std_installed(target) {
-                return Err(format!("no Rust standard library for {target} after `rustup target add`"));
+                return Err(format!(
+                    "no Rust standard library for {target} after `rustup target add`"
+                ));
             }
         }
     }
     match platform.linker {
         Linker::Zig => {
-            runs(&cargo(), &["zigbuild", "--help"]).map_err(|e| format!("cargo-zigbuild is missing (`cargo install cargo-zigbuild --locked`): {e}"))?;
+            runs(&cargo(), &["zigbuild", "--help"]).map_err(|e| {
+                format!("cargo-zigbuild is missing (`cargo install cargo-zigbuild --locked`): {e}")
+            })?;
             let zig = match zig_python(root) {
                 Some(python) => runs(&python.to_string_lossy(), &["-m", "ziglang", "version"]),
                 None => Err("no .venv/bin/python".into()),
             };
             zig.or_else(|venv| runs("zig", &["version"]).map_err(|e| format!("zig is missing (pip install ziglang into .venv, as tools/test does): {venv}; {e}")))?;
         }
-        Linker::Cargo { linker } => runs(linker, &["--version"]).map_err(|e| format!("linker {linker} is missing (Debian: apt-get install mingw-w64): {e}"))?,
+        Linker::Cargo { linker } => runs(linker, &["--version"]).map_err(|e| {
+            format!("linker {linker} is missing (Debian: apt-get install mingw-w64): {e}")
+        })?,
     }
     Ok(())
 }
@@ -198,9 +233,15 @@ pub fn build(platform: &Platform, root: &Path, target_dir: &Path, packages: &[&s
         cmd.args(["-p", p]);
     }
     cmd.envs(platform.env.iter().copied());
-    let status = cmd.status().with_context(|| format!("running cargo for {}", platform.folder))?;
+    let status = cmd
+        .status()
+        .with_context(|| format!("running cargo for {}", platform.folder))?;
     if !status.success() {
-        bail!("building the {} binaries ({}) failed", platform.folder, platform.cargo_target);
+        bail!(
+            "building the {} binaries ({}) failed",
+            platform.folder,
+            platform.cargo_target
+        );
     }
     Ok(())
 }

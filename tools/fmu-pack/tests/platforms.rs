@@ -24,12 +24,20 @@ fn say(line: &str) {
 
 fn skipped() -> Vec<(String, String)> {
     let path = dist().join(platforms::MANIFEST);
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}; run `cargo run --release -p fmu-pack` first (tools/test does)", path.display()));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| {
+        panic!(
+            "{}: {e}; run `cargo run --release -p fmu-pack` first (tools/test does)",
+            path.display()
+        )
+    });
     platforms::skipped(&text)
 }
 
 fn entry(fmu: &std::path::Path, name: &str) -> Option<Vec<u8>> {
-    let mut zip = zip::ZipArchive::new(std::fs::File::open(fmu).unwrap_or_else(|e| panic!("{}: {e}", fmu.display()))).expect("an FMU is a zip archive");
+    let mut zip = zip::ZipArchive::new(
+        std::fs::File::open(fmu).unwrap_or_else(|e| panic!("{}: {e}", fmu.display())),
+    )
+    .expect("an FMU is a zip archive");
     let mut file = zip.by_name(name).ok()?;
     let mut bytes = Vec::new();
     file.read_to_end(&mut bytes).expect("entry reads");
@@ -39,15 +47,29 @@ fn entry(fmu: &std::path::Path, name: &str) -> Option<Vec<u8>> {
 /// The binaries of one platform in every shipped FMU, or None when it was skipped.
 fn shipped(folder: &str) -> Option<Vec<(String, Vec<u8>)>> {
     if let Some((_, reason)) = skipped().into_iter().find(|(p, _)| p == folder) {
-        say(&format!("skipped: {folder} binaries were not built: {reason}"));
+        say(&format!(
+            "skipped: {folder} binaries were not built: {reason}"
+        ));
         return None;
     }
-    let platform = platforms().into_iter().find(|p| p.folder == folder).expect("a known platform");
+    let platform = platforms()
+        .into_iter()
+        .find(|p| p.folder == folder)
+        .expect("a known platform");
     let mut found = Vec::new();
     for spec in fmu_pack::fmus() {
         let fmu = dist().join(format!("{}.fmu", spec.identifier));
-        let name = format!("binaries/{folder}/{}", platform.binary_name(spec.identifier));
-        let bytes = entry(&fmu, &name).unwrap_or_else(|| panic!("{} has no {name}, and {} does not say {folder} was skipped", fmu.display(), platforms::MANIFEST));
+        let name = format!(
+            "binaries/{folder}/{}",
+            platform.binary_name(spec.identifier)
+        );
+        let bytes = entry(&fmu, &name).unwrap_or_else(|| {
+            panic!(
+                "{} has no {name}, and {} does not say {folder} was skipped",
+                fmu.display(),
+                platforms::MANIFEST
+            )
+        });
         found.push((spec.identifier.to_owned(), bytes));
     }
     Some(found)
@@ -55,7 +77,9 @@ fn shipped(folder: &str) -> Option<Vec<(String, Vec<u8>)>> {
 
 #[test]
 fn darwin64_is_universal_with_both_slices_exporting_fmi2_for_macos_11() {
-    let Some(binaries) = shipped("darwin64") else { return };
+    let Some(binaries) = shipped("darwin64") else {
+        return;
+    };
     for (id, bytes) in binaries {
         let slices = inspect::check_darwin64(&bytes).unwrap_or_else(|e| panic!("{id}.dylib: {e}"));
         assert_eq!(slices.len(), 2, "{id}.dylib: {slices:?}");
@@ -64,19 +88,31 @@ fn darwin64_is_universal_with_both_slices_exporting_fmi2_for_macos_11() {
 
 #[test]
 fn linux64_needs_glibc_2_17_at_most() {
-    let Some(binaries) = shipped("linux64") else { return };
+    let Some(binaries) = shipped("linux64") else {
+        return;
+    };
     for (id, bytes) in binaries {
         let highest = inspect::check_linux64(&bytes).unwrap_or_else(|e| panic!("{id}.so: {e}"));
-        assert!(highest >= (2, 2) && highest <= inspect::MAX_GLIBC, "{id}.so: GLIBC_{}.{}", highest.0, highest.1);
+        assert!(
+            highest >= (2, 2) && highest <= inspect::MAX_GLIBC,
+            "{id}.so: GLIBC_{}.{}",
+            highest.0,
+            highest.1
+        );
     }
 }
 
 #[test]
 fn win64_is_pe32_plus_importing_only_windows_dlls() {
-    let Some(binaries) = shipped("win64") else { return };
+    let Some(binaries) = shipped("win64") else {
+        return;
+    };
     for (id, bytes) in binaries {
         let dlls = inspect::check_win64(&bytes).unwrap_or_else(|e| panic!("{id}.dll: {e}"));
-        assert!(dlls.iter().any(|d| d.eq_ignore_ascii_case("kernel32.dll")), "{id}.dll imports {dlls:?}");
+        assert!(
+            dlls.iter().any(|d| d.eq_ignore_ascii_case("kernel32.dll")),
+            "{id}.dll imports {dlls:?}"
+        );
     }
 }
 
@@ -84,44 +120,78 @@ fn win64_is_pe32_plus_importing_only_windows_dlls() {
 fn every_platform_is_shipped_or_reported_skipped() {
     let skipped = skipped();
     for platform in platforms() {
-        assert!(!(platforms::required(platform.folder) && skipped.iter().any(|(p, _)| p == platform.folder)), "{} is required", platform.folder);
+        assert!(
+            !(platforms::required(platform.folder)
+                && skipped.iter().any(|(p, _)| p == platform.folder)),
+            "{} is required",
+            platform.folder
+        );
         for spec in fmu_pack::fmus() {
             let fmu = dist().join(format!("{}.fmu", spec.identifier));
-            let name = format!("binaries/{}/{}", platform.folder, platform.binary_name(spec.identifier));
+            let name = format!(
+                "binaries/{}/{}",
+                platform.folder,
+                platform.binary_name(spec.identifier)
+            );
             let present = entry(&fmu, &name).is_some();
             let reported = skipped.iter().any(|(p, _)| p == platform.folder);
-            assert!(present != reported, "{}: {name} present = {present}, reported skipped = {reported}", fmu.display());
+            assert!(
+                present != reported,
+                "{}: {name} present = {present}, reported skipped = {reported}",
+                fmu.display()
+            );
         }
     }
 }
 
 fn target() -> PathBuf {
-    std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| fmu_pack::workspace_root().join("target"))
+    std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| fmu_pack::workspace_root().join("target"))
 }
 
 #[test]
 fn the_checks_refuse_wrong_binaries() {
     // The host build links against this machine's glibc (2.35 on Debian 12).
-    let host = std::fs::read(target().join("release/libterrain_fmu.so")).expect("host build of terrain-fmu (fmu-pack builds it)");
+    let host = std::fs::read(target().join("release/libterrain_fmu.so"))
+        .expect("host build of terrain-fmu (fmu-pack builds it)");
     let err = inspect::check_linux64(&host).expect_err("the host .so needs a newer glibc");
     assert!(err.contains("needs glibc newer than 2.17"), "{err}");
     let libm = std::fs::read("/lib/x86_64-linux-gnu/libm.so.6").expect("libm");
-    assert!(inspect::check_linux64(&libm).expect_err("libm exports no FMI function").contains("does not export fmi2GetTypesPlatform"));
-    assert!(inspect::check_win64(&host).expect_err("an ELF file").contains("not a PE32+"));
-    assert!(inspect::check_darwin64(&host).expect_err("an ELF file").contains("not a universal Mach-O"));
+    assert!(inspect::check_linux64(&libm)
+        .expect_err("libm exports no FMI function")
+        .contains("does not export fmi2GetTypesPlatform"));
+    assert!(inspect::check_win64(&host)
+        .expect_err("an ELF file")
+        .contains("not a PE32+"));
+    assert!(inspect::check_darwin64(&host)
+        .expect_err("an ELF file")
+        .contains("not a universal Mach-O"));
 
-    let Some(binaries) = shipped("darwin64") else { return };
+    let Some(binaries) = shipped("darwin64") else {
+        return;
+    };
     let (id, universal) = &binaries[0];
     let fat = object::read::macho::MachOFatFile32::parse(&universal[..]).expect("universal");
     use object::read::macho::FatArch;
     let arch = &fat.arches()[0];
     let (offset, size) = arch.file_range();
     let thin = &universal[offset as usize..(offset + size) as usize];
-    assert!(inspect::check_darwin64(thin).expect_err("one slice").contains("not a universal Mach-O"), "{id}");
+    assert!(
+        inspect::check_darwin64(thin)
+            .expect_err("one slice")
+            .contains("not a universal Mach-O"),
+        "{id}"
+    );
     // The same file asking for macOS 14.0: LC_BUILD_VERSION's minos patched in a copy.
-    let macho = object::read::macho::MachOFile64::<object::Endianness>::parse(thin).expect("slice parses");
-    let (build, _) = macho.build_version().expect("load commands").expect("LC_BUILD_VERSION");
-    let minos_at = offset as usize + (std::ptr::addr_of!(build.minos) as usize - thin.as_ptr() as usize);
+    let macho =
+        object::read::macho::MachOFile64::<object::Endianness>::parse(thin).expect("slice parses");
+    let (build, _) = macho
+        .build_version()
+        .expect("load commands")
+        .expect("LC_BUILD_VERSION");
+    let minos_at =
+        offset as usize + (std::ptr::addr_of!(build.minos) as usize - thin.as_ptr() as usize);
     let mut patched = universal.clone();
     patched[minos_at..minos_at + 4].copy_from_slice(&(14u32 << 16).to_le_bytes());
     let err = inspect::check_darwin64(&patched).expect_err("minimum macOS 14.0");

@@ -27,7 +27,14 @@ pub fn status_name(s: Status) -> &'static str {
 
 extern "C" {
     /// The variadic logger of `logger_shim.c`.
-    pub fn tunnel_cosim_fmi2_logger(env: *mut c_void, instance: *const c_char, status: c_int, category: *const c_char, format: *const c_char, ...);
+    pub fn tunnel_cosim_fmi2_logger(
+        env: *mut c_void,
+        instance: *const c_char,
+        status: c_int,
+        category: *const c_char,
+        format: *const c_char,
+        ...
+    );
 }
 
 /// `allocateMemory` of fmi2CallbackFunctions, for FMUs that use it.
@@ -152,19 +159,33 @@ impl Binary {
         }
         // SAFETY: loading a shared library runs its initialisers; an FMU binary is code
         // the user asked us to run.
-        let library = unsafe { open_library(path) }
-            .map_err(|e| {
-                // libloading puts dlerror()'s text (the missing library, the bad ELF) in
-                // the source, not in the message.
-                let detail = std::error::Error::source(&e).map(|s| format!(": {s}")).unwrap_or_default();
-                Error::LoadBinary { binary: path.to_owned(), reason: format!("{e}{detail}") }
-            })?;
+        let library = unsafe { open_library(path) }.map_err(|e| {
+            // libloading puts dlerror()'s text (the missing library, the bad ELF) in
+            // the source, not in the message.
+            let detail = std::error::Error::source(&e)
+                .map(|s| format!(": {s}"))
+                .unwrap_or_default();
+            Error::LoadBinary {
+                binary: path.to_owned(),
+                reason: format!("{e}{detail}"),
+            }
+        })?;
         let functions = unsafe { Functions::resolve(&library, path)? };
-        Ok(Binary { functions, fatal: std::sync::atomic::AtomicBool::new(false), isolation: None, _library: Some(library) })
+        Ok(Binary {
+            functions,
+            fatal: std::sync::atomic::AtomicBool::new(false),
+            isolation: None,
+            _library: Some(library),
+        })
     }
 
     /// A binary whose instances each run in a child process (see [`super::isolated`]).
     pub fn isolated(isolated: super::isolated::Isolated) -> Binary {
-        Binary { functions: super::isolated::proxy_functions(), fatal: std::sync::atomic::AtomicBool::new(false), isolation: Some(isolated), _library: None }
+        Binary {
+            functions: super::isolated::proxy_functions(),
+            fatal: std::sync::atomic::AtomicBool::new(false),
+            isolation: Some(isolated),
+            _library: None,
+        }
     }
 }

@@ -47,10 +47,21 @@ unsafe fn lossy(p: *const c_char) -> String {
     }
 }
 
-unsafe extern "C" fn sink(env: *mut c_void, instance: *const c_char, status: c_int, category: *const c_char, message: *const c_char) {
+unsafe extern "C" fn sink(
+    env: *mut c_void,
+    instance: *const c_char,
+    status: c_int,
+    category: *const c_char,
+    message: *const c_char,
+) {
     let _ = std::panic::catch_unwind(|| {
         let env = &*(env as *const LogEnv);
-        let record = LogRecord { instance: lossy(instance), status, category: lossy(category), message: lossy(message) };
+        let record = LogRecord {
+            instance: lossy(instance),
+            status,
+            category: lossy(category),
+            message: lossy(message),
+        };
         if !env.silent && (env.echo || status >= binding::WARNING) {
             log_line(&record);
         }
@@ -69,7 +80,13 @@ unsafe extern "C" fn sink(env: *mut c_void, instance: *const c_char, status: c_i
 
 fn log_line(r: &LogRecord) {
     use crate::terminal::escape_controls as esc;
-    crate::diagnostics::report(format!("[{}] {} {}: {}", esc(&r.instance, false), binding::status_name(r.status), esc(&r.category, false), esc(&r.message, false)));
+    crate::diagnostics::report(format!(
+        "[{}] {} {}: {}",
+        esc(&r.instance, false),
+        binding::status_name(r.status),
+        esc(&r.category, false),
+        esc(&r.message, false)
+    ));
 }
 
 /// Options for [`Instance::instantiate`].
@@ -95,7 +112,10 @@ static KEPT_AFTER_FATAL: Mutex<Vec<Arc<dyn std::any::Any + Send + Sync>>> = Mute
 /// loaded (the FMU may have threads or handlers that still run its code), so this is for
 /// the end of the process: the CLI calls it before it exits.
 pub fn remove_folders_of_fatal_fmus() {
-    let kept = KEPT_AFTER_FATAL.lock().map(|mut k| std::mem::take(&mut *k)).unwrap_or_default();
+    let kept = KEPT_AFTER_FATAL
+        .lock()
+        .map(|mut k| std::mem::take(&mut *k))
+        .unwrap_or_default();
     drop(kept);
 }
 
@@ -128,8 +148,19 @@ pub struct Instance {
 unsafe impl Send for Instance {}
 
 impl Instance {
-    pub fn instantiate(binary: Arc<Binary>, name: &str, guid: &str, options: &InstantiateOptions) -> Result<Instance, Error> {
-        let mut env = Box::new(LogEnv { sink, records: Mutex::new(Log::default()), logged: AtomicUsize::new(0), echo: options.echo, silent: options.silent });
+    pub fn instantiate(
+        binary: Arc<Binary>,
+        name: &str,
+        guid: &str,
+        options: &InstantiateOptions,
+    ) -> Result<Instance, Error> {
+        let mut env = Box::new(LogEnv {
+            sink,
+            records: Mutex::new(Log::default()),
+            logged: AtomicUsize::new(0),
+            echo: options.echo,
+            silent: options.silent,
+        });
         let callbacks = Box::new(CallbackFunctions {
             logger: Some(binding::tunnel_cosim_fmi2_logger),
             allocate_memory: Some(binding::calloc_callback),
@@ -137,9 +168,15 @@ impl Instance {
             step_finished: None,
             component_environment: &mut *env as *mut LogEnv as *mut c_void,
         });
-        let c_name = CString::new(name).map_err(|_| Error::Invalid(format!("instance name {name:?} contains NUL")))?;
+        let c_name = CString::new(name)
+            .map_err(|_| Error::Invalid(format!("instance name {name:?} contains NUL")))?;
         let c_guid = CString::new(guid).map_err(|_| Error::Invalid("GUID contains NUL".into()))?;
-        let c_resources = options.resource_uri.as_deref().map(CString::new).transpose().map_err(|_| Error::Invalid("resource URI contains NUL".into()))?;
+        let c_resources = options
+            .resource_uri
+            .as_deref()
+            .map(CString::new)
+            .transpose()
+            .map_err(|_| Error::Invalid("resource URI contains NUL".into()))?;
         let component = unsafe {
             let instantiate = match &binary.isolation {
                 Some(_) => super::isolated::instantiate_with(&binary),
@@ -149,17 +186,37 @@ impl Instance {
                 c_name.as_ptr(),
                 if options.model_exchange { 0 } else { 1 },
                 c_guid.as_ptr(),
-                c_resources.as_ref().map_or(std::ptr::null(), |c| c.as_ptr()),
+                c_resources
+                    .as_ref()
+                    .map_or(std::ptr::null(), |c| c.as_ptr()),
                 &*callbacks,
                 0,
                 options.logging_on as c_int,
             )
         };
         if component.is_null() {
-            let messages = env.records.lock().map(|r| r.records.iter().map(|r| r.message.clone()).collect()).unwrap_or_default();
-            return Err(Error::Instantiate { instance: name.to_owned(), messages });
+            let messages = env
+                .records
+                .lock()
+                .map(|r| r.records.iter().map(|r| r.message.clone()).collect())
+                .unwrap_or_default();
+            return Err(Error::Instantiate {
+                instance: name.to_owned(),
+                messages,
+            });
         }
-        Ok(Instance { binary, component, env, _callbacks: callbacks, _keep_alive: None, fatal: false, refused: false, mark: 0, started: None, name: name.to_owned() })
+        Ok(Instance {
+            binary,
+            component,
+            env,
+            _callbacks: callbacks,
+            _keep_alive: None,
+            fatal: false,
+            refused: false,
+            mark: 0,
+            started: None,
+            name: name.to_owned(),
+        })
     }
 
     /// Makes one call into the FMU, unless this instance or any other instance of its
@@ -180,7 +237,9 @@ impl Instance {
     fn record(&mut self, status: Status) -> Status {
         if status == binding::FATAL {
             self.fatal = true;
-            self.binary.fatal.store(true, std::sync::atomic::Ordering::SeqCst);
+            self.binary
+                .fatal
+                .store(true, std::sync::atomic::Ordering::SeqCst);
         }
         status
     }
@@ -206,7 +265,11 @@ impl Instance {
     }
 
     pub fn messages(&self) -> Vec<LogRecord> {
-        self.env.records.lock().map(|r| r.records.clone()).unwrap_or_default()
+        self.env
+            .records
+            .lock()
+            .map(|r| r.records.clone())
+            .unwrap_or_default()
     }
 
     pub fn clear_messages(&self) {
@@ -224,9 +287,14 @@ impl Instance {
     /// The messages logged after the first `seen` the instance ever logged, and how many
     /// it has logged in all (those older than the last thousand are gone).
     pub fn messages_after(&self, seen: usize) -> (Vec<LogRecord>, usize) {
-        let Ok(log) = self.env.records.lock() else { return (Vec::new(), seen) };
+        let Ok(log) = self.env.records.lock() else {
+            return (Vec::new(), seen);
+        };
         let first = log.total - log.records.len();
-        (log.records[seen.saturating_sub(first).min(log.records.len())..].to_vec(), log.total)
+        (
+            log.records[seen.saturating_sub(first).min(log.records.len())..].to_vec(),
+            log.total,
+        )
     }
 
     /// Frees the instance and reports what the FMU said while it freed it: an isolated
@@ -242,7 +310,12 @@ impl Instance {
         let (records, _) = self.messages_after(seen);
         if records.iter().any(|r| r.status == binding::FATAL) {
             let messages = records.into_iter().map(|r| r.message).collect();
-            return Err(Error::Call { instance: self.name.clone(), call: "fmi2FreeInstance", status: "fmi2Fatal", messages });
+            return Err(Error::Call {
+                instance: self.name.clone(),
+                call: "fmi2FreeInstance",
+                status: "fmi2Fatal",
+                messages,
+            });
         }
         Ok(())
     }
@@ -258,9 +331,14 @@ impl Instance {
 
     /// The messages logged since [`Instance::mark_log`].
     fn messages_since_mark(&self) -> Vec<String> {
-        let Ok(log) = self.env.records.lock() else { return Vec::new() };
+        let Ok(log) = self.env.records.lock() else {
+            return Vec::new();
+        };
         let first = log.total - log.records.len();
-        log.records[self.mark.saturating_sub(first).min(log.records.len())..].iter().map(|r| r.message.clone()).collect()
+        log.records[self.mark.saturating_sub(first).min(log.records.len())..]
+            .iter()
+            .map(|r| r.message.clone())
+            .collect()
     }
 
     /// Turns a status into a result: Warning passes (it is logged), Discard, Error and
@@ -276,13 +354,25 @@ impl Instance {
         if self.refused {
             messages = vec![format!("{call} was not called: an instance of this FMU returned fmi2Fatal before, and FMI 2.0 allows no further call")];
         } else if messages.is_empty() {
-            messages.push("the FMU logged no reason (some FMUs only log with loggingOn: rerun with --log)".into());
+            messages.push(
+                "the FMU logged no reason (some FMUs only log with loggingOn: rerun with --log)"
+                    .into(),
+            );
         }
-        Err(Error::Call { instance: self.name.clone(), call, status: binding::status_name(status), messages })
+        Err(Error::Call {
+            instance: self.name.clone(),
+            call,
+            status: binding::status_name(status),
+            messages,
+        })
     }
 
     /// Runs one raw call and checks its status: `inst.call("fmi2DoStep", |i| i.do_step(t, h))?`.
-    pub fn call(&mut self, name: &'static str, f: impl FnOnce(&mut Self) -> Status) -> Result<Status, Error> {
+    pub fn call(
+        &mut self,
+        name: &'static str,
+        f: impl FnOnce(&mut Self) -> Status,
+    ) -> Result<Status, Error> {
         self.mark_log();
         let status = f(self);
         self.check(name, status)
@@ -293,9 +383,21 @@ impl Instance {
     }
 
     /// `fmi2SetupExperiment` with `toleranceDefined` when a tolerance is given.
-    pub fn setup_experiment_with_tolerance(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> Status {
+    pub fn setup_experiment_with_tolerance(
+        &mut self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> Status {
         self.guarded(|f, c| unsafe {
-            (f.setup_experiment)(c, tolerance.is_some() as c_int, tolerance.unwrap_or(0.0), start, stop.is_some() as c_int, stop.unwrap_or(0.0))
+            (f.setup_experiment)(
+                c,
+                tolerance.is_some() as c_int,
+                tolerance.unwrap_or(0.0),
+                start,
+                stop.is_some() as c_int,
+                stop.unwrap_or(0.0),
+            )
         })
     }
 
@@ -362,7 +464,9 @@ impl Instance {
 
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
         assert_eq!(vrs.len(), out.len());
-        self.guarded(|f, c| unsafe { (f.get_integer)(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) })
+        self.guarded(|f, c| unsafe {
+            (f.get_integer)(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
+        })
     }
 
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Status {
@@ -382,7 +486,9 @@ impl Instance {
             large.resize(vrs.len(), 0);
             &mut large
         };
-        let s = self.guarded(|f, c| unsafe { (f.get_boolean)(c, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr()) });
+        let s = self.guarded(|f, c| unsafe {
+            (f.get_boolean)(c, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr())
+        });
         for (o, r) in out.iter_mut().zip(raw.iter()) {
             *o = *r != 0;
         }
@@ -407,13 +513,18 @@ impl Instance {
 
     pub fn get_string(&mut self, vrs: &[u32]) -> (Status, Vec<String>) {
         let mut raw = vec![std::ptr::null::<c_char>(); vrs.len()];
-        let s = self.guarded(|f, c| unsafe { (f.get_string)(c, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr()) });
+        let s = self.guarded(|f, c| unsafe {
+            (f.get_string)(c, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr())
+        });
         let strings = raw.iter().map(|&p| unsafe { lossy(p) }).collect();
         (s, strings)
     }
 
     pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Status {
-        let owned: Vec<CString> = values.iter().map(|v| CString::new(v.replace('\0', "")).unwrap_or_default()).collect();
+        let owned: Vec<CString> = values
+            .iter()
+            .map(|v| CString::new(v.replace('\0', "")).unwrap_or_default())
+            .collect();
         let ptrs: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
         self.guarded(|f, c| unsafe { (f.set_string)(c, vrs.as_ptr(), vrs.len(), ptrs.as_ptr()) })
     }
@@ -445,18 +556,27 @@ impl Instance {
             return (s, Vec::new());
         }
         let mut bytes = vec![0u8; size];
-        let s = self.guarded(|f, c| unsafe { (f.serialize_fmu_state)(c, state, bytes.as_mut_ptr() as *mut c_char, size) });
+        let s = self.guarded(|f, c| unsafe {
+            (f.serialize_fmu_state)(c, state, bytes.as_mut_ptr() as *mut c_char, size)
+        });
         (s, bytes)
     }
 
     pub fn deserialize_fmu_state(&mut self, bytes: &[u8], state: &mut FmuState) -> Status {
-        self.guarded(|f, c| unsafe { (f.deserialize_fmu_state)(c, bytes.as_ptr() as *const c_char, bytes.len(), state) })
+        self.guarded(|f, c| unsafe {
+            (f.deserialize_fmu_state)(c, bytes.as_ptr() as *const c_char, bytes.len(), state)
+        })
     }
 
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Status {
-        let owned: Vec<CString> = categories.iter().map(|c| CString::new(*c).unwrap_or_default()).collect();
+        let owned: Vec<CString> = categories
+            .iter()
+            .map(|c| CString::new(*c).unwrap_or_default())
+            .collect();
         let ptrs: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
-        self.guarded(|f, c| unsafe { (f.set_debug_logging)(c, on as c_int, ptrs.len(), ptrs.as_ptr()) })
+        self.guarded(|f, c| unsafe {
+            (f.set_debug_logging)(c, on as c_int, ptrs.len(), ptrs.as_ptr())
+        })
     }
 
     pub fn get_real_status(&mut self, kind: c_int, value: &mut f64) -> Status {
@@ -478,10 +598,25 @@ impl Drop for Instance {
             // (its library, our logger environment, its resources) must stay valid: leak
             // them rather than free them under it.
             std::mem::forget(self.binary.clone());
-            std::mem::forget(std::mem::replace(&mut self.env, Box::new(LogEnv { sink, records: Mutex::new(Log::default()), logged: AtomicUsize::new(0), echo: false, silent: true })));
+            std::mem::forget(std::mem::replace(
+                &mut self.env,
+                Box::new(LogEnv {
+                    sink,
+                    records: Mutex::new(Log::default()),
+                    logged: AtomicUsize::new(0),
+                    echo: false,
+                    silent: true,
+                }),
+            ));
             std::mem::forget(std::mem::replace(
                 &mut self._callbacks,
-                Box::new(CallbackFunctions { logger: None, allocate_memory: None, free_memory: None, step_finished: None, component_environment: std::ptr::null_mut() }),
+                Box::new(CallbackFunctions {
+                    logger: None,
+                    allocate_memory: None,
+                    free_memory: None,
+                    step_finished: None,
+                    component_environment: std::ptr::null_mut(),
+                }),
             ));
             // The unpacked folder is removed when the process ends
             // ([`remove_folders_of_fatal_fmus`]), not under an FMU that may still use it.

@@ -18,7 +18,10 @@ use crate::Error;
 pub const MAX_UNCOMPRESSED_BYTES: u64 = 2 << 30;
 
 fn refuse(archive: &Path, reason: String) -> Error {
-    Error::Archive { archive: archive.to_owned(), reason }
+    Error::Archive {
+        archive: archive.to_owned(),
+        reason,
+    }
 }
 
 /// Whether an entry name stays inside the extraction folder.
@@ -30,7 +33,9 @@ fn entry_is_enclosed(name: &str) -> bool {
     if name.as_bytes().get(1) == Some(&b':') || name.contains('\\') {
         return false;
     }
-    Path::new(name).components().all(|c| matches!(c, Component::Normal(_) | Component::CurDir))
+    Path::new(name)
+        .components()
+        .all(|c| matches!(c, Component::Normal(_) | Component::CurDir))
 }
 
 /// What unpacking `archive` would write, from its central directory (nothing is
@@ -42,11 +47,17 @@ pub fn uncompressed_size(archive: &Path) -> Result<u64, Error> {
 
 /// [`uncompressed_size`] without the entries `skip` names (those
 /// [`extract_except`] leaves packed).
-pub fn uncompressed_size_except(archive: &Path, skip: impl Fn(&Path) -> bool) -> Result<u64, Error> {
-    let mut zip = zip::ZipArchive::new(crate::input::open(archive)?).map_err(|e| refuse(archive, format!("not a zip archive: {e}")))?;
+pub fn uncompressed_size_except(
+    archive: &Path,
+    skip: impl Fn(&Path) -> bool,
+) -> Result<u64, Error> {
+    let mut zip = zip::ZipArchive::new(crate::input::open(archive)?)
+        .map_err(|e| refuse(archive, format!("not a zip archive: {e}")))?;
     let mut total: u64 = 0;
     for i in 0..zip.len() {
-        let entry = zip.by_index_raw(i).map_err(|e| refuse(archive, format!("entry {i}: {e}")))?;
+        let entry = zip
+            .by_index_raw(i)
+            .map_err(|e| refuse(archive, format!("entry {i}: {e}")))?;
         if entry.enclosed_name().is_some_and(|p| skip(&p)) {
             continue;
         }
@@ -71,13 +82,22 @@ pub fn extract_with_limit(archive: &Path, prefix: &str, limit: u64) -> Result<Te
 /// An FMU's binaries for other platforms are most of its bytes (a universal macOS
 /// library alone is two), and a run loads only its own: unpacking them took a setup of
 /// the paper's four FMUs from 7 to 170 ms.
-pub fn extract_except(archive: &Path, prefix: &str, limit: u64, skip: impl Fn(&Path) -> bool) -> Result<(TempDir, Vec<PathBuf>), Error> {
+pub fn extract_except(
+    archive: &Path,
+    prefix: &str,
+    limit: u64,
+    skip: impl Fn(&Path) -> bool,
+) -> Result<(TempDir, Vec<PathBuf>), Error> {
     let file = crate::input::open(archive)?;
-    let mut zip = zip::ZipArchive::new(file).map_err(|e| refuse(archive, format!("not a zip archive: {e}")))?;
+    let mut zip = zip::ZipArchive::new(file)
+        .map_err(|e| refuse(archive, format!("not a zip archive: {e}")))?;
     // The zip crate keeps the last of entries that share a name; which one a tool
     // unpacks then differs from tool to tool.
     if zip.has_duplicate_names() {
-        return Err(refuse(archive, "two entries name the same file (duplicate names in the central directory)".into()));
+        return Err(refuse(
+            archive,
+            "two entries name the same file (duplicate names in the central directory)".into(),
+        ));
     }
 
     // Check every entry first, so a bad archive writes nothing at all: where it points,
@@ -87,45 +107,90 @@ pub fn extract_except(archive: &Path, prefix: &str, limit: u64, skip: impl Fn(&P
     let mut files: HashMap<PathBuf, String> = HashMap::new();
     let mut folders: HashMap<PathBuf, String> = HashMap::new();
     for i in 0..zip.len() {
-        let entry = zip.by_index_raw(i).map_err(|e| refuse(archive, format!("entry {i}: {e}")))?;
-        let name = entry.name().map_err(|e| refuse(archive, format!("entry {i} has an unreadable name: {e}")))?.into_owned();
+        let entry = zip
+            .by_index_raw(i)
+            .map_err(|e| refuse(archive, format!("entry {i}: {e}")))?;
+        let name = entry
+            .name()
+            .map_err(|e| refuse(archive, format!("entry {i} has an unreadable name: {e}")))?
+            .into_owned();
         if !entry_is_enclosed(&name) || entry.enclosed_name().is_none() {
-            return Err(refuse(archive, format!("entry {name:?} points outside the archive (absolute path or `..`)")));
+            return Err(refuse(
+                archive,
+                format!("entry {name:?} points outside the archive (absolute path or `..`)"),
+            ));
         }
         if entry.is_symlink() {
-            return Err(refuse(archive, format!("entry {name:?} is a symbolic link")));
+            return Err(refuse(
+                archive,
+                format!("entry {name:?} is a symbolic link"),
+            ));
         }
-        let path: PathBuf = entry.enclosed_name().expect("checked above").components().filter(|c| matches!(c, Component::Normal(_))).collect();
+        let path: PathBuf = entry
+            .enclosed_name()
+            .expect("checked above")
+            .components()
+            .filter(|c| matches!(c, Component::Normal(_)))
+            .collect();
         if path.as_os_str().is_empty() {
             if entry.is_dir() {
                 continue; // "./" names the root, which exists.
             }
-            return Err(refuse(archive, format!("entry {name:?} names no file (empty or `.`)")));
+            return Err(refuse(
+                archive,
+                format!("entry {name:?} names no file (empty or `.`)"),
+            ));
         }
-        let seen = if entry.is_dir() { folders.insert(path.clone(), name.clone()) } else { files.insert(path.clone(), name.clone()) };
+        let seen = if entry.is_dir() {
+            folders.insert(path.clone(), name.clone())
+        } else {
+            files.insert(path.clone(), name.clone())
+        };
         if let Some(first) = seen.filter(|_| !entry.is_dir()) {
-            return Err(refuse(archive, format!("entries {first:?} and {name:?} name the same file")));
+            return Err(refuse(
+                archive,
+                format!("entries {first:?} and {name:?} name the same file"),
+            ));
         }
-        for ancestor in path.ancestors().skip(1).filter(|a| !a.as_os_str().is_empty()) {
-            folders.entry(ancestor.to_owned()).or_insert_with(|| name.clone());
+        for ancestor in path
+            .ancestors()
+            .skip(1)
+            .filter(|a| !a.as_os_str().is_empty())
+        {
+            folders
+                .entry(ancestor.to_owned())
+                .or_insert_with(|| name.clone());
         }
         if !skip(&path) {
             total = total.saturating_add(entry.size());
         }
         if total > limit {
-            return Err(refuse(archive, format!("uncompressed size exceeds {limit} bytes")));
+            return Err(refuse(
+                archive,
+                format!("uncompressed size exceeds {limit} bytes"),
+            ));
         }
     }
-    let mut conflicts: Vec<(&String, &String)> = files.iter().filter_map(|(path, name)| folders.get(path).map(|other| (name, other))).collect();
+    let mut conflicts: Vec<(&String, &String)> = files
+        .iter()
+        .filter_map(|(path, name)| folders.get(path).map(|other| (name, other)))
+        .collect();
     conflicts.sort();
     if let Some((file, other)) = conflicts.first() {
-        return Err(refuse(archive, format!("entry {file:?} is a file where entry {other:?} needs a folder")));
+        return Err(refuse(
+            archive,
+            format!("entry {file:?} is a file where entry {other:?} needs a folder"),
+        ));
     }
 
-    let dir = tempfile::Builder::new().prefix(&format!("{prefix}-")).tempdir()?;
+    let dir = tempfile::Builder::new()
+        .prefix(&format!("{prefix}-"))
+        .tempdir()?;
     let mut skipped = Vec::new();
     for i in 0..zip.len() {
-        let mut entry = zip.by_index(i).map_err(|e| refuse(archive, format!("entry {i}: {e}")))?;
+        let mut entry = zip
+            .by_index(i)
+            .map_err(|e| refuse(archive, format!("entry {i}: {e}")))?;
         let relative = entry.enclosed_name().expect("checked above");
         if skip(&relative) {
             if !entry.is_dir() {
@@ -134,7 +199,10 @@ pub fn extract_except(archive: &Path, prefix: &str, limit: u64, skip: impl Fn(&P
             continue;
         }
         let target = dir.path().join(&relative);
-        let writing = |e: io::Error| Error::File { path: archive.join(&relative), reason: e };
+        let writing = |e: io::Error| Error::File {
+            path: archive.join(&relative),
+            reason: e,
+        };
         if entry.is_dir() {
             fs::create_dir_all(&target).map_err(writing)?;
             continue;
@@ -147,7 +215,13 @@ pub fn extract_except(archive: &Path, prefix: &str, limit: u64, skip: impl Fn(&P
         let copied = io::copy(&mut (&mut entry).take(declared + 1), &mut out)
             .map_err(|e| refuse(archive, format!("entry {:?}: {e}", relative.display())))?;
         if copied > declared {
-            return Err(refuse(archive, format!("entry {:?} is larger than its header says", relative.display())));
+            return Err(refuse(
+                archive,
+                format!(
+                    "entry {:?} is larger than its header says",
+                    relative.display()
+                ),
+            ));
         }
         #[cfg(unix)]
         if let Some(mode) = entry.unix_mode() {
@@ -164,10 +238,23 @@ mod tests {
 
     #[test]
     fn enclosed_names() {
-        for ok in ["modelDescription.xml", "binaries/linux64/a.so", "./resources/x.csv", "a..b/c"] {
+        for ok in [
+            "modelDescription.xml",
+            "binaries/linux64/a.so",
+            "./resources/x.csv",
+            "a..b/c",
+        ] {
             assert!(entry_is_enclosed(ok), "{ok}");
         }
-        for bad in ["/etc/passwd", "../x", "a/../../x", "resources/../../x", "C:/x", "a\\..\\x", "\\x"] {
+        for bad in [
+            "/etc/passwd",
+            "../x",
+            "a/../../x",
+            "resources/../../x",
+            "C:/x",
+            "a\\..\\x",
+            "\\x",
+        ] {
             assert!(!entry_is_enclosed(bad), "{bad}");
         }
     }

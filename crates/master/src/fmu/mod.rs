@@ -13,8 +13,10 @@ use std::sync::{Arc, OnceLock};
 
 use tempfile::TempDir;
 
-pub use model_description::{Causality, ModelDescription, ScalarVariable, Value, Variability, VariableType};
 pub use info::describe;
+pub use model_description::{
+    Causality, ModelDescription, ScalarVariable, Value, Variability, VariableType,
+};
 pub use validate::{check_description, validate};
 
 use crate::fmi2::{Binary, Instance, InstantiateOptions};
@@ -73,7 +75,10 @@ pub struct Fmu {
 
 impl std::fmt::Debug for Fmu {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Fmu").field("source", &self.source).field("model", &self.description.model_name).finish()
+        f.debug_struct("Fmu")
+            .field("source", &self.source)
+            .field("model", &self.description.model_name)
+            .finish()
     }
 }
 
@@ -86,35 +91,80 @@ impl Fmu {
         let files = if source.is_dir() {
             Files::Borrowed(source.to_owned())
         } else {
-            let stem = source.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "fmu".into());
-            let (dir, skipped) = archive::extract_except(source, &format!("tunnel-cosim-{stem}"), archive::MAX_UNCOMPRESSED_BYTES, other_platforms_binary)?;
+            let stem = source
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "fmu".into());
+            let (dir, skipped) = archive::extract_except(
+                source,
+                &format!("tunnel-cosim-{stem}"),
+                archive::MAX_UNCOMPRESSED_BYTES,
+                other_platforms_binary,
+            )?;
             Files::Temporary(dir, skipped)
         };
         let xml_path = files.path().join("modelDescription.xml");
         let xml = crate::input::read_xml(&xml_path).map_err(|e| match e {
             // A missing description is a broken FMU; inside an unpacked archive the
             // temporary path would mean nothing to the user.
-            Error::File { reason, .. } if !source.is_dir() || reason.kind() == std::io::ErrorKind::NotFound => {
-                Error::Xml { file: source.join("modelDescription.xml"), reason: reason.to_string() }
+            Error::File { reason, .. }
+                if !source.is_dir() || reason.kind() == std::io::ErrorKind::NotFound =>
+            {
+                Error::Xml {
+                    file: source.join("modelDescription.xml"),
+                    reason: reason.to_string(),
+                }
             }
             e => e,
         })?;
-        let description = ModelDescription::parse(&xml).map_err(|reason| Error::Xml { file: source.join("modelDescription.xml"), reason })?;
+        let description = ModelDescription::parse(&xml).map_err(|reason| Error::Xml {
+            file: source.join("modelDescription.xml"),
+            reason,
+        })?;
         if description.fmi_version != "2.0" {
-            return Err(Error::Unsupported(format!("{}: fmiVersion {:?}; only FMI 2.0 is supported", source.display(), description.fmi_version)));
+            return Err(Error::Unsupported(format!(
+                "{}: fmiVersion {:?}; only FMI 2.0 is supported",
+                source.display(),
+                description.fmi_version
+            )));
         }
         let Some(cs) = &description.co_simulation else {
-            return Err(Error::Unsupported(format!("{}: the FMU offers no CoSimulation interface", source.display())));
+            return Err(Error::Unsupported(format!(
+                "{}: the FMU offers no CoSimulation interface",
+                source.display()
+            )));
         };
         // The identifier names the binary's file: it must not name a path.
-        if cs.model_identifier.is_empty() || !cs.model_identifier.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
-            return Err(Error::Xml { file: source.join("modelDescription.xml"), reason: format!("modelIdentifier {:?} is not a C identifier", cs.model_identifier) });
+        if cs.model_identifier.is_empty()
+            || !cs
+                .model_identifier
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_')
+        {
+            return Err(Error::Xml {
+                file: source.join("modelDescription.xml"),
+                reason: format!(
+                    "modelIdentifier {:?} is not a C identifier",
+                    cs.model_identifier
+                ),
+            });
         }
-        Ok(Fmu { source: source.to_owned(), files: Arc::new(files), description, binary: OnceLock::new(), isolated: OnceLock::new() })
+        Ok(Fmu {
+            source: source.to_owned(),
+            files: Arc::new(files),
+            description,
+            binary: OnceLock::new(),
+            isolated: OnceLock::new(),
+        })
     }
 
     pub fn model_identifier(&self) -> &str {
-        &self.description.co_simulation.as_ref().expect("checked in open").model_identifier
+        &self
+            .description
+            .co_simulation
+            .as_ref()
+            .expect("checked in open")
+            .model_identifier
     }
 
     /// The unpacked folder.
@@ -124,8 +174,18 @@ impl Fmu {
 
     /// Where this machine's binary is, whether or not the FMU has it.
     pub fn binary_path(&self) -> Result<PathBuf, Error> {
-        let (folder, extension) = host_platform().ok_or_else(|| Error::Unsupported(format!("FMI 2.0 names no platform folder for {} {}", std::env::consts::OS, std::env::consts::ARCH)))?;
-        Ok(self.root().join("binaries").join(folder).join(format!("{}.{extension}", self.model_identifier())))
+        let (folder, extension) = host_platform().ok_or_else(|| {
+            Error::Unsupported(format!(
+                "FMI 2.0 names no platform folder for {} {}",
+                std::env::consts::OS,
+                std::env::consts::ARCH
+            ))
+        })?;
+        Ok(self
+            .root()
+            .join("binaries")
+            .join(folder)
+            .join(format!("{}.{extension}", self.model_identifier())))
     }
 
     /// The platform folders under `binaries/` holding a file named after the model
@@ -136,12 +196,21 @@ impl Fmu {
             .into_iter()
             .flatten()
             .flatten()
-            .filter(|dir| std::fs::read_dir(dir.path()).into_iter().flatten().flatten().any(|f| f.file_name().to_string_lossy().starts_with(&stem)))
+            .filter(|dir| {
+                std::fs::read_dir(dir.path())
+                    .into_iter()
+                    .flatten()
+                    .flatten()
+                    .any(|f| f.file_name().to_string_lossy().starts_with(&stem))
+            })
             .map(|dir| dir.file_name().to_string_lossy().into_owned())
             .collect();
         // Those left packed: binaries/<platform>/<file>.
         found.extend(self.files.left_packed().iter().filter_map(|p| {
-            let parts: Vec<_> = p.components().map(|c| c.as_os_str().to_string_lossy()).collect();
+            let parts: Vec<_> = p
+                .components()
+                .map(|c| c.as_os_str().to_string_lossy())
+                .collect();
             (parts.len() == 3 && parts[2].starts_with(&stem)).then(|| parts[1].to_string())
         }));
         found.sort();
@@ -175,21 +244,36 @@ impl Fmu {
     }
 
     fn missing_binary(&self, path: &Path) -> Error {
-        Error::MissingBinary { binary: path.strip_prefix(self.root()).unwrap_or(path).to_owned(), fmu: self.source.clone(), offered: self.platforms() }
+        Error::MissingBinary {
+            binary: path.strip_prefix(self.root()).unwrap_or(path).to_owned(),
+            fmu: self.source.clone(),
+            offered: self.platforms(),
+        }
     }
 
     /// A new co-simulation instance. It keeps the unpacked folder alive, so resources
     /// stay readable even when this `Fmu` is dropped first.
     pub fn instantiate(&self, name: &str, logging_on: bool) -> Result<Instance, Error> {
-        let options = InstantiateOptions { resource_uri: Some(self.resource_uri()), logging_on, echo: logging_on, ..InstantiateOptions::default() };
-        let mut instance = Instance::instantiate(self.binary()?, name, &self.description.guid, &options)?;
+        let options = InstantiateOptions {
+            resource_uri: Some(self.resource_uri()),
+            logging_on,
+            echo: logging_on,
+            ..InstantiateOptions::default()
+        };
+        let mut instance =
+            Instance::instantiate(self.binary()?, name, &self.description.guid, &options)?;
         instance.keep_alive(self.files.clone());
         Ok(instance)
     }
 
     /// A new instance in a host process of its own ([`crate::fmi2::isolated`]): the
     /// library is never loaded into this process.
-    pub fn instantiate_isolated(&self, name: &str, logging_on: bool, isolation: &crate::fmi2::isolated::Isolation) -> Result<Instance, Error> {
+    pub fn instantiate_isolated(
+        &self,
+        name: &str,
+        logging_on: bool,
+        isolation: &crate::fmi2::isolated::Isolation,
+    ) -> Result<Instance, Error> {
         let binary = match self.isolated.get() {
             Some(b) => b.clone(),
             None => {
@@ -201,7 +285,12 @@ impl Fmu {
                 self.isolated.get_or_init(|| loaded).clone()
             }
         };
-        let options = InstantiateOptions { resource_uri: Some(self.resource_uri()), logging_on, echo: logging_on, ..InstantiateOptions::default() };
+        let options = InstantiateOptions {
+            resource_uri: Some(self.resource_uri()),
+            logging_on,
+            echo: logging_on,
+            ..InstantiateOptions::default()
+        };
         let mut instance = Instance::instantiate(binary, name, &self.description.guid, &options)?;
         instance.keep_alive(self.files.clone());
         Ok(instance)
@@ -235,7 +324,9 @@ fn file_uri(path: &Path) -> String {
     let encoded: String = text
         .bytes()
         .map(|b| match b {
-            b'A'..=b'Z' | b'a'..=b'z' | b'0'..=b'9' | b'/' | b'-' | b'_' | b'.' | b'~' | b':' => (b as char).to_string(),
+            b'A'..=b'Z' | b'a'..=b'z' | b'0'..=b'9' | b'/' | b'-' | b'_' | b'.' | b'~' | b':' => {
+                (b as char).to_string()
+            }
             _ => format!("%{b:02X}"),
         })
         .collect();
@@ -262,7 +353,11 @@ impl FmuCache {
         }
         let fmu = Arc::new(Fmu::open(source)?);
         fmu.binary()?;
-        let shareable = fmu.description.co_simulation.as_ref().is_some_and(|cs| !cs.can_be_instantiated_only_once_per_process);
+        let shareable = fmu
+            .description
+            .co_simulation
+            .as_ref()
+            .is_some_and(|cs| !cs.can_be_instantiated_only_once_per_process);
         if shareable {
             if let Ok(mut m) = self.fmus.lock() {
                 m.insert(source.to_owned(), fmu.clone());

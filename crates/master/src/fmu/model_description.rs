@@ -401,7 +401,9 @@ impl ScalarVariable {
         if let Some(b) = &self.boolean {
             return b.start.map(Value::Boolean);
         }
-        self.string.as_ref().and_then(|s| s.start.clone().map(Value::String))
+        self.string
+            .as_ref()
+            .and_then(|s| s.start.clone().map(Value::String))
     }
 
     pub fn unit(&self) -> Option<&str> {
@@ -410,9 +412,19 @@ impl ScalarVariable {
 
     pub fn declared_type(&self) -> Option<&str> {
         let r = self.real.as_ref().and_then(|r| r.declared_type.as_deref());
-        let i = self.integer.as_ref().or(self.enumeration.as_ref()).and_then(|i| i.declared_type.as_deref());
-        let b = self.boolean.as_ref().and_then(|b| b.declared_type.as_deref());
-        let s = self.string.as_ref().and_then(|s| s.declared_type.as_deref());
+        let i = self
+            .integer
+            .as_ref()
+            .or(self.enumeration.as_ref())
+            .and_then(|i| i.declared_type.as_deref());
+        let b = self
+            .boolean
+            .as_ref()
+            .and_then(|b| b.declared_type.as_deref());
+        let s = self
+            .string
+            .as_ref()
+            .and_then(|s| s.declared_type.as_deref());
         r.or(i).or(b).or(s)
     }
 
@@ -468,7 +480,11 @@ impl Unknown {
             None => Ok(None),
             Some(text) => text
                 .split_whitespace()
-                .map(|t| t.parse::<usize>().map_err(|_| format!("dependency {t:?} of Unknown {} is not an index", self.index)))
+                .map(|t| {
+                    t.parse::<usize>().map_err(|_| {
+                        format!("dependency {t:?} of Unknown {} is not an index", self.index)
+                    })
+                })
                 .collect::<Result<Vec<_>, _>>()
                 .map(Some),
         }
@@ -489,7 +505,13 @@ impl ModelDescription {
         match version.fmi_version.as_deref() {
             Some("2.0") => quick_xml::de::from_str(xml).map_err(|e| e.to_string()),
             Some(v) => {
-                let standard = if v.starts_with('1') { "FMI 1.0" } else if v.starts_with('3') { "FMI 3.0" } else { "this FMI version's" };
+                let standard = if v.starts_with('1') {
+                    "FMI 1.0"
+                } else if v.starts_with('3') {
+                    "FMI 3.0"
+                } else {
+                    "this FMI version's"
+                };
                 Err(format!("{standard} FMUs are not supported (fmiVersion=\"{v}\"): this master runs FMI 2.0 co-simulation"))
             }
             None => Err("the root element has no fmiVersion: not an FMI model description".into()),
@@ -497,7 +519,10 @@ impl ModelDescription {
     }
 
     pub fn variable(&self, name: &str) -> Option<&ScalarVariable> {
-        self.model_variables.variables.iter().find(|v| v.name == name)
+        self.model_variables
+            .variables
+            .iter()
+            .find(|v| v.name == name)
     }
 
     pub fn variables(&self) -> &[ScalarVariable] {
@@ -505,7 +530,10 @@ impl ModelDescription {
     }
 
     pub fn simple_type(&self, name: &str) -> Option<&SimpleType> {
-        self.type_definitions.simple_types.iter().find(|t| t.name == name)
+        self.type_definitions
+            .simple_types
+            .iter()
+            .find(|t| t.name == name)
     }
 
     /// Names of the inputs an output depends on directly (feedthrough), from
@@ -516,16 +544,29 @@ impl ModelDescription {
     /// pass over the model structure (per output lookups are quadratic in outputs).
     pub fn direct_feedthrough(&self) -> Vec<(&str, Vec<&str>)> {
         let vars = self.variables();
-        let inputs: Vec<&str> = vars.iter().filter(|v| v.causality == Causality::Input).map(|v| v.name.as_str()).collect();
-        let unknowns: std::collections::HashMap<usize, &Unknown> = self.model_structure.outputs.unknowns.iter().map(|u| (u.index, u)).collect();
+        let inputs: Vec<&str> = vars
+            .iter()
+            .filter(|v| v.causality == Causality::Input)
+            .map(|v| v.name.as_str())
+            .collect();
+        let unknowns: std::collections::HashMap<usize, &Unknown> = self
+            .model_structure
+            .outputs
+            .unknowns
+            .iter()
+            .map(|u| (u.index, u))
+            .collect();
         vars.iter()
             .enumerate()
             .filter(|(_, v)| v.causality == Causality::Output)
             .map(|(i, v)| {
                 let depends = match unknowns.get(&(i + 1)).map(|u| u.dependency_indices()) {
-                    Some(Ok(Some(indices))) => {
-                        indices.iter().filter_map(|&d| vars.get(d.wrapping_sub(1))).filter(|d| d.causality == Causality::Input).map(|d| d.name.as_str()).collect()
-                    }
+                    Some(Ok(Some(indices))) => indices
+                        .iter()
+                        .filter_map(|&d| vars.get(d.wrapping_sub(1)))
+                        .filter(|d| d.causality == Causality::Input)
+                        .map(|d| d.name.as_str())
+                        .collect(),
                     _ => inputs.clone(),
                 };
                 (v.name.as_str(), depends)
@@ -535,9 +576,24 @@ impl ModelDescription {
 
     pub fn output_input_dependencies(&self, output: &str) -> Vec<&str> {
         let vars = self.variables();
-        let inputs = || vars.iter().filter(|v| v.causality == Causality::Input).map(|v| v.name.as_str()).collect::<Vec<_>>();
-        let Some(position) = vars.iter().position(|v| v.name == output) else { return Vec::new() };
-        let Some(unknown) = self.model_structure.outputs.unknowns.iter().find(|u| u.index == position + 1) else { return inputs() };
+        let inputs = || {
+            vars.iter()
+                .filter(|v| v.causality == Causality::Input)
+                .map(|v| v.name.as_str())
+                .collect::<Vec<_>>()
+        };
+        let Some(position) = vars.iter().position(|v| v.name == output) else {
+            return Vec::new();
+        };
+        let Some(unknown) = self
+            .model_structure
+            .outputs
+            .unknowns
+            .iter()
+            .find(|u| u.index == position + 1)
+        else {
+            return inputs();
+        };
         match unknown.dependency_indices() {
             Ok(Some(indices)) => indices
                 .iter()
@@ -580,58 +636,132 @@ mod tests {
     fn attributes_and_standard_defaults() {
         let md = ModelDescription::parse(XML).unwrap();
         let cs = md.co_simulation.as_ref().unwrap();
-        assert!(cs.can_handle_variable_communication_step_size && cs.can_get_and_set_fmu_state && !cs.can_serialize_fmu_state);
+        assert!(
+            cs.can_handle_variable_communication_step_size
+                && cs.can_get_and_set_fmu_state
+                && !cs.can_serialize_fmu_state
+        );
         let unit = &md.unit_definitions.units[0];
         let base = unit.base_unit.as_ref().unwrap();
-        assert_eq!((base.m, base.s, base.kg, base.factor), (1, -1, 0, Some(0.2777777777777778)));
+        assert_eq!(
+            (base.m, base.s, base.kg, base.factor),
+            (1, -1, 0, Some(0.2777777777777778))
+        );
         assert_eq!(unit.display_units[0].name, "mph");
-        assert_eq!(md.simple_type("Mode").unwrap().enumeration.as_ref().unwrap().items[1].value, 2);
+        assert_eq!(
+            md.simple_type("Mode")
+                .unwrap()
+                .enumeration
+                .as_ref()
+                .unwrap()
+                .items[1]
+                .value,
+            2
+        );
         assert_eq!(md.default_experiment.unwrap().tolerance, Some(1e-6));
         let speed = md.variable("speed").unwrap();
-        assert_eq!((speed.variable_type(), speed.unit(), speed.effective_initial()), (Some(VariableType::Real), Some("km/h"), None));
+        assert_eq!(
+            (
+                speed.variable_type(),
+                speed.unit(),
+                speed.effective_initial()
+            ),
+            (Some(VariableType::Real), Some("km/h"), None)
+        );
         assert!(speed.real.as_ref().unwrap().relative_quantity);
         let mode = md.variable("mode").unwrap();
-        assert_eq!((mode.variable_type(), mode.start(), mode.declared_type()), (Some(VariableType::Enumeration), Some(Value::Integer(2)), Some("Mode")));
+        assert_eq!(
+            (mode.variable_type(), mode.start(), mode.declared_type()),
+            (
+                Some(VariableType::Enumeration),
+                Some(Value::Integer(2)),
+                Some("Mode")
+            )
+        );
         let state = md.variable("state").unwrap();
         // Defaults of FMI 2.0 §2.2.7: causality local, variability continuous, initial calculated.
-        assert_eq!((state.causality, state.variability, state.effective_initial()), (Causality::Local, Variability::Continuous, Some(Initial::Calculated)));
-        assert_eq!(md.variable("y").unwrap().can_handle_multiple_set_per_time_instant, Some(false));
+        assert_eq!(
+            (
+                state.causality,
+                state.variability,
+                state.effective_initial()
+            ),
+            (
+                Causality::Local,
+                Variability::Continuous,
+                Some(Initial::Calculated)
+            )
+        );
+        assert_eq!(
+            md.variable("y")
+                .unwrap()
+                .can_handle_multiple_set_per_time_instant,
+            Some(false)
+        );
         assert_eq!(md.output_input_dependencies("y"), vec!["speed"]);
-        assert!(crate::fmu::check_description(&md).is_empty(), "{:?}", crate::fmu::check_description(&md));
+        assert!(
+            crate::fmu::check_description(&md).is_empty(),
+            "{:?}",
+            crate::fmu::check_description(&md)
+        );
     }
 
     #[test]
     fn an_output_without_dependencies_depends_on_every_input() {
-        let xml = XML.replace(r#"<Unknown index="3" dependencies="1"/>"#, r#"<Unknown index="3"/>"#);
+        let xml = XML.replace(
+            r#"<Unknown index="3" dependencies="1"/>"#,
+            r#"<Unknown index="3"/>"#,
+        );
         let md = ModelDescription::parse(&xml).unwrap();
         assert_eq!(md.output_input_dependencies("y"), vec!["speed"]);
         let xml = XML.replace(r#"dependencies="1""#, r#"dependencies="""#);
-        assert!(ModelDescription::parse(&xml).unwrap().output_input_dependencies("y").is_empty());
+        assert!(ModelDescription::parse(&xml)
+            .unwrap()
+            .output_input_dependencies("y")
+            .is_empty());
     }
 
     #[test]
     fn other_fmi_versions_are_named_not_misparsed() {
         let fmi3 = r#"<fmiModelDescription fmiVersion="3.0" modelName="M" instantiationToken="{t}"><ModelVariables/></fmiModelDescription>"#;
         let e = ModelDescription::parse(fmi3).unwrap_err();
-        assert!(e.starts_with("FMI 3.0 FMUs are not supported") && e.contains("FMI 2.0 co-simulation"), "{e}");
+        assert!(
+            e.starts_with("FMI 3.0 FMUs are not supported") && e.contains("FMI 2.0 co-simulation"),
+            "{e}"
+        );
         let fmi1 = XML.replace(r#"fmiVersion="2.0""#, r#"fmiVersion="1.0""#);
-        assert!(ModelDescription::parse(&fmi1).unwrap_err().starts_with("FMI 1.0 FMUs are not supported"));
+        assert!(ModelDescription::parse(&fmi1)
+            .unwrap_err()
+            .starts_with("FMI 1.0 FMUs are not supported"));
         let none = XML.replace(r#"fmiVersion="2.0" "#, "");
-        assert!(ModelDescription::parse(&none).unwrap_err().contains("no fmiVersion"));
+        assert!(ModelDescription::parse(&none)
+            .unwrap_err()
+            .contains("no fmiVersion"));
     }
 
     /// A description of `outputs` outputs, each depending on one of 10 inputs.
     fn wide(outputs: usize) -> ModelDescription {
         let mut vars = String::new();
         for i in 0..10 {
-            vars += &format!(r#"<ScalarVariable name="u{i}" valueReference="{i}" causality="input"><Real start="0"/></ScalarVariable>"#);
+            vars += &format!(
+                r#"<ScalarVariable name="u{i}" valueReference="{i}" causality="input"><Real start="0"/></ScalarVariable>"#
+            );
         }
         let mut unknowns = String::new();
         for k in 0..outputs {
-            vars += &format!(r#"<ScalarVariable name="y{k}" valueReference="{}" causality="output"><Real/></ScalarVariable>"#, 10 + k);
-            unknowns += &format!(r#"<Unknown index="{}" dependencies="{}"/>"#, 11 + k, 1 + k % 10);
+            vars += &format!(
+                r#"<ScalarVariable name="y{k}" valueReference="{}" causality="output"><Real/></ScalarVariable>"#,
+                10 + k
+            );
+            unknowns += &format!(
+                r#"<Unknown index="{}" dependencies="{}"/>"#,
+                11 + k,
+                1 + k % 10
+            );
         }
-        let xml = format!(r#"<fmiModelDescription fmiVersion="2.0" modelName="W" guid="g"><CoSimulation modelIdentifier="W"/><ModelVariables>{vars}</ModelVariables><ModelStructure><Outputs>{unknowns}</Outputs></ModelStructure></fmiModelDescription>"#);
+        let xml = format!(
+            r#"<fmiModelDescription fmiVersion="2.0" modelName="W" guid="g"><CoSimulation modelIdentifier="W"/><ModelVariables>{vars}</ModelVariables><ModelStructure><Outputs>{unknowns}</Outputs></ModelStructure></fmiModelDescription>"#
+        );
         ModelDescription::parse(&xml).unwrap()
     }
 
@@ -646,8 +776,14 @@ mod tests {
             assert_eq!(md.direct_feedthrough().len(), md.variables().len() - 10);
             crate::thread_cpu_seconds() - started
         };
-        let (a, b) = (0..5).fold((f64::INFINITY, f64::INFINITY), |(a, b), _| (a.min(time(&small)), b.min(time(&large))));
-        assert!(b / a < 100.0, "8,000 outputs: {a:.5} s, 128,000: {b:.5} s ({:.1}x)", b / a);
+        let (a, b) = (0..5).fold((f64::INFINITY, f64::INFINITY), |(a, b), _| {
+            (a.min(time(&small)), b.min(time(&large)))
+        });
+        assert!(
+            b / a < 100.0,
+            "8,000 outputs: {a:.5} s, 128,000: {b:.5} s ({:.1}x)",
+            b / a
+        );
         let md = wide(30);
         assert_eq!(md.direct_feedthrough()[13], ("y13", vec!["u3"]));
         for (output, inputs) in md.direct_feedthrough() {

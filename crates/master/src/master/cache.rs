@@ -40,7 +40,10 @@ fn stamp(path: &Path) -> Stamp {
 }
 
 fn stamps(file: &Path, spec: &SystemSpec) -> Vec<Stamp> {
-    std::iter::once(file).chain(spec.components.iter().map(|c| c.source.as_path())).map(stamp).collect()
+    std::iter::once(file)
+        .chain(spec.components.iter().map(|c| c.source.as_path()))
+        .map(stamp)
+        .collect()
 }
 
 impl SystemCache {
@@ -68,7 +71,14 @@ impl SystemCache {
             if entries.len() >= MAX_SYSTEMS && !entries.contains_key(&key) {
                 entries.clear();
             }
-            entries.insert(key.clone(), Entry { stamps: stamps(&key, &spec), spec: spec.clone(), fmus: fmus.clone() });
+            entries.insert(
+                key.clone(),
+                Entry {
+                    stamps: stamps(&key, &spec),
+                    spec: spec.clone(),
+                    fmus: fmus.clone(),
+                },
+            );
         }
         Ok((spec, fmus))
     }

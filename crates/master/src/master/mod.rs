@@ -18,10 +18,10 @@
 //!   discard without termination is an error, because a fixed-step master cannot retry a
 //!   smaller step.
 
+mod cache;
 mod parameters;
 mod results;
 pub mod schedule;
-mod cache;
 mod signals;
 mod stepping;
 mod table;
@@ -29,8 +29,8 @@ mod table;
 use std::path::Path;
 use std::sync::Arc;
 
-pub use results::CsvResults;
 pub use cache::SystemCache;
+pub use results::CsvResults;
 pub use table::{simulate_to_table, ColumnType, Table};
 
 use crate::fmi2::Instance;
@@ -133,7 +133,6 @@ pub(super) struct Unit {
     links: Vec<Link>,
 }
 
-
 /// A system instantiated and initialized, ready to step.
 pub struct Simulation {
     pub name: String,
@@ -164,11 +163,20 @@ impl Simulation {
     }
 
     /// [`Simulation::new`] with FMUs taken from (and kept in) `cache`.
-    pub fn with_cache(spec: &SystemSpec, options: &Options, cache: &FmuCache) -> Result<Simulation, Error> {
+    pub fn with_cache(
+        spec: &SystemSpec,
+        options: &Options,
+        cache: &FmuCache,
+    ) -> Result<Simulation, Error> {
         // What the run unpacks, before anything is: every archive is capped on its own,
         // and a system of several must not write several times that cap.
         let limit = options.max_unpacked_bytes.unwrap_or(MAX_UNPACKED_BYTES);
-        let mut sources: Vec<&Path> = spec.components.iter().map(|c| c.source.as_path()).filter(|s| !s.is_dir()).collect();
+        let mut sources: Vec<&Path> = spec
+            .components
+            .iter()
+            .map(|c| c.source.as_path())
+            .filter(|s| !s.is_dir())
+            .collect();
         sources.sort();
         sources.dedup();
         let mut unpacked = spec.unpacked_bytes;
@@ -184,7 +192,16 @@ impl Simulation {
         for c in &spec.components {
             let fmu = cache.open(&c.source)?;
             for (connector, kind, declared) in &c.connectors {
-                let v = fmu.variable(connector).ok_or_else(|| system_error(spec, format!("connector {}.{connector}: {} has no variable {connector:?}", c.name, fmu.source.display())))?;
+                let v = fmu.variable(connector).ok_or_else(|| {
+                    system_error(
+                        spec,
+                        format!(
+                            "connector {}.{connector}: {} has no variable {connector:?}",
+                            c.name,
+                            fmu.source.display()
+                        ),
+                    )
+                })?;
                 let expected = match v.causality {
                     Causality::Input => "input",
                     Causality::Output => "output",
@@ -192,7 +209,10 @@ impl Simulation {
                     Causality::CalculatedParameter => "calculatedParameter",
                     _ => "",
                 };
-                if kind != expected && !(kind == "inout" && matches!(v.causality, Causality::Input | Causality::Output)) {
+                if kind != expected
+                    && !(kind == "inout"
+                        && matches!(v.causality, Causality::Input | Causality::Output))
+                {
                     return Err(system_error(spec, format!("connector {}.{connector} is declared {kind} but the variable's causality is {:?}", c.name, v.causality)));
                 }
                 let actual = v.variable_type().map(VariableType::name);
@@ -209,82 +229,183 @@ impl Simulation {
 
         // Connections: known variables, output → input, same type, one source per input.
         let mut edges = Vec::new();
-        let mut resolved: Vec<(usize, usize, String, &crate::ssp::ConnectionSpec, f64, f64)> = Vec::new();
+        let mut resolved: Vec<(usize, usize, String, &crate::ssp::ConnectionSpec, f64, f64)> =
+            Vec::new();
         let mut connections = spec.connections.clone();
         for c in &mut connections {
-            let what = format!("connection {}.{} → {}.{}", c.from.0, c.from.1, c.to.0, c.to.1);
-            let from = find(&c.from.0).ok_or_else(|| system_error(spec, format!("{what}: no component {:?}", c.from.0)))?;
-            let to = find(&c.to.0).ok_or_else(|| system_error(spec, format!("{what}: no component {:?}", c.to.0)))?;
-            let vf = fmus[from].variable(&c.from.1).ok_or_else(|| system_error(spec, format!("{what}: {} has no variable {:?}", c.from.0, c.from.1)))?;
-            let vt = fmus[to].variable(&c.to.1).ok_or_else(|| system_error(spec, format!("{what}: {} has no variable {:?}", c.to.0, c.to.1)))?;
+            let what = format!(
+                "connection {}.{} → {}.{}",
+                c.from.0, c.from.1, c.to.0, c.to.1
+            );
+            let from = find(&c.from.0).ok_or_else(|| {
+                system_error(spec, format!("{what}: no component {:?}", c.from.0))
+            })?;
+            let to = find(&c.to.0)
+                .ok_or_else(|| system_error(spec, format!("{what}: no component {:?}", c.to.0)))?;
+            let vf = fmus[from].variable(&c.from.1).ok_or_else(|| {
+                system_error(
+                    spec,
+                    format!("{what}: {} has no variable {:?}", c.from.0, c.from.1),
+                )
+            })?;
+            let vt = fmus[to].variable(&c.to.1).ok_or_else(|| {
+                system_error(
+                    spec,
+                    format!("{what}: {} has no variable {:?}", c.to.0, c.to.1),
+                )
+            })?;
             // SSP: start and end do not give the direction, the causalities do.
             if vf.causality == Causality::Input && vt.causality == Causality::Output {
                 std::mem::swap(&mut c.from, &mut c.to);
             }
         }
         for c in &connections {
-            let what = format!("connection {}.{} → {}.{}", c.from.0, c.from.1, c.to.0, c.to.1);
-            let (from, to) = (find(&c.from.0).expect("checked"), find(&c.to.0).expect("checked"));
+            let what = format!(
+                "connection {}.{} → {}.{}",
+                c.from.0, c.from.1, c.to.0, c.to.1
+            );
+            let (from, to) = (
+                find(&c.from.0).expect("checked"),
+                find(&c.to.0).expect("checked"),
+            );
             let vf = fmus[from].variable(&c.from.1).expect("checked");
             let vt = fmus[to].variable(&c.to.1).expect("checked");
             if vf.causality != Causality::Output {
-                return Err(system_error(spec, format!("{what}: the start {}.{} is {:?}, not an output", c.from.0, c.from.1, vf.causality)));
+                return Err(system_error(
+                    spec,
+                    format!(
+                        "{what}: the start {}.{} is {:?}, not an output",
+                        c.from.0, c.from.1, vf.causality
+                    ),
+                ));
             }
             if vt.causality != Causality::Input {
-                return Err(system_error(spec, format!("{what}: the end {}.{} is {:?}, not an input", c.to.0, c.to.1, vt.causality)));
+                return Err(system_error(
+                    spec,
+                    format!(
+                        "{what}: the end {}.{} is {:?}, not an input",
+                        c.to.0, c.to.1, vt.causality
+                    ),
+                ));
             }
             let (kf, kt) = (kind_of(spec, &c.from.0, vf)?, kind_of(spec, &c.to.0, vt)?);
             let compatible = kf == kt || (kf.is_integer_like() && kt.is_integer_like());
             if !compatible {
-                return Err(system_error(spec, format!("{what}: type mismatch, {} → {}", kf.name(), kt.name())));
+                return Err(system_error(
+                    spec,
+                    format!("{what}: type mismatch, {} → {}", kf.name(), kt.name()),
+                ));
             }
             if bank(kf).is_none() {
-                return Err(system_error(spec, format!("{what}: String connections are not supported")));
+                return Err(system_error(
+                    spec,
+                    format!("{what}: String connections are not supported"),
+                ));
             }
             let (factor, offset) = match (vf.unit(), vt.unit()) {
                 (Some(uf), Some(ut)) if uf != ut && !c.suppress_unit_conversion => {
-                    let (a, b) = parameters::unit_conversion(&fmus[from], uf, &fmus[to], ut).map_err(|e| system_error(spec, format!("{what}: {e}")))?;
+                    let (a, b) = parameters::unit_conversion(&fmus[from], uf, &fmus[to], ut)
+                        .map_err(|e| system_error(spec, format!("{what}: {e}")))?;
                     // The connection's LinearTransformation first, then the unit conversion.
                     (a * c.factor, a * c.offset + b)
                 }
                 _ => (c.factor, c.offset),
             };
             if (c.factor != 1.0 || c.offset != 0.0) && kf != VariableType::Real {
-                return Err(system_error(spec, format!("{what}: a LinearTransformation needs Real variables")));
+                return Err(system_error(
+                    spec,
+                    format!("{what}: a LinearTransformation needs Real variables"),
+                ));
             }
-            if resolved.iter().any(|(_, t, vt2, ..)| *t == to && *vt2 == c.to.1) {
-                return Err(system_error(spec, format!("{what}: input {}.{} is already connected", c.to.0, c.to.1)));
+            if resolved
+                .iter()
+                .any(|(_, t, vt2, ..)| *t == to && *vt2 == c.to.1)
+            {
+                return Err(system_error(
+                    spec,
+                    format!("{what}: input {}.{} is already connected", c.to.0, c.to.1),
+                ));
             }
-            edges.push(Edge { from, from_output: c.from.1.clone(), to, to_input: c.to.1.clone() });
+            edges.push(Edge {
+                from,
+                from_output: c.from.1.clone(),
+                to,
+                to_input: c.to.1.clone(),
+            });
             resolved.push((from, to, c.to.1.clone(), c, factor, offset));
         }
-        let feedthrough: Feedthrough = fmus.iter().map(|f| schedule::feedthrough_by_input(f.description.direct_feedthrough())).collect();
+        let feedthrough: Feedthrough = fmus
+            .iter()
+            .map(|f| schedule::feedthrough_by_input(f.description.direct_feedthrough()))
+            .collect();
         if let Some(cycle) = schedule::algebraic_loop(&names, &edges, &feedthrough) {
-            return Err(system_error(spec, format!("algebraic loop (direct feedthrough all the way round): {cycle}")));
+            return Err(system_error(
+                spec,
+                format!("algebraic loop (direct feedthrough all the way round): {cycle}"),
+            ));
         }
         let order = schedule::gauss_seidel_order(names.len(), &edges, &feedthrough);
 
         // Timing.
-        let default_experiment = |f: fn(&crate::fmu::model_description::DefaultExperiment) -> Option<f64>| {
-            fmus.iter().filter_map(|m| m.description.default_experiment.as_ref().and_then(f)).reduce(f64::min)
-        };
+        let default_experiment =
+            |f: fn(&crate::fmu::model_description::DefaultExperiment) -> Option<f64>| {
+                fmus.iter()
+                    .filter_map(|m| m.description.default_experiment.as_ref().and_then(f))
+                    .reduce(f64::min)
+            };
         let start = options
             .start_time
             .or(spec.start_time)
-            .or_else(|| if fmus.len() == 1 { fmus[0].description.default_experiment.and_then(|d| d.start_time) } else { None })
+            .or_else(|| {
+                if fmus.len() == 1 {
+                    fmus[0]
+                        .description
+                        .default_experiment
+                        .and_then(|d| d.start_time)
+                } else {
+                    None
+                }
+            })
             .unwrap_or(0.0);
         let stop = options
             .stop_time
             .or(spec.stop_time)
-            .or_else(|| if fmus.len() == 1 { fmus[0].description.default_experiment.and_then(|d| d.stop_time) } else { None })
-            .ok_or_else(|| system_error(spec, "no stop time: give --stop-time or a DefaultExperiment"))?;
+            .or_else(|| {
+                if fmus.len() == 1 {
+                    fmus[0]
+                        .description
+                        .default_experiment
+                        .and_then(|d| d.stop_time)
+                } else {
+                    None
+                }
+            })
+            .ok_or_else(|| {
+                system_error(
+                    spec,
+                    "no stop time: give --stop-time or a DefaultExperiment",
+                )
+            })?;
         let step = options
             .step_size
             .or(spec.step_size)
             .or_else(|| default_experiment(|d| d.step_size))
-            .ok_or_else(|| system_error(spec, "no step size: give --step or a DefaultExperiment stepSize"))?;
-        if !(step.is_finite() && step > 0.0) || !(start.is_finite() && stop.is_finite()) || stop < start {
-            return Err(system_error(spec, format!("need 0 < step and start <= stop, got step {step}, start {start}, stop {stop}")));
+            .ok_or_else(|| {
+                system_error(
+                    spec,
+                    "no step size: give --step or a DefaultExperiment stepSize",
+                )
+            })?;
+        if !(step.is_finite() && step > 0.0)
+            || !(start.is_finite() && stop.is_finite())
+            || stop < start
+        {
+            return Err(system_error(
+                spec,
+                format!(
+                    "need 0 < step and start <= stop, got step {step}, start {start}, stop {stop}"
+                ),
+            ));
         }
         let algorithm = match (options.algorithm, &spec.algorithm) {
             (Some(a), _) => a,
@@ -300,17 +421,34 @@ impl Simulation {
             return Err(system_error(spec, format!("the run from {start:?} to {stop:?} s takes {:.3e} steps of {step} s, more than the limit of {max_steps} (raise it with --max-steps)", ratio.ceil())));
         }
         if (ratio - ratio.round()).abs() > 1e-9 * ratio.max(1.0) {
-            if let Some(f) = fmus.iter().find(|f| !f.description.co_simulation.as_ref().is_some_and(|cs| cs.can_handle_variable_communication_step_size)) {
+            if let Some(f) = fmus.iter().find(|f| {
+                !f.description
+                    .co_simulation
+                    .as_ref()
+                    .is_some_and(|cs| cs.can_handle_variable_communication_step_size)
+            }) {
                 return Err(system_error(
                     spec,
                     format!("the span {start}…{stop} s is not a whole number of {step} s steps, and {} cannot shorten its last step (canHandleVariableCommunicationStepSize=false)", f.source.display()),
                 ));
             }
         }
-        if let Some(f) = fmus.iter().find(|f| f.description.co_simulation.as_ref().is_some_and(|cs| cs.can_be_instantiated_only_once_per_process)) {
+        if let Some(f) = fmus.iter().find(|f| {
+            f.description
+                .co_simulation
+                .as_ref()
+                .is_some_and(|cs| cs.can_be_instantiated_only_once_per_process)
+        }) {
             // Archives unpack per component, so each loads its own copy of the library; an
             // unpacked folder named twice would share one.
-            if f.source.is_dir() && spec.components.iter().filter(|c| c.source == f.source).count() > 1 {
+            if f.source.is_dir()
+                && spec
+                    .components
+                    .iter()
+                    .filter(|c| c.source == f.source)
+                    .count()
+                    > 1
+            {
                 return Err(system_error(spec, format!("{} can be instantiated only once per process, and the system uses it twice from one folder", f.source.display())));
             }
         }
@@ -319,7 +457,12 @@ impl Simulation {
             Some(interval) => {
                 let m = (interval / step).round();
                 if !(m >= 1.0) || ((m * step - interval).abs() > 1e-9 * interval) {
-                    return Err(system_error(spec, format!("output interval {interval} s is not a multiple of the step {step} s")));
+                    return Err(system_error(
+                        spec,
+                        format!(
+                            "output interval {interval} s is not a multiple of the step {step} s"
+                        ),
+                    ));
                 }
                 m as usize
             }
@@ -334,8 +477,18 @@ impl Simulation {
             };
             // The FMU's own DefaultExperiment tolerance, for FMUs with an internal solver.
             let tolerance = fmu.description.default_experiment.and_then(|d| d.tolerance);
-            instance.call("fmi2SetupExperiment", |i| i.setup_experiment_with_tolerance(tolerance, start, Some(stop)))?;
-            units.push(Unit { name: name.clone(), fmu: fmu.clone(), instance, outputs: Signals::default(), inputs: Signals::default(), real_links: Vec::new(), links: Vec::new() });
+            instance.call("fmi2SetupExperiment", |i| {
+                i.setup_experiment_with_tolerance(tolerance, start, Some(stop))
+            })?;
+            units.push(Unit {
+                name: name.clone(),
+                fmu: fmu.clone(),
+                instance,
+                outputs: Signals::default(),
+                inputs: Signals::default(),
+                real_links: Vec::new(),
+                links: Vec::new(),
+            });
         }
         // FMI 2.0 §4.2.4: variables with initial exact/approx (parameters, start values) are
         // set when instantiated; inputs only from initialization mode on.
@@ -343,8 +496,26 @@ impl Simulation {
             .parameters
             .iter()
             .map(|p| {
-                let u = find(&p.component).ok_or_else(|| system_error(spec, format!("parameter {}.{}: no component {:?}", p.component, p.variable, p.component)))?;
-                let v = units[u].fmu.variable(&p.variable).ok_or_else(|| system_error(spec, format!("parameter {}.{}: {} has no such variable", p.component, p.variable, units[u].fmu.source.display())))?;
+                let u = find(&p.component).ok_or_else(|| {
+                    system_error(
+                        spec,
+                        format!(
+                            "parameter {}.{}: no component {:?}",
+                            p.component, p.variable, p.component
+                        ),
+                    )
+                })?;
+                let v = units[u].fmu.variable(&p.variable).ok_or_else(|| {
+                    system_error(
+                        spec,
+                        format!(
+                            "parameter {}.{}: {} has no such variable",
+                            p.component,
+                            p.variable,
+                            units[u].fmu.source.display()
+                        ),
+                    )
+                })?;
                 Ok((u, p, v.causality == Causality::Input))
             })
             .collect::<Result<_, Error>>()?;
@@ -356,7 +527,13 @@ impl Simulation {
         // each get is a call into the FMU every step.
         if options.columns.is_none() {
             for unit in &mut units {
-                for v in unit.fmu.description.variables().iter().filter(|v| v.causality == Causality::Output) {
+                for v in unit
+                    .fmu
+                    .description
+                    .variables()
+                    .iter()
+                    .filter(|v| v.causality == Causality::Output)
+                {
                     if let Some(b) = v.variable_type().and_then(bank) {
                         unit.outputs.slot(&v.name, v.value_reference, b);
                     }
@@ -367,13 +544,33 @@ impl Simulation {
             let (factor, offset) = (*factor, *offset);
             let vf = fmus[*from].variable(&c.from.1).expect("checked");
             let vt = fmus[*to].variable(input).expect("checked");
-            let from_slot = units[*from].outputs.slot(&vf.name, vf.value_reference, bank(vf.variable_type().unwrap()).unwrap());
-            let to_slot = units[*to].inputs.slot(&vt.name, vt.value_reference, bank(vt.variable_type().unwrap()).unwrap());
+            let from_slot = units[*from].outputs.slot(
+                &vf.name,
+                vf.value_reference,
+                bank(vf.variable_type().unwrap()).unwrap(),
+            );
+            let to_slot = units[*to].inputs.slot(
+                &vt.name,
+                vt.value_reference,
+                bank(vt.variable_type().unwrap()).unwrap(),
+            );
             match (from_slot, to_slot) {
                 ((Bank::Real, from_index), (Bank::Real, to_index)) => {
-                    units[*to].real_links.push(RealLink { from: *from, from_index, to_index, factor, offset })
+                    units[*to].real_links.push(RealLink {
+                        from: *from,
+                        from_index,
+                        to_index,
+                        factor,
+                        offset,
+                    })
                 }
-                _ => units[*to].links.push(Link { from: *from, from_slot, to_slot, factor, offset }),
+                _ => units[*to].links.push(Link {
+                    from: *from,
+                    from_slot,
+                    to_slot,
+                    factor,
+                    offset,
+                }),
             }
         }
         let mut columns = Vec::new();
@@ -391,10 +588,28 @@ impl Simulation {
             }
             Some(selected) => {
                 for column in selected {
-                    let (c, var) = column.split_once('.').ok_or_else(|| system_error(spec, format!("column {column:?}: expected component.variable")))?;
-                    let u = find(c).ok_or_else(|| system_error(spec, format!("column {column:?}: no component {c:?}")))?;
-                    let v = units[u].fmu.variable(var).ok_or_else(|| system_error(spec, format!("column {column:?}: no variable {var:?}")))?.clone();
-                    let b = kind_of(spec, c, &v).ok().and_then(bank).ok_or_else(|| system_error(spec, format!("column {column:?}: String variables cannot be recorded")))?;
+                    let (c, var) = column.split_once('.').ok_or_else(|| {
+                        system_error(
+                            spec,
+                            format!("column {column:?}: expected component.variable"),
+                        )
+                    })?;
+                    let u = find(c).ok_or_else(|| {
+                        system_error(spec, format!("column {column:?}: no component {c:?}"))
+                    })?;
+                    let v = units[u]
+                        .fmu
+                        .variable(var)
+                        .ok_or_else(|| {
+                            system_error(spec, format!("column {column:?}: no variable {var:?}"))
+                        })?
+                        .clone();
+                    let b = kind_of(spec, c, &v).ok().and_then(bank).ok_or_else(|| {
+                        system_error(
+                            spec,
+                            format!("column {column:?}: String variables cannot be recorded"),
+                        )
+                    })?;
                     let slot = units[u].outputs.slot(&v.name, v.value_reference, b);
                     columns.push((u, slot));
                     column_names.push(column.clone());
@@ -404,22 +619,36 @@ impl Simulation {
         let end_after = match &options.end_after {
             None => None,
             Some(EndAfter { column, seconds }) => {
-                let index = column_names.iter().position(|n| n == column).ok_or_else(|| system_error(spec, format!("end after {column:?}: not a recorded column")))?;
+                let index = column_names
+                    .iter()
+                    .position(|n| n == column)
+                    .ok_or_else(|| {
+                        system_error(spec, format!("end after {column:?}: not a recorded column"))
+                    })?;
                 if !(seconds.is_finite() && *seconds >= 0.0) {
-                    return Err(system_error(spec, format!("end after {column:?}: {seconds} s, expected a number of seconds >= 0")));
+                    return Err(system_error(
+                        spec,
+                        format!(
+                            "end after {column:?}: {seconds} s, expected a number of seconds >= 0"
+                        ),
+                    ));
                 }
                 Some((index, *seconds))
             }
         };
 
         for unit in &mut units {
-            unit.instance.call("fmi2EnterInitializationMode", |i| i.enter_initialization_mode())?;
+            unit.instance.call("fmi2EnterInitializationMode", |i| {
+                i.enter_initialization_mode()
+            })?;
         }
         for &(u, p, _) in targets.iter().filter(|t| t.2) {
             parameters::apply(spec, &mut units[u], p)?;
         }
         for unit in &mut units {
-            unit.instance.call("fmi2ExitInitializationMode", |i| i.exit_initialization_mode())?;
+            unit.instance.call("fmi2ExitInitializationMode", |i| {
+                i.exit_initialization_mode()
+            })?;
         }
         let mut sim = Simulation {
             name: spec.name.clone(),
@@ -448,7 +677,11 @@ impl Simulation {
             unit.outputs.fetch(&mut unit.instance)?;
         }
         if !sim.zero_first_step {
-            let links: usize = sim.units.iter().map(|u| u.real_links.len() + u.links.len()).sum();
+            let links: usize = sim
+                .units
+                .iter()
+                .map(|u| u.real_links.len() + u.links.len())
+                .sum();
             for _ in 0..=links {
                 let mut changed = false;
                 for k in 0..sim.order.len() {
@@ -456,9 +689,18 @@ impl Simulation {
                     sim.gather(u);
                     let unit = &mut sim.units[u];
                     unit.inputs.push(&mut unit.instance)?;
-                    let before = (unit.outputs.real.clone(), unit.outputs.integer.clone(), unit.outputs.boolean.clone());
+                    let before = (
+                        unit.outputs.real.clone(),
+                        unit.outputs.integer.clone(),
+                        unit.outputs.boolean.clone(),
+                    );
                     unit.outputs.fetch(&mut unit.instance)?;
-                    changed |= before != (unit.outputs.real.clone(), unit.outputs.integer.clone(), unit.outputs.boolean.clone());
+                    changed |= before
+                        != (
+                            unit.outputs.real.clone(),
+                            unit.outputs.integer.clone(),
+                            unit.outputs.boolean.clone(),
+                        );
                 }
                 if !changed {
                     break;
@@ -479,7 +721,6 @@ impl Simulation {
     pub fn algorithm(&self) -> Algorithm {
         self.algorithm
     }
-
 }
 
 /// Every problem of a system without running it: each component's FMU (model description
@@ -490,14 +731,22 @@ pub fn check_system(spec: &SystemSpec) -> Vec<String> {
     let mut problems = Vec::new();
     for c in &spec.components {
         match Fmu::open(&c.source) {
-            Ok(fmu) => problems.extend(crate::fmu::validate(&fmu).into_iter().map(|p| format!("component {}: {p}", c.name))),
+            Ok(fmu) => problems.extend(
+                crate::fmu::validate(&fmu)
+                    .into_iter()
+                    .map(|p| format!("component {}: {p}", c.name)),
+            ),
             Err(e) => problems.push(format!("component {}: {e}", c.name)),
         }
     }
     if problems.is_empty() {
         // A stop time and step only so that a system without a DefaultExperiment can be
         // initialized; nothing is stepped.
-        let options = Options { stop_time: spec.stop_time.or(Some(1.0)), step_size: spec.step_size.or(Some(0.01)), ..Options::default() };
+        let options = Options {
+            stop_time: spec.stop_time.or(Some(1.0)),
+            step_size: spec.step_size.or(Some(0.01)),
+            ..Options::default()
+        };
         if let Err(e) = Simulation::new(spec, &options) {
             problems.push(e.to_string());
         }
@@ -520,8 +769,14 @@ impl Simulation {
 }
 
 /// Simulates `spec` into the CSV file `output` (complete or not at all).
-pub fn simulate_to_csv(spec: &SystemSpec, options: &Options, output: &Path) -> Result<Outcome, Error> {
-    let inputs: Vec<&Path> = std::iter::once(spec.file.as_path()).chain(spec.components.iter().map(|c| c.source.as_path())).collect();
+pub fn simulate_to_csv(
+    spec: &SystemSpec,
+    options: &Options,
+    output: &Path,
+) -> Result<Outcome, Error> {
+    let inputs: Vec<&Path> = std::iter::once(spec.file.as_path())
+        .chain(spec.components.iter().map(|c| c.source.as_path()))
+        .collect();
     results::check_output(output, &inputs)?;
     let mut sim = Simulation::new(spec, options)?;
     let mut csv = CsvResults::create(output, sim.column_names())?;

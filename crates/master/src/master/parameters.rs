@@ -7,25 +7,50 @@ use crate::ssp::{Parameter, ParameterValue, SystemSpec};
 use crate::Error;
 
 pub(super) fn system_error(spec: &SystemSpec, reason: impl Into<String>) -> Error {
-    Error::System { system: spec.file.display().to_string(), reason: reason.into() }
+    Error::System {
+        system: spec.file.display().to_string(),
+        reason: reason.into(),
+    }
 }
 
-pub(super) fn kind_of(spec: &SystemSpec, component: &str, v: &ScalarVariable) -> Result<VariableType, Error> {
-    v.variable_type().ok_or_else(|| system_error(spec, format!("{component}.{} has no type element", v.name)))
+pub(super) fn kind_of(
+    spec: &SystemSpec,
+    component: &str,
+    v: &ScalarVariable,
+) -> Result<VariableType, Error> {
+    v.variable_type()
+        .ok_or_else(|| system_error(spec, format!("{component}.{} has no type element", v.name)))
 }
 
 /// Converts a bound value into the variable's type, or says why it cannot.
-pub(super) fn convert(fmu: &Fmu, v: &ScalarVariable, kind: VariableType, value: &ParameterValue) -> Result<crate::fmu::Value, String> {
+pub(super) fn convert(
+    fmu: &Fmu,
+    v: &ScalarVariable,
+    kind: VariableType,
+    value: &ParameterValue,
+) -> Result<crate::fmu::Value, String> {
     use crate::fmu::Value as V;
     use ParameterValue as P;
     let enum_item = |name: &str| -> Result<i32, String> {
         let declared = v.declared_type().unwrap_or("");
-        let items = fmu.description.simple_type(declared).and_then(|t| t.enumeration.as_ref()).map(|e| e.items.as_slice()).unwrap_or(&[]);
+        let items = fmu
+            .description
+            .simple_type(declared)
+            .and_then(|t| t.enumeration.as_ref())
+            .map(|e| e.items.as_slice())
+            .unwrap_or(&[]);
         if let Some(item) = items.iter().find(|i| i.name == name) {
             return Ok(item.value);
         }
         name.trim().parse::<i32>().map_err(|_| {
-            format!("{name:?} is not an item of {declared} ({})", items.iter().map(|i| i.name.as_str()).collect::<Vec<_>>().join(", "))
+            format!(
+                "{name:?} is not an item of {declared} ({})",
+                items
+                    .iter()
+                    .map(|i| i.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
         })
     };
     let parse_bool = |t: &str| match t.trim() {
@@ -36,29 +61,59 @@ pub(super) fn convert(fmu: &Fmu, v: &ScalarVariable, kind: VariableType, value: 
     match (kind, value) {
         (VariableType::Real, P::Real(x)) => Ok(V::Real(*x)),
         (VariableType::Real, P::Integer(i)) => Ok(V::Real(*i as f64)),
-        (VariableType::Real, P::Text(t)) => t.trim().parse::<f64>().map(V::Real).map_err(|_| format!("{t:?} is not a Real")),
+        (VariableType::Real, P::Text(t)) => t
+            .trim()
+            .parse::<f64>()
+            .map(V::Real)
+            .map_err(|_| format!("{t:?} is not a Real")),
         (VariableType::Integer, P::Integer(i)) => Ok(V::Integer(*i)),
-        (VariableType::Integer, P::Text(t)) => t.trim().parse::<i32>().map(V::Integer).map_err(|_| format!("{t:?} is not an Integer")),
+        (VariableType::Integer, P::Text(t)) => t
+            .trim()
+            .parse::<i32>()
+            .map(V::Integer)
+            .map_err(|_| format!("{t:?} is not an Integer")),
         (VariableType::Enumeration, P::Integer(i)) => Ok(V::Integer(*i)),
         (VariableType::Enumeration, P::Enumeration(t) | P::Text(t)) => enum_item(t).map(V::Integer),
         (VariableType::Boolean, P::Boolean(b)) => Ok(V::Boolean(*b)),
         (VariableType::Boolean, P::Text(t)) => parse_bool(t).map(V::Boolean),
         (VariableType::String, P::String(s) | P::Text(s)) => Ok(V::String(s.clone())),
-        (kind, value) => Err(format!("the variable is {} but the binding gives {value:?}", kind.name())),
+        (kind, value) => Err(format!(
+            "the variable is {} but the binding gives {value:?}",
+            kind.name()
+        )),
     }
 }
 
 pub(super) fn settable(v: &ScalarVariable) -> bool {
     v.variability != Variability::Constant
-        && (v.causality == Causality::Input || matches!(v.effective_initial(), Some(Initial::Exact | Initial::Approx)))
+        && (v.causality == Causality::Input
+            || matches!(
+                v.effective_initial(),
+                Some(Initial::Exact | Initial::Approx)
+            ))
 }
 
 /// Sets one bound value on its component, checked and converted.
 pub(super) fn apply(spec: &SystemSpec, unit: &mut super::Unit, p: &Parameter) -> Result<(), Error> {
     let what = format!("parameter {}.{}", p.component, p.variable);
-    let v = unit.fmu.variable(&p.variable).ok_or_else(|| system_error(spec, format!("{what}: {} has no such variable", unit.fmu.source.display())))?.clone();
+    let v = unit
+        .fmu
+        .variable(&p.variable)
+        .ok_or_else(|| {
+            system_error(
+                spec,
+                format!("{what}: {} has no such variable", unit.fmu.source.display()),
+            )
+        })?
+        .clone();
     if !settable(&v) {
-        return Err(system_error(spec, format!("{what}: a {:?} {:?} variable cannot be set", v.variability, v.causality)));
+        return Err(system_error(
+            spec,
+            format!(
+                "{what}: a {:?} {:?} variable cannot be set",
+                v.variability, v.causality
+            ),
+        ));
     }
     if let (Some(given), Some(own)) = (&p.unit, v.unit()) {
         if given != own {
@@ -66,13 +121,18 @@ pub(super) fn apply(spec: &SystemSpec, unit: &mut super::Unit, p: &Parameter) ->
         }
     }
     let kind = kind_of(spec, &p.component, &v)?;
-    let value = convert(&unit.fmu, &v, kind, &p.value).map_err(|e| system_error(spec, format!("{what}: {e}")))?;
+    let value = convert(&unit.fmu, &v, kind, &p.value)
+        .map_err(|e| system_error(spec, format!("{what}: {e}")))?;
     let vr = [v.value_reference];
     let inst = &mut unit.instance;
     match value {
         crate::fmu::Value::Real(x) => inst.call("fmi2SetReal", |i| i.set_real(&vr, &[x]))?,
-        crate::fmu::Value::Integer(n) => inst.call("fmi2SetInteger", |i| i.set_integer(&vr, &[n]))?,
-        crate::fmu::Value::Boolean(b) => inst.call("fmi2SetBoolean", |i| i.set_boolean(&vr, &[b]))?,
+        crate::fmu::Value::Integer(n) => {
+            inst.call("fmi2SetInteger", |i| i.set_integer(&vr, &[n]))?
+        }
+        crate::fmu::Value::Boolean(b) => {
+            inst.call("fmi2SetBoolean", |i| i.set_boolean(&vr, &[b]))?
+        }
         crate::fmu::Value::String(s) => inst.call("fmi2SetString", |i| i.set_string(&vr, &[&s]))?,
     };
     Ok(())
@@ -81,11 +141,26 @@ pub(super) fn apply(spec: &SystemSpec, unit: &mut super::Unit, p: &Parameter) ->
 /// `(a, b)` with `value_to = a·value_from + b` between two units of the same physical
 /// dimension, from each FMU's UnitDefinitions (FMI 2.0 §2.2.2: `value_SI = factor·value +
 /// offset`). Units of different dimension, or undefined ones, have no conversion.
-pub(super) fn unit_conversion(from: &Fmu, from_unit: &str, to: &Fmu, to_unit: &str) -> Result<(f64, f64), String> {
+pub(super) fn unit_conversion(
+    from: &Fmu,
+    from_unit: &str,
+    to: &Fmu,
+    to_unit: &str,
+) -> Result<(f64, f64), String> {
     let base = |fmu: &Fmu, name: &str| {
-        let unit = fmu.description.unit_definitions.units.iter().find(|u| u.name == name).ok_or_else(|| format!("unit {name:?} is not defined in {}", fmu.source.display()))?;
+        let unit = fmu
+            .description
+            .unit_definitions
+            .units
+            .iter()
+            .find(|u| u.name == name)
+            .ok_or_else(|| format!("unit {name:?} is not defined in {}", fmu.source.display()))?;
         let b = unit.base_unit.clone().unwrap_or_default();
-        Ok::<_, String>(([b.kg, b.m, b.s, b.a, b.k, b.mol, b.cd, b.rad], b.factor.unwrap_or(1.0), b.offset.unwrap_or(0.0)))
+        Ok::<_, String>((
+            [b.kg, b.m, b.s, b.a, b.k, b.mol, b.cd, b.rad],
+            b.factor.unwrap_or(1.0),
+            b.offset.unwrap_or(0.0),
+        ))
     };
     let (dim_from, f1, o1) = base(from, from_unit)?;
     let (dim_to, f2, o2) = base(to, to_unit)?;

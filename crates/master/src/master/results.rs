@@ -54,7 +54,14 @@ impl Sink {
         if let Sink::Replace(f) = self {
             use std::os::fd::AsRawFd;
             // SAFETY: a plain system call on an open descriptor; it reads no memory.
-            unsafe { libc::sync_file_range(f.as_file().as_raw_fd(), offset as i64, length as i64, libc::SYNC_FILE_RANGE_WRITE) };
+            unsafe {
+                libc::sync_file_range(
+                    f.as_file().as_raw_fd(),
+                    offset as i64,
+                    length as i64,
+                    libc::SYNC_FILE_RANGE_WRITE,
+                )
+            };
         }
         #[cfg(not(target_os = "linux"))]
         let _ = (offset, length);
@@ -88,7 +95,13 @@ pub struct CsvResults {
 
 /// The writer thread: formats every block's rows and writes them, until the run hangs
 /// up (or a write fails, which ends it with the error).
-fn write_blocks(mut sink: Sink, mut written: u64, width: usize, blocks: Receiver<Vec<f64>>, spare: std::sync::mpsc::Sender<Vec<f64>>) -> std::io::Result<Sink> {
+fn write_blocks(
+    mut sink: Sink,
+    mut written: u64,
+    width: usize,
+    blocks: Receiver<Vec<f64>>,
+    spare: std::sync::mpsc::Sender<Vec<f64>>,
+) -> std::io::Result<Sink> {
     let mut numbers = zmij::Buffer::new();
     let mut text = Vec::new();
     for mut block in blocks {
@@ -114,13 +127,22 @@ fn write_blocks(mut sink: Sink, mut written: u64, width: usize, blocks: Receiver
 /// a directory, a FIFO (opening it would block until a reader comes), a socket or a
 /// block device. `None` for a character device, which is written directly.
 fn resolve_target(requested: &Path) -> Result<Option<PathBuf>, Error> {
-    let file_error = |source| Error::File { path: requested.to_owned(), reason: source };
-    let refuse = |what: &str| file_error(std::io::Error::other(format!("is {what}, not a file a result can be written to")));
+    let file_error = |source| Error::File {
+        path: requested.to_owned(),
+        reason: source,
+    };
+    let refuse = |what: &str| {
+        file_error(std::io::Error::other(format!(
+            "is {what}, not a file a result can be written to"
+        )))
+    };
     match std::fs::metadata(requested) {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
             // A dangling symbolic link: write where it points.
             match std::fs::read_link(requested) {
-                Ok(link) => Ok(Some(requested.parent().unwrap_or(Path::new(".")).join(link))),
+                Ok(link) => Ok(Some(
+                    requested.parent().unwrap_or(Path::new(".")).join(link),
+                )),
                 Err(_) => Ok(Some(requested.to_owned())),
             }
         }
@@ -135,7 +157,13 @@ fn resolve_target(requested: &Path) -> Result<Option<PathBuf>, Error> {
                 if kind.is_char_device() {
                     return Ok(None);
                 }
-                Err(refuse(if kind.is_fifo() { "a FIFO" } else if kind.is_socket() { "a socket" } else { "a block device" }))
+                Err(refuse(if kind.is_fifo() {
+                    "a FIFO"
+                } else if kind.is_socket() {
+                    "a socket"
+                } else {
+                    "a block device"
+                }))
             }
             #[cfg(not(unix))]
             {
@@ -159,33 +187,66 @@ fn folder_of(file: &Path) -> &Path {
 /// socket or block device, not one of the run's `inputs` (an `--output` naming the FMU
 /// would overwrite it), and in a folder where a file can be created.
 pub fn check_output(output: &Path, inputs: &[&Path]) -> Result<(), Error> {
-    let Some(resolved) = resolve_target(output)? else { return Ok(()) };
-    let file_error = |source| Error::File { path: output.to_owned(), reason: source };
+    let Some(resolved) = resolve_target(output)? else {
+        return Ok(());
+    };
+    let file_error = |source| Error::File {
+        path: output.to_owned(),
+        reason: source,
+    };
     for input in inputs {
         if std::fs::canonicalize(input).is_ok_and(|i| i == resolved) {
-            return Err(file_error(std::io::Error::other(format!("is an input of this run ({}); refusing to overwrite it", input.display()))));
+            return Err(file_error(std::io::Error::other(format!(
+                "is an input of this run ({}); refusing to overwrite it",
+                input.display()
+            ))));
         }
     }
-    tempfile::Builder::new().prefix(".tunnel-cosim-check.").tempfile_in(folder_of(&resolved)).map(drop).map_err(file_error)
+    tempfile::Builder::new()
+        .prefix(".tunnel-cosim-check.")
+        .tempfile_in(folder_of(&resolved))
+        .map(drop)
+        .map_err(file_error)
 }
 
 impl CsvResults {
     /// Starts `target` with a `time` column and `columns`. Everything that can make the
     /// file unwritable is found here, before a simulation runs.
     pub fn create(target: &Path, columns: &[String]) -> Result<CsvResults, Error> {
-        let file_error = |source| Error::File { path: target.to_owned(), reason: source };
+        let file_error = |source| Error::File {
+            path: target.to_owned(),
+            reason: source,
+        };
         let (resolved, mut sink) = match resolve_target(target)? {
-            None => (target.to_owned(), Sink::Device(std::fs::OpenOptions::new().write(true).open(target).map_err(file_error)?)),
+            None => (
+                target.to_owned(),
+                Sink::Device(
+                    std::fs::OpenOptions::new()
+                        .write(true)
+                        .open(target)
+                        .map_err(file_error)?,
+                ),
+            ),
             Some(resolved) => {
                 let dir = folder_of(&resolved);
-                let name = resolved.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-                let partial = tempfile::Builder::new().prefix(&format!(".{name}.")).suffix(".partial").tempfile_in(dir).map_err(file_error)?;
+                let name = resolved
+                    .file_name()
+                    .map(|n| n.to_string_lossy().into_owned())
+                    .unwrap_or_default();
+                let partial = tempfile::Builder::new()
+                    .prefix(&format!(".{name}."))
+                    .suffix(".partial")
+                    .tempfile_in(dir)
+                    .map_err(file_error)?;
                 // tempfile creates 0600; a result file is for sharing, like any file the user writes.
                 #[cfg(unix)]
                 {
                     use std::os::unix::fs::PermissionsExt;
-                    let mode = std::fs::metadata(&resolved).map(|m| m.permissions().mode() & 0o777).unwrap_or(0o644);
-                    std::fs::set_permissions(partial.path(), std::fs::Permissions::from_mode(mode)).map_err(file_error)?;
+                    let mode = std::fs::metadata(&resolved)
+                        .map(|m| m.permissions().mode() & 0o777)
+                        .unwrap_or(0o644);
+                    std::fs::set_permissions(partial.path(), std::fs::Permissions::from_mode(mode))
+                        .map_err(file_error)?;
                 }
                 (resolved, Sink::Replace(partial))
             }
@@ -193,8 +254,12 @@ impl CsvResults {
         // The header through the csv crate, which quotes a name that needs it; numbers
         // never do, so rows are written directly.
         let mut header = csv::Writer::from_writer(Vec::new());
-        header.write_record(std::iter::once("time").chain(columns.iter().map(String::as_str))).map_err(|e| csv_error(e, target))?;
-        let header = header.into_inner().map_err(|e| file_error(std::io::Error::other(e.to_string())))?;
+        header
+            .write_record(std::iter::once("time").chain(columns.iter().map(String::as_str)))
+            .map_err(|e| csv_error(e, target))?;
+        let header = header
+            .into_inner()
+            .map_err(|e| file_error(std::io::Error::other(e.to_string())))?;
         sink.write_all(&header).map_err(file_error)?;
         let width = columns.len() + 1;
         let block_values = (BLOCK_VALUES / width).max(1) * width;
@@ -205,14 +270,28 @@ impl CsvResults {
             .name("csv writer".into())
             .spawn(move || write_blocks(sink, written, width, to_write, give_back))
             .map_err(file_error)?;
-        Ok(CsvResults { target: resolved, width, block_values, block: Vec::with_capacity(block_values), writer: Some(Writer { blocks, spare, thread }) })
+        Ok(CsvResults {
+            target: resolved,
+            width,
+            block_values,
+            block: Vec::with_capacity(block_values),
+            writer: Some(Writer {
+                blocks,
+                spare,
+                thread,
+            }),
+        })
     }
 
     /// One row (`values` as wide as the columns); values print in their shortest
     /// round-trip form (`0.1`, `1e-7`, `1e+16`, `-0.0`, `NaN`, `inf`), so a reader gets
     /// the exact f64 back.
     pub fn row(&mut self, time: f64, values: &[f64]) -> Result<(), Error> {
-        assert_eq!(values.len() + 1, self.width, "a CSV row must have a value for every column");
+        assert_eq!(
+            values.len() + 1,
+            self.width,
+            "a CSV row must have a value for every column"
+        );
         self.block.push(time);
         self.block.extend_from_slice(values);
         if self.block.len() + self.width > self.block_values {
@@ -224,8 +303,13 @@ impl CsvResults {
     /// Sends the block to the writer and starts a new one; a writer that has stopped
     /// returns its write error.
     fn hand_over(&mut self) -> Result<(), Error> {
-        let Some(writer) = &self.writer else { return Err(self.stopped()) };
-        let next = writer.spare.try_recv().unwrap_or_else(|_| Vec::with_capacity(self.block_values));
+        let Some(writer) = &self.writer else {
+            return Err(self.stopped());
+        };
+        let next = writer
+            .spare
+            .try_recv()
+            .unwrap_or_else(|_| Vec::with_capacity(self.block_values));
         let block = std::mem::replace(&mut self.block, next);
         if writer.blocks.send(block).is_ok() {
             return Ok(());
@@ -238,19 +322,29 @@ impl CsvResults {
     }
 
     fn file_error(&self, reason: std::io::Error) -> Error {
-        Error::File { path: self.target.clone(), reason }
+        Error::File {
+            path: self.target.clone(),
+            reason,
+        }
     }
 
     /// The error of a call after the writer has stopped (it reported why once).
     fn stopped(&self) -> Error {
-        self.file_error(std::io::Error::other("the CSV writer stopped after an earlier error"))
+        self.file_error(std::io::Error::other(
+            "the CSV writer stopped after an earlier error",
+        ))
     }
 
     /// Ends the writer thread after it wrote what it was given; its sink, or its error.
     fn join(&mut self) -> Result<Sink, Error> {
-        let Some(writer) = self.writer.take() else { return Err(self.stopped()) };
+        let Some(writer) = self.writer.take() else {
+            return Err(self.stopped());
+        };
         drop(writer.blocks);
-        let written = writer.thread.join().unwrap_or_else(|_| Err(std::io::Error::other("the CSV writer thread panicked")));
+        let written = writer
+            .thread
+            .join()
+            .unwrap_or_else(|_| Err(std::io::Error::other("the CSV writer thread panicked")));
         written.map_err(|reason| self.file_error(reason))
     }
 
@@ -266,7 +360,8 @@ impl CsvResults {
             Sink::Replace(mut file) => {
                 file.flush().map_err(file_error)?;
                 file.as_file().sync_all().map_err(file_error)?;
-                file.persist(&self.target).map_err(|e| file_error(e.error))?;
+                file.persist(&self.target)
+                    .map_err(|e| file_error(e.error))?;
             }
         }
         Ok(self.target.clone())
@@ -288,7 +383,10 @@ fn csv_error(e: csv::Error, target: &Path) -> Error {
         csv::ErrorKind::Io(io) => io,
         other => std::io::Error::other(format!("{other:?}")),
     };
-    Error::File { path: target.to_owned(), reason: source }
+    Error::File {
+        path: target.to_owned(),
+        reason: source,
+    }
 }
 
 #[cfg(test)]
@@ -301,10 +399,31 @@ mod tests {
     #[test]
     fn every_finite_value_reads_back_exactly() {
         let mut rng = SplitMix64::new(2026);
-        let mut values: Vec<f64> = vec![0.0, -0.0, f64::MIN_POSITIVE, -f64::MIN_POSITIVE, f64::MAX, f64::MIN, f64::EPSILON, 5e-324, -5e-324, 0.1, 1e23, 9007199254740993.0];
-        values.extend((0..200_000).map(|_| f64::from_bits(rng.next_u64())).filter(|x| x.is_finite()));
+        let mut values: Vec<f64> = vec![
+            0.0,
+            -0.0,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            f64::MAX,
+            f64::MIN,
+            f64::EPSILON,
+            5e-324,
+            -5e-324,
+            0.1,
+            1e23,
+            9007199254740993.0,
+        ];
+        values.extend(
+            (0..200_000)
+                .map(|_| f64::from_bits(rng.next_u64()))
+                .filter(|x| x.is_finite()),
+        );
         values.extend((0..20_000).map(|_| f64::from_bits(rng.next_u64() & 0x000f_ffff_ffff_ffff))); // subnormals
-        values.extend((0..20_000).map(|_| f64::from_bits(rng.next_u64() | 0x8000_0000_0000_0000) / 1e300).filter(|x| x.is_finite()));
+        values.extend(
+            (0..20_000)
+                .map(|_| f64::from_bits(rng.next_u64() | 0x8000_0000_0000_0000) / 1e300)
+                .filter(|x| x.is_finite()),
+        );
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("values.csv");
         let columns: Vec<String> = (0..7).map(|i| format!("c.v{i}")).collect();
@@ -317,10 +436,24 @@ mod tests {
         csv.finish().unwrap();
         let text = std::fs::read_to_string(&path).unwrap();
         let mut lines = text.lines();
-        assert_eq!(lines.next().unwrap(), "time,c.v0,c.v1,c.v2,c.v3,c.v4,c.v5,c.v6");
-        let back: Vec<f64> = lines.flat_map(|l| l.split(',').skip(1).map(|x| x.parse::<f64>().unwrap()).collect::<Vec<_>>()).collect();
+        assert_eq!(
+            lines.next().unwrap(),
+            "time,c.v0,c.v1,c.v2,c.v3,c.v4,c.v5,c.v6"
+        );
+        let back: Vec<f64> = lines
+            .flat_map(|l| {
+                l.split(',')
+                    .skip(1)
+                    .map(|x| x.parse::<f64>().unwrap())
+                    .collect::<Vec<_>>()
+            })
+            .collect();
         for (i, (a, b)) in values.iter().zip(&back).enumerate() {
-            assert_eq!(a.to_bits(), b.to_bits(), "value {i}: wrote {a:e}, read {b:e}");
+            assert_eq!(
+                a.to_bits(),
+                b.to_bits(),
+                "value {i}: wrote {a:e}, read {b:e}"
+            );
         }
         assert!(back.len() >= values.len());
     }

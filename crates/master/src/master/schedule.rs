@@ -19,11 +19,16 @@ pub struct Edge {
 pub type Feedthrough = Vec<HashMap<String, Vec<String>>>;
 
 /// The [`Feedthrough`] of one component from its outputs' dependencies.
-pub fn feedthrough_by_input<'a>(outputs: impl IntoIterator<Item = (&'a str, Vec<&'a str>)>) -> HashMap<String, Vec<String>> {
+pub fn feedthrough_by_input<'a>(
+    outputs: impl IntoIterator<Item = (&'a str, Vec<&'a str>)>,
+) -> HashMap<String, Vec<String>> {
     let mut by_input: HashMap<String, Vec<String>> = HashMap::new();
     for (output, inputs) in outputs {
         for input in inputs {
-            by_input.entry(input.to_owned()).or_default().push(output.to_owned());
+            by_input
+                .entry(input.to_owned())
+                .or_default()
+                .push(output.to_owned());
         }
     }
     by_input
@@ -37,13 +42,22 @@ fn feeds<'a>(feedthrough: &'a Feedthrough, component: usize, input: &str) -> &'a
 /// `a.y → b.u → b.z → a.x → …`, or `None`. Such a loop has no explicit solution and a
 /// fixed-step master must not quietly break it with a delay. Linear in the connections
 /// and their fan-out: one depth-first search over adjacency lists.
-pub fn algebraic_loop(names: &[String], edges: &[Edge], feedthrough: &Feedthrough) -> Option<String> {
+pub fn algebraic_loop(
+    names: &[String],
+    edges: &[Edge],
+    feedthrough: &Feedthrough,
+) -> Option<String> {
     // Nodes are (component, output); an edge runs from a connected output to every
     // output of the receiving component that depends on the receiving input.
     let mut nodes: Vec<(usize, &str)> = Vec::new();
     let mut ids: HashMap<(usize, &str), usize> = HashMap::new();
     let mut adjacency: Vec<Vec<(usize, &str)>> = Vec::new();
-    fn id<'a>(nodes: &mut Vec<(usize, &'a str)>, adjacency: &mut Vec<Vec<(usize, &'a str)>>, ids: &mut HashMap<(usize, &'a str), usize>, key: (usize, &'a str)) -> usize {
+    fn id<'a>(
+        nodes: &mut Vec<(usize, &'a str)>,
+        adjacency: &mut Vec<Vec<(usize, &'a str)>>,
+        ids: &mut HashMap<(usize, &'a str), usize>,
+        key: (usize, &'a str),
+    ) -> usize {
         *ids.entry(key).or_insert_with(|| {
             nodes.push(key);
             adjacency.push(Vec::new());
@@ -55,7 +69,12 @@ pub fn algebraic_loop(names: &[String], edges: &[Edge], feedthrough: &Feedthroug
         if downstream.is_empty() {
             continue;
         }
-        let a = id(&mut nodes, &mut adjacency, &mut ids, (e.from, e.from_output.as_str()));
+        let a = id(
+            &mut nodes,
+            &mut adjacency,
+            &mut ids,
+            (e.from, e.from_output.as_str()),
+        );
         for z in downstream {
             let b = id(&mut nodes, &mut adjacency, &mut ids, (e.to, z.as_str()));
             adjacency[a].push((b, e.to_input.as_str()));
@@ -79,14 +98,21 @@ pub fn algebraic_loop(names: &[String], edges: &[Edge], feedthrough: &Feedthroug
                         stack.push((succ, 0));
                     }
                     1 => {
-                        let start = stack.iter().position(|(n, _)| *n == succ).expect("grey nodes are on the stack");
-                        let cycle: Vec<(usize, usize)> = stack[start..].iter().map(|&(n, k)| (n, k - 1)).collect();
+                        let start = stack
+                            .iter()
+                            .position(|(n, _)| *n == succ)
+                            .expect("grey nodes are on the stack");
+                        let cycle: Vec<(usize, usize)> =
+                            stack[start..].iter().map(|&(n, k)| (n, k - 1)).collect();
                         let mut path: Vec<String> = Vec::new();
                         for (i, &(n, k)) in cycle.iter().enumerate() {
                             let (c, o) = nodes[n];
                             let (to, input) = adjacency[n][k];
                             debug_assert_eq!(to, cycle.get(i + 1).map_or(succ, |&(m, _)| m));
-                            path.push(format!("{}.{} → {}.{}", names[c], o, names[nodes[to].0], input));
+                            path.push(format!(
+                                "{}.{} → {}.{}",
+                                names[c], o, names[nodes[to].0], input
+                            ));
                         }
                         let (c, o) = nodes[succ];
                         path.push(format!("{}.{}", names[c], o));
@@ -124,7 +150,8 @@ pub fn gauss_seidel_order(count: usize, edges: &[Edge], feedthrough: &Feedthroug
         all[e.to] += 1;
         outgoing[e.from].push((e.to, is_direct));
     }
-    let mut ready: BTreeSet<(usize, usize, usize)> = (0..count).map(|c| (direct[c], all[c], c)).collect();
+    let mut ready: BTreeSet<(usize, usize, usize)> =
+        (0..count).map(|c| (direct[c], all[c], c)).collect();
     let mut placed = vec![false; count];
     let mut order = Vec::with_capacity(count);
     while let Some((_, _, next)) = ready.pop_first() {
@@ -148,7 +175,12 @@ mod tests {
     use super::*;
 
     fn edge(from: usize, o: &str, to: usize, i: &str) -> Edge {
-        Edge { from, from_output: o.into(), to, to_input: i.into() }
+        Edge {
+            from,
+            from_output: o.into(),
+            to,
+            to_input: i.into(),
+        }
     }
 
     fn names(n: usize) -> Vec<String> {
@@ -169,7 +201,10 @@ mod tests {
         // c0 has direct feedthrough, c1 (an integrator) has none: the loop is fine and c1,
         // whose output is known before it steps, goes first.
         let edges = [edge(0, "y", 1, "u"), edge(1, "y", 0, "u")];
-        let ft: Feedthrough = vec![feedthrough_by_input([("y", vec!["u"])]), feedthrough_by_input([("y", vec![])])];
+        let ft: Feedthrough = vec![
+            feedthrough_by_input([("y", vec!["u"])]),
+            feedthrough_by_input([("y", vec![])]),
+        ];
         assert!(algebraic_loop(&names(2), &edges, &ft).is_none());
         assert_eq!(gauss_seidel_order(2, &edges, &ft), vec![1, 0]);
     }
@@ -179,7 +214,10 @@ mod tests {
         let edges = [edge(0, "y", 1, "u"), edge(1, "y", 0, "u")];
         let ft: Feedthrough = vec![feedthrough_by_input([("y", vec!["u"])]); 2];
         let message = algebraic_loop(&names(2), &edges, &ft).expect("a loop");
-        assert!(message.contains("c0.y → c1.u") && message.contains("c1.y → c0.u"), "{message}");
+        assert!(
+            message.contains("c0.y → c1.u") && message.contains("c1.y → c0.u"),
+            "{message}"
+        );
     }
 
     /// The best of five CPU times of `small` and of `large`, measured in turns so a
@@ -190,7 +228,9 @@ mod tests {
             f();
             crate::thread_cpu_seconds() - started
         };
-        (0..5).fold((f64::INFINITY, f64::INFINITY), |(a, b), _| (a.min(time(&mut small)), b.min(time(&mut large))))
+        (0..5).fold((f64::INFINITY, f64::INFINITY), |(a, b), _| {
+            (a.min(time(&mut small)), b.min(time(&mut large)))
+        })
     }
 
     /// `n` components in a ring, each with `outputs` outputs that all feed through from
@@ -202,7 +242,9 @@ mod tests {
         let through = feedthrough_by_input(out_names.iter().map(|o| (o.as_str(), vec!["u"])));
         let mut ft: Feedthrough = vec![through; n];
         ft[0] = HashMap::new();
-        let edges = (0..n).flat_map(|i| (0..outputs).map(move |k| edge(i, &format!("y{k}"), (i + 1) % n, "u"))).collect();
+        let edges = (0..n)
+            .flat_map(|i| (0..outputs).map(move |k| edge(i, &format!("y{k}"), (i + 1) % n, "u")))
+            .collect();
         (names, edges, ft)
     }
 
@@ -213,14 +255,25 @@ mod tests {
     fn order_and_loop_check_scale_near_linearly() {
         let run = |(names, edges, ft): &(Vec<String>, Vec<Edge>, Feedthrough)| {
             assert!(algebraic_loop(names, edges, ft).is_none());
-            assert_eq!(gauss_seidel_order(names.len(), edges, ft).len(), names.len());
+            assert_eq!(
+                gauss_seidel_order(names.len(), edges, ft).len(),
+                names.len()
+            );
         };
         let (small, large) = (ring(4000, 4), ring(64000, 4));
         let (a, b) = best_of_five(|| run(&small), || run(&large));
-        assert!(b / a < 100.0, "4,000 components: {a:.5} s, 64,000: {b:.5} s ({:.1}x)", b / a);
+        assert!(
+            b / a < 100.0,
+            "4,000 components: {a:.5} s, 64,000: {b:.5} s ({:.1}x)",
+            b / a
+        );
         let (names, edges, ft) = ring(2000, 1);
         let order = gauss_seidel_order(2000, &edges, &ft);
-        assert_eq!(order[..3], [0, 1, 2], "the component without feedthrough first, then downstream");
+        assert_eq!(
+            order[..3],
+            [0, 1, 2],
+            "the component without feedthrough first, then downstream"
+        );
         assert!(algebraic_loop(&names, &edges, &ft).is_none());
     }
 }

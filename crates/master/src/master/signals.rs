@@ -90,10 +90,14 @@ impl Signals {
             inst.call("fmi2SetReal", |i| i.set_real(&self.real_vr, &self.real))?;
         }
         if !self.integer_vr.is_empty() {
-            inst.call("fmi2SetInteger", |i| i.set_integer(&self.integer_vr, &self.integer))?;
+            inst.call("fmi2SetInteger", |i| {
+                i.set_integer(&self.integer_vr, &self.integer)
+            })?;
         }
         if !self.boolean_vr.is_empty() {
-            inst.call("fmi2SetBoolean", |i| i.set_boolean(&self.boolean_vr, &self.boolean))?;
+            inst.call("fmi2SetBoolean", |i| {
+                i.set_boolean(&self.boolean_vr, &self.boolean)
+            })?;
         }
         Ok(())
     }

@@ -30,7 +30,11 @@ impl Simulation {
 
     fn row(&self, values: &mut Vec<f64>) {
         values.clear();
-        values.extend(self.columns.iter().map(|&(u, slot)| self.units[u].outputs.get(slot)));
+        values.extend(
+            self.columns
+                .iter()
+                .map(|&(u, slot)| self.units[u].outputs.get(slot)),
+        );
     }
 
     /// Steps one unit (or, `started`, collects the step [`Instance::start_step`] began);
@@ -51,9 +55,15 @@ impl Simulation {
                 return Ok(false);
             }
             if asked == FATAL {
-                return Err(unit.instance.check("fmi2GetBooleanStatus", asked).expect_err("Fatal is an error"));
+                return Err(unit
+                    .instance
+                    .check("fmi2GetBooleanStatus", asked)
+                    .expect_err("Fatal is an error"));
             }
-            let mut e = unit.instance.check("fmi2DoStep", status).expect_err("Discard is an error");
+            let mut e = unit
+                .instance
+                .check("fmi2DoStep", status)
+                .expect_err("Discard is an error");
             if let Error::Call { messages, .. } = &mut e {
                 messages.retain(|m| !m.starts_with("the FMU logged no reason"));
                 messages.push(format!("the step from t = {t} was discarded without fmi2Terminated; a fixed-step master cannot retry a smaller step"));
@@ -78,11 +88,18 @@ impl Simulation {
     /// The other components' outputs in that row are those the master holds then: with
     /// Jacobi every component stepped, so theirs at the end of the step; with Gauss-Seidel
     /// the components after `u` in the order were not stepped and still show the start.
-    fn last_successful_time(&mut self, u: usize, t: f64, t_next: f64) -> Result<Option<f64>, Error> {
+    fn last_successful_time(
+        &mut self,
+        u: usize,
+        t: f64,
+        t_next: f64,
+    ) -> Result<Option<f64>, Error> {
         let slack = 1e-9 * self.step;
         let unit = &mut self.units[u];
         let mut last = f64::NAN;
-        if unit.instance.get_real_status(2, &mut last) != OK || !(last > t && last <= t_next + slack) {
+        if unit.instance.get_real_status(2, &mut last) != OK
+            || !(last > t && last <= t_next + slack)
+        {
             return Ok(None);
         }
         unit.outputs.fetch(&mut unit.instance)?;
@@ -91,36 +108,70 @@ impl Simulation {
 
     /// Runs to the stop time (or to where [`super::Options::end_after`] ends it), handing
     /// each recorded row to `record(time, values)`.
-    pub fn run(&mut self, mut record: impl FnMut(f64, &[f64]) -> Result<(), Error>) -> Result<Outcome, Error> {
+    pub fn run(
+        &mut self,
+        mut record: impl FnMut(f64, &[f64]) -> Result<(), Error>,
+    ) -> Result<Outcome, Error> {
         let span = self.stop - self.start;
         let ratio = span / self.step;
-        let steps = if (ratio - ratio.round()).abs() <= 1e-9 * ratio.max(1.0) { ratio.round() } else { ratio.ceil() } as usize;
+        let steps = if (ratio - ratio.round()).abs() <= 1e-9 * ratio.max(1.0) {
+            ratio.round()
+        } else {
+            ratio.ceil()
+        } as usize;
         let mut values = Vec::with_capacity(self.columns.len());
         self.row(&mut values);
         record(self.start, &values)?;
         let mut rows = 1;
-        let mut outcome = Outcome { steps: 0, rows: 0, end_time: self.start, terminated_by: None };
+        let mut outcome = Outcome {
+            steps: 0,
+            rows: 0,
+            end_time: self.start,
+            terminated_by: None,
+        };
         let started = std::time::Instant::now();
         // Options::end_after: when its column first read non-zero; `ends` says whether
         // the row just recorded is the run's last.
         let mut since = None;
         let end_after = self.end_after;
         let mut ends = |t: f64, values: &[f64]| {
-            end_after.is_some_and(|(column, seconds)| values[column] != 0.0 && *since.get_or_insert(t) + seconds <= t)
+            end_after.is_some_and(|(column, seconds)| {
+                values[column] != 0.0 && *since.get_or_insert(t) + seconds <= t
+            })
         };
         let steps = if ends(self.start, &values) { 0 } else { steps };
         for k in 0..steps {
             let t = self.start + k as f64 * self.step;
-            if self.cancel.as_ref().is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed)) {
-                return Err(Error::Stopped(format!("{}: interrupted at t = {t} s; no result written", self.name)));
+            if self
+                .cancel
+                .as_ref()
+                .is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed))
+            {
+                return Err(Error::Stopped(format!(
+                    "{}: interrupted at t = {t} s; no result written",
+                    self.name
+                )));
             }
             if let Some(limit) = self.timeout {
                 if k % 16 == 0 && started.elapsed() > limit {
-                    return Err(Error::Stopped(format!("{}: stopped by --timeout {} s at t = {t} s of {} s; no result written", self.name, limit.as_secs_f64(), self.stop)));
+                    return Err(Error::Stopped(format!(
+                        "{}: stopped by --timeout {} s at t = {t} s of {} s; no result written",
+                        self.name,
+                        limit.as_secs_f64(),
+                        self.stop
+                    )));
                 }
             }
-            let t_next = if k + 1 == steps { self.stop } else { self.start + (k + 1) as f64 * self.step };
-            let h = if k + 1 == steps && (t_next - t - self.step).abs() > 1e-9 * self.step { t_next - t } else { self.step };
+            let t_next = if k + 1 == steps {
+                self.stop
+            } else {
+                self.start + (k + 1) as f64 * self.step
+            };
+            let h = if k + 1 == steps && (t_next - t - self.step).abs() > 1e-9 * self.step {
+                t_next - t
+            } else {
+                self.step
+            };
             // With zero initial connectors the first Jacobi step sees the zeros the input
             // buffers start with.
             let zero = std::mem::take(&mut self.zero_first_step);
@@ -196,7 +247,10 @@ impl Simulation {
         for unit in &mut self.units {
             match unit.instance.call("fmi2Terminate", |i| i.terminate()) {
                 Err(e) if unit.instance.is_fatal() => fatal = fatal.or(Some(e)),
-                Err(e) => crate::diagnostics::report(format!("warning: {}", crate::terminal::escape_controls(&e.to_string(), false))),
+                Err(e) => crate::diagnostics::report(format!(
+                    "warning: {}",
+                    crate::terminal::escape_controls(&e.to_string(), false)
+                )),
                 Ok(_) => {}
             }
         }

@@ -50,7 +50,11 @@ impl Simulation {
 
 /// Simulates `spec` into memory: the same run as [`super::simulate_to_csv`], the rows
 /// kept, its FMUs opened through `fmus` (a [`super::SystemCache`]'s, or a fresh one).
-pub fn simulate_to_table(spec: &SystemSpec, options: &Options, fmus: &FmuCache) -> Result<Table, Error> {
+pub fn simulate_to_table(
+    spec: &SystemSpec,
+    options: &Options,
+    fmus: &FmuCache,
+) -> Result<Table, Error> {
     let mut sim = Simulation::with_cache(spec, options, fmus)?;
     let names = sim.column_names().to_vec();
     let types = sim.column_types();
@@ -62,5 +66,10 @@ pub fn simulate_to_table(spec: &SystemSpec, options: &Options, fmus: &FmuCache) 
     })?;
     // As simulate_to_csv: a failure to free an instance fails the run.
     sim.finish()?;
-    Ok(Table { names, types, values, outcome })
+    Ok(Table {
+        names,
+        types,
+        values,
+        outcome,
+    })
 }

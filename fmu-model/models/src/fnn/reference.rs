@@ -30,11 +30,18 @@ pub fn forward(fnn: &mut Fnn, inputs: &[f64; 6]) -> Correction {
     }
     let mut delta = [0.0; 3];
     for (k, d) in delta.iter_mut().enumerate() {
-        let o5: f64 = fnn.weights[k].iter().zip(&fnn.phi).map(|(w, p)| w * p).sum();
+        let o5: f64 = fnn.weights[k]
+            .iter()
+            .zip(&fnn.phi)
+            .map(|(w, p)| w * p)
+            .sum();
         *d = fnn.output_gain(k) * fnn.beta * o5;
         if k == 2 {
             fnn.derivative_sum = o5;
         }
     }
-    Correction { delta, beta: fnn.beta }
+    Correction {
+        delta,
+        beta: fnn.beta,
+    }
 }

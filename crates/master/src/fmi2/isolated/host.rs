@@ -33,14 +33,19 @@ pub fn serve(library: &Path, check: bool) -> i32 {
     };
     // Replies are flushed when no request is waiting: the sets, step and gets the
     // master sends together are answered together.
-    let (mut input, mut output) = (BufReader::with_capacity(1 << 16, input), BufWriter::with_capacity(1 << 16, output));
+    let (mut input, mut output) = (
+        BufReader::with_capacity(1 << 16, input),
+        BufWriter::with_capacity(1 << 16, output),
+    );
     let mut instance: Option<Instance> = None;
     let mut seen = 0;
     loop {
         if input.buffer().is_empty() && output.flush().is_err() {
             return 0;
         }
-        let Ok(frame) = read_frame(&mut input) else { return 0 };
+        let Ok(frame) = read_frame(&mut input) else {
+            return 0;
+        };
         let Ok(request) = postcard::from_bytes::<Request>(&frame) else {
             eprintln!("fmu-host: a request it cannot read");
             return 1;
@@ -48,30 +53,56 @@ pub fn serve(library: &Path, check: bool) -> i32 {
         let mut reply = Reply::default();
         let free = matches!(request, Request::FreeInstance);
         match (request, instance.as_mut()) {
-            (Request::Instantiate { name, guid, resources, logging_on }, None) => {
-                let options = InstantiateOptions { resource_uri: resources, logging_on, silent: true, ..InstantiateOptions::default() };
+            (
+                Request::Instantiate {
+                    name,
+                    guid,
+                    resources,
+                    logging_on,
+                },
+                None,
+            ) => {
+                let options = InstantiateOptions {
+                    resource_uri: resources,
+                    logging_on,
+                    silent: true,
+                    ..InstantiateOptions::default()
+                };
                 match Instance::instantiate(binary.clone(), &name, &guid, &options) {
                     Ok(i) => instance = Some(i),
                     Err(Error::Instantiate { messages, .. }) => {
                         reply.status = -1;
-                        reply.logs = messages.into_iter().map(|m| (ERROR, "logStatusError".to_owned(), m)).collect();
+                        reply.logs = messages
+                            .into_iter()
+                            .map(|m| (ERROR, "logStatusError".to_owned(), m))
+                            .collect();
                     }
                     Err(e) => {
                         reply.status = -1;
-                        reply.logs.push((ERROR, "logStatusError".into(), e.to_string()));
+                        reply
+                            .logs
+                            .push((ERROR, "logStatusError".into(), e.to_string()));
                     }
                 }
             }
             (request, Some(i)) => execute(i, request, &mut reply),
             (request, None) => {
                 reply.status = ERROR;
-                reply.logs.push((ERROR, "logStatusError".into(), format!("{request:?}: no instance in this host process")));
+                reply.logs.push((
+                    ERROR,
+                    "logStatusError".into(),
+                    format!("{request:?}: no instance in this host process"),
+                ));
             }
         }
         if let Some(i) = &instance {
             let (records, total) = i.messages_after(seen);
             seen = total;
-            reply.logs.extend(records.into_iter().map(|r| (r.status, r.category, r.message)));
+            reply.logs.extend(
+                records
+                    .into_iter()
+                    .map(|r| (r.status, r.category, r.message)),
+            );
         }
         if free {
             // Frees the instance first: a crash there is a crash in fmi2FreeInstance.
@@ -109,8 +140,15 @@ fn protocol_streams() -> io::Result<(io::Stdin, io::Stdout)> {
 fn execute(i: &mut Instance, request: Request, reply: &mut Reply) {
     reply.status = match request {
         Request::Instantiate { .. } => ERROR,
-        Request::SetDebugLogging { on, categories } => i.set_debug_logging(on, &categories.iter().map(String::as_str).collect::<Vec<_>>()),
-        Request::SetupExperiment { tolerance, start, stop } => i.setup_experiment_with_tolerance(tolerance, start, stop),
+        Request::SetDebugLogging { on, categories } => i.set_debug_logging(
+            on,
+            &categories.iter().map(String::as_str).collect::<Vec<_>>(),
+        ),
+        Request::SetupExperiment {
+            tolerance,
+            start,
+            stop,
+        } => i.setup_experiment_with_tolerance(tolerance, start, stop),
         Request::EnterInitializationMode => i.enter_initialization_mode(),
         Request::ExitInitializationMode => i.exit_initialization_mode(),
         Request::Terminate => i.terminate(),
@@ -133,10 +171,19 @@ fn execute(i: &mut Instance, request: Request, reply: &mut Reply) {
             status
         }
         Request::SetReal(vrs, values) if vrs.len() == values.len() => i.set_real(&vrs, &values),
-        Request::SetInteger(vrs, values) if vrs.len() == values.len() => i.set_integer(&vrs, &values),
-        Request::SetBoolean(vrs, values) if vrs.len() == values.len() => i.set_boolean(&vrs, &values),
-        Request::SetString(vrs, values) if vrs.len() == values.len() => i.set_string(&vrs, &values.iter().map(String::as_str).collect::<Vec<_>>()),
-        Request::SetReal(..) | Request::SetInteger(..) | Request::SetBoolean(..) | Request::SetString(..) => ERROR,
+        Request::SetInteger(vrs, values) if vrs.len() == values.len() => {
+            i.set_integer(&vrs, &values)
+        }
+        Request::SetBoolean(vrs, values) if vrs.len() == values.len() => {
+            i.set_boolean(&vrs, &values)
+        }
+        Request::SetString(vrs, values) if vrs.len() == values.len() => {
+            i.set_string(&vrs, &values.iter().map(String::as_str).collect::<Vec<_>>())
+        }
+        Request::SetReal(..)
+        | Request::SetInteger(..)
+        | Request::SetBoolean(..)
+        | Request::SetString(..) => ERROR,
         Request::DoStep { t, h } => i.do_step(t, h),
         Request::GetRealStatus(kind) => {
             let mut value = 0.0;
@@ -153,4 +200,3 @@ fn execute(i: &mut Instance, request: Request, reply: &mut Reply) {
         Request::FreeInstance => OK,
     };
 }
-

@@ -44,7 +44,10 @@ impl Isolation {
     /// on this library must answer that command line by calling [`serve`] (as the
     /// `tunnel-cosim` CLI does), or set `host` to an executable that does.
     pub fn new(call_timeout: Option<Duration>) -> Result<Isolation, Error> {
-        Ok(Isolation { host: std::env::current_exe()?, call_timeout })
+        Ok(Isolation {
+            host: std::env::current_exe()?,
+            call_timeout,
+        })
     }
 }
 
@@ -67,17 +70,42 @@ pub fn binary(library: &Path, isolation: &Isolation) -> Result<Binary, Error> {
         .output()?;
     if !done.status.success() {
         let reason = String::from_utf8_lossy(&done.stdout).trim().to_owned();
-        let reason = if reason.is_empty() { format!("its host process failed to load it ({})", describe(done.status)) } else { reason };
-        return Err(Error::LoadBinary { binary: library.to_owned(), reason });
+        let reason = if reason.is_empty() {
+            format!(
+                "its host process failed to load it ({})",
+                describe(done.status)
+            )
+        } else {
+            reason
+        };
+        return Err(Error::LoadBinary {
+            binary: library.to_owned(),
+            reason,
+        });
     }
-    Ok(Binary::isolated(Isolated { library: library.to_owned(), isolation: isolation.clone() }))
+    Ok(Binary::isolated(Isolated {
+        library: library.to_owned(),
+        isolation: isolation.clone(),
+    }))
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 enum Request {
-    Instantiate { name: String, guid: String, resources: Option<String>, logging_on: bool },
-    SetDebugLogging { on: bool, categories: Vec<String> },
-    SetupExperiment { tolerance: Option<f64>, start: f64, stop: Option<f64> },
+    Instantiate {
+        name: String,
+        guid: String,
+        resources: Option<String>,
+        logging_on: bool,
+    },
+    SetDebugLogging {
+        on: bool,
+        categories: Vec<String>,
+    },
+    SetupExperiment {
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    },
     EnterInitializationMode,
     ExitInitializationMode,
     Terminate,
@@ -90,7 +118,10 @@ enum Request {
     SetInteger(Vec<u32>, Vec<i32>),
     SetBoolean(Vec<u32>, Vec<bool>),
     SetString(Vec<u32>, Vec<String>),
-    DoStep { t: f64, h: f64 },
+    DoStep {
+        t: f64,
+        h: f64,
+    },
     GetRealStatus(i32),
     GetBooleanStatus(i32),
     FreeInstance,
@@ -153,4 +184,3 @@ fn describe(status: std::process::ExitStatus) -> String {
         None => "it ended".into(),
     }
 }
-

@@ -8,7 +8,9 @@ use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
 use std::time::Duration;
 
 use super::{describe, read_frame, Isolated, Reply, Request};
-use crate::fmi2::binding::{Binary, CallbackFunctions, Component, FmuState, Functions, LoggerFn, Status, ERROR, FATAL, OK};
+use crate::fmi2::binding::{
+    Binary, CallbackFunctions, Component, FmuState, Functions, LoggerFn, Status, ERROR, FATAL, OK,
+};
 
 /// A reply the master has not read yet, in the order the host will send them.
 enum Pending {
@@ -49,11 +51,23 @@ impl Remote {
         let category = CString::new(category).unwrap_or_default();
         let message = CString::new(message.replace('\0', "")).unwrap_or_default();
         // SAFETY: the logger and environment are the instance's own, alive while it is.
-        unsafe { logger(self.environment, self.name.as_ptr(), status, category.as_ptr(), c"%s".as_ptr(), message.as_ptr()) };
+        unsafe {
+            logger(
+                self.environment,
+                self.name.as_ptr(),
+                status,
+                category.as_ptr(),
+                c"%s".as_ptr(),
+                message.as_ptr(),
+            )
+        };
     }
 
     fn fatal() -> Reply {
-        Reply { status: FATAL, ..Reply::default() }
+        Reply {
+            status: FATAL,
+            ..Reply::default()
+        }
     }
 
     /// Queues a request without waiting for its answer.
@@ -62,7 +76,10 @@ impl Remote {
             Ok(b) => b,
             Err(_) => return false,
         };
-        self.to_host.write_all(&(bytes.len() as u32).to_le_bytes()).and_then(|_| self.to_host.write_all(&bytes)).is_ok()
+        self.to_host
+            .write_all(&(bytes.len() as u32).to_le_bytes())
+            .and_then(|_| self.to_host.write_all(&bytes))
+            .is_ok()
     }
 
     /// The next reply, after flushing what is queued; `None` when the host died or timed
@@ -104,8 +121,14 @@ impl Remote {
     #[cfg(unix)]
     fn wait_readable(&self) -> bool {
         use std::os::fd::AsRawFd;
-        let Some(limit) = self.call_timeout else { return true };
-        let mut fd = libc::pollfd { fd: self.from_host.get_ref().as_raw_fd(), events: libc::POLLIN, revents: 0 };
+        let Some(limit) = self.call_timeout else {
+            return true;
+        };
+        let mut fd = libc::pollfd {
+            fd: self.from_host.get_ref().as_raw_fd(),
+            events: libc::POLLIN,
+            revents: 0,
+        };
         let deadline = std::time::Instant::now() + limit;
         loop {
             let left = deadline.saturating_duration_since(std::time::Instant::now());
@@ -158,7 +181,14 @@ impl Remote {
     fn report_failed_set(&mut self, reply: &mut Reply) {
         if let Some((set, status)) = self.failed.take() {
             if status > reply.status {
-                self.log(status, "logStatusError", &format!("{set} returned {} (an isolated FMU answers a set with its next call)", crate::fmi2::binding::status_name(status)));
+                self.log(
+                    status,
+                    "logStatusError",
+                    &format!(
+                        "{set} returned {} (an isolated FMU answers a set with its next call)",
+                        crate::fmi2::binding::status_name(status)
+                    ),
+                );
                 reply.status = status;
             }
         }
@@ -170,7 +200,12 @@ impl Remote {
         if self.dead {
             return Self::fatal();
         }
-        if self.recording && matches!(request, Request::GetReal(_) | Request::GetInteger(_) | Request::GetBoolean(_)) {
+        if self.recording
+            && matches!(
+                request,
+                Request::GetReal(_) | Request::GetInteger(_) | Request::GetBoolean(_)
+            )
+        {
             self.recorded.push(request.clone());
         } else {
             self.recording = false;
@@ -217,7 +252,9 @@ impl Remote {
         }
         let predictions = std::mem::take(&mut self.recorded);
         self.recording = false;
-        let sent = self.send(&Request::DoStep { t, h }) && predictions.iter().all(|p| self.send(p)) && self.to_host.flush().is_ok();
+        let sent = self.send(&Request::DoStep { t, h })
+            && predictions.iter().all(|p| self.send(p))
+            && self.to_host.flush().is_ok();
         if !sent {
             self.died("fmi2DoStep");
             return false;
@@ -228,7 +265,9 @@ impl Remote {
 
     /// The status of the step [`Remote::begin_step`] sent.
     fn finish_step(&mut self) -> Status {
-        let Some(predictions) = self.in_flight.take() else { return FATAL };
+        let Some(predictions) = self.in_flight.take() else {
+            return FATAL;
+        };
         let mut reply = match self.settle("fmi2DoStep", None) {
             Err(()) => return FATAL,
             Ok(_) => match self.receive("fmi2DoStep") {
@@ -236,7 +275,8 @@ impl Remote {
                 None => return FATAL,
             },
         };
-        self.pending.extend(predictions.into_iter().map(Pending::Predicted));
+        self.pending
+            .extend(predictions.into_iter().map(Pending::Predicted));
         self.recording = true;
         self.report_failed_set(&mut reply);
         reply.status
@@ -262,14 +302,28 @@ impl Remote {
             Ok(status) => describe(status),
             Err(e) => format!("it cannot be waited for: {e}"),
         };
-        self.log(FATAL, "logStatusFatal", &format!("the FMU's host process ended during {call}: {how}"));
+        self.log(
+            FATAL,
+            "logStatusFatal",
+            &format!("the FMU's host process ended during {call}: {how}"),
+        );
     }
 }
 
 /// The instantiate function of an isolated binary: spawns the host process and asks it
 /// to instantiate. `fmi2Instantiate` carries no handle on its library, so it is taken
 /// from the binary here rather than through the function table.
-pub fn instantiate_with(binary: &Binary) -> unsafe extern "C" fn(*const c_char, c_int, *const c_char, *const c_char, *const CallbackFunctions, c_int, c_int) -> Component {
+pub fn instantiate_with(
+    binary: &Binary,
+) -> unsafe extern "C" fn(
+    *const c_char,
+    c_int,
+    *const c_char,
+    *const c_char,
+    *const CallbackFunctions,
+    c_int,
+    c_int,
+) -> Component {
     let isolated = binary.isolation.clone().expect("an isolated binary");
     PENDING.with(|p| *p.borrow_mut() = Some(isolated));
     proxy_instantiate
@@ -297,13 +351,20 @@ unsafe extern "C" fn proxy_instantiate(
     _visible: c_int,
     logging_on: c_int,
 ) -> Component {
-    let Some(isolated) = PENDING.with(|p| p.borrow_mut().take()) else { return std::ptr::null_mut() };
+    let Some(isolated) = PENDING.with(|p| p.borrow_mut().take()) else {
+        return std::ptr::null_mut();
+    };
     if callbacks.is_null() || kind != 1 {
         return std::ptr::null_mut();
     }
     let callbacks = unsafe { &*callbacks };
     let mut command = Command::new(&isolated.isolation.host);
-    command.arg("fmu-host").arg(&isolated.library).stdin(Stdio::piped()).stdout(Stdio::piped()).stderr(Stdio::inherit());
+    command
+        .arg("fmu-host")
+        .arg(&isolated.library)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit());
     // Its own process group: Ctrl-C goes to the master, which stops the run and frees
     // the instance, instead of killing the host under it.
     #[cfg(unix)]
@@ -313,14 +374,32 @@ unsafe extern "C" fn proxy_instantiate(
         Ok(c) => c,
         Err(e) => {
             if let Some(logger) = callbacks.logger {
-                let message = format!("cannot start the FMU's host process {}: {e}", isolated.isolation.host.display());
-                let (n, m) = (CString::new(name).unwrap_or_default(), CString::new(message).unwrap_or_default());
-                unsafe { logger(callbacks.component_environment, n.as_ptr(), ERROR, c"logStatusError".as_ptr(), c"%s".as_ptr(), m.as_ptr()) };
+                let message = format!(
+                    "cannot start the FMU's host process {}: {e}",
+                    isolated.isolation.host.display()
+                );
+                let (n, m) = (
+                    CString::new(name).unwrap_or_default(),
+                    CString::new(message).unwrap_or_default(),
+                );
+                unsafe {
+                    logger(
+                        callbacks.component_environment,
+                        n.as_ptr(),
+                        ERROR,
+                        c"logStatusError".as_ptr(),
+                        c"%s".as_ptr(),
+                        m.as_ptr(),
+                    )
+                };
             }
             return std::ptr::null_mut();
         }
     };
-    let (stdin, stdout) = (child.stdin.take().expect("piped stdin"), child.stdout.take().expect("piped stdout"));
+    let (stdin, stdout) = (
+        child.stdin.take().expect("piped stdin"),
+        child.stdout.take().expect("piped stdout"),
+    );
     let mut remote = Remote {
         name: CString::new(name.clone()).unwrap_or_default(),
         logger: callbacks.logger,
@@ -337,7 +416,12 @@ unsafe extern "C" fn proxy_instantiate(
         strings: Vec::new(),
         dead: false,
     };
-    let request = Request::Instantiate { name, guid: unsafe { text(guid) }, resources: (!resources.is_null()).then(|| unsafe { text(resources) }), logging_on: logging_on != 0 };
+    let request = Request::Instantiate {
+        name,
+        guid: unsafe { text(guid) },
+        resources: (!resources.is_null()).then(|| unsafe { text(resources) }),
+        logging_on: logging_on != 0,
+    };
     let reply = remote.call("fmi2Instantiate", request);
     if reply.status != OK {
         remote.kill();
@@ -375,14 +459,43 @@ unsafe extern "C" fn proxy_free_instance(c: Component) {
     }
 }
 
-unsafe extern "C" fn proxy_set_debug_logging(c: Component, on: c_int, n: usize, categories: *const *const c_char) -> Status {
-    let categories = unsafe { values(categories, n) }.iter().map(|&p| unsafe { text(p) }).collect();
-    unsafe { remote(c) }.call("fmi2SetDebugLogging", Request::SetDebugLogging { on: on != 0, categories }).status
+unsafe extern "C" fn proxy_set_debug_logging(
+    c: Component,
+    on: c_int,
+    n: usize,
+    categories: *const *const c_char,
+) -> Status {
+    let categories = unsafe { values(categories, n) }
+        .iter()
+        .map(|&p| unsafe { text(p) })
+        .collect();
+    unsafe { remote(c) }
+        .call(
+            "fmi2SetDebugLogging",
+            Request::SetDebugLogging {
+                on: on != 0,
+                categories,
+            },
+        )
+        .status
 }
 
-unsafe extern "C" fn proxy_setup_experiment(c: Component, tolerance_defined: c_int, tolerance: f64, start: f64, stop_defined: c_int, stop: f64) -> Status {
-    let request = Request::SetupExperiment { tolerance: (tolerance_defined != 0).then_some(tolerance), start, stop: (stop_defined != 0).then_some(stop) };
-    unsafe { remote(c) }.call("fmi2SetupExperiment", request).status
+unsafe extern "C" fn proxy_setup_experiment(
+    c: Component,
+    tolerance_defined: c_int,
+    tolerance: f64,
+    start: f64,
+    stop_defined: c_int,
+    stop: f64,
+) -> Status {
+    let request = Request::SetupExperiment {
+        tolerance: (tolerance_defined != 0).then_some(tolerance),
+        start,
+        stop: (stop_defined != 0).then_some(stop),
+    };
+    unsafe { remote(c) }
+        .call("fmi2SetupExperiment", request)
+        .status
 }
 
 macro_rules! simple {
@@ -400,51 +513,122 @@ simple! {
     proxy_reset => "fmi2Reset", Reset;
 }
 
-unsafe extern "C" fn proxy_get_real(c: Component, vr: *const c_uint, n: usize, out: *mut f64) -> Status {
-    let reply = unsafe { remote(c) }.call("fmi2GetReal", Request::GetReal(unsafe { values(vr, n) }.to_vec()));
+unsafe extern "C" fn proxy_get_real(
+    c: Component,
+    vr: *const c_uint,
+    n: usize,
+    out: *mut f64,
+) -> Status {
+    let reply = unsafe { remote(c) }.call(
+        "fmi2GetReal",
+        Request::GetReal(unsafe { values(vr, n) }.to_vec()),
+    );
     unsafe { fill(out, n, &reply.reals) };
     reply.status
 }
 
-unsafe extern "C" fn proxy_get_integer(c: Component, vr: *const c_uint, n: usize, out: *mut c_int) -> Status {
-    let reply = unsafe { remote(c) }.call("fmi2GetInteger", Request::GetInteger(unsafe { values(vr, n) }.to_vec()));
+unsafe extern "C" fn proxy_get_integer(
+    c: Component,
+    vr: *const c_uint,
+    n: usize,
+    out: *mut c_int,
+) -> Status {
+    let reply = unsafe { remote(c) }.call(
+        "fmi2GetInteger",
+        Request::GetInteger(unsafe { values(vr, n) }.to_vec()),
+    );
     unsafe { fill(out, n, &reply.integers) };
     reply.status
 }
 
-unsafe extern "C" fn proxy_get_boolean(c: Component, vr: *const c_uint, n: usize, out: *mut c_int) -> Status {
-    let reply = unsafe { remote(c) }.call("fmi2GetBoolean", Request::GetBoolean(unsafe { values(vr, n) }.to_vec()));
+unsafe extern "C" fn proxy_get_boolean(
+    c: Component,
+    vr: *const c_uint,
+    n: usize,
+    out: *mut c_int,
+) -> Status {
+    let reply = unsafe { remote(c) }.call(
+        "fmi2GetBoolean",
+        Request::GetBoolean(unsafe { values(vr, n) }.to_vec()),
+    );
     let raw: Vec<c_int> = reply.booleans.iter().map(|&b| b as c_int).collect();
     unsafe { fill(out, n, &raw) };
     reply.status
 }
 
-unsafe extern "C" fn proxy_get_string(c: Component, vr: *const c_uint, n: usize, out: *mut *const c_char) -> Status {
+unsafe extern "C" fn proxy_get_string(
+    c: Component,
+    vr: *const c_uint,
+    n: usize,
+    out: *mut *const c_char,
+) -> Status {
     let r = unsafe { remote(c) };
-    let reply = r.call("fmi2GetString", Request::GetString(unsafe { values(vr, n) }.to_vec()));
-    r.strings = reply.strings.iter().map(|s| CString::new(s.replace('\0', "")).unwrap_or_default()).collect();
+    let reply = r.call(
+        "fmi2GetString",
+        Request::GetString(unsafe { values(vr, n) }.to_vec()),
+    );
+    r.strings = reply
+        .strings
+        .iter()
+        .map(|s| CString::new(s.replace('\0', "")).unwrap_or_default())
+        .collect();
     let pointers: Vec<*const c_char> = r.strings.iter().map(|s| s.as_ptr()).collect();
     unsafe { fill(out, n, &pointers) };
     reply.status
 }
 
-unsafe extern "C" fn proxy_set_real(c: Component, vr: *const c_uint, n: usize, v: *const f64) -> Status {
-    let request = Request::SetReal(unsafe { values(vr, n) }.to_vec(), unsafe { values(v, n) }.to_vec());
+unsafe extern "C" fn proxy_set_real(
+    c: Component,
+    vr: *const c_uint,
+    n: usize,
+    v: *const f64,
+) -> Status {
+    let request = Request::SetReal(
+        unsafe { values(vr, n) }.to_vec(),
+        unsafe { values(v, n) }.to_vec(),
+    );
     unsafe { remote(c) }.set("fmi2SetReal", request)
 }
 
-unsafe extern "C" fn proxy_set_integer(c: Component, vr: *const c_uint, n: usize, v: *const c_int) -> Status {
-    let request = Request::SetInteger(unsafe { values(vr, n) }.to_vec(), unsafe { values(v, n) }.to_vec());
+unsafe extern "C" fn proxy_set_integer(
+    c: Component,
+    vr: *const c_uint,
+    n: usize,
+    v: *const c_int,
+) -> Status {
+    let request = Request::SetInteger(
+        unsafe { values(vr, n) }.to_vec(),
+        unsafe { values(v, n) }.to_vec(),
+    );
     unsafe { remote(c) }.set("fmi2SetInteger", request)
 }
 
-unsafe extern "C" fn proxy_set_boolean(c: Component, vr: *const c_uint, n: usize, v: *const c_int) -> Status {
-    let request = Request::SetBoolean(unsafe { values(vr, n) }.to_vec(), unsafe { values(v, n) }.iter().map(|&b| b != 0).collect());
+unsafe extern "C" fn proxy_set_boolean(
+    c: Component,
+    vr: *const c_uint,
+    n: usize,
+    v: *const c_int,
+) -> Status {
+    let request = Request::SetBoolean(
+        unsafe { values(vr, n) }.to_vec(),
+        unsafe { values(v, n) }.iter().map(|&b| b != 0).collect(),
+    );
     unsafe { remote(c) }.set("fmi2SetBoolean", request)
 }
 
-unsafe extern "C" fn proxy_set_string(c: Component, vr: *const c_uint, n: usize, v: *const *const c_char) -> Status {
-    let request = Request::SetString(unsafe { values(vr, n) }.to_vec(), unsafe { values(v, n) }.iter().map(|&p| unsafe { text(p) }).collect());
+unsafe extern "C" fn proxy_set_string(
+    c: Component,
+    vr: *const c_uint,
+    n: usize,
+    v: *const *const c_char,
+) -> Status {
+    let request = Request::SetString(
+        unsafe { values(vr, n) }.to_vec(),
+        unsafe { values(v, n) }
+            .iter()
+            .map(|&p| unsafe { text(p) })
+            .collect(),
+    );
     unsafe { remote(c) }.set("fmi2SetString", request)
 }
 
@@ -475,7 +659,11 @@ unsafe extern "C" fn proxy_get_real_status(c: Component, kind: c_int, out: *mut 
     reply.status
 }
 
-unsafe extern "C" fn proxy_get_boolean_status(c: Component, kind: c_int, out: *mut c_int) -> Status {
+unsafe extern "C" fn proxy_get_boolean_status(
+    c: Component,
+    kind: c_int,
+    out: *mut c_int,
+) -> Status {
     let reply = unsafe { remote(c) }.call("fmi2GetBooleanStatus", Request::GetBooleanStatus(kind));
     let raw: Vec<c_int> = reply.booleans.iter().map(|&b| b as c_int).collect();
     unsafe { fill(out, 1, &raw) };
@@ -486,7 +674,11 @@ unsafe extern "C" fn proxy_get_boolean_status(c: Component, kind: c_int, out: *m
 /// derivatives, asynchronous steps. Answered fmi2Error with the reason.
 unsafe fn unsupported(c: Component, call: &str) -> Status {
     if !c.is_null() {
-        unsafe { remote(c) }.log(ERROR, "logStatusError", &format!("{call} is not available for an isolated FMU"));
+        unsafe { remote(c) }.log(
+            ERROR,
+            "logStatusError",
+            &format!("{call} is not available for an isolated FMU"),
+        );
     }
     ERROR
 }
@@ -500,22 +692,56 @@ unsafe extern "C" fn proxy_set_fmu_state(c: Component, _: FmuState) -> Status {
 unsafe extern "C" fn proxy_free_fmu_state(c: Component, _: *mut FmuState) -> Status {
     unsafe { unsupported(c, "fmi2FreeFMUstate") }
 }
-unsafe extern "C" fn proxy_serialized_fmu_state_size(c: Component, _: FmuState, _: *mut usize) -> Status {
+unsafe extern "C" fn proxy_serialized_fmu_state_size(
+    c: Component,
+    _: FmuState,
+    _: *mut usize,
+) -> Status {
     unsafe { unsupported(c, "fmi2SerializedFMUstateSize") }
 }
-unsafe extern "C" fn proxy_serialize_fmu_state(c: Component, _: FmuState, _: *mut c_char, _: usize) -> Status {
+unsafe extern "C" fn proxy_serialize_fmu_state(
+    c: Component,
+    _: FmuState,
+    _: *mut c_char,
+    _: usize,
+) -> Status {
     unsafe { unsupported(c, "fmi2SerializeFMUstate") }
 }
-unsafe extern "C" fn proxy_deserialize_fmu_state(c: Component, _: *const c_char, _: usize, _: *mut FmuState) -> Status {
+unsafe extern "C" fn proxy_deserialize_fmu_state(
+    c: Component,
+    _: *const c_char,
+    _: usize,
+    _: *mut FmuState,
+) -> Status {
     unsafe { unsupported(c, "fmi2DeSerializeFMUstate") }
 }
-unsafe extern "C" fn proxy_get_directional_derivative(c: Component, _: *const c_uint, _: usize, _: *const c_uint, _: usize, _: *const f64, _: *mut f64) -> Status {
+unsafe extern "C" fn proxy_get_directional_derivative(
+    c: Component,
+    _: *const c_uint,
+    _: usize,
+    _: *const c_uint,
+    _: usize,
+    _: *const f64,
+    _: *mut f64,
+) -> Status {
     unsafe { unsupported(c, "fmi2GetDirectionalDerivative") }
 }
-unsafe extern "C" fn proxy_set_real_input_derivatives(c: Component, _: *const c_uint, _: usize, _: *const c_int, _: *const f64) -> Status {
+unsafe extern "C" fn proxy_set_real_input_derivatives(
+    c: Component,
+    _: *const c_uint,
+    _: usize,
+    _: *const c_int,
+    _: *const f64,
+) -> Status {
     unsafe { unsupported(c, "fmi2SetRealInputDerivatives") }
 }
-unsafe extern "C" fn proxy_get_real_output_derivatives(c: Component, _: *const c_uint, _: usize, _: *const c_int, _: *mut f64) -> Status {
+unsafe extern "C" fn proxy_get_real_output_derivatives(
+    c: Component,
+    _: *const c_uint,
+    _: usize,
+    _: *const c_int,
+    _: *mut f64,
+) -> Status {
     unsafe { unsupported(c, "fmi2GetRealOutputDerivatives") }
 }
 unsafe extern "C" fn proxy_cancel_step(c: Component) -> Status {
@@ -527,7 +753,11 @@ unsafe extern "C" fn proxy_get_status(c: Component, _: c_int, _: *mut Status) ->
 unsafe extern "C" fn proxy_get_integer_status(c: Component, _: c_int, _: *mut c_int) -> Status {
     unsafe { unsupported(c, "fmi2GetIntegerStatus") }
 }
-unsafe extern "C" fn proxy_get_string_status(c: Component, _: c_int, _: *mut *const c_char) -> Status {
+unsafe extern "C" fn proxy_get_string_status(
+    c: Component,
+    _: c_int,
+    _: *mut *const c_char,
+) -> Status {
     unsafe { unsupported(c, "fmi2GetStringStatus") }
 }
 unsafe extern "C" fn proxy_get_types_platform() -> *const c_char {
@@ -536,7 +766,15 @@ unsafe extern "C" fn proxy_get_types_platform() -> *const c_char {
 unsafe extern "C" fn proxy_get_version() -> *const c_char {
     c"2.0".as_ptr()
 }
-unsafe extern "C" fn refuse_instantiate(_: *const c_char, _: c_int, _: *const c_char, _: *const c_char, _: *const CallbackFunctions, _: c_int, _: c_int) -> Component {
+unsafe extern "C" fn refuse_instantiate(
+    _: *const c_char,
+    _: c_int,
+    _: *const c_char,
+    _: *const c_char,
+    _: *const CallbackFunctions,
+    _: c_int,
+    _: c_int,
+) -> Component {
     std::ptr::null_mut()
 }
 
@@ -580,4 +818,3 @@ pub fn proxy_functions() -> Functions {
         get_string_status: proxy_get_string_status,
     }
 }
-
