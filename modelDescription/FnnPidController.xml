@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FnnPidController" guid="{2013dd4a-c7c1-5530-b5bf-fd6024c2c8ea}" description="Route guidance and PID track/steering control with gains tuned online by a six-layer fuzzy neural network" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FnnPidController" guid="{91bdc635-f588-59d9-a15b-55880710c33e}" description="Route guidance and PID track/steering control with gains tuned online by a six-layer fuzzy neural network" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FnnPidController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -16,7 +16,7 @@
     </Unit>
   </UnitDefinitions>
   <LogCategories>
-    <Category name="logEvents" description="Model events: initialization, route changes, clamped inputs"/>
+    <Category name="logEvents" description="Model events: initialization and what the model reports during a run (clamped inputs, a controller's stops and turns)"/>
     <Category name="logStatusWarning" description="Calls that returned fmi2Warning"/>
     <Category name="logStatusDiscard" description="Calls that returned fmi2Discard"/>
     <Category name="logStatusError" description="Calls that returned fmi2Error"/>
@@ -24,6 +24,17 @@
     <Category name="logAll" description="Every message"/>
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="60" stepSize="0.01"/>
+  <VendorAnnotations>
+    <Tool name="org.tunnel-cosim">
+      <IntegerChoices>
+        <Variable name="route">
+          <Item name="straight" value="1" description="A straight line from the origin along +x, straight_length long"/>
+          <Item name="curve" value="2" description="A quarter circle of arc_radius from the origin, turning left"/>
+          <Item name="keypoints" value="3" description="Through the 10 key positions of the paper's Table 4, read as metres"/>
+        </Variable>
+      </IntegerChoices>
+    </Tool>
+  </VendorAnnotations>
   <ModelVariables>
     <ScalarVariable name="x" valueReference="0" description="Measured position x" causality="input" variability="continuous">
       <Real unit="m" start="0"/>
@@ -148,8 +159,11 @@
     <ScalarVariable name="finished" valueReference="1" description="The robot reached the end of the route" causality="output" variability="discrete" initial="calculated">
       <Boolean/>
     </ScalarVariable>
-    <ScalarVariable name="route" valueReference="0" description="straight, curve, keypoints, or the path of a CSV file of x,y waypoints" causality="parameter" variability="fixed" initial="exact">
-      <String start="straight"/>
+    <ScalarVariable name="route" valueReference="0" description="Built-in route, when route_file is empty (1 straight, 2 curve, 3 keypoints)" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="3" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="route_file" valueReference="0" description="A CSV file of x,y waypoints to follow instead of the built-in route (a relative path is tried as given, then in the FMU's resources folder); empty: the built-in route" causality="parameter" variability="fixed" initial="exact">
+      <String start=""/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
@@ -180,9 +194,9 @@
       <Unknown index="11" dependencies=""/>
       <Unknown index="12" dependencies=""/>
       <Unknown index="13" dependencies=""/>
-      <Unknown index="14" dependencies="26 27 42"/>
+      <Unknown index="14" dependencies="26 27 42 43"/>
       <Unknown index="15" dependencies=""/>
-      <Unknown index="16" dependencies="1 2 26 27 42"/>
+      <Unknown index="16" dependencies="1 2 26 27 42 43"/>
       <Unknown index="17" dependencies=""/>
       <Unknown index="18" dependencies=""/>
       <Unknown index="19" dependencies=""/>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Terrain" guid="{4d0cfaa5-24e8-5633-bfa4-32404ade86d1}" description="Roadway terrain and interference for the tracked robot: slip, side slip, ICR expansion, load and slope" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Terrain" guid="{968998e2-06f0-550c-8746-787ad2e93fb9}" description="Roadway terrain and interference for the tracked robot: slip, side slip, ICR expansion, load and slope" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="Terrain" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -15,23 +15,8 @@
       <BaseUnit rad="1"/>
     </Unit>
   </UnitDefinitions>
-  <TypeDefinitions>
-    <SimpleType name="Interference" description="Disturbance condition of the paper's robustness tests">
-      <Enumeration>
-        <Item name="none" value="1" description="No interference"/>
-        <Item name="intermittent" value="2" description="Bursts: obstacles, one-sided resistance, slip spikes"/>
-        <Item name="continuous" value="3" description="Persistent coloured noise on slip, side slip and load"/>
-      </Enumeration>
-    </SimpleType>
-    <SimpleType name="Scene" description="Inspection scene of the paper's Table 3">
-      <Enumeration>
-        <Item name="single" value="1" description="Simple, clean, repetitive roadway"/>
-        <Item name="complex" value="2" description="Curved, narrow, cross-roads, slopes, higher slip"/>
-      </Enumeration>
-    </SimpleType>
-  </TypeDefinitions>
   <LogCategories>
-    <Category name="logEvents" description="Model events: initialization, route changes, clamped inputs"/>
+    <Category name="logEvents" description="Model events: initialization and what the model reports during a run (clamped inputs, a controller's stops and turns)"/>
     <Category name="logStatusWarning" description="Calls that returned fmi2Warning"/>
     <Category name="logStatusDiscard" description="Calls that returned fmi2Discard"/>
     <Category name="logStatusError" description="Calls that returned fmi2Error"/>
@@ -39,6 +24,21 @@
     <Category name="logAll" description="Every message"/>
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="10" stepSize="0.01"/>
+  <VendorAnnotations>
+    <Tool name="org.tunnel-cosim">
+      <IntegerChoices>
+        <Variable name="interference">
+          <Item name="none" value="1" description="No interference"/>
+          <Item name="intermittent" value="2" description="Bursts: obstacles, one-sided resistance, slip spikes"/>
+          <Item name="continuous" value="3" description="Persistent coloured noise on slip, side slip and load"/>
+        </Variable>
+        <Variable name="scene">
+          <Item name="single" value="1" description="Simple, clean, repetitive roadway"/>
+          <Item name="complex" value="2" description="Curved, narrow, cross-roads, slopes, higher slip"/>
+        </Variable>
+      </IntegerChoices>
+    </Tool>
+  </VendorAnnotations>
   <ModelVariables>
     <ScalarVariable name="x" valueReference="0" description="Robot position x" causality="input" variability="continuous">
       <Real unit="m" start="0"/>
@@ -73,11 +73,11 @@
     <ScalarVariable name="amplitude" valueReference="10" description="Scale of every interference term" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" max="10" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="interference" valueReference="0" description="none, intermittent or continuous" causality="parameter" variability="fixed" initial="exact">
-      <Enumeration declaredType="Interference" start="1"/>
+    <ScalarVariable name="interference" valueReference="0" description="Disturbance condition (1 none, 2 intermittent, 3 continuous)" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="3" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="scene" valueReference="1" description="single or complex" causality="parameter" variability="fixed" initial="exact">
-      <Enumeration declaredType="Scene" start="1"/>
+    <ScalarVariable name="scene" valueReference="1" description="Inspection scene (1 single, 2 complex)" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="2" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="seed" valueReference="2" description="Seed of the disturbance sequence" causality="parameter" variability="fixed" initial="exact">
       <Integer start="1"/>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="TrackedRobot" guid="{29e52cb5-46cf-5e98-bc48-7981eaec504e}" description="Tracked tunnel-inspection robot: differential-drive kinematics (paper eq. 1-3) with drive lag, slip, side slip, ICR expansion and terrain load" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="TrackedRobot" guid="{28b44ed7-833c-5105-874a-0cf2a8c77940}" description="Tracked tunnel-inspection robot: differential-drive kinematics (paper eq. 1-3) with drive lag, slip, side slip, ICR expansion and terrain load" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="TrackedRobot" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -21,16 +21,8 @@
       <BaseUnit s="1"/>
     </Unit>
   </UnitDefinitions>
-  <TypeDefinitions>
-    <SimpleType name="Integrator" description="How the plant integrates its ODE over a communication step">
-      <Enumeration>
-        <Item name="dormand_prince" value="1" description="Dormand-Prince 5(4), error-controlled (integration_tolerance)"/>
-        <Item name="rk4" value="2" description="Classic RK4 in equal substeps of at most max_substep (the plant before issue 15)"/>
-      </Enumeration>
-    </SimpleType>
-  </TypeDefinitions>
   <LogCategories>
-    <Category name="logEvents" description="Model events: initialization, route changes, clamped inputs"/>
+    <Category name="logEvents" description="Model events: initialization and what the model reports during a run (clamped inputs, a controller's stops and turns)"/>
     <Category name="logStatusWarning" description="Calls that returned fmi2Warning"/>
     <Category name="logStatusDiscard" description="Calls that returned fmi2Discard"/>
     <Category name="logStatusError" description="Calls that returned fmi2Error"/>
@@ -38,6 +30,16 @@
     <Category name="logAll" description="Every message"/>
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="10" stepSize="0.01"/>
+  <VendorAnnotations>
+    <Tool name="org.tunnel-cosim">
+      <IntegerChoices>
+        <Variable name="integrator">
+          <Item name="dormand_prince" value="1" description="Dormand-Prince 5(4), error-controlled (integration_tolerance)"/>
+          <Item name="rk4" value="2" description="Classic RK4 in equal substeps of at most max_substep"/>
+        </Variable>
+      </IntegerChoices>
+    </Tool>
+  </VendorAnnotations>
   <ModelVariables>
     <ScalarVariable name="u_left" valueReference="0" description="Left drive command, fraction of full speed (clamped to [-1, 1])" causality="input" variability="continuous">
       <Real unit="1" min="-1" max="1" start="0"/>
@@ -129,8 +131,8 @@
     <ScalarVariable name="integration_tolerance" valueReference="29" description="Largest local error per internal step of integrator = dormand_prince, absolute in each state's unit (m, rad, rad/s)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.00000000000001" max="0.01" start="0.0000001"/>
     </ScalarVariable>
-    <ScalarVariable name="integrator" valueReference="0" description="dormand_prince (error-controlled) or rk4 (equal substeps of max_substep)" causality="parameter" variability="fixed" initial="exact">
-      <Enumeration declaredType="Integrator" start="1"/>
+    <ScalarVariable name="integrator" valueReference="0" description="How the ODE is integrated over a communication step (1 dormand_prince, 2 rk4)" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="2" start="1"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -171,7 +171,7 @@ fn parameters_from_the_command_line_win_over_the_system_file() {
     for (bad, expected) in [
         (
             "terrain.interference=sometimes",
-            "not an item of Interference",
+            "nor one of its choices (1 none, 2 intermittent, 3 continuous)",
         ),
         ("controller.fnn_enabled=maybe", "not a Boolean"),
         ("robot.x=1", "cannot be set"),

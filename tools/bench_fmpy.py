@@ -4,15 +4,15 @@ the stepping loop timed, repetitions), written as text lines for the Rust bench 
 next to its own figures.
 
 1. `loop`: an FMU2Slave per component of scenarios/keypoints.ssp, the SSD's parameter
-   bindings set (fmpy's FMU2Slave can set the String route; its simulate_ssp cannot), and
-   the same fixed-step Jacobi our master uses: initial outputs propagated, then per step
+   bindings set, and the same fixed-step Jacobi our master uses: initial outputs
+   propagated in initialization mode, then per step
    one fmi2SetReal per FMU of its inputs, three fmi2DoStep, one fmi2GetReal per FMU of
    its connected outputs. That is less than our master does (it reads every output each
    step to record it), so the ratio is on fmpy's side. The final values go into the JSON
    so the Rust bench can check that both runs computed the same thing (they agree bit for
    bit).
-2. `simulate_ssp`: fmpy.ssp.simulation.simulate_ssp on scenarios/straight.ssp (no String
-   binding) with the bindings passed as its parameter_set, as
+2. `simulate_ssp`: fmpy.ssp.simulation.simulate_ssp on scenarios/straight.ssp with the
+   bindings passed as its parameter_set, as
    tests/python/test_master.py does; our master runs it with zero initial connectors.
 
 usage: bench_fmpy.py OUT.txt [--stop-loop S] [--stop-ssp S] [--step H] [--repetitions N]
@@ -57,8 +57,7 @@ class Loop:
             self.slaves[c.name], self.mds[c.name] = s, md
             self.vars[c.name] = {v.name: v for v in md.modelVariables}
         for p in bindings(ssd):
-            component, name = p.name.split(".", 1)
-            s, v = self.slaves[component], self.vars[component][name]
+            s, v = self.slaves[p.component], self.vars[p.component][p.name]
             vr = [v.valueReference]
             if p.type == "Real":
                 s.setReal(vr, [float(p.value)])
@@ -74,8 +73,6 @@ class Loop:
                 raise ValueError(f"binding {p.name} of type {p.type}")
         for s in self.slaves.values():
             s.enterInitializationMode()
-        for s in self.slaves.values():
-            s.exitInitializationMode()
         # Per component: input vrs, and for each input where its value comes from.
         outputs = {n: [] for n in self.names}
         self.inputs = {n: [] for n in self.names}
@@ -86,7 +83,19 @@ class Loop:
             self.inputs[c.endElement].append(
                 (self.vars[c.endElement][c.endConnector].valueReference, c.startElement, outputs[c.startElement].index(out_vr)))
         self.outputs = outputs
+        # Initial values in initialization mode, as our master, libcosim and Ecos settle
+        # them: sweeps of every connection, one per component, settle the longest chain.
+        for _ in self.names:
+            self.values = {n: self.slaves[n].getReal(outputs[n]) for n in self.names}
+            self._set_inputs()
+        for s in self.slaves.values():
+            s.exitInitializationMode()
         self.values = {n: self.slaves[n].getReal(outputs[n]) for n in self.names}
+
+    def _set_inputs(self):
+        for n in self.names:
+            vrs = [vr for vr, _, _ in self.inputs[n]]
+            self.slaves[n].setReal(vrs, [self.values[src][i] for _, src, i in self.inputs[n]])
 
     def run(self, stop, step):
         steps = round(stop / step)

@@ -21,6 +21,7 @@ COLUMNS = ["t", "x", "y", "theta", "v", "u_left", "u_right", "heading_error", "c
            "kp", "ki", "kd", "progress", "finished"]
 INTERFERENCE = {"none": 1, "intermittent": 2, "continuous": 3}
 SCENE = {"single": 1, "complex": 2}
+ROUTES = {"straight": 1, "curve": 2, "keypoints": 3}
 
 
 def _finite_outputs(result, names):
@@ -30,7 +31,7 @@ def _finite_outputs(result, names):
 
 def test_controller_alone_gives_finite_outputs():
     result = simulate_fmu(fmu_path("FnnPidController"), stop_time=2.0, output_interval=0.01,
-                          start_values={"route": "straight"})
+                          start_values={"route": 1})  # straight
     _finite_outputs(result, CTRL_OUT)
     assert np.all((-1.0 <= result["u_left"]) & (result["u_left"] <= 1.0))
     assert np.all((-1.0 <= result["u_right"]) & (result["u_right"] <= 1.0))
@@ -84,7 +85,10 @@ def _python_closed_loop(route, interference, scene, seed, amplitude, fnn_enabled
         m, mv = open_("Sensors", "sensors")
         for s in (c, p, m, t):
             s.setupExperiment(startTime=0.0, stopTime=stop)
-        c.setString([cv["route"]], [route])
+        if route in ROUTES:
+            c.setInteger([cv["route"]], [ROUTES[route]])
+        else:
+            c.setString([cv["route_file"]], [route])
         c.setBoolean([cv["fnn_enabled"]], [fnn_enabled])
         p.setReal([pv["x0"], pv["y0"], pv["theta0"]], [x0, y0, theta0])
         t.setInteger([tv["interference"], tv["scene"], tv["seed"]], [interference, scene, seed])
@@ -92,7 +96,6 @@ def _python_closed_loop(route, interference, scene, seed, amplitude, fnn_enabled
         m.setInteger([mv["seed"]], [seed])  # the Sensors' declared noise, seeded like the terrain
         for s in (c, p, m, t):
             s.enterInitializationMode()
-            s.exitInitializationMode()
 
         plant_out = [pv[n] for n in PLANT_OUT]
         terrain_out = [tv[n] for n in TERRAIN_OUT]
@@ -104,6 +107,20 @@ def _python_closed_loop(route, interference, scene, seed, amplitude, fnn_enabled
         sensors_out = [mv[n + "_measured"] for n in ["x", "y", "theta", "v_left", "v_right"]]
         plant_u = [pv["u_left"], pv["u_right"]]
         finished_vr = [cv["finished"]]
+
+        def couple(po, to, mo, co):
+            c.setReal(ctrl_in, mo)
+            m.setReal(sensors_in, po[:5])
+            t.setReal(terrain_in, [po[0], po[1], po[5]])
+            p.setReal(plant_u, co[:2])
+            p.setReal(plant_terrain_in, to)
+
+        # Initial values in initialization mode, as the master settles them: three sweeps
+        # settle the chain robot -> sensors -> controller -> robot.
+        for _ in range(3):
+            couple(p.getReal(plant_out), t.getReal(terrain_out), m.getReal(sensors_out), c.getReal(ctrl_out))
+        for s in (c, p, m, t):
+            s.exitInitializationMode()
 
         steps = int(math.floor(stop / h + 0.5))  # Rust's f64::round for positive values
         rows = []
@@ -117,11 +134,7 @@ def _python_closed_loop(route, interference, scene, seed, amplitude, fnn_enabled
             rows.append([time, po[0], po[1], po[2], po[5], *co, float(finished)])
             if finished or k == steps:
                 break
-            c.setReal(ctrl_in, mo)
-            m.setReal(sensors_in, po[:5])
-            t.setReal(terrain_in, [po[0], po[1], po[5]])
-            p.setReal(plant_u, co[:2])
-            p.setReal(plant_terrain_in, to)
+            couple(po, to, mo, co)
             for s in (c, p, m, t):
                 s.doStep(currentCommunicationPoint=time, communicationStepSize=h)
         for s in (c, p, m, t):

@@ -115,18 +115,16 @@ def runners(tmp_path_factory):
 
 def _settings(md):
     """Inputs and parameters that take each model off its defaults: every Real input its
-    start + 0.1 * (k + 1), every enumeration parameter its last item, a route from
-    resources/ (the controller reads keypoints.csv there)."""
+    start + 0.1 * (k + 1), every choice parameter (an Integer from 1 to its max) its last
+    item, so the controller reads route keypoints from resources/."""
     args = []
     k = 0
     for v in md.modelVariables:
         if v.causality == "input" and v.type == "Real":
             k += 1
             args.append(f"r{v.valueReference}={float(v.start or 0.0) + 0.1 * k!r}")
-        elif v.causality == "parameter" and v.type == "Enumeration" and v.declaredType is not None:
-            args.append(f"i{v.valueReference}={v.declaredType.items[-1].value}")
-        elif v.causality == "parameter" and v.type == "String" and v.name == "route":
-            args.append(f"s{v.valueReference}=keypoints")
+        elif v.causality == "parameter" and v.type == "Integer" and v.min == "1" and v.max is not None:
+            args.append(f"i{v.valueReference}={v.max}")  # a choice: route keypoints, rk4, ...
     return args
 
 

@@ -9,7 +9,8 @@
 //! of value copies. The stepping loop is then only those copies plus four `Model::step`
 //! calls, in the master's fixed-step Jacobi order: every model steps from the outputs all
 //! of them had at the communication point, and initial outputs reach the inputs before
-//! the first step (the master's default, not `zero_initial_connectors`).
+//! the first step, settled as the master settles them in initialization mode (its
+//! default, not `zero_initial_connectors`).
 
 use fmi2_export::{Causality, Kind, Model, SilentHost, Store, Values, Variable};
 use robot_models::{FnnPidController, Sensors, Terrain, TrackedRobot};
@@ -191,9 +192,16 @@ impl DirectSystem {
                 (Kind::Real, ParameterValue::Text(t)) => {
                     values.real[i] = t.trim().parse().map_err(|_| bad())?
                 }
-                (Kind::Integer | Kind::Enumeration(_), ParameterValue::Integer(n)) => {
-                    values.integer[i] = *n
+                (Kind::Choice(e), ParameterValue::Enumeration(t) | ParameterValue::Text(t)) => {
+                    values.integer[i] = e
+                        .value_of(t.trim())
+                        .or_else(|| t.trim().parse().ok())
+                        .ok_or_else(bad)?
                 }
+                (
+                    Kind::Integer | Kind::Enumeration(_) | Kind::Choice(_),
+                    ParameterValue::Integer(n),
+                ) => values.integer[i] = *n,
                 (Kind::Integer, ParameterValue::Text(t)) => {
                     values.integer[i] = t.trim().parse().map_err(|_| bad())?
                 }
@@ -289,13 +297,19 @@ impl DirectSystem {
             step,
             _fmus: fmus,
         };
-        for unit in &mut system.units {
-            let name = unit.name.clone();
-            unit.model
-                .initialize(&mut unit.values, &mut unit.host)
-                .map_err(|e| fail(format!("{name}: initialization failed: {e}")))?;
+        // Initial values as the master propagates them in initialization mode: each
+        // pass initializes every model from the inputs the last pass coupled, so as many
+        // passes as models settle the longest chain, and one more leaves every model
+        // initialized from settled inputs.
+        for _ in 0..=system.units.len() {
+            for unit in &mut system.units {
+                let name = unit.name.clone();
+                unit.model
+                    .initialize(&mut unit.values, &mut unit.host)
+                    .map_err(|e| fail(format!("{name}: initialization failed: {e}")))?;
+            }
+            system.couple();
         }
-        system.couple();
         Ok(system)
     }
 

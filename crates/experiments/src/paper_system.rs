@@ -231,12 +231,16 @@ pub fn run(b: &Binaries, s: &Scenario) -> Result<Vec<Sample>, Error> {
 
     // The start pose comes from the route the controller will build with its default
     // straight_length and arc_radius: read them from its declarations, not a copy.
-    let route = robot_models::guidance::Route::load(
-        &s.route,
-        controller_default("straight_length")?,
-        controller_default("arc_radius")?,
-        Some(&b.controller_resources),
-    )
+    let built_in = robot_models::fnn_pid_controller::ROUTES.value_of(&s.route);
+    let route = match built_in {
+        Some(_) => robot_models::guidance::Route::built_in(
+            &s.route,
+            controller_default("straight_length")?,
+            controller_default("arc_radius")?,
+            Some(&b.controller_resources),
+        ),
+        None => robot_models::guidance::Route::from_file(&s.route, Some(&b.controller_resources)),
+    }
     .map_err(Error::Invalid)?;
     let (x0, y0, theta0) =
         s.start
@@ -247,9 +251,14 @@ pub fn run(b: &Binaries, s: &Scenario) -> Result<Vec<Sample>, Error> {
             i.setup_experiment(0.0, Some(s.stop_time))
         })?;
     }
-    c.call("fmi2SetString", |i| {
-        i.set_string(&[ctrl::ROUTE], &[&s.route])
-    })?;
+    match built_in {
+        Some(choice) => c.call("fmi2SetInteger", |i| {
+            i.set_integer(&[ctrl::ROUTE], &[choice])
+        })?,
+        None => c.call("fmi2SetString", |i| {
+            i.set_string(&[ctrl::ROUTE_FILE], &[&s.route])
+        })?,
+    };
     c.call("fmi2SetBoolean", |i| {
         i.set_boolean(&[ctrl::FNN_ENABLED], &[s.fnn_enabled])
     })?;
@@ -303,71 +312,30 @@ pub fn run(b: &Binaries, s: &Scenario) -> Result<Vec<Sample>, Error> {
     m.call("fmi2SetInteger", |i| {
         i.set_integer(&[sens::SEED], &[s.seed])
     })?;
-    for inst in [&mut c, &mut p, &mut m, &mut t] {
+    let mut fmus = Loop { c, p, m, t };
+    let mut out = Outputs::default();
+    for inst in fmus.all() {
         inst.call("fmi2EnterInitializationMode", |i| {
             i.enter_initialization_mode()
         })?;
+    }
+    // Initial values in initialization mode, as the master propagates them: three sweeps
+    // settle the longest chain, robot → sensors → controller → robot.
+    for _ in 0..3 {
+        fmus.read(&mut out)?;
+        fmus.write(&out)?;
+    }
+    for inst in fmus.all() {
         inst.call("fmi2ExitInitializationMode", |i| {
             i.exit_initialization_mode()
         })?;
     }
 
-    let plant_out = [
-        plant::X,
-        plant::Y,
-        plant::THETA,
-        plant::V_LEFT,
-        plant::V_RIGHT,
-        plant::V,
-    ];
-    let terrain_out = [
-        terr::SLIP_LEFT,
-        terr::SLIP_RIGHT,
-        terr::SIDE_SLIP,
-        terr::ICR_EXPANSION,
-        terr::LOAD_LEFT,
-        terr::LOAD_RIGHT,
-        terr::SLOPE,
-    ];
-    let plant_terrain_in = [
-        plant::SLIP_LEFT,
-        plant::SLIP_RIGHT,
-        plant::SIDE_SLIP,
-        plant::ICR_EXPANSION,
-        plant::LOAD_LEFT,
-        plant::LOAD_RIGHT,
-        plant::SLOPE,
-    ];
-    let ctrl_out = [
-        ctrl::U_LEFT,
-        ctrl::U_RIGHT,
-        ctrl::HEADING_ERROR,
-        ctrl::CROSS_TRACK_ERROR,
-        ctrl::KP,
-        ctrl::KI,
-        ctrl::KD,
-        ctrl::PROGRESS,
-    ];
-
     let mut samples = Vec::with_capacity((s.stop_time / s.step).round() as usize + 1);
-    let sensors_out = [
-        sens::X_MEASURED,
-        sens::Y_MEASURED,
-        sens::THETA_MEASURED,
-        sens::V_LEFT_MEASURED,
-        sens::V_RIGHT_MEASURED,
-    ];
-    let (mut po, mut to, mut co, mut mo) = ([0.0; 6], [0.0; 7], [0.0; 8], [0.0; 5]);
-    let mut finished = [false];
     let mut time = 0.0;
     for k in 0.. {
-        p.call("fmi2GetReal", |i| i.get_real(&plant_out, &mut po))?;
-        t.call("fmi2GetReal", |i| i.get_real(&terrain_out, &mut to))?;
-        m.call("fmi2GetReal", |i| i.get_real(&sensors_out, &mut mo))?;
-        c.call("fmi2GetReal", |i| i.get_real(&ctrl_out, &mut co))?;
-        c.call("fmi2GetBoolean", |i| {
-            i.get_boolean(&[ctrl::FINISHED], &mut finished)
-        })?;
+        fmus.read(&mut out)?;
+        let (po, co) = (&out.plant, &out.controller);
         samples.push(Sample {
             t: time,
             x: po[0],
@@ -382,37 +350,19 @@ pub fn run(b: &Binaries, s: &Scenario) -> Result<Vec<Sample>, Error> {
             ki: co[5],
             kd: co[6],
             progress: co[7],
-            finished: finished[0],
+            finished: out.finished[0],
         });
         let h = match s.clock.step(k, time, s.step, s.stop_time) {
-            Some(h) if !finished[0] => h,
+            Some(h) if !out.finished[0] => h,
             _ => break,
         };
-        c.call("fmi2SetReal", |i| {
-            i.set_real(
-                &[ctrl::X, ctrl::Y, ctrl::THETA, ctrl::V_LEFT, ctrl::V_RIGHT],
-                &mo,
-            )
-        })?;
-        m.call("fmi2SetReal", |i| {
-            i.set_real(
-                &[sens::X, sens::Y, sens::THETA, sens::V_LEFT, sens::V_RIGHT],
-                &po[..5],
-            )
-        })?;
-        t.call("fmi2SetReal", |i| {
-            i.set_real(&[terr::X, terr::Y, terr::V], &[po[0], po[1], po[5]])
-        })?;
-        p.call("fmi2SetReal", |i| {
-            i.set_real(&[plant::U_LEFT, plant::U_RIGHT], &co[..2])
-        })?;
-        p.call("fmi2SetReal", |i| i.set_real(&plant_terrain_in, &to))?;
-        for inst in [&mut c, &mut p, &mut m, &mut t] {
+        fmus.write(&out)?;
+        for inst in fmus.all() {
             inst.call("fmi2DoStep", |i| i.do_step(time, h))?;
         }
         time = s.clock.next(k, time, h, s.step);
     }
-    for inst in [&mut c, &mut p, &mut m, &mut t] {
+    for inst in fmus.all() {
         inst.call("fmi2Terminate", |i| i.terminate())?;
     }
     Ok(samples)
@@ -438,4 +388,115 @@ pub fn peak_deviation_after_settling(samples: &[Sample], settled_after: f64) -> 
         .filter(|s| s.t >= settled_after && s.v > 0.2)
         .map(|s| s.heading_error.abs())
         .fold(0.0, f64::max)
+}
+
+const PLANT_OUT: [u32; 6] = [
+    plant::X,
+    plant::Y,
+    plant::THETA,
+    plant::V_LEFT,
+    plant::V_RIGHT,
+    plant::V,
+];
+const TERRAIN_OUT: [u32; 7] = [
+    terr::SLIP_LEFT,
+    terr::SLIP_RIGHT,
+    terr::SIDE_SLIP,
+    terr::ICR_EXPANSION,
+    terr::LOAD_LEFT,
+    terr::LOAD_RIGHT,
+    terr::SLOPE,
+];
+const PLANT_TERRAIN_IN: [u32; 7] = [
+    plant::SLIP_LEFT,
+    plant::SLIP_RIGHT,
+    plant::SIDE_SLIP,
+    plant::ICR_EXPANSION,
+    plant::LOAD_LEFT,
+    plant::LOAD_RIGHT,
+    plant::SLOPE,
+];
+const CONTROLLER_OUT: [u32; 8] = [
+    ctrl::U_LEFT,
+    ctrl::U_RIGHT,
+    ctrl::HEADING_ERROR,
+    ctrl::CROSS_TRACK_ERROR,
+    ctrl::KP,
+    ctrl::KI,
+    ctrl::KD,
+    ctrl::PROGRESS,
+];
+const SENSORS_OUT: [u32; 5] = [
+    sens::X_MEASURED,
+    sens::Y_MEASURED,
+    sens::THETA_MEASURED,
+    sens::V_LEFT_MEASURED,
+    sens::V_RIGHT_MEASURED,
+];
+
+/// The four instances of the loop: controller, plant, sensors, terrain.
+struct Loop {
+    c: Instance,
+    p: Instance,
+    m: Instance,
+    t: Instance,
+}
+
+/// The outputs the loop couples, as last read.
+#[derive(Default)]
+struct Outputs {
+    plant: [f64; 6],
+    terrain: [f64; 7],
+    controller: [f64; 8],
+    sensors: [f64; 5],
+    finished: [bool; 1],
+}
+
+impl Loop {
+    fn all(&mut self) -> [&mut Instance; 4] {
+        [&mut self.c, &mut self.p, &mut self.m, &mut self.t]
+    }
+
+    fn read(&mut self, o: &mut Outputs) -> Result<(), Error> {
+        self.p
+            .call("fmi2GetReal", |i| i.get_real(&PLANT_OUT, &mut o.plant))?;
+        self.t
+            .call("fmi2GetReal", |i| i.get_real(&TERRAIN_OUT, &mut o.terrain))?;
+        self.m
+            .call("fmi2GetReal", |i| i.get_real(&SENSORS_OUT, &mut o.sensors))?;
+        self.c.call("fmi2GetReal", |i| {
+            i.get_real(&CONTROLLER_OUT, &mut o.controller)
+        })?;
+        self.c.call("fmi2GetBoolean", |i| {
+            i.get_boolean(&[ctrl::FINISHED], &mut o.finished)
+        })?;
+        Ok(())
+    }
+
+    /// Every connection of the shipped systems: robot → sensors → controller → robot,
+    /// the robot's truth → terrain → robot.
+    fn write(&mut self, o: &Outputs) -> Result<(), Error> {
+        let (po, to, co, mo) = (&o.plant, &o.terrain, &o.controller, &o.sensors);
+        self.c.call("fmi2SetReal", |i| {
+            i.set_real(
+                &[ctrl::X, ctrl::Y, ctrl::THETA, ctrl::V_LEFT, ctrl::V_RIGHT],
+                mo,
+            )
+        })?;
+        self.m.call("fmi2SetReal", |i| {
+            i.set_real(
+                &[sens::X, sens::Y, sens::THETA, sens::V_LEFT, sens::V_RIGHT],
+                &po[..5],
+            )
+        })?;
+        self.t.call("fmi2SetReal", |i| {
+            i.set_real(&[terr::X, terr::Y, terr::V], &[po[0], po[1], po[5]])
+        })?;
+        self.p.call("fmi2SetReal", |i| {
+            i.set_real(&[plant::U_LEFT, plant::U_RIGHT], &co[..2])
+        })?;
+        self.p
+            .call("fmi2SetReal", |i| i.set_real(&PLANT_TERRAIN_IN, to))?;
+        Ok(())
+    }
 }

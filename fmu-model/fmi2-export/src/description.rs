@@ -9,13 +9,13 @@ use serde::Serialize;
 
 use crate::model::Model;
 use crate::units;
-use crate::variable::{Causality, Initial, Kind, Start, Variable};
+use crate::variable::{Causality, EnumType, Initial, Kind, Start, Variable};
 
 /// Log categories every FMU of ours declares; `fmi2SetDebugLogging` accepts these names.
 pub const LOG_CATEGORIES: &[(&str, &str)] = &[
     (
         "logEvents",
-        "Model events: initialization, route changes, clamped inputs",
+        "Model events: initialization and what the model reports during a run (clamped inputs, a controller's stops and turns)",
     ),
     ("logStatusWarning", "Calls that returned fmi2Warning"),
     ("logStatusDiscard", "Calls that returned fmi2Discard"),
@@ -60,6 +60,11 @@ struct Fmd {
     log_categories: LogCategories,
     #[serde(rename = "DefaultExperiment")]
     default_experiment: DefaultExperiment,
+    #[serde(
+        rename = "VendorAnnotations",
+        skip_serializing_if = "VendorAnnotations::is_empty"
+    )]
+    vendor_annotations: VendorAnnotations,
     #[serde(rename = "ModelVariables")]
     model_variables: ModelVariables,
     #[serde(rename = "ModelStructure")]
@@ -190,6 +195,47 @@ struct DefaultExperiment {
     step_size: f64,
 }
 
+/// The tool annotation that names the values of our [`Kind::Choice`] Integers:
+/// `<Tool name="org.tunnel-cosim"><IntegerChoices><Variable name="scene"><Item
+/// name="single" value="1" description="..."/>...`. Other tools skip it (FMI 2.0 §2.2.6).
+pub const CHOICES_TOOL: &str = "org.tunnel-cosim";
+
+#[derive(Serialize)]
+struct VendorAnnotations {
+    #[serde(rename = "Tool")]
+    tools: Vec<ToolXml>,
+}
+
+impl VendorAnnotations {
+    fn is_empty(&self) -> bool {
+        self.tools.is_empty()
+    }
+}
+
+/// FMI 2.0's schema allows one element in a Tool: `IntegerChoices`, holding a
+/// `Variable` per choice.
+#[derive(Serialize)]
+struct ToolXml {
+    #[serde(rename = "@name")]
+    name: &'static str,
+    #[serde(rename = "IntegerChoices")]
+    choices: IntegerChoicesXml,
+}
+
+#[derive(Serialize)]
+struct IntegerChoicesXml {
+    #[serde(rename = "Variable")]
+    variables: Vec<ChoicesXml>,
+}
+
+#[derive(Serialize)]
+struct ChoicesXml {
+    #[serde(rename = "@name")]
+    variable: &'static str,
+    #[serde(rename = "Item")]
+    items: Vec<ItemXml>,
+}
+
 #[derive(Serialize)]
 struct ModelVariables {
     #[serde(rename = "ScalarVariable")]
@@ -203,7 +249,7 @@ struct ScalarVariable {
     #[serde(rename = "@valueReference")]
     value_reference: u32,
     #[serde(rename = "@description")]
-    description: &'static str,
+    description: String,
     #[serde(rename = "@causality")]
     causality: &'static str,
     #[serde(rename = "@variability")]
@@ -291,7 +337,7 @@ fn type_element(v: &Variable) -> TypeElement {
                 None
             },
         },
-        (Kind::Integer, s) => TypeElement::Integer {
+        (Kind::Integer | Kind::Choice(_), s) => TypeElement::Integer {
             min: int_bound(v.min),
             max: int_bound(v.max),
             start: if let Start::Integer(x) = s {
@@ -323,6 +369,48 @@ fn type_element(v: &Variable) -> TypeElement {
             },
         },
     }
+}
+
+/// The items of an enumeration type or a choice, valued from 1.
+fn items_xml(e: &EnumType) -> Vec<ItemXml> {
+    (1..)
+        .zip(e.items)
+        .map(|(value, (name, description))| ItemXml {
+            name,
+            value,
+            description,
+        })
+        .collect()
+}
+
+/// A variable's description; a choice's lists its values (`... (1 none, 2 complex)`).
+fn described(v: &Variable) -> String {
+    match v.kind {
+        Kind::Choice(e) => format!("{} ({})", v.description, e.listing()),
+        _ => v.description.to_owned(),
+    }
+}
+
+fn vendor_annotations(vars: &[Variable]) -> VendorAnnotations {
+    let choices: Vec<ChoicesXml> = vars
+        .iter()
+        .filter_map(|v| match v.kind {
+            Kind::Choice(e) => Some(ChoicesXml {
+                variable: v.name,
+                items: items_xml(e),
+            }),
+            _ => None,
+        })
+        .collect();
+    let tools = if choices.is_empty() {
+        Vec::new()
+    } else {
+        vec![ToolXml {
+            name: CHOICES_TOOL,
+            choices: IntegerChoicesXml { variables: choices },
+        }]
+    };
+    VendorAnnotations { tools }
 }
 
 fn build<M: Model>(guid: String) -> Fmd {
@@ -419,16 +507,7 @@ fn build<M: Model>(guid: String) -> Fmd {
                     name: e.name,
                     description: e.description,
                     enumeration: EnumerationXml {
-                        items: e
-                            .items
-                            .iter()
-                            .enumerate()
-                            .map(|(i, (name, description))| ItemXml {
-                                name,
-                                value: i as i32 + 1,
-                                description,
-                            })
-                            .collect(),
+                        items: items_xml(e),
                     },
                 })
                 .collect(),
@@ -444,13 +523,14 @@ fn build<M: Model>(guid: String) -> Fmd {
             stop_time: M::INFO.stop_time,
             step_size: M::INFO.step_size,
         },
+        vendor_annotations: vendor_annotations(vars),
         model_variables: ModelVariables {
             variables: vars
                 .iter()
                 .map(|v| ScalarVariable {
                     name: v.name,
                     value_reference: v.vr,
-                    description: v.description,
+                    description: described(v),
                     causality: v.causality.as_str(),
                     variability: v.variability.as_str(),
                     initial: v
@@ -535,7 +615,7 @@ pub fn variable_table<M: Model>() -> String {
             start,
             opt(v.min),
             opt(v.max),
-            v.description
+            described(v)
         ));
     }
     for e in M::ENUMERATIONS {

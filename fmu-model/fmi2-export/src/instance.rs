@@ -430,6 +430,14 @@ impl<M: Model> Instance<M> {
                         v.name
                     ));
                 }
+            } else if let Kind::Choice(e) = v.kind {
+                if e.name_of(x).is_none() {
+                    return Err(format!(
+                        "fmi2SetInteger: {} = {x} is none of its choices ({})",
+                        v.name,
+                        e.listing()
+                    ));
+                }
             } else if v.min.is_some_and(|m| (x as f64) < m) || v.max.is_some_and(|m| (x as f64) > m)
             {
                 return Err(format!(

@@ -16,6 +16,13 @@ pub enum Kind {
     /// An enumeration, stored as an Integer (FMI 2.0 passes it through `fmi2*Integer`);
     /// the `&str` names the [`EnumType`] declared by the model.
     Enumeration(&'static str),
+    /// An Integer whose values `1..=n` name the items of an [`EnumType`]: exported as an
+    /// FMI Integer with `min` 1 and `max` n, not as an Enumeration, because libcosim and
+    /// Ecos cannot set Enumeration variables at all and OMSimulator applies no
+    /// `ssv:Enumeration` binding (issue 19). The item names travel in the variable's
+    /// description and in a vendor annotation that our master reads, so
+    /// `--param terrain.interference=continuous` still works there.
+    Choice(&'static EnumType),
 }
 
 impl Kind {
@@ -23,7 +30,7 @@ impl Kind {
     pub const fn store(self) -> Store {
         match self {
             Kind::Real => Store::Real,
-            Kind::Integer | Kind::Enumeration(_) => Store::Integer,
+            Kind::Integer | Kind::Enumeration(_) | Kind::Choice(_) => Store::Integer,
             Kind::Boolean => Store::Boolean,
             Kind::String => Store::String,
         }
@@ -242,6 +249,28 @@ impl Variable {
         )
     }
 
+    /// A fixed Integer parameter choosing one of `choices` (see [`Kind::Choice`]); `start`
+    /// is the 1-based item index.
+    pub const fn parameter_choice(
+        name: &'static str,
+        vr: u32,
+        choices: &'static EnumType,
+        start: i32,
+        description: &'static str,
+    ) -> Self {
+        Self::new(
+            name,
+            vr,
+            Kind::Choice(choices),
+            Causality::Parameter,
+            Variability::Fixed,
+            Some(Initial::Exact),
+            Start::Integer(start),
+            description,
+        )
+        .range(1.0, choices.items.len() as f64)
+    }
+
     /// A fixed enumeration parameter; `start` is the 1-based item index.
     pub const fn parameter_enumeration(
         name: &'static str,
@@ -353,8 +382,9 @@ impl Variable {
     }
 }
 
-/// An enumeration type (TypeDefinitions/SimpleType); item `k` (1-based) has value `k`.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// An enumeration type (TypeDefinitions/SimpleType), or the items of a [`Kind::Choice`];
+/// item `k` (1-based) has value `k`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct EnumType {
     pub name: &'static str,
     pub description: &'static str,
@@ -369,6 +399,16 @@ impl EnumType {
             .iter()
             .position(|(n, _)| *n == name)
             .map(|i| i as i32 + 1)
+    }
+
+    /// `1 none, 2 intermittent, 3 continuous`: the values and names, for descriptions and
+    /// messages.
+    pub fn listing(&self) -> String {
+        let items: Vec<String> = (1..)
+            .zip(self.items)
+            .map(|(k, (name, _))| format!("{k} {name}"))
+            .collect();
+        items.join(", ")
     }
 
     pub fn name_of(&self, value: i32) -> Option<&'static str> {
@@ -414,14 +454,20 @@ pub fn check_declarations(vars: &[Variable], enums: &[EnumType]) -> Result<(), S
                 return Err(format!("variable {}: start {s} outside [min, max]", v.name));
             }
         }
-        if let Kind::Enumeration(t) = v.kind {
-            let Some(e) = enums.iter().find(|e| e.name == t) else {
-                return Err(format!("variable {}: unknown enumeration type {t}", v.name));
-            };
-            if let Start::Integer(s) = v.start {
-                if e.name_of(s).is_none() {
-                    return Err(format!("variable {}: start {s} is no item of {t}", v.name));
-                }
+        let items = match v.kind {
+            Kind::Enumeration(t) => match enums.iter().find(|e| e.name == t) {
+                Some(e) => Some(e),
+                None => return Err(format!("variable {}: unknown enumeration type {t}", v.name)),
+            },
+            Kind::Choice(e) => Some(e),
+            _ => None,
+        };
+        if let (Some(e), Start::Integer(s)) = (items, v.start) {
+            if e.name_of(s).is_none() {
+                return Err(format!(
+                    "variable {}: start {s} is no item of {}",
+                    v.name, e.name
+                ));
             }
         }
         let calculated_output =

@@ -67,7 +67,7 @@
 //! thirds of the way).
 //! The adaptation cannot oscillate: for P and I the gradient has one sign.
 
-use fmi2_export::{Host, Model, ModelError, ModelInfo, Values, Variable};
+use fmi2_export::{EnumType, Host, Model, ModelError, ModelInfo, Values, Variable};
 use serde::{Deserialize, Serialize};
 
 use crate::fnn::{Correction, Fnn, FnnConfig, LoopSignals};
@@ -118,9 +118,31 @@ pub mod vr {
     // Boolean
     pub const FNN_ENABLED: u32 = 0;
     pub const FINISHED: u32 = 1;
-    // String
+    // Integer (choice)
     pub const ROUTE: u32 = 0;
+    // String
+    pub const ROUTE_FILE: u32 = 0;
 }
+
+/// The built-in routes; a `route_file` that is not empty wins over them.
+pub const ROUTES: EnumType = EnumType {
+    name: "Route",
+    description: "Built-in route",
+    items: &[
+        (
+            "straight",
+            "A straight line from the origin along +x, straight_length long",
+        ),
+        (
+            "curve",
+            "A quarter circle of arc_radius from the origin, turning left",
+        ),
+        (
+            "keypoints",
+            "Through the 10 key positions of the paper's Table 4, read as metres",
+        ),
+    ],
+};
 
 const VARIABLES: &[Variable] = &[
     Variable::input_real("x", vr::X, 0.0, "Measured position x").unit("m"),
@@ -136,9 +158,9 @@ const VARIABLES: &[Variable] = &[
     Variable::output_real("heading_error", vr::HEADING_ERROR, "Steering-angle error wrap(theta_ref - theta)").unit("rad").initial_dependencies(&[]),
     Variable::output_real("speed_error_left", vr::SPEED_ERROR_LEFT, "Left track speed error").unit("m/s").initial_dependencies(&[]),
     Variable::output_real("speed_error_right", vr::SPEED_ERROR_RIGHT, "Right track speed error").unit("m/s").initial_dependencies(&[]),
-    Variable::output_real("theta_ref", vr::THETA_REF, "Reference heading").unit("rad").initial_dependencies(&["route", "straight_length", "arc_radius"]),
+    Variable::output_real("theta_ref", vr::THETA_REF, "Reference heading").unit("rad").initial_dependencies(&["route", "route_file", "straight_length", "arc_radius"]),
     Variable::output_real("v_ref", vr::V_REF, "Reference body speed").unit("m/s").initial_dependencies(&[]),
-    Variable::output_real("cross_track_error", vr::CROSS_TRACK_ERROR, "Signed distance from the route, positive left").unit("m").initial_dependencies(&["route", "straight_length", "arc_radius", "x", "y"]),
+    Variable::output_real("cross_track_error", vr::CROSS_TRACK_ERROR, "Signed distance from the route, positive left").unit("m").initial_dependencies(&["route", "route_file", "straight_length", "arc_radius", "x", "y"]),
     Variable::output_real("progress", vr::PROGRESS, "Fraction of the route length completed").unit("1").initial_dependencies(&[]),
     Variable::output_real("delta_kp", vr::DELTA_KP, "FNN correction of Kp").unit("1").initial_dependencies(&[]),
     Variable::output_real("delta_ki", vr::DELTA_KI, "FNN correction of Ki").unit("1").initial_dependencies(&[]),
@@ -164,7 +186,8 @@ const VARIABLES: &[Variable] = &[
     Variable::parameter_real("effort_weight", vr::EFFORT_WEIGHT, 3.0, "Weight rho of the loops' derivative action in the FNN's learning cost").unit("1").range(0.0, 100.0),
     Variable::parameter_boolean("fnn_enabled", vr::FNN_ENABLED, true, "FNN gain tuning on; off gives the fixed-gain PID"),
     Variable::output_boolean("finished", vr::FINISHED, "The robot reached the end of the route").initial_dependencies(&[]),
-    Variable::parameter_string("route", vr::ROUTE, "straight", "straight, curve, keypoints, or the path of a CSV file of x,y waypoints"),
+    Variable::parameter_choice("route", vr::ROUTE, &ROUTES, 1, "Built-in route, when route_file is empty"),
+    Variable::parameter_string("route_file", vr::ROUTE_FILE, "", "A CSV file of x,y waypoints to follow instead of the built-in route (a relative path is tried as given, then in the FMU's resources folder); empty: the built-in route"),
 ];
 
 const BRAKE_DECELERATION: f64 = 0.5; // m/s²
@@ -573,12 +596,19 @@ impl Model for FnnPidController {
     const VARIABLES: &'static [Variable] = VARIABLES;
 
     fn initialize(&mut self, values: &mut Values, host: &mut dyn Host) -> Result<(), ModelError> {
-        let route = Route::load(
-            &values.string[vr::ROUTE as usize],
-            Self::param(values, vr::STRAIGHT_LENGTH),
-            Self::param(values, vr::ARC_RADIUS),
-            host.resource_dir(),
-        )?;
+        let file = &values.string[vr::ROUTE_FILE as usize];
+        let route = if file.is_empty() {
+            let choice = values.integer[vr::ROUTE as usize];
+            let name = ROUTES.name_of(choice).unwrap_or("straight");
+            Route::built_in(
+                name,
+                Self::param(values, vr::STRAIGHT_LENGTH),
+                Self::param(values, vr::ARC_RADIUS),
+                host.resource_dir(),
+            )?
+        } else {
+            Route::from_file(file, host.resource_dir())?
+        };
         let base = [
             Self::param(values, vr::KP0),
             Self::param(values, vr::KI0),

@@ -116,13 +116,15 @@ impl Route {
     }
 
     /// Resolves the `route` parameter.
-    pub fn load(
-        route: &str,
+    /// A built-in route by name: `straight`, `curve`, or `keypoints` (from the FMU's
+    /// resources folder).
+    pub fn built_in(
+        name: &str,
         straight_length: f64,
         arc_radius: f64,
         resources: Option<&Path>,
     ) -> Result<Route, String> {
-        match route {
+        match name {
             "straight" => Route::straight(straight_length),
             "curve" => Route::curve(arc_radius),
             "keypoints" => {
@@ -132,18 +134,21 @@ impl Route {
                     .map_err(|e| format!("reading {}: {e}", path.display()))?;
                 Route::parse_csv(&text).map_err(|e| format!("{}: {e}", path.display()))
             }
-            file => {
-                let path = Path::new(file);
-                let path = match resources {
-                    Some(dir) if path.is_relative() && !path.exists() => dir.join(path),
-                    _ => path.to_owned(),
-                };
-                let text = std::fs::read_to_string(&path).map_err(|e| {
-                    format!("route {file:?} is none of straight, curve, keypoints, and reading it as a CSV file failed: {e}")
-                })?;
-                Route::parse_csv(&text).map_err(|e| format!("{}: {e}", path.display()))
-            }
+            other => Err(format!("no built-in route {other:?}")),
         }
+    }
+
+    /// A route from a CSV file of x,y waypoints; a relative path that does not exist as
+    /// given is looked up in the FMU's resources folder.
+    pub fn from_file(file: &str, resources: Option<&Path>) -> Result<Route, String> {
+        let path = Path::new(file);
+        let path = match resources {
+            Some(dir) if path.is_relative() && !path.exists() => dir.join(path),
+            _ => path.to_owned(),
+        };
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| format!("route_file {file:?} cannot be read: {e}"))?;
+        Route::parse_csv(&text).map_err(|e| format!("route_file {file:?}: {e}"))
     }
 
     pub fn segments(&self) -> usize {

@@ -36,7 +36,7 @@ pub mod vr {
     pub const LOAD_RIGHT: u32 = 8;
     pub const SLOPE: u32 = 9;
     pub const AMPLITUDE: u32 = 10;
-    // Integer (enumerations and seed)
+    // Integer (choices and seed)
     pub const INTERFERENCE: u32 = 0;
     pub const SCENE: u32 = 1;
     pub const SEED: u32 = 2;
@@ -134,14 +134,14 @@ const VARIABLES: &[Variable] = &[
     )
     .unit("1")
     .range(0.0, 10.0),
-    Variable::parameter_enumeration(
+    Variable::parameter_choice(
         "interference",
         vr::INTERFERENCE,
-        "Interference",
+        &INTERFERENCE,
         1,
-        "none, intermittent or continuous",
+        "Disturbance condition",
     ),
-    Variable::parameter_enumeration("scene", vr::SCENE, "Scene", 1, "single or complex"),
+    Variable::parameter_choice("scene", vr::SCENE, &SCENE, 1, "Inspection scene"),
     Variable::parameter_integer("seed", vr::SEED, 1, "Seed of the disturbance sequence"),
 ];
 
@@ -249,7 +249,6 @@ impl Model for Terrain {
         step_size: 0.01,
     };
     const VARIABLES: &'static [Variable] = VARIABLES;
-    const ENUMERATIONS: &'static [EnumType] = &[INTERFERENCE, SCENE];
 
     fn initialize(&mut self, values: &mut Values, _host: &mut dyn Host) -> Result<(), ModelError> {
         let seed = values.integer[vr::SEED as usize] as u32 as u64;

@@ -62,7 +62,7 @@ pub mod vr {
     pub const GRADE_SENSITIVITY: u32 = 27;
     pub const DRIVE_ASYMMETRY: u32 = 28;
     pub const INTEGRATION_TOLERANCE: u32 = 29;
-    // Integer (enumeration)
+    // Integer (choice)
     pub const INTEGRATOR: u32 = 0;
 }
 
@@ -76,7 +76,7 @@ pub const INTEGRATOR: EnumType = EnumType {
         ),
         (
             "rk4",
-            "Classic RK4 in equal substeps of at most max_substep (the plant before issue 15)",
+            "Classic RK4 in equal substeps of at most max_substep",
         ),
     ],
 };
@@ -139,7 +139,7 @@ const VARIABLES: &[Variable] = &[
     Variable::parameter_real("grade_sensitivity", vr::GRADE_SENSITIVITY, 1.0, "Fraction of top sprocket speed lost per unit sin(slope)").unit("1").range(0.0, 10.0),
     Variable::parameter_real("drive_asymmetry", vr::DRIVE_ASYMMETRY, 0.0, "Right drive gain minus left drive gain, relative: the right track's top speed is (1 + a/2) and the left's (1 - a/2) of max_speed").unit("1").range(-0.5, 0.5),
     Variable::parameter_real("integration_tolerance", vr::INTEGRATION_TOLERANCE, DEFAULT_TOLERANCE, "Largest local error per internal step of integrator = dormand_prince, absolute in each state's unit (m, rad, rad/s)").unit("1").range(1e-14, 1e-2),
-    Variable::parameter_enumeration("integrator", vr::INTEGRATOR, "Integrator", 1, "dormand_prince (error-controlled) or rk4 (equal substeps of max_substep)"),
+    Variable::parameter_choice("integrator", vr::INTEGRATOR, &INTEGRATOR, 1, "How the ODE is integrated over a communication step"),
 ];
 
 /// Parameters and held inputs of one communication step.
@@ -286,7 +286,6 @@ impl Model for TrackedRobot {
         step_size: 0.01,
     };
     const VARIABLES: &'static [Variable] = VARIABLES;
-    const ENUMERATIONS: &'static [EnumType] = &[INTEGRATOR];
 
     fn initialize(&mut self, values: &mut Values, host: &mut dyn Host) -> Result<(), ModelError> {
         let r = &values.real;

@@ -22,6 +22,10 @@ fn perturbations(v: &Variable, strings: &[(&str, &[&'static str])]) -> Vec<Start
         (Kind::Enumeration(_), Start::Integer(s)) => {
             (1..=3).filter(|&k| k != s).map(Start::Integer).collect()
         }
+        (Kind::Choice(e), Start::Integer(s)) => (1..=e.items.len() as i32)
+            .filter(|&k| k != s)
+            .map(Start::Integer)
+            .collect(),
         (Kind::Integer, Start::Integer(s)) => vec![Start::Integer(s + 1), Start::Integer(s + 7)],
         (Kind::Boolean, Start::Boolean(b)) => vec![Start::Boolean(!b)],
         (Kind::String, _) => strings
@@ -128,7 +132,7 @@ fn sensors_declare_every_initial_dependency() {
 
 #[test]
 fn controller_declares_every_initial_dependency() {
-    assert!(check::<FnnPidController>(&[("route", &["curve", "keypoints"])]) > 30);
+    assert!(check::<FnnPidController>(&[]) > 30);
 }
 
 /// The perturbation can see a dependency: a robot whose x is declared independent of x0

@@ -47,10 +47,56 @@ pub struct ModelDescription {
     pub log_categories: LogCategories,
     #[serde(rename = "DefaultExperiment")]
     pub default_experiment: Option<DefaultExperiment>,
+    #[serde(rename = "VendorAnnotations", default)]
+    pub vendor_annotations: VendorAnnotations,
     #[serde(rename = "ModelVariables", default)]
     pub model_variables: ModelVariables,
     #[serde(rename = "ModelStructure", default)]
     pub model_structure: ModelStructure,
+}
+
+/// FMI 2.0 §2.2.6: any tool's data. Only the `IntegerChoices` of our own tool
+/// ([`CHOICES_TOOL`]) are read, the names of the values of an Integer selector such as
+/// Terrain's `interference` (its exporter writes them, fmi2-export's `Kind::Choice`);
+/// every attribute is optional so that another tool's content cannot make an FMU fail
+/// to load.
+#[derive(Clone, Debug, Default, Deserialize)]
+pub struct VendorAnnotations {
+    #[serde(rename = "Tool", default)]
+    pub tools: Vec<Tool>,
+}
+
+/// The tool whose vendor annotations name Integer choices.
+pub const CHOICES_TOOL: &str = "org.tunnel-cosim";
+
+#[derive(Clone, Debug, Default, Deserialize)]
+pub struct Tool {
+    #[serde(rename = "@name", default)]
+    pub name: String,
+    #[serde(rename = "IntegerChoices", default)]
+    pub choices: IntegerChoices,
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+pub struct IntegerChoices {
+    #[serde(rename = "Variable", default)]
+    pub variables: Vec<ChoiceVariable>,
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+pub struct ChoiceVariable {
+    #[serde(rename = "@name", default)]
+    pub name: String,
+    #[serde(rename = "Item", default)]
+    pub items: Vec<ChoiceItem>,
+}
+
+#[derive(Clone, Debug, Default, Deserialize)]
+pub struct ChoiceItem {
+    #[serde(rename = "@name", default)]
+    pub name: String,
+    #[serde(rename = "@value", default)]
+    pub value: Option<i32>,
 }
 
 #[derive(Clone, Debug, Default, Deserialize)]
@@ -527,6 +573,19 @@ impl ModelDescription {
 
     pub fn variables(&self) -> &[ScalarVariable] {
         &self.model_variables.variables
+    }
+
+    /// The named values of an Integer variable, from our tool's vendor annotation
+    /// (empty for any other variable).
+    pub fn choices(&self, variable: &str) -> &[ChoiceItem] {
+        self.vendor_annotations
+            .tools
+            .iter()
+            .filter(|t| t.name == CHOICES_TOOL)
+            .flat_map(|t| &t.choices.variables)
+            .find(|c| c.name == variable)
+            .map(|c| c.items.as_slice())
+            .unwrap_or(&[])
     }
 
     pub fn simple_type(&self, name: &str) -> Option<&SimpleType> {

@@ -3,11 +3,13 @@
 //! Jacobi or Gauss-Seidel.
 //!
 //! Choices a user should know:
-//! - **Initial values propagate.** After initialization the connected inputs receive the
-//!   components' initial outputs (in Gauss-Seidel order, repeated until nothing changes,
-//!   so feedthrough chains settle also between components that feed each other without
-//!   an algebraic loop) before the first step. `zero_initial_connectors` instead starts every connection at
-//!   0, as fmpy's `simulate_ssp` does, for cross-checks against it.
+//! - **Initial values propagate in initialization mode.** Between
+//!   `fmi2EnterInitializationMode` and `fmi2ExitInitializationMode` the connected inputs
+//!   receive the components' initial outputs (in Gauss-Seidel order, repeated until
+//!   nothing changes), so each FMU initializes from its neighbours' start values, as
+//!   libcosim and Ecos do; the first step then starts from the outputs read after
+//!   initialization. `zero_initial_connectors` instead starts every connection at 0, as
+//!   fmpy's `simulate_ssp` does, for cross-checks against it.
 //! - **Time** is `start + k·h`, never accumulated; the last step is shortened when the
 //!   stop time is not a multiple of `h` (only for FMUs that can vary their step).
 //! - **Algebraic loops** (a cycle of direct feedthrough, from each FMU's
@@ -645,11 +647,6 @@ impl Simulation {
         for &(u, p, _) in targets.iter().filter(|t| t.2) {
             parameters::apply(spec, &mut units[u], p)?;
         }
-        for unit in &mut units {
-            unit.instance.call("fmi2ExitInitializationMode", |i| {
-                i.exit_initialization_mode()
-            })?;
-        }
         let mut sim = Simulation {
             name: spec.name.clone(),
             units,
@@ -667,47 +664,68 @@ impl Simulation {
             end_after,
             _system_files: spec.files(),
         };
-        // Initial outputs, propagated along the Gauss-Seidel order. Components can feed
-        // each other without an algebraic loop (a.y → b.u and b.z → a.v, where z does not
-        // depend on u): one pass would then hand `a` the zeros of outputs not read yet.
-        // So every output is read first, and the pass repeats until nothing changes;
-        // without a loop that takes at most one pass per connection (each pass settles at
-        // least one more link of the longest feedthrough chain), plus one to see it.
+        if !sim.zero_first_step {
+            sim.propagate_initial_values()?;
+        }
+        for unit in &mut sim.units {
+            unit.instance.call("fmi2ExitInitializationMode", |i| {
+                i.exit_initialization_mode()
+            })?;
+        }
+        // The outputs as initialization left them: the first step's inputs (an FMU may
+        // still change an output when it leaves initialization mode).
         for unit in &mut sim.units {
             unit.outputs.fetch(&mut unit.instance)?;
         }
-        if !sim.zero_first_step {
-            let links: usize = sim
-                .units
-                .iter()
-                .map(|u| u.real_links.len() + u.links.len())
-                .sum();
-            for _ in 0..=links {
-                let mut changed = false;
-                for k in 0..sim.order.len() {
-                    let u = sim.order[k];
-                    sim.gather(u);
-                    let unit = &mut sim.units[u];
-                    unit.inputs.push(&mut unit.instance)?;
-                    let before = (
+        Ok(sim)
+    }
+
+    /// Initial values, in initialization mode (FMI 2.0 §3.2.3: there the master sets the
+    /// connected inputs and reads the outputs that depend on them, so every FMU leaves
+    /// initialization consistent with its neighbours). Along the Gauss-Seidel order each
+    /// unit gets its inputs from the outputs read so far and its outputs are read again.
+    /// Components can feed each other without an algebraic loop (a.y → b.u and b.z → a.v,
+    /// where z does not depend on u): one pass would then hand `a` the start values of
+    /// outputs not read yet, so every output is read first and the pass repeats until
+    /// nothing changes; without a loop that takes at most one pass per connection (each
+    /// pass settles at least one more link of the longest chain), plus one to see it.
+    /// libcosim and Ecos do the same with sweeps of Jacobi transfers and reach the same
+    /// values: a sensor between the robot and the controller then hands the controller
+    /// the robot's start pose at t0, not the sensor's start inputs.
+    fn propagate_initial_values(&mut self) -> Result<(), Error> {
+        for unit in &mut self.units {
+            unit.outputs.fetch(&mut unit.instance)?;
+        }
+        let links: usize = self
+            .units
+            .iter()
+            .map(|u| u.real_links.len() + u.links.len())
+            .sum();
+        for _ in 0..=links {
+            let mut changed = false;
+            for k in 0..self.order.len() {
+                let u = self.order[k];
+                self.gather(u);
+                let unit = &mut self.units[u];
+                unit.inputs.push(&mut unit.instance)?;
+                let before = (
+                    unit.outputs.real.clone(),
+                    unit.outputs.integer.clone(),
+                    unit.outputs.boolean.clone(),
+                );
+                unit.outputs.fetch(&mut unit.instance)?;
+                changed |= before
+                    != (
                         unit.outputs.real.clone(),
                         unit.outputs.integer.clone(),
                         unit.outputs.boolean.clone(),
                     );
-                    unit.outputs.fetch(&mut unit.instance)?;
-                    changed |= before
-                        != (
-                            unit.outputs.real.clone(),
-                            unit.outputs.integer.clone(),
-                            unit.outputs.boolean.clone(),
-                        );
-                }
-                if !changed {
-                    break;
-                }
+            }
+            if !changed {
+                return Ok(());
             }
         }
-        Ok(sim)
+        Ok(())
     }
 
     pub fn column_names(&self) -> &[String] {

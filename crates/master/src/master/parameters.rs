@@ -67,11 +67,9 @@ pub(super) fn convert(
             .map(V::Real)
             .map_err(|_| format!("{t:?} is not a Real")),
         (VariableType::Integer, P::Integer(i)) => Ok(V::Integer(*i)),
-        (VariableType::Integer, P::Text(t)) => t
-            .trim()
-            .parse::<i32>()
-            .map(V::Integer)
-            .map_err(|_| format!("{t:?} is not an Integer")),
+        (VariableType::Integer, P::Text(t) | P::Enumeration(t)) => {
+            integer_or_choice(fmu, v, t).map(V::Integer)
+        }
         (VariableType::Enumeration, P::Integer(i)) => Ok(V::Integer(*i)),
         (VariableType::Enumeration, P::Enumeration(t) | P::Text(t)) => enum_item(t).map(V::Integer),
         (VariableType::Boolean, P::Boolean(b)) => Ok(V::Boolean(*b)),
@@ -82,6 +80,33 @@ pub(super) fn convert(
             kind.name()
         )),
     }
+}
+
+/// An Integer from its digits, or from the name of one of its choices (our FMUs'
+/// selectors, such as `interference`, name their values in a vendor annotation).
+fn integer_or_choice(fmu: &Fmu, v: &ScalarVariable, text: &str) -> Result<i32, String> {
+    let choices = fmu.description.choices(&v.name);
+    if let Some(value) = choices
+        .iter()
+        .find(|c| c.name == text.trim())
+        .and_then(|c| c.value)
+    {
+        return Ok(value);
+    }
+    text.trim().parse::<i32>().map_err(|_| {
+        if choices.is_empty() {
+            format!("{text:?} is not an Integer")
+        } else {
+            let named: Vec<String> = choices
+                .iter()
+                .map(|c| format!("{} {}", c.value.unwrap_or_default(), c.name))
+                .collect();
+            format!(
+                "{text:?} is not an Integer nor one of its choices ({})",
+                named.join(", ")
+            )
+        }
+    })
 }
 
 pub(super) fn settable(v: &ScalarVariable) -> bool {
