@@ -440,7 +440,11 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 Some("ssp" | "ssd")
             );
             let problems = if is_system {
-                master::check_system(&SystemSpec::load(&path)?)
+                let spec = SystemSpec::load(&path)?;
+                for w in master::portability_warnings(&spec) {
+                    outln!("{}: warning: {w}", path.display());
+                }
+                master::check_system(&spec)
             } else {
                 fmu::validate(&fmu::Fmu::open(&path)?)
             };

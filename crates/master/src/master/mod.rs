@@ -772,6 +772,21 @@ pub fn check_system(spec: &SystemSpec) -> Vec<String> {
     problems
 }
 
+/// What other SSP masters would make of a system: bindings that libcosim, Ecos,
+/// OMSimulator or fmpy ignore or refuse (see [`crate::ssp::portability`]). Advice for
+/// `validate`, not problems: our master runs every one of them.
+pub fn portability_warnings(spec: &SystemSpec) -> Vec<String> {
+    let mut warnings = crate::ssp::portability::warnings(spec);
+    for c in &spec.components {
+        if let Ok(fmu) = Fmu::open(&c.source) {
+            warnings.extend(crate::ssp::portability::variable_warnings(
+                spec, &c.name, &fmu,
+            ));
+        }
+    }
+    warnings
+}
+
 impl Simulation {
     /// Frees every instance and reports a failure of fmi2FreeInstance (an isolated FMU
     /// whose host crashes there), which dropping the simulation cannot.

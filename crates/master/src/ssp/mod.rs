@@ -7,6 +7,7 @@
 //! component level, the DefaultExperiment, and our step-size annotation. Nested systems,
 //! signal dictionaries and parameter mappings are refused with a message, never ignored.
 
+pub mod portability;
 pub mod xml;
 
 use std::path::{Component as PathComponent, Path, PathBuf};
@@ -41,6 +42,19 @@ pub struct Parameter {
     pub value: ParameterValue,
     /// The unit an `.ssv` Real value is written in, checked against the variable's.
     pub unit: Option<String>,
+    /// Where the value was bound, for [`portability`]'s advice.
+    pub origin: Origin,
+}
+
+/// Where a parameter value comes from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Origin {
+    /// A system-level ParameterBinding (`component.variable`).
+    System,
+    /// A ParameterBinding of the component, in the parameter set of that name.
+    Component { set: Option<String> },
+    /// `--param`, or a program's override.
+    Override,
 }
 
 #[derive(Clone, Debug)]
@@ -75,6 +89,9 @@ pub struct SystemSpec {
     pub stop_time: Option<f64>,
     pub step_size: Option<f64>,
     pub algorithm: Option<String>,
+    /// `type` of every DefaultExperiment annotation (libcosim reads its step size from
+    /// one of them).
+    pub experiment_annotations: Vec<String>,
     /// The unpacked `.ssp`, alive as long as the spec.
     _files: Option<Arc<TempDir>>,
     /// What unpacking the `.ssp` wrote (0 for an `.ssd` or an `.fmu`): part of the run's
@@ -141,6 +158,7 @@ impl SystemSpec {
             stop_time: None,
             step_size: None,
             algorithm: None,
+            experiment_annotations: Vec::new(),
             _files: None,
             unpacked_bytes: 0,
         }
@@ -275,11 +293,18 @@ fn bindings(
                 ))
             }
         };
+        let origin = match component {
+            Some(_) => Origin::Component {
+                set: set.name.clone(),
+            },
+            None => Origin::System,
+        };
         collect(
             file,
             &set.parameters.parameters,
             b.prefix.as_deref(),
             component,
+            origin,
             &mut out,
         )?;
     }
@@ -291,6 +316,7 @@ fn collect(
     params: &[xml::Parameter],
     prefix: Option<&str>,
     component: Option<&str>,
+    origin: Origin,
     out: &mut Vec<Parameter>,
 ) -> Result<(), Error> {
     for p in params {
@@ -317,6 +343,7 @@ fn collect(
             variable,
             value: parameter_value(file, p)?,
             unit,
+            origin: origin.clone(),
         });
     }
     Ok(())
@@ -461,6 +488,12 @@ fn read_ssd(file: &Path, base: &Path, inside_archive: bool) -> Result<SystemSpec
         stop_time: experiment.and_then(|e| e.stop_time),
         step_size: master.and_then(|m| m.step_size),
         algorithm: master.and_then(|m| m.algorithm.clone()),
+        experiment_annotations: experiment
+            .and_then(|e| e.annotations.as_ref())
+            .into_iter()
+            .flat_map(|a| &a.annotations)
+            .map(|a| a.kind.clone())
+            .collect(),
         _files: None,
         unpacked_bytes: 0,
     })
@@ -527,6 +560,7 @@ impl SystemSpec {
             variable,
             value,
             unit: None,
+            origin: Origin::Override,
         });
         Ok(())
     }
