@@ -3,9 +3,10 @@
 //! `closed-loop`).
 //!
 //! Exit codes: 0 success; 1 `validate` found problems; 2 command-line usage; 3 an input
-//! (FMU, SSP, SSD, parameter, connection) is broken; 4 the simulation failed (an FMU
-//! returned an error); 5 reading or writing a file failed; 6 the run was stopped (`--timeout`,
-//! SIGINT, SIGTERM, SIGHUP) before its end.
+//! (FMU, SSP, SSD, parameter, connection, a value an FMU refuses while it is set up) is
+//! broken; 4 the simulation failed (an FMU returned an error while stepping, or fatal);
+//! 5 reading or writing a file failed; 6 the run was stopped (`--timeout`, SIGINT,
+//! SIGTERM, SIGHUP) before its end. One classification: `cosim_master::ErrorClass`.
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -29,7 +30,7 @@ macro_rules! outln {
 #[command(
     version,
     about = "Co-simulation of the FNN-PID tunnel inspection robot through FMI 2.0",
-    after_help = "Exit codes: 0 success, 1 validate found problems, 2 usage, 3 a broken input (FMU, SSP, parameter, connection), 4 the simulation failed (an FMU error), 5 a file could not be read or written, 6 the run was stopped (--timeout, SIGINT/SIGTERM)."
+    after_help = "Exit codes: 0 success, 1 validate found problems, 2 usage, 3 a broken input (FMU, SSP, parameter, connection, a value an FMU refuses while it is set up), 4 the simulation failed (an FMU error while stepping, a fatal error or crash), 5 a file could not be read or written, 6 the run was stopped (--timeout, SIGINT/SIGTERM)."
 )]
 struct Cli {
     #[command(subcommand)]

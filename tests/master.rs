@@ -175,16 +175,36 @@ fn parameters_from_the_command_line_win_over_the_system_file() {
         ),
         ("controller.fnn_enabled=maybe", "not a Boolean"),
         ("robot.x=1", "cannot be set"),
-        ("robot.no_such=1", "no such variable"),
+        ("robot.no_such=1", "has no variable \"no_such\""),
+        (
+            "controller.fnn_enable=true",
+            "straight.ssp: resources/FnnPidController.fmu has no variable \"fnn_enable\" (did you mean \"fnn_enabled\"?)",
+        ),
+        (
+            "robot.track_gauge=-1",
+            "parameter robot.track_gauge = -1: below the variable's minimum (its range is [0.1, 5])",
+        ),
     ] {
         let mut spec = SystemSpec::load(&scenario("straight")).unwrap();
         spec.override_parameter(bad).unwrap();
         let e = Simulation::new(&spec, &options)
             .err()
-            .unwrap_or_else(|| panic!("{bad} accepted"))
-            .to_string();
+            .unwrap_or_else(|| panic!("{bad} accepted"));
+        assert_eq!(e.class(), tunnel_cosim::ErrorClass::BrokenInput, "{bad}: {e}");
+        let e = e.to_string();
         assert!(e.contains(expected), "{bad}: {e}");
+        let temporary = std::env::temp_dir().display().to_string();
+        assert!(!e.contains(&temporary), "{bad}: a temporary path in {e}");
     }
+    let mut spec = SystemSpec::load(&scenario("straight")).unwrap();
+    let e = spec
+        .override_parameter("robt.x0=1")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.ends_with("no component \"robt\" (did you mean \"robot\"?)"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -615,7 +635,13 @@ fn bad_connections_are_refused_by_name() {
         &robot,
         &connection("robot", "no_such_output", "controller", "x"),
         "",
-        "robot has no variable \"no_such_output\"",
+        "TrackedRobot.fmu has no variable \"no_such_output\"",
+    );
+    assert_system_refused(
+        &robot,
+        &connection("robot", "x", "controler", "x"),
+        "",
+        "no component \"controler\" (did you mean \"controller\"?)",
     );
     assert_system_refused(
         &robot,

@@ -93,9 +93,10 @@ def test_a_failed_run_fails_the_script_with_the_masters_message(run_list, tmp_pa
     broken.write_text("\n".join([lines[0], ",".join(row)] + lines[2:]) + "\n")
     done = script("--runs", broken, "--plants", 1, "--workers", 2, "--results", tmp_path / "out")
     assert done.returncode == 1
-    # The FMU refuses the value; its message comes back as the run's status.
-    assert "!! run 0 (E6 plant 0 straight single continuous fnn_pid): SimulationFailed: robot: fmi2SetReal returned " \
-           "fmi2Error: fmi2SetReal: parameter max_speed = -1 is outside its range" in done.stdout
+    # The master refuses the value outside its declared range (the input's fault); its
+    # message comes back as the run's status.
+    assert "!! run 0 (E6 plant 0 straight single continuous fnn_pid): BrokenInput: system " in done.stdout
+    assert "parameter robot.max_speed = -1: below the variable's minimum" in done.stdout
     assert done.stdout.count("!! run ") == 1 and f"1 of {RUNS_PER_PLANT} runs failed; no figures written" in done.stderr
     assert not (tmp_path / "out" / "e6_figures.csv").exists()
 

@@ -1,4 +1,4 @@
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 fn offered_platforms(offered: &[String]) -> String {
     if offered.is_empty() {
@@ -20,9 +20,9 @@ pub enum Error {
         fmu: PathBuf,
         offered: Vec<String>,
     },
-    #[error("cannot load binary {binary}: {reason}")]
+    #[error("cannot load binary {}: {reason}", binary.display())]
     LoadBinary { binary: PathBuf, reason: String },
-    #[error("binary {binary} does not export {symbol}")]
+    #[error("binary {} does not export {symbol}", binary.display())]
     MissingSymbol {
         binary: PathBuf,
         symbol: &'static str,
@@ -39,14 +39,25 @@ pub enum Error {
         status: &'static str,
         messages: Vec<String>,
     },
+    /// An FMU refused what it was given to set up (fmi2Error from setting a parameter
+    /// or from initialization, such as a route file that does not exist): the input is
+    /// at fault, not the run. The FMU's own error, unchanged.
+    #[error(transparent)]
+    Refused(Box<Error>),
     #[error("{0}")]
     Invalid(String),
     #[error("{0} does not exist")]
     Missing(PathBuf),
     #[error("archive {archive}: {reason}")]
     Archive { archive: PathBuf, reason: String },
-    #[error("{file}: {reason}")]
-    Xml { file: PathBuf, reason: String },
+    /// `file` is the name the user knows (`scenarios/a.ssp: SystemStructure.ssd` for a
+    /// file inside an archive), `at` the line and column of the element at fault.
+    #[error("{}{}: {reason}", file.display(), at.map(|p| p.to_string()).unwrap_or_default())]
+    Xml {
+        file: PathBuf,
+        at: Option<crate::xml::Position>,
+        reason: String,
+    },
     #[error("{0}")]
     Unsupported(String),
     /// The run was stopped from outside: a timeout or a signal.
@@ -69,10 +80,11 @@ pub enum Error {
 /// exception class both tell it. One classification, so the two can never disagree.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ErrorClass {
-    /// An input is broken: archive, XML, binary, system file, parameter, connection.
+    /// An input is broken: archive, XML, binary, system file, parameter, connection, or
+    /// a value an FMU refuses while the system is set up ([`Error::Refused`]).
     BrokenInput,
-    /// An FMU refused to instantiate or returned fmi2Error/fmi2Fatal (or an unhandled
-    /// fmi2Discard) during the run.
+    /// An FMU refused to instantiate, returned fmi2Error (or an unhandled fmi2Discard)
+    /// while the run stepped, or fmi2Fatal anywhere.
     SimulationFailed,
     /// A file could not be read or written.
     FileError,
@@ -102,7 +114,74 @@ impl ErrorClass {
     }
 }
 
+/// How messages name a file inside an archive the user gave: the archive and the path
+/// inside it, `scenarios/a.ssp: resources/x.fmu`, never the temporary folder it was
+/// unpacked into.
+pub fn inside(archive: &Path, entry: &Path) -> PathBuf {
+    PathBuf::from(format!("{}: {}", archive.display(), entry.display()))
+}
+
+/// `path` with its prefix `real` replaced by `shown` (`path` itself when it is not under
+/// `real`).
+pub fn shown_as(path: &Path, real: &Path, shown: &Path) -> PathBuf {
+    match path.strip_prefix(real) {
+        Ok(rest) if rest.as_os_str().is_empty() => shown.to_owned(),
+        Ok(rest) => shown.join(rest),
+        Err(_) => path.to_owned(),
+    }
+}
+
 impl Error {
+    /// The same error with every path it names passed through `name`: how the files of
+    /// an unpacked archive are named as the user knows them ([`inside`], [`shown_as`]).
+    pub fn with_paths(self, name: impl Fn(&Path) -> PathBuf) -> Error {
+        match self {
+            Error::MissingBinary {
+                binary,
+                fmu,
+                offered,
+            } => Error::MissingBinary {
+                binary,
+                fmu: name(&fmu),
+                offered,
+            },
+            Error::LoadBinary { binary, reason } => Error::LoadBinary {
+                binary: name(&binary),
+                reason,
+            },
+            Error::MissingSymbol { binary, symbol } => Error::MissingSymbol {
+                binary: name(&binary),
+                symbol,
+            },
+            Error::Missing(path) => Error::Missing(name(&path)),
+            Error::Archive { archive, reason } => Error::Archive {
+                archive: name(&archive),
+                reason,
+            },
+            Error::Xml { file, at, reason } => Error::Xml {
+                file: name(&file),
+                at,
+                reason,
+            },
+            Error::File { path, reason } => Error::File {
+                path: name(&path),
+                reason,
+            },
+            other => other,
+        }
+    }
+
+    /// An FMU's fmi2Error (or fmi2Discard) answer to setting up: [`Error::Refused`].
+    /// A fatal status, a crash or a hang stays the run's failure.
+    pub fn refused_input(self) -> Error {
+        match &self {
+            Error::Call { status, .. } if matches!(*status, "fmi2Error" | "fmi2Discard") => {
+                Error::Refused(Box::new(self))
+            }
+            _ => self,
+        }
+    }
+
     pub fn class(&self) -> ErrorClass {
         match self {
             Error::Call { .. } | Error::Instantiate { .. } => ErrorClass::SimulationFailed,

@@ -84,6 +84,7 @@ pub fn read_xml(path: &Path) -> Result<String, Error> {
     }
     String::from_utf8(bytes).map_err(|e| Error::Xml {
         file: path.to_owned(),
+        at: None,
         reason: format!("not UTF-8: {e}"),
     })
 }

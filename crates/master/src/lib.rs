@@ -27,7 +27,9 @@ pub mod fmu;
 pub mod input;
 pub mod master;
 pub mod ssp;
+pub mod suggest;
 pub mod terminal;
+pub mod xml;
 
 pub use error::{Error, ErrorClass};
 

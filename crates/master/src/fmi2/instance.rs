@@ -27,6 +27,11 @@ struct LogEnv {
     /// `Log::total`, readable without the lock: the master marks the log before every
     /// call (the lock alone was 4 % of a keypoints run).
     logged: AtomicUsize,
+    /// Discard, Error and Fatal messages not printed yet: the error of the failing call
+    /// carries them, so printing them as they came too said everything twice. Those of
+    /// a call that did not fail are printed when the next call begins
+    /// ([`Instance::mark_log`]) or the instance goes.
+    held: AtomicUsize,
     echo: bool,
     silent: bool,
 }
@@ -62,7 +67,8 @@ unsafe extern "C" fn sink(
             category: lossy(category),
             message: lossy(message),
         };
-        if !env.silent && (env.echo || status >= binding::WARNING) {
+        let hold = !env.silent && !env.echo && status >= binding::DISCARD;
+        if !env.silent && !hold && (env.echo || status >= binding::WARNING) {
             log_line(&record);
         }
         if let Ok(mut log) = env.records.lock() {
@@ -73,6 +79,9 @@ unsafe extern "C" fn sink(
             }
             log.records.push(record);
             log.total += 1;
+            if hold {
+                env.held.fetch_add(1, Ordering::AcqRel);
+            }
             env.logged.store(log.total, Ordering::Release);
         }
     });
@@ -158,6 +167,7 @@ impl Instance {
             sink,
             records: Mutex::new(Log::default()),
             logged: AtomicUsize::new(0),
+            held: AtomicUsize::new(0),
             echo: options.echo,
             silent: options.silent,
         });
@@ -281,7 +291,28 @@ impl Instance {
     /// Remembers where the log stands, so an error reports only what the FMU logged from
     /// here on ([`Instance::call`] does this itself).
     pub fn mark_log(&mut self) {
+        self.print_held();
         self.mark = self.env.logged.load(Ordering::Acquire);
+    }
+
+    /// Prints the held messages ([`LogEnv::held`]) of calls that did not fail.
+    fn print_held(&self) {
+        let held = self.env.held.swap(0, Ordering::AcqRel);
+        if held == 0 {
+            return;
+        }
+        let Ok(log) = self.env.records.lock() else {
+            return;
+        };
+        let mut lines: Vec<&LogRecord> = log
+            .records
+            .iter()
+            .rev()
+            .filter(|r| r.status >= binding::DISCARD)
+            .take(held)
+            .collect();
+        lines.reverse();
+        lines.into_iter().for_each(log_line);
     }
 
     /// The messages logged after the first `seen` the instance ever logged, and how many
@@ -349,6 +380,8 @@ impl Instance {
             return Ok(status);
         }
         self.record(status);
+        // What the FMU said is in the error now.
+        self.env.held.store(0, Ordering::Release);
         let since = self.messages_since_mark();
         let mut messages: Vec<String> = since[since.len().saturating_sub(5)..].to_vec();
         if self.refused {
@@ -593,6 +626,7 @@ impl Instance {
 
 impl Drop for Instance {
     fn drop(&mut self) {
+        self.print_held();
         if self.fatal || self.binary.fatal.load(std::sync::atomic::Ordering::SeqCst) {
             // No call may reach any instance of this FMU, and whatever it may still hold
             // (its library, our logger environment, its resources) must stay valid: leak
@@ -604,6 +638,7 @@ impl Drop for Instance {
                     sink,
                     records: Mutex::new(Log::default()),
                     logged: AtomicUsize::new(0),
+                    held: AtomicUsize::new(0),
                     echo: false,
                     silent: true,
                 }),

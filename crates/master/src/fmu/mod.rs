@@ -63,8 +63,11 @@ fn other_platforms_binary(entry: &Path) -> bool {
 }
 
 pub struct Fmu {
-    /// The `.fmu` file (or folder) it was opened from, for messages.
+    /// The `.fmu` file (or folder) it was opened from.
     pub source: PathBuf,
+    /// What messages call it: `source`, or for an FMU inside an `.ssp` the archive and
+    /// the path inside (`scenarios/a.ssp: resources/x.fmu`, [`crate::error::inside`]).
+    pub label: PathBuf,
     files: Arc<Files>,
     pub description: ModelDescription,
     binary: OnceLock<Arc<Binary>>,
@@ -85,6 +88,18 @@ impl std::fmt::Debug for Fmu {
 impl Fmu {
     /// Opens an `.fmu` archive or an unpacked FMU folder and parses its model description.
     pub fn open(source: &Path) -> Result<Fmu, Error> {
+        Fmu::open_as(source, source)
+    }
+
+    /// [`Fmu::open`], messages naming the FMU `label` (see [`Fmu::label`]).
+    pub fn open_as(source: &Path, label: &Path) -> Result<Fmu, Error> {
+        let mut fmu = Fmu::open_unlabelled(source)
+            .map_err(|e| e.with_paths(|p| crate::error::shown_as(p, source, label)))?;
+        fmu.label = label.to_owned();
+        Ok(fmu)
+    }
+
+    fn open_unlabelled(source: &Path) -> Result<Fmu, Error> {
         if !source.exists() {
             return Err(Error::Missing(source.to_owned()));
         }
@@ -112,15 +127,14 @@ impl Fmu {
             {
                 Error::Xml {
                     file: source.join("modelDescription.xml"),
+                    at: None,
                     reason: reason.to_string(),
                 }
             }
             e => e,
         })?;
-        let description = ModelDescription::parse(&xml).map_err(|reason| Error::Xml {
-            file: source.join("modelDescription.xml"),
-            reason,
-        })?;
+        let description = ModelDescription::parse(&xml)
+            .map_err(|problem| problem.in_file(source.join("modelDescription.xml")))?;
         if description.fmi_version != "2.0" {
             return Err(Error::Unsupported(format!(
                 "{}: fmiVersion {:?}; only FMI 2.0 is supported",
@@ -143,6 +157,7 @@ impl Fmu {
         {
             return Err(Error::Xml {
                 file: source.join("modelDescription.xml"),
+                at: None,
                 reason: format!(
                     "modelIdentifier {:?} is not a C identifier",
                     cs.model_identifier
@@ -151,6 +166,7 @@ impl Fmu {
         }
         Ok(Fmu {
             source: source.to_owned(),
+            label: source.to_owned(),
             files: Arc::new(files),
             description,
             binary: OnceLock::new(),
@@ -239,16 +255,25 @@ impl Fmu {
                 reason: format!("{reason} (a PythonFMU binary expects libpython in the process: start the master with LD_PRELOAD=libpython3.X.so)"),
             },
             other => other,
-        })?);
+        }).map_err(|e| self.named_inside(e))?);
         Ok(self.binary.get_or_init(|| loaded).clone())
     }
 
     fn missing_binary(&self, path: &Path) -> Error {
         Error::MissingBinary {
             binary: path.strip_prefix(self.root()).unwrap_or(path).to_owned(),
-            fmu: self.source.clone(),
+            fmu: self.label.clone(),
             offered: self.platforms(),
         }
+    }
+
+    /// `e` with the files of the unpacked folder named inside the FMU's [`Fmu::label`].
+    fn named_inside(&self, e: Error) -> Error {
+        let root = self.root().to_owned();
+        e.with_paths(|p| match p.strip_prefix(&root) {
+            Ok(entry) => crate::error::inside(&self.label, entry),
+            Err(_) => p.to_owned(),
+        })
     }
 
     /// A new co-simulation instance. It keeps the unpacked folder alive, so resources
@@ -299,6 +324,19 @@ impl Fmu {
     pub fn variable(&self, name: &str) -> Option<&ScalarVariable> {
         self.description.variable(name)
     }
+
+    /// `x.fmu has no variable "name" (did you mean "other"?)`: the message for a name
+    /// that [`Fmu::variable`] does not know.
+    pub fn no_variable(&self, name: &str) -> String {
+        format!(
+            "{} has no variable {name:?}{}",
+            self.label.display(),
+            crate::suggest::did_you_mean(
+                name,
+                self.description.variables().iter().map(|v| v.name.as_str())
+            )
+        )
+    }
 }
 
 /// The FMI 2.0 platform folder (§2.1.13) of the machine this master runs on, and the
@@ -348,10 +386,15 @@ pub struct FmuCache {
 
 impl FmuCache {
     pub fn open(&self, source: &Path) -> Result<Arc<Fmu>, Error> {
+        self.open_as(source, source)
+    }
+
+    /// [`FmuCache::open`], messages naming the FMU `label` ([`Fmu::open_as`]).
+    pub fn open_as(&self, source: &Path, label: &Path) -> Result<Arc<Fmu>, Error> {
         if let Some(f) = self.fmus.lock().ok().and_then(|m| m.get(source).cloned()) {
             return Ok(f);
         }
-        let fmu = Arc::new(Fmu::open(source)?);
+        let fmu = Arc::new(Fmu::open_as(source, label)?);
         fmu.binary()?;
         let shareable = fmu
             .description

@@ -495,15 +495,16 @@ impl ModelDescription {
     /// Parses an FMI 2.0 model description. The version is read first: FMI 1.0 and 3.0
     /// descriptions lack fields of 2.0 (3.0 has `instantiationToken` for `guid`), and
     /// "missing field @guid" would not tell a user that the FMU is of another standard.
-    pub fn parse(xml: &str) -> Result<ModelDescription, String> {
+    pub fn parse(xml: &str) -> Result<ModelDescription, crate::xml::Problem> {
         #[derive(Deserialize)]
         struct Version {
             #[serde(rename = "@fmiVersion")]
             fmi_version: Option<String>,
         }
-        let version: Version = quick_xml::de::from_str(xml).map_err(|e| e.to_string())?;
+        let version: Version = crate::xml::from_str(xml)?;
+        let refused = |reason: String| crate::xml::Problem { at: None, reason };
         match version.fmi_version.as_deref() {
-            Some("2.0") => quick_xml::de::from_str(xml).map_err(|e| e.to_string()),
+            Some("2.0") => crate::xml::from_str(xml),
             Some(v) => {
                 let standard = if v.starts_with('1') {
                     "FMI 1.0"
@@ -512,9 +513,11 @@ impl ModelDescription {
                 } else {
                     "this FMI version's"
                 };
-                Err(format!("{standard} FMUs are not supported (fmiVersion=\"{v}\"): this master runs FMI 2.0 co-simulation"))
+                Err(refused(format!("{standard} FMUs are not supported (fmiVersion=\"{v}\"): this master runs FMI 2.0 co-simulation")))
             }
-            None => Err("the root element has no fmiVersion: not an FMI model description".into()),
+            None => Err(refused(
+                "the root element has no fmiVersion: not an FMI model description".into(),
+            )),
         }
     }
 
@@ -724,7 +727,7 @@ mod tests {
     #[test]
     fn other_fmi_versions_are_named_not_misparsed() {
         let fmi3 = r#"<fmiModelDescription fmiVersion="3.0" modelName="M" instantiationToken="{t}"><ModelVariables/></fmiModelDescription>"#;
-        let e = ModelDescription::parse(fmi3).unwrap_err();
+        let e = ModelDescription::parse(fmi3).unwrap_err().reason;
         assert!(
             e.starts_with("FMI 3.0 FMUs are not supported") && e.contains("FMI 2.0 co-simulation"),
             "{e}"
@@ -732,11 +735,28 @@ mod tests {
         let fmi1 = XML.replace(r#"fmiVersion="2.0""#, r#"fmiVersion="1.0""#);
         assert!(ModelDescription::parse(&fmi1)
             .unwrap_err()
+            .reason
             .starts_with("FMI 1.0 FMUs are not supported"));
         let none = XML.replace(r#"fmiVersion="2.0" "#, "");
         assert!(ModelDescription::parse(&none)
             .unwrap_err()
+            .reason
             .contains("no fmiVersion"));
+    }
+
+    #[test]
+    fn a_broken_variable_is_named_with_its_line_and_column() {
+        let line = XML
+            .lines()
+            .position(|l| l.contains("causality=\"output\""))
+            .unwrap()
+            + 1;
+        let xml = XML.replacen("causality=\"output\"", "causality=\"ouput\"", 1);
+        let e = ModelDescription::parse(&xml).unwrap_err();
+        let at = e.at.expect("a position");
+        assert_eq!(at.line, line, "{e:?}");
+        assert!(e.reason.starts_with("<ScalarVariable>: "), "{e:?}");
+        assert!(e.reason.contains("ouput"), "{e:?}");
     }
 
     /// A description of `outputs` outputs, each depending on one of 10 inputs.

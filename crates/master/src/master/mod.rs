@@ -37,7 +37,7 @@ use crate::fmi2::Instance;
 use crate::fmu::{Causality, Fmu, FmuCache, VariableType};
 use crate::ssp::SystemSpec;
 use crate::Error;
-use parameters::{kind_of, system_error};
+use parameters::{kind_of, no_component, system_error};
 use schedule::{Edge, Feedthrough};
 use signals::{bank, Bank, Link, RealLink, Signals};
 
@@ -53,7 +53,10 @@ impl std::str::FromStr for Algorithm {
         match s.to_ascii_lowercase().replace(['-', '_'], "").as_str() {
             "jacobi" => Ok(Algorithm::Jacobi),
             "gaussseidel" | "gs" => Ok(Algorithm::GaussSeidel),
-            _ => Err(format!("unknown algorithm {s:?}: jacobi or gauss-seidel")),
+            _ => Err(format!(
+                "unknown algorithm {s:?}: jacobi or gauss-seidel{}",
+                crate::suggest::did_you_mean(s, ["jacobi", "gauss-seidel"])
+            )),
         }
     }
 }
@@ -190,15 +193,15 @@ impl Simulation {
         // Load and check everything before the first instance exists.
         let mut fmus: Vec<Arc<Fmu>> = Vec::new();
         for c in &spec.components {
-            let fmu = cache.open(&c.source)?;
+            let fmu = cache.open_as(&c.source, &c.label)?;
             for (connector, kind, declared) in &c.connectors {
                 let v = fmu.variable(connector).ok_or_else(|| {
                     system_error(
                         spec,
                         format!(
-                            "connector {}.{connector}: {} has no variable {connector:?}",
+                            "connector {}.{connector}: {}",
                             c.name,
-                            fmu.source.display()
+                            fmu.no_variable(connector)
                         ),
                     )
                 })?;
@@ -237,23 +240,18 @@ impl Simulation {
                 "connection {}.{} → {}.{}",
                 c.from.0, c.from.1, c.to.0, c.to.1
             );
-            let from = find(&c.from.0).ok_or_else(|| {
-                system_error(spec, format!("{what}: no component {:?}", c.from.0))
-            })?;
-            let to = find(&c.to.0)
-                .ok_or_else(|| system_error(spec, format!("{what}: no component {:?}", c.to.0)))?;
-            let vf = fmus[from].variable(&c.from.1).ok_or_else(|| {
-                system_error(
-                    spec,
-                    format!("{what}: {} has no variable {:?}", c.from.0, c.from.1),
-                )
-            })?;
-            let vt = fmus[to].variable(&c.to.1).ok_or_else(|| {
-                system_error(
-                    spec,
-                    format!("{what}: {} has no variable {:?}", c.to.0, c.to.1),
-                )
-            })?;
+            let component = |name: &str| {
+                find(name).ok_or_else(|| {
+                    system_error(spec, format!("{what}: {}", no_component(spec, name)))
+                })
+            };
+            let (from, to) = (component(&c.from.0)?, component(&c.to.0)?);
+            let variable = |u: usize, name: &str| {
+                fmus[u].variable(name).ok_or_else(|| {
+                    system_error(spec, format!("{what}: {}", fmus[u].no_variable(name)))
+                })
+            };
+            let (vf, vt) = (variable(from, &c.from.1)?, variable(to, &c.to.1)?);
             // SSP: start and end do not give the direction, the causalities do.
             if vf.causality == Causality::Input && vt.causality == Causality::Output {
                 std::mem::swap(&mut c.from, &mut c.to);
@@ -429,7 +427,7 @@ impl Simulation {
             }) {
                 return Err(system_error(
                     spec,
-                    format!("the span {start}…{stop} s is not a whole number of {step} s steps, and {} cannot shorten its last step (canHandleVariableCommunicationStepSize=false)", f.source.display()),
+                    format!("the span {start}…{stop} s is not a whole number of {step} s steps, and {} cannot shorten its last step (canHandleVariableCommunicationStepSize=false)", f.label.display()),
                 ));
             }
         }
@@ -449,7 +447,7 @@ impl Simulation {
                     .count()
                     > 1
             {
-                return Err(system_error(spec, format!("{} can be instantiated only once per process, and the system uses it twice from one folder", f.source.display())));
+                return Err(system_error(spec, format!("{} can be instantiated only once per process, and the system uses it twice from one folder", f.label.display())));
             }
         }
         let record_every = match options.output_interval {
@@ -477,9 +475,11 @@ impl Simulation {
             };
             // The FMU's own DefaultExperiment tolerance, for FMUs with an internal solver.
             let tolerance = fmu.description.default_experiment.and_then(|d| d.tolerance);
-            instance.call("fmi2SetupExperiment", |i| {
-                i.setup_experiment_with_tolerance(tolerance, start, Some(stop))
-            })?;
+            instance
+                .call("fmi2SetupExperiment", |i| {
+                    i.setup_experiment_with_tolerance(tolerance, start, Some(stop))
+                })
+                .map_err(Error::refused_input)?;
             units.push(Unit {
                 name: name.clone(),
                 fmu: fmu.clone(),
@@ -496,24 +496,17 @@ impl Simulation {
             .parameters
             .iter()
             .map(|p| {
+                let what = format!("parameter {}.{}", p.component, p.variable);
                 let u = find(&p.component).ok_or_else(|| {
                     system_error(
                         spec,
-                        format!(
-                            "parameter {}.{}: no component {:?}",
-                            p.component, p.variable, p.component
-                        ),
+                        format!("{what}: {}", no_component(spec, &p.component)),
                     )
                 })?;
                 let v = units[u].fmu.variable(&p.variable).ok_or_else(|| {
                     system_error(
                         spec,
-                        format!(
-                            "parameter {}.{}: {} has no such variable",
-                            p.component,
-                            p.variable,
-                            units[u].fmu.source.display()
-                        ),
+                        format!("{what}: {}", units[u].fmu.no_variable(&p.variable)),
                     )
                 })?;
                 Ok((u, p, v.causality == Causality::Input))
@@ -595,13 +588,19 @@ impl Simulation {
                         )
                     })?;
                     let u = find(c).ok_or_else(|| {
-                        system_error(spec, format!("column {column:?}: no component {c:?}"))
+                        system_error(
+                            spec,
+                            format!("column {column:?}: {}", no_component(spec, c)),
+                        )
                     })?;
                     let v = units[u]
                         .fmu
                         .variable(var)
                         .ok_or_else(|| {
-                            system_error(spec, format!("column {column:?}: no variable {var:?}"))
+                            system_error(
+                                spec,
+                                format!("column {column:?}: {}", units[u].fmu.no_variable(var)),
+                            )
                         })?
                         .clone();
                     let b = kind_of(spec, c, &v).ok().and_then(bank).ok_or_else(|| {
@@ -638,17 +637,21 @@ impl Simulation {
         };
 
         for unit in &mut units {
-            unit.instance.call("fmi2EnterInitializationMode", |i| {
-                i.enter_initialization_mode()
-            })?;
+            unit.instance
+                .call("fmi2EnterInitializationMode", |i| {
+                    i.enter_initialization_mode()
+                })
+                .map_err(Error::refused_input)?;
         }
         for &(u, p, _) in targets.iter().filter(|t| t.2) {
             parameters::apply(spec, &mut units[u], p)?;
         }
         for unit in &mut units {
-            unit.instance.call("fmi2ExitInitializationMode", |i| {
-                i.exit_initialization_mode()
-            })?;
+            unit.instance
+                .call("fmi2ExitInitializationMode", |i| {
+                    i.exit_initialization_mode()
+                })
+                .map_err(Error::refused_input)?;
         }
         let mut sim = Simulation {
             name: spec.name.clone(),
@@ -730,7 +733,7 @@ impl Simulation {
 pub fn check_system(spec: &SystemSpec) -> Vec<String> {
     let mut problems = Vec::new();
     for c in &spec.components {
-        match Fmu::open(&c.source) {
+        match Fmu::open_as(&c.source, &c.label) {
             Ok(fmu) => problems.extend(
                 crate::fmu::validate(&fmu)
                     .into_iter()

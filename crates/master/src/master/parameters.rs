@@ -13,6 +13,11 @@ pub(super) fn system_error(spec: &SystemSpec, reason: impl Into<String>) -> Erro
     }
 }
 
+/// `no component "robt" (did you mean "robot"?)`.
+pub(super) fn no_component(spec: &SystemSpec, name: &str) -> String {
+    format!("no component {name:?}{}", spec.did_you_mean_component(name))
+}
+
 pub(super) fn kind_of(
     spec: &SystemSpec,
     component: &str,
@@ -102,7 +107,7 @@ pub(super) fn apply(spec: &SystemSpec, unit: &mut super::Unit, p: &Parameter) ->
         .ok_or_else(|| {
             system_error(
                 spec,
-                format!("{what}: {} has no such variable", unit.fmu.source.display()),
+                format!("{what}: {}", unit.fmu.no_variable(&p.variable)),
             )
         })?
         .clone();
@@ -123,19 +128,48 @@ pub(super) fn apply(spec: &SystemSpec, unit: &mut super::Unit, p: &Parameter) ->
     let kind = kind_of(spec, &p.component, &v)?;
     let value = convert(&unit.fmu, &v, kind, &p.value)
         .map_err(|e| system_error(spec, format!("{what}: {e}")))?;
+    if let Some(range) = outside_range(&v, &value) {
+        return Err(system_error(
+            spec,
+            format!("{what} = {}: {range}", p.value.text()),
+        ));
+    }
     let vr = [v.value_reference];
     let inst = &mut unit.instance;
-    match value {
-        crate::fmu::Value::Real(x) => inst.call("fmi2SetReal", |i| i.set_real(&vr, &[x]))?,
-        crate::fmu::Value::Integer(n) => {
-            inst.call("fmi2SetInteger", |i| i.set_integer(&vr, &[n]))?
-        }
-        crate::fmu::Value::Boolean(b) => {
-            inst.call("fmi2SetBoolean", |i| i.set_boolean(&vr, &[b]))?
-        }
-        crate::fmu::Value::String(s) => inst.call("fmi2SetString", |i| i.set_string(&vr, &[&s]))?,
+    let set = match value {
+        crate::fmu::Value::Real(x) => inst.call("fmi2SetReal", |i| i.set_real(&vr, &[x])),
+        crate::fmu::Value::Integer(n) => inst.call("fmi2SetInteger", |i| i.set_integer(&vr, &[n])),
+        crate::fmu::Value::Boolean(b) => inst.call("fmi2SetBoolean", |i| i.set_boolean(&vr, &[b])),
+        crate::fmu::Value::String(s) => inst.call("fmi2SetString", |i| i.set_string(&vr, &[&s])),
     };
-    Ok(())
+    set.map(drop).map_err(Error::refused_input)
+}
+
+/// Why `value` is outside the variable's declared `[min, max]`, if it is.
+fn outside_range(v: &ScalarVariable, value: &crate::fmu::Value) -> Option<String> {
+    let (x, min, max) = match (value, &v.real, &v.integer) {
+        (crate::fmu::Value::Real(x), Some(r), _) => (*x, r.min, r.max),
+        (crate::fmu::Value::Integer(n), _, Some(i)) => {
+            (*n as f64, i.min.map(f64::from), i.max.map(f64::from))
+        }
+        _ => return None,
+    };
+    let range = format!(
+        "[{}, {}]",
+        min.map_or("-inf".into(), |m| m.to_string()),
+        max.map_or("inf".into(), |m| m.to_string())
+    );
+    if min.is_some_and(|m| x < m) {
+        Some(format!(
+            "below the variable's minimum (its range is {range})"
+        ))
+    } else if max.is_some_and(|m| x > m) {
+        Some(format!(
+            "above the variable's maximum (its range is {range})"
+        ))
+    } else {
+        None
+    }
 }
 
 /// `(a, b)` with `value_to = a·value_from + b` between two units of the same physical
@@ -154,7 +188,7 @@ pub(super) fn unit_conversion(
             .units
             .iter()
             .find(|u| u.name == name)
-            .ok_or_else(|| format!("unit {name:?} is not defined in {}", fmu.source.display()))?;
+            .ok_or_else(|| format!("unit {name:?} is not defined in {}", fmu.label.display()))?;
         let b = unit.base_unit.clone().unwrap_or_default();
         Ok::<_, String>((
             [b.kg, b.m, b.s, b.a, b.k, b.mol, b.cd, b.rad],

@@ -202,11 +202,34 @@ pub fn check_output(output: &Path, inputs: &[&Path]) -> Result<(), Error> {
             ))));
         }
     }
+    temporary_beside(&resolved, ".tunnel-cosim-check.", "", output).map(drop)
+}
+
+/// A temporary file in the folder of `resolved`; an error names the file the user asked
+/// for (`requested`) and the folder, not the temporary name tempfile's message has.
+fn temporary_beside(
+    resolved: &Path,
+    prefix: &str,
+    suffix: &str,
+    requested: &Path,
+) -> Result<NamedTempFile, Error> {
+    let folder = folder_of(resolved);
     tempfile::Builder::new()
-        .prefix(".tunnel-cosim-check.")
-        .tempfile_in(folder_of(&resolved))
-        .map(drop)
-        .map_err(file_error)
+        .prefix(prefix)
+        .suffix(suffix)
+        .tempfile_in(folder)
+        .map_err(|e| {
+            let why = match e.kind() {
+                std::io::ErrorKind::NotFound => {
+                    format!("folder {} does not exist", folder.display())
+                }
+                kind => format!("cannot create a file in {}: {kind}", folder.display()),
+            };
+            Error::File {
+                path: requested.to_owned(),
+                reason: std::io::Error::new(e.kind(), why),
+            }
+        })
 }
 
 impl CsvResults {
@@ -228,16 +251,12 @@ impl CsvResults {
                 ),
             ),
             Some(resolved) => {
-                let dir = folder_of(&resolved);
                 let name = resolved
                     .file_name()
                     .map(|n| n.to_string_lossy().into_owned())
                     .unwrap_or_default();
-                let partial = tempfile::Builder::new()
-                    .prefix(&format!(".{name}."))
-                    .suffix(".partial")
-                    .tempfile_in(dir)
-                    .map_err(file_error)?;
+                let partial =
+                    temporary_beside(&resolved, &format!(".{name}."), ".partial", target)?;
                 // tempfile creates 0600; a result file is for sharing, like any file the user writes.
                 #[cfg(unix)]
                 {

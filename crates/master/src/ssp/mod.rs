@@ -7,9 +7,11 @@
 //! component level, the DefaultExperiment, and our step-size annotation. Nested systems,
 //! signal dictionaries and parameter mappings are refused with a message, never ignored.
 
+mod read;
+mod schema;
 pub mod xml;
 
-use std::path::{Component as PathComponent, Path, PathBuf};
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use tempfile::TempDir;
@@ -34,6 +36,20 @@ pub enum ParameterValue {
     Text(String),
 }
 
+impl ParameterValue {
+    /// The value as a user writes it (`-1`, `true`, `continuous`).
+    pub fn text(&self) -> String {
+        match self {
+            ParameterValue::Real(x) => x.to_string(),
+            ParameterValue::Integer(n) => n.to_string(),
+            ParameterValue::Boolean(b) => b.to_string(),
+            ParameterValue::String(t)
+            | ParameterValue::Enumeration(t)
+            | ParameterValue::Text(t) => t.clone(),
+        }
+    }
+}
+
 #[derive(Clone, Debug)]
 pub struct Parameter {
     pub component: String,
@@ -46,7 +62,12 @@ pub struct Parameter {
 #[derive(Clone, Debug)]
 pub struct ComponentSpec {
     pub name: String,
+    /// The FMU's file (or folder) as found.
     pub source: PathBuf,
+    /// What messages call it: `source`, or the `.ssp` and the path inside it.
+    pub label: PathBuf,
+    /// The `source` attribute as the system file writes it (`resources/x.fmu`).
+    pub written_source: String,
     /// Declared connectors `(name, kind, type element)`, checked against the FMU.
     pub connectors: Vec<(String, String, Option<&'static str>)>,
 }
@@ -85,6 +106,15 @@ pub struct SystemSpec {
 impl SystemSpec {
     /// Reads an `.ssp`, an `.ssd` or a lone `.fmu`.
     pub fn load(path: &Path) -> Result<SystemSpec, Error> {
+        SystemSpec::load_with_fmu_folders(path, &[])
+    }
+
+    /// [`SystemSpec::load`], an `.ssd`'s FMUs also looked for by file name in
+    /// `fmu_folders` when they are not where its `source` says (nor beside the `.ssd`).
+    pub fn load_with_fmu_folders(
+        path: &Path,
+        fmu_folders: &[PathBuf],
+    ) -> Result<SystemSpec, Error> {
         if !path.exists() {
             return Err(Error::Missing(path.to_owned()));
         }
@@ -104,13 +134,25 @@ impl SystemSpec {
                         reason: "no SystemStructure.ssd at the archive root".into(),
                     });
                 }
-                let mut spec = read_ssd(&ssd, dir.path(), true)?;
+                let origin = read::Origin {
+                    base: dir.path(),
+                    archive: Some(path),
+                    fmu_folders: &[],
+                };
+                let mut spec = read::read_ssd(&origin, &ssd)?;
                 spec.file = path.to_owned();
                 spec._files = Some(Arc::new(dir));
                 spec.unpacked_bytes = unpacked_bytes;
                 Ok(spec)
             }
-            Some("ssd") => read_ssd(path, path.parent().unwrap_or(Path::new(".")), false),
+            Some("ssd") => {
+                let origin = read::Origin {
+                    base: path.parent().unwrap_or(Path::new(".")),
+                    archive: None,
+                    fmu_folders,
+                };
+                read::read_ssd(&origin, path)
+            }
             Some("fmu") => Ok(SystemSpec::single_fmu(path)),
             _ if path.is_dir() && path.join("modelDescription.xml").is_file() => {
                 Ok(SystemSpec::single_fmu(path))
@@ -133,6 +175,8 @@ impl SystemSpec {
             components: vec![ComponentSpec {
                 name,
                 source: path.to_owned(),
+                label: path.to_owned(),
+                written_source: path.display().to_string(),
                 connectors: Vec::new(),
             }],
             connections: Vec::new(),
@@ -152,318 +196,17 @@ impl SystemSpec {
         self._files.clone()
     }
 
+    /// ` (did you mean "robot"?)` for a component name that is not the system's.
+    pub fn did_you_mean_component(&self, name: &str) -> String {
+        crate::suggest::did_you_mean(name, self.components.iter().map(|c| c.name.as_str()))
+    }
+
     fn error(&self, reason: impl Into<String>) -> Error {
         Error::System {
             system: self.file.display().to_string(),
             reason: reason.into(),
         }
     }
-}
-
-fn system_error(file: &Path, reason: impl Into<String>) -> Error {
-    Error::System {
-        system: file.display().to_string(),
-        reason: reason.into(),
-    }
-}
-
-/// Resolves a component or `.ssv` source (`what` names it in messages). Inside an
-/// archive a source may not leave it.
-fn resolve_source(
-    file: &Path,
-    base: &Path,
-    source: &str,
-    inside_archive: bool,
-    what: &str,
-) -> Result<PathBuf, Error> {
-    let relative = source.strip_prefix("file:").unwrap_or(source);
-    if relative.contains("://") {
-        return Err(system_error(
-            file,
-            format!("{what} {source:?}: only relative file paths are supported"),
-        ));
-    }
-    let p = Path::new(relative);
-    if inside_archive
-        && (p.is_absolute()
-            || p.components()
-                .any(|c| matches!(c, PathComponent::ParentDir)))
-    {
-        return Err(system_error(
-            file,
-            format!("{what} {source:?} points outside the archive"),
-        ));
-    }
-    let resolved = if p.is_absolute() {
-        p.to_owned()
-    } else {
-        base.join(p)
-    };
-    if !resolved.exists() {
-        return Err(system_error(
-            file,
-            format!(
-                "{what} {source:?} not found (looked for {})",
-                resolved.display()
-            ),
-        ));
-    }
-    Ok(resolved)
-}
-
-fn parameter_value(file: &Path, p: &xml::Parameter) -> Result<ParameterValue, Error> {
-    let values = [
-        p.real.as_ref().map(|v| ParameterValue::Real(v.value)),
-        p.integer.as_ref().map(|v| ParameterValue::Integer(v.value)),
-        p.boolean.as_ref().map(|v| ParameterValue::Boolean(v.value)),
-        p.string
-            .as_ref()
-            .map(|v| ParameterValue::String(v.value.clone())),
-        p.enumeration
-            .as_ref()
-            .map(|v| ParameterValue::Enumeration(v.value.clone())),
-    ];
-    let mut present = values.into_iter().flatten();
-    match (present.next(), present.next()) {
-        (Some(v), None) => Ok(v),
-        _ => Err(system_error(
-            file,
-            format!(
-                "parameter {:?} needs exactly one of Real, Integer, Boolean, String, Enumeration",
-                p.name
-            ),
-        )),
-    }
-}
-
-/// Collects the parameters of a ParameterBindings element. At system level names are
-/// `component.variable`; at component level they are the variable's name.
-fn bindings(
-    file: &Path,
-    base: &Path,
-    inside_archive: bool,
-    bindings: &Option<xml::ParameterBindings>,
-    component: Option<&str>,
-) -> Result<Vec<Parameter>, Error> {
-    let mut out = Vec::new();
-    for b in bindings.iter().flat_map(|b| &b.bindings) {
-        if b.parameter_mapping.is_some() {
-            return Err(system_error(file, "ParameterMapping is not supported"));
-        }
-        if b.source_base.as_deref().is_some_and(|base| base != "SSD") {
-            return Err(system_error(file, "ParameterBinding sourceBase=\"component\" is not supported (sources resolve against the SSD)"));
-        }
-        let from_file;
-        let set = match (&b.source, &b.parameter_values) {
-            (Some(source), None) => {
-                let path = resolve_source(file, base, source, inside_archive, "parameter file")?;
-                let text = crate::input::read_xml(&path)?;
-                from_file = quick_xml::de::from_str::<xml::ParameterSet>(&text).map_err(|e| {
-                    Error::Xml {
-                        file: path,
-                        reason: e.to_string(),
-                    }
-                })?;
-                &from_file
-            }
-            (None, Some(values)) => &values.parameter_set,
-            (None, None) => continue,
-            (Some(_), Some(_)) => {
-                return Err(system_error(
-                    file,
-                    "a ParameterBinding has both a source and inline ParameterValues",
-                ))
-            }
-        };
-        collect(
-            file,
-            &set.parameters.parameters,
-            b.prefix.as_deref(),
-            component,
-            &mut out,
-        )?;
-    }
-    Ok(out)
-}
-
-fn collect(
-    file: &Path,
-    params: &[xml::Parameter],
-    prefix: Option<&str>,
-    component: Option<&str>,
-    out: &mut Vec<Parameter>,
-) -> Result<(), Error> {
-    for p in params {
-        // SSP: the binding's prefix is prepended to every name of its parameter source.
-        let name = format!("{}{}", prefix.unwrap_or(""), p.name);
-        let (component, variable) = match component {
-            Some(c) => (c.to_owned(), name.to_owned()),
-            None => match name.split_once('.') {
-                Some((c, v)) => (c.to_owned(), v.to_owned()),
-                None => {
-                    return Err(system_error(
-                        file,
-                        format!(
-                            "system-level parameter {:?} must be named component.variable",
-                            p.name
-                        ),
-                    ))
-                }
-            },
-        };
-        let unit = p.real.as_ref().and_then(|r| r.unit.clone());
-        out.push(Parameter {
-            component,
-            variable,
-            value: parameter_value(file, p)?,
-            unit,
-        });
-    }
-    Ok(())
-}
-
-fn read_ssd(file: &Path, base: &Path, inside_archive: bool) -> Result<SystemSpec, Error> {
-    let text = crate::input::read_xml(file)?;
-    let ssd: xml::SystemStructureDescription =
-        quick_xml::de::from_str(&text).map_err(|e| Error::Xml {
-            file: file.to_owned(),
-            reason: e.to_string(),
-        })?;
-    if !ssd.version.starts_with("1.") {
-        return Err(system_error(
-            file,
-            format!("SSD version {:?}; SSP 1.x is supported", ssd.version),
-        ));
-    }
-    let system = &ssd.system;
-    if system
-        .connectors
-        .as_ref()
-        .is_some_and(|c| !c.connectors.is_empty())
-    {
-        return Err(system_error(
-            file,
-            "connectors of the top-level system are not supported: connect the components directly",
-        ));
-    }
-    // Component-level bindings first: SSP gives the system level precedence, and the
-    // master applies parameters in order, the last one winning.
-    let mut parameters = Vec::new();
-    let mut components = Vec::new();
-    for element in system.elements.iter().flat_map(|e| &e.elements) {
-        match element {
-            xml::Element::Component(c) => {
-                if let Some(kind) = &c.kind {
-                    if kind != "application/x-fmu-sharedlibrary" {
-                        return Err(system_error(
-                            file,
-                            format!(
-                                "component {:?} has type {kind:?}; only FMUs are supported",
-                                c.name
-                            ),
-                        ));
-                    }
-                }
-                if components.iter().any(|x: &ComponentSpec| x.name == c.name) {
-                    return Err(system_error(
-                        file,
-                        format!("component name {:?} is used twice", c.name),
-                    ));
-                }
-                let source = resolve_source(
-                    file,
-                    base,
-                    &c.source,
-                    inside_archive,
-                    &format!("component {:?}: FMU", c.name),
-                )?;
-                let connectors = c
-                    .connectors
-                    .iter()
-                    .flat_map(|c| &c.connectors)
-                    .map(|k| (k.name.clone(), k.kind.clone(), k.declared_type()))
-                    .collect();
-                parameters.extend(bindings(
-                    file,
-                    base,
-                    inside_archive,
-                    &c.parameter_bindings,
-                    Some(&c.name),
-                )?);
-                components.push(ComponentSpec {
-                    name: c.name.clone(),
-                    source,
-                    connectors,
-                });
-            }
-            xml::Element::System(s) => {
-                return Err(system_error(
-                    file,
-                    format!("nested system {:?} is not supported", s.name),
-                ))
-            }
-            xml::Element::SignalDictionaryReference(_) => {
-                return Err(system_error(file, "signal dictionaries are not supported"))
-            }
-        }
-    }
-    if components.is_empty() {
-        return Err(system_error(file, "the system has no components"));
-    }
-    parameters.extend(bindings(
-        file,
-        base,
-        inside_archive,
-        &system.parameter_bindings,
-        None,
-    )?);
-    let mut connections = Vec::new();
-    for c in system.connections.iter().flat_map(|c| &c.connections) {
-        let (Some(from), Some(to)) = (&c.start_element, &c.end_element) else {
-            return Err(system_error(file, format!("connection {:?} → {:?} touches the system's own connectors, which are not supported", c.start_connector, c.end_connector)));
-        };
-        let what = format!(
-            "connection {from}.{} → {to}.{}",
-            c.start_connector, c.end_connector
-        );
-        if c.boolean_mapping.is_some()
-            || c.integer_mapping.is_some()
-            || c.enumeration_mapping.is_some()
-        {
-            return Err(system_error(
-                file,
-                format!("{what}: mapping transformations are not supported"),
-            ));
-        }
-        let t = c.linear_transformation.as_ref();
-        connections.push(ConnectionSpec {
-            from: (from.clone(), c.start_connector.clone()),
-            to: (to.clone(), c.end_connector.clone()),
-            factor: t.and_then(|t| t.factor).unwrap_or(1.0),
-            offset: t.and_then(|t| t.offset).unwrap_or(0.0),
-            suppress_unit_conversion: c.suppress_unit_conversion,
-        });
-    }
-    let experiment = ssd.default_experiment.as_ref();
-    let master = experiment
-        .and_then(|e| e.annotations.as_ref())
-        .into_iter()
-        .flat_map(|a| &a.annotations)
-        .filter(|a| a.kind == MASTER_ANNOTATION)
-        .find_map(|a| a.fixed_step_master.as_ref());
-    Ok(SystemSpec {
-        name: ssd.name.clone(),
-        file: file.to_owned(),
-        components,
-        connections,
-        parameters,
-        start_time: experiment.and_then(|e| e.start_time),
-        stop_time: experiment.and_then(|e| e.stop_time),
-        step_size: master.and_then(|m| m.step_size),
-        algorithm: master.and_then(|m| m.algorithm.clone()),
-        _files: None,
-        unpacked_bytes: 0,
-    })
 }
 
 impl SystemSpec {
@@ -518,7 +261,10 @@ impl SystemSpec {
             (c.to_owned(), v.to_owned())
         };
         if !self.components.iter().any(|c| c.name == component) {
-            return Err(self.error(format!("{what}: no component {component:?}")));
+            return Err(self.error(format!(
+                "{what}: no component {component:?}{}",
+                self.did_you_mean_component(&component)
+            )));
         }
         self.parameters
             .retain(|p| !(p.component == component && p.variable == variable));
