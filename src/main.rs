@@ -8,6 +8,9 @@
 //! 5 reading or writing a file failed; 6 the run was stopped (`--timeout`, SIGINT,
 //! SIGTERM, SIGHUP) before its end. One classification: `cosim_master::ErrorClass`.
 
+mod progress;
+mod simulate;
+
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -15,7 +18,7 @@ use std::process::ExitCode;
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use tunnel_cosim::fmu;
-use tunnel_cosim::master::{self, Algorithm};
+use tunnel_cosim::master;
 use tunnel_cosim::paper_system::{self, Binaries, Sample, Scenario};
 use tunnel_cosim::ssp::SystemSpec;
 use tunnel_cosim::terminal::escape_controls;
@@ -50,64 +53,10 @@ enum Scene {
     Complex,
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-enum AlgorithmArg {
-    Jacobi,
-    GaussSeidel,
-}
-
 #[derive(Subcommand)]
 enum Command {
     /// Simulate an SSP system (.ssp, or .ssd beside its FMUs) or a single FMU; writes CSV.
-    Simulate {
-        /// The .ssp, .ssd or .fmu to simulate.
-        system: PathBuf,
-        /// Stop time [s]; default: the system's DefaultExperiment.
-        #[arg(long, allow_negative_numbers = true)]
-        stop_time: Option<f64>,
-        /// Start time [s]; default: the system's DefaultExperiment, else 0.
-        #[arg(long, allow_negative_numbers = true)]
-        start_time: Option<f64>,
-        /// Communication step [s]; default: the system's master annotation, else the FMUs' smallest DefaultExperiment stepSize.
-        #[arg(long, allow_negative_numbers = true)]
-        step: Option<f64>,
-        /// Co-simulation algorithm; default: the system's master annotation, else Jacobi.
-        #[arg(long, value_enum)]
-        algorithm: Option<AlgorithmArg>,
-        /// Set a parameter or start value: component.variable=value (repeatable; wins over the system's bindings).
-        #[arg(long = "param", value_name = "COMPONENT.VARIABLE=VALUE")]
-        params: Vec<String>,
-        /// Result file; default: <system name>_out.csv in the current folder.
-        #[arg(long)]
-        output: Option<PathBuf>,
-        /// Record every this many seconds (a multiple of the step); default: every step.
-        #[arg(long, allow_negative_numbers = true)]
-        output_interval: Option<f64>,
-        /// Record only these columns (component.variable, comma-separated); default: every output.
-        #[arg(long, value_delimiter = ',')]
-        columns: Option<Vec<String>>,
-        /// Start every connection at 0 instead of the initial outputs, as fmpy's simulate_ssp does (Jacobi only).
-        #[arg(long)]
-        fmpy_compatible: bool,
-        /// Switch on the FMUs' debug logging and print every message.
-        #[arg(long)]
-        log: bool,
-        /// Stop the run (exit 6, no result) after this many seconds of wall-clock time, checked between steps.
-        #[arg(long, value_name = "SECONDS")]
-        timeout: Option<f64>,
-        /// Refuse a run of more communication steps than this (a stop time of 1e300 s is a broken input).
-        #[arg(long, default_value_t = master::MAX_STEPS)]
-        max_steps: u64,
-        /// Run each FMU instance in a child process: a crash, exit or hang of an FMU's code ends the run with exit 4 instead of taking the master down.
-        #[arg(long)]
-        isolate: bool,
-        /// With --isolate: kill an FMU's process when one call takes longer than this (the run ends with exit 4).
-        #[arg(long, value_name = "SECONDS", requires = "isolate")]
-        call_timeout: Option<f64>,
-        /// Refuse a run whose archives (the .ssp and its FMUs) unpack to more than this many MiB in all.
-        #[arg(long, default_value_t = master::MAX_UNPACKED_BYTES >> 20)]
-        max_unpacked_mib: u64,
-    },
+    Simulate(simulate::SimulateArgs),
     /// Run the paper's experiments E1-E5 through the master on the shipped scenarios; writes CSVs, plots and REPORT.md.
     Experiments {
         /// Where the CSVs, plots and REPORT.md go.
@@ -292,104 +241,7 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> Result<ExitCode> {
     match cli.command.unwrap_or(Command::Keypoints) {
-        Command::Simulate {
-            system,
-            stop_time,
-            start_time,
-            step,
-            algorithm,
-            params,
-            output,
-            output_interval,
-            columns,
-            fmpy_compatible,
-            log,
-            timeout,
-            max_steps,
-            isolate,
-            call_timeout,
-            max_unpacked_mib,
-        } => {
-            let seconds = |flag: &str, value: Option<f64>| {
-                value
-                    .map(|s| {
-                        std::time::Duration::try_from_secs_f64(s).map_err(|_| {
-                            anyhow::anyhow!("{flag} {s}: expected a number of seconds >= 0")
-                        })
-                    })
-                    .transpose()
-            };
-            let timeout = seconds("--timeout", timeout)?;
-            let isolation = if isolate {
-                Some(tunnel_cosim::fmi2::isolated::Isolation::new(seconds(
-                    "--call-timeout",
-                    call_timeout,
-                )?)?)
-            } else {
-                None
-            };
-            // SIGINT, SIGTERM and SIGHUP stop the run at the next step, so the partial
-            // result and the unpacked FMUs are removed as after any failed run.
-            let cancel = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
-            let flag = cancel.clone();
-            if let Err(e) =
-                ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::SeqCst))
-            {
-                eprintln!("warning: no signal handler ({e}): an interrupted run leaves its temporary files behind");
-            }
-            let mut spec = SystemSpec::load(&system)?;
-            for p in &params {
-                spec.override_parameter(p)?;
-            }
-            let options = master::Options {
-                start_time,
-                stop_time,
-                step_size: step,
-                algorithm: algorithm.map(|a| match a {
-                    AlgorithmArg::Jacobi => Algorithm::Jacobi,
-                    AlgorithmArg::GaussSeidel => Algorithm::GaussSeidel,
-                }),
-                output_interval,
-                columns,
-                zero_initial_connectors: fmpy_compatible,
-                logging_on: log,
-                max_steps: Some(max_steps),
-                max_unpacked_bytes: Some(max_unpacked_mib.saturating_mul(1 << 20)),
-                isolation,
-                timeout,
-                cancel: Some(cancel),
-                end_after: None,
-            };
-            // The system's name comes from its file: keep only a plain file name of it.
-            let stem: String = spec
-                .name
-                .chars()
-                .map(|c| {
-                    if c.is_alphanumeric() || "-_.".contains(c) {
-                        c
-                    } else {
-                        '_'
-                    }
-                })
-                .collect();
-            let output = output.unwrap_or_else(|| {
-                PathBuf::from(format!("{}_out.csv", stem.trim_start_matches('.')))
-            });
-            let outcome = master::simulate_to_csv(&spec, &options, &output)?;
-            eprintln!(
-                "{}: {} steps to t = {} s, {} rows written to {}{}",
-                spec.name,
-                outcome.steps,
-                outcome.end_time,
-                outcome.rows,
-                output.display(),
-                outcome
-                    .terminated_by
-                    .map(|t| format!(" (ended early by {t})"))
-                    .unwrap_or_default()
-            );
-            Ok(ExitCode::SUCCESS)
-        }
+        Command::Simulate(args) => simulate::simulate(args),
         Command::Experiments {
             results,
             scenarios,

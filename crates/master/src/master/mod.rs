@@ -19,6 +19,7 @@
 //!   smaller step.
 
 mod cache;
+mod csv_run;
 mod parameters;
 mod results;
 pub mod schedule;
@@ -30,7 +31,8 @@ use std::path::Path;
 use std::sync::Arc;
 
 pub use cache::SystemCache;
-pub use results::CsvResults;
+pub use csv_run::{simulate_to_csv, simulate_to_csv_reporting, Progress};
+pub use results::{stopped_name, CsvResults, STDOUT};
 pub use table::{simulate_to_table, ColumnType, Table};
 
 use crate::fmi2::Instance;
@@ -581,7 +583,7 @@ impl Simulation {
             }
             Some(selected) => {
                 for column in selected {
-                    let (c, var) = column.split_once('.').ok_or_else(|| {
+                    let (c, var) = spec.component_and_variable(column).ok_or_else(|| {
                         system_error(
                             spec,
                             format!("column {column:?}: expected component.variable"),
@@ -611,7 +613,7 @@ impl Simulation {
                     })?;
                     let slot = units[u].outputs.slot(&v.name, v.value_reference, b);
                     columns.push((u, slot));
-                    column_names.push(column.clone());
+                    column_names.push(format!("{c}.{var}"));
                 }
             }
         }
@@ -724,6 +726,11 @@ impl Simulation {
     pub fn algorithm(&self) -> Algorithm {
         self.algorithm
     }
+
+    /// The run's start and stop time [s].
+    pub fn span(&self) -> (f64, f64) {
+        (self.start, self.stop)
+    }
 }
 
 /// Every problem of a system without running it: each component's FMU (model description
@@ -769,22 +776,4 @@ impl Simulation {
         }
         first.map_or(Ok(()), Err)
     }
-}
-
-/// Simulates `spec` into the CSV file `output` (complete or not at all).
-pub fn simulate_to_csv(
-    spec: &SystemSpec,
-    options: &Options,
-    output: &Path,
-) -> Result<Outcome, Error> {
-    let inputs: Vec<&Path> = std::iter::once(spec.file.as_path())
-        .chain(spec.components.iter().map(|c| c.source.as_path()))
-        .collect();
-    results::check_output(output, &inputs)?;
-    let mut sim = Simulation::new(spec, options)?;
-    let mut csv = CsvResults::create(output, sim.column_names())?;
-    let outcome = sim.run(|t, values| csv.row(t, values))?;
-    sim.finish()?;
-    csv.finish()?;
-    Ok(outcome)
 }

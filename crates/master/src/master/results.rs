@@ -127,6 +127,9 @@ fn write_blocks(
 /// a directory, a FIFO (opening it would block until a reader comes), a socket or a
 /// block device. `None` for a character device, which is written directly.
 fn resolve_target(requested: &Path) -> Result<Option<PathBuf>, Error> {
+    if requested == Path::new(STDOUT) {
+        return Ok(None);
+    }
     let file_error = |source| Error::File {
         path: requested.to_owned(),
         reason: source,
@@ -172,6 +175,42 @@ fn resolve_target(requested: &Path) -> Result<Option<PathBuf>, Error> {
             }
         }
     }
+}
+
+/// The result name that means standard output (`--output -`): written into as it
+/// comes, like a device.
+pub const STDOUT: &str = "-";
+
+/// This process's standard output as a file of its own (a duplicate of descriptor 1).
+fn stdout() -> std::io::Result<File> {
+    #[cfg(unix)]
+    {
+        use std::os::fd::AsFd;
+        Ok(File::from(std::io::stdout().as_fd().try_clone_to_owned()?))
+    }
+    #[cfg(windows)]
+    {
+        use std::os::windows::io::AsHandle;
+        Ok(File::from(
+            std::io::stdout().as_handle().try_clone_to_owned()?,
+        ))
+    }
+}
+
+/// Where the rows of a stopped run go: `run.csv` → `run.stopped.csv` (`.stopped` before
+/// the extension, or appended to a name without one), beside the result's name, so that
+/// neither the name nor a glob for `*.csv` files of complete runs' names can take it for
+/// one, and the previous complete result stays.
+pub fn stopped_name(output: &Path) -> PathBuf {
+    let stem = output
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let name = match output.extension() {
+        Some(ext) => format!("{stem}.stopped.{}", ext.to_string_lossy()),
+        None => format!("{stem}.stopped"),
+    };
+    output.with_file_name(name)
 }
 
 /// The folder a result file is written in (its temporary twin goes there too, so the
@@ -241,6 +280,10 @@ impl CsvResults {
             reason: source,
         };
         let (resolved, mut sink) = match resolve_target(target)? {
+            None if target == Path::new(STDOUT) => (
+                target.to_owned(),
+                Sink::Device(stdout().map_err(file_error)?),
+            ),
             None => (
                 target.to_owned(),
                 Sink::Device(
@@ -368,22 +411,36 @@ impl CsvResults {
     }
 
     /// Writes what is left, flushes and renames the file into place.
-    pub fn finish(mut self) -> Result<PathBuf, Error> {
+    pub fn finish(self) -> Result<PathBuf, Error> {
+        let target = self.target.clone();
+        self.finish_as(&target)
+    }
+
+    /// For a run that was stopped: writes the rows it computed and renames the file to
+    /// `stopped` ([`stopped_name`]) instead of the result's name, which keeps the previous
+    /// complete result. A device (`/dev/null`, a terminal) got the rows as they came.
+    pub fn keep_stopped(self, stopped: &Path) -> Result<PathBuf, Error> {
+        self.finish_as(stopped)
+    }
+
+    fn finish_as(mut self, name: &Path) -> Result<PathBuf, Error> {
         if !self.block.is_empty() {
             self.hand_over()?;
         }
         let sink = self.join()?;
         let file_error = |reason| self.file_error(reason);
         match sink {
-            Sink::Device(mut device) => device.flush().map_err(file_error)?,
+            Sink::Device(mut device) => {
+                device.flush().map_err(file_error)?;
+                Ok(self.target.clone())
+            }
             Sink::Replace(mut file) => {
                 file.flush().map_err(file_error)?;
                 file.as_file().sync_all().map_err(file_error)?;
-                file.persist(&self.target)
-                    .map_err(|e| file_error(e.error))?;
+                file.persist(name).map_err(|e| file_error(e.error))?;
+                Ok(name.to_owned())
             }
         }
-        Ok(self.target.clone())
     }
 }
 

@@ -148,14 +148,14 @@ impl Simulation {
                 .is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed))
             {
                 return Err(Error::Stopped(format!(
-                    "{}: interrupted at t = {t} s; no result written",
-                    self.name
+                    "{}: interrupted at t = {t} s of {} s",
+                    self.name, self.stop
                 )));
             }
             if let Some(limit) = self.timeout {
                 if k % 16 == 0 && started.elapsed() > limit {
                     return Err(Error::Stopped(format!(
-                        "{}: stopped by --timeout {} s at t = {t} s of {} s; no result written",
+                        "{}: stopped by --timeout {} s at t = {t} s of {} s",
                         self.name,
                         limit.as_secs_f64(),
                         self.stop

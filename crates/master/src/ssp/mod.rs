@@ -196,6 +196,20 @@ impl SystemSpec {
         self._files.clone()
     }
 
+    /// `component.variable` split; a system of one also takes the bare `variable` (a
+    /// structured name such as `body.mass` then stays whole). `None` without a dot.
+    pub fn component_and_variable<'a>(&'a self, path: &'a str) -> Option<(&'a str, &'a str)> {
+        match self.components.as_slice() {
+            [only] => Some((
+                only.name.as_str(),
+                path.strip_prefix(only.name.as_str())
+                    .and_then(|rest| rest.strip_prefix('.'))
+                    .unwrap_or(path),
+            )),
+            _ => path.split_once('.'),
+        }
+    }
+
     /// ` (did you mean "robot"?)` for a component name that is not the system's.
     pub fn did_you_mean_component(&self, name: &str) -> String {
         crate::suggest::did_you_mean(name, self.components.iter().map(|c| c.name.as_str()))
@@ -248,18 +262,10 @@ impl SystemSpec {
         what: &str,
         expected: &str,
     ) -> Result<(), Error> {
-        let single = (self.components.len() == 1).then(|| self.components[0].name.clone());
-        let (component, variable) = if let Some(name) = single {
-            // A system of one: `variable` or `component.variable`; a structured name such
-            // as `body.mass` stays whole.
-            let variable = path.strip_prefix(&format!("{name}.")).unwrap_or(path);
-            (name, variable.to_owned())
-        } else {
-            let (c, v) = path
-                .split_once('.')
-                .ok_or_else(|| self.error(format!("{what}: expected {expected}")))?;
-            (c.to_owned(), v.to_owned())
-        };
+        let (component, variable) = self
+            .component_and_variable(path)
+            .ok_or_else(|| self.error(format!("{what}: expected {expected}")))?;
+        let (component, variable) = (component.to_owned(), variable.to_owned());
         if !self.components.iter().any(|c| c.name == component) {
             return Err(self.error(format!(
                 "{what}: no component {component:?}{}",

@@ -1,0 +1,188 @@
+//! `tunnel-cosim simulate`: a system (.ssp, .ssd, .fmu) into CSV, with a progress bar on
+//! a terminal and the rows of a stopped run kept under a name no complete run has.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Duration;
+
+use anyhow::Result;
+use clap::{Args, ValueEnum};
+use tunnel_cosim::master::{self, Algorithm};
+use tunnel_cosim::ssp::SystemSpec;
+
+use crate::progress::RunProgress;
+
+#[derive(Clone, Copy, ValueEnum)]
+pub enum AlgorithmArg {
+    Jacobi,
+    GaussSeidel,
+}
+
+#[derive(Args)]
+pub struct SimulateArgs {
+    /// The .ssp, .ssd or .fmu to simulate.
+    pub system: PathBuf,
+    /// Stop time [s]; default: the system's DefaultExperiment.
+    #[arg(long, allow_negative_numbers = true)]
+    pub stop_time: Option<f64>,
+    /// Start time [s]; default: the system's DefaultExperiment, else 0.
+    #[arg(long, allow_negative_numbers = true)]
+    pub start_time: Option<f64>,
+    /// Communication step [s]; default: the system's master annotation, else the FMUs' smallest DefaultExperiment stepSize.
+    #[arg(long, allow_negative_numbers = true)]
+    pub step: Option<f64>,
+    /// Co-simulation algorithm; default: the system's master annotation, else Jacobi.
+    #[arg(long, value_enum)]
+    pub algorithm: Option<AlgorithmArg>,
+    /// Set a parameter or start value: component.variable=value (repeatable; wins over the system's bindings).
+    #[arg(long = "param", value_name = "COMPONENT.VARIABLE=VALUE")]
+    pub params: Vec<String>,
+    /// Result file, `-` for standard output; default: <system name>_out.csv in the current folder. A run stopped by --timeout or a signal keeps the rows it computed in <name>.stopped.csv (run.csv -> run.stopped.csv), never under the result's name.
+    #[arg(long)]
+    pub output: Option<PathBuf>,
+    /// Record every this many seconds (a multiple of the step); default: every step.
+    #[arg(long, allow_negative_numbers = true)]
+    pub output_interval: Option<f64>,
+    /// Record only these columns (component.variable, comma-separated); default: every output.
+    #[arg(long, value_delimiter = ',')]
+    pub columns: Option<Vec<String>>,
+    /// Start every connection at 0 instead of the initial outputs, as fmpy's simulate_ssp does (Jacobi only).
+    #[arg(long)]
+    pub fmpy_compatible: bool,
+    /// Switch on the FMUs' debug logging and print every message.
+    #[arg(long)]
+    pub log: bool,
+    /// Stop the run (exit 6) after this many seconds of wall-clock time, checked between steps; the rows computed are kept in <output stem>.stopped.<ext>.
+    #[arg(long, value_name = "SECONDS")]
+    pub timeout: Option<f64>,
+    /// No progress bar and no summary line (a progress bar shows on a terminal for runs longer than a second).
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// A folder where an .ssd's FMUs are looked for by file name when they are not where its source attribute says (nor beside the .ssd); repeatable.
+    #[arg(long = "fmu", value_name = "DIR")]
+    pub fmu_folders: Vec<PathBuf>,
+    /// Refuse a run of more communication steps than this (a stop time of 1e300 s is a broken input).
+    #[arg(long, default_value_t = master::MAX_STEPS)]
+    pub max_steps: u64,
+    /// Run each FMU instance in a child process: a crash, exit or hang of an FMU's code ends the run with exit 4 instead of taking the master down.
+    #[arg(long)]
+    pub isolate: bool,
+    /// With --isolate: kill an FMU's process when one call takes longer than this (the run ends with exit 4).
+    #[arg(long, value_name = "SECONDS", requires = "isolate")]
+    pub call_timeout: Option<f64>,
+    /// Refuse a run whose archives (the .ssp and its FMUs) unpack to more than this many MiB in all.
+    #[arg(long, default_value_t = master::MAX_UNPACKED_BYTES >> 20)]
+    pub max_unpacked_mib: u64,
+}
+
+/// `--timeout 1.5` as a duration.
+fn seconds(flag: &str, value: Option<f64>) -> Result<Option<Duration>> {
+    value
+        .map(|s| {
+            Duration::try_from_secs_f64(s)
+                .map_err(|_| anyhow::anyhow!("{flag} {s}: expected a number of seconds >= 0"))
+        })
+        .transpose()
+}
+
+/// SIGINT, SIGTERM and SIGHUP stop the run at the next step: the rows computed are kept
+/// as after --timeout, and the unpacked FMUs are removed.
+fn stop_on_signals() -> Arc<AtomicBool> {
+    let cancel = Arc::new(AtomicBool::new(false));
+    let flag = cancel.clone();
+    if let Err(e) = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst)) {
+        eprintln!("warning: no signal handler ({e}): an interrupted run leaves its temporary files behind");
+    }
+    cancel
+}
+
+fn options(a: &SimulateArgs) -> Result<master::Options> {
+    let isolation = if a.isolate {
+        Some(tunnel_cosim::fmi2::isolated::Isolation::new(seconds(
+            "--call-timeout",
+            a.call_timeout,
+        )?)?)
+    } else {
+        None
+    };
+    Ok(master::Options {
+        start_time: a.start_time,
+        stop_time: a.stop_time,
+        step_size: a.step,
+        algorithm: a.algorithm.map(|a| match a {
+            AlgorithmArg::Jacobi => Algorithm::Jacobi,
+            AlgorithmArg::GaussSeidel => Algorithm::GaussSeidel,
+        }),
+        output_interval: a.output_interval,
+        columns: a.columns.clone(),
+        zero_initial_connectors: a.fmpy_compatible,
+        logging_on: a.log,
+        max_steps: Some(a.max_steps),
+        max_unpacked_bytes: Some(a.max_unpacked_mib.saturating_mul(1 << 20)),
+        isolation,
+        timeout: seconds("--timeout", a.timeout)?,
+        cancel: Some(stop_on_signals()),
+        end_after: None,
+    })
+}
+
+/// `<system name>_out.csv`, the name kept to a plain file name.
+fn default_output(spec: &SystemSpec) -> PathBuf {
+    let stem: String = spec
+        .name
+        .chars()
+        .map(|c| {
+            if c.is_alphanumeric() || "-_.".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    PathBuf::from(format!("{}_out.csv", stem.trim_start_matches('.')))
+}
+
+pub fn simulate(a: SimulateArgs) -> Result<ExitCode> {
+    let is_ssd = a
+        .system
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("ssd"));
+    if !a.fmu_folders.is_empty() && !is_ssd {
+        anyhow::bail!(
+            "--fmu names folders of an .ssd's FMUs; {} is no .ssd",
+            a.system.display()
+        );
+    }
+    let options = options(&a)?;
+    let mut spec = SystemSpec::load_with_fmu_folders(&a.system, &a.fmu_folders)?;
+    for p in &a.params {
+        spec.override_parameter(p)?;
+    }
+    let output = a.output.clone().unwrap_or_else(|| default_output(&spec));
+    let mut progress = RunProgress::new(a.quiet);
+    let outcome =
+        master::simulate_to_csv_reporting(&spec, &options, &output, |p| progress.update(p));
+    drop(progress);
+    let outcome = outcome?;
+    if !a.quiet {
+        eprintln!(
+            "{}: {} steps to t = {} s, {} rows written to {}{}",
+            spec.name,
+            outcome.steps,
+            outcome.end_time,
+            outcome.rows,
+            if output == std::path::Path::new(master::STDOUT) {
+                "standard output".to_string()
+            } else {
+                output.display().to_string()
+            },
+            outcome
+                .terminated_by
+                .map(|t| format!(" (ended early by {t})"))
+                .unwrap_or_default()
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
