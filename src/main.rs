@@ -9,6 +9,7 @@
 //! SIGTERM, SIGHUP) before its end. One classification: `cosim_master::ErrorClass`.
 
 mod progress;
+mod results_view;
 mod simulate;
 
 use std::io::Write;
@@ -77,6 +78,28 @@ enum Command {
         /// Sampled plants of E6, the robustness Monte Carlo.
         #[arg(long, default_value_t = tunnel_cosim::experiments::e6::E6_PLANTS)]
         plants: usize,
+    },
+    /// One screen about a result CSV: rows, time span, and each column's final value, minimum and maximum.
+    Summary {
+        /// The result file (simulate's CSV, or any CSV with a header row).
+        result: PathBuf,
+        /// Only these columns (comma-separated).
+        #[arg(long, value_delimiter = ',')]
+        columns: Option<Vec<String>>,
+    },
+    /// Plot columns of a result CSV over time (or over --x) as PNG or SVG.
+    Plot {
+        /// The result file (simulate's CSV, or any CSV with a header row).
+        result: PathBuf,
+        /// The columns to plot (comma-separated); needed when the file has more than six.
+        #[arg(long, value_delimiter = ',')]
+        columns: Option<Vec<String>>,
+        /// The column on the horizontal axis; default the first (time), e.g. --x robot.x --columns robot.y for the path.
+        #[arg(long)]
+        x: Option<String>,
+        /// The picture: .png or .svg; default <result>.png beside the result.
+        #[arg(long)]
+        output: Option<PathBuf>,
     },
     /// Serve one isolated FMU instance over stdin/stdout (started by `simulate --isolate`).
     #[command(hide = true)]
@@ -273,6 +296,24 @@ fn run(cli: Cli) -> Result<ExitCode> {
             for f in &r.files {
                 eprintln!("  {}", f.display());
             }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Summary { result, columns } => {
+            write!(
+                std::io::stdout(),
+                "{}",
+                results_view::summary(&result, columns.as_deref())?
+            )?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Plot {
+            result,
+            columns,
+            x,
+            output,
+        } => {
+            let written = results_view::plot(&result, columns.as_deref(), x.as_deref(), output)?;
+            eprintln!("wrote {}", written.display());
             Ok(ExitCode::SUCCESS)
         }
         Command::FmuHost { check, library } => Ok(ExitCode::from(

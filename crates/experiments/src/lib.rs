@@ -45,7 +45,7 @@ pub mod e6;
 pub mod metrics;
 mod paper;
 pub mod paper_system;
-mod plots;
+pub mod plots;
 mod report;
 pub mod runner;
 

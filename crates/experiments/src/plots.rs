@@ -45,8 +45,8 @@ struct Line {
 
 struct Plot {
     title: String,
-    x_desc: &'static str,
-    y_desc: &'static str,
+    x_desc: String,
+    y_desc: String,
     lines: Vec<Line>,
     markers: Vec<(f64, f64)>,
     /// Same scale on both axes (trajectories).
@@ -101,8 +101,8 @@ where
         .map_err(e)?;
     chart
         .configure_mesh()
-        .x_desc(plot.x_desc)
-        .y_desc(plot.y_desc)
+        .x_desc(plot.x_desc.as_str())
+        .y_desc(plot.y_desc.as_str())
         .label_style(("sans-serif", 13))
         .draw()
         .map_err(e)?;
@@ -142,18 +142,79 @@ where
 
 /// Writes `<stem>.png` and `<stem>.svg`.
 fn write(stem: &Path, plot: &Plot) -> Result<Vec<PathBuf>, Error> {
+    let png = stem.with_extension("png");
+    let svg = stem.with_extension("svg");
+    write_one(&png, plot)?;
+    write_one(&svg, plot)?;
+    Ok(vec![png, svg])
+}
+
+/// Writes `path`, PNG or SVG by its extension.
+fn write_one(path: &Path, plot: &Plot) -> Result<(), Error> {
     font()?;
     let size = if plot.equal_aspect {
         (800, 800)
     } else {
         (1000, 500)
     };
-    let png = stem.with_extension("png");
-    let svg = stem.with_extension("svg");
-    let fail = |path: &Path, e: String| Error::Invalid(format!("plotting {}: {e}", path.display()));
-    render(BitMapBackend::new(&png, size).into_drawing_area(), plot).map_err(|e| fail(&png, e))?;
-    render(SVGBackend::new(&svg, size).into_drawing_area(), plot).map_err(|e| fail(&svg, e))?;
-    Ok(vec![png, svg])
+    let fail = |e: String| Error::Invalid(format!("plotting {}: {e}", path.display()));
+    match path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .as_deref()
+    {
+        Some("png") => render(BitMapBackend::new(path, size).into_drawing_area(), plot),
+        Some("svg") => render(SVGBackend::new(path, size).into_drawing_area(), plot),
+        _ => return Err(fail("the file name must end in .png or .svg".into())),
+    }
+    .map_err(fail)
+}
+
+/// Ten distinct line colours (matplotlib's tab10), cycled.
+const PALETTE: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+];
+
+/// `tunnel-cosim plot`: `columns` (name, values) over `x` (name, values) as one PNG or
+/// SVG, by `path`'s extension.
+pub fn columns(
+    path: &Path,
+    title: &str,
+    x: (&str, &[f64]),
+    columns: &[(&str, &[f64])],
+) -> Result<(), Error> {
+    let lines = columns
+        .iter()
+        .enumerate()
+        .map(|(k, (name, values))| Line {
+            name: name.to_string(),
+            points: x.1.iter().copied().zip(values.iter().copied()).collect(),
+            colour: PALETTE[k % PALETTE.len()],
+        })
+        .collect();
+    let y_desc = match columns {
+        [(name, _)] => name.to_string(),
+        _ => String::new(),
+    };
+    let plot = Plot {
+        title: title.into(),
+        x_desc: x.0.into(),
+        y_desc,
+        lines,
+        markers: vec![],
+        equal_aspect: false,
+    };
+    write_one(path, &plot)
 }
 
 fn series(t: &Trace, column: &str, scale: f64) -> Vec<(f64, f64)> {
@@ -177,8 +238,8 @@ fn settled(t: &Trace, column: &str, scale: f64, from: f64) -> Vec<(f64, f64)> {
         .collect()
 }
 
-const BLUE_: RGBColor = RGBColor(31, 119, 180);
-const ORANGE: RGBColor = RGBColor(255, 127, 14);
+const BLUE_: RGBColor = PALETTE[0];
+const ORANGE: RGBColor = PALETTE[1];
 const GREY: RGBColor = RGBColor(120, 120, 120);
 
 /// Fig. 6: the steering-angle deviation of the fixed PID and the FNN-PID on one axis,
@@ -192,8 +253,8 @@ pub fn steering_deviation(
     let deg = 180.0 / std::f64::consts::PI;
     let plot = Plot {
         title: format!("E3 (Fig. 6): steering-angle deviation after {settled_after:.0} s, continuous interference, single scene"),
-        x_desc: "time [s]",
-        y_desc: "heading error [deg]",
+        x_desc: "time [s]".into(),
+        y_desc: "heading error [deg]".into(),
         lines: vec![
             Line { name: "fixed PID".into(), points: settled(fixed, "controller.heading_error", deg, settled_after), colour: ORANGE },
             Line { name: "FNN-PID".into(), points: settled(fnn, "controller.heading_error", deg, settled_after), colour: BLUE_ },
@@ -214,8 +275,8 @@ pub fn kd_correction(stem: &Path, fnn: &Trace) -> Result<Vec<PathBuf>, Error> {
     );
     let plot = Plot {
         title: "Fig. 4: Kd corrected online by the FNN (E3 run, continuous interference)".into(),
-        x_desc: "time [s]",
-        y_desc: "Kd",
+        x_desc: "time [s]".into(),
+        y_desc: "Kd".into(),
         lines: vec![
             Line {
                 name: "Kd0 (base)".into(),
@@ -246,8 +307,8 @@ pub fn trajectory(
     let path: Vec<(f64, f64)> = x.iter().zip(y).map(|(&a, &b)| (a, b)).collect();
     let plot = Plot {
         title: title.into(),
-        x_desc: "x [m]",
-        y_desc: "y [m]",
+        x_desc: "x [m]".into(),
+        y_desc: "y [m]".into(),
         lines: vec![
             Line {
                 name: "ideal route".into(),

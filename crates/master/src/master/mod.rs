@@ -21,6 +21,7 @@
 mod cache;
 mod csv_run;
 mod parameters;
+mod result_file;
 mod results;
 pub mod schedule;
 mod signals;
@@ -32,6 +33,7 @@ use std::sync::Arc;
 
 pub use cache::SystemCache;
 pub use csv_run::{simulate_to_csv, simulate_to_csv_reporting, Progress};
+pub use result_file::{summarize, ColumnSummary, ResultFile};
 pub use results::{stopped_name, CsvResults, STDOUT};
 pub use table::{simulate_to_table, ColumnType, Table};
 
