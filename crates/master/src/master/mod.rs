@@ -21,7 +21,9 @@
 //!   smaller step.
 
 mod cache;
+mod csv_run;
 mod parameters;
+mod result_file;
 mod results;
 pub mod schedule;
 mod signals;
@@ -32,14 +34,16 @@ use std::path::Path;
 use std::sync::Arc;
 
 pub use cache::SystemCache;
-pub use results::CsvResults;
+pub use csv_run::{simulate_to_csv, simulate_to_csv_reporting, Progress};
+pub use result_file::{summarize, ColumnSummary, ResultFile};
+pub use results::{stopped_name, CsvResults, STDOUT};
 pub use table::{simulate_to_table, ColumnType, Table};
 
 use crate::fmi2::Instance;
 use crate::fmu::{Causality, Fmu, FmuCache, VariableType};
 use crate::ssp::SystemSpec;
 use crate::Error;
-use parameters::{kind_of, system_error};
+use parameters::{kind_of, no_component, system_error};
 use schedule::{Edge, Feedthrough};
 use signals::{bank, Bank, Link, RealLink, Signals};
 
@@ -55,7 +59,10 @@ impl std::str::FromStr for Algorithm {
         match s.to_ascii_lowercase().replace(['-', '_'], "").as_str() {
             "jacobi" => Ok(Algorithm::Jacobi),
             "gaussseidel" | "gs" => Ok(Algorithm::GaussSeidel),
-            _ => Err(format!("unknown algorithm {s:?}: jacobi or gauss-seidel")),
+            _ => Err(format!(
+                "unknown algorithm {s:?}: jacobi or gauss-seidel{}",
+                crate::suggest::did_you_mean(s, ["jacobi", "gauss-seidel"])
+            )),
         }
     }
 }
@@ -192,15 +199,15 @@ impl Simulation {
         // Load and check everything before the first instance exists.
         let mut fmus: Vec<Arc<Fmu>> = Vec::new();
         for c in &spec.components {
-            let fmu = cache.open(&c.source)?;
+            let fmu = cache.open_as(&c.source, &c.label)?;
             for (connector, kind, declared) in &c.connectors {
                 let v = fmu.variable(connector).ok_or_else(|| {
                     system_error(
                         spec,
                         format!(
-                            "connector {}.{connector}: {} has no variable {connector:?}",
+                            "connector {}.{connector}: {}",
                             c.name,
-                            fmu.source.display()
+                            fmu.no_variable(connector)
                         ),
                     )
                 })?;
@@ -239,23 +246,18 @@ impl Simulation {
                 "connection {}.{} → {}.{}",
                 c.from.0, c.from.1, c.to.0, c.to.1
             );
-            let from = find(&c.from.0).ok_or_else(|| {
-                system_error(spec, format!("{what}: no component {:?}", c.from.0))
-            })?;
-            let to = find(&c.to.0)
-                .ok_or_else(|| system_error(spec, format!("{what}: no component {:?}", c.to.0)))?;
-            let vf = fmus[from].variable(&c.from.1).ok_or_else(|| {
-                system_error(
-                    spec,
-                    format!("{what}: {} has no variable {:?}", c.from.0, c.from.1),
-                )
-            })?;
-            let vt = fmus[to].variable(&c.to.1).ok_or_else(|| {
-                system_error(
-                    spec,
-                    format!("{what}: {} has no variable {:?}", c.to.0, c.to.1),
-                )
-            })?;
+            let component = |name: &str| {
+                find(name).ok_or_else(|| {
+                    system_error(spec, format!("{what}: {}", no_component(spec, name)))
+                })
+            };
+            let (from, to) = (component(&c.from.0)?, component(&c.to.0)?);
+            let variable = |u: usize, name: &str| {
+                fmus[u].variable(name).ok_or_else(|| {
+                    system_error(spec, format!("{what}: {}", fmus[u].no_variable(name)))
+                })
+            };
+            let (vf, vt) = (variable(from, &c.from.1)?, variable(to, &c.to.1)?);
             // SSP: start and end do not give the direction, the causalities do.
             if vf.causality == Causality::Input && vt.causality == Causality::Output {
                 std::mem::swap(&mut c.from, &mut c.to);
@@ -431,7 +433,7 @@ impl Simulation {
             }) {
                 return Err(system_error(
                     spec,
-                    format!("the span {start}…{stop} s is not a whole number of {step} s steps, and {} cannot shorten its last step (canHandleVariableCommunicationStepSize=false)", f.source.display()),
+                    format!("the span {start}…{stop} s is not a whole number of {step} s steps, and {} cannot shorten its last step (canHandleVariableCommunicationStepSize=false)", f.label.display()),
                 ));
             }
         }
@@ -451,7 +453,7 @@ impl Simulation {
                     .count()
                     > 1
             {
-                return Err(system_error(spec, format!("{} can be instantiated only once per process, and the system uses it twice from one folder", f.source.display())));
+                return Err(system_error(spec, format!("{} can be instantiated only once per process, and the system uses it twice from one folder", f.label.display())));
             }
         }
         let record_every = match options.output_interval {
@@ -479,9 +481,11 @@ impl Simulation {
             };
             // The FMU's own DefaultExperiment tolerance, for FMUs with an internal solver.
             let tolerance = fmu.description.default_experiment.and_then(|d| d.tolerance);
-            instance.call("fmi2SetupExperiment", |i| {
-                i.setup_experiment_with_tolerance(tolerance, start, Some(stop))
-            })?;
+            instance
+                .call("fmi2SetupExperiment", |i| {
+                    i.setup_experiment_with_tolerance(tolerance, start, Some(stop))
+                })
+                .map_err(Error::refused_input)?;
             units.push(Unit {
                 name: name.clone(),
                 fmu: fmu.clone(),
@@ -498,24 +502,17 @@ impl Simulation {
             .parameters
             .iter()
             .map(|p| {
+                let what = format!("parameter {}.{}", p.component, p.variable);
                 let u = find(&p.component).ok_or_else(|| {
                     system_error(
                         spec,
-                        format!(
-                            "parameter {}.{}: no component {:?}",
-                            p.component, p.variable, p.component
-                        ),
+                        format!("{what}: {}", no_component(spec, &p.component)),
                     )
                 })?;
                 let v = units[u].fmu.variable(&p.variable).ok_or_else(|| {
                     system_error(
                         spec,
-                        format!(
-                            "parameter {}.{}: {} has no such variable",
-                            p.component,
-                            p.variable,
-                            units[u].fmu.source.display()
-                        ),
+                        format!("{what}: {}", units[u].fmu.no_variable(&p.variable)),
                     )
                 })?;
                 Ok((u, p, v.causality == Causality::Input))
@@ -590,20 +587,26 @@ impl Simulation {
             }
             Some(selected) => {
                 for column in selected {
-                    let (c, var) = column.split_once('.').ok_or_else(|| {
+                    let (c, var) = spec.component_and_variable(column).ok_or_else(|| {
                         system_error(
                             spec,
                             format!("column {column:?}: expected component.variable"),
                         )
                     })?;
                     let u = find(c).ok_or_else(|| {
-                        system_error(spec, format!("column {column:?}: no component {c:?}"))
+                        system_error(
+                            spec,
+                            format!("column {column:?}: {}", no_component(spec, c)),
+                        )
                     })?;
                     let v = units[u]
                         .fmu
                         .variable(var)
                         .ok_or_else(|| {
-                            system_error(spec, format!("column {column:?}: no variable {var:?}"))
+                            system_error(
+                                spec,
+                                format!("column {column:?}: {}", units[u].fmu.no_variable(var)),
+                            )
                         })?
                         .clone();
                     let b = kind_of(spec, c, &v).ok().and_then(bank).ok_or_else(|| {
@@ -614,7 +617,7 @@ impl Simulation {
                     })?;
                     let slot = units[u].outputs.slot(&v.name, v.value_reference, b);
                     columns.push((u, slot));
-                    column_names.push(column.clone());
+                    column_names.push(format!("{c}.{var}"));
                 }
             }
         }
@@ -640,9 +643,11 @@ impl Simulation {
         };
 
         for unit in &mut units {
-            unit.instance.call("fmi2EnterInitializationMode", |i| {
-                i.enter_initialization_mode()
-            })?;
+            unit.instance
+                .call("fmi2EnterInitializationMode", |i| {
+                    i.enter_initialization_mode()
+                })
+                .map_err(Error::refused_input)?;
         }
         for &(u, p, _) in targets.iter().filter(|t| t.2) {
             parameters::apply(spec, &mut units[u], p)?;
@@ -668,9 +673,11 @@ impl Simulation {
             sim.propagate_initial_values()?;
         }
         for unit in &mut sim.units {
-            unit.instance.call("fmi2ExitInitializationMode", |i| {
-                i.exit_initialization_mode()
-            })?;
+            unit.instance
+                .call("fmi2ExitInitializationMode", |i| {
+                    i.exit_initialization_mode()
+                })
+                .map_err(Error::refused_input)?;
         }
         // The outputs as initialization left them: the first step's inputs (an FMU may
         // still change an output when it leaves initialization mode).
@@ -739,6 +746,11 @@ impl Simulation {
     pub fn algorithm(&self) -> Algorithm {
         self.algorithm
     }
+
+    /// The run's start and stop time [s].
+    pub fn span(&self) -> (f64, f64) {
+        (self.start, self.stop)
+    }
 }
 
 /// Every problem of a system without running it: each component's FMU (model description
@@ -748,7 +760,7 @@ impl Simulation {
 pub fn check_system(spec: &SystemSpec) -> Vec<String> {
     let mut problems = Vec::new();
     for c in &spec.components {
-        match Fmu::open(&c.source) {
+        match Fmu::open_as(&c.source, &c.label) {
             Ok(fmu) => problems.extend(
                 crate::fmu::validate(&fmu)
                     .into_iter()
@@ -799,22 +811,4 @@ impl Simulation {
         }
         first.map_or(Ok(()), Err)
     }
-}
-
-/// Simulates `spec` into the CSV file `output` (complete or not at all).
-pub fn simulate_to_csv(
-    spec: &SystemSpec,
-    options: &Options,
-    output: &Path,
-) -> Result<Outcome, Error> {
-    let inputs: Vec<&Path> = std::iter::once(spec.file.as_path())
-        .chain(spec.components.iter().map(|c| c.source.as_path()))
-        .collect();
-    results::check_output(output, &inputs)?;
-    let mut sim = Simulation::new(spec, options)?;
-    let mut csv = CsvResults::create(output, sim.column_names())?;
-    let outcome = sim.run(|t, values| csv.row(t, values))?;
-    sim.finish()?;
-    csv.finish()?;
-    Ok(outcome)
 }

@@ -127,6 +127,9 @@ fn write_blocks(
 /// a directory, a FIFO (opening it would block until a reader comes), a socket or a
 /// block device. `None` for a character device, which is written directly.
 fn resolve_target(requested: &Path) -> Result<Option<PathBuf>, Error> {
+    if requested == Path::new(STDOUT) {
+        return Ok(None);
+    }
     let file_error = |source| Error::File {
         path: requested.to_owned(),
         reason: source,
@@ -174,6 +177,42 @@ fn resolve_target(requested: &Path) -> Result<Option<PathBuf>, Error> {
     }
 }
 
+/// The result name that means standard output (`--output -`): written into as it
+/// comes, like a device.
+pub const STDOUT: &str = "-";
+
+/// This process's standard output as a file of its own (a duplicate of descriptor 1).
+fn stdout() -> std::io::Result<File> {
+    #[cfg(unix)]
+    {
+        use std::os::fd::AsFd;
+        Ok(File::from(std::io::stdout().as_fd().try_clone_to_owned()?))
+    }
+    #[cfg(windows)]
+    {
+        use std::os::windows::io::AsHandle;
+        Ok(File::from(
+            std::io::stdout().as_handle().try_clone_to_owned()?,
+        ))
+    }
+}
+
+/// Where the rows of a stopped run go: `run.csv` → `run.stopped.csv` (`.stopped` before
+/// the extension, or appended to a name without one), beside the result's name, so that
+/// neither the name nor a glob for `*.csv` files of complete runs' names can take it for
+/// one, and the previous complete result stays.
+pub fn stopped_name(output: &Path) -> PathBuf {
+    let stem = output
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let name = match output.extension() {
+        Some(ext) => format!("{stem}.stopped.{}", ext.to_string_lossy()),
+        None => format!("{stem}.stopped"),
+    };
+    output.with_file_name(name)
+}
+
 /// The folder a result file is written in (its temporary twin goes there too, so the
 /// rename stays on one file system).
 fn folder_of(file: &Path) -> &Path {
@@ -202,11 +241,34 @@ pub fn check_output(output: &Path, inputs: &[&Path]) -> Result<(), Error> {
             ))));
         }
     }
+    temporary_beside(&resolved, ".tunnel-cosim-check.", "", output).map(drop)
+}
+
+/// A temporary file in the folder of `resolved`; an error names the file the user asked
+/// for (`requested`) and the folder, not the temporary name tempfile's message has.
+fn temporary_beside(
+    resolved: &Path,
+    prefix: &str,
+    suffix: &str,
+    requested: &Path,
+) -> Result<NamedTempFile, Error> {
+    let folder = folder_of(resolved);
     tempfile::Builder::new()
-        .prefix(".tunnel-cosim-check.")
-        .tempfile_in(folder_of(&resolved))
-        .map(drop)
-        .map_err(file_error)
+        .prefix(prefix)
+        .suffix(suffix)
+        .tempfile_in(folder)
+        .map_err(|e| {
+            let why = match e.kind() {
+                std::io::ErrorKind::NotFound => {
+                    format!("folder {} does not exist", folder.display())
+                }
+                kind => format!("cannot create a file in {}: {kind}", folder.display()),
+            };
+            Error::File {
+                path: requested.to_owned(),
+                reason: std::io::Error::new(e.kind(), why),
+            }
+        })
 }
 
 impl CsvResults {
@@ -218,6 +280,10 @@ impl CsvResults {
             reason: source,
         };
         let (resolved, mut sink) = match resolve_target(target)? {
+            None if target == Path::new(STDOUT) => (
+                target.to_owned(),
+                Sink::Device(stdout().map_err(file_error)?),
+            ),
             None => (
                 target.to_owned(),
                 Sink::Device(
@@ -228,16 +294,12 @@ impl CsvResults {
                 ),
             ),
             Some(resolved) => {
-                let dir = folder_of(&resolved);
                 let name = resolved
                     .file_name()
                     .map(|n| n.to_string_lossy().into_owned())
                     .unwrap_or_default();
-                let partial = tempfile::Builder::new()
-                    .prefix(&format!(".{name}."))
-                    .suffix(".partial")
-                    .tempfile_in(dir)
-                    .map_err(file_error)?;
+                let partial =
+                    temporary_beside(&resolved, &format!(".{name}."), ".partial", target)?;
                 // tempfile creates 0600; a result file is for sharing, like any file the user writes.
                 #[cfg(unix)]
                 {
@@ -349,22 +411,36 @@ impl CsvResults {
     }
 
     /// Writes what is left, flushes and renames the file into place.
-    pub fn finish(mut self) -> Result<PathBuf, Error> {
+    pub fn finish(self) -> Result<PathBuf, Error> {
+        let target = self.target.clone();
+        self.finish_as(&target)
+    }
+
+    /// For a run that was stopped: writes the rows it computed and renames the file to
+    /// `stopped` ([`stopped_name`]) instead of the result's name, which keeps the previous
+    /// complete result. A device (`/dev/null`, a terminal) got the rows as they came.
+    pub fn keep_stopped(self, stopped: &Path) -> Result<PathBuf, Error> {
+        self.finish_as(stopped)
+    }
+
+    fn finish_as(mut self, name: &Path) -> Result<PathBuf, Error> {
         if !self.block.is_empty() {
             self.hand_over()?;
         }
         let sink = self.join()?;
         let file_error = |reason| self.file_error(reason);
         match sink {
-            Sink::Device(mut device) => device.flush().map_err(file_error)?,
+            Sink::Device(mut device) => {
+                device.flush().map_err(file_error)?;
+                Ok(self.target.clone())
+            }
             Sink::Replace(mut file) => {
                 file.flush().map_err(file_error)?;
                 file.as_file().sync_all().map_err(file_error)?;
-                file.persist(&self.target)
-                    .map_err(|e| file_error(e.error))?;
+                file.persist(name).map_err(|e| file_error(e.error))?;
+                Ok(name.to_owned())
             }
         }
-        Ok(self.target.clone())
     }
 }
 

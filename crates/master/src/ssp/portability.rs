@@ -6,7 +6,7 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 
-use super::{Origin, ParameterValue, SystemSpec};
+use super::{BoundAt, ParameterValue, SystemSpec};
 use crate::fmu::{Fmu, VariableType};
 
 /// The annotation type whose `osp:FixedStepAlgorithm baseStepSize` libcosim reads.
@@ -18,16 +18,16 @@ pub fn warnings(spec: &SystemSpec) -> Vec<String> {
     let mut sets: BTreeMap<&str, BTreeSet<Option<&str>>> = BTreeMap::new();
     for p in &spec.parameters {
         let name = format!("{}.{}", p.component, p.variable);
-        match &p.origin {
-            Origin::System => out.push(format!(
+        match &p.bound_at {
+            BoundAt::System => out.push(format!(
                 "parameter {name} is bound at system level, which libcosim, Ecos and fmpy's \
                  simulate_ssp ignore without a word: bind it on component {} as {}",
                 p.component, p.variable
             )),
-            Origin::Component { set } => {
+            BoundAt::Component { set } => {
                 sets.entry(&p.component).or_default().insert(set.as_deref());
             }
-            Origin::Override => {}
+            BoundAt::Override => {}
         }
         match &p.value {
             ParameterValue::Enumeration(item) => out.push(format!(
