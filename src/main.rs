@@ -8,8 +8,15 @@
 //! 5 reading or writing a file failed; 6 the run was stopped (`--timeout`, SIGINT,
 //! SIGTERM, SIGHUP) before its end. One classification: `cosim_master::ErrorClass`.
 
+/// `println!` that returns the write error instead of panicking on it, so `info | head`
+/// ends quietly when the reader goes away (see [`main`]).
+macro_rules! outln {
+    ($($arg:tt)*) => { writeln!(std::io::stdout(), $($arg)*)? };
+}
+
 mod progress;
 mod results_view;
+mod route;
 mod simulate;
 
 use std::io::Write;
@@ -23,12 +30,6 @@ use tunnel_cosim::master;
 use tunnel_cosim::paper_system::{self, Binaries, Sample, Scenario};
 use tunnel_cosim::ssp::SystemSpec;
 use tunnel_cosim::terminal::escape_controls;
-
-/// `println!` that returns the write error instead of panicking on it, so `info | head`
-/// ends quietly when the reader goes away (see [`main`]).
-macro_rules! outln {
-    ($($arg:tt)*) => { writeln!(std::io::stdout(), $($arg)*)? };
-}
 
 #[derive(Parser)]
 #[command(
@@ -118,6 +119,8 @@ enum Command {
     },
     /// The shipped keypoints scenario through the master, FNN-PID and fixed PID: key-position misses and tracking figures.
     Keypoints,
+    /// Your own tunnel: a route file (x,y[,key] per waypoint) driven from its first point on the keypoints system (or --system); prints the miss at each key position.
+    Route(route::RouteArgs),
     /// One closed-loop run, written as CSV (full precision) to --output or stdout.
     ClosedLoop {
         #[arg(long, default_value = "straight")]
@@ -353,6 +356,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             }
         }
         Command::Keypoints => keypoints().map(|_| ExitCode::SUCCESS),
+        Command::Route(args) => route::run(&args).map(|_| ExitCode::SUCCESS),
         Command::ClosedLoop {
             route,
             interference,

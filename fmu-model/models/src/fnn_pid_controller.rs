@@ -191,6 +191,9 @@ const VARIABLES: &[Variable] = &[
 ];
 
 const BRAKE_DECELERATION: f64 = 0.5; // m/s²
+/// A first measured position farther than this from the route's first point draws a
+/// warning (issue 25: a custom route on a system whose robot starts elsewhere).
+const START_OFF_ROUTE: f64 = 1.0; // m
 const CREEP_SPEED: f64 = 0.02; // m/s
 const ARRIVE_TOLERANCE: f64 = 0.002; // m
 const TURN_TOLERANCE: f64 = 0.002; // rad
@@ -243,7 +246,7 @@ impl FnnPidController {
 
     fn stop_distance(&self, segment: usize, along: f64, threshold: f64) -> f64 {
         let mut k = segment;
-        while k + 1 < self.route.segments() && self.route.corner(k).abs() <= threshold {
+        while !self.route.stops_after(k, threshold) {
             k += 1;
         }
         self.route.cumulative[k + 1] - self.route.cumulative[segment] - along
@@ -345,6 +348,17 @@ impl FnnPidController {
         let last = self.route.segments() - 1;
         if self.mode == Mode::Start {
             self.mode = Mode::Turn(0);
+            let (x0, y0) = self.route.points[0];
+            let off = libm::hypot(x - x0, y - y0);
+            if off > START_OFF_ROUTE {
+                host.warn_once("start off route", &|| {
+                    format!(
+                        "the robot starts {off:.2} m from its route's first point ({x0}, {y0}): \
+                         it drives there first; to start on the route, set the robot's x0, y0 \
+                         (and theta0 along the first segment), as `tunnel-cosim route` does"
+                    )
+                });
+            }
         }
         loop {
             match self.mode {
@@ -353,7 +367,7 @@ impl FnnPidController {
                     if p.along < p.length - ARRIVE_TOLERANCE {
                         break;
                     }
-                    let stop = seg == last || self.route.corner(seg).abs() > threshold;
+                    let stop = self.route.stops_after(seg, threshold);
                     let (vx, vy) = self.route.points[seg + 1];
                     if !stop {
                         self.mode = Mode::Drive(seg + 1);
@@ -414,11 +428,10 @@ impl FnnPidController {
                 } else {
                     0.0
                 };
-                let corner = self.route.corner(seg);
-                let curvature = if corner.abs() <= threshold {
-                    corner / p.length
-                } else {
+                let curvature = if self.route.stops_after(seg, threshold) {
                     0.0
+                } else {
+                    self.route.corner(seg) / p.length
                 };
                 let progress = (self.route.cumulative[seg] + p.along.clamp(0.0, p.length))
                     / self.route.length();

@@ -30,6 +30,9 @@ pub struct Route {
     pub points: Vec<(f64, f64)>,
     /// Cumulative length at each point.
     pub cumulative: Vec<f64>,
+    /// The points a route file marks as key positions (inspection stops: the robot stops
+    /// on each, whatever the corner); all false when none is marked.
+    pub key: Vec<bool>,
 }
 
 /// Where the robot is relative to a segment.
@@ -45,16 +48,27 @@ pub struct Projection {
 
 impl Route {
     pub fn new(points: Vec<(f64, f64)>) -> Result<Route, String> {
+        let unmarked = vec![false; points.len()];
+        Route::with_keys(points, unmarked)
+    }
+
+    /// A route whose `key[k]` marks `points[k]` as a key position; a repeated point
+    /// keeps the first one's place and is a key if either is.
+    pub fn with_keys(points: Vec<(f64, f64)>, keys: Vec<bool>) -> Result<Route, String> {
         let mut clean: Vec<(f64, f64)> = Vec::with_capacity(points.len());
-        for p in points {
+        let mut key: Vec<bool> = Vec::with_capacity(points.len());
+        for (p, marked) in points.into_iter().zip(keys) {
             if !(p.0.is_finite() && p.1.is_finite()) {
                 return Err(format!("waypoint {p:?} is not finite"));
             }
-            if clean
-                .last()
-                .is_none_or(|q| libm::hypot(p.0 - q.0, p.1 - q.1) > 1e-9)
-            {
-                clean.push(p);
+            match clean.last() {
+                Some(q) if libm::hypot(p.0 - q.0, p.1 - q.1) <= 1e-9 => {
+                    *key.last_mut().expect("a key per point") |= marked;
+                }
+                _ => {
+                    clean.push(p);
+                    key.push(marked);
+                }
             }
         }
         if clean.len() < 2 {
@@ -68,7 +82,30 @@ impl Route {
         Ok(Route {
             points: clean,
             cumulative,
+            key,
         })
+    }
+
+    /// The key positions: the marked points, or every waypoint of a route that marks
+    /// none (the miss table of `tunnel-cosim route` and `keypoints`).
+    pub fn key_positions(&self) -> Vec<(f64, f64)> {
+        let marked: Vec<(f64, f64)> = (self.points.iter().zip(&self.key))
+            .filter(|(_, &k)| k)
+            .map(|(&p, _)| p)
+            .collect();
+        if marked.is_empty() {
+            self.points.clone()
+        } else {
+            marked
+        }
+    }
+
+    /// Does the robot stop at the end of `segment`: the route's end, a marked key
+    /// position, or a corner sharper than `threshold` (taken by turning in place)?
+    pub fn stops_after(&self, segment: usize, threshold: f64) -> bool {
+        segment + 1 >= self.segments()
+            || self.key[segment + 1]
+            || self.corner(segment).abs() > threshold
     }
 
     pub fn straight(length: f64) -> Result<Route, String> {
@@ -90,32 +127,43 @@ impl Route {
         Route::new(points)
     }
 
+    /// A route file: a line `x,y[,key]` per waypoint in metres (`#` comments and a header
+    /// line allowed); `key` 1 (or `true`, `key`) marks a key position, 0 or empty not.
     pub fn parse_csv(text: &str) -> Result<Route, String> {
-        let mut points = Vec::new();
+        let (mut points, mut keys) = (Vec::new(), Vec::new());
         for (i, line) in text.lines().enumerate() {
             let line = line.trim();
             if line.is_empty() || line.starts_with('#') {
                 continue;
             }
             let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-            match fields.as_slice() {
-                [x, y, ..] => match (x.parse::<f64>(), y.parse::<f64>()) {
-                    (Ok(x), Ok(y)) => points.push((x, y)),
-                    _ if points.is_empty() => {} // header line
-                    _ => {
-                        return Err(format!(
-                            "line {}: expected two numbers, found {line:?}",
-                            i + 1
-                        ))
-                    }
-                },
+            let (x, y) = match fields.as_slice() {
+                [x, y, ..] => (x.parse::<f64>(), y.parse::<f64>()),
                 _ => return Err(format!("line {}: expected x,y, found {line:?}", i + 1)),
-            }
+            };
+            let (Ok(x), Ok(y)) = (x, y) else {
+                if points.is_empty() {
+                    continue; // header line
+                }
+                return Err(format!(
+                    "line {}: expected two numbers, found {line:?}",
+                    i + 1
+                ));
+            };
+            let key = match fields.get(2).copied().unwrap_or("") {
+                "1" | "true" | "key" => true,
+                "0" | "false" | "" => false,
+                other => return Err(format!(
+                    "line {}: the third field marks a key position with 1 or 0, found {other:?}",
+                    i + 1
+                )),
+            };
+            points.push((x, y));
+            keys.push(key);
         }
-        Route::new(points)
+        Route::with_keys(points, keys)
     }
 
-    /// Resolves the `route` parameter.
     /// A built-in route by name: `straight`, `curve`, or `keypoints` (from the FMU's
     /// resources folder).
     pub fn built_in(
@@ -190,6 +238,39 @@ impl Route {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_route_file_marks_key_positions_and_the_robot_stops_on_them() {
+        let text = "# a tunnel\nx,y,key\n0,0,1\n5,0\n10,0,1\n10,0,0\n10,8,1\n";
+        let r = Route::parse_csv(text).unwrap();
+        assert_eq!(
+            r.points,
+            vec![(0.0, 0.0), (5.0, 0.0), (10.0, 0.0), (10.0, 8.0)]
+        );
+        assert_eq!(
+            r.key,
+            vec![true, false, true, true],
+            "a repeated point keeps its mark"
+        );
+        assert_eq!(
+            r.key_positions(),
+            vec![(0.0, 0.0), (10.0, 0.0), (10.0, 8.0)]
+        );
+        // A straight pass through (5, 0) unless marked; the marked (10, 0) is a stop even
+        // below the corner threshold; the end always is.
+        assert!(!r.stops_after(0, 3.2));
+        assert!(r.stops_after(1, 3.2));
+        assert!(r.stops_after(2, 3.2));
+        let unmarked = Route::parse_csv("0,0\n5,0\n10,0\n").unwrap();
+        assert_eq!(
+            unmarked.key_positions(),
+            unmarked.points,
+            "no marks: every waypoint"
+        );
+        assert!(!unmarked.stops_after(0, 0.35));
+        let bad = Route::parse_csv("0,0\n5,0,maybe\n").unwrap_err();
+        assert!(bad.contains("line 2") && bad.contains("\"maybe\""), "{bad}");
+    }
 
     #[test]
     fn projection_on_each_route_type() {
