@@ -277,6 +277,24 @@ fn simulate<'py>(
     ))
 }
 
+/// Drops every system `simulate(cache=True)` kept loaded, and their unpacked files in the
+/// temporary folder: the package calls it at interpreter exit, sweeps on each Dask worker
+/// when it closes.
+#[pyfunction]
+fn clear_cache() {
+    master::SystemCache::global().clear();
+}
+
+/// What the process's end must remove: [`clear_cache`], and the unpacked folders of FMUs
+/// that returned fmi2Fatal (their libraries stay loaded; only a process about to end may
+/// remove their files, as the CLI does before it exits). Registered with `atexit`, and
+/// called by a sweep's worker plugin when its worker closes.
+#[pyfunction]
+fn at_exit() {
+    master::SystemCache::global().clear();
+    cosim_master::fmi2::instance::remove_folders_of_fatal_fmus();
+}
+
 /// The experiments' rayon runner (`runner::run_all`) on `runs` (each a list of
 /// `component.variable=value`) of one scenario; returns its wall time in seconds. Only
 /// for the benchmark that sets Dask sweeps against it (tools/bench_sweep.py).
@@ -526,6 +544,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("FileError", py.get_type::<FileError>())?;
     m.add("Stopped", py.get_type::<Stopped>())?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(clear_cache, m)?)?;
+    m.add_function(wrap_pyfunction!(at_exit, m)?)?;
     m.add_function(wrap_pyfunction!(rayon_sweep, m)?)?;
     m.add_function(wrap_pyfunction!(e6_specs, m)?)?;
     m.add_function(wrap_pyfunction!(e6_figures, m)?)?;

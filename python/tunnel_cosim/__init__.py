@@ -15,6 +15,7 @@ subclasses of ``Error``, with the message the CLI prints (its exit codes 3, 4, 5
 warnings, a component that ended the run early, a failing fmi2Terminate) are issued as
 ``SimulationWarning`` through Python's ``warnings`` module, never printed.
 """
+import atexit as _atexit
 import os
 import warnings as _warnings
 
@@ -23,7 +24,19 @@ import numpy as _np
 from . import _native
 from ._native import BrokenInput, Error, FileError, SimulationFailed, Stopped
 
-__all__ = ["simulate", "sweep", "Error", "BrokenInput", "SimulationFailed", "FileError", "Stopped", "SimulationWarning"]
+__all__ = ["simulate", "sweep", "clear_cache", "Error", "BrokenInput", "SimulationFailed", "FileError", "Stopped", "SimulationWarning"]
+
+
+def clear_cache():
+    """Drops the systems ``simulate(cache=True)`` keeps loaded between calls, and with them
+    their unpacked files in the temporary folder. Called at interpreter exit (and by a
+    sweep on each Dask worker when it closes); call it yourself to free the disk sooner."""
+    _native.clear_cache()
+
+
+# A Rust static is never dropped: without this, every process that simulated with the
+# cache on would leave its unpacked systems in the temporary folder (issue 24).
+_atexit.register(_native.at_exit)
 
 
 class SimulationWarning(UserWarning):

@@ -62,7 +62,11 @@ def _materialize(data, digest, name):
     folder = os.path.join(tempfile.gettempdir(), f"tunnel-cosim-shipped-{digest}")
     target = os.path.join(folder, name)
     if not os.path.isfile(target):
-        os.makedirs(folder, exist_ok=True)
+        from ._worker import SHIPPED_FOLDERS
+
+        if not os.path.isdir(folder):
+            os.makedirs(folder, exist_ok=True)
+            SHIPPED_FOLDERS.add(folder)
         partial = f"{target}.{uuid.uuid4().hex}.partial"
         with open(partial, "wb") as f:
             f.write(data)
@@ -185,6 +189,11 @@ def sweep(path, runs, *, client=None, stop_time=None, metrics=None, results=None
         client = Client(cluster)
         own = (client, cluster)
     try:
+        from ._worker import CacheCleanup
+
+        # Each worker drops its cached systems (unpacked in its temporary folder) and
+        # shipped files when it closes; a worker added later gets the plugin too.
+        client.register_plugin(CacheCleanup(), name=CacheCleanup.name)
         shipped = None
         if ship:
             if not (os.path.isfile(path) and path.lower().endswith((".ssp", ".fmu"))):

@@ -1,11 +1,42 @@
+import os
 import pathlib
 import sys
+import tempfile
 
 import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+# The whole suite, and every process it starts, writes its temporary files into a folder
+# of its own, so that pytest_sessionfinish can tell whether anything of ours was left
+# behind (issue 24) without counting other work on the machine.
+SUITE_TEMP = tempfile.mkdtemp(prefix="suite-temp-")
+os.chmod(SUITE_TEMP, 0o1777)  # as /tmp: test_hostile runs the CLI as an unprivileged user
+os.environ["TMPDIR"] = SUITE_TEMP
+tempfile.tempdir = SUITE_TEMP
+
+
+def _ours_left():
+    return sorted(n for n in os.listdir(SUITE_TEMP) if n.startswith("tunnel-cosim"))
+
+
+def pytest_sessionfinish(session, exitstatus):
+    import shutil
+
+    try:
+        import tunnel_cosim
+    except ImportError:
+        tunnel_cosim = None
+    if tunnel_cosim is not None:
+        tunnel_cosim._native.at_exit()  # what this process's own atexit will do
+    left = _ours_left()
+    if left:
+        print(f"\n!! the suite left {len(left)} temporary folders of ours behind: {left[:10]}")
+        session.exitstatus = 1
+    else:
+        shutil.rmtree(SUITE_TEMP, ignore_errors=True)
 # tools/fmpy_ssp.py is shared with the benchmark's fmpy side.
 sys.path.insert(0, str(ROOT / "tools"))
 DIST = ROOT / "dist"

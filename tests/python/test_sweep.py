@@ -85,6 +85,9 @@ def killer(result, marker):
         return 0
     os.write(fd, str(os.getpid()).encode())
     os.close(fd)
+    # A process killed with SIGKILL cannot remove its temporary folders: free them first,
+    # so that the suite's check for folders left behind (conftest.py) stays meaningful.
+    tunnel_cosim.clear_cache()
     os.kill(os.getpid(), signal.SIGKILL)
 
 

@@ -153,10 +153,12 @@ impl Route {
             let key = match fields.get(2).copied().unwrap_or("") {
                 "1" | "true" | "key" => true,
                 "0" | "false" | "" => false,
-                other => return Err(format!(
+                other => {
+                    return Err(format!(
                     "line {}: the third field marks a key position with 1 or 0, found {other:?}",
                     i + 1
-                )),
+                ))
+                }
             };
             points.push((x, y));
             keys.push(key);

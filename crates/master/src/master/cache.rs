@@ -83,6 +83,18 @@ impl SystemCache {
         Ok((spec, fmus))
     }
 
+    /// Drops every system, and with the last user of each its unpacked files: a process
+    /// that keeps the cache (the Python package, a Dask worker) calls it when it ends,
+    /// since a `static` is never dropped and its temporary folders would outlive it.
+    /// A simulation still running keeps its own system alive until it ends.
+    pub fn clear(&self) {
+        let drained: Vec<Entry> = match self.entries.lock() {
+            Ok(mut entries) => entries.drain().map(|(_, e)| e).collect(),
+            Err(poisoned) => poisoned.into_inner().drain().map(|(_, e)| e).collect(),
+        };
+        drop(drained);
+    }
+
     /// Drops the system at `path`, so the next [`SystemCache::load`] loads it afresh. For
     /// a run that failed in an FMU: after fmi2Fatal its loaded binary refuses every call
     /// (FMI 2.0 §2.1.3), while a fresh copy starts clean, as a new CLI run would.
