@@ -299,7 +299,13 @@ def test_isolated_faults_end_the_run_cleanly(run, faulty_fmu, tmp_path, fault, c
     done = run("simulate", faulty_fmu, "--isolate", "--call-timeout", "2", "--output", out, fault=fault, timeout=60)
     assert done.returncode == 4, done.stderr
     assert call in done.stderr and how in done.stderr and "Faulty" in done.stderr, done.stderr
-    assert out.read_text() == "previous result\n"
+    if call == "fmi2FreeInstance":
+        # Every step succeeded: the complete results are kept, and the error says so.
+        assert f"the complete results are in {out}" in done.stderr, done.stderr
+        rows = [line for line in out.read_text().splitlines() if not line.startswith("#")]
+        assert rows[0].startswith("time,") and float(rows[-1].split(",")[0]) == 1.0, rows[-3:]
+    else:
+        assert out.read_text() == "previous result\n"
     assert not list(tmp_path.glob(".*.partial")) and run.leftovers() == []
 
 

@@ -173,6 +173,38 @@ impl Error {
 
     /// An FMU's fmi2Error (or fmi2Discard) answer to setting up: [`Error::Refused`].
     /// A fatal status, a crash or a hang stays the run's failure.
+    /// The error with one more message after the FMU's own (a `Call` or `Instantiate`
+    /// error) or after a stop's reason; any other error unchanged (its class, and so the
+    /// exit code, is never changed).
+    pub fn noting(self, note: String) -> Error {
+        match self {
+            Error::Call {
+                instance,
+                call,
+                status,
+                mut messages,
+            } => {
+                messages.push(note);
+                Error::Call {
+                    instance,
+                    call,
+                    status,
+                    messages,
+                }
+            }
+            Error::Instantiate {
+                instance,
+                mut messages,
+            } => {
+                messages.push(note);
+                Error::Instantiate { instance, messages }
+            }
+            Error::Refused(e) => Error::Refused(Box::new(e.noting(note))),
+            Error::Stopped(why) => Error::Stopped(format!("{why}; {note}")),
+            other => other,
+        }
+    }
+
     pub fn refused_input(self) -> Error {
         match &self {
             Error::Call { status, .. } if matches!(*status, "fmi2Error" | "fmi2Discard") => {

@@ -50,8 +50,17 @@ pub fn simulate_to_csv_reporting(
     });
     match outcome {
         Ok(outcome) => {
-            sim.finish()?;
+            // Every row was computed: the results are written whatever freeing the
+            // instances does (an isolated FMU that crashes in fmi2FreeInstance), and the
+            // error says they are complete.
+            let freed = sim.finish();
             csv.finish()?;
+            freed.map_err(|e| {
+                e.noting(format!(
+                    "every step succeeded and the complete results are in {}",
+                    output.display()
+                ))
+            })?;
             Ok(outcome)
         }
         Err(Error::Stopped(why)) => {
