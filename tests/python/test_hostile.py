@@ -192,6 +192,9 @@ def zip_with(path, entries):
     ([(".", b"x")], "names no file"),
     ([("", b"x")], "names no file"),
     ([("modelDescription.xml", b"<a/>"), ("modelDescription.xml", b"<b/>")], "two entries name the same file"),
+    # Names a file system refuses (ENAMETOOLONG) are the archive's fault: 3, not 5.
+    ([("d/" * 2500, None)], "an entry name is 5000 bytes long"),
+    ([("resources/" + "n" * 300, b"x")], "a name of 300 bytes"),
 ])
 def test_archives_that_cannot_unpack_name_the_archive_and_the_entry(run, tmp_path, entries, reason):
     archive = zip_with(tmp_path / "bad.fmu", entries)
@@ -277,6 +280,36 @@ def test_the_whole_run_is_capped_on_unpacked_bytes(run, faulty_fmu, tmp_path):
     assert run.calls() == [] and run.leftovers() == []
     one = run("simulate", tmp_path / names[0], "--output", tmp_path / "out.csv", "--max-unpacked-mib", "100")
     assert one.returncode == 0, one.stderr
+
+
+@pytest.mark.parametrize("once_per_process", [True, False])
+def test_an_fmu_unpacked_once_per_component_counts_once_per_component(run, faulty_fmu, tmp_path, once_per_process):
+    """One 40 MiB archive in four components: shared, it unpacks once (40 MiB, within a
+    100 MiB cap); canBeInstantiatedOnlyOncePerProcess, once per component (160 MiB),
+    refused before anything is unpacked."""
+    import zipfile
+    fmu = tmp_path / "Once.fmu"
+    with zipfile.ZipFile(faulty_fmu) as src, zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as dst:
+        for item in src.infolist():
+            data = src.read(item)
+            if item.filename == "modelDescription.xml" and once_per_process:
+                data = data.replace(b'canBeInstantiatedOnlyOncePerProcess="false"',
+                                    b'canBeInstantiatedOnlyOncePerProcess="true"')
+                assert b'OncePerProcess="true"' in data
+            dst.writestr(item, data)
+        dst.writestr("resources/padding.bin", bytes(40 << 20))
+    comps = "".join(f'<ssd:Component name="f{k}" source="Once.fmu"/>' for k in range(4))
+    ssd = tmp_path / "four.ssd"
+    ssd.write_text('<?xml version="1.0" encoding="UTF-8"?><ssd:SystemStructureDescription version="1.0" name="four" '
+                   'xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"><ssd:System name="four">'
+                   f'<ssd:Elements>{comps}</ssd:Elements></ssd:System></ssd:SystemStructureDescription>')
+    done = run("simulate", ssd, "--output", tmp_path / "out.csv", "--max-unpacked-mib", "100", "--stop-time", "1")
+    if once_per_process:
+        assert done.returncode == 3 and "would unpack 160 MiB" in done.stderr, done.stderr
+        assert run.calls() == []
+    else:
+        assert done.returncode == 0, done.stderr
+    assert run.leftovers() == []
 
 
 ISOLATED_FAULTS = [

@@ -24,6 +24,32 @@ fn refuse(archive: &Path, reason: String) -> Error {
     }
 }
 
+/// The longest file or folder name an entry may have: 255 bytes is what Linux, macOS
+/// and Windows allow for one name.
+const MAX_NAME_BYTES: usize = 255;
+/// The longest entry path accepted: far beyond any FMU's, and short enough that the
+/// temporary folder's path plus this stays under every platform's path limit.
+const MAX_ENTRY_BYTES: usize = 1024;
+
+/// Why an entry name is too long to unpack, if it is: the archive is at fault (a file
+/// system would refuse it with ENAMETOOLONG, which reads as a file error).
+fn name_too_long(name: &str) -> Option<String> {
+    if name.len() > MAX_ENTRY_BYTES {
+        return Some(format!(
+            "an entry name is {} bytes long, more than the {MAX_ENTRY_BYTES} accepted ({:?}...)",
+            name.len(),
+            name.chars().take(40).collect::<String>()
+        ));
+    }
+    let longest = name.split(['/', '\\']).map(str::len).max().unwrap_or(0);
+    (longest > MAX_NAME_BYTES).then(|| {
+        format!(
+            "entry {:?}... has a name of {longest} bytes, more than the {MAX_NAME_BYTES} a file system allows",
+            name.chars().take(40).collect::<String>()
+        )
+    })
+}
+
 /// Whether an entry name stays inside the extraction folder.
 fn entry_is_enclosed(name: &str) -> bool {
     if name.starts_with('/') || name.starts_with('\\') || name.contains('\0') {
@@ -64,6 +90,31 @@ pub fn uncompressed_size_except(
         total = total.saturating_add(entry.size());
     }
     Ok(total)
+}
+
+/// The text of entry `name` of `archive` without extracting anything, `None` when there
+/// is no such entry; an entry over `limit` bytes, or not UTF-8, is refused.
+pub fn read_entry(archive: &Path, name: &str, limit: u64) -> Result<Option<String>, Error> {
+    use std::io::Read;
+    let mut zip = zip::ZipArchive::new(crate::input::open(archive)?)
+        .map_err(|e| refuse(archive, format!("not a zip archive: {e}")))?;
+    let entry = match zip.by_name(name) {
+        Ok(entry) => entry,
+        Err(zip::result::ZipError::FileNotFound) => return Ok(None),
+        Err(e) => return Err(refuse(archive, format!("entry {name}: {e}"))),
+    };
+    let mut text = String::new();
+    entry
+        .take(limit + 1)
+        .read_to_string(&mut text)
+        .map_err(|e| refuse(archive, format!("entry {name}: {e}")))?;
+    if text.len() as u64 > limit {
+        return Err(refuse(
+            archive,
+            format!("entry {name} is over {limit} bytes"),
+        ));
+    }
+    Ok(Some(text))
 }
 
 /// Extracts `archive` into a new temporary folder; `prefix` names the folder for a reader
@@ -114,6 +165,9 @@ pub fn extract_except(
             .name()
             .map_err(|e| refuse(archive, format!("entry {i} has an unreadable name: {e}")))?
             .into_owned();
+        if let Some(reason) = name_too_long(&name) {
+            return Err(refuse(archive, reason));
+        }
         if !entry_is_enclosed(&name) || entry.enclosed_name().is_none() {
             return Err(refuse(
                 archive,
@@ -235,6 +289,16 @@ pub fn extract_except(
 #[cfg(test)]
 mod tests {
     use super::entry_is_enclosed;
+
+    #[test]
+    fn names_too_long_for_a_file_system_are_the_archives_fault() {
+        assert!(name_too_long("resources/keypoints.csv").is_none());
+        assert!(name_too_long(&format!("a/{}", "b".repeat(255))).is_none());
+        let one = name_too_long(&format!("a/{}/c", "b".repeat(256))).unwrap();
+        assert!(one.contains("name of 256 bytes"), "{one}");
+        let path = name_too_long(&"d/".repeat(2500)).unwrap();
+        assert!(path.contains("5000 bytes long"), "{path}");
+    }
 
     #[test]
     fn enclosed_names() {

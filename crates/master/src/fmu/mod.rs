@@ -52,6 +52,19 @@ pub fn unpacked_size(source: &Path) -> Result<u64, Error> {
     archive::uncompressed_size_except(source, other_platforms_binary)
 }
 
+/// Whether the FMU archive `source` says `canBeInstantiatedOnlyOncePerProcess`, from its
+/// modelDescription.xml alone (for the unpacking cap, before anything is unpacked); an
+/// archive whose description cannot be read says no here and fails when it is opened.
+pub fn only_once_per_process(source: &Path) -> Result<bool, Error> {
+    let Some(xml) = archive::read_entry(source, "modelDescription.xml", 16 << 20)? else {
+        return Ok(false);
+    };
+    Ok(ModelDescription::parse(&xml).is_ok_and(|d| {
+        d.co_simulation
+            .is_some_and(|cs| cs.can_be_instantiated_only_once_per_process)
+    }))
+}
+
 /// Whether `entry` (a path inside an FMU) is in the binaries folder of a platform other
 /// than this machine's, which a run never loads and so is not unpacked.
 fn other_platforms_binary(entry: &Path) -> bool {

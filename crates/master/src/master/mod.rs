@@ -187,10 +187,17 @@ impl Simulation {
             .filter(|s| !s.is_dir())
             .collect();
         sources.sort();
-        sources.dedup();
         let mut unpacked = spec.unpacked_bytes;
-        for source in sources {
-            unpacked = unpacked.saturating_add(crate::fmu::unpacked_size(source)?);
+        for (source, uses) in sources.chunk_by(|a, b| a == b).map(|c| (c[0], c.len())) {
+            // A shareable FMU is unpacked once for all its components; one that can be
+            // instantiated only once per process, once per component.
+            let copies = if uses > 1 && crate::fmu::only_once_per_process(source)? {
+                uses as u64
+            } else {
+                1
+            };
+            let size = crate::fmu::unpacked_size(source)?;
+            unpacked = unpacked.saturating_add(size.saturating_mul(copies));
         }
         if unpacked > limit {
             return Err(system_error(spec, format!("the run would unpack {} MiB of archives, more than the limit of {} MiB (raise it with --max-unpacked-mib)", unpacked >> 20, limit >> 20)));
