@@ -34,6 +34,15 @@ def _arrow_type(values):
     return "string"
 
 
+def _has_pyarrow():
+    """Whether this process can write Parquet (run on the client and on every worker)."""
+    try:
+        import pyarrow.parquet  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
 def _write_series(directory, run, params, param_types, result):
     """Writes one run's time series as ``run-NNNNN.parquet`` in the dataset folder, with the
     run id and its parameters as constant columns; written beside and renamed into place,
@@ -177,6 +186,9 @@ def sweep(path, runs, *, client=None, stop_time=None, metrics=None, results=None
         simulate_options["stop_time"] = stop_time
     param_types = {name: _arrow_type([r.get(name) for r in runs]) for name in parameter_names}
     if results is not None:
+        if not _has_pyarrow():
+            raise ImportError("results= writes each run's series as Parquet with pyarrow, which this Python "
+                              "cannot import: pip install pyarrow (or tunnel_cosim[sweep])")
         results = os.path.abspath(os.fspath(results))
         os.makedirs(results, exist_ok=True)
 
@@ -194,6 +206,13 @@ def sweep(path, runs, *, client=None, stop_time=None, metrics=None, results=None
         # Each worker drops its cached systems (unpacked in its temporary folder) and
         # shipped files when it closes; a worker added later gets the plugin too.
         client.register_plugin(CacheCleanup(), name=CacheCleanup.name)
+        if results is not None:
+            # Checked before any run starts: a worker without pyarrow would fail every
+            # run it got, and the frame would lack the metric columns (issue 24).
+            lacking = sorted(w for w, ok in client.run(_has_pyarrow).items() if not ok)
+            if lacking:
+                raise ImportError(f"results= writes Parquet with pyarrow, which these workers cannot import: "
+                                  f"{', '.join(lacking)}; install pyarrow there (tunnel_cosim[sweep])")
         shipped = None
         if ship:
             if not (os.path.isfile(path) and path.lower().endswith((".ssp", ".fmu"))):

@@ -64,3 +64,25 @@ def test_a_dask_sweep_leaves_no_folder_on_its_workers(tmp_path, ship):
         """)
     assert "['ok', 'ok', 'ok', 'ok']" in out, out
     assert ours(temp) == [], "left behind by the sweep's workers"
+
+
+def test_a_sweep_that_cannot_write_its_results_says_so_before_any_run(tmp_path):
+    """results= without pyarrow (blocked here in the client and its in-process workers)
+    is an ImportError naming pyarrow before a run starts (issue 24, item 5), not a frame
+    without the metric columns."""
+    pytest.importorskip("distributed")
+    temp, out = run_python(tmp_path, f"""
+        import sys
+        sys.modules["pyarrow"] = sys.modules["pyarrow.parquet"] = None  # import fails
+        import tunnel_cosim
+        from dask.distributed import Client, LocalCluster
+        if __name__ == "__main__":
+            with LocalCluster(n_workers=1, processes=False, dashboard_address=None) as cluster, Client(cluster) as c:
+                try:
+                    tunnel_cosim.sweep({str(ROOT / "scenarios" / "straight.ssp")!r}, [{{}}], client=c,
+                                       stop_time=1.0, results="series")
+                except ImportError as e:
+                    print("refused:", e)
+        """)
+    assert "refused: results= writes each run's series as Parquet with pyarrow" in out, out
+    assert not (tmp_path / "series").exists(), "nothing was started"
