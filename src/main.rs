@@ -110,12 +110,32 @@ enum Command {
         check: bool,
         library: PathBuf,
     },
-    /// Show an FMU's model information, capabilities and variables (like `fmpy dump`).
-    Info { fmu: PathBuf },
+    /// Show an FMU's model information, capabilities and variables (like `fmpy dump`), or a system's (.ssp/.ssd) components, connectors, connections and parameter bindings.
+    Info {
+        /// The .fmu, .ssp or .ssd.
+        fmu: PathBuf,
+        /// Folders where an .ssd's FMUs are looked for by file name (as simulate --fmu).
+        #[arg(long = "fmu", value_name = "DIR")]
+        fmu_folders: Vec<PathBuf>,
+    },
     /// Check an FMU (model description and binary) or a system (.ssp/.ssd: every FMU, then a dry initialization); exit code 1 when it has problems.
     Validate {
         /// The .fmu, .ssp or .ssd to check.
         fmu: PathBuf,
+        /// Folders where an .ssd's FMUs are looked for by file name (as simulate --fmu).
+        #[arg(long = "fmu", value_name = "DIR")]
+        fmu_folders: Vec<PathBuf>,
+    },
+    /// Pack an .ssd and the FMUs and .ssv files it names into an .ssp (each at the path its source attribute gives).
+    Pack {
+        /// The .ssd.
+        system: PathBuf,
+        /// Folders where its FMUs are looked for by file name when they are not where their source attribute says (nor beside the .ssd); repeatable.
+        #[arg(long = "fmu", value_name = "DIR")]
+        fmu_folders: Vec<PathBuf>,
+        /// The .ssp to write.
+        #[arg(long, short)]
+        output: PathBuf,
     },
     /// The shipped keypoints scenario through the master, FNN-PID and fixed PID: key-position misses and tracking figures.
     Keypoints,
@@ -246,6 +266,13 @@ fn keypoints() -> Result<()> {
     Ok(())
 }
 
+/// Whether `path` names a system file (.ssp, .ssd) rather than an FMU.
+fn is_system(path: &std::path::Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("ssp") || e.eq_ignore_ascii_case("ssd"))
+}
+
 fn main() -> ExitCode {
     let code = match run(Cli::parse()) {
         Ok(code) => code,
@@ -322,22 +349,34 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::FmuHost { check, library } => Ok(ExitCode::from(
             tunnel_cosim::fmi2::isolated::serve(&library, check) as u8,
         )),
-        Command::Info { fmu } => {
-            let fmu = fmu::Fmu::open(&fmu)?;
-            write!(
-                std::io::stdout(),
-                "{}",
-                escape_controls(&fmu::describe(&fmu), true)
-            )?;
+        Command::Info { fmu, fmu_folders } => {
+            let text = if is_system(&fmu) {
+                tunnel_cosim::ssp::describe(&SystemSpec::load_with_fmu_folders(&fmu, &fmu_folders)?)
+            } else {
+                fmu::describe(&fmu::Fmu::open(&fmu)?)
+            };
+            write!(std::io::stdout(), "{}", escape_controls(&text, true))?;
             Ok(ExitCode::SUCCESS)
         }
-        Command::Validate { fmu: path } => {
-            let is_system = matches!(
-                path.extension().and_then(|e| e.to_str()),
-                Some("ssp" | "ssd")
+        Command::Pack {
+            system,
+            fmu_folders,
+            output,
+        } => {
+            let packed = tunnel_cosim::ssp::pack(&system, &fmu_folders, &output)?;
+            eprintln!(
+                "wrote {}: SystemStructure.ssd, {}",
+                packed.archive.display(),
+                packed.entries.join(", ")
             );
-            let problems = if is_system {
-                let spec = SystemSpec::load(&path)?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Validate {
+            fmu: path,
+            fmu_folders,
+        } => {
+            let problems = if is_system(&path) {
+                let spec = SystemSpec::load_with_fmu_folders(&path, &fmu_folders)?;
                 for w in master::portability_warnings(&spec) {
                     outln!("{}: warning: {w}", path.display());
                 }

@@ -179,8 +179,9 @@ pub fn write_model_description(spec: &FmuSpec, dir: &Path) -> Result<PathBuf> {
 }
 
 /// Packs `scenarios/<name>.ssd` into `scenarios/<name>.ssp` (SSP 1.0: the SSD as
-/// `SystemStructure.ssd`, each FMU it names as `resources/<Model>.fmu`, taken from
-/// `fmu_dir`). Like the FMUs, each archive is written beside its name and renamed.
+/// `SystemStructure.ssd`, each FMU it names at its source path, `resources/<Model>.fmu`,
+/// taken from `fmu_dir`), with the master's `pack` (`tunnel-cosim pack`), which writes
+/// each archive beside its name, reads it back and renames it.
 pub fn package_scenarios(scenario_dir: &Path, fmu_dir: &Path) -> Result<Vec<PathBuf>> {
     let mut written = Vec::new();
     let mut ssds: Vec<PathBuf> = fs::read_dir(scenario_dir)?
@@ -189,35 +190,9 @@ pub fn package_scenarios(scenario_dir: &Path, fmu_dir: &Path) -> Result<Vec<Path
         .collect();
     ssds.sort();
     for ssd in ssds {
-        let text = fs::read_to_string(&ssd)?;
-        let stem = ssd
-            .file_stem()
-            .context("scenario file name")?
-            .to_string_lossy()
-            .into_owned();
-        let target = scenario_dir.join(format!("{stem}.ssp"));
-        let partial = scenario_dir.join(format!(".{stem}.ssp.partial"));
-        let mut zip = zip::ZipWriter::new(fs::File::create(&partial)?);
-        let options =
-            SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
-        zip.start_file("SystemStructure.ssd", options)?;
-        zip.write_all(text.as_bytes())?;
-        zip.add_directory("resources/", options)?;
-        for spec in fmus() {
-            let source = format!("source=\"resources/{}.fmu\"", spec.identifier);
-            if text.contains(&source) {
-                let fmu = fmu_dir.join(format!("{}.fmu", spec.identifier));
-                let bytes = fs::read(&fmu)
-                    .with_context(|| format!("{} needs {}", ssd.display(), fmu.display()))?;
-                zip.start_file(
-                    format!("resources/{}.fmu", spec.identifier),
-                    options.compression_method(zip::CompressionMethod::Stored),
-                )?;
-                zip.write_all(&bytes)?;
-            }
-        }
-        zip.finish()?;
-        fs::rename(&partial, &target)?;
+        let target = ssd.with_extension("ssp");
+        cosim_master::ssp::pack(&ssd, &[fmu_dir.to_owned()], &target)
+            .with_context(|| format!("packing {}", ssd.display()))?;
         written.push(target);
     }
     Ok(written)

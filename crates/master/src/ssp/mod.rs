@@ -7,6 +7,8 @@
 //! component level, the DefaultExperiment, and our step-size annotation. Nested systems,
 //! signal dictionaries and parameter mappings are refused with a message, never ignored.
 
+mod info;
+mod pack;
 pub mod portability;
 mod read;
 mod schema;
@@ -21,6 +23,9 @@ use crate::fmu::archive;
 use crate::Error;
 
 /// `type` of the SSD annotation that carries our master settings.
+pub use info::describe;
+pub use pack::pack;
+
 pub const MASTER_ANNOTATION: &str = "org.tunnel-cosim.master";
 
 /// A parameter value as a system file writes it; converted to the variable's own type
@@ -118,6 +123,9 @@ pub struct SystemSpec {
     /// What unpacking the `.ssp` wrote (0 for an `.ssd` or an `.fmu`): part of the run's
     /// cap on unpacked bytes.
     pub unpacked_bytes: u64,
+    /// The `.ssv` files the system binds, `(source as written, file as found)`: what
+    /// [`pack`] puts into an archive beside the FMUs.
+    pub parameter_files: Vec<(String, PathBuf)>,
 }
 
 impl SystemSpec {
@@ -205,6 +213,7 @@ impl SystemSpec {
             experiment_annotations: Vec::new(),
             _files: None,
             unpacked_bytes: 0,
+            parameter_files: Vec::new(),
         }
     }
 

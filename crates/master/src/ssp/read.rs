@@ -143,6 +143,7 @@ fn bindings(
     file: &Path,
     bindings: &Option<xml::ParameterBindings>,
     component: Option<&str>,
+    files: &mut Vec<(String, PathBuf)>,
 ) -> Result<Vec<Parameter>, Error> {
     let mut out = Vec::new();
     for b in bindings.iter().flat_map(|b| &b.bindings) {
@@ -157,6 +158,7 @@ fn bindings(
             (Some(source), None) => {
                 let path = origin.resolve(file, source, "parameter file", false)?;
                 from_file = origin.parse::<xml::ParameterSet>(&path, schema::SSV_ROOTS)?;
+                files.push((source.clone(), path));
                 &from_file
             }
             (None, Some(values)) => &values.parameter_set,
@@ -222,6 +224,7 @@ fn components(
     file: &Path,
     system: &xml::System,
     parameters: &mut Vec<Parameter>,
+    files: &mut Vec<(String, PathBuf)>,
 ) -> Result<Vec<ComponentSpec>, Error> {
     let mut components: Vec<ComponentSpec> = Vec::new();
     for element in system.elements.iter().flat_map(|e| &e.elements) {
@@ -265,6 +268,7 @@ fn components(
             file,
             &c.parameter_bindings,
             Some(&c.name),
+            files,
         )?);
         components.push(ComponentSpec {
             name: c.name.clone(),
@@ -337,8 +341,15 @@ pub(super) fn read_ssd(origin: &Origin, file: &Path) -> Result<SystemSpec, Error
     // Component-level bindings first: SSP gives the system level precedence, and the
     // master applies parameters in order, the last one winning.
     let mut parameters = Vec::new();
-    let components = components(origin, file, system, &mut parameters)?;
-    parameters.extend(bindings(origin, file, &system.parameter_bindings, None)?);
+    let mut parameter_files = Vec::new();
+    let components = components(origin, file, system, &mut parameters, &mut parameter_files)?;
+    parameters.extend(bindings(
+        origin,
+        file,
+        &system.parameter_bindings,
+        None,
+        &mut parameter_files,
+    )?);
     let experiment = ssd.default_experiment.as_ref();
     let master = experiment
         .and_then(|e| e.annotations.as_ref())
@@ -364,5 +375,6 @@ pub(super) fn read_ssd(origin: &Origin, file: &Path) -> Result<SystemSpec, Error
             .collect(),
         _files: None,
         unpacked_bytes: 0,
+        parameter_files,
     })
 }
