@@ -259,3 +259,55 @@ fn an_unwritable_result_exits_5_naming_the_folder() {
     );
     assert_no_temporary_path(&err);
 }
+
+/// A broken `.ssv` inside an `.ssp` is named by the archive and its path inside, with the
+/// line and column, never the folder the archive was unpacked into.
+#[test]
+fn a_broken_parameter_file_inside_an_archive_is_named_inside_it() {
+    let dir = system_folder();
+    let d = dir.path();
+    let ssv = "<?xml version=\"1.0\"?>\n<ssv:ParameterSet version=\"1.0\" name=\"p\" xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\">\n  <ssv:Parameters>\n    <ssv:Parameter name=\"terrain.seed\"><ssv:Integr value=\"3\"/></ssv:Parameter>\n  </ssv:Parameters>\n</ssv:ParameterSet>\n";
+    std::fs::write(d.join("p.ssv"), ssv).unwrap();
+    edited(
+        d,
+        "bound.ssd",
+        "<ssd:ParameterBindings>",
+        "<ssd:ParameterBindings><ssd:ParameterBinding source=\"p.ssv\"/>",
+        0,
+    );
+    let (code, err) = cosim(d, &["simulate", "bound.ssd"]);
+    assert_eq!(code, 3, "{err}");
+    assert!(
+        err.contains("p.ssv:4:40: <Parameter> has no element <Integr> (did you mean \"Integer\"?)"),
+        "{err}"
+    );
+    // Packed, the file is named inside the archive.
+    std::fs::write(d.join("p.ssv"), ssv.replace("Integr", "Integer")).unwrap();
+    let (code, err) = cosim(d, &["pack", "bound.ssd", "-o", "bound.ssp"]);
+    assert_eq!(code, 0, "{err}");
+    let mut archive =
+        zip::ZipArchive::new(std::fs::File::open(d.join("bound.ssp")).unwrap()).unwrap();
+    let names: Vec<String> = archive
+        .file_names()
+        .map(|n| n.unwrap().into_owned())
+        .collect();
+    let mut out = zip::ZipWriter::new(std::fs::File::create(d.join("broken.ssp")).unwrap());
+    for name in names {
+        let mut bytes = Vec::new();
+        std::io::Read::read_to_end(&mut archive.by_name(&name).unwrap(), &mut bytes).unwrap();
+        if name == "p.ssv" {
+            bytes = ssv.as_bytes().to_vec();
+        }
+        out.start_file(name, zip::write::SimpleFileOptions::default())
+            .unwrap();
+        std::io::Write::write_all(&mut out, &bytes).unwrap();
+    }
+    out.finish().unwrap();
+    let (code, err) = cosim(d, &["simulate", "broken.ssp"]);
+    assert_eq!(code, 3, "{err}");
+    assert!(
+        err.contains("broken.ssp: p.ssv:4:40: <Parameter> has no element <Integr>"),
+        "{err}"
+    );
+    assert_no_temporary_path(&err);
+}
