@@ -11,7 +11,8 @@ on), so ``simulate`` gives the same numbers as ``tunnel-cosim simulate``, bit fo
   needs the ``sweep`` extra: dask[distributed], pandas, pyarrow).
 
 Errors raise ``BrokenInput``, ``SimulationFailed``, ``FileError`` or ``Stopped``, all
-subclasses of ``Error``, with the message the CLI prints (its exit codes 3, 4, 5, 6). Warnings the master reports (an FMU's logged
+subclasses of ``Error``, with the message the CLI prints (its exit codes 3, 4, 5, 6); a
+sweep in which every run failed raises ``SweepFailed`` (an ``Error`` too). Warnings the master reports (an FMU's logged
 warnings, a component that ended the run early, a failing fmi2Terminate) are issued as
 ``SimulationWarning`` through Python's ``warnings`` module, never printed.
 """
@@ -24,7 +25,8 @@ import numpy as _np
 from . import _native
 from ._native import BrokenInput, Error, FileError, SimulationFailed, Stopped
 
-__all__ = ["simulate", "sweep", "clear_cache", "Error", "BrokenInput", "SimulationFailed", "FileError", "Stopped", "SimulationWarning"]
+__all__ = ["simulate", "sweep", "clear_cache", "Error", "BrokenInput", "SimulationFailed", "FileError", "Stopped",
+           "SweepFailed", "SimulationWarning"]
 
 
 def clear_cache():
@@ -41,6 +43,16 @@ _atexit.register(_native.at_exit)
 
 class SimulationWarning(UserWarning):
     """A warning the master reported during a run (the line the CLI prints on stderr)."""
+
+
+class SweepFailed(Error):
+    """Every run of a sweep failed: the message names the first failure (its run, its
+    parameters and its status); ``frame`` is the sweep's frame all the same, one row per
+    run with its ``status``."""
+
+    def __init__(self, message, frame):
+        super().__init__(message)
+        self.frame = frame
 
 
 # The FMI type of a column as the numpy type fmpy's simulate_fmu gives it.

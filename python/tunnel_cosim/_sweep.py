@@ -164,7 +164,8 @@ def sweep(path, runs, *, client=None, stop_time=None, metrics=None, results=None
     parameters, ``status`` (``"ok"`` or ``"<ErrorClass>: <the master's message>"``),
     ``wall_time`` [s] (the run on its worker), ``warnings`` (the run's warning lines), the
     final value of every recorded output, then the metrics. A run that fails is its row;
-    the others go on.
+    the others go on. When every run failed, there is nothing to measure: ``SweepFailed``
+    is raised, naming the first failure (the frame is its ``frame``).
     """
     runs = _as_runs(runs)
     metrics = _as_metrics(metrics)
@@ -223,4 +224,11 @@ def sweep(path, runs, *, client=None, stop_time=None, metrics=None, results=None
     frame = pd.DataFrame(rows)
     leading = ["run", *parameter_names, "status", "wall_time", "warnings"]
     leading = [c for c in leading if c in frame.columns]
-    return frame[leading + [c for c in frame.columns if c not in leading]]
+    frame = frame[leading + [c for c in frame.columns if c not in leading]]
+    if rows and all(row["status"] != "ok" for row in rows):
+        from . import SweepFailed
+
+        first = rows[0]
+        raise SweepFailed(f"all {len(rows)} runs failed; the first, run {first['run']} {runs[0]!r}: {first['status']}",
+                          frame)
+    return frame

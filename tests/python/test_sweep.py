@@ -120,6 +120,43 @@ def test_a_run_with_a_bad_parameter_is_one_failed_row_with_the_masters_message(c
                                  sequential[:3] + sequential[4:], RUNS[:3] + RUNS[4:])
 
 
+def test_a_sweep_in_which_every_run_fails_raises_naming_the_first_failure(client):
+    runs = [{"controller.fnn_enable": True, "terrain.seed": k} for k in range(3)]  # misspelled: every run fails
+    with pytest.raises(tunnel_cosim.SweepFailed) as raised:
+        tunnel_cosim.sweep(STRAIGHT, runs, client=client, stop_time=1.0,
+                           metrics={"max_ct": lambda r: np.abs(r["controller.cross_track_error"]).max()})
+    message = str(raised.value)
+    assert message.startswith("all 3 runs failed; the first, run 0 {'controller.fnn_enable': True, 'terrain.seed': 0}: "
+                              "BrokenInput: "), message
+    assert 'has no variable "fnn_enable" (did you mean "fnn_enabled"?)' in message, message
+    assert isinstance(raised.value, tunnel_cosim.Error)
+    frame = raised.value.frame
+    assert list(frame["run"]) == [0, 1, 2] and frame["status"].str.startswith("BrokenInput: ").all()
+    # One good run among failures: the frame comes back, the failures in their rows.
+    runs.append({"controller.fnn_enabled": True, "terrain.seed": 3})
+    frame = tunnel_cosim.sweep(STRAIGHT, runs, client=client, stop_time=1.0)
+    assert list(frame["status"] == "ok") == [False, False, False, True]
+
+
+def test_the_readme_sweep_example_runs_as_a_script(tmp_path):
+    """The README's example, run as a file with `python` (a LocalCluster's workers import
+    the main module again: the example's `__main__` guard keeps them from starting one each),
+    on 4 runs of 2 s instead of 100 of 20 s."""
+    readme = (ROOT / "README.md").read_text()
+    section = readme[readme.index("## From Python"):]
+    example = section[section.index("```python\n") + len("```python\n"):]
+    example = example[:example.index("```")]
+    assert 'if __name__ == "__main__":' in example
+    example = example.replace("range(1, 51)", "range(1, 3)").replace("stop_time=20", "stop_time=2")
+    script = tmp_path / "example.py"
+    script.write_text(example)
+    (tmp_path / "scenarios").symlink_to(ROOT / "scenarios")  # its paths are the repository's; series/ goes here
+    done = subprocess.run([sys.executable, str(script)], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "max_ct" not in done.stderr and "Nanny failed" not in done.stderr, done.stderr
+    assert "count" in done.stdout and "True" in done.stdout, done.stdout
+
+
 def test_without_a_client_a_local_cluster_runs_the_sweep(sequential):
     frame = tunnel_cosim.sweep(STRAIGHT, RUNS[:2], stop_time=STOP, metrics=METRICS)
     assert_rows_equal_sequential(frame, sequential[:2], RUNS[:2])
