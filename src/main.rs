@@ -14,6 +14,7 @@ macro_rules! outln {
     ($($arg:tt)*) => { writeln!(std::io::stdout(), $($arg)*)? };
 }
 
+mod keypoints;
 mod progress;
 mod results_view;
 mod route;
@@ -59,14 +60,14 @@ enum Scene {
 enum Command {
     /// Simulate an SSP system (.ssp, or .ssd beside its FMUs) or a single FMU; writes CSV.
     Simulate(simulate::SimulateArgs),
-    /// Run the paper's experiments E1-E5 through the master on the shipped scenarios; writes CSVs, plots and REPORT.md.
+    /// Run the paper's experiments E1-E5 and our E6 (robustness over sampled plants) through the master on the shipped scenarios; writes CSVs, plots and REPORT.md.
     Experiments {
         /// Where the CSVs, plots and REPORT.md go.
         #[arg(long, default_value = "results")]
         results: PathBuf,
-        /// Folder with straight.ssp, curve.ssp and keypoints.ssp (tools/fmu-pack writes them).
-        #[arg(long, default_value = "scenarios")]
-        scenarios: PathBuf,
+        /// Folder with straight.ssp, curve.ssp and keypoints.ssp (tools/fmu-pack writes them); default the shipped scenarios/, found from any folder.
+        #[arg(long)]
+        scenarios: Option<PathBuf>,
         /// Worker threads for the independent runs; 0 uses every core.
         #[arg(long, default_value_t = 0)]
         threads: usize,
@@ -137,8 +138,12 @@ enum Command {
         #[arg(long, short)]
         output: PathBuf,
     },
-    /// The shipped keypoints scenario through the master, FNN-PID and fixed PID: key-position misses and tracking figures.
-    Keypoints,
+    /// The keypoints scenario through the master, FNN-PID and fixed PID: each key position's miss, when the robot got there, how long it stayed near it and with a saturated drive (why a run took long), and tracking figures. Works from any folder.
+    Keypoints {
+        /// The system to run (its controller on the keypoints route); default the shipped scenarios/keypoints.ssp, found from any folder.
+        #[arg(long)]
+        system: Option<PathBuf>,
+    },
     /// Your own tunnel: a route file (x,y[,key] per waypoint) driven from its first point on the keypoints system (or --system); prints the miss at each key position.
     Route(route::RouteArgs),
     /// One closed-loop run, written as CSV (full precision) to --output or stdout.
@@ -175,94 +180,48 @@ fn binaries() -> Result<Binaries> {
         .context("build the FMUs first: cargo run --release -p fmu-pack")
 }
 
-const CSV_HEADER: &str =
-    "t,x,y,theta,v,u_left,u_right,heading_error,cross_track_error,kp,ki,kd,progress,finished";
+/// The columns of `closed-loop`, after `time`.
+const CLOSED_LOOP_COLUMNS: [&str; 13] = [
+    "x",
+    "y",
+    "theta",
+    "v",
+    "u_left",
+    "u_right",
+    "heading_error",
+    "cross_track_error",
+    "kp",
+    "ki",
+    "kd",
+    "progress",
+    "finished",
+];
 
-fn csv_line(s: &Sample) -> String {
-    // `{:e}` prints the shortest representation that round-trips: bit-exact comparisons.
-    format!(
-        "{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{}",
-        s.t,
-        s.x,
-        s.y,
-        s.theta,
-        s.v,
-        s.u_left,
-        s.u_right,
-        s.heading_error,
-        s.cross_track_error,
-        s.kp,
-        s.ki,
-        s.kd,
-        s.progress,
-        s.finished as u8
-    )
-}
-
-/// The main job's figures: the shipped keypoints scenario through the SSP master, with
-/// FNN-PID and with the fixed-gain PID.
-fn keypoints() -> Result<()> {
-    use tunnel_cosim::experiments::{run_one, RunSpec};
-    let scenario = PathBuf::from("scenarios/keypoints.ssp");
-    if !scenario.is_file() {
-        bail!("{} is missing: build the FMUs and scenarios first with `cargo run --release -p fmu-pack` (tools/run does)", scenario.display());
+/// `closed-loop`'s samples as CSV through the master's writer: `time` first and the
+/// numbers as `simulate` writes them (shortest round trip), into `output` or stdout.
+fn write_closed_loop(samples: &[Sample], output: Option<&std::path::Path>) -> Result<()> {
+    let columns: Vec<String> = CLOSED_LOOP_COLUMNS.iter().map(|c| c.to_string()).collect();
+    let target = output.unwrap_or(std::path::Path::new(master::STDOUT));
+    let mut csv = master::CsvResults::create(target, &columns)?;
+    for s in samples {
+        let row = [
+            s.x,
+            s.y,
+            s.theta,
+            s.v,
+            s.u_left,
+            s.u_right,
+            s.heading_error,
+            s.cross_track_error,
+            s.kp,
+            s.ki,
+            s.kd,
+            s.progress,
+            f64::from(u8::from(s.finished)),
+        ];
+        csv.row(s.t, &row)?;
     }
-    let text = std::fs::read_to_string(
-        tunnel_cosim::workspace_root()
-            .join("fmu-model/models/resources/FnnPidController/keypoints.csv"),
-    )?;
-    let keys = robot_models::guidance::Route::parse_csv(&text)
-        .map_err(anyhow::Error::msg)?
-        .points;
-    for fnn_enabled in [true, false] {
-        let spec = RunSpec {
-            label: "keypoints".into(),
-            scenario: scenario.clone(),
-            params: vec![format!("controller.fnn_enabled={fnn_enabled}")],
-            stop_time: 900.0,
-            step: 0.01,
-        };
-        let trace = run_one(&spec)?;
-        let end = trace.end();
-        outln!(
-            "\n{} through the master, complex scene, continuous interference, {}: {} after {:.1} s",
-            scenario.display(),
-            if fnn_enabled { "FNN-PID" } else { "fixed PID" },
-            if trace.finished() {
-                "finished"
-            } else {
-                "NOT finished"
-            },
-            trace.time[end]
-        );
-        outln!(
-            "{:>3} {:>16} {:>22} {:>10}",
-            "#",
-            "key position [m]",
-            "closest approach [m]",
-            "miss [cm]"
-        );
-        let (x, y) = (trace.column("robot.x"), trace.column("robot.y"));
-        for (k, &key) in keys.iter().enumerate() {
-            let d = tunnel_cosim::metrics::key_position_deviation(&trace.time, x, y, key)
-                .context("no samples")?;
-            outln!(
-                "{:>3} {:>16} {:>22} {:>10.3}",
-                k + 1,
-                format!("({:.1}, {:.1})", key.0, key.1),
-                format!("({:.4}, {:.4})", d.closest.0, d.closest.1),
-                100.0 * d.distance
-            );
-        }
-        let ct = trace.column("controller.cross_track_error");
-        let (max_ct, rms_ct) =
-            tunnel_cosim::metrics::peak_and_rms(trace.driving_after(0.0).iter().map(|&k| ct[k]));
-        outln!(
-            "while driving (v > 0.2 m/s): cross-track error RMS {:.2} cm, max {:.2} cm",
-            100.0 * rms_ct,
-            100.0 * max_ct
-        );
-    }
+    csv.finish()?;
     Ok(())
 }
 
@@ -293,7 +252,7 @@ fn main() -> ExitCode {
 }
 
 fn run(cli: Cli) -> Result<ExitCode> {
-    match cli.command.unwrap_or(Command::Keypoints) {
+    match cli.command.unwrap_or(Command::Keypoints { system: None }) {
         Command::Simulate(args) => simulate::simulate(args),
         Command::Experiments {
             results,
@@ -303,6 +262,10 @@ fn run(cli: Cli) -> Result<ExitCode> {
             seed,
             plants,
         } => {
+            let scenarios = match scenarios {
+                Some(s) => s,
+                None => keypoints::shipped_scenarios()?,
+            };
             for name in ["straight", "curve", "keypoints"] {
                 let p = scenarios.join(format!("{name}.ssp"));
                 if !p.is_file() {
@@ -394,7 +357,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 Ok(ExitCode::from(1))
             }
         }
-        Command::Keypoints => keypoints().map(|_| ExitCode::SUCCESS),
+        Command::Keypoints { system } => {
+            keypoints::keypoints(system.as_deref()).map(|_| ExitCode::SUCCESS)
+        }
         Command::Route(args) => route::run(&args).map(|_| ExitCode::SUCCESS),
         Command::ClosedLoop {
             route,
@@ -436,20 +401,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 ..Scenario::default()
             };
             let samples = paper_system::run(&binaries()?, &scenario)?;
-            let mut text = String::from(CSV_HEADER);
-            text.push('\n');
-            for s in &samples {
-                text.push_str(&csv_line(s));
-                text.push('\n');
-            }
-            match output {
-                Some(path) => {
-                    let partial = path.with_extension("csv.partial");
-                    std::fs::write(&partial, text)?;
-                    std::fs::rename(&partial, &path)?;
-                }
-                None => std::io::stdout().write_all(text.as_bytes())?,
-            }
+            write_closed_loop(&samples, output.as_deref())?;
             Ok(ExitCode::SUCCESS)
         }
     }

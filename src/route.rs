@@ -7,10 +7,10 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use clap::Args;
 use robot_models::guidance::Route;
-use tunnel_cosim::experiments::{run_one, RunSpec, Trace};
+use tunnel_cosim::experiments::{run_one_recording, RunSpec, Trace};
 
 #[derive(Args)]
 pub struct RouteArgs {
@@ -37,14 +37,7 @@ pub struct RouteArgs {
 }
 
 fn default_system() -> Result<PathBuf> {
-    let shipped = tunnel_cosim::workspace_root().join("scenarios/keypoints.ssp");
-    if !shipped.is_file() {
-        bail!(
-            "{} is missing: build it with `cargo run --release -p fmu-pack` (tools/run does), or give --system",
-            shipped.display()
-        );
-    }
-    Ok(shipped)
+    Ok(crate::keypoints::shipped_scenarios()?.join("keypoints.ssp"))
 }
 
 /// The parameters of the run: the route file, the start pose from its first segment and,
@@ -106,7 +99,7 @@ pub fn run(args: &RouteArgs) -> Result<()> {
         stop_time: args.stop_time,
         step: args.step,
     };
-    let trace = run_one(&spec)?;
+    let trace = run_one_recording(&spec, &DRIVE)?;
     let controller = if args.fixed_pid {
         "fixed PID"
     } else {
@@ -120,8 +113,37 @@ pub fn run(args: &RouteArgs) -> Result<()> {
     print_key_positions(&title, &trace, &route.key_positions())
 }
 
-/// The miss at each key position and the cross-track figures of one run (`keypoints`
-/// and `route`).
+/// Within this distance of a key position [m] the robot is "at" it (homing, turning).
+const NEAR: f64 = 0.25;
+/// A drive command at least this large (of full speed) is saturated.
+const SATURATED: f64 = 0.999;
+/// Time near one key past this [s] is named as why the run took long.
+const LONG_AT_A_KEY: f64 = 60.0;
+/// The columns [`print_key_positions`] needs beside the runner's: a run for it is
+/// recorded with `run_one_recording(spec, &DRIVE)`.
+pub const DRIVE: [&str; 2] = ["controller.u_left", "controller.u_right"];
+
+/// Per key: seconds within [`NEAR`] of it and, of those, with a saturated drive.
+fn time_near(trace: &Trace, key: (f64, f64)) -> (f64, f64) {
+    let (x, y) = (trace.column("robot.x"), trace.column("robot.y"));
+    let (l, r) = (trace.column(DRIVE[0]), trace.column(DRIVE[1]));
+    let (mut near, mut saturated) = (0.0, 0.0);
+    for k in 0..trace.end() {
+        if (x[k] - key.0).hypot(y[k] - key.1) < NEAR {
+            let dt = trace.time[k + 1] - trace.time[k];
+            near += dt;
+            if l[k].abs().max(r[k].abs()) >= SATURATED {
+                saturated += dt;
+            }
+        }
+    }
+    (near, saturated)
+}
+
+/// The miss at each key position, when the robot came closest, how long it stayed near
+/// and how much of that with a saturated drive, the cross-track figures of one run, and
+/// why it took long when one key held the robot over a minute (`keypoints` and `route`;
+/// the trace recorded with [`DRIVE`]).
 pub fn print_key_positions(title: &str, trace: &Trace, keys: &[(f64, f64)]) -> Result<()> {
     let end = trace.end();
     let state = if trace.finished() {
@@ -131,21 +153,32 @@ pub fn print_key_positions(title: &str, trace: &Trace, keys: &[(f64, f64)]) -> R
     };
     outln!("\n{title}: {state} after {:.1} s", trace.time[end]);
     outln!(
-        "{:>3} {:>16} {:>22} {:>10}",
+        "{:>3} {:>16} {:>22} {:>8} {:>9} {:>14} {:>10}",
         "#",
         "key position [m]",
         "closest approach [m]",
+        "at [s]",
+        "near [s]",
+        "saturated [s]",
         "miss [cm]"
     );
     let (x, y) = (trace.column("robot.x"), trace.column("robot.y"));
+    let mut longest = (0, 0.0, 0.0);
     for (k, &key) in keys.iter().enumerate() {
         let d = tunnel_cosim::metrics::key_position_deviation(&trace.time, x, y, key)
             .context("no samples")?;
+        let (near, saturated) = time_near(trace, key);
+        if near > longest.1 {
+            longest = (k + 1, near, saturated);
+        }
         outln!(
-            "{:>3} {:>16} {:>22} {:>10.3}",
+            "{:>3} {:>16} {:>22} {:>8.1} {:>9.1} {:>14.1} {:>10.3}",
             k + 1,
             format!("({:.1}, {:.1})", key.0, key.1),
             format!("({:.4}, {:.4})", d.closest.0, d.closest.1),
+            d.time,
+            near,
+            saturated,
             100.0 * d.distance
         );
     }
@@ -157,5 +190,13 @@ pub fn print_key_positions(title: &str, trace: &Trace, keys: &[(f64, f64)]) -> R
         100.0 * rms_ct,
         100.0 * max_ct
     );
+    let (key, near, saturated) = longest;
+    if near > LONG_AT_A_KEY {
+        outln!(
+            "why it took {:.0} s: {near:.0} s within {:.0} cm of key {key} (homing on it, turning in place), {saturated:.0} s of them with a saturated drive (|u| >= {SATURATED})",
+            trace.time[end],
+            100.0 * NEAR
+        );
+    }
     Ok(())
 }

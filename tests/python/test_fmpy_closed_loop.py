@@ -17,7 +17,7 @@ TERRAIN_OUT = ["slip_left", "slip_right", "side_slip", "icr_expansion", "load_le
 PLANT_OUT = ["x", "y", "theta", "v_left", "v_right", "v"]
 CTRL_OUT = ["u_left", "u_right", "heading_error", "cross_track_error", "kp", "ki", "kd", "progress"]
 # The columns of `tunnel-cosim closed-loop`.
-COLUMNS = ["t", "x", "y", "theta", "v", "u_left", "u_right", "heading_error", "cross_track_error",
+COLUMNS = ["time", "x", "y", "theta", "v", "u_left", "u_right", "heading_error", "cross_track_error",
            "kp", "ki", "kd", "progress", "finished"]
 INTERFERENCE = {"none": 1, "intermittent": 2, "continuous": 3}
 SCENE = {"single": 1, "complex": 2}

@@ -114,12 +114,10 @@ def test_errors_raise_the_cli_class_with_the_cli_message(tmp_path, args, kwargs,
     if exception is not None:
         assert type(raised.value) is exception
         # The CLI's message, word for word (its --param syntax is the one difference); a
-        # stopped CLI run also names the file that keeps its rows, which Python has not.
-        message = done.stderr.strip()
-        if exception is tunnel_cosim.Stopped:
-            assert message.startswith(f"error: {raised.value}; the ") and ".stopped.csv" in message, message
-        else:
-            assert message == f"error: {raised.value}", done.stderr
+        # stopped CLI run also says where it kept the rows it computed.
+        kept = f"; the 1 rows computed are in {tmp_path / 'o.stopped.csv'} (not a complete run; {tmp_path / 'o.csv'} untouched)"
+        assert done.stderr.strip() == f"error: {raised.value}" + (kept if exception is tunnel_cosim.Stopped else ""), \
+            done.stderr
     else:
         assert "no component \"nobody\"" in str(raised.value) and "no component \"nobody\"" in done.stderr
 

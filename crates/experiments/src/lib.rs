@@ -56,7 +56,7 @@ use cosim_master::Error;
 pub use e3::SteeringDeviation;
 pub use report::e6_tables;
 use robot_models::guidance::Route;
-pub use runner::{run_all, run_one, RunSpec, Trace};
+pub use runner::{run_all, run_one, run_one_recording, RunSpec, Trace};
 
 #[derive(Clone, Debug)]
 pub struct Config {

@@ -178,20 +178,28 @@ impl RunSpec {
 }
 
 pub fn run_one(spec: &RunSpec) -> Result<Trace, Error> {
-    run_shared(spec, &Shared::default())
+    run_shared(spec, &Shared::default(), &[])
 }
 
-fn run_shared(spec: &RunSpec, shared: &Shared) -> Result<Trace, Error> {
+/// [`run_one`], recording `extra` columns beside the [`COLUMNS`] (`tunnel-cosim
+/// keypoints` reads the drive commands too).
+pub fn run_one_recording(spec: &RunSpec, extra: &[&str]) -> Result<Trace, Error> {
+    run_shared(spec, &Shared::default(), extra)
+}
+
+fn run_shared(spec: &RunSpec, shared: &Shared, extra: &[&str]) -> Result<Trace, Error> {
     let mut system = shared.system(&spec.scenario)?;
     for p in &spec.params {
         system.override_parameter(p)?;
     }
-    let mut sim = Simulation::with_cache(&system, &spec.options(), &shared.fmus)?;
+    let names: Vec<String> = COLUMNS.iter().chain(extra).map(|c| c.to_string()).collect();
+    let options = Options {
+        columns: Some(names.clone()),
+        ..spec.options()
+    };
+    let mut sim = Simulation::with_cache(&system, &options, &shared.fmus)?;
     let mut time = Vec::new();
-    let mut columns: Vec<(String, Vec<f64>)> = COLUMNS
-        .iter()
-        .map(|c| (c.to_string(), Vec::new()))
-        .collect();
+    let mut columns: Vec<(String, Vec<f64>)> = names.into_iter().map(|c| (c, Vec::new())).collect();
     sim.run(|t, values| {
         time.push(t);
         for (c, v) in columns.iter_mut().zip(values) {
@@ -247,7 +255,7 @@ pub fn run_all_indexed<T: Send>(
             .par_iter()
             .enumerate()
             .map(|(k, s)| {
-                let trace = run_shared(s, &shared)
+                let trace = run_shared(s, &shared, &[])
                     .map_err(|e| Error::Invalid(format!("run {}: {e}", s.label)));
                 bar.inc(1);
                 trace.map(|t| measure(k, t))
