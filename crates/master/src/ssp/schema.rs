@@ -211,7 +211,7 @@ pub const RULES: &[Rule] = &[
         &["startTime", "stopTime"],
         &["Annotations"],
     ),
-    // Annotations hold anything, except ours, whose one element is checked too.
+    // An Annotation holds anything (ours, FixedStepMaster, is read by serde).
     rule("Annotations", &[], &["Annotation"]),
     Rule {
         element: "Annotation",
