@@ -103,6 +103,33 @@ fn output_dash_is_standard_output_and_one_fmu_takes_bare_column_names() {
     );
 }
 
+#[test]
+fn a_stopped_run_to_standard_output_says_where_its_rows_went() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = [
+        "simulate",
+        &scenario("keypoints"),
+        "--step",
+        "0.001",
+        "--timeout",
+        "0.3",
+        "--output",
+        "-",
+    ];
+    let out = cosim(dir.path(), &args);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(6), "{err}");
+    let rows = String::from_utf8_lossy(&out.stdout).lines().count() - 1;
+    assert!(rows > 10, "{rows}");
+    assert!(
+        err.contains(&format!(
+            "; standard output got the {rows} rows computed (not a complete run)"
+        )),
+        "{err}"
+    );
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0, "no file");
+}
+
 /// A terminal gets the bar once a run has taken a second (through `script`, which gives
 /// the run a pseudo-terminal); a pipe never does.
 #[test]

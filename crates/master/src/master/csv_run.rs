@@ -74,10 +74,12 @@ pub fn simulate_to_csv_reporting(
                     output.display()
                 )
             } else {
-                format!(
-                    "{why}; {} got the {rows} rows computed (not a complete run)",
-                    kept.display()
-                )
+                let device = if kept == Path::new(super::STDOUT) {
+                    "standard output".to_string()
+                } else {
+                    kept.display().to_string()
+                };
+                format!("{why}; {device} got the {rows} rows computed (not a complete run)")
             }))
         }
         Err(e) => Err(e),
