@@ -150,10 +150,15 @@ pub fn simulate(a: SimulateArgs) -> Result<ExitCode> {
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("ssd"));
     if !a.fmu_folders.is_empty() && !is_ssd {
-        anyhow::bail!(
-            "--fmu names folders of an .ssd's FMUs; {} is no .ssd",
-            a.system.display()
-        );
+        // A usage error, exit 2 like clap's own.
+        clap::Error::raw(
+            clap::error::ErrorKind::ArgumentConflict,
+            format!(
+                "--fmu names folders of an .ssd's FMUs; {} is no .ssd\n",
+                a.system.display()
+            ),
+        )
+        .exit();
     }
     let options = options(&a)?;
     let mut spec = SystemSpec::load_with_fmu_folders(&a.system, &a.fmu_folders)?;

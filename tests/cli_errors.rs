@@ -74,6 +74,13 @@ fn usage_errors_exit_2() {
         &["simulate", "x.ssp", "--algorithm", "gauss-sidel"],
     );
     assert_eq!(code, 2, "{err}");
+    assert!(err.contains("gauss-seidel"), "clap names the values: {err}");
+    let (code, err) = cosim(dir.path(), &["simulate", "x.ssp", "--fmu", "dist"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("--fmu names folders of an .ssd's FMUs; x.ssp is no .ssd"),
+        "{err}"
+    );
 }
 
 #[test]
