@@ -36,7 +36,7 @@ impl RunProgress {
     /// Told of every recorded row.
     pub fn update(&mut self, p: Progress) {
         self.rows += 1;
-        if !self.enabled || self.rows % ROWS_BETWEEN_LOOKS != 0 {
+        if !self.enabled || !self.rows.is_multiple_of(ROWS_BETWEEN_LOOKS) {
             return;
         }
         if self.bar.is_none() && self.started.elapsed() >= SHOW_AFTER {
