@@ -297,10 +297,11 @@ impl Instance {
 
     /// Prints the held messages ([`LogEnv::held`]) of calls that did not fail.
     fn print_held(&self) {
-        let held = self.env.held.swap(0, Ordering::AcqRel);
-        if held == 0 {
+        // A plain load first: this runs before every call, and nearly always finds none.
+        if self.env.held.load(Ordering::Acquire) == 0 {
             return;
         }
+        let held = self.env.held.swap(0, Ordering::AcqRel);
         let Ok(log) = self.env.records.lock() else {
             return;
         };
