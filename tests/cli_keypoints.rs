@@ -34,7 +34,7 @@ fn keypoints_runs_from_any_folder_and_says_why_a_run_took_long() {
     for run in &runs {
         assert!(run.contains(": finished after "), "{run}");
         assert!(
-            run.contains("miss [cm]   at [s]  near [s]  saturated [s]"),
+            run.contains("   at [s]  near [s]  saturated [s]  miss [cm]"),
             "{run}"
         );
         assert_eq!(
