@@ -288,7 +288,7 @@ pub fn extract_except(
 
 #[cfg(test)]
 mod tests {
-    use super::entry_is_enclosed;
+    use super::{entry_is_enclosed, name_too_long};
 
     #[test]
     fn names_too_long_for_a_file_system_are_the_archives_fault() {
