@@ -246,7 +246,10 @@ fn record_traces(spec: &SystemSpec, step: f64, steps: usize) -> Vec<Trace> {
 
 /// An instance of the trace's FMU alone, with the trace's parameters, initialized.
 fn lone_instance(fmu: &Fmu, trace: &Trace, variables: &[fmi2_export::Variable]) -> Instance {
-    let mut inst = fmu.instantiate(&trace.component, false).unwrap();
+    let mut inst = fmu
+        .instantiate(&trace.component, false)
+        .and_then(|i| i.into_fmi2())
+        .unwrap();
     inst.call("fmi2SetupExperiment", |i| i.setup_experiment(0.0, None))
         .unwrap();
     let p = &trace.parameters;
@@ -662,7 +665,13 @@ fn isolation(plan: Plan, report: &mut Report) {
     };
     let local = time_runs(
         plan.repetitions,
-        || initialized(fmu.instantiate("robot", false).unwrap()),
+        || {
+            initialized(
+                fmu.instantiate("robot", false)
+                    .and_then(|i| i.into_fmi2())
+                    .unwrap(),
+            )
+        },
         |mut i| get(&mut i),
     );
     let remote = time_runs(
@@ -670,6 +679,7 @@ fn isolation(plan: Plan, report: &mut Report) {
         || {
             initialized(
                 fmu.instantiate_isolated("robot", false, &isolation)
+                    .and_then(|i| i.into_fmi2())
                     .unwrap(),
             )
         },

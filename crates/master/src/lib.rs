@@ -20,11 +20,15 @@
 //! # }
 //! ```
 
+pub mod calls;
 pub mod diagnostics;
 pub mod error;
 pub mod fmi2;
+pub mod fmi3;
 pub mod fmu;
 pub mod input;
+pub mod instance;
+pub mod library;
 pub mod master;
 pub mod ssp;
 pub mod suggest;

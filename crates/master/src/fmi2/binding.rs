@@ -60,30 +60,9 @@ extern "C" {
     fn libc_free(p: *mut c_void);
 }
 
-macro_rules! functions {
-    ($($field:ident : $sym:literal => fn($($arg:ty),*) $(-> $ret:ty)?;)*) => {
-        /// Every FMI 2.0 common and co-simulation function of one binary.
-        #[allow(non_snake_case)]
-        pub struct Functions {
-            $(pub $field: unsafe extern "C" fn($($arg),*) $(-> $ret)?,)*
-        }
+crate::library::functions! {
+    /// Every FMI 2.0 common and co-simulation function of one binary.
 
-        /// Names of the symbols a co-simulation binary must export.
-        pub const REQUIRED_SYMBOLS: &[&str] = &[$($sym),*];
-
-        impl Functions {
-            unsafe fn resolve(lib: &libloading::Library, path: &Path) -> Result<Functions, Error> {
-                Ok(Functions {
-                    $($field: *lib
-                        .get::<unsafe extern "C" fn($($arg),*) $(-> $ret)?>(concat!($sym, "\0").as_bytes())
-                        .map_err(|_| Error::MissingSymbol { binary: path.to_owned(), symbol: $sym })?,)*
-                })
-            }
-        }
-    };
-}
-
-functions! {
     get_types_platform: "fmi2GetTypesPlatform" => fn() -> *const c_char;
     get_version: "fmi2GetVersion" => fn() -> *const c_char;
     set_debug_logging: "fmi2SetDebugLogging" => fn(Component, c_int, usize, *const *const c_char) -> Status;
@@ -126,54 +105,22 @@ pub struct Binary {
     pub functions: Functions,
     /// Set when any instance returned fmi2Fatal: FMI 2.0 then forbids calls to every
     /// instance of the FMU.
-    pub fatal: std::sync::atomic::AtomicBool,
+    pub fatal: std::sync::Arc<std::sync::atomic::AtomicBool>,
     /// Where its instances run when the FMU is isolated: `functions` are then the proxies
     /// of [`super::isolated`] and no library is loaded into this process.
     pub isolation: Option<super::isolated::Isolated>,
     _library: Option<libloading::Library>,
 }
 
-/// Opens a library with every symbol bound at once (RTLD_NOW): with lazy binding a
-/// binary needing a symbol nothing provides loads, passes `validate` and dies with
-/// "symbol lookup error" (exit 127) in the middle of a run. Windows binds at load anyway.
-///
-/// # Safety
-/// As `libloading::Library::new`: the library's initialisers run.
-unsafe fn open_library(path: &Path) -> Result<libloading::Library, libloading::Error> {
-    #[cfg(unix)]
-    {
-        use libloading::os::unix::{Library, RTLD_LOCAL, RTLD_NOW};
-        unsafe { Library::open(Some(path), RTLD_NOW | RTLD_LOCAL) }.map(libloading::Library::from)
-    }
-    #[cfg(not(unix))]
-    {
-        unsafe { libloading::Library::new(path) }
-    }
-}
-
 impl Binary {
     /// Loads `path` and resolves every function.
     pub fn load(path: &Path) -> Result<Binary, Error> {
-        if !path.is_file() {
-            return Err(Error::Missing(path.to_owned()));
-        }
-        // SAFETY: loading a shared library runs its initialisers; an FMU binary is code
-        // the user asked us to run.
-        let library = unsafe { open_library(path) }.map_err(|e| {
-            // libloading puts dlerror()'s text (the missing library, the bad ELF) in
-            // the source, not in the message.
-            let detail = std::error::Error::source(&e)
-                .map(|s| format!(": {s}"))
-                .unwrap_or_default();
-            Error::LoadBinary {
-                binary: path.to_owned(),
-                reason: format!("{e}{detail}"),
-            }
-        })?;
+        let library = crate::library::load(path)?;
+        // SAFETY: each symbol is read as the FMI 2.0 signature the standard gives it.
         let functions = unsafe { Functions::resolve(&library, path)? };
         Ok(Binary {
             functions,
-            fatal: std::sync::atomic::AtomicBool::new(false),
+            fatal: Default::default(),
             isolation: None,
             _library: Some(library),
         })
@@ -183,7 +130,7 @@ impl Binary {
     pub fn isolated(isolated: super::isolated::Isolated) -> Binary {
         Binary {
             functions: super::isolated::proxy_functions(),
-            fatal: std::sync::atomic::AtomicBool::new(false),
+            fatal: Default::default(),
             isolation: Some(isolated),
             _library: None,
         }

@@ -2,101 +2,14 @@
 //! environment, frees the instance on drop, and records every message the FMU logs so an
 //! error can carry the FMU's own explanation.
 
-use std::ffi::{c_char, c_int, c_void, CStr, CString};
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::{Arc, Mutex};
+use std::ffi::{c_char, c_int, CString};
+use std::sync::Arc;
 
 use super::binding::{self, Binary, CallbackFunctions, Component, FmuState, Functions, Status};
+use crate::calls::{lossy, CallLog, Standard};
 use crate::Error;
 
-/// One message from an FMU's logger callback.
-#[derive(Clone, Debug, PartialEq)]
-pub struct LogRecord {
-    pub instance: String,
-    pub status: Status,
-    pub category: String,
-    pub message: String,
-}
-
-/// What the FMU sees as its componentEnvironment; `sink` must stay the first field (the
-/// C shim reads it there).
-#[repr(C)]
-struct LogEnv {
-    sink: unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char),
-    records: Mutex<Log>,
-    /// `Log::total`, readable without the lock: the master marks the log before every
-    /// call (the lock alone was 4 % of a keypoints run).
-    logged: AtomicUsize,
-    /// Discard, Error and Fatal messages not printed yet: the error of the failing call
-    /// carries them, so printing them as they came too said everything twice. Those of
-    /// a call that did not fail are printed when the next call begins
-    /// ([`Instance::mark_log`]) or the instance goes.
-    held: AtomicUsize,
-    echo: bool,
-    silent: bool,
-}
-
-/// The most recent messages, and how many were ever logged (so a caller can ask for the
-/// ones since a call began, even after old ones were dropped).
-#[derive(Default)]
-struct Log {
-    records: Vec<LogRecord>,
-    total: usize,
-}
-
-unsafe fn lossy(p: *const c_char) -> String {
-    if p.is_null() {
-        String::new()
-    } else {
-        CStr::from_ptr(p).to_string_lossy().into_owned()
-    }
-}
-
-unsafe extern "C" fn sink(
-    env: *mut c_void,
-    instance: *const c_char,
-    status: c_int,
-    category: *const c_char,
-    message: *const c_char,
-) {
-    let _ = std::panic::catch_unwind(|| {
-        let env = &*(env as *const LogEnv);
-        let record = LogRecord {
-            instance: lossy(instance),
-            status,
-            category: lossy(category),
-            message: lossy(message),
-        };
-        let hold = !env.silent && !env.echo && status >= binding::DISCARD;
-        if !env.silent && !hold && (env.echo || status >= binding::WARNING) {
-            log_line(&record);
-        }
-        if let Ok(mut log) = env.records.lock() {
-            // Keep the most recent messages; an FMU that logs every step must not grow
-            // the master's memory without bound.
-            if log.records.len() >= 1000 {
-                log.records.drain(..500);
-            }
-            log.records.push(record);
-            log.total += 1;
-            if hold {
-                env.held.fetch_add(1, Ordering::AcqRel);
-            }
-            env.logged.store(log.total, Ordering::Release);
-        }
-    });
-}
-
-fn log_line(r: &LogRecord) {
-    use crate::terminal::escape_controls as esc;
-    crate::diagnostics::report(format!(
-        "[{}] {} {}: {}",
-        esc(&r.instance, false),
-        binding::status_name(r.status),
-        esc(&r.category, false),
-        esc(&r.message, false)
-    ));
-}
+pub use crate::calls::{remove_folders_of_fatal_fmus, LogRecord};
 
 /// Options for [`Instance::instantiate`].
 #[derive(Clone, Debug, Default)]
@@ -113,39 +26,16 @@ pub struct InstantiateOptions {
     pub silent: bool,
 }
 
-/// What fatal instances kept alive (their unpacked FMU folders), until
-/// [`remove_folders_of_fatal_fmus`].
-static KEPT_AFTER_FATAL: Mutex<Vec<Arc<dyn std::any::Any + Send + Sync>>> = Mutex::new(Vec::new());
-
-/// Removes the unpacked folders of FMUs that returned fmi2Fatal. Their libraries stay
-/// loaded (the FMU may have threads or handlers that still run its code), so this is for
-/// the end of the process: the CLI calls it before it exits.
-pub fn remove_folders_of_fatal_fmus() {
-    let kept = KEPT_AFTER_FATAL
-        .lock()
-        .map(|mut k| std::mem::take(&mut *k))
-        .unwrap_or_default();
-    drop(kept);
-}
-
 /// Boolean arrays up to this length are converted without a heap allocation.
 const SMALL: usize = 32;
 
 pub struct Instance {
     binary: Arc<Binary>,
     component: Component,
-    env: Box<LogEnv>,
+    log: CallLog,
     _callbacks: Box<CallbackFunctions>,
     /// Whatever must outlive the instance (the unpacked FMU folder with its resources).
     _keep_alive: Option<Arc<dyn std::any::Any + Send + Sync>>,
-    /// Set once a call returned fmi2Fatal: FMI 2.0 §2.1.3 then forbids every further
-    /// call, fmi2FreeInstance included, so the instance is leaked rather than freed.
-    fatal: bool,
-    /// The last call was not made: this instance or another of its FMU had returned
-    /// fmi2Fatal before.
-    refused: bool,
-    /// `Log::total` when the current call began.
-    mark: usize,
     /// The status of a step [`Instance::start_step`] did at once, or `None` while an
     /// isolated step is in flight.
     started: Option<Status>,
@@ -163,20 +53,19 @@ impl Instance {
         guid: &str,
         options: &InstantiateOptions,
     ) -> Result<Instance, Error> {
-        let mut env = Box::new(LogEnv {
-            sink,
-            records: Mutex::new(Log::default()),
-            logged: AtomicUsize::new(0),
-            held: AtomicUsize::new(0),
-            echo: options.echo,
-            silent: options.silent,
-        });
+        let mut log = CallLog::new(
+            name,
+            options.echo,
+            options.silent,
+            Standard::Fmi2,
+            binary.fatal.clone(),
+        );
         let callbacks = Box::new(CallbackFunctions {
             logger: Some(binding::tunnel_cosim_fmi2_logger),
             allocate_memory: Some(binding::calloc_callback),
             free_memory: Some(binding::free_callback),
             step_finished: None,
-            component_environment: &mut *env as *mut LogEnv as *mut c_void,
+            component_environment: log.env_ptr(),
         });
         let c_name = CString::new(name)
             .map_err(|_| Error::Invalid(format!("instance name {name:?} contains NUL")))?;
@@ -187,6 +76,8 @@ impl Instance {
             .map(CString::new)
             .transpose()
             .map_err(|_| Error::Invalid("resource URI contains NUL".into()))?;
+        // SAFETY: the strings and the callbacks outlive the call (the callbacks and the
+        // log environment they point to live as long as the instance, or are leaked).
         let component = unsafe {
             let instantiate = match &binary.isolation {
                 Some(_) => super::isolated::instantiate_with(&binary),
@@ -205,25 +96,17 @@ impl Instance {
             )
         };
         if component.is_null() {
-            let messages = env
-                .records
-                .lock()
-                .map(|r| r.records.iter().map(|r| r.message.clone()).collect())
-                .unwrap_or_default();
             return Err(Error::Instantiate {
                 instance: name.to_owned(),
-                messages,
+                messages: log.texts(),
             });
         }
         Ok(Instance {
             binary,
             component,
-            env,
+            log,
             _callbacks: callbacks,
             _keep_alive: None,
-            fatal: false,
-            refused: false,
-            mark: 0,
             started: None,
             name: name.to_owned(),
         })
@@ -235,23 +118,11 @@ impl Instance {
     /// recorded here, whichever function returned it and whether or not its caller
     /// checks it, so nothing reaches the FMU after it.
     fn guarded(&mut self, call: impl FnOnce(&Functions, Component) -> Status) -> Status {
-        self.refused = self.is_fatal();
-        if self.refused {
+        if !self.log.begin() {
             return binding::FATAL;
         }
         let status = call(&self.binary.functions, self.component);
-        self.record(status)
-    }
-
-    /// Notes a fatal status for this instance and every other of its FMU.
-    fn record(&mut self, status: Status) -> Status {
-        if status == binding::FATAL {
-            self.fatal = true;
-            self.binary
-                .fatal
-                .store(true, std::sync::atomic::Ordering::SeqCst);
-        }
-        status
+        self.log.record(status)
     }
 
     /// Keeps `guard` alive until the instance is freed.
@@ -266,7 +137,7 @@ impl Instance {
     /// Whether a call of this instance, or of another instance of its FMU, returned
     /// fmi2Fatal (no further calls are allowed).
     pub fn is_fatal(&self) -> bool {
-        self.fatal || self.binary.fatal.load(std::sync::atomic::Ordering::SeqCst)
+        self.log.is_fatal()
     }
 
     /// The raw component, for tests that probe the C interface directly.
@@ -275,57 +146,23 @@ impl Instance {
     }
 
     pub fn messages(&self) -> Vec<LogRecord> {
-        self.env
-            .records
-            .lock()
-            .map(|r| r.records.clone())
-            .unwrap_or_default()
+        self.log.messages()
     }
 
     pub fn clear_messages(&self) {
-        if let Ok(mut r) = self.env.records.lock() {
-            r.records.clear();
-        }
+        self.log.clear_messages()
     }
 
     /// Remembers where the log stands, so an error reports only what the FMU logged from
     /// here on ([`Instance::call`] does this itself).
     pub fn mark_log(&mut self) {
-        self.print_held();
-        self.mark = self.env.logged.load(Ordering::Acquire);
-    }
-
-    /// Prints the held messages ([`LogEnv::held`]) of calls that did not fail.
-    fn print_held(&self) {
-        let held = self.env.held.swap(0, Ordering::AcqRel);
-        if held == 0 {
-            return;
-        }
-        let Ok(log) = self.env.records.lock() else {
-            return;
-        };
-        let mut lines: Vec<&LogRecord> = log
-            .records
-            .iter()
-            .rev()
-            .filter(|r| r.status >= binding::DISCARD)
-            .take(held)
-            .collect();
-        lines.reverse();
-        lines.into_iter().for_each(log_line);
+        self.log.mark_log()
     }
 
     /// The messages logged after the first `seen` the instance ever logged, and how many
     /// it has logged in all (those older than the last thousand are gone).
     pub fn messages_after(&self, seen: usize) -> (Vec<LogRecord>, usize) {
-        let Ok(log) = self.env.records.lock() else {
-            return (Vec::new(), seen);
-        };
-        let first = log.total - log.records.len();
-        (
-            log.records[seen.saturating_sub(first).min(log.records.len())..].to_vec(),
-            log.total,
-        )
+        self.log.messages_after(seen)
     }
 
     /// Frees the instance and reports what the FMU said while it freed it: an isolated
@@ -336,7 +173,7 @@ impl Instance {
             return Ok(());
         }
         self.mark_log();
-        let seen = self.mark;
+        let seen = self.log.mark();
         self.release();
         let (records, _) = self.messages_after(seen);
         if records.iter().any(|r| r.status == binding::FATAL) {
@@ -356,48 +193,16 @@ impl Instance {
         if self.component.is_null() || self.is_fatal() {
             return;
         }
+        // SAFETY: the component came from fmi2Instantiate and is freed once (nulled).
         unsafe { (self.binary.functions.free_instance)(self.component) };
         self.component = std::ptr::null_mut();
-    }
-
-    /// The messages logged since [`Instance::mark_log`].
-    fn messages_since_mark(&self) -> Vec<String> {
-        let Ok(log) = self.env.records.lock() else {
-            return Vec::new();
-        };
-        let first = log.total - log.records.len();
-        log.records[self.mark.saturating_sub(first).min(log.records.len())..]
-            .iter()
-            .map(|r| r.message.clone())
-            .collect()
     }
 
     /// Turns a status into a result: Warning passes (it is logged), Discard, Error and
     /// Fatal become errors that carry what the FMU logged during the call (its last five
     /// messages since [`Instance::mark_log`]).
     pub fn check(&mut self, call: &'static str, status: Status) -> Result<Status, Error> {
-        if status == binding::OK || status == binding::WARNING {
-            return Ok(status);
-        }
-        self.record(status);
-        // What the FMU said is in the error now.
-        self.env.held.store(0, Ordering::Release);
-        let since = self.messages_since_mark();
-        let mut messages: Vec<String> = since[since.len().saturating_sub(5)..].to_vec();
-        if self.refused {
-            messages = vec![format!("{call} was not called: an instance of this FMU returned fmi2Fatal before, and FMI 2.0 allows no further call")];
-        } else if messages.is_empty() {
-            messages.push(
-                "the FMU logged no reason (some FMUs only log with loggingOn: rerun with --log)"
-                    .into(),
-            );
-        }
-        Err(Error::Call {
-            instance: self.name.clone(),
-            call,
-            status: binding::status_name(status),
-            messages,
-        })
+        self.log.check(call, status)
     }
 
     /// Runs one raw call and checks its status: `inst.call("fmi2DoStep", |i| i.do_step(t, h))?`.
@@ -448,8 +253,7 @@ impl Instance {
     /// its status kept. A refused call (after fmi2Fatal) starts nothing.
     pub fn start_step(&mut self, t: f64, h: f64) {
         self.mark_log();
-        self.refused = self.is_fatal();
-        if self.refused {
+        if !self.log.begin() {
             self.started = Some(binding::FATAL);
             return;
         }
@@ -460,7 +264,7 @@ impl Instance {
         };
         // Marked now, not at finish_step: the other components' steps start in between.
         if let Some(status) = self.started {
-            self.record(status);
+            self.log.record(status);
         }
     }
 
@@ -470,7 +274,7 @@ impl Instance {
             Some(done) => done,
             None => unsafe { super::isolated::finish_step(self.component) },
         };
-        self.record(status)
+        self.log.record(status)
     }
 
     pub fn do_step(&mut self, t: f64, h: f64) -> Status {
@@ -626,23 +430,11 @@ impl Instance {
 
 impl Drop for Instance {
     fn drop(&mut self) {
-        self.print_held();
-        if self.fatal || self.binary.fatal.load(std::sync::atomic::Ordering::SeqCst) {
+        if self.is_fatal() {
             // No call may reach any instance of this FMU, and whatever it may still hold
-            // (its library, our logger environment, its resources) must stay valid: leak
-            // them rather than free them under it.
+            // (its library, our logger environment and callbacks, its resources) must stay
+            // valid: leak them rather than free them under it.
             std::mem::forget(self.binary.clone());
-            std::mem::forget(std::mem::replace(
-                &mut self.env,
-                Box::new(LogEnv {
-                    sink,
-                    records: Mutex::new(Log::default()),
-                    logged: AtomicUsize::new(0),
-                    held: AtomicUsize::new(0),
-                    echo: false,
-                    silent: true,
-                }),
-            ));
             std::mem::forget(std::mem::replace(
                 &mut self._callbacks,
                 Box::new(CallbackFunctions {
@@ -653,15 +445,10 @@ impl Drop for Instance {
                     component_environment: std::ptr::null_mut(),
                 }),
             ));
-            // The unpacked folder is removed when the process ends
-            // ([`remove_folders_of_fatal_fmus`]), not under an FMU that may still use it.
-            if let Some(folder) = self._keep_alive.take() {
-                if let Ok(mut kept) = KEPT_AFTER_FATAL.lock() {
-                    kept.push(folder);
-                }
-            }
+            self.log.leak(self._keep_alive.take());
             return;
         }
+        self.log.print_held();
         self.release();
     }
 }

@@ -1,11 +1,15 @@
-//! An FMI 2.0 co-simulation FMU from anywhere: unpacked into a temporary folder that
-//! lives as long as the `Fmu` or any instance of it, its modelDescription.xml parsed, the
-//! binary of the machine's platform (`binaries/linux64/<modelIdentifier>.so`,
-//! `win64/….dll`, `darwin64/….dylib`, see [`host_platform`]) loaded on first use.
+//! An FMI 2.0 or 3.0 co-simulation FMU from anywhere: unpacked into a temporary folder
+//! that lives as long as the `Fmu` or any instance of it, its modelDescription.xml parsed
+//! (3.0 into the same shape, [`model_description3`]), the binary of the machine's
+//! platform loaded on first use: FMI 2.0 `binaries/linux64/<modelIdentifier>.so`,
+//! `win64/….dll`, `darwin64/….dylib` ([`host_platform`]), FMI 3.0
+//! `binaries/x86_64-linux/…`, `x86_64-windows`, `x86_64-darwin`, `aarch64-darwin`,
+//! `aarch64-linux` ([`host_platform3`]).
 
 pub mod archive;
 mod info;
 pub mod model_description;
+pub mod model_description3;
 mod validate;
 
 use std::path::{Path, PathBuf};
@@ -17,9 +21,11 @@ pub use info::describe;
 pub use model_description::{
     Causality, ModelDescription, ScalarVariable, Value, Variability, VariableType,
 };
+pub use model_description3::Fmi3Type;
 pub use validate::{check_description, validate};
 
-use crate::fmi2::{Binary, Instance, InstantiateOptions};
+use crate::fmi2::{Binary, InstantiateOptions};
+use crate::instance::Instance;
 use crate::Error;
 
 /// The unpacked files: a temporary folder we own, or a folder the user unpacked.
@@ -56,8 +62,14 @@ pub fn unpacked_size(source: &Path) -> Result<u64, Error> {
 /// than this machine's, which a run never loads and so is not unpacked.
 fn other_platforms_binary(entry: &Path) -> bool {
     let mut parts = entry.components().map(|c| c.as_os_str());
-    match (host_platform(), parts.next(), parts.next()) {
-        (Some((host, _)), Some(top), Some(platform)) => top == "binaries" && platform != host,
+    // The version is not known before the description is read: this machine's folder
+    // of either standard is kept.
+    let ours = |p: &std::ffi::OsStr| {
+        host_platform().is_some_and(|(h, _)| p == h)
+            || host_platform3().is_some_and(|(h, _)| p == h)
+    };
+    match (parts.next(), parts.next()) {
+        (Some(top), Some(platform)) => top == "binaries" && !ours(platform),
         _ => false,
     }
 }
@@ -71,6 +83,8 @@ pub struct Fmu {
     files: Arc<Files>,
     pub description: ModelDescription,
     binary: OnceLock<Arc<Binary>>,
+    /// An FMI 3.0 FMU's binary.
+    binary3: OnceLock<Arc<crate::fmi3::Binary>>,
     /// The binary as its isolated instances see it: one for all of them, so a fatal
     /// status of one stops calls to every other.
     isolated: OnceLock<Arc<Binary>>,
@@ -135,9 +149,9 @@ impl Fmu {
         })?;
         let description = ModelDescription::parse(&xml)
             .map_err(|problem| problem.in_file(source.join("modelDescription.xml")))?;
-        if description.fmi_version != "2.0" {
+        if description.fmi_version != "2.0" && description.fmi_version != "3.0" {
             return Err(Error::Unsupported(format!(
-                "{}: fmiVersion {:?}; only FMI 2.0 is supported",
+                "{}: fmiVersion {:?}; only FMI 2.0 and 3.0 are supported",
                 source.display(),
                 description.fmi_version
             )));
@@ -170,6 +184,7 @@ impl Fmu {
             files: Arc::new(files),
             description,
             binary: OnceLock::new(),
+            binary3: OnceLock::new(),
             isolated: OnceLock::new(),
         })
     }
@@ -188,11 +203,21 @@ impl Fmu {
         self.files.path()
     }
 
+    /// Whether the FMU is an FMI 3.0 one.
+    pub fn is_fmi3(&self) -> bool {
+        self.description.fmi_version.starts_with('3')
+    }
+
     /// Where this machine's binary is, whether or not the FMU has it.
     pub fn binary_path(&self) -> Result<PathBuf, Error> {
-        let (folder, extension) = host_platform().ok_or_else(|| {
+        let (platform, standard) = if self.is_fmi3() {
+            (host_platform3(), "FMI 3.0")
+        } else {
+            (host_platform(), "FMI 2.0")
+        };
+        let (folder, extension) = platform.ok_or_else(|| {
             Error::Unsupported(format!(
-                "FMI 2.0 names no platform folder for {} {}",
+                "{standard} names no platform folder for {} {}",
                 std::env::consts::OS,
                 std::env::consts::ARCH
             ))
@@ -234,16 +259,52 @@ impl Fmu {
         found
     }
 
+    /// `resources/` as FMI 3.0's `resourcePath`: an absolute path with a trailing
+    /// separator (§2.3.1).
+    pub fn resource_path(&self) -> String {
+        let mut path = self.root().join("resources").display().to_string();
+        path.push(std::path::MAIN_SEPARATOR);
+        path
+    }
+
     /// `file://` URI of `resources/`, as FMI 2.0 §2.1.8 asks for `fmuResourceLocation`:
     /// `file:///tmp/x/resources` here, `file:///C:/Users/x/resources` on Windows.
     pub fn resource_uri(&self) -> String {
         file_uri(&self.root().join("resources"))
     }
 
+    /// Loads the binary (once) and resolves every function of its standard.
+    pub fn load_binary(&self) -> Result<(), Error> {
+        if self.is_fmi3() {
+            self.binary3().map(drop)
+        } else {
+            self.binary().map(drop)
+        }
+    }
+
+    /// An FMI 3.0 FMU's binary, loaded once with every function the master calls.
+    pub fn binary3(&self) -> Result<Arc<crate::fmi3::Binary>, Error> {
+        if let Some(b) = self.binary3.get() {
+            return Ok(b.clone());
+        }
+        let path = self.binary_path()?;
+        if !path.is_file() {
+            return Err(self.missing_binary(&path));
+        }
+        let loaded = Arc::new(crate::fmi3::Binary::load(&path).map_err(|e| self.named_inside(e))?);
+        Ok(self.binary3.get_or_init(|| loaded).clone())
+    }
+
     /// Loads the binary (once) and resolves every FMI 2.0 function.
     pub fn binary(&self) -> Result<Arc<Binary>, Error> {
         if let Some(b) = self.binary.get() {
             return Ok(b.clone());
+        }
+        if self.is_fmi3() {
+            return Err(Error::Unsupported(format!(
+                "{} is an FMI 3.0 FMU: its binary is loaded by Fmu::binary3",
+                self.label.display()
+            )));
         }
         let path = self.binary_path()?;
         if !path.is_file() {
@@ -277,28 +338,61 @@ impl Fmu {
     }
 
     /// A new co-simulation instance. It keeps the unpacked folder alive, so resources
-    /// stay readable even when this `Fmu` is dropped first.
+    /// stay readable even when this `Fmu` is dropped first. An FMI 3.0 FMU that declares
+    /// `hasEventMode` is instantiated with `eventModeUsed`; every FMI 3.0 one with
+    /// `earlyReturnAllowed` (the master completes a step returned early).
     pub fn instantiate(&self, name: &str, logging_on: bool) -> Result<Instance, Error> {
+        if self.is_fmi3() {
+            let cs = self.description.co_simulation.as_ref();
+            let options = crate::fmi3::InstantiateOptions {
+                resource_path: Some(self.resource_path()),
+                logging_on,
+                echo: logging_on,
+                silent: false,
+                event_mode_used: cs.is_some_and(|cs| cs.has_event_mode),
+                early_return_allowed: true,
+            };
+            let mut instance = crate::fmi3::Instance::instantiate(
+                self.binary3()?,
+                name,
+                &self.description.guid,
+                crate::fmi3::variables_of(&self.description),
+                &options,
+            )?;
+            instance.keep_alive(self.files.clone());
+            return Ok(Instance::V3(instance));
+        }
         let options = InstantiateOptions {
             resource_uri: Some(self.resource_uri()),
             logging_on,
             echo: logging_on,
             ..InstantiateOptions::default()
         };
-        let mut instance =
-            Instance::instantiate(self.binary()?, name, &self.description.guid, &options)?;
+        let mut instance = crate::fmi2::Instance::instantiate(
+            self.binary()?,
+            name,
+            &self.description.guid,
+            &options,
+        )?;
         instance.keep_alive(self.files.clone());
-        Ok(instance)
+        Ok(Instance::V2(instance))
     }
 
     /// A new instance in a host process of its own ([`crate::fmi2::isolated`]): the
-    /// library is never loaded into this process.
+    /// library is never loaded into this process. FMI 2.0 only: the host's protocol
+    /// carries FMI 2.0 calls, and an FMI 3.0 FMU is refused rather than run in-process.
     pub fn instantiate_isolated(
         &self,
         name: &str,
         logging_on: bool,
         isolation: &crate::fmi2::isolated::Isolation,
     ) -> Result<Instance, Error> {
+        if self.is_fmi3() {
+            return Err(Error::Unsupported(format!(
+                "{} is an FMI 3.0 FMU, and --isolate runs FMI 2.0 FMUs only (the fmu-host protocol carries FMI 2.0 calls): run it without --isolate, as another user or in a container if it is not trusted",
+                self.label.display()
+            )));
+        }
         let binary = match self.isolated.get() {
             Some(b) => b.clone(),
             None => {
@@ -316,9 +410,10 @@ impl Fmu {
             echo: logging_on,
             ..InstantiateOptions::default()
         };
-        let mut instance = Instance::instantiate(binary, name, &self.description.guid, &options)?;
+        let mut instance =
+            crate::fmi2::Instance::instantiate(binary, name, &self.description.guid, &options)?;
         instance.keep_alive(self.files.clone());
-        Ok(instance)
+        Ok(Instance::V2(instance))
     }
 
     pub fn variable(&self, name: &str) -> Option<&ScalarVariable> {
@@ -350,6 +445,21 @@ pub fn host_platform() -> Option<(&'static str, &'static str)> {
         ("windows", "x86_64") => Some(("win64", "dll")),
         ("windows", "x86") => Some(("win32", "dll")),
         ("macos", "x86_64" | "aarch64") => Some(("darwin64", "dylib")),
+        _ => None,
+    }
+}
+
+/// The FMI 3.0 platform tuple (§2.5.1.1, `<arch>-<sys>`) of this machine, and its shared
+/// libraries' extension; `None` where the standard names none.
+pub fn host_platform3() -> Option<(&'static str, &'static str)> {
+    match (std::env::consts::OS, std::env::consts::ARCH) {
+        ("linux", "x86_64") => Some(("x86_64-linux", "so")),
+        ("linux", "aarch64") => Some(("aarch64-linux", "so")),
+        ("linux", "x86") => Some(("x86-linux", "so")),
+        ("windows", "x86_64") => Some(("x86_64-windows", "dll")),
+        ("windows", "x86") => Some(("x86-windows", "dll")),
+        ("macos", "x86_64") => Some(("x86_64-darwin", "dylib")),
+        ("macos", "aarch64") => Some(("aarch64-darwin", "dylib")),
         _ => None,
     }
 }
@@ -395,7 +505,7 @@ impl FmuCache {
             return Ok(f);
         }
         let fmu = Arc::new(Fmu::open_as(source, label)?);
-        fmu.binary()?;
+        fmu.load_binary()?;
         let shareable = fmu
             .description
             .co_simulation

@@ -117,12 +117,32 @@ pub struct CoSimulation {
     pub can_be_instantiated_only_once_per_process: bool,
     #[serde(rename = "@canNotUseMemoryManagementFunctions", default)]
     pub can_not_use_memory_management_functions: bool,
-    #[serde(rename = "@canGetAndSetFMUstate", default)]
+    #[serde(
+        rename = "@canGetAndSetFMUstate",
+        alias = "@canGetAndSetFMUState",
+        default
+    )]
     pub can_get_and_set_fmu_state: bool,
-    #[serde(rename = "@canSerializeFMUstate", default)]
+    #[serde(
+        rename = "@canSerializeFMUstate",
+        alias = "@canSerializeFMUState",
+        default
+    )]
     pub can_serialize_fmu_state: bool,
     #[serde(rename = "@providesDirectionalDerivative", default)]
+    #[serde(alias = "@providesDirectionalDerivatives")]
     pub provides_directional_derivative: bool,
+    // FMI 3.0 only (§4.3.1); absent, and so false, in a 2.0 description.
+    #[serde(rename = "@hasEventMode", default)]
+    pub has_event_mode: bool,
+    #[serde(rename = "@providesIntermediateUpdate", default)]
+    pub provides_intermediate_update: bool,
+    #[serde(rename = "@mightReturnEarlyFromDoStep", default)]
+    pub might_return_early_from_do_step: bool,
+    #[serde(rename = "@canReturnEarlyAfterIntermediateUpdate", default)]
+    pub can_return_early_after_intermediate_update: bool,
+    #[serde(rename = "@fixedInternalStepSize")]
+    pub fixed_internal_step_size: Option<f64>,
 }
 
 #[derive(Clone, Debug, Default, Deserialize)]
@@ -312,6 +332,22 @@ pub struct ScalarVariable {
     pub string: Option<StringAttributes>,
     #[serde(rename = "Enumeration")]
     pub enumeration: Option<IntegerAttributes>,
+    /// FMI 3.0: a Binary variable (FMI 2.0 has none).
+    #[serde(skip)]
+    pub binary: Option<BinaryAttributes>,
+    /// FMI 3.0: the variable's own type (Float32, Int8, ...), which picks its
+    /// `fmi3Get*`/`fmi3Set*`; `None` in an FMI 2.0 description.
+    #[serde(skip)]
+    pub fmi3_type: Option<super::model_description3::Fmi3Type>,
+}
+
+/// FMI 3.0 Binary: the start value's bytes (from its hexadecimal form).
+#[derive(Clone, Debug, Default)]
+pub struct BinaryAttributes {
+    pub declared_type: Option<String>,
+    pub mime_type: Option<String>,
+    pub max_size: Option<u64>,
+    pub start: Option<Vec<u8>>,
 }
 
 #[derive(Clone, Debug, Default, Deserialize)]
@@ -380,6 +416,8 @@ pub enum VariableType {
     Boolean,
     String,
     Enumeration,
+    /// FMI 3.0 only.
+    Binary,
 }
 
 impl VariableType {
@@ -390,6 +428,7 @@ impl VariableType {
             VariableType::Boolean => "Boolean",
             VariableType::String => "String",
             VariableType::Enumeration => "Enumeration",
+            VariableType::Binary => "Binary",
         }
     }
 
@@ -406,6 +445,8 @@ pub enum Value {
     Integer(i32),
     Boolean(bool),
     String(String),
+    /// FMI 3.0 Binary.
+    Binary(Vec<u8>),
 }
 
 impl std::fmt::Display for Value {
@@ -415,6 +456,7 @@ impl std::fmt::Display for Value {
             Value::Integer(i) => write!(f, "{i}"),
             Value::Boolean(b) => write!(f, "{b}"),
             Value::String(s) => write!(f, "{s:?}"),
+            Value::Binary(b) => b.iter().try_for_each(|x| write!(f, "{x:02x}")),
         }
     }
 }
@@ -429,6 +471,7 @@ impl ScalarVariable {
             (self.boolean.is_some(), VariableType::Boolean),
             (self.string.is_some(), VariableType::String),
             (self.enumeration.is_some(), VariableType::Enumeration),
+            (self.binary.is_some(), VariableType::Binary),
         ];
         let mut present = kinds.iter().filter(|(p, _)| *p).map(|(_, k)| *k);
         match (present.next(), present.next()) {
@@ -446,6 +489,9 @@ impl ScalarVariable {
         }
         if let Some(b) = &self.boolean {
             return b.start.map(Value::Boolean);
+        }
+        if let Some(b) = &self.binary {
+            return b.start.clone().map(Value::Binary);
         }
         self.string
             .as_ref()
@@ -471,7 +517,11 @@ impl ScalarVariable {
             .string
             .as_ref()
             .and_then(|s| s.declared_type.as_deref());
-        r.or(i).or(b).or(s)
+        let x = self
+            .binary
+            .as_ref()
+            .and_then(|x| x.declared_type.as_deref());
+        r.or(i).or(b).or(s).or(x)
     }
 
     /// `initial` as the standard defaults it from causality and variability (Table of
@@ -538,9 +588,10 @@ impl Unknown {
 }
 
 impl ModelDescription {
-    /// Parses an FMI 2.0 model description. The version is read first: FMI 1.0 and 3.0
-    /// descriptions lack fields of 2.0 (3.0 has `instantiationToken` for `guid`), and
-    /// "missing field @guid" would not tell a user that the FMU is of another standard.
+    /// Parses an FMI 2.0 or 3.0 model description. The version is read first: FMI 1.0
+    /// descriptions lack fields of 2.0, and "missing field @guid" would not tell a user
+    /// that the FMU is of another standard. A 3.0 description is read by
+    /// [`super::model_description3`] into this same shape (see there).
     pub fn parse(xml: &str) -> Result<ModelDescription, crate::xml::Problem> {
         #[derive(Deserialize)]
         struct Version {
@@ -551,15 +602,14 @@ impl ModelDescription {
         let refused = |reason: String| crate::xml::Problem { at: None, reason };
         match version.fmi_version.as_deref() {
             Some("2.0") => crate::xml::from_str(xml),
+            Some(v) if v.starts_with("3.") => super::model_description3::parse(xml),
             Some(v) => {
                 let standard = if v.starts_with('1') {
                     "FMI 1.0"
-                } else if v.starts_with('3') {
-                    "FMI 3.0"
                 } else {
                     "this FMI version's"
                 };
-                Err(refused(format!("{standard} FMUs are not supported (fmiVersion=\"{v}\"): this master runs FMI 2.0 co-simulation")))
+                Err(refused(format!("{standard} FMUs are not supported (fmiVersion=\"{v}\"): this master runs FMI 2.0 and 3.0 co-simulation")))
             }
             None => Err(refused(
                 "the root element has no fmiVersion: not an FMI model description".into(),
@@ -785,12 +835,13 @@ mod tests {
 
     #[test]
     fn other_fmi_versions_are_named_not_misparsed() {
+        // FMI 3.0 is read (model_description3), into the same shape.
         let fmi3 = r#"<fmiModelDescription fmiVersion="3.0" modelName="M" instantiationToken="{t}"><ModelVariables/></fmiModelDescription>"#;
-        let e = ModelDescription::parse(fmi3).unwrap_err().reason;
-        assert!(
-            e.starts_with("FMI 3.0 FMUs are not supported") && e.contains("FMI 2.0 co-simulation"),
-            "{e}"
-        );
+        let md = ModelDescription::parse(fmi3).unwrap();
+        assert_eq!((md.fmi_version.as_str(), md.guid.as_str()), ("3.0", "{t}"));
+        let fmi4 = fmi3.replace(r#"fmiVersion="3.0""#, r#"fmiVersion="4.0""#);
+        let e = ModelDescription::parse(&fmi4).unwrap_err().reason;
+        assert!(e.contains("FMI 2.0 and 3.0 co-simulation"), "{e}");
         let fmi1 = XML.replace(r#"fmiVersion="2.0""#, r#"fmiVersion="1.0""#);
         assert!(ModelDescription::parse(&fmi1)
             .unwrap_err()

@@ -135,6 +135,7 @@ pub fn check_description(md: &ModelDescription) -> Vec<String> {
             Some(VariableType::Integer | VariableType::Enumeration) => 1,
             Some(VariableType::Boolean) => 2,
             Some(VariableType::String) => 3,
+            Some(VariableType::Binary) => 4,
             None => continue,
         };
         by_reference
@@ -300,7 +301,7 @@ pub fn check_description(md: &ModelDescription) -> Vec<String> {
 /// The description's problems plus the binary's: it exists and exports every function.
 pub fn validate(fmu: &Fmu) -> Vec<String> {
     let mut problems = check_description(&fmu.description);
-    if let Err(e) = fmu.binary() {
+    if let Err(e) = fmu.load_binary() {
         problems.push(e.to_string());
     }
     problems

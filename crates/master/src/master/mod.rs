@@ -18,7 +18,18 @@
 //! - **Discard**: when an FMU discards a step and reports `fmi2Terminated`, the run stops
 //!   there cleanly and says so, its last row at the FMU's `fmi2LastSuccessfulTime`; a
 //!   discard without termination is an error, because a fixed-step master cannot retry a
-//!   smaller step.
+//!   smaller step. FMI 3.0's `terminateSimulation` ends the run the same way, its last
+//!   row at `lastSuccessfulTime` when that lies inside the step.
+//! - **FMI 3.0 and 2.0 components mix** in one system: the master steps both through
+//!   [`crate::instance::Instance`]; Float32 and Float64 travel as Real, the sized
+//!   integers and Enumeration as a 32-bit Integer (SSP 1.0's; a value outside it is an
+//!   error naming the variable, one a narrower input cannot hold is refused).
+//! - **FMI 3.0 events**: an FMU declaring `hasEventMode` is instantiated with
+//!   `eventModeUsed` and `earlyReturnAllowed`; on `eventHandlingNeeded` the master enters
+//!   event mode, calls `fmi3UpdateDiscreteStates` until no `discreteStatesNeedUpdate` and
+//!   returns to step mode; after an early return at `lastSuccessfulTime` it handles the
+//!   event there and completes the communication step from that time, so the result
+//!   keeps the master's grid (no row is recorded at the event itself).
 
 mod cache;
 mod csv_run;
@@ -39,8 +50,8 @@ pub use result_file::{summarize, ColumnSummary, ResultFile};
 pub use results::{stopped_name, CsvResults, STDOUT};
 pub use table::{simulate_to_table, ColumnType, Table};
 
-use crate::fmi2::Instance;
 use crate::fmu::{Causality, Fmu, FmuCache, VariableType};
+use crate::instance::Instance;
 use crate::ssp::SystemSpec;
 use crate::Error;
 use parameters::{kind_of, no_component, system_error};
@@ -159,6 +170,8 @@ pub struct Simulation {
     cancel: Option<Arc<std::sync::atomic::AtomicBool>>,
     /// [`Options::end_after`]: the index of its column in `columns`, and its seconds.
     end_after: Option<(usize, f64)>,
+    /// Where the component that ended the run got to, when it said.
+    ended_at: Option<f64>,
     /// The unpacked system archive: an FMU given as a folder inside it must outlive the
     /// spec the simulation was built from.
     _system_files: Option<Arc<tempfile::TempDir>>,
@@ -482,9 +495,7 @@ impl Simulation {
             // The FMU's own DefaultExperiment tolerance, for FMUs with an internal solver.
             let tolerance = fmu.description.default_experiment.and_then(|d| d.tolerance);
             instance
-                .call("fmi2SetupExperiment", |i| {
-                    i.setup_experiment_with_tolerance(tolerance, start, Some(stop))
-                })
+                .setup(tolerance, start, stop)
                 .map_err(Error::refused_input)?;
             units.push(Unit {
                 name: name.clone(),
@@ -644,9 +655,7 @@ impl Simulation {
 
         for unit in &mut units {
             unit.instance
-                .call("fmi2EnterInitializationMode", |i| {
-                    i.enter_initialization_mode()
-                })
+                .enter_initialization_mode()
                 .map_err(Error::refused_input)?;
         }
         for &(u, p, _) in targets.iter().filter(|t| t.2) {
@@ -667,17 +676,25 @@ impl Simulation {
             timeout: options.timeout,
             cancel: options.cancel.clone(),
             end_after,
+            ended_at: None,
             _system_files: spec.files(),
         };
         if !sim.zero_first_step {
             sim.propagate_initial_values()?;
         }
         for unit in &mut sim.units {
-            unit.instance
-                .call("fmi2ExitInitializationMode", |i| {
-                    i.exit_initialization_mode()
-                })
+            let goes_on = unit
+                .instance
+                .exit_initialization_mode()
                 .map_err(Error::refused_input)?;
+            if !goes_on {
+                return Err(Error::Call {
+                    instance: unit.name.clone(),
+                    call: "fmi3UpdateDiscreteStates",
+                    status: "fmi3OK",
+                    messages: vec!["the FMU asked to terminate the simulation (terminateSimulation) in the event mode after initialization, before the first step".into()],
+                });
+            }
         }
         // The outputs as initialization left them: the first step's inputs (an FMU may
         // still change an output when it leaves initialization mode).

@@ -80,6 +80,11 @@ pub(super) fn convert(
         (VariableType::Boolean, P::Boolean(b)) => Ok(V::Boolean(*b)),
         (VariableType::Boolean, P::Text(t)) => parse_bool(t).map(V::Boolean),
         (VariableType::String, P::String(s) | P::Text(s)) => Ok(V::String(s.clone())),
+        (VariableType::Binary, P::Text(t) | P::String(t)) => {
+            crate::fmu::model_description3::hex_bytes(t)
+                .map(V::Binary)
+                .ok_or_else(|| format!("{t:?} is not a Binary (hexadecimal digits, two per byte)"))
+        }
         (kind, value) => Err(format!(
             "the variable is {} but the binding gives {value:?}",
             kind.name()
@@ -162,12 +167,13 @@ pub(super) fn apply(spec: &SystemSpec, unit: &mut super::Unit, p: &Parameter) ->
     let vr = [v.value_reference];
     let inst = &mut unit.instance;
     let set = match value {
-        crate::fmu::Value::Real(x) => inst.call("fmi2SetReal", |i| i.set_real(&vr, &[x])),
-        crate::fmu::Value::Integer(n) => inst.call("fmi2SetInteger", |i| i.set_integer(&vr, &[n])),
-        crate::fmu::Value::Boolean(b) => inst.call("fmi2SetBoolean", |i| i.set_boolean(&vr, &[b])),
-        crate::fmu::Value::String(s) => inst.call("fmi2SetString", |i| i.set_string(&vr, &[&s])),
+        crate::fmu::Value::Real(x) => inst.set_real(&vr, &[x]),
+        crate::fmu::Value::Integer(n) => inst.set_integer(&vr, &[n]),
+        crate::fmu::Value::Boolean(b) => inst.set_boolean(&vr, &[b]),
+        crate::fmu::Value::String(s) => inst.set_string(vr[0], &s),
+        crate::fmu::Value::Binary(b) => inst.set_binary(vr[0], &b),
     };
-    set.map(drop).map_err(Error::refused_input)
+    set.map_err(Error::refused_input)
 }
 
 /// Why `value` is outside the variable's declared `[min, max]`, if it is.

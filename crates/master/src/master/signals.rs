@@ -1,10 +1,10 @@
-//! The values a component exchanges per step, moved with one `fmi2Get*`/`fmi2Set*` call
-//! per base type, and the links that copy them between components.
+//! The values a component exchanges per step, moved with one get or set call per base
+//! type (FMI 3.0: per exact type, [`crate::fmi3::Instance::get_real`]), and the links that copy them between components.
 
 use std::collections::HashMap;
 
-use crate::fmi2::Instance;
 use crate::fmu::VariableType;
+use crate::instance::Instance;
 use crate::Error;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -19,7 +19,7 @@ pub(super) fn bank(kind: VariableType) -> Option<Bank> {
         VariableType::Real => Some(Bank::Real),
         VariableType::Integer | VariableType::Enumeration => Some(Bank::Integer),
         VariableType::Boolean => Some(Bank::Boolean),
-        VariableType::String => None,
+        VariableType::String | VariableType::Binary => None,
     }
 }
 
@@ -71,33 +71,26 @@ impl Signals {
 
     pub(super) fn fetch(&mut self, inst: &mut Instance) -> Result<(), Error> {
         if !self.real_vr.is_empty() {
-            let (vr, out) = (&self.real_vr, &mut self.real);
-            inst.call("fmi2GetReal", |i| i.get_real(vr, out))?;
+            inst.get_real(&self.real_vr, &mut self.real)?;
         }
         if !self.integer_vr.is_empty() {
-            let (vr, out) = (&self.integer_vr, &mut self.integer);
-            inst.call("fmi2GetInteger", |i| i.get_integer(vr, out))?;
+            inst.get_integer(&self.integer_vr, &mut self.integer)?;
         }
         if !self.boolean_vr.is_empty() {
-            let (vr, out) = (&self.boolean_vr, &mut self.boolean);
-            inst.call("fmi2GetBoolean", |i| i.get_boolean(vr, out))?;
+            inst.get_boolean(&self.boolean_vr, &mut self.boolean)?;
         }
         Ok(())
     }
 
     pub(super) fn push(&self, inst: &mut Instance) -> Result<(), Error> {
         if !self.real_vr.is_empty() {
-            inst.call("fmi2SetReal", |i| i.set_real(&self.real_vr, &self.real))?;
+            inst.set_real(&self.real_vr, &self.real)?;
         }
         if !self.integer_vr.is_empty() {
-            inst.call("fmi2SetInteger", |i| {
-                i.set_integer(&self.integer_vr, &self.integer)
-            })?;
+            inst.set_integer(&self.integer_vr, &self.integer)?;
         }
         if !self.boolean_vr.is_empty() {
-            inst.call("fmi2SetBoolean", |i| {
-                i.set_boolean(&self.boolean_vr, &self.boolean)
-            })?;
+            inst.set_boolean(&self.boolean_vr, &self.boolean)?;
         }
         Ok(())
     }

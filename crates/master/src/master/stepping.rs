@@ -1,10 +1,11 @@
 //! Stepping a [`Simulation`]: inputs gathered along the links, each component's
-//! `fmi2DoStep` (started for all before any is waited for under Jacobi, so isolated FMUs
+//! communication step (`fmi2DoStep`, or FMI 3.0's `fmi3DoStep` with its events and early
+//! returns, [`crate::fmi3::Instance::communication_step`]) (started for all before any is waited for under Jacobi, so isolated FMUs
 //! step at once), the statuses that end a run, and the rows handed to the recorder.
 
 use super::signals::Bank;
 use super::{Algorithm, Outcome, Simulation};
-use crate::fmi2::binding::{DISCARD, FATAL, OK, WARNING};
+use crate::instance::Stepped;
 use crate::Error;
 
 impl Simulation {
@@ -37,73 +38,32 @@ impl Simulation {
         );
     }
 
-    /// Steps one unit (or, `started`, collects the step [`Instance::start_step`] began);
-    /// `Ok(false)` when it ended the simulation (Discard + Terminated).
+    /// Steps one unit (or, `started`, collects the step `start_step` began);
+    /// `Ok(false)` when it ended the simulation (FMI 2.0 Discard + fmi2Terminated, FMI
+    /// 3.0 terminateSimulation), then with its outputs fetched at the time it got to when
+    /// it says one inside the step (fmi2LastSuccessfulTime, lastSuccessfulTime), so the
+    /// result's last row is the FMU's last state (as fmpy and the FMU's own reference
+    /// results have it); that time is kept for the row. The other components' outputs in
+    /// that row are those the master holds then: with Jacobi every component stepped, so
+    /// theirs at the end of the step; with Gauss-Seidel the components after `u` in the
+    /// order were not stepped and still show the start.
     fn step_unit(&mut self, u: usize, t: f64, h: f64, started: bool) -> Result<bool, Error> {
         let unit = &mut self.units[u];
-        let status = if started {
-            unit.instance.finish_step() // start_step marked the log
+        let stepped = if started {
+            unit.instance.finish_step(t, h)?
         } else {
-            unit.instance.mark_log();
-            unit.instance.do_step(t, h)
+            unit.instance.step(t, h)?
         };
-        if status == DISCARD {
-            let mut terminated = false;
-            unit.instance.mark_log();
-            let asked = unit.instance.get_boolean_status(3, &mut terminated);
-            if asked == OK && terminated {
-                return Ok(false);
-            }
-            if asked == FATAL {
-                return Err(unit
-                    .instance
-                    .check("fmi2GetBooleanStatus", asked)
-                    .expect_err("Fatal is an error"));
-            }
-            let mut e = unit
-                .instance
-                .check("fmi2DoStep", status)
-                .expect_err("Discard is an error");
-            if let Error::Call { messages, .. } = &mut e {
-                messages.retain(|m| !m.starts_with("the FMU logged no reason"));
-                messages.push(format!("the step from t = {t} was discarded without fmi2Terminated; a fixed-step master cannot retry a smaller step"));
-            }
-            return Err(e);
-        }
-        if status != OK && status != WARNING {
-            unit.instance.check("fmi2DoStep", status).map_err(|mut e| {
-                if let Error::Call { messages, .. } = &mut e {
-                    messages.insert(0, format!("in the step from t = {t}"));
+        match stepped {
+            Stepped::Done => Ok(true),
+            Stepped::Ended { at } => {
+                if at.is_some() {
+                    unit.outputs.fetch(&mut unit.instance)?;
                 }
-                e
-            })?;
+                self.ended_at = at;
+                Ok(false)
+            }
         }
-        Ok(true)
-    }
-
-    /// Where unit `u`, which ended the run inside the step from `t` to `t_next`, got to:
-    /// `fmi2GetRealStatus(fmi2LastSuccessfulTime)`, with its outputs fetched there, so the
-    /// result's last row is the FMU's last state (as fmpy and the FMU's own reference
-    /// results have it). `None` when the FMU cannot say or names a time outside the step.
-    /// The other components' outputs in that row are those the master holds then: with
-    /// Jacobi every component stepped, so theirs at the end of the step; with Gauss-Seidel
-    /// the components after `u` in the order were not stepped and still show the start.
-    fn last_successful_time(
-        &mut self,
-        u: usize,
-        t: f64,
-        t_next: f64,
-    ) -> Result<Option<f64>, Error> {
-        let slack = 1e-9 * self.step;
-        let unit = &mut self.units[u];
-        let mut last = f64::NAN;
-        if unit.instance.get_real_status(2, &mut last) != OK
-            || !(last > t && last <= t_next + slack)
-        {
-            return Ok(None);
-        }
-        unit.outputs.fetch(&mut unit.instance)?;
-        Ok(Some(last))
     }
 
     /// Runs to the stop time (or to where [`super::Options::end_after`] ends it), handing
@@ -216,7 +176,7 @@ impl Simulation {
             }
             if let Some(u) = ended {
                 outcome.end_time = t;
-                if let Some(last) = self.last_successful_time(u, t, t_next)? {
+                if let Some(last) = self.ended_at.take() {
                     self.row(&mut values);
                     record(last, &values)?;
                     rows += 1;
@@ -224,7 +184,14 @@ impl Simulation {
                 }
                 let name = &self.units[u].name;
                 let name = crate::terminal::escape_controls(name, false);
-                crate::diagnostics::report(format!("[{name}] ended the simulation: fmi2Discard with fmi2Terminated at t = {} (in the step from t = {t})", outcome.end_time));
+                let how = match &self.units[u].instance {
+                    crate::instance::Instance::V2(_) => "fmi2Discard with fmi2Terminated",
+                    crate::instance::Instance::V3(_) => "fmi3 terminateSimulation",
+                };
+                crate::diagnostics::report(format!(
+                    "[{name}] ended the simulation: {how} at t = {} (in the step from t = {t})",
+                    outcome.end_time
+                ));
                 outcome.terminated_by = Some(format!("{name} at t = {}", outcome.end_time));
                 break;
             }
@@ -245,7 +212,8 @@ impl Simulation {
         // undefined state: it fails the run (and no further call reaches that FMU).
         let mut fatal = None;
         for unit in &mut self.units {
-            match unit.instance.call("fmi2Terminate", |i| i.terminate()) {
+            unit.instance.mark_log();
+            match unit.instance.terminate() {
                 Err(e) if unit.instance.is_fatal() => fatal = fatal.or(Some(e)),
                 Err(e) => crate::diagnostics::report(format!(
                     "warning: {}",
