@@ -16,6 +16,9 @@ import zipfile
 
 SOURCES = pathlib.Path(__file__).resolve().parents[1] / "c-fmus"
 MODELS = ("VanDerPol", "BouncingBall", "Feedthrough")
+# FMI 3.0 test FMUs (tests/c-fmus/fmi3, on the shared layer slave3.c).
+SOURCES3 = SOURCES / "fmi3"
+MODELS3 = ("Oscillator", "BouncingBall", "Feedthrough")
 
 
 def fmi2_platform() -> tuple[str, str]:
@@ -29,6 +32,21 @@ def fmi2_platform() -> tuple[str, str]:
     if system == "Windows":
         return f"win{bits}", ".dll"
     raise RuntimeError(f"no FMI 2.0 platform folder for {system}")
+
+
+def fmi3_platform() -> tuple[str, str]:
+    """(binaries folder, shared-library suffix) of this host as FMI 3.0 names them
+    (§2.5.1.1: `<arch>-<sys>`)."""
+    machine = platform.machine().lower()
+    arch = {"amd64": "x86_64", "x86_64": "x86_64", "arm64": "aarch64", "aarch64": "aarch64"}.get(machine, machine)
+    system = platform.system()
+    if system == "Linux":
+        return f"{arch}-linux", ".so"
+    if system == "Darwin":
+        return f"{arch}-darwin", ".dylib"
+    if system == "Windows":
+        return f"{arch}-windows", ".dll"
+    raise RuntimeError(f"no FMI 3.0 platform folder for {system}")
 
 
 def compiler() -> str:
@@ -76,3 +94,27 @@ def exported_symbols(library: pathlib.Path) -> set[str]:
     """The dynamic symbols a built library defines (nm -D), for the export check."""
     done = subprocess.run(["nm", "-D", "--defined-only", str(library)], capture_output=True, text=True, check=True)
     return {line.split()[-1] for line in done.stdout.splitlines() if line.strip()}
+
+
+def build3(model: str, out_dir: pathlib.Path, model_description: str | None = None, name=None) -> pathlib.Path:
+    """Compiles the FMI 3.0 test FMU `model` (slave3.c + fmi3/<model>/model.c) and packs
+    out_dir/<name or model>.fmu with binaries/<arch>-<sys>/<model>.<ext>."""
+    folder, suffix = fmi3_platform()
+    work = out_dir / f"{name or model}.build3"
+    work.mkdir(parents=True, exist_ok=True)
+    library = work / f"{model}{suffix}"
+    sources = [SOURCES3 / "slave3.c", SOURCES3 / model / "model.c"]
+    command = [compiler(), "-std=c99", "-O2", "-fPIC", "-shared", "-fvisibility=hidden", "-ffp-contract=off",
+               "-Wall", "-Wextra", "-Werror", "-I", str(SOURCES3), *map(str, sources), "-o", str(library), "-lm"]
+    done = subprocess.run(command, capture_output=True, text=True)
+    if done.returncode != 0:
+        raise RuntimeError(f"{' '.join(command)} failed:\n{done.stderr}")
+    description = model_description if model_description is not None else (SOURCES3 / model / "modelDescription.xml").read_text()
+    fmu = out_dir / f"{name or model}.fmu"
+    with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as z:
+        z.writestr("modelDescription.xml", description)
+        z.write(library, f"binaries/{folder}/{model}{suffix}")
+        for source in ("fmi3_abi.h", "slave3.h", "slave3.c"):
+            z.write(SOURCES3 / source, f"sources/{source}")
+        z.write(sources[-1], "sources/model.c")
+    return fmu

@@ -175,7 +175,12 @@ impl Error {
     /// A fatal status, a crash or a hang stays the run's failure.
     pub fn refused_input(self) -> Error {
         match &self {
-            Error::Call { status, .. } if matches!(*status, "fmi2Error" | "fmi2Discard") => {
+            Error::Call { status, .. }
+                if matches!(
+                    *status,
+                    "fmi2Error" | "fmi2Discard" | "fmi3Error" | "fmi3Discard"
+                ) =>
+            {
                 Error::Refused(Box::new(self))
             }
             _ => self,

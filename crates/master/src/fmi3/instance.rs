@@ -468,15 +468,14 @@ impl Instance {
         ))
     }
 
-    /// A value out of the master's 32-bit Integer (SSP 1.0's Integer is 32-bit).
+    /// A value out of the master's 32-bit Integer (SSP 1.0's Integer is 32-bit): a
+    /// limit of this master, so a broken input, not a failed FMU.
     fn out_of_range(&self, vr: u32, value: i128) -> Error {
-        let name = self.variables.get(&vr).map_or("?", |(_, n)| n.as_str());
-        Error::Call {
-            instance: self.name.clone(),
-            call: "fmi3GetInt64",
-            status: "fmi3OK",
-            messages: vec![format!("{name} = {value} is outside the master's 32-bit Integer (SSP 1.0's Integer), which carries every FMI 3.0 integer type")],
-        }
+        let (t, name) = self
+            .variables
+            .get(&vr)
+            .map_or(("?", "?"), |(t, n)| (t.name(), n.as_str()));
+        Error::Unsupported(format!("{}: {name} = {value} (FMI 3.0 {t}) is outside the master's 32-bit Integer (SSP 1.0's Integer), which carries every FMI 3.0 integer type", self.name))
     }
 
     fn bool_values(&mut self, vrs: &[u32]) -> Result<Vec<bool>, Error> {

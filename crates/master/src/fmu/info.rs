@@ -60,6 +60,14 @@ pub fn describe(fmu: &Fmu) -> String {
             "  One per process    {}",
             yes(cs.can_be_instantiated_only_once_per_process)
         );
+        if fmu.is_fmi3() {
+            let _ = writeln!(s, "  Event mode         {}", yes(cs.has_event_mode));
+            let _ = writeln!(
+                s,
+                "  Early return       {}",
+                yes(cs.might_return_early_from_do_step)
+            );
+        }
         let here = fmu.binary_path().ok().filter(|p| p.is_file()).is_some();
         let platforms = fmu.platforms();
         let _ = writeln!(
@@ -88,8 +96,15 @@ pub fn describe(fmu: &Fmu) -> String {
         "Name", "Causality", "Variability", "VR", "Type", "Start", "Unit"
     );
     for v in vars {
-        let kind = v.variable_type().map(|k| k.name()).unwrap_or("?");
-        let start = v.start().map(|x| x.to_string()).unwrap_or_default();
+        let kind = match v.fmi3_type {
+            Some(t) => t.name(),
+            None => v.variable_type().map(|k| k.name()).unwrap_or("?"),
+        };
+        let start = v
+            .start()
+            .map(|x| x.to_string())
+            .or_else(|| v.wide_start.clone())
+            .unwrap_or_default();
         let _ = writeln!(
             s,
             "{:<24} {:<12} {:<11} {:>5} {:<12} {:>14} {:<6} {}",

@@ -7,6 +7,7 @@
 //! `aarch64-linux` ([`host_platform3`]).
 
 pub mod archive;
+mod fmi3_type;
 mod info;
 pub mod model_description;
 pub mod model_description3;

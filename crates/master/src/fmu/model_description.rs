@@ -339,6 +339,11 @@ pub struct ScalarVariable {
     /// `fmi3Get*`/`fmi3Set*`; `None` in an FMI 2.0 description.
     #[serde(skip)]
     pub fmi3_type: Option<super::model_description3::Fmi3Type>,
+    /// FMI 3.0: the start of a 64-bit (or UInt32) integer beyond the master's 32-bit
+    /// Integer, as written (the variable has a start, which [`ScalarVariable::start`]
+    /// cannot carry).
+    #[serde(skip)]
+    pub wide_start: Option<String>,
 }
 
 /// FMI 3.0 Binary: the start value's bytes (from its hexadecimal form).

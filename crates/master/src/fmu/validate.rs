@@ -64,7 +64,7 @@ pub fn check_description(md: &ModelDescription) -> Vec<String> {
             ));
         }
         let initial = v.effective_initial();
-        let has_start = v.start().is_some();
+        let has_start = v.start().is_some() || v.wide_start.is_some();
         match (v.causality, initial) {
             (C::Input, _) | (C::Parameter, _) if !has_start => problems.push(format!(
                 "variable {name:?} ({:?}) needs a start value",

@@ -306,17 +306,27 @@ impl Simulation {
                 ));
             }
             let (kf, kt) = (kind_of(spec, &c.from.0, vf)?, kind_of(spec, &c.to.0, vt)?);
+            // FMI 3.0's types meet 2.0's as SSP 1.0 types them: Float32/Float64 are Real,
+            // the sized integers Integer (values narrowed with a check, never wrapped).
             let compatible = kf == kt || (kf.is_integer_like() && kt.is_integer_like());
+            let exact = |v: &crate::fmu::ScalarVariable, k: VariableType| match v.fmi3_type {
+                Some(t) if t.name() != k.name() => format!("{} (FMI 3.0 {})", k.name(), t.name()),
+                _ => k.name().to_owned(),
+            };
             if !compatible {
                 return Err(system_error(
                     spec,
-                    format!("{what}: type mismatch, {} → {}", kf.name(), kt.name()),
+                    format!(
+                        "{what}: type mismatch, {} → {}: a connection joins Real to Real (FMI 3.0 Float64, Float32), Integer or Enumeration to Integer or Enumeration (FMI 3.0 Int8 to UInt64), Boolean to Boolean",
+                        exact(vf, kf),
+                        exact(vt, kt)
+                    ),
                 ));
             }
             if bank(kf).is_none() {
                 return Err(system_error(
                     spec,
-                    format!("{what}: String connections are not supported"),
+                    format!("{what}: {} connections are not supported", kf.name()),
                 ));
             }
             let (factor, offset) = match (vf.unit(), vt.unit()) {
@@ -623,7 +633,9 @@ impl Simulation {
                     let b = kind_of(spec, c, &v).ok().and_then(bank).ok_or_else(|| {
                         system_error(
                             spec,
-                            format!("column {column:?}: String variables cannot be recorded"),
+                            format!(
+                                "column {column:?}: String and Binary variables cannot be recorded"
+                            ),
                         )
                     })?;
                     let slot = units[u].outputs.slot(&v.name, v.value_reference, b);
