@@ -295,3 +295,17 @@ def test_isolate_refuses_fmi3_fmus_with_a_reason(fmus3, tmp_path):
                  "--output", tmp_path / "r.csv")
     assert done.returncode == 3, done.stderr
     assert "--isolate runs FMI 2.0 FMUs only" in done.stderr, done.stderr
+
+
+def test_the_python_package_runs_fmi3_fmus_as_the_cli_does(fmus3, tmp_path):
+    import tunnel_cosim
+
+    fmu = fmus3["BouncingBall"]
+    columns = ["h", "v", "bounces", "falling"]
+    cli, _ = ours(fmu, tmp_path, 3.0, columns)
+    with pytest.warns(tunnel_cosim.SimulationWarning, match="ended the simulation"):
+        r = tunnel_cosim.simulate(str(fmu), stop_time=3.0, step=H, columns=[f"BouncingBall.{c}" for c in columns])
+    assert np.array_equal(r["time"], cli["time"])
+    for c in columns:
+        assert np.array_equal(r[f"BouncingBall.{c}"].astype(float), cli[c]), c
+    assert r["BouncingBall.bounces"].dtype == np.int32 and r["BouncingBall.falling"].dtype == np.bool_
