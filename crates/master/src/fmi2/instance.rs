@@ -78,6 +78,7 @@ impl Instance {
             .map_err(|_| Error::Invalid("resource URI contains NUL".into()))?;
         // SAFETY: the strings and the callbacks outlive the call (the callbacks and the
         // log environment they point to live as long as the instance, or are leaked).
+        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
         let component = unsafe {
             let instantiate = match &binary.isolation {
                 Some(_) => super::isolated::instantiate_with(&binary),
@@ -227,6 +228,7 @@ impl Instance {
         start: f64,
         stop: Option<f64>,
     ) -> Status {
+        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
         self.guarded(|f, c| unsafe {
             (f.setup_experiment)(
                 c,
@@ -240,10 +242,12 @@ impl Instance {
     }
 
     pub fn enter_initialization_mode(&mut self) -> Status {
+        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
         self.guarded(|f, c| unsafe { (f.enter_initialization_mode)(c) })
     }
 
     pub fn exit_initialization_mode(&mut self) -> Status {
+        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
         self.guarded(|f, c| unsafe { (f.exit_initialization_mode)(c) })
     }
 
@@ -258,6 +262,7 @@ impl Instance {
             return;
         }
         self.started = match &self.binary.isolation {
+            // SAFETY: an isolated instance's component is the proxy's handle, alive until freed.
             Some(_) if unsafe { super::isolated::begin_step(self.component, t, h) } => None,
             Some(_) => Some(binding::FATAL),
             None => Some(self.do_step(t, h)),
@@ -272,35 +277,42 @@ impl Instance {
     pub fn finish_step(&mut self) -> Status {
         let status = match self.started.take() {
             Some(done) => done,
+            // SAFETY: an isolated instance's component is the proxy's handle, alive until freed.
             None => unsafe { super::isolated::finish_step(self.component) },
         };
         self.log.record(status)
     }
 
     pub fn do_step(&mut self, t: f64, h: f64) -> Status {
+        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
         self.guarded(|f, c| unsafe { (f.do_step)(c, t, h, 1) })
     }
 
     pub fn terminate(&mut self) -> Status {
+        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
         self.guarded(|f, c| unsafe { (f.terminate)(c) })
     }
 
     pub fn reset(&mut self) -> Status {
+        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
         self.guarded(|f, c| unsafe { (f.reset)(c) })
     }
 
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Status {
         assert_eq!(vrs.len(), out.len());
+        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
         self.guarded(|f, c| unsafe { (f.get_real)(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) })
     }
 
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
         assert_eq!(vrs.len(), values.len());
+        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
         self.guarded(|f, c| unsafe { (f.set_real)(c, vrs.as_ptr(), vrs.len(), values.as_ptr()) })
     }
 
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
         assert_eq!(vrs.len(), out.len());
+        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
         self.guarded(|f, c| unsafe {
             (f.get_integer)(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
         })
@@ -308,6 +320,7 @@ impl Instance {
 
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Status {
         assert_eq!(vrs.len(), values.len());
+        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
         self.guarded(|f, c| unsafe { (f.set_integer)(c, vrs.as_ptr(), vrs.len(), values.as_ptr()) })
     }
 
@@ -323,6 +336,7 @@ impl Instance {
             large.resize(vrs.len(), 0);
             &mut large
         };
+        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
         let s = self.guarded(|f, c| unsafe {
             (f.get_boolean)(c, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr())
         });
@@ -345,14 +359,17 @@ impl Instance {
             large = values.iter().map(|&b| b as c_int).collect();
             &large
         };
+        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
         self.guarded(|f, c| unsafe { (f.set_boolean)(c, vrs.as_ptr(), vrs.len(), raw.as_ptr()) })
     }
 
     pub fn get_string(&mut self, vrs: &[u32]) -> (Status, Vec<String>) {
         let mut raw = vec![std::ptr::null::<c_char>(); vrs.len()];
+        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
         let s = self.guarded(|f, c| unsafe {
             (f.get_string)(c, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr())
         });
+        // SAFETY: the FMU's strings stay valid until its next call (FMI 2.0 §2.1.7).
         let strings = raw.iter().map(|&p| unsafe { lossy(p) }).collect();
         (s, strings)
     }
@@ -363,10 +380,12 @@ impl Instance {
             .map(|v| CString::new(v.replace('\0', "")).unwrap_or_default())
             .collect();
         let ptrs: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
+        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
         self.guarded(|f, c| unsafe { (f.set_string)(c, vrs.as_ptr(), vrs.len(), ptrs.as_ptr()) })
     }
 
     pub fn get_fmu_state(&mut self, state: &mut FmuState) -> Status {
+        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
         self.guarded(|f, c| unsafe { (f.get_fmu_state)(c, state) })
     }
 
@@ -375,10 +394,12 @@ impl Instance {
     /// [`Instance::deserialize_fmu_state`] of an instance of this FMU and not be freed: the
     /// FMU dereferences it.
     pub unsafe fn set_fmu_state(&mut self, state: FmuState) -> Status {
+        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
         self.guarded(|f, c| unsafe { (f.set_fmu_state)(c, state) })
     }
 
     pub fn free_fmu_state(&mut self, state: &mut FmuState) -> Status {
+        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
         self.guarded(|f, c| unsafe { (f.free_fmu_state)(c, state) })
     }
 
@@ -388,11 +409,13 @@ impl Instance {
     /// As for [`Instance::set_fmu_state`]: `state` is a live state of this FMU.
     pub unsafe fn serialize_fmu_state(&mut self, state: FmuState) -> (Status, Vec<u8>) {
         let mut size = 0usize;
+        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
         let s = self.guarded(|f, c| unsafe { (f.serialized_fmu_state_size)(c, state, &mut size) });
         if s != binding::OK {
             return (s, Vec::new());
         }
         let mut bytes = vec![0u8; size];
+        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
         let s = self.guarded(|f, c| unsafe {
             (f.serialize_fmu_state)(c, state, bytes.as_mut_ptr() as *mut c_char, size)
         });
@@ -400,6 +423,7 @@ impl Instance {
     }
 
     pub fn deserialize_fmu_state(&mut self, bytes: &[u8], state: &mut FmuState) -> Status {
+        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
         self.guarded(|f, c| unsafe {
             (f.deserialize_fmu_state)(c, bytes.as_ptr() as *const c_char, bytes.len(), state)
         })
@@ -411,17 +435,20 @@ impl Instance {
             .map(|c| CString::new(*c).unwrap_or_default())
             .collect();
         let ptrs: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
+        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
         self.guarded(|f, c| unsafe {
             (f.set_debug_logging)(c, on as c_int, ptrs.len(), ptrs.as_ptr())
         })
     }
 
     pub fn get_real_status(&mut self, kind: c_int, value: &mut f64) -> Status {
+        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
         self.guarded(|f, c| unsafe { (f.get_real_status)(c, kind, value) })
     }
 
     pub fn get_boolean_status(&mut self, kind: c_int, value: &mut bool) -> Status {
         let mut raw: c_int = 0;
+        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
         let s = self.guarded(|f, c| unsafe { (f.get_boolean_status)(c, kind, &mut raw) });
         *value = raw != 0;
         s

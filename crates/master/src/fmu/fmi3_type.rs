@@ -1,6 +1,11 @@
 //! FMI 3.0's variable types and how the master carries each.
 
 use super::model_description::VariableType;
+use crate::xml::Problem;
+
+fn problem(reason: String) -> Problem {
+    Problem { at: None, reason }
+}
 
 /// The exact FMI 3.0 type of a variable: which `fmi3Get*`/`fmi3Set*` reaches it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -73,4 +78,48 @@ impl Fmi3Type {
             _ => return None,
         })
     }
+}
+
+/// An integer bound or start in the master's 32-bit Integer, `None` when it lies outside
+/// (a bound then does not limit any value the master can carry); `Err` when the text is
+/// no value of the variable's type.
+pub(super) fn integer(
+    text: &Option<String>,
+    t: Fmi3Type,
+    what: &str,
+) -> Result<Option<i32>, Problem> {
+    let Some(text) = text else { return Ok(None) };
+    let (lo, hi) = t.integer_range().expect("an integer type");
+    match text.trim().parse::<i128>() {
+        Ok(n) if n >= lo && n <= hi => Ok(i32::try_from(n).ok()),
+        _ => Err(problem(format!("{what}: {text:?} is not a {}", t.name()))),
+    }
+}
+
+pub(super) fn float(
+    text: &Option<String>,
+    t: Fmi3Type,
+    what: &str,
+) -> Result<Option<f64>, Problem> {
+    let Some(text) = text else { return Ok(None) };
+    let parsed = match t {
+        Fmi3Type::Float32 => text.trim().parse::<f32>().map(f64::from),
+        _ => text.trim().parse::<f64>(),
+    };
+    parsed
+        .map(Some)
+        .map_err(|_| problem(format!("{what}: {text:?} is not a {}", t.name())))
+}
+
+/// Bytes from hexadecimal digits, two a byte (xs:hexBinary, as FMI 3.0 writes a Binary
+/// start value and as `--param` takes one).
+pub fn hex_bytes(text: &str) -> Option<Vec<u8>> {
+    let t = text.trim();
+    if t.len() % 2 != 0 || !t.is_ascii() {
+        return None;
+    }
+    (0..t.len())
+        .step_by(2)
+        .map(|k| u8::from_str_radix(&t[k..k + 2], 16).ok())
+        .collect()
 }

@@ -31,7 +31,8 @@ use serde::Deserialize;
 use super::model_description::*;
 use crate::xml::Problem;
 
-pub use super::fmi3_type::Fmi3Type;
+use super::fmi3_type::{float, integer};
+pub use super::fmi3_type::{hex_bytes, Fmi3Type};
 
 #[derive(Deserialize)]
 #[serde(rename = "fmiModelDescription")]
@@ -333,42 +334,6 @@ fn causality(text: Option<&str>, name: &str) -> Result<Causality, Problem> {
     })
 }
 
-/// An integer bound or start in the master's 32-bit Integer, `None` when it lies outside
-/// (a bound then does not limit any value the master can carry); `Err` when the text is
-/// no value of the variable's type.
-fn integer(text: &Option<String>, t: Fmi3Type, what: &str) -> Result<Option<i32>, Problem> {
-    let Some(text) = text else { return Ok(None) };
-    let (lo, hi) = t.integer_range().expect("an integer type");
-    match text.trim().parse::<i128>() {
-        Ok(n) if n >= lo && n <= hi => Ok(i32::try_from(n).ok()),
-        _ => Err(problem(format!("{what}: {text:?} is not a {}", t.name()))),
-    }
-}
-
-fn float(text: &Option<String>, t: Fmi3Type, what: &str) -> Result<Option<f64>, Problem> {
-    let Some(text) = text else { return Ok(None) };
-    let parsed = match t {
-        Fmi3Type::Float32 => text.trim().parse::<f32>().map(f64::from),
-        _ => text.trim().parse::<f64>(),
-    };
-    parsed
-        .map(Some)
-        .map_err(|_| problem(format!("{what}: {text:?} is not a {}", t.name())))
-}
-
-/// Bytes from hexadecimal digits, two a byte (xs:hexBinary, as FMI 3.0 writes a Binary
-/// start value and as `--param` takes one).
-pub fn hex_bytes(text: &str) -> Option<Vec<u8>> {
-    let t = text.trim();
-    if t.len() % 2 != 0 || !t.is_ascii() {
-        return None;
-    }
-    (0..t.len())
-        .step_by(2)
-        .map(|k| u8::from_str_radix(&t[k..k + 2], 16).ok())
-        .collect()
-}
-
 fn variable(
     v: &Variable,
     index_of: &dyn Fn(u32, &str) -> Result<usize, Problem>,
@@ -423,6 +388,20 @@ fn variable(
     if a.causality.as_deref() == Some("structuralParameter") && a.variability.is_none() {
         sv.variability = Variability::Fixed;
     }
+    typed_attributes(&mut sv, t, a, start_text, &what, index_of)?;
+    Ok(sv)
+}
+
+/// The type element of `sv` (2.0's Real, Integer, ... attributes) from `a`, read in the
+/// variable's own type `t`.
+fn typed_attributes(
+    sv: &mut ScalarVariable,
+    t: Fmi3Type,
+    a: &Attributes,
+    start_text: Option<String>,
+    what: &str,
+    index_of: &dyn Fn(u32, &str) -> Result<usize, Problem>,
+) -> Result<(), Problem> {
     match t.base() {
         VariableType::Real => {
             sv.real = Some(RealAttributes {
@@ -431,10 +410,10 @@ fn variable(
                 unit: a.unit.clone(),
                 display_unit: a.display_unit.clone(),
                 relative_quantity: a.relative_quantity,
-                min: float(&a.min, t, &what)?,
-                max: float(&a.max, t, &what)?,
+                min: float(&a.min, t, what)?,
+                max: float(&a.max, t, what)?,
                 nominal: a.nominal,
-                start: float(&start_text, t, &what)?,
+                start: float(&start_text, t, what)?,
                 unbounded: a.unbounded,
                 derivative: a
                     .derivative
@@ -447,9 +426,9 @@ fn variable(
             let attributes = IntegerAttributes {
                 declared_type: a.declared_type.clone(),
                 quantity: a.quantity.clone(),
-                min: integer(&a.min, t, &what)?,
-                max: integer(&a.max, t, &what)?,
-                start: integer(&start_text, t, &what)?,
+                min: integer(&a.min, t, what)?,
+                max: integer(&a.max, t, what)?,
+                start: integer(&start_text, t, what)?,
             };
             if attributes.start.is_none() {
                 sv.wide_start = start_text.clone();
@@ -492,7 +471,7 @@ fn variable(
             })
         }
     }
-    Ok(sv)
+    Ok(())
 }
 
 fn type_definitions(items: Vec<TypeDefinition>) -> TypeDefinitions {
