@@ -309,3 +309,28 @@ def test_the_python_package_runs_fmi3_fmus_as_the_cli_does(fmus3, tmp_path):
     for c in columns:
         assert np.array_equal(r[f"BouncingBall.{c}"].astype(float), cli[c]), c
     assert r["BouncingBall.bounces"].dtype == np.int32 and r["BouncingBall.falling"].dtype == np.bool_
+
+
+def test_a_wrong_instantiation_token_is_refused_with_the_fmus_reason(tmp_path):
+    description = (c_fmus.SOURCES3 / "Oscillator" / "modelDescription.xml").read_text()
+    token = "{0a3c1f52-7e64-4b18-9d2f-3c5e8a1b6d41}"
+    assert token in description
+    wrong = c_fmus.build3("Oscillator", tmp_path, description.replace(token, "{00000000-0000-0000-0000-000000000000}"),
+                          name="Wrong")
+    done = cosim("simulate", wrong, "--stop-time", 1, "--step", H, "--output", tmp_path / "r.csv")
+    assert done.returncode == 4, done.stderr
+    assert "does not match this binary's" in done.stderr and "Wrong" in done.stderr, done.stderr
+
+
+def test_a_binary_lacking_an_fmi3_function_is_named(tmp_path):
+    # The FMI 3.0 platform folder holding an FMI 2.0 binary: every fmi3 symbol is missing.
+    fmu2 = c_fmus.build("Feedthrough", tmp_path / "two")
+    folder2, suffix = c_fmus.fmi2_platform()
+    folder3, _ = c_fmus.fmi3_platform()
+    import zipfile
+    broken = tmp_path / "Broken.fmu"
+    with zipfile.ZipFile(fmu2) as src, zipfile.ZipFile(broken, "w") as dst:
+        dst.writestr("modelDescription.xml", (c_fmus.SOURCES3 / "Feedthrough" / "modelDescription.xml").read_text())
+        dst.writestr(f"binaries/{folder3}/Feedthrough{suffix}", src.read(f"binaries/{folder2}/Feedthrough{suffix}"))
+    done = cosim("validate", broken)
+    assert done.returncode == 1 and "fmi3" in done.stdout and "Feedthrough" in done.stdout, done.stdout + done.stderr

@@ -1,6 +1,8 @@
-//! cosim-master: an FMI 2.0 co-simulation master. It loads any FMI 2.0 co-simulation FMU
-//! (ours or anyone's), couples FMUs as an SSP system describes them, runs them in
-//! process or each in a host process of its own, and writes exact CSV results. It knows
+//! cosim-master: an FMI 2.0 and 3.0 co-simulation master. It loads any FMI 2.0 or 3.0
+//! co-simulation FMU (ours or anyone's; 3.0 with event mode and early return, see
+//! [`fmi3`] and [`instance`]), couples FMUs of either standard as an SSP system
+//! describes them, runs them in process or each in a host process of its own (FMI 2.0
+//! only), and writes exact CSV results. It knows
 //! nothing of the tunnel robot: the paper's system and experiments are the crate
 //! `paper-experiments`, the CLI is `tunnel-cosim`.
 //!

@@ -3,7 +3,9 @@
 //! C99 `bool` (Rust `bool`), `fmi3String` a `const char*`, `fmi3Binary` a `const uint8_t*`,
 //! `fmi3Instance`, `fmi3InstanceEnvironment` and `fmi3FMUState` opaque pointers, statuses
 //! the `fmi3Status` enum (OK 0 ... Fatal 4, kept as raw ints: a foreign FMU may answer
-//! any int). Only the functions this master calls are required of a binary; the
+//! any int). What the FMU writes as an `fmi3Boolean` (out-arguments, `fmi3GetBoolean`'s
+//! values) is read as a byte ([`Bool`]), never as a Rust `bool`: a foreign FMU may write
+//! 2, which a `bool` must not hold. Only the functions this master calls are required of a binary; the
 //! model-exchange, clock and scheduled-execution ones are not resolved.
 
 use std::ffi::{c_char, c_void};
@@ -27,6 +29,9 @@ pub type IntermediateUpdateFn =
 
 type Vr = *const ValueReference;
 
+/// An `fmi3Boolean` the FMU writes: any byte, non-zero is true.
+pub type Bool = u8;
+
 crate::library::functions! {
     /// The FMI 3.0 common and co-simulation functions of one binary.
     get_version: "fmi3GetVersion" => fn() -> *const c_char;
@@ -48,7 +53,7 @@ crate::library::functions! {
     get_uint32: "fmi3GetUInt32" => fn(Instance3, Vr, usize, *mut u32, usize) -> Status;
     get_int64: "fmi3GetInt64" => fn(Instance3, Vr, usize, *mut i64, usize) -> Status;
     get_uint64: "fmi3GetUInt64" => fn(Instance3, Vr, usize, *mut u64, usize) -> Status;
-    get_boolean: "fmi3GetBoolean" => fn(Instance3, Vr, usize, *mut bool, usize) -> Status;
+    get_boolean: "fmi3GetBoolean" => fn(Instance3, Vr, usize, *mut Bool, usize) -> Status;
     get_string: "fmi3GetString" => fn(Instance3, Vr, usize, *mut *const c_char, usize) -> Status;
     get_binary: "fmi3GetBinary" => fn(Instance3, Vr, usize, *mut usize, *mut *const u8, usize) -> Status;
     set_float32: "fmi3SetFloat32" => fn(Instance3, Vr, usize, *const f32, usize) -> Status;
@@ -61,7 +66,7 @@ crate::library::functions! {
     set_uint32: "fmi3SetUInt32" => fn(Instance3, Vr, usize, *const u32, usize) -> Status;
     set_int64: "fmi3SetInt64" => fn(Instance3, Vr, usize, *const i64, usize) -> Status;
     set_uint64: "fmi3SetUInt64" => fn(Instance3, Vr, usize, *const u64, usize) -> Status;
-    set_boolean: "fmi3SetBoolean" => fn(Instance3, Vr, usize, *const bool, usize) -> Status;
+    set_boolean: "fmi3SetBoolean" => fn(Instance3, Vr, usize, *const Bool, usize) -> Status;
     set_string: "fmi3SetString" => fn(Instance3, Vr, usize, *const *const c_char, usize) -> Status;
     set_binary: "fmi3SetBinary" => fn(Instance3, Vr, usize, *const usize, *const *const u8, usize) -> Status;
     get_fmu_state: "fmi3GetFMUState" => fn(Instance3, *mut FmuState3) -> Status;
@@ -70,9 +75,9 @@ crate::library::functions! {
     serialized_fmu_state_size: "fmi3SerializedFMUStateSize" => fn(Instance3, FmuState3, *mut usize) -> Status;
     serialize_fmu_state: "fmi3SerializeFMUState" => fn(Instance3, FmuState3, *mut u8, usize) -> Status;
     deserialize_fmu_state: "fmi3DeserializeFMUState" => fn(Instance3, *const u8, usize, *mut FmuState3) -> Status;
-    update_discrete_states: "fmi3UpdateDiscreteStates" => fn(Instance3, *mut bool, *mut bool, *mut bool, *mut bool, *mut bool, *mut f64) -> Status;
+    update_discrete_states: "fmi3UpdateDiscreteStates" => fn(Instance3, *mut Bool, *mut Bool, *mut Bool, *mut Bool, *mut Bool, *mut f64) -> Status;
     enter_step_mode: "fmi3EnterStepMode" => fn(Instance3) -> Status;
-    do_step: "fmi3DoStep" => fn(Instance3, f64, f64, bool, *mut bool, *mut bool, *mut bool, *mut f64) -> Status;
+    do_step: "fmi3DoStep" => fn(Instance3, f64, f64, bool, *mut Bool, *mut Bool, *mut Bool, *mut f64) -> Status;
 }
 
 /// A loaded FMI 3.0 binary; the library stays loaded as long as this value (and so every

@@ -235,7 +235,7 @@ impl Instance {
     fn settle_discrete_states(&mut self) -> Result<bool, Error> {
         // An FMU that never settles is broken; FMI 3.0 bounds nothing, we do.
         for _ in 0..10_000 {
-            let mut flags = [false; 5];
+            let mut flags = [0u8; 5];
             let mut next_event_time = 0.0;
             let [need, terminate, nominals, values, next] = &mut flags;
             self.call("fmi3UpdateDiscreteStates", |f, i| {
@@ -252,10 +252,10 @@ impl Instance {
                     )
                 }
             })?;
-            if flags[1] {
+            if flags[1] != 0 {
                 return Ok(false);
             }
-            if !flags[0] {
+            if flags[0] == 0 {
                 // SAFETY: a live instance.
                 self.call("fmi3EnterStepMode", |f, i| unsafe {
                     (f.enter_step_mode)(i)
@@ -280,30 +280,20 @@ impl Instance {
 
     /// `fmi3DoStep`, unchecked.
     pub fn do_step(&mut self, t: f64, h: f64) -> StepReport {
-        let mut report = StepReport {
-            status: OK,
-            event_handling_needed: false,
-            terminate_simulation: false,
-            early_return: false,
-            last_successful_time: t,
-        };
-        let r = &mut report;
-        r.status = self.guarded(|f, i| {
-            // SAFETY: a live instance; the out-arguments point into `report`.
-            unsafe {
-                (f.do_step)(
-                    i,
-                    t,
-                    h,
-                    true,
-                    &mut r.event_handling_needed,
-                    &mut r.terminate_simulation,
-                    &mut r.early_return,
-                    &mut r.last_successful_time,
-                )
-            }
+        let mut flags = [0u8; 3];
+        let mut last = t;
+        let [event, terminate, early] = &mut flags;
+        let status = self.guarded(|f, i| {
+            // SAFETY: a live instance; the out-arguments point to locals.
+            unsafe { (f.do_step)(i, t, h, true, event, terminate, early, &mut last) }
         });
-        report
+        StepReport {
+            status,
+            event_handling_needed: flags[0] != 0,
+            terminate_simulation: flags[1] != 0,
+            early_return: flags[2] != 0,
+            last_successful_time: last,
+        }
     }
 
     /// Starts a communication step; in process it is done here and kept for
@@ -331,9 +321,10 @@ impl Instance {
             let r = self.do_step(now, size);
             let inside = r.last_successful_time > now && r.last_successful_time <= t_end;
             if r.terminate_simulation && matches!(r.status, OK | WARNING | DISCARD) {
-                let at = (r.early_return || r.status == DISCARD) && inside;
+                // Where the FMU got to (as fmpy records it): lastSuccessfulTime when it
+                // lies inside the step; an FMU that leaves it at the step's start said none.
                 return Ok(Stepped::Ended {
-                    at: at.then_some(r.last_successful_time),
+                    at: inside.then_some(r.last_successful_time),
                 });
             }
             if r.status != OK && r.status != WARNING {
@@ -478,17 +469,16 @@ impl Instance {
         Error::Unsupported(format!("{}: {name} = {value} (FMI 3.0 {t}) is outside the master's 32-bit Integer (SSP 1.0's Integer), which carries every FMI 3.0 integer type", self.name))
     }
 
-    fn bool_values(&mut self, vrs: &[u32]) -> Result<Vec<bool>, Error> {
-        self.get_typed("fmi3GetBoolean", |f| f.get_boolean, vrs)
-    }
-
+    /// fmi3Boolean values, read as bytes (see [`super::binding::Bool`]).
     pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> Result<(), Error> {
-        out.copy_from_slice(&self.bool_values(vrs)?);
+        let raw = self.get_typed::<u8>("fmi3GetBoolean", |f| f.get_boolean, vrs)?;
+        out.iter_mut().zip(raw).for_each(|(o, r)| *o = r != 0);
         Ok(())
     }
 
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), Error> {
-        self.set_typed("fmi3SetBoolean", |f| f.set_boolean, vrs, values)
+        let raw: Vec<u8> = values.iter().map(|&b| b as u8).collect();
+        self.set_typed("fmi3SetBoolean", |f| f.set_boolean, vrs, &raw)
     }
 
     pub fn set_string(&mut self, vr: u32, value: &str) -> Result<(), Error> {
