@@ -414,8 +414,24 @@ impl Instance {
         .map(drop)
     }
 
+    /// Whether every one of `vrs` is a Float64 (then one call moves them, no copies).
+    fn all_float64(&self, vrs: &[u32]) -> bool {
+        vrs.iter()
+            .all(|vr| matches!(self.variables.get(vr), Some((Fmi3Type::Float64, _))))
+    }
+
     /// The Real bank: Float64 and Float32 variables (a Float32 widened exactly).
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), Error> {
+        if self.all_float64(vrs) {
+            return self
+                .call("fmi3GetFloat64", |f, i| {
+                    // SAFETY: `vrs` and `out` hold as many elements, one value a scalar.
+                    unsafe {
+                        (f.get_float64)(i, vrs.as_ptr(), vrs.len(), out.as_mut_ptr(), out.len())
+                    }
+                })
+                .map(drop);
+        }
         for (t, vr, at) in self.groups(vrs)? {
             let values: Vec<f64> = match t {
                 Fmi3Type::Float64 => self.get_typed("fmi3GetFloat64", |f| f.get_float64, &vr)?,
@@ -434,6 +450,9 @@ impl Instance {
     /// Sets Real-bank values; into a Float32 the nearest f32 (FMI 3.0 has no rule; an
     /// SSP Real into a Float32 input is rounded as C's conversion rounds).
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), Error> {
+        if self.all_float64(vrs) {
+            return self.set_typed("fmi3SetFloat64", |f| f.set_float64, vrs, values);
+        }
         for (t, vr, at) in self.groups(vrs)? {
             match t {
                 Fmi3Type::Float64 => {
