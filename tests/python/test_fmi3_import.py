@@ -230,6 +230,11 @@ def test_a_system_mixes_fmi2_and_fmi3_components(fmus2, fmus3, tmp_path):
     assert set(r["ft2.integer_out"]) == {77} and set(r["ft3.y_i8"]) == {77} and set(r["ft3.y_bool"]) == {1}
     jacobi = cosim("simulate", ssd, "--step", H, "--output", tmp_path / "jacobi.csv")
     assert jacobi.returncode == 0, jacobi.stderr
+    # Jacobi hands each input the previous step's output: the Float64 copy lags a step.
+    j = read_csv(tmp_path / "jacobi.csv")
+    assert np.array_equal(j["osc.x"], alone["x"]) and np.array_equal(j["ft3.y_f64"][2:], j["osc.x"][:-2])
+    checked = cosim("validate", ssd)
+    assert checked.returncode == 0 and "no problems" in checked.stdout, checked.stdout + checked.stderr
 
 
 @pytest.mark.parametrize("extra, message", [
