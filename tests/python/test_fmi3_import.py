@@ -339,3 +339,13 @@ def test_a_binary_lacking_an_fmi3_function_is_named(tmp_path):
         dst.writestr(f"binaries/{folder3}/Feedthrough{suffix}", src.read(f"binaries/{folder2}/Feedthrough{suffix}"))
     done = cosim("validate", broken)
     assert done.returncode == 1 and "fmi3" in done.stdout and "Feedthrough" in done.stdout, done.stdout + done.stderr
+
+
+def test_a_fatal_from_fmi3_terminate_fails_a_complete_run_and_reaches_no_other_instance(fmus3, tmp_path):
+    env, trace = fault_env(tmp_path, "fmi3Terminate:fatal:0")
+    done = cosim("simulate", two_oscillators(tmp_path, fmus3), "--step", H, "--output", tmp_path / "r.csv", env=env)
+    assert done.returncode == 4, done.stderr
+    assert "fmi3Terminate returned fmi3Fatal" in done.stderr, done.stderr
+    calls = trace.read_text().splitlines()
+    assert calls[-1] == "a fmi3Terminate" and "b fmi3Terminate" not in calls, calls[-4:]
+    assert not any(c.endswith("fmi3FreeInstance") for c in calls), calls[-4:]

@@ -34,6 +34,7 @@ struct Slave {
     uint64_t grid_steps;
     int terminated, event_pending;
     /* TEST_FMU3_FAULT */
+    char fault_function[64];
     fmi3Status fault_status;
     double fault_time;
 };
@@ -254,13 +255,26 @@ fmi3Status fmi3SetDebugLogging(fmi3Instance c, fmi3Boolean loggingOn, size_t n, 
 static void plan_fault(Slave *s) {
     const char *spec = getenv("TEST_FMU3_FAULT");
     s->fault_status = fmi3OK;
-    if (!spec || strncmp(spec, "fmi3DoStep:", 11) != 0) return;
-    const char *kind = spec + 11;
+    if (!spec) return;
+    const char *kind = strchr(spec, ':');
+    if (!kind) return;
+    size_t length = (size_t)(kind - spec);
+    if (length >= sizeof s->fault_function) return;
+    memcpy(s->fault_function, spec, length);
+    s->fault_function[length] = '\0';
+    kind++;
     const char *at = strchr(kind, ':');
     s->fault_time = at ? atof(at + 1) : 0.0;
     if (strncmp(kind, "error", 5) == 0) s->fault_status = fmi3Error;
     if (strncmp(kind, "fatal", 5) == 0) s->fault_status = fmi3Fatal;
     if (strncmp(kind, "discard", 7) == 0) s->fault_status = fmi3Discard;
+}
+
+/* The status TEST_FMU3_FAULT plans for `function` at time t (logged), or fmi3OK. */
+static fmi3Status fault(Slave *s, const char *function, double t) {
+    if (s->fault_status == fmi3OK || strcmp(s->fault_function, function) != 0 || t < s->fault_time) return fmi3OK;
+    slave_log(s, s->fault_status, "logStatusError", "%s: failing at t = %g as TEST_FMU3_FAULT asks", function, t);
+    return s->fault_status;
 }
 
 fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String instantiationToken,
@@ -368,6 +382,8 @@ fmi3Status fmi3EnterStepMode(fmi3Instance c) {
 fmi3Status fmi3Terminate(fmi3Instance c) {
     Slave *s = c;
     if (!allowed(s, "fmi3Terminate", ST_EVENT | ST_STEP | ST_TERMINATED)) return fmi3Error;
+    fmi3Status f = fault(s, "fmi3Terminate", s->comm_time);
+    if (f != fmi3OK) return f;
     s->mode = ST_TERMINATED;
     return fmi3OK;
 }
@@ -434,11 +450,8 @@ fmi3Status fmi3DoStep(fmi3Instance c, fmi3Float64 t, fmi3Float64 h, fmi3Boolean 
                   s->comm_time);
         return fmi3Error;
     }
-    if (s->fault_status != fmi3OK && t >= s->fault_time) {
-        fmi3Status f = s->fault_status;
-        slave_log(s, f, "logStatusError", "fmi3DoStep: failing at t = %g as TEST_FMU3_FAULT asks", t);
-        return f;
-    }
+    fmi3Status f = fault(s, "fmi3DoStep", t);
+    if (f != fmi3OK) return f;
     double t_next = t + h;
     for (;;) {
         double reached = t_next;

@@ -8,8 +8,9 @@
  * MODEL_FIXED_STEP > 0 steps on t0 + n·dt, so two masters' results compare bit for bit).
  *
  * For the master's misuse tests every FMU on this layer can misbehave on request:
- *   TEST_FMU3_FAULT = "fmi3DoStep:<error|fatal|discard>:<t>": the first fmi3DoStep from a
- *     communication point >= t answers that status;
+ *   TEST_FMU3_FAULT = "<fmi3DoStep|fmi3Terminate>:<error|fatal|discard>:<t>": that function,
+ *     called at a time >= t (a step's communication point, or where the model is), answers
+ *     that status;
  *   TEST_FMU_TRACE = a file: each call is appended to it as "<instance> <function>". */
 #ifndef TEST_FMU_SLAVE3_H
 #define TEST_FMU_SLAVE3_H
