@@ -193,7 +193,8 @@ fn parameters_from_the_command_line_win_over_the_system_file() {
         assert_eq!(e.class(), tunnel_cosim::ErrorClass::BrokenInput, "{bad}: {e}");
         let e = e.to_string();
         assert!(e.contains(expected), "{bad}: {e}");
-        let temporary = std::env::temp_dir().display().to_string();
+        // Our unpacked folders, not the temporary folder as such: a checkout may live there.
+        let temporary = std::env::temp_dir().join("tunnel-cosim-").display().to_string();
         assert!(!e.contains(&temporary), "{bad}: a temporary path in {e}");
     }
     let mut spec = SystemSpec::load(&scenario("straight")).unwrap();
