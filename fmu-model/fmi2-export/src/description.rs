@@ -98,9 +98,9 @@ struct CoSimulation {
 }
 
 #[derive(Serialize)]
-struct UnitDefinitions {
+pub(crate) struct UnitDefinitions {
     #[serde(rename = "Unit")]
-    units: Vec<UnitXml>,
+    pub(crate) units: Vec<UnitXml>,
 }
 
 impl UnitDefinitions {
@@ -110,23 +110,23 @@ impl UnitDefinitions {
 }
 
 #[derive(Serialize)]
-struct UnitXml {
+pub(crate) struct UnitXml {
     #[serde(rename = "@name")]
-    name: &'static str,
+    pub(crate) name: &'static str,
     #[serde(rename = "BaseUnit")]
-    base: BaseUnit,
+    pub(crate) base: BaseUnit,
 }
 
 #[derive(Serialize)]
-struct BaseUnit {
+pub(crate) struct BaseUnit {
     #[serde(rename = "@m", skip_serializing_if = "is_zero")]
-    m: i32,
+    pub(crate) m: i32,
     #[serde(rename = "@s", skip_serializing_if = "is_zero")]
-    s: i32,
+    pub(crate) s: i32,
     #[serde(rename = "@kg", skip_serializing_if = "is_zero")]
-    kg: i32,
+    pub(crate) kg: i32,
     #[serde(rename = "@rad", skip_serializing_if = "is_zero")]
-    rad: i32,
+    pub(crate) rad: i32,
 }
 
 fn is_zero(x: &i32) -> bool {
@@ -146,53 +146,53 @@ impl TypeDefinitions {
 }
 
 #[derive(Serialize)]
-struct SimpleType {
+pub(crate) struct SimpleType {
     #[serde(rename = "@name")]
-    name: &'static str,
+    pub(crate) name: &'static str,
     #[serde(rename = "@description")]
-    description: &'static str,
+    pub(crate) description: &'static str,
     #[serde(rename = "Enumeration")]
-    enumeration: EnumerationXml,
+    pub(crate) enumeration: EnumerationXml,
 }
 
 #[derive(Serialize)]
-struct EnumerationXml {
+pub(crate) struct EnumerationXml {
     #[serde(rename = "Item")]
-    items: Vec<ItemXml>,
+    pub(crate) items: Vec<ItemXml>,
 }
 
 #[derive(Serialize)]
-struct ItemXml {
+pub(crate) struct ItemXml {
     #[serde(rename = "@name")]
-    name: &'static str,
+    pub(crate) name: &'static str,
     #[serde(rename = "@value")]
-    value: i32,
+    pub(crate) value: i32,
     #[serde(rename = "@description")]
-    description: &'static str,
+    pub(crate) description: &'static str,
 }
 
 #[derive(Serialize)]
-struct LogCategories {
+pub(crate) struct LogCategories {
     #[serde(rename = "Category")]
-    categories: Vec<CategoryXml>,
+    pub(crate) categories: Vec<CategoryXml>,
 }
 
 #[derive(Serialize)]
-struct CategoryXml {
+pub(crate) struct CategoryXml {
     #[serde(rename = "@name")]
-    name: &'static str,
+    pub(crate) name: &'static str,
     #[serde(rename = "@description")]
-    description: &'static str,
+    pub(crate) description: &'static str,
 }
 
 #[derive(Serialize)]
-struct DefaultExperiment {
+pub(crate) struct DefaultExperiment {
     #[serde(rename = "@startTime")]
-    start_time: f64,
+    pub(crate) start_time: f64,
     #[serde(rename = "@stopTime")]
-    stop_time: f64,
+    pub(crate) stop_time: f64,
     #[serde(rename = "@stepSize")]
-    step_size: f64,
+    pub(crate) step_size: f64,
 }
 
 /// The tool annotation that names the values of our [`Kind::Choice`] Integers:
@@ -223,17 +223,17 @@ struct ToolXml {
 }
 
 #[derive(Serialize)]
-struct IntegerChoicesXml {
+pub(crate) struct IntegerChoicesXml {
     #[serde(rename = "Variable")]
-    variables: Vec<ChoicesXml>,
+    pub(crate) variables: Vec<ChoicesXml>,
 }
 
 #[derive(Serialize)]
-struct ChoicesXml {
+pub(crate) struct ChoicesXml {
     #[serde(rename = "@name")]
-    variable: &'static str,
+    pub(crate) variable: &'static str,
     #[serde(rename = "Item")]
-    items: Vec<ItemXml>,
+    pub(crate) items: Vec<ItemXml>,
 }
 
 #[derive(Serialize)]
@@ -372,7 +372,7 @@ fn type_element(v: &Variable) -> TypeElement {
 }
 
 /// The items of an enumeration type or a choice, valued from 1.
-fn items_xml(e: &EnumType) -> Vec<ItemXml> {
+pub(crate) fn items_xml(e: &EnumType) -> Vec<ItemXml> {
     (1..)
         .zip(e.items)
         .map(|(value, (name, description))| ItemXml {
@@ -384,7 +384,7 @@ fn items_xml(e: &EnumType) -> Vec<ItemXml> {
 }
 
 /// A variable's description; a choice's lists its values (`... (1 none, 2 complex)`).
-fn described(v: &Variable) -> String {
+pub(crate) fn described(v: &Variable) -> String {
     match v.kind {
         Kind::Choice(e) => format!("{} ({})", v.description, e.listing()),
         _ => v.description.to_owned(),
@@ -413,9 +413,8 @@ fn vendor_annotations(vars: &[Variable]) -> VendorAnnotations {
     VendorAnnotations { tools }
 }
 
-fn build<M: Model>(guid: String) -> Fmd {
-    let vars = M::VARIABLES;
-    let mut unit_names: Vec<&'static str> = vars.iter().filter_map(|v| v.unit).collect();
+/// UnitDefinitions of the named units, sorted and each once.
+pub(crate) fn unit_definitions(mut unit_names: Vec<&'static str>) -> UnitDefinitions {
     unit_names.sort_unstable();
     unit_names.dedup();
     let units = unit_names
@@ -433,6 +432,12 @@ fn build<M: Model>(guid: String) -> Fmd {
             }
         })
         .collect();
+    UnitDefinitions { units }
+}
+
+fn build<M: Model>(guid: String) -> Fmd {
+    let vars = M::VARIABLES;
+    let units = unit_definitions(vars.iter().filter_map(|v| v.unit).collect());
     // Our co-simulation outputs change only in fmi2DoStep / initialization: none depends
     // directly on an input, so every Output has dependencies="" and coupling our FMUs in
     // a loop never forms an algebraic loop. InitialUnknowns lists every calculated output
@@ -499,7 +504,7 @@ fn build<M: Model>(guid: String) -> Fmd {
             serialize_state: true,
             directional_derivative: false,
         },
-        unit_definitions: UnitDefinitions { units },
+        unit_definitions: units,
         type_definitions: TypeDefinitions {
             types: M::ENUMERATIONS
                 .iter()
@@ -550,7 +555,7 @@ fn build<M: Model>(guid: String) -> Fmd {
     }
 }
 
-fn render(fmd: &Fmd) -> String {
+pub(crate) fn render<T: Serialize>(fmd: &T) -> String {
     let mut body = String::new();
     let mut ser = quick_xml::se::Serializer::new(&mut body);
     ser.indent(' ', 2);

@@ -9,9 +9,11 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
 
 use crate::description::guid;
-use crate::instance::{CallResult, Instance, Phase, Snapshot};
-use crate::logger::{Category, Logger};
+use crate::instance::{CallResult, Instance, Phase};
+use crate::logger::{Callback, Category, Logger};
 use crate::model::Model;
+use crate::rules::{Call, FMI2};
+use crate::variable::Store;
 
 // The C types are `fmi2-types`', shared with the master.
 pub use fmi2_types::{
@@ -35,15 +37,17 @@ fn panic_text(payload: Box<dyn std::any::Any + Send>) -> String {
 /// freed, and not in use on another thread.
 pub unsafe fn with_instance<M: Model>(
     c: Component,
-    call: &str,
+    call: Call,
     body: impl FnOnce(&mut Instance<M>) -> CallResult,
 ) -> c_int {
     if c.is_null() {
         return Status::Error as c_int;
     }
     let instance = c as *mut Instance<M>;
+    let call = (*instance).name(call);
     if (*instance).phase() == Phase::Fatal {
-        (*instance).error(&format!("{call}: the instance is in state fatal after an internal error; only fmi2FreeInstance is allowed"));
+        let free = (*instance).name(Call::FreeInstance);
+        (*instance).error(&format!("{call}: the instance is in state fatal after an internal error; only {free} is allowed"));
         return Status::Fatal as c_int;
     }
     match catch_unwind(AssertUnwindSafe(|| body(&mut *instance))) {
@@ -56,7 +60,12 @@ pub unsafe fn with_instance<M: Model>(
 }
 
 /// A C array as a slice, or an error naming the argument when it is NULL with n > 0.
-unsafe fn slice<'a, T>(call: &str, what: &str, ptr: *const T, n: usize) -> Result<&'a [T], String> {
+pub(crate) unsafe fn slice<'a, T>(
+    call: &str,
+    what: &str,
+    ptr: *const T,
+    n: usize,
+) -> Result<&'a [T], String> {
     if n == 0 {
         Ok(&[])
     } else if ptr.is_null() {
@@ -68,7 +77,7 @@ unsafe fn slice<'a, T>(call: &str, what: &str, ptr: *const T, n: usize) -> Resul
     }
 }
 
-unsafe fn slice_mut<'a, T>(
+pub(crate) unsafe fn slice_mut<'a, T>(
     call: &str,
     what: &str,
     ptr: *mut T,
@@ -85,7 +94,7 @@ unsafe fn slice_mut<'a, T>(
     }
 }
 
-unsafe fn string_arg(ptr: *const c_char) -> Option<String> {
+pub(crate) unsafe fn string_arg(ptr: *const c_char) -> Option<String> {
     if ptr.is_null() {
         None
     } else {
@@ -150,7 +159,7 @@ pub unsafe fn instantiate<M: Model>(
         let environment = callbacks.map_or(std::ptr::null_mut(), |f| f.component_environment);
         let name = string_arg(instance_name).unwrap_or_default();
         let logger = Logger::new(
-            callback,
+            callback.map(Callback::Fmi2),
             environment,
             if name.is_empty() {
                 M::INFO.identifier
@@ -186,7 +195,7 @@ pub unsafe fn instantiate<M: Model>(
             }
         }
         let resources = string_arg(resource_location).and_then(|l| resource_path(&l));
-        let instance: Instance<M> = Instance::new(logger, resources);
+        let instance: Instance<M> = Instance::new(&FMI2, expected, logger, resources);
         Box::into_raw(Box::new(instance)) as Component
     }));
     result.unwrap_or(std::ptr::null_mut())
@@ -198,7 +207,8 @@ pub unsafe fn free_instance<M: Model>(c: Component) {
     if c.is_null() {
         return;
     }
-    let _ = catch_unwind(AssertUnwindSafe(|| {
+    // SAFETY: `c` came from Box::into_raw in instantiate (the caller's contract).
+    let _ = catch_unwind(AssertUnwindSafe(|| unsafe {
         drop(Box::from_raw(c as *mut Instance<M>))
     }));
 }
@@ -211,7 +221,7 @@ pub unsafe fn set_debug_logging<M: Model>(
     n: usize,
     categories: *const *const c_char,
 ) -> c_int {
-    with_instance::<M>(c, "fmi2SetDebugLogging", |inst| {
+    with_instance::<M>(c, Call::SetDebugLogging, |inst| {
         let ptrs = slice("fmi2SetDebugLogging", "categories", categories, n)?;
         let mut names = Vec::with_capacity(n);
         for &p in ptrs {
@@ -233,34 +243,34 @@ pub unsafe fn setup_experiment<M: Model>(
     stop_defined: c_int,
     stop: f64,
 ) -> c_int {
-    with_instance::<M>(c, "fmi2SetupExperiment", |inst| {
+    with_instance::<M>(c, Call::SetupExperiment, |inst| {
         inst.setup_experiment(start, (stop_defined != 0).then_some(stop))
     })
 }
 
 macro_rules! simple_call {
-    ($(#[$doc:meta])* $fn_name:ident, $c_name:literal, $method:ident) => {
+    ($(#[$doc:meta])* $fn_name:ident, $call:expr, $method:ident) => {
         $(#[$doc])*
         /// # Safety
         /// As [`with_instance`].
         pub unsafe fn $fn_name<M: Model>(c: Component) -> c_int {
-            with_instance::<M>(c, $c_name, |inst| inst.$method())
+            with_instance::<M>(c, $call, |inst| inst.$method())
         }
     };
 }
 
 simple_call!(
     enter_initialization_mode,
-    "fmi2EnterInitializationMode",
+    Call::EnterInitializationMode,
     enter_initialization_mode
 );
 simple_call!(
     exit_initialization_mode,
-    "fmi2ExitInitializationMode",
+    Call::ExitInitializationMode,
     exit_initialization_mode
 );
-simple_call!(terminate, "fmi2Terminate", terminate);
-simple_call!(reset, "fmi2Reset", reset);
+simple_call!(terminate, Call::Terminate, terminate);
+simple_call!(reset, Call::Reset, reset);
 
 /// # Safety
 /// As [`with_instance`]; arrays hold `n` elements.
@@ -270,7 +280,7 @@ pub unsafe fn get_real<M: Model>(
     n: usize,
     value: *mut f64,
 ) -> c_int {
-    with_instance::<M>(c, "fmi2GetReal", |inst| {
+    with_instance::<M>(c, Call::Get(Store::Real), |inst| {
         let vrs = slice("fmi2GetReal", "vr", vr, n)?;
         let out = slice_mut("fmi2GetReal", "value", value, n)?;
         inst.get_real(vrs, out)
@@ -285,7 +295,7 @@ pub unsafe fn get_integer<M: Model>(
     n: usize,
     value: *mut c_int,
 ) -> c_int {
-    with_instance::<M>(c, "fmi2GetInteger", |inst| {
+    with_instance::<M>(c, Call::Get(Store::Integer), |inst| {
         let vrs = slice("fmi2GetInteger", "vr", vr, n)?;
         let out = slice_mut("fmi2GetInteger", "value", value, n)?;
         inst.get_integer(vrs, out)
@@ -300,7 +310,7 @@ pub unsafe fn get_boolean<M: Model>(
     n: usize,
     value: *mut c_int,
 ) -> c_int {
-    with_instance::<M>(c, "fmi2GetBoolean", |inst| {
+    with_instance::<M>(c, Call::Get(Store::Boolean), |inst| {
         let vrs = slice("fmi2GetBoolean", "vr", vr, n)?;
         let out = slice_mut("fmi2GetBoolean", "value", value, n)?;
         let mut bools = vec![false; n];
@@ -321,7 +331,7 @@ pub unsafe fn get_string<M: Model>(
     n: usize,
     value: *mut *const c_char,
 ) -> c_int {
-    with_instance::<M>(c, "fmi2GetString", |inst| {
+    with_instance::<M>(c, Call::Get(Store::String), |inst| {
         let vrs = slice("fmi2GetString", "vr", vr, n)?;
         let out = slice_mut("fmi2GetString", "value", value, n)?;
         let strings = inst.get_string(vrs)?;
@@ -344,7 +354,7 @@ pub unsafe fn set_real<M: Model>(
     n: usize,
     value: *const f64,
 ) -> c_int {
-    with_instance::<M>(c, "fmi2SetReal", |inst| {
+    with_instance::<M>(c, Call::Set(Store::Real), |inst| {
         let vrs = slice("fmi2SetReal", "vr", vr, n)?;
         let values = slice("fmi2SetReal", "value", value, n)?;
         inst.set_real(vrs, values)
@@ -359,7 +369,7 @@ pub unsafe fn set_integer<M: Model>(
     n: usize,
     value: *const c_int,
 ) -> c_int {
-    with_instance::<M>(c, "fmi2SetInteger", |inst| {
+    with_instance::<M>(c, Call::Set(Store::Integer), |inst| {
         let vrs = slice("fmi2SetInteger", "vr", vr, n)?;
         let values = slice("fmi2SetInteger", "value", value, n)?;
         inst.set_integer(vrs, values)
@@ -374,7 +384,7 @@ pub unsafe fn set_boolean<M: Model>(
     n: usize,
     value: *const c_int,
 ) -> c_int {
-    with_instance::<M>(c, "fmi2SetBoolean", |inst| {
+    with_instance::<M>(c, Call::Set(Store::Boolean), |inst| {
         let vrs = slice("fmi2SetBoolean", "vr", vr, n)?;
         let values = slice("fmi2SetBoolean", "value", value, n)?;
         let bools: Vec<bool> = values.iter().map(|&b| b != 0).collect();
@@ -390,7 +400,7 @@ pub unsafe fn set_string<M: Model>(
     n: usize,
     value: *const *const c_char,
 ) -> c_int {
-    with_instance::<M>(c, "fmi2SetString", |inst| {
+    with_instance::<M>(c, Call::Set(Store::String), |inst| {
         let vrs = slice("fmi2SetString", "vr", vr, n)?;
         let ptrs = slice("fmi2SetString", "value", value, n)?;
         let mut strings = Vec::with_capacity(n);
@@ -411,7 +421,7 @@ pub unsafe fn do_step<M: Model>(
     step: f64,
     no_set_prior: c_int,
 ) -> c_int {
-    with_instance::<M>(c, "fmi2DoStep", |inst| {
+    with_instance::<M>(c, Call::DoStep, |inst| {
         inst.do_step(current, step, no_set_prior != 0)
     })
 }
@@ -421,18 +431,15 @@ pub unsafe fn do_step<M: Model>(
 ///
 /// # Safety
 /// As [`with_instance`].
-pub unsafe fn unsupported<M: Model>(c: Component, call: &str, reason: &str) -> c_int {
-    with_instance::<M>(c, call, |_| Err(format!("{call}: {reason}")))
+pub unsafe fn unsupported<M: Model>(c: Component, call: &'static str, reason: &str) -> c_int {
+    with_instance::<M>(c, Call::Named(call), |_| Err(format!("{call}: {reason}")))
 }
 
 /// # Safety
 /// As [`with_instance`]; `value` points to one element.
 pub unsafe fn get_status<M: Model>(c: Component, kind: c_int, value: *mut c_int) -> c_int {
-    with_instance::<M>(c, "fmi2GetStatus", |inst| {
-        inst.require(
-            "fmi2GetStatus",
-            &[Phase::StepComplete, Phase::StepFailed, Phase::Terminated],
-        )?;
+    with_instance::<M>(c, Call::Named("fmi2GetStatus"), |inst| {
+        inst.require(Call::GetStatus)?;
         let out = slice_mut("fmi2GetStatus", "value", value, 1)?;
         match kind {
             DO_STEP_STATUS => {
@@ -447,11 +454,8 @@ pub unsafe fn get_status<M: Model>(c: Component, kind: c_int, value: *mut c_int)
 /// # Safety
 /// As [`with_instance`]; `value` points to one element.
 pub unsafe fn get_real_status<M: Model>(c: Component, kind: c_int, value: *mut f64) -> c_int {
-    with_instance::<M>(c, "fmi2GetRealStatus", |inst| {
-        inst.require(
-            "fmi2GetRealStatus",
-            &[Phase::StepComplete, Phase::StepFailed, Phase::Terminated],
-        )?;
+    with_instance::<M>(c, Call::Named("fmi2GetRealStatus"), |inst| {
+        inst.require(Call::GetStatus)?;
         let out = slice_mut("fmi2GetRealStatus", "value", value, 1)?;
         match kind {
             LAST_SUCCESSFUL_TIME => {
@@ -466,11 +470,8 @@ pub unsafe fn get_real_status<M: Model>(c: Component, kind: c_int, value: *mut f
 /// # Safety
 /// As [`with_instance`]; `value` points to one element.
 pub unsafe fn get_integer_status<M: Model>(c: Component, kind: c_int, _value: *mut c_int) -> c_int {
-    with_instance::<M>(c, "fmi2GetIntegerStatus", |inst| {
-        inst.require(
-            "fmi2GetIntegerStatus",
-            &[Phase::StepComplete, Phase::StepFailed, Phase::Terminated],
-        )?;
+    with_instance::<M>(c, Call::Named("fmi2GetIntegerStatus"), |inst| {
+        inst.require(Call::GetStatus)?;
         Ok(discard(inst, &format!("fmi2GetIntegerStatus: status kind {kind} is not available; FMI 2.0 defines no integer status")))
     })
 }
@@ -485,11 +486,8 @@ fn discard<M: Model>(inst: &Instance<M>, message: &str) -> Status {
 /// # Safety
 /// As [`with_instance`]; `value` points to one element.
 pub unsafe fn get_boolean_status<M: Model>(c: Component, kind: c_int, value: *mut c_int) -> c_int {
-    with_instance::<M>(c, "fmi2GetBooleanStatus", |inst| {
-        inst.require(
-            "fmi2GetBooleanStatus",
-            &[Phase::StepComplete, Phase::StepFailed, Phase::Terminated],
-        )?;
+    with_instance::<M>(c, Call::Named("fmi2GetBooleanStatus"), |inst| {
+        inst.require(Call::GetStatus)?;
         let out = slice_mut("fmi2GetBooleanStatus", "value", value, 1)?;
         match kind {
             TERMINATED => {
@@ -509,11 +507,8 @@ pub unsafe fn get_string_status<M: Model>(
     kind: c_int,
     value: *mut *const c_char,
 ) -> c_int {
-    with_instance::<M>(c, "fmi2GetStringStatus", |inst| {
-        inst.require(
-            "fmi2GetStringStatus",
-            &[Phase::StepComplete, Phase::StepFailed, Phase::Terminated],
-        )?;
+    with_instance::<M>(c, Call::Named("fmi2GetStringStatus"), |inst| {
+        inst.require(Call::GetStatus)?;
         let out = slice_mut("fmi2GetStringStatus", "value", value, 1)?;
         match kind {
             PENDING_STATUS => {
@@ -525,222 +520,11 @@ pub unsafe fn get_string_status<M: Model>(
     })
 }
 
-/// Boxed FMU state. `magic` comes first (repr(C)) so a state from another model or a
-/// dangling garbage pointer is recognised before its contents are touched.
-#[repr(C)]
-struct StateBox<M> {
-    magic: u64,
-    snapshot: Snapshot<M>,
-}
-
-/// FNV-1a of the model identifier: tells our FMUs' states apart.
-fn state_magic<M: Model>() -> u64 {
-    M::INFO
-        .identifier
-        .bytes()
-        .fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
-            (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
-        })
-}
-
-const SERIAL_MAGIC: &[u8; 8] = b"FNNFMUST";
-const SERIAL_VERSION: u32 = 1;
-
-unsafe fn state_ref<'a, M: Model>(
-    call: &str,
-    state: FmuState,
-) -> Result<&'a mut StateBox<M>, String> {
-    if state.is_null() {
-        return Err(format!("{call}: FMUstate is NULL"));
-    }
-    let boxed = state as *mut StateBox<M>;
-    if (*boxed).magic != state_magic::<M>() {
-        return Err(format!(
-            "{call}: FMUstate was not created by an instance of {}",
-            M::INFO.identifier
-        ));
-    }
-    Ok(&mut *boxed)
-}
-
-const STATE_PHASES: &[Phase] = &[
-    Phase::Instantiated,
-    Phase::InitializationMode,
-    Phase::StepComplete,
-    Phase::StepFailed,
-    Phase::Terminated,
-];
-
-/// # Safety
-/// As [`with_instance`]; `state` points to NULL or to a state of this FMU.
-pub unsafe fn get_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> c_int {
-    with_instance::<M>(c, "fmi2GetFMUstate", |inst| {
-        inst.require("fmi2GetFMUstate", STATE_PHASES)?;
-        let slot = slice_mut("fmi2GetFMUstate", "FMUstate", state, 1)?;
-        if slot[0].is_null() {
-            let boxed = Box::new(StateBox {
-                magic: state_magic::<M>(),
-                snapshot: inst.data.clone(),
-            });
-            slot[0] = Box::into_raw(boxed) as FmuState;
-        } else {
-            state_ref::<M>("fmi2GetFMUstate", slot[0])?.snapshot = inst.data.clone();
-        }
-        Ok(Status::Ok)
-    })
-}
-
-/// # Safety
-/// As [`with_instance`]; `state` is a state of this FMU.
-pub unsafe fn set_fmu_state<M: Model>(c: Component, state: FmuState) -> c_int {
-    with_instance::<M>(c, "fmi2SetFMUstate", |inst| {
-        let mut allowed = STATE_PHASES.to_vec();
-        allowed.push(Phase::Error);
-        inst.require("fmi2SetFMUstate", &allowed)?;
-        inst.data = state_ref::<M>("fmi2SetFMUstate", state)?.snapshot.clone();
-        Ok(Status::Ok)
-    })
-}
-
-/// # Safety
-/// As [`with_instance`]; `state` points to NULL or to a state of this FMU.
-pub unsafe fn free_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> c_int {
-    with_instance::<M>(c, "fmi2FreeFMUstate", |_| {
-        if state.is_null() || (*state).is_null() {
-            return Ok(Status::Ok);
-        }
-        state_ref::<M>("fmi2FreeFMUstate", *state)?;
-        let boxed = Box::from_raw(*state as *mut StateBox<M>);
-        drop(boxed);
-        *state = std::ptr::null_mut();
-        Ok(Status::Ok)
-    })
-}
-
-/// Byte format: magic, format version (u32 LE), GUID (u32 LE length + UTF-8), then the
-/// snapshot in postcard. A state restores into any instance of the same GUID.
-fn serialize_snapshot<M: Model>(snapshot: &Snapshot<M>) -> Result<Vec<u8>, String> {
-    let guid = guid::<M>();
-    let mut bytes = Vec::with_capacity(256);
-    bytes.extend_from_slice(SERIAL_MAGIC);
-    bytes.extend_from_slice(&SERIAL_VERSION.to_le_bytes());
-    bytes.extend_from_slice(&(guid.len() as u32).to_le_bytes());
-    bytes.extend_from_slice(guid.as_bytes());
-    let body = postcard::to_allocvec(snapshot)
-        .map_err(|e| format!("serializing the FMU state failed: {e}"))?;
-    bytes.extend_from_slice(&body);
-    Ok(bytes)
-}
-
-fn deserialize_snapshot<M: Model>(bytes: &[u8]) -> Result<Snapshot<M>, String> {
-    let call = "fmi2DeSerializeFMUstate";
-    let rest = bytes.strip_prefix(SERIAL_MAGIC.as_slice()).ok_or_else(|| {
-        format!("{call}: the bytes are not a serialized FMU state of ours (bad magic)")
-    })?;
-    let word = |b: &[u8]| {
-        b.get(..4)
-            .map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]]))
-    };
-    let version = word(rest).ok_or_else(|| format!("{call}: truncated header"))?;
-    if version != SERIAL_VERSION {
-        return Err(format!(
-            "{call}: state format version {version}, this binary reads version {SERIAL_VERSION}"
-        ));
-    }
-    let len = word(&rest[4..]).ok_or_else(|| format!("{call}: truncated header"))? as usize;
-    let guid_bytes = rest
-        .get(8..8 + len)
-        .ok_or_else(|| format!("{call}: truncated header"))?;
-    let expected = guid::<M>();
-    if guid_bytes != expected.as_bytes() {
-        return Err(format!(
-            "{call}: the state belongs to GUID {}, this FMU is {expected}",
-            String::from_utf8_lossy(guid_bytes)
-        ));
-    }
-    let snapshot: Snapshot<M> = postcard::from_bytes(&rest[8 + len..])
-        .map_err(|e| format!("{call}: corrupt state: {e}"))?;
-    if !shape_matches::<M>(&snapshot) {
-        return Err(format!(
-            "{call}: the state's variable counts do not match {}",
-            M::INFO.identifier
-        ));
-    }
-    Ok(snapshot)
-}
-
-fn shape_matches<M: Model>(s: &Snapshot<M>) -> bool {
-    let fresh = crate::model::Values::from_start(M::VARIABLES);
-    s.values.real.len() == fresh.real.len()
-        && s.values.integer.len() == fresh.integer.len()
-        && s.values.boolean.len() == fresh.boolean.len()
-        && s.values.string.len() == fresh.string.len()
-}
-
-/// # Safety
-/// As [`with_instance`]; `size` points to one element.
-pub unsafe fn serialized_fmu_state_size<M: Model>(
-    c: Component,
-    state: FmuState,
-    size: *mut usize,
-) -> c_int {
-    with_instance::<M>(c, "fmi2SerializedFMUstateSize", |_| {
-        let out = slice_mut("fmi2SerializedFMUstateSize", "size", size, 1)?;
-        let boxed = state_ref::<M>("fmi2SerializedFMUstateSize", state)?;
-        out[0] = serialize_snapshot(&boxed.snapshot)?.len();
-        Ok(Status::Ok)
-    })
-}
-
-/// # Safety
-/// As [`with_instance`]; `bytes` holds `size` bytes.
-pub unsafe fn serialize_fmu_state<M: Model>(
-    c: Component,
-    state: FmuState,
-    bytes: *mut c_char,
-    size: usize,
-) -> c_int {
-    with_instance::<M>(c, "fmi2SerializeFMUstate", |_| {
-        let boxed = state_ref::<M>("fmi2SerializeFMUstate", state)?;
-        let data = serialize_snapshot(&boxed.snapshot)?;
-        if data.len() != size {
-            return Err(format!("fmi2SerializeFMUstate: size {size} given, the state needs {} bytes (fmi2SerializedFMUstateSize)", data.len()));
-        }
-        let out = slice_mut(
-            "fmi2SerializeFMUstate",
-            "serializedState",
-            bytes as *mut u8,
-            size,
-        )?;
-        out.copy_from_slice(&data);
-        Ok(Status::Ok)
-    })
-}
-
-/// # Safety
-/// As [`with_instance`]; `bytes` holds `size` bytes, `state` points to one element.
-pub unsafe fn deserialize_fmu_state<M: Model>(
-    c: Component,
-    bytes: *const c_char,
-    size: usize,
-    state: *mut FmuState,
-) -> c_int {
-    with_instance::<M>(c, "fmi2DeSerializeFMUstate", |_| {
-        let data = slice(
-            "fmi2DeSerializeFMUstate",
-            "serializedState",
-            bytes as *const u8,
-            size,
-        )?;
-        let slot = slice_mut("fmi2DeSerializeFMUstate", "FMUstate", state, 1)?;
-        let snapshot = deserialize_snapshot::<M>(data)?;
-        slot[0] = Box::into_raw(Box::new(StateBox {
-            magic: state_magic::<M>(),
-            snapshot,
-        })) as FmuState;
-        Ok(Status::Ok)
-    })
-}
+// The FMU state functions of both versions: `crate::state`.
+pub use crate::state::{
+    deserialize_fmu_state, free_fmu_state, get_fmu_state, serialize_fmu_state,
+    serialized_fmu_state_size, set_fmu_state,
+};
 
 #[cfg(test)]
 mod tests {

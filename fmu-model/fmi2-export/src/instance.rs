@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 use crate::ffi::Status;
 use crate::logger::{Category, Logger};
 use crate::model::{Host, Model, Values};
+use crate::rules::{Call, Rules};
 use crate::variable::{Causality, EnumType, Kind, Store, Variable};
 
 /// The states of FMI 2.0 §4.2.4 that a synchronous slave can be in.
@@ -24,16 +25,9 @@ pub enum Phase {
 }
 
 impl Phase {
+    /// The FMI 2.0 name of the state (FMI 3.0's: [`Rules::phase_name`]).
     pub fn name(self) -> &'static str {
-        match self {
-            Phase::Instantiated => "instantiated",
-            Phase::InitializationMode => "initializationMode",
-            Phase::StepComplete => "stepComplete",
-            Phase::StepFailed => "stepFailed",
-            Phase::Terminated => "terminated",
-            Phase::Error => "error",
-            Phase::Fatal => "fatal",
-        }
+        crate::rules::FMI2.phase_name(self)
     }
 }
 
@@ -112,6 +106,11 @@ impl VrIndex {
 
 pub struct Instance<M: Model> {
     index: VrIndex,
+    /// The version's state machine and call names (FMI 2.0 or 3.0).
+    pub rules: &'static Rules,
+    /// The GUID (2.0) or instantiationToken (3.0) this instance was created with; a
+    /// serialized state carries it.
+    pub token: String,
     pub logger: Logger,
     pub resource_dir: Option<PathBuf>,
     pub data: Snapshot<M>,
@@ -144,9 +143,16 @@ impl Host for InstanceHost<'_> {
 }
 
 impl<M: Model> Instance<M> {
-    pub fn new(logger: Logger, resource_dir: Option<PathBuf>) -> Self {
+    pub fn new(
+        rules: &'static Rules,
+        token: String,
+        logger: Logger,
+        resource_dir: Option<PathBuf>,
+    ) -> Self {
         Instance {
             index: VrIndex::new(M::VARIABLES),
+            rules,
+            token,
             logger,
             resource_dir,
             data: Snapshot::fresh(),
@@ -168,15 +174,22 @@ impl<M: Model> Instance<M> {
         self.logger.log(Category::StatusFatal, message);
     }
 
-    /// Rejects `call` unless the instance is in one of `allowed`.
-    pub fn require(&self, call: &str, allowed: &[Phase]) -> Result<(), String> {
+    /// The C name of `call` in this instance's FMI version.
+    pub fn name(&self, call: Call) -> &'static str {
+        self.rules.name(call)
+    }
+
+    /// Rejects `call` unless the version's table allows it in the current state.
+    pub fn require(&self, call: Call) -> Result<(), String> {
+        let allowed = self.rules.allowed(call);
         if allowed.contains(&self.data.phase) {
             return Ok(());
         }
-        let names: Vec<&str> = allowed.iter().map(|p| p.name()).collect();
+        let names: Vec<&str> = allowed.iter().map(|&p| self.rules.phase_name(p)).collect();
         Err(format!(
-            "{call} is not allowed in state {}; allowed in: {}",
-            self.data.phase.name(),
+            "{} is not allowed in state {}; allowed in: {}",
+            self.name(call),
+            self.rules.phase_name(self.data.phase),
             names.join(", ")
         ))
     }
@@ -196,7 +209,9 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    fn lookup(&self, call: &str, store: Store, vr: u32) -> Result<&'static Variable, String> {
+    /// The declaration of `vr` in `store`; FMI 3.0 callers pass the FMI 2.0-style
+    /// per-store reference that [`crate::vr3`] decoded.
+    pub fn lookup(&self, call: &str, store: Store, vr: u32) -> Result<&'static Variable, String> {
         self.index.get(M::VARIABLES, store, vr).ok_or_else(|| {
             format!(
                 "{call}: unknown value reference {vr} (no {} variable has it)",
@@ -206,31 +221,23 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> CallResult {
-        self.require(
-            "fmi2SetDebugLogging",
-            &[
-                Instantiated,
-                InitializationMode,
-                StepComplete,
-                StepFailed,
-                Terminated,
-                Error,
-            ],
-        )?;
-        self.logger.set_debug_logging(on, categories)?;
+        self.require(Call::SetDebugLogging)?;
+        let call = self.name(Call::SetDebugLogging);
+        self.logger.set_debug_logging(call, on, categories)?;
         Ok(Status::Ok)
     }
 
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> CallResult {
-        self.require("fmi2SetupExperiment", &[Instantiated])?;
+        self.require(Call::SetupExperiment)?;
+        let call = self.name(Call::SetupExperiment);
         if !start.is_finite() {
-            return Err(format!(
-                "fmi2SetupExperiment: startTime {start} is not finite"
-            ));
+            return Err(format!("{call}: startTime {start} is not finite"));
         }
         if let Some(stop) = stop {
             if !(stop.is_finite() && stop >= start) {
-                return Err(format!("fmi2SetupExperiment: stopTime {stop} is not a finite time >= startTime {start}"));
+                return Err(format!(
+                    "{call}: stopTime {stop} is not a finite time >= startTime {start}"
+                ));
             }
         }
         let d = &mut self.data;
@@ -243,7 +250,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn enter_initialization_mode(&mut self) -> CallResult {
-        self.require("fmi2EnterInitializationMode", &[Instantiated])?;
+        self.require(Call::EnterInitializationMode)?;
         self.data.phase = InitializationMode;
         self.data.initialized = false;
         Ok(Status::Ok)
@@ -268,7 +275,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn exit_initialization_mode(&mut self) -> CallResult {
-        self.require("fmi2ExitInitializationMode", &[InitializationMode])?;
+        self.require(Call::ExitInitializationMode)?;
         self.ensure_initialized()?;
         self.data.phase = StepComplete;
         self.logger.log(Category::Events, "initialization done");
@@ -276,43 +283,33 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn terminate(&mut self) -> CallResult {
-        self.require("fmi2Terminate", &[StepComplete, StepFailed])?;
+        self.require(Call::Terminate)?;
         self.data.phase = Terminated;
         Ok(Status::Ok)
     }
 
     pub fn reset(&mut self) -> CallResult {
-        self.require(
-            "fmi2Reset",
-            &[
-                Instantiated,
-                InitializationMode,
-                StepComplete,
-                StepFailed,
-                Terminated,
-                Error,
-            ],
-        )?;
+        self.require(Call::Reset)?;
         self.data = Snapshot::fresh();
         self.warned.clear();
         self.string_out.clear();
         Ok(Status::Ok)
     }
 
-    const READABLE: &'static [Phase] = &[
-        InitializationMode,
-        StepComplete,
-        StepFailed,
-        Terminated,
-        Error,
-    ];
-
     /// Common part of every getter: state, NULL/length, value references; brings initial
-    /// outputs up to date in initialization mode.
-    fn prepare_get(&mut self, call: &str, store: Store, vrs: &[u32]) -> Result<(), String> {
-        self.require(call, Self::READABLE)?;
+    /// outputs up to date in initialization mode. Before initialization (FMI 3.0 allows
+    /// reads there) only variables with a start value can be read.
+    fn prepare_get(&mut self, store: Store, vrs: &[u32]) -> Result<(), String> {
+        self.require(Call::Get(store))?;
+        let call = self.name(Call::Get(store));
         for &vr in vrs {
-            self.lookup(call, store, vr)?;
+            let v = self.lookup(call, store, vr)?;
+            if self.data.phase == Instantiated && v.start == crate::variable::Start::None {
+                return Err(format!(
+                    "{call}: {} is calculated and has no value before initialization mode",
+                    v.name
+                ));
+            }
         }
         if self.data.phase == InitializationMode {
             self.ensure_initialized()?;
@@ -321,7 +318,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> CallResult {
-        self.prepare_get("fmi2GetReal", Store::Real, vrs)?;
+        self.prepare_get(Store::Real, vrs)?;
         for (o, &vr) in out.iter_mut().zip(vrs) {
             *o = self.data.values.real[vr as usize];
         }
@@ -329,7 +326,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> CallResult {
-        self.prepare_get("fmi2GetInteger", Store::Integer, vrs)?;
+        self.prepare_get(Store::Integer, vrs)?;
         for (o, &vr) in out.iter_mut().zip(vrs) {
             *o = self.data.values.integer[vr as usize];
         }
@@ -337,7 +334,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> CallResult {
-        self.prepare_get("fmi2GetBoolean", Store::Boolean, vrs)?;
+        self.prepare_get(Store::Boolean, vrs)?;
         for (o, &vr) in out.iter_mut().zip(vrs) {
             *o = self.data.values.boolean[vr as usize];
         }
@@ -345,7 +342,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>, String> {
-        self.prepare_get("fmi2GetString", Store::String, vrs)?;
+        self.prepare_get(Store::String, vrs)?;
         Ok(vrs
             .iter()
             .map(|&vr| self.data.values.string[vr as usize].clone())
@@ -353,8 +350,9 @@ impl<M: Model> Instance<M> {
     }
 
     /// Common part of every setter: state, causality/variability against the phase.
-    fn prepare_set(&mut self, call: &str, store: Store, vrs: &[u32]) -> Result<(), String> {
-        self.require(call, &[Instantiated, InitializationMode, StepComplete])?;
+    fn prepare_set(&mut self, store: Store, vrs: &[u32]) -> Result<(), String> {
+        self.require(Call::Set(store))?;
+        let call = self.name(Call::Set(store));
         for &vr in vrs {
             let v = self.lookup(call, store, vr)?;
             self.check_settable(call, v)?;
@@ -387,24 +385,19 @@ impl<M: Model> Instance<M> {
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
         // prepare_set's checks and the value checks in one pass over the value references
         // (this is the call a master makes every step).
-        self.require(
-            "fmi2SetReal",
-            &[Instantiated, InitializationMode, StepComplete],
-        )?;
+        self.require(Call::Set(Store::Real))?;
+        let call = self.name(Call::Set(Store::Real));
         for (&vr, &x) in vrs.iter().zip(values) {
-            let v = self.lookup("fmi2SetReal", Store::Real, vr)?;
-            self.check_settable("fmi2SetReal", v)?;
+            let v = self.lookup(call, Store::Real, vr)?;
+            self.check_settable(call, v)?;
             if !x.is_finite() {
-                return Err(format!(
-                    "fmi2SetReal: {} = {x} is not a finite number",
-                    v.name
-                ));
+                return Err(format!("{call}: {} = {x} is not a finite number", v.name));
             }
             if v.causality == Causality::Parameter
                 && (v.min.is_some_and(|m| x < m) || v.max.is_some_and(|m| x > m))
             {
                 return Err(format!(
-                    "fmi2SetReal: parameter {} = {x} is outside its range [{}, {}]",
+                    "{call}: parameter {} = {x} is outside its range [{}, {}]",
                     v.name,
                     v.min.unwrap_or(f64::NEG_INFINITY),
                     v.max.unwrap_or(f64::INFINITY)
@@ -419,31 +412,29 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> CallResult {
-        self.prepare_set("fmi2SetInteger", Store::Integer, vrs)?;
+        self.prepare_set(Store::Integer, vrs)?;
+        let call = self.name(Call::Set(Store::Integer));
         for (&vr, &x) in vrs.iter().zip(values) {
-            let v = self.lookup("fmi2SetInteger", Store::Integer, vr)?;
+            let v = self.lookup(call, Store::Integer, vr)?;
             if let Kind::Enumeration(t) = v.kind {
                 let e: Option<&EnumType> = M::ENUMERATIONS.iter().find(|e| e.name == t);
                 if e.and_then(|e| e.name_of(x)).is_none() {
                     return Err(format!(
-                        "fmi2SetInteger: {x} is no item of enumeration {t} (variable {})",
+                        "{call}: {x} is no item of enumeration {t} (variable {})",
                         v.name
                     ));
                 }
             } else if let Kind::Choice(e) = v.kind {
                 if e.name_of(x).is_none() {
                     return Err(format!(
-                        "fmi2SetInteger: {} = {x} is none of its choices ({})",
+                        "{call}: {} = {x} is none of its choices ({})",
                         v.name,
                         e.listing()
                     ));
                 }
             } else if v.min.is_some_and(|m| (x as f64) < m) || v.max.is_some_and(|m| (x as f64) > m)
             {
-                return Err(format!(
-                    "fmi2SetInteger: {} = {x} is outside its range",
-                    v.name
-                ));
+                return Err(format!("{call}: {} = {x} is outside its range", v.name));
             }
         }
         for (&vr, &x) in vrs.iter().zip(values) {
@@ -453,7 +444,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> CallResult {
-        self.prepare_set("fmi2SetBoolean", Store::Boolean, vrs)?;
+        self.prepare_set(Store::Boolean, vrs)?;
         for (&vr, &x) in vrs.iter().zip(values) {
             self.data.values.boolean[vr as usize] = x;
         }
@@ -461,7 +452,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn set_string(&mut self, vrs: &[u32], values: Vec<String>) -> CallResult {
-        self.prepare_set("fmi2SetString", Store::String, vrs)?;
+        self.prepare_set(Store::String, vrs)?;
         for (&vr, x) in vrs.iter().zip(values) {
             self.data.values.string[vr as usize] = x;
         }
@@ -484,10 +475,11 @@ impl<M: Model> Instance<M> {
     /// otherwise sample again with dt = 1e-13 s). A real change of step size re-anchors
     /// the clock on the master's point.
     pub fn do_step(&mut self, current: f64, step: f64, _no_set_prior: bool) -> CallResult {
-        self.require("fmi2DoStep", &[StepComplete])?;
+        self.require(Call::DoStep)?;
+        let call = self.name(Call::DoStep);
         if !(step.is_finite() && step > 0.0) {
             return Err(format!(
-                "fmi2DoStep: communicationStepSize {step} must be a finite number > 0"
+                "{call}: communicationStepSize {step} must be a finite number > 0"
             ));
         }
         let d = &mut self.data;
@@ -496,7 +488,7 @@ impl<M: Model> Instance<M> {
             + (d.steps as f64 / 2.0 + 4.0) * f64::EPSILON * d.time.abs().max(previous_step);
         if !current.is_finite() || (current - d.time).abs() > tolerance {
             return Err(format!(
-                "fmi2DoStep: currentCommunicationPoint {current} does not match the instance's time {} (tolerance {tolerance:e}: a millionth of the previous step and the rounding of the master's clock)",
+                "{call}: currentCommunicationPoint {current} does not match the instance's time {} (tolerance {tolerance:e}: a millionth of the previous step and the rounding of the master's clock)",
                 d.time
             ));
         }
@@ -504,7 +496,7 @@ impl<M: Model> Instance<M> {
             d.time = current + step;
             d.anchor = d.time;
             d.steps = 0;
-            let message = format!("fmi2DoStep: a step of {step:e} s after steps of {} s is the rounding of the master's clock: the time moves to {}, the model does not step", d.step, d.time);
+            let message = format!("{call}: a step of {step:e} s after steps of {} s is the rounding of the master's clock: the time moves to {}, the model does not step", d.step, d.time);
             self.logger.log(Category::Events, &message);
             return Ok(Status::Ok);
         }
@@ -522,7 +514,7 @@ impl<M: Model> Instance<M> {
         };
         let (time, h) = (d.time, d.step);
         if let Err(e) = d.model.step(&mut d.values, time, h, &mut host) {
-            return Err(format!("fmi2DoStep at t = {time}: {}", e.0));
+            return Err(format!("{call} at t = {time}: {}", e.0));
         }
         d.steps += 1;
         d.time = d.anchor + d.steps as f64 * d.step;

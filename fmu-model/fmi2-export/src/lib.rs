@@ -6,13 +6,18 @@
 
 pub mod description;
 pub mod ffi;
+pub mod fmi3_description;
 pub mod instance;
 pub mod logger;
 pub mod model;
+pub mod rules;
+pub mod state;
 pub mod units;
 pub mod variable;
+pub mod vr3;
 
 pub use description::{guid, model_description, variable_table};
+pub use fmi3_description::{check_fmi3, instantiation_token, model_description3};
 pub use model::{Host, Model, ModelError, ModelInfo, SilentHost, Values};
 pub use variable::{
     check_declarations, Causality, EnumType, Initial, Kind, Start, Store, Variability, Variable,

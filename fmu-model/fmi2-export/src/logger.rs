@@ -1,8 +1,10 @@
 //! Messages to the importer's logger callback.
 //!
-//! Every message goes out as `logger(componentEnvironment, instanceName, status, category,
-//! "%s", message)`: the importer's format engine never sees our text as a format string,
-//! and the category is one declared in LogCategories. Errors, fatal errors and warnings
+//! Every FMI 2.0 message goes out as `logger(componentEnvironment, instanceName, status,
+//! category, "%s", message)`: the importer's format engine never sees our text as a format
+//! string, and the category is one declared in LogCategories. FMI 3.0's
+//! `fmi3LogMessageCallback(instanceEnvironment, status, category, message)` takes no
+//! format and no instance name. Errors, fatal errors and warnings
 //! are logged unless the importer switched their category off; events only with debug
 //! logging on, as in the Modelica Reference FMUs.
 
@@ -40,8 +42,18 @@ impl Category {
     }
 }
 
+/// `fmi3LogMessageCallback`.
+pub type LogMessageFn = unsafe extern "C" fn(*mut c_void, c_int, *const c_char, *const c_char);
+
+/// The importer's logging function, of either version.
+#[derive(Clone, Copy)]
+pub enum Callback {
+    Fmi2(LoggerFn),
+    Fmi3(LogMessageFn),
+}
+
 pub struct Logger {
-    callback: Option<LoggerFn>,
+    callback: Option<Callback>,
     environment: *mut c_void,
     instance_name: CString,
     /// Per category (LOG_CATEGORIES order, without logAll): is it logged?
@@ -50,7 +62,7 @@ pub struct Logger {
 
 impl Logger {
     pub fn new(
-        callback: Option<LoggerFn>,
+        callback: Option<Callback>,
         environment: *mut c_void,
         instance_name: &str,
         logging_on: bool,
@@ -66,8 +78,14 @@ impl Logger {
         logger
     }
 
-    /// `fmi2SetDebugLogging`: no categories means all; `logAll` means all.
-    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<(), String> {
+    /// `fmi2SetDebugLogging` / `fmi3SetDebugLogging` (named by `call` in errors): no
+    /// categories means all; `logAll` means all.
+    pub fn set_debug_logging(
+        &mut self,
+        call: &str,
+        on: bool,
+        categories: &[&str],
+    ) -> Result<(), String> {
         if categories.is_empty() {
             self.enabled = [on; 5];
             return Ok(());
@@ -79,7 +97,7 @@ impl Logger {
                 None => {
                     let known: Vec<&str> = LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
                     return Err(format!(
-                        "fmi2SetDebugLogging: unknown log category \"{name}\"; known: {}",
+                        "{call}: unknown log category \"{name}\"; known: {}",
                         known.join(", ")
                     ));
                 }
@@ -98,17 +116,30 @@ impl Logger {
         let message = CString::new(message.replace('\0', " ")).unwrap_or_default();
         let cat = CString::new(category.name()).unwrap_or_default();
         const FORMAT: &[u8] = b"%s\0";
-        // SAFETY: the importer gave us this callback in fmi2Instantiate; all strings are
-        // NUL-terminated and live for the call, and "%s" consumes exactly one vararg.
-        unsafe {
-            callback(
-                self.environment,
-                self.instance_name.as_ptr(),
-                category.status() as c_int,
-                cat.as_ptr(),
-                FORMAT.as_ptr() as *const c_char,
-                message.as_ptr(),
-            );
+        match callback {
+            // SAFETY: the importer gave us this callback in fmi2Instantiate; all strings
+            // are NUL-terminated and live for the call, and "%s" consumes exactly one
+            // vararg.
+            Callback::Fmi2(f) => unsafe {
+                f(
+                    self.environment,
+                    self.instance_name.as_ptr(),
+                    category.status() as c_int,
+                    cat.as_ptr(),
+                    FORMAT.as_ptr() as *const c_char,
+                    message.as_ptr(),
+                );
+            },
+            // SAFETY: the importer gave us this callback in fmi3InstantiateCoSimulation;
+            // both strings are NUL-terminated and live for the call.
+            Callback::Fmi3(f) => unsafe {
+                f(
+                    self.environment,
+                    category.status() as c_int,
+                    cat.as_ptr(),
+                    message.as_ptr(),
+                );
+            },
         }
     }
 }

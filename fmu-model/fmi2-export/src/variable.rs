@@ -498,6 +498,14 @@ pub fn check_declarations(vars: &[Variable], enums: &[EnumType]) -> Result<(), S
             .map(|v| v.vr)
             .collect();
         vrs.sort_unstable();
+        if vrs.len() >= crate::vr3::STRIDE as usize {
+            return Err(format!(
+                "{} {} variables: FMI 3.0 value references (crate::vr3) allow fewer than {}",
+                vrs.len(),
+                store.name(),
+                crate::vr3::STRIDE
+            ));
+        }
         if vrs.iter().enumerate().any(|(i, &vr)| vr != i as u32) {
             return Err(format!(
                 "{} value references must be 0..n without gaps or repeats: {vrs:?}",

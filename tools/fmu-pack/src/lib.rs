@@ -24,6 +24,8 @@ pub struct FmuSpec {
     /// File name of the host's cdylib in `target/release` (the tests load it there).
     pub library: &'static str,
     pub model_description: fn() -> String,
+    /// The FMI 3.0 modelDescription.xml of the same model (`dist/fmi3/<Model>.fmu`).
+    pub model_description3: fn() -> String,
     pub documentation: fn() -> String,
     pub check: fn() -> Result<(), String>,
 }
@@ -44,8 +46,12 @@ fn spec<M: Model>(package: &'static str, library: &'static str) -> FmuSpec {
         package,
         library,
         model_description: fmi2_export::model_description::<M>,
+        model_description3: fmi2_export::model_description3::<M>,
         documentation: fmi2_export::variable_table::<M>,
-        check: || fmi2_export::check_declarations(M::VARIABLES, M::ENUMERATIONS),
+        check: || {
+            fmi2_export::check_declarations(M::VARIABLES, M::ENUMERATIONS)?;
+            fmi2_export::check_fmi3::<M>()
+        },
     }
 }
 
@@ -170,11 +176,14 @@ pub fn package(
     Ok(target)
 }
 
-/// Writes the committed copy `modelDescription/<identifier>.xml`.
+/// Writes the committed copies `modelDescription/<identifier>.xml` (FMI 2.0) and
+/// `modelDescription/fmi3/<identifier>.xml` (FMI 3.0).
 pub fn write_model_description(spec: &FmuSpec, dir: &Path) -> Result<PathBuf> {
-    fs::create_dir_all(dir)?;
+    fs::create_dir_all(dir.join("fmi3"))?;
     let path = dir.join(format!("{}.xml", spec.identifier));
     fs::write(&path, (spec.model_description)())?;
+    let path3 = dir.join("fmi3").join(format!("{}.xml", spec.identifier));
+    fs::write(&path3, (spec.model_description3)())?;
     Ok(path)
 }
 

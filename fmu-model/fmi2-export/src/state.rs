@@ -1,0 +1,258 @@
+//! FMU state, for both FMI versions: `fmi2GetFMUstate` / `fmi3GetFMUState` copy the
+//! instance's data, serialization is a versioned byte format (magic, version, the GUID or
+//! instantiationToken, then postcard), so a state restores into any instance created
+//! with the same token and is refused by every other. The call names in messages and the
+//! states each call is allowed in come from the instance's [`crate::rules`] table.
+
+use std::ffi::{c_char, c_int, c_void};
+
+use crate::ffi::{slice, slice_mut, with_instance, Status};
+use crate::instance::{Instance, Snapshot};
+use crate::model::Model;
+use crate::rules::Call;
+
+/// `fmi2FMUstate` / `fmi3FMUState`.
+pub type FmuState = *mut c_void;
+/// `fmi2Component` / `fmi3Instance`.
+type Component = *mut c_void;
+
+/// Boxed FMU state. `magic` comes first (repr(C)) so a state from another model or a
+/// dangling garbage pointer is recognised before its contents are touched.
+#[repr(C)]
+struct StateBox<M> {
+    magic: u64,
+    snapshot: Snapshot<M>,
+}
+
+/// FNV-1a of the model identifier and the FMI version: tells our FMUs' states apart.
+fn state_magic<M: Model>(inst: &Instance<M>) -> u64 {
+    M::INFO
+        .identifier
+        .bytes()
+        .chain(inst.rules.version.bytes())
+        .fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+            (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
+        })
+}
+
+const SERIAL_MAGIC: &[u8; 8] = b"FNNFMUST";
+const SERIAL_VERSION: u32 = 1;
+
+/// The state behind `state`, checked to be one of this model and version.
+///
+/// # Safety
+/// `state` is NULL or a pointer some instance of ours handed out (the importer's
+/// contract); its first 8 bytes are read before anything else.
+unsafe fn state_ref<'a, M: Model>(
+    inst: &Instance<M>,
+    call: Call,
+    state: FmuState,
+) -> Result<&'a mut StateBox<M>, String> {
+    let call = inst.name(call);
+    if state.is_null() {
+        return Err(format!("{call}: FMUstate is NULL"));
+    }
+    let boxed = state as *mut StateBox<M>;
+    // SAFETY: by the contract above the pointer is one of our boxes; the magic word is
+    // read first and a mismatch refused before the snapshot is touched.
+    unsafe {
+        if (*boxed).magic != state_magic(inst) {
+            return Err(format!(
+                "{call}: FMUstate was not created by an FMI {} instance of {}",
+                inst.rules.version,
+                M::INFO.identifier
+            ));
+        }
+        Ok(&mut *boxed)
+    }
+}
+
+/// # Safety
+/// As [`with_instance`]; `state` points to NULL or to a state of this FMU.
+pub unsafe fn get_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> c_int {
+    // SAFETY: the caller's contract; `state` is checked for NULL by slice_mut.
+    unsafe {
+        with_instance::<M>(c, Call::GetFmuState, |inst| {
+            inst.require(Call::GetFmuState)?;
+            let slot = slice_mut(inst.name(Call::GetFmuState), "FMUstate", state, 1)?;
+            if slot[0].is_null() {
+                let boxed = Box::new(StateBox {
+                    magic: state_magic(inst),
+                    snapshot: inst.data.clone(),
+                });
+                slot[0] = Box::into_raw(boxed) as FmuState;
+            } else {
+                state_ref::<M>(inst, Call::GetFmuState, slot[0])?.snapshot = inst.data.clone();
+            }
+            Ok(Status::Ok)
+        })
+    }
+}
+
+/// # Safety
+/// As [`with_instance`]; `state` is a state of this FMU.
+pub unsafe fn set_fmu_state<M: Model>(c: Component, state: FmuState) -> c_int {
+    // SAFETY: the caller's contract; state_ref checks the state's magic.
+    unsafe {
+        with_instance::<M>(c, Call::SetFmuState, |inst| {
+            inst.require(Call::SetFmuState)?;
+            inst.data = state_ref::<M>(inst, Call::SetFmuState, state)?
+                .snapshot
+                .clone();
+            Ok(Status::Ok)
+        })
+    }
+}
+
+/// # Safety
+/// As [`with_instance`]; `state` points to NULL or to a state of this FMU.
+pub unsafe fn free_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> c_int {
+    // SAFETY: the caller's contract; the box is checked by state_ref before it is freed,
+    // and the importer's pointer is set to NULL after.
+    unsafe {
+        with_instance::<M>(c, Call::FreeFmuState, |inst| {
+            if state.is_null() || (*state).is_null() {
+                return Ok(Status::Ok);
+            }
+            state_ref::<M>(inst, Call::FreeFmuState, *state)?;
+            drop(Box::from_raw(*state as *mut StateBox<M>));
+            *state = std::ptr::null_mut();
+            Ok(Status::Ok)
+        })
+    }
+}
+
+/// Byte format: magic, format version (u32 LE), token (u32 LE length + UTF-8), then the
+/// snapshot in postcard.
+fn serialize_snapshot<M: Model>(
+    inst: &Instance<M>,
+    snapshot: &Snapshot<M>,
+) -> Result<Vec<u8>, String> {
+    let token = &inst.token;
+    let mut bytes = Vec::with_capacity(256);
+    bytes.extend_from_slice(SERIAL_MAGIC);
+    bytes.extend_from_slice(&SERIAL_VERSION.to_le_bytes());
+    bytes.extend_from_slice(&(token.len() as u32).to_le_bytes());
+    bytes.extend_from_slice(token.as_bytes());
+    let body = postcard::to_allocvec(snapshot)
+        .map_err(|e| format!("serializing the FMU state failed: {e}"))?;
+    bytes.extend_from_slice(&body);
+    Ok(bytes)
+}
+
+fn deserialize_snapshot<M: Model>(inst: &Instance<M>, bytes: &[u8]) -> Result<Snapshot<M>, String> {
+    let call = inst.name(Call::DeserializeFmuState);
+    let rest = bytes.strip_prefix(SERIAL_MAGIC.as_slice()).ok_or_else(|| {
+        format!("{call}: the bytes are not a serialized FMU state of ours (bad magic)")
+    })?;
+    let word = |b: &[u8]| {
+        b.get(..4)
+            .map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]]))
+    };
+    let version = word(rest).ok_or_else(|| format!("{call}: truncated header"))?;
+    if version != SERIAL_VERSION {
+        return Err(format!(
+            "{call}: state format version {version}, this binary reads version {SERIAL_VERSION}"
+        ));
+    }
+    let len = word(&rest[4..]).ok_or_else(|| format!("{call}: truncated header"))? as usize;
+    let token = rest
+        .get(8..8 + len)
+        .ok_or_else(|| format!("{call}: truncated header"))?;
+    if token != inst.token.as_bytes() {
+        return Err(format!(
+            "{call}: the state belongs to {}, this FMU is {} (FMI {})",
+            String::from_utf8_lossy(token),
+            inst.token,
+            inst.rules.version
+        ));
+    }
+    let snapshot: Snapshot<M> = postcard::from_bytes(&rest[8 + len..])
+        .map_err(|e| format!("{call}: corrupt state: {e}"))?;
+    if !shape_matches::<M>(&snapshot) {
+        return Err(format!(
+            "{call}: the state's variable counts do not match {}",
+            M::INFO.identifier
+        ));
+    }
+    Ok(snapshot)
+}
+
+fn shape_matches<M: Model>(s: &Snapshot<M>) -> bool {
+    let fresh = crate::model::Values::from_start(M::VARIABLES);
+    s.values.real.len() == fresh.real.len()
+        && s.values.integer.len() == fresh.integer.len()
+        && s.values.boolean.len() == fresh.boolean.len()
+        && s.values.string.len() == fresh.string.len()
+}
+
+/// # Safety
+/// As [`with_instance`]; `size` points to one element.
+pub unsafe fn serialized_fmu_state_size<M: Model>(
+    c: Component,
+    state: FmuState,
+    size: *mut usize,
+) -> c_int {
+    // SAFETY: the caller's contract; `size` is checked for NULL by slice_mut.
+    unsafe {
+        with_instance::<M>(c, Call::SerializedFmuStateSize, |inst| {
+            let call = inst.name(Call::SerializedFmuStateSize);
+            let out = slice_mut(call, "size", size, 1)?;
+            let boxed = state_ref::<M>(inst, Call::SerializedFmuStateSize, state)?;
+            out[0] = serialize_snapshot(inst, &boxed.snapshot)?.len();
+            Ok(Status::Ok)
+        })
+    }
+}
+
+/// # Safety
+/// As [`with_instance`]; `bytes` holds `size` bytes.
+pub unsafe fn serialize_fmu_state<M: Model>(
+    c: Component,
+    state: FmuState,
+    bytes: *mut c_char,
+    size: usize,
+) -> c_int {
+    // SAFETY: the caller's contract; `bytes` is checked for NULL by slice_mut.
+    unsafe {
+        with_instance::<M>(c, Call::SerializeFmuState, |inst| {
+            let call = inst.name(Call::SerializeFmuState);
+            let boxed = state_ref::<M>(inst, Call::SerializeFmuState, state)?;
+            let data = serialize_snapshot(inst, &boxed.snapshot)?;
+            if data.len() != size {
+                let size_call = inst.name(Call::SerializedFmuStateSize);
+                return Err(format!(
+                    "{call}: size {size} given, the state needs {} bytes ({size_call})",
+                    data.len()
+                ));
+            }
+            let out = slice_mut(call, "serializedState", bytes as *mut u8, size)?;
+            out.copy_from_slice(&data);
+            Ok(Status::Ok)
+        })
+    }
+}
+
+/// # Safety
+/// As [`with_instance`]; `bytes` holds `size` bytes, `state` points to one element.
+pub unsafe fn deserialize_fmu_state<M: Model>(
+    c: Component,
+    bytes: *const c_char,
+    size: usize,
+    state: *mut FmuState,
+) -> c_int {
+    // SAFETY: the caller's contract; both pointers are checked for NULL by slice(_mut).
+    unsafe {
+        with_instance::<M>(c, Call::DeserializeFmuState, |inst| {
+            let call = inst.name(Call::DeserializeFmuState);
+            let data = slice(call, "serializedState", bytes as *const u8, size)?;
+            let slot = slice_mut(call, "FMUstate", state, 1)?;
+            let snapshot = deserialize_snapshot::<M>(inst, data)?;
+            slot[0] = Box::into_raw(Box::new(StateBox {
+                magic: state_magic(inst),
+                snapshot,
+            })) as FmuState;
+            Ok(Status::Ok)
+        })
+    }
+}
