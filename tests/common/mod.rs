@@ -44,10 +44,13 @@ pub struct Shipped {
     pub identifier: &'static str,
     pub binary: Arc<Binary>,
     pub guid: String,
+    /// The FMI 3.0 instantiationToken of the same binary.
+    pub token3: String,
+    pub library_file: &'static str,
     pub variables: &'static [fmi2_export::Variable],
 }
 
-fn shipped<M: fmi2_export::Model>(library_file: &str) -> Shipped {
+fn shipped<M: fmi2_export::Model>(library_file: &'static str) -> Shipped {
     Shipped {
         identifier: M::INFO.identifier,
         binary: Arc::new(
@@ -55,6 +58,8 @@ fn shipped<M: fmi2_export::Model>(library_file: &str) -> Shipped {
                 .unwrap_or_else(|e| panic!("{library_file} loads: {e}")),
         ),
         guid: fmi2_export::guid::<M>(),
+        token3: fmi2_export::instantiation_token::<M>(),
+        library_file,
         variables: M::VARIABLES,
     }
 }

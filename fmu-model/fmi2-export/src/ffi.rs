@@ -222,11 +222,13 @@ pub unsafe fn set_debug_logging<M: Model>(
     categories: *const *const c_char,
 ) -> c_int {
     with_instance::<M>(c, Call::SetDebugLogging, |inst| {
-        let ptrs = slice("fmi2SetDebugLogging", "categories", categories, n)?;
+        let call = inst.name(Call::SetDebugLogging);
+        let ptrs = slice(call, "categories", categories, n)?;
         let mut names = Vec::with_capacity(n);
         for &p in ptrs {
-            names
-                .push(string_arg(p).ok_or("fmi2SetDebugLogging: a category is NULL or not UTF-8")?);
+            names.push(
+                string_arg(p).ok_or_else(|| format!("{call}: a category is NULL or not UTF-8"))?,
+            );
         }
         let names: Vec<&str> = names.iter().map(String::as_str).collect();
         inst.set_debug_logging(on != 0, &names)

@@ -1,12 +1,16 @@
-//! One FMI 2.0 co-simulation layer for every FMU of the workspace, after the Modelica
-//! Reference FMUs: a model implements [`Model`] (its variables, its initialization and its
-//! step) and its cdylib crate says `fmi2_export::export_fmu!(TheModel);`. This crate owns
-//! all the rest: the state machine, argument checks, logging, value-reference dispatch,
-//! FMU state and its serialization, and the modelDescription.xml.
+//! One FMI 2.0 and 3.0 co-simulation layer for every FMU of the workspace, after the
+//! Modelica Reference FMUs: a model implements [`Model`] (its variables, its
+//! initialization and its step) and its cdylib crate says `fmi2_export::export_fmu!(TheModel);`.
+//! This crate owns all the rest: the state machines (one table per version, [`rules`]),
+//! argument checks, logging, value-reference dispatch ([`vr3`] for FMI 3.0), FMU state and
+//! its serialization, and both modelDescription.xml files. The binary exports the `fmi2*`
+//! functions ([`ffi`]) and the `fmi3*` ones ([`fmi3_ffi`], [`export_fmi3!`]).
 
 pub mod description;
 pub mod ffi;
 pub mod fmi3_description;
+pub mod fmi3_ffi;
+mod fmi3_macro;
 pub mod instance;
 pub mod logger;
 pub mod model;
@@ -308,5 +312,7 @@ macro_rules! export_fmu {
                 ffi::get_string_status::<M>(c, kind, v)
             }
         };
+        // The same binary serves FMI 3.0 (dist/fmi3/<Model>.fmu).
+        $crate::export_fmi3!($model);
     };
 }

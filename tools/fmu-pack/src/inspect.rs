@@ -47,6 +47,87 @@ pub const FMI2_CS_FUNCTIONS: [&str; 34] = [
     "fmi2GetStringStatus",
 ];
 
+/// The FMI 3.0 functions (fmi3Functions.h of v3.0.2, every `#define fmi3...`), written
+/// out from the standard: each of our binaries exports all of them beside the FMI 2.0
+/// ones, those of capabilities we lack answering fmi3Error.
+pub const FMI3_FUNCTIONS: [&str; 75] = [
+    "fmi3ActivateModelPartition",
+    "fmi3CompletedIntegratorStep",
+    "fmi3DeserializeFMUState",
+    "fmi3DoStep",
+    "fmi3EnterConfigurationMode",
+    "fmi3EnterContinuousTimeMode",
+    "fmi3EnterEventMode",
+    "fmi3EnterInitializationMode",
+    "fmi3EnterStepMode",
+    "fmi3EvaluateDiscreteStates",
+    "fmi3ExitConfigurationMode",
+    "fmi3ExitInitializationMode",
+    "fmi3FreeFMUState",
+    "fmi3FreeInstance",
+    "fmi3GetAdjointDerivative",
+    "fmi3GetBinary",
+    "fmi3GetBoolean",
+    "fmi3GetClock",
+    "fmi3GetContinuousStateDerivatives",
+    "fmi3GetContinuousStates",
+    "fmi3GetDirectionalDerivative",
+    "fmi3GetEventIndicators",
+    "fmi3GetFMUState",
+    "fmi3GetFloat32",
+    "fmi3GetFloat64",
+    "fmi3GetInt16",
+    "fmi3GetInt32",
+    "fmi3GetInt64",
+    "fmi3GetInt8",
+    "fmi3GetIntervalDecimal",
+    "fmi3GetIntervalFraction",
+    "fmi3GetNominalsOfContinuousStates",
+    "fmi3GetNumberOfContinuousStates",
+    "fmi3GetNumberOfEventIndicators",
+    "fmi3GetNumberOfVariableDependencies",
+    "fmi3GetOutputDerivatives",
+    "fmi3GetShiftDecimal",
+    "fmi3GetShiftFraction",
+    "fmi3GetString",
+    "fmi3GetUInt16",
+    "fmi3GetUInt32",
+    "fmi3GetUInt64",
+    "fmi3GetUInt8",
+    "fmi3GetVariableDependencies",
+    "fmi3GetVersion",
+    "fmi3InstantiateCoSimulation",
+    "fmi3InstantiateModelExchange",
+    "fmi3InstantiateScheduledExecution",
+    "fmi3Reset",
+    "fmi3SerializeFMUState",
+    "fmi3SerializedFMUStateSize",
+    "fmi3SetBinary",
+    "fmi3SetBoolean",
+    "fmi3SetClock",
+    "fmi3SetContinuousStates",
+    "fmi3SetDebugLogging",
+    "fmi3SetFMUState",
+    "fmi3SetFloat32",
+    "fmi3SetFloat64",
+    "fmi3SetInt16",
+    "fmi3SetInt32",
+    "fmi3SetInt64",
+    "fmi3SetInt8",
+    "fmi3SetIntervalDecimal",
+    "fmi3SetIntervalFraction",
+    "fmi3SetShiftDecimal",
+    "fmi3SetShiftFraction",
+    "fmi3SetString",
+    "fmi3SetTime",
+    "fmi3SetUInt16",
+    "fmi3SetUInt32",
+    "fmi3SetUInt64",
+    "fmi3SetUInt8",
+    "fmi3Terminate",
+    "fmi3UpdateDiscreteStates",
+];
+
 /// The oldest glibc the linux64 binary supports: manylinux2014's, so RHEL 7 and every
 /// later distribution load it.
 pub const MAX_GLIBC: (u32, u32) = (2, 17);
@@ -79,6 +160,20 @@ pub fn check(platform: &str, bytes: &[u8]) -> Result<String, String> {
         "win64" => {
             check_win64(bytes).map(|dlls| format!("PE32+ x86-64, imports {}", dlls.join(", ")))
         }
+        "aarch64-linux" => check_linux(bytes, object::elf::EM_AARCH64).map(|(major, minor)| {
+            format!("ELF aarch64, highest symbol version GLIBC_{major}.{minor}")
+        }),
+        "x86_64-linux" => check("linux64", bytes),
+        "x86_64-windows" => check("win64", bytes),
+        "x86_64-darwin" | "aarch64-darwin" => {
+            let arch = if platform == "x86_64-darwin" {
+                "x86_64"
+            } else {
+                "arm64"
+            };
+            check_darwin_thin(bytes, arch)
+                .map(|minos| format!("thin Mach-O {arch} (minimum macOS {minos})"))
+        }
         "darwin64" => check_darwin64(bytes).map(|slices| {
             format!(
                 "universal Mach-O: {}",
@@ -93,9 +188,11 @@ pub fn check(platform: &str, bytes: &[u8]) -> Result<String, String> {
     }
 }
 
+/// The FMI 2.0 and 3.0 functions not in `exports` (each name after `prefix`).
 fn missing_functions(exports: &[String], prefix: &str) -> Vec<&'static str> {
     FMI2_CS_FUNCTIONS
         .iter()
+        .chain(FMI3_FUNCTIONS.iter())
         .copied()
         .filter(|f| !exports.iter().any(|e| e.strip_prefix(prefix) == Some(f)))
         .collect()
@@ -116,11 +213,21 @@ fn export_names(file: &object::File) -> Result<Vec<String>, String> {
 /// The highest GLIBC_x.y version any dynamic symbol needs; an error names the symbols
 /// above [`MAX_GLIBC`] and any FMI function not exported.
 pub fn check_linux64(bytes: &[u8]) -> Result<(u32, u32), String> {
+    check_linux(bytes, object::elf::EM_X86_64)
+}
+
+/// [`check_linux64`] for an ELF file of machine `machine` (EM_X86_64, EM_AARCH64).
+pub fn check_linux(bytes: &[u8], machine: object::elf::Machine) -> Result<(u32, u32), String> {
     let elf = ElfFile64::<object::Endianness>::parse(bytes)
         .map_err(|e| format!("not a 64-bit ELF file: {e}"))?;
     let endian = elf.endian();
-    if elf.elf_header().e_machine(endian) != object::elf::EM_X86_64 {
-        return Err("not an x86-64 ELF file".into());
+    if elf.elf_header().e_machine(endian) != machine {
+        let name = if machine == object::elf::EM_AARCH64 {
+            "aarch64"
+        } else {
+            "x86-64"
+        };
+        return Err(format!("not an {name} ELF file"));
     }
     let versions = elf
         .elf_section_table()
@@ -234,28 +341,7 @@ pub fn check_darwin64(bytes: &[u8]) -> Result<Vec<(String, String)>, String> {
             object::Architecture::Aarch64 => "arm64",
             other => return Err(format!("unexpected slice {other:?}")),
         };
-        let file = object::File::parse(data).map_err(|e| format!("{name} slice: {e}"))?;
-        let missing = missing_functions(&export_names(&file)?, "_");
-        if !missing.is_empty() {
-            return Err(format!(
-                "{name} slice does not export {}",
-                missing.join(", ")
-            ));
-        }
-        let object::File::MachO64(macho) = &file else {
-            return Err(format!("{name} slice is not 64-bit Mach-O"));
-        };
-        let (build, _) = macho
-            .build_version()
-            .map_err(|e| format!("{name} slice: {e}"))?
-            .ok_or_else(|| format!("{name} slice has no LC_BUILD_VERSION"))?;
-        let minos = build.minos.get(macho.endian());
-        let minos = format!("{}.{}", minos.major(), minos.minor());
-        if minos != MACOS_MINIMUM {
-            return Err(format!(
-                "{name} slice asks for macOS {minos}, not {MACOS_MINIMUM}"
-            ));
-        }
+        let minos = check_macho(data, name)?;
         slices.push((name.to_owned(), minos));
     }
     for needed in ["x86_64", "arm64"] {
@@ -264,4 +350,51 @@ pub fn check_darwin64(bytes: &[u8]) -> Result<Vec<(String, String)>, String> {
         }
     }
     Ok(slices)
+}
+
+/// One Mach-O 64 slice of architecture `name` ("x86_64", "arm64"): every FMI function
+/// exported, [`MACOS_MINIMUM`] asked for; the minimum macOS it asks.
+fn check_macho(data: &[u8], name: &str) -> Result<String, String> {
+    let file = object::File::parse(data).map_err(|e| format!("{name} slice: {e}"))?;
+    let missing = missing_functions(&export_names(&file)?, "_");
+    if !missing.is_empty() {
+        return Err(format!(
+            "{name} slice does not export {}",
+            missing.join(", ")
+        ));
+    }
+    let object::File::MachO64(macho) = &file else {
+        return Err(format!("{name} slice is not 64-bit Mach-O"));
+    };
+    let (build, _) = macho
+        .build_version()
+        .map_err(|e| format!("{name} slice: {e}"))?
+        .ok_or_else(|| format!("{name} slice has no LC_BUILD_VERSION"))?;
+    let minos = build.minos.get(macho.endian());
+    let minos = format!("{}.{}", minos.major(), minos.minor());
+    if minos != MACOS_MINIMUM {
+        return Err(format!(
+            "{name} slice asks for macOS {minos}, not {MACOS_MINIMUM}"
+        ));
+    }
+    Ok(minos)
+}
+
+/// A thin Mach-O 64 file for FMI 3.0's `x86_64-darwin` (`arch` "x86_64") or
+/// `aarch64-darwin` ("arm64") folder: of that architecture only, checked as each slice of
+/// the universal file is.
+pub fn check_darwin_thin(bytes: &[u8], arch: &str) -> Result<String, String> {
+    let file = object::File::parse(bytes).map_err(|e| format!("not a Mach-O file: {e}"))?;
+    let found = match file.architecture() {
+        object::Architecture::X86_64 => "x86_64",
+        object::Architecture::Aarch64 => "arm64",
+        other => return Err(format!("unexpected architecture {other:?}")),
+    };
+    if !matches!(file, object::File::MachO64(_)) || found != arch {
+        return Err(format!(
+            "not a thin {arch} Mach-O file ({:?} {found})",
+            file.format()
+        ));
+    }
+    check_macho(bytes, arch)
 }

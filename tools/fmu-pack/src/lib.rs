@@ -110,32 +110,54 @@ fn documentation_html(spec: &FmuSpec) -> String {
     format!("<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{0}</title></head>\n<body><h1>{0}</h1><pre>\n{escaped}</pre></body></html>\n", spec.identifier)
 }
 
-/// Writes `out_dir/<identifier>.fmu` with one binary per platform, each `(platform,
-/// built library)` checked by [`inspect::check`] first: a binary that is not what its
-/// folder promises is refused rather than shipped. The archive is written beside its
-/// final name and renamed, so a failure never leaves a partial FMU.
+/// Writes `out_dir/<identifier>.fmu`, the FMI 2.0 archive, with one binary per platform,
+/// each `(platform, built library)` checked by [`inspect::check`] first: a binary that is
+/// not what its folder promises is refused rather than shipped. The archive is written
+/// beside its final name and renamed, so a failure never leaves a partial FMU.
 pub fn package(
     spec: &FmuSpec,
     binaries: &[(&Platform, PathBuf)],
     out_dir: &Path,
 ) -> Result<PathBuf> {
+    let folders: Vec<(&str, String, &Path)> = binaries
+        .iter()
+        .map(|(p, lib)| (p.folder, p.binary_name(spec.identifier), lib.as_path()))
+        .collect();
+    write_fmu(spec, (spec.model_description)(), &folders, out_dir)
+}
+
+/// Writes `out_dir/<identifier>.fmu`, the FMI 3.0 archive (fmu-pack passes `dist/fmi3`):
+/// `(FMI 3.0 folder, binary file name, built library)` each, checked as for 2.0.
+pub fn package3(
+    spec: &FmuSpec,
+    binaries: &[(&str, String, PathBuf)],
+    out_dir: &Path,
+) -> Result<PathBuf> {
+    let folders: Vec<(&str, String, &Path)> = binaries
+        .iter()
+        .map(|(folder, name, lib)| (*folder, name.clone(), lib.as_path()))
+        .collect();
+    write_fmu(spec, (spec.model_description3)(), &folders, out_dir)
+}
+
+fn write_fmu(
+    spec: &FmuSpec,
+    model_description: String,
+    binaries: &[(&str, String, &Path)],
+    out_dir: &Path,
+) -> Result<PathBuf> {
     (spec.check)().map_err(|e| anyhow::anyhow!("{}: {e}", spec.identifier))?;
     let mut contents = Vec::new();
-    for (platform, library) in binaries {
+    for (folder, name, library) in binaries {
         let bytes = fs::read(library).with_context(|| {
             format!(
-                "{} ({}): build it first, or run without --no-build",
+                "{} ({folder}): build it first, or run without --no-build",
                 library.display(),
-                platform.folder
             )
         })?;
-        inspect::check(platform.folder, &bytes)
-            .map_err(|e| anyhow::anyhow!("{} for {}: {e}", library.display(), platform.folder))?;
-        contents.push((
-            platform.folder,
-            platform.binary_name(spec.identifier),
-            bytes,
-        ));
+        inspect::check(folder, &bytes)
+            .map_err(|e| anyhow::anyhow!("{} for {folder}: {e}", library.display()))?;
+        contents.push((*folder, name, bytes));
     }
     if !contents
         .iter()
@@ -151,7 +173,7 @@ pub fn package(
     let mut zip = zip::ZipWriter::new(file);
     let options = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
     zip.start_file("modelDescription.xml", options)?;
-    zip.write_all((spec.model_description)().as_bytes())?;
+    zip.write_all(model_description.as_bytes())?;
     zip.add_directory("binaries/", options)?;
     for (folder, name, bytes) in &contents {
         zip.add_directory(format!("binaries/{folder}/"), options)?;

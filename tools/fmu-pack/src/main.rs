@@ -1,8 +1,9 @@
 //! `cargo run --release -p fmu-pack [-- --no-build] [--out DIR]`: builds the FMU cdylibs
 //! for this machine (the tests load them from target/release) and for every platform of
-//! `fmu_pack::platforms()`, then writes `dist/<Model>.fmu` with all of them, refreshes
-//! `modelDescription/`, writes `dist/PLATFORMS.txt` and packs each `scenarios/<name>.ssd`
-//! with its FMUs into `scenarios/<name>.ssp`.
+//! `fmu_pack::platforms()`, then writes `dist/<Model>.fmu` (FMI 2.0) and
+//! `dist/fmi3/<Model>.fmu` (FMI 3.0, the same binaries) with all of them, refreshes
+//! `modelDescription/` (and `modelDescription/fmi3/`), writes `dist/PLATFORMS.txt` and
+//! packs each `scenarios/<name>.ssd` with its FMUs into `scenarios/<name>.ssp`.
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -20,7 +21,7 @@ fn main() -> Result<()> {
             "--no-build" => build = false,
             "--out" => out = PathBuf::from(args.next().context("--out needs a folder")?),
             "-h" | "--help" => {
-                println!("usage: fmu-pack [--no-build] [--out DIR]\n\nBuilds the FMU binaries in release for this machine and for linux64 (glibc 2.17),\nwin64 and darwin64, and writes DIR/<Model>.fmu (default dist/), DIR/PLATFORMS.txt\nand modelDescription/<Model>.xml. A platform whose tools are missing is skipped\nwith a warning; --no-build packs what was built before.");
+                println!("usage: fmu-pack [--no-build] [--out DIR]\n\nBuilds the FMU binaries in release for this machine and for linux64 (glibc 2.17),\nwin64, darwin64 and aarch64-linux (glibc 2.17), and writes DIR/<Model>.fmu (FMI 2.0,\ndefault dist/), DIR/fmi3/<Model>.fmu (FMI 3.0), DIR/PLATFORMS.txt and\nmodelDescription/<Model>.xml, modelDescription/fmi3/<Model>.xml. A platform whose tools are missing is skipped\nwith a warning; --no-build packs what was built before.");
                 return Ok(());
             }
             other => bail!("unknown argument {other}; see --help"),
@@ -77,7 +78,7 @@ fn main() -> Result<()> {
         fmu_pack::write_model_description(f, &root.join("modelDescription"))?;
         let binaries: Vec<_> = outcomes
             .iter()
-            .filter(|(_, o)| o.is_ok())
+            .filter(|(p, o)| p.fmi2 && o.is_ok())
             .map(|(p, _)| (p, p.built_library(&target, f.lib_name())))
             .collect();
         let path = fmu_pack::package(f, &binaries, &out)?;
@@ -91,6 +92,31 @@ fn main() -> Result<()> {
                 .map(|(p, _)| p.folder)
                 .collect::<Vec<_>>()
                 .join(", ")
+        );
+    }
+    for f in &fmus {
+        let target = &target;
+        let binaries: Vec<_> = outcomes
+            .iter()
+            .filter(|(_, o)| o.is_ok())
+            .flat_map(|(p, _)| {
+                p.fmi3.iter().map(move |folder| {
+                    (
+                        folder.folder,
+                        p.binary_name(f.identifier),
+                        p.built_library3(folder, target, f.lib_name()),
+                    )
+                })
+            })
+            .collect();
+        let path = fmu_pack::package3(f, &binaries, &out.join("fmi3"))?;
+        let size = std::fs::metadata(&path)?.len();
+        let folders: Vec<&str> = binaries.iter().map(|b| b.0).collect();
+        println!(
+            "wrote {} ({:.1} MiB; {})",
+            path.display(),
+            size as f64 / 1048576.0,
+            folders.join(", ")
         );
     }
     // The facts of the last FMU's binaries stand for the platform: all are built alike.

@@ -1,5 +1,11 @@
-//! The FMI 2.0 platforms every FMU carries and how each binary is cross-built from this
-//! Linux machine. The list is data: a new FMU in [`crate::fmus`] gets every platform.
+//! The platforms every FMU carries and how each binary is cross-built from this Linux
+//! machine. The list is data: a new FMU in [`crate::fmus`] gets every platform, in its
+//! FMI 2.0 archive (`dist/<Model>.fmu`, folders `linux64`, `win64`, `darwin64`) and in its
+//! FMI 3.0 one (`dist/fmi3/<Model>.fmu`, folders `x86_64-linux`, `x86_64-windows`,
+//! `x86_64-darwin`, `aarch64-darwin`, `aarch64-linux`). One build serves both: the
+//! binaries export the `fmi2*` and the `fmi3*` functions. FMI 3.0 wants one architecture
+//! per folder, so the darwin folders take the two thin dylibs that the universal2 build
+//! makes before it joins them.
 //!
 //! A platform whose tools are missing (the Rust standard library of its target, which
 //! comes from `rustup target add` and so from outside the package registries; zig;
@@ -25,11 +31,24 @@ pub enum Linker {
     Cargo { linker: &'static str },
 }
 
-/// One platform folder of an FMU's `binaries/`.
+/// An FMI 3.0 platform folder (`<arch>-<sys>`) and where its binary lands.
+#[derive(Clone, Copy, Debug)]
+pub struct Fmi3Folder {
+    pub folder: &'static str,
+    /// The folder under the target directory of this architecture's library.
+    pub output_dir: &'static str,
+}
+
+/// One build of the FMU binaries, and the folders of `binaries/` it fills.
 #[derive(Clone, Debug)]
 pub struct Platform {
-    /// FMI 2.0 platform folder name.
+    /// FMI 2.0 platform folder name; for a platform FMI 2.0 has no name for
+    /// (aarch64-linux), its FMI 3.0 name, and `fmi2` is false.
     pub folder: &'static str,
+    /// Does the FMI 2.0 archive carry it?
+    pub fmi2: bool,
+    /// The FMI 3.0 folders this build fills.
+    pub fmi3: &'static [Fmi3Folder],
     /// The target given to cargo (zigbuild reads a glibc suffix and `universal2`).
     pub cargo_target: &'static str,
     /// The folder under the target directory where cargo puts the result.
@@ -53,13 +72,24 @@ impl Platform {
 
     /// Where the build of cargo library `lib_name` lands.
     pub fn built_library(&self, target_dir: &Path, lib_name: &str) -> PathBuf {
-        target_dir
-            .join(self.output_dir)
-            .join("release")
-            .join(format!(
-                "{}{lib_name}.{}",
-                self.library_prefix, self.extension
-            ))
+        self.library_in(target_dir, self.output_dir, lib_name)
+    }
+
+    /// Where the library of one FMI 3.0 folder lands (a thin dylib for darwin).
+    pub fn built_library3(
+        &self,
+        folder: &Fmi3Folder,
+        target_dir: &Path,
+        lib_name: &str,
+    ) -> PathBuf {
+        self.library_in(target_dir, folder.output_dir, lib_name)
+    }
+
+    fn library_in(&self, target_dir: &Path, output_dir: &str, lib_name: &str) -> PathBuf {
+        target_dir.join(output_dir).join("release").join(format!(
+            "{}{lib_name}.{}",
+            self.library_prefix, self.extension
+        ))
     }
 }
 
@@ -68,6 +98,11 @@ pub fn platforms() -> Vec<Platform> {
     vec![
         Platform {
             folder: "linux64",
+            fmi2: true,
+            fmi3: &[Fmi3Folder {
+                folder: "x86_64-linux",
+                output_dir: "x86_64-unknown-linux-gnu",
+            }],
             cargo_target: "x86_64-unknown-linux-gnu.2.17",
             output_dir: "x86_64-unknown-linux-gnu",
             rust_std: &["x86_64-unknown-linux-gnu"],
@@ -78,6 +113,11 @@ pub fn platforms() -> Vec<Platform> {
         },
         Platform {
             folder: "win64",
+            fmi2: true,
+            fmi3: &[Fmi3Folder {
+                folder: "x86_64-windows",
+                output_dir: "x86_64-pc-windows-gnu",
+            }],
             cargo_target: "x86_64-pc-windows-gnu",
             output_dir: "x86_64-pc-windows-gnu",
             rust_std: &["x86_64-pc-windows-gnu"],
@@ -90,6 +130,17 @@ pub fn platforms() -> Vec<Platform> {
         },
         Platform {
             folder: "darwin64",
+            fmi2: true,
+            fmi3: &[
+                Fmi3Folder {
+                    folder: "x86_64-darwin",
+                    output_dir: "x86_64-apple-darwin",
+                },
+                Fmi3Folder {
+                    folder: "aarch64-darwin",
+                    output_dir: "aarch64-apple-darwin",
+                },
+            ],
             cargo_target: "universal2-apple-darwin",
             output_dir: "universal2-apple-darwin",
             rust_std: &["x86_64-apple-darwin", "aarch64-apple-darwin"],
@@ -98,12 +149,30 @@ pub fn platforms() -> Vec<Platform> {
             extension: "dylib",
             env: &[("MACOSX_DEPLOYMENT_TARGET", MACOS_MINIMUM)],
         },
+        // The ARM computers robots carry; FMI 2.0 names no such platform, so only the
+        // FMI 3.0 archive has it. Built as linux64 is, for glibc 2.17.
+        Platform {
+            folder: "aarch64-linux",
+            fmi2: false,
+            fmi3: &[Fmi3Folder {
+                folder: "aarch64-linux",
+                output_dir: "aarch64-unknown-linux-gnu",
+            }],
+            cargo_target: "aarch64-unknown-linux-gnu.2.17",
+            output_dir: "aarch64-unknown-linux-gnu",
+            rust_std: &["aarch64-unknown-linux-gnu"],
+            linker: Linker::Zig,
+            library_prefix: "lib",
+            extension: "so",
+            env: &[],
+        },
     ]
 }
 
-/// The platforms an FMU must carry even when their tools are missing.
+/// The platforms an FMU must carry even when their tools are missing (FMI 2.0 and 3.0
+/// names of the same build).
 pub fn required(folder: &str) -> bool {
-    folder == "linux64"
+    folder == "linux64" || folder == "x86_64-linux"
 }
 
 /// The file the platform tests read to tell a skipped platform from a missing binary.

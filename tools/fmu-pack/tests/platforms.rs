@@ -119,7 +119,7 @@ fn win64_is_pe32_plus_importing_only_windows_dlls() {
 #[test]
 fn every_platform_is_shipped_or_reported_skipped() {
     let skipped = skipped();
-    for platform in platforms() {
+    for platform in platforms().into_iter().filter(|p| p.fmi2) {
         assert!(
             !(platforms::required(platform.folder)
                 && skipped.iter().any(|(p, _)| p == platform.folder)),
@@ -196,4 +196,88 @@ fn the_checks_refuse_wrong_binaries() {
     patched[minos_at..minos_at + 4].copy_from_slice(&(14u32 << 16).to_le_bytes());
     let err = inspect::check_darwin64(&patched).expect_err("minimum macOS 14.0");
     assert!(err.contains("asks for macOS 14.0"), "{err}");
+}
+
+/// dist/fmi3/<Model>.fmu: every FMI 3.0 folder of every built platform, each binary
+/// passing its folder's checks (ELF x86-64 or aarch64 for glibc 2.17, PE32+, a thin
+/// Mach-O of the folder's architecture for macOS 11; every FMI 2.0 and 3.0 function
+/// exported); the folders of a skipped platform absent.
+#[test]
+fn every_fmi3_folder_is_shipped_checked_or_reported_skipped() {
+    let skipped = skipped();
+    for platform in platforms() {
+        let reported = skipped.iter().any(|(p, _)| p == platform.folder);
+        for folder in platform.fmi3 {
+            if reported {
+                say(&format!(
+                    "skipped: FMI 3.0 {} binaries were not built ({} skipped)",
+                    folder.folder, platform.folder
+                ));
+            }
+            for spec in fmu_pack::fmus() {
+                let fmu = dist().join("fmi3").join(format!("{}.fmu", spec.identifier));
+                let name = format!(
+                    "binaries/{}/{}",
+                    folder.folder,
+                    platform.binary_name(spec.identifier)
+                );
+                match entry(&fmu, &name) {
+                    Some(bytes) => {
+                        assert!(
+                            !reported,
+                            "{}: {name} present but reported skipped",
+                            fmu.display()
+                        );
+                        let facts = inspect::check(folder.folder, &bytes)
+                            .unwrap_or_else(|e| panic!("{}: {name}: {e}", fmu.display()));
+                        assert!(!facts.is_empty());
+                    }
+                    None => assert!(
+                        reported,
+                        "{}: no {name}, and {} is not reported skipped",
+                        fmu.display(),
+                        platform.folder
+                    ),
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn the_fmi3_checks_refuse_wrong_binaries() {
+    let host = std::fs::read(target().join("release/libterrain_fmu.so"))
+        .expect("host build of terrain-fmu (fmu-pack builds it)");
+    assert!(inspect::check("aarch64-linux", &host)
+        .expect_err("an x86-64 file")
+        .contains("not an aarch64 ELF file"));
+    assert!(inspect::check("x86_64-darwin", &host)
+        .expect_err("an ELF file")
+        .contains("Mach-O"));
+    // A binary exporting only the FMI 2.0 functions is refused: libm exports neither.
+    let libm = std::fs::read("/lib/x86_64-linux-gnu/libm.so.6").expect("libm");
+    assert!(inspect::check("x86_64-linux", &libm).is_err());
+    let Some(binaries) = shipped("darwin64") else {
+        return;
+    };
+    let (id, universal) = &binaries[0];
+    assert!(
+        inspect::check("aarch64-darwin", universal)
+            .expect_err("a universal file is no thin one")
+            .contains("Mach-O"),
+        "{id}"
+    );
+    // Each slice of the universal file passes as its own folder and fails as the other.
+    let fat = object::read::macho::MachOFatFile32::parse(&universal[..]).expect("universal");
+    use object::read::macho::FatArch;
+    for arch in fat.arches() {
+        let (offset, size) = arch.file_range();
+        let thin = &universal[offset as usize..(offset + size) as usize];
+        let (right, wrong) = match arch.architecture() {
+            object::Architecture::X86_64 => ("x86_64-darwin", "aarch64-darwin"),
+            _ => ("aarch64-darwin", "x86_64-darwin"),
+        };
+        inspect::check(right, thin).unwrap_or_else(|e| panic!("{id} as {right}: {e}"));
+        assert!(inspect::check(wrong, thin).is_err(), "{id} as {wrong}");
+    }
 }
