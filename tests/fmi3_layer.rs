@@ -347,7 +347,7 @@ fn fmu_state_get_set_and_serialize_continue_bit_for_bit() {
 fn an_fmi2_state_is_refused_by_an_fmi3_instance() {
     let b = binary();
     let b2 = robot_binary();
-    let mut two = robot(&b2, "two");
+    let mut two = common::robot(&b2, "two");
     assert_eq!(two.setup_experiment(0.0, None), OK2);
     let mut s2 = std::ptr::null_mut();
     assert_eq!(two.get_fmu_state(&mut s2), OK2);
@@ -388,7 +388,7 @@ fn fmi3_steps_bit_identically_to_fmi2_in_the_same_binary() {
     three.initialized();
     let via3 = run(&mut three, 0.0, 500);
     let b2 = robot_binary();
-    let mut two = robot(&b2, "two");
+    let mut two = common::robot(&b2, "two");
     assert_eq!(two.setup_experiment(0.0, Some(10.0)), OK2);
     assert_eq!(two.enter_initialization_mode(), OK2);
     assert_eq!(two.exit_initialization_mode(), OK2);

@@ -98,3 +98,72 @@ fn a_panic_becomes_fatal_with_its_message() {
         ffi::free_instance::<Exploding>(c);
     }
 }
+
+static LOG3: Mutex<Vec<(c_int, String, String)>> = Mutex::new(Vec::new());
+
+/// fmi3LogMessageCallback: not variadic, so this is exactly its type.
+unsafe extern "C" fn log_message(
+    _env: *mut c_void,
+    status: c_int,
+    category: *const c_char,
+    message: *const c_char,
+) {
+    let text = CStr::from_ptr(message).to_string_lossy().into_owned();
+    let cat = CStr::from_ptr(category).to_string_lossy().into_owned();
+    LOG3.lock().unwrap().push((status, cat, text));
+}
+
+#[test]
+fn an_fmi3_panic_becomes_fatal_with_its_message() {
+    use fmi2_export::fmi3_ffi;
+    let token = std::ffi::CString::new(fmi2_export::instantiation_token::<Exploding>()).unwrap();
+    // SAFETY: valid C strings and a logger of fmi3LogMessageCallback's type; the
+    // instance is freed once at the end.
+    unsafe {
+        let c = fmi3_ffi::instantiate_co_simulation::<Exploding>(
+            c"boom3".as_ptr(),
+            token.as_ptr(),
+            std::ptr::null(),
+            0,
+            0,
+            0,
+            0,
+            std::ptr::null(),
+            0,
+            std::ptr::null_mut(),
+            Some(log_message),
+            None,
+        );
+        assert!(!c.is_null());
+        let ok = Status::Ok as c_int;
+        assert_eq!(
+            fmi3_ffi::enter_initialization_mode::<Exploding>(c, 0, 0.0, 0.0, 0, 0.0),
+            ok
+        );
+        assert_eq!(ffi::exit_initialization_mode::<Exploding>(c), ok);
+        let (mut event, mut stop, mut early, mut last) = (1u8, 1u8, 1u8, f64::NAN);
+        let status = fmi3_ffi::do_step::<Exploding>(
+            c, 0.0, 0.1, 1, &mut event, &mut stop, &mut early, &mut last,
+        );
+        assert_eq!(status, Status::Fatal as c_int);
+        {
+            let log = LOG3.lock().unwrap();
+            let (status, cat, text) = log.last().unwrap();
+            assert_eq!(*status, Status::Fatal as c_int);
+            assert_eq!(cat, "logStatusFatal");
+            assert!(
+                text.contains("deliberate test panic") && text.contains("fmi3DoStep"),
+                "{text}"
+            );
+        }
+        assert_eq!(ffi::reset::<Exploding>(c), Status::Fatal as c_int);
+        let log = LOG3.lock().unwrap();
+        let (_, _, text) = log.last().unwrap();
+        assert!(
+            text.contains("fmi3Reset") && text.contains("only fmi3FreeInstance"),
+            "{text}"
+        );
+        drop(log);
+        ffi::free_instance::<Exploding>(c);
+    }
+}
