@@ -15,6 +15,7 @@ with that reason. A missing runner (qemu, a cross compiler, wine) skips with the
 to install; tools/test installs them.
 """
 import pathlib
+import re
 import shutil
 import subprocess
 import zipfile
@@ -119,3 +120,22 @@ def test_x86_64_windows_under_wine_equals_x86_64_linux_bit_for_bit(fmu, tmp_path
     windows = _run(runners3["windows"], runners3["env"], "Z:" + str(dll).replace("/", "\\"), md,
                    "Z:" + str(tmp_path / "resources").replace("/", "\\") + "\\")
     _compare(native, windows, "x86_64-windows")
+
+
+FMI2_FUNCTIONS, FMI3_FUNCTIONS = 34, 75  # fmi2Functions.h (co-simulation), fmi3Functions.h v3.0.2
+
+
+@pytest.mark.parametrize("folder,objdump", [("x86_64-linux", "objdump"), ("aarch64-linux", "aarch64-linux-gnu-objdump")])
+@pytest.mark.parametrize("fmu", FMUS, ids=lambda p: p.stem)
+def test_linux_binaries_need_glibc_2_17_and_export_both_versions(fmu, tmp_path, folder, objdump):
+    """Read with binutils, independently of fmu-pack's `object`-based checks."""
+    _, so = _binary(fmu, folder, "so", tmp_path)
+    tool = shutil.which(objdump)
+    if tool is None:
+        pytest.skip(f"{objdump} is missing (Debian: binutils / gcc-aarch64-linux-gnu; tools/test installs them)")
+    symbols = subprocess.run([tool, "-T", str(so)], check=True, capture_output=True, text=True).stdout
+    versions = {tuple(int(p) for p in v.split(".")) for v in re.findall(r"GLIBC_([0-9]+(?:\.[0-9]+)+)", symbols)}
+    assert versions and max(versions) <= (2, 17), sorted(versions)[-3:]
+    fmi2 = set(re.findall(r"\bDF \.text\s+\S+\s+\S+\s+(fmi2\w+)$", symbols, re.M))
+    fmi3 = set(re.findall(r"\bDF \.text\s+\S+\s+\S+\s+(fmi3\w+)$", symbols, re.M))
+    assert (len(fmi2), len(fmi3)) == (FMI2_FUNCTIONS, FMI3_FUNCTIONS), (sorted(fmi2), sorted(fmi3))
