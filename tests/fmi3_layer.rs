@@ -258,6 +258,12 @@ fn bad_values_and_references_are_rejected_by_name() {
     assert!(inst
         .last_error()
         .contains("track_gauge is a fixed parameter"));
+}
+
+#[test]
+fn bad_steps_categories_and_tolerances_are_rejected_by_name() {
+    let b = binary();
+    let mut inst = robot(&b, "steps");
     for (t, h, needle) in [
         (0.0, 0.0, "communicationStepSize"),
         (0.0, -H, "communicationStepSize"),
@@ -351,6 +357,7 @@ fn an_fmi2_state_is_refused_by_an_fmi3_instance() {
     assert_eq!(two.setup_experiment(0.0, None), OK2);
     let mut s2 = std::ptr::null_mut();
     assert_eq!(two.get_fmu_state(&mut s2), OK2);
+    // SAFETY: `s2` is a live state of this FMI 2.0 instance.
     let (s, bytes) = unsafe { two.serialize_fmu_state(s2) };
     assert_eq!(s, OK2);
     let mut three = robot(&b, "three");

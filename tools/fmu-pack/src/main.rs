@@ -94,31 +94,7 @@ fn main() -> Result<()> {
                 .join(", ")
         );
     }
-    for f in &fmus {
-        let target = &target;
-        let binaries: Vec<_> = outcomes
-            .iter()
-            .filter(|(_, o)| o.is_ok())
-            .flat_map(|(p, _)| {
-                p.fmi3.iter().map(move |folder| {
-                    (
-                        folder.folder,
-                        p.binary_name(f.identifier),
-                        p.built_library3(folder, target, f.lib_name()),
-                    )
-                })
-            })
-            .collect();
-        let path = fmu_pack::package3(f, &binaries, &out.join("fmi3"))?;
-        let size = std::fs::metadata(&path)?.len();
-        let folders: Vec<&str> = binaries.iter().map(|b| b.0).collect();
-        println!(
-            "wrote {} ({:.1} MiB; {})",
-            path.display(),
-            size as f64 / 1048576.0,
-            folders.join(", ")
-        );
-    }
+    package_fmi3(&fmus, &outcomes, &target, &out)?;
     // The facts of the last FMU's binaries stand for the platform: all are built alike.
     for (platform, outcome) in &mut outcomes {
         if let Ok(facts) = outcome {
@@ -141,6 +117,41 @@ fn main() -> Result<()> {
             Ok(facts) => println!("{}: {facts}", platform.folder),
             Err(reason) => eprintln!("!! fmu-pack: {} SKIPPED: {reason}", platform.folder),
         }
+    }
+    Ok(())
+}
+
+/// Writes `out/fmi3/<Model>.fmu` for every FMU: the FMI 3.0 folders of each platform that
+/// was built, from the same libraries as the FMI 2.0 archives.
+fn package_fmi3(
+    fmus: &[fmu_pack::FmuSpec],
+    outcomes: &[(platforms::Platform, Result<String, String>)],
+    target: &std::path::Path,
+    out: &std::path::Path,
+) -> Result<()> {
+    for f in fmus {
+        let binaries: Vec<_> = outcomes
+            .iter()
+            .filter(|(_, o)| o.is_ok())
+            .flat_map(|(p, _)| {
+                p.fmi3.iter().map(move |folder| {
+                    (
+                        folder.folder,
+                        p.binary_name(f.identifier),
+                        p.built_library3(folder, target, f.lib_name()),
+                    )
+                })
+            })
+            .collect();
+        let path = fmu_pack::package3(f, &binaries, &out.join("fmi3"))?;
+        let size = std::fs::metadata(&path)?.len();
+        let folders: Vec<&str> = binaries.iter().map(|b| b.0).collect();
+        println!(
+            "wrote {} ({:.1} MiB; {})",
+            path.display(),
+            size as f64 / 1048576.0,
+            folders.join(", ")
+        );
     }
     Ok(())
 }
