@@ -178,12 +178,19 @@ pub fn required(folder: &str) -> bool {
 /// The file the platform tests read to tell a skipped platform from a missing binary.
 pub const MANIFEST: &str = "PLATFORMS.txt";
 
-/// What packaging did for each platform, one line each: `<folder> built: <facts>` or
-/// `<folder> skipped: <reason>`.
+/// What packaging did for each platform, one line each: `<folder> built: <facts>` (the
+/// FMI 2.0 archives carry it, and the FMI 3.0 ones its FMI 3.0 folders), `<folder> built
+/// for dist/fmi3 only: <facts>` (a platform FMI 2.0 has no folder for), or `<folder>
+/// skipped: <reason>`.
 pub fn manifest(outcomes: &[(Platform, Result<String, String>)]) -> String {
-    let mut text = String::from("# written by fmu-pack: which platforms dist/*.fmu carry\n");
+    let mut text = String::from(
+        "# written by fmu-pack: which platforms dist/*.fmu and dist/fmi3/*.fmu carry\n",
+    );
     for (p, outcome) in outcomes {
         match outcome {
+            Ok(facts) if !p.fmi2 => {
+                text.push_str(&format!("{} built for dist/fmi3 only: {facts}\n", p.folder))
+            }
             Ok(facts) => text.push_str(&format!("{} built: {facts}\n", p.folder)),
             Err(reason) => text.push_str(&format!("{} skipped: {reason}\n", p.folder)),
         }
