@@ -1,5 +1,7 @@
-//! One FMU instance: the FMI 2.0 co-simulation state machine (§4.2.4), argument checks,
-//! time keeping and value-reference dispatch, generic over the [`Model`].
+//! One FMU instance, of either FMI version: the co-simulation state machine (whose rules
+//! are the version's table in [`crate::rules`]), argument checks, time keeping and
+//! value-reference dispatch (per-store references; FMI 3.0's are decoded by
+//! [`crate::vr3`] before they get here), generic over the [`Model`].
 
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
