@@ -107,11 +107,24 @@ pub unsafe fn instantiate_co_simulation<M: Model>(
                 given.unwrap_or_default()
             ));
         }
-        let resources = resources.and_then(|l| ffi::resource_path(&l));
+        let resources = resources.and_then(|l| resource_dir(&l));
         let instance: Instance<M> = Instance::new(&FMI3, expected, logger, resources);
         Box::into_raw(Box::new(instance)) as Fmi3Instance
     }));
     result.unwrap_or(std::ptr::null_mut())
+}
+
+/// FMI 3.0's `resourcePath` is a plain path of the platform (with a trailing separator),
+/// not a URI: it is taken as it is, so a `%` in a folder name stays a `%`. A `file:` URI,
+/// which an FMI 2.0 habit might send, is read as FMI 2.0's `fmuResourceLocation` is.
+pub fn resource_dir(location: &str) -> Option<std::path::PathBuf> {
+    if location.is_empty() {
+        None
+    } else if location.starts_with("file:") {
+        ffi::resource_path(location)
+    } else {
+        Some(std::path::PathBuf::from(location))
+    }
 }
 
 /// `fmi3InstantiateModelExchange` / `fmi3InstantiateScheduledExecution`: NULL, with the
@@ -515,5 +528,24 @@ pub unsafe fn zero_count<M: Model>(
             slice_mut(call, "count", count, 1)?[0] = 0;
             Ok(Status::Ok)
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::resource_dir;
+    use std::path::PathBuf;
+
+    #[test]
+    fn resource_paths_are_plain_paths_and_uris_still_work() {
+        assert_eq!(
+            resource_dir("/tmp/100%25 done/resources/"),
+            Some(PathBuf::from("/tmp/100%25 done/resources/"))
+        );
+        assert_eq!(
+            resource_dir("file:///tmp/a%20b/resources"),
+            Some(PathBuf::from("/tmp/a b/resources"))
+        );
+        assert_eq!(resource_dir(""), None);
     }
 }
