@@ -13,6 +13,8 @@ use tunnel_cosim::fmi2::{Instance, InstantiateOptions};
 
 const H: f64 = 0.01;
 
+/// A call that misuses an instance, and the status it gets.
+type Misuse = Box<dyn Fn(&mut Instance) -> i32>;
 fn initialized(inst: &mut Instance) {
     assert_eq!(inst.setup_experiment(0.0, Some(10.0)), OK);
     assert_eq!(inst.enter_initialization_mode(), OK);
@@ -213,7 +215,7 @@ fn calls_in_the_wrong_state_name_the_call_and_the_state() {
 fn bad_values_are_rejected_by_name() {
     let b = robot_binary();
     let mut inst = robot(&b, "values");
-    let cases: Vec<(Box<dyn Fn(&mut Instance) -> i32>, &str)> = vec![
+    let cases: Vec<(Misuse, &str)> = vec![
         (
             Box::new(|i| i.set_real(&[vr::U_LEFT], &[f64::NAN])),
             "u_left",
@@ -470,7 +472,7 @@ fn every_shipped_fmu_refuses_misuse_by_name_and_steps_after_reset() {
 
         assert_eq!(inst.do_step(0.0, H), ERROR, "{id}");
         assert!(last_error(&inst).contains("fmi2DoStep"), "{id}");
-        let cases: Vec<(Box<dyn Fn(&mut Instance) -> i32>, String)> = vec![
+        let cases: Vec<(Misuse, String)> = vec![
             (
                 Box::new(|i| i.set_real(&[input.vr], &[f64::NAN])),
                 input.name.to_string(),

@@ -560,7 +560,9 @@ fn broken_fmus_are_refused_with_the_reason() {
     let xml = robot_xml();
     let so = robot_so();
     let libm = std::fs::read("/lib/x86_64-linux-gnu/libm.so.6").unwrap();
-    let cases: Vec<(&str, Vec<(&str, &[u8])>, &str)> = vec![
+    // (what, archive entries, the error expected)
+    type Case<'a> = (&'a str, Vec<(&'a str, &'a [u8])>, &'a str);
+    let cases: Vec<Case> = vec![
         ("not-a-zip", vec![], "not a zip archive"),
         (
             "no-binary",

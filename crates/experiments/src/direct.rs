@@ -20,8 +20,10 @@ use cosim_master::master::Options;
 use cosim_master::ssp::{ParameterValue, SystemSpec};
 use cosim_master::Error;
 
-/// One of the workspace's models, by value, so calls are static and can inline.
+/// One of the workspace's models, by value, so calls are static and can inline (a box
+/// would add the indirection this loop exists to measure without).
 #[derive(Clone)]
+#[allow(clippy::large_enum_variant)]
 enum AnyModel {
     Controller(FnnPidController),
     Robot(TrackedRobot),

@@ -123,7 +123,9 @@ pub fn run(config: &Config) -> Result<E3, Error> {
         )
     })?;
     let mut unfinished: HashMap<(u64, usize), usize> = HashMap::new();
-    let mut by_key: HashMap<(u64, usize, usize, usize), ([f64; 3], Controller)> = HashMap::new();
+    // (seed, case, amplitude, controller) → (figures, controller).
+    type Figures = ([f64; 3], Controller);
+    let mut by_key: HashMap<(u64, usize, usize, usize), Figures> = HashMap::new();
     for (key, (d, g, finished)) in keys.iter().zip(figures) {
         *unfinished.entry((key.0, key.1)).or_default() += usize::from(!finished);
         by_key.insert(*key, (d, g));

@@ -141,9 +141,7 @@ fn sized_integers_pass_through_and_refuse_what_they_cannot_hold() {
         step_size: Some(0.1),
         ..Options::default()
     };
-    let e = simulate_to_table(&spec, &options, &Default::default())
-        .err()
-        .expect("200 is no Int8");
+    let e = simulate_to_table(&spec, &options, &Default::default()).expect_err("200 is no Int8");
     assert!(
         e.to_string()
             .contains("200 does not fit u_i8, an FMI 3.0 Int8"),

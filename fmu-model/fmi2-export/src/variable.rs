@@ -150,6 +150,8 @@ pub struct Variable {
 }
 
 impl Variable {
+    /// Every field but the optional ones, for the named constructors below.
+    #[allow(clippy::too_many_arguments)]
     const fn new(
         name: &'static str,
         vr: u32,

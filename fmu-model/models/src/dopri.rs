@@ -120,8 +120,8 @@ pub fn integrate<const N: usize>(
         };
         for i in 0..N {
             let mut e = 0.0;
-            for j in 0..7 {
-                e += E[j] * k[j][i];
+            for (weight, stage) in E.iter().zip(&k) {
+                e += weight * stage[i];
             }
             let e = (step * e).abs();
             error = error.max(if e.is_nan() { f64::INFINITY } else { e });

@@ -216,9 +216,9 @@ impl Fnn {
             z[2 * pair + 1] = (r / (a_r * self.config.universe[2 * pair + 1])).clamp(-1.0, 1.0);
         }
         self.beta = beta_sum / 3.0;
-        for i in 0..6 {
+        for (i, &zi) in z.iter().enumerate() {
             for j in self.offsets[i]..self.offsets[i + 1] {
-                self.memberships[j] = Self::membership(z[i], self.centres[j], self.sigmas[i]);
+                self.memberships[j] = Self::membership(zi, self.centres[j], self.sigmas[i]);
             }
         }
     }

@@ -4,7 +4,7 @@
 //! An output that depends on a known it does not declare would let an importer initialize
 //! it in the wrong order, so a missing dependency fails here.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use fmi2_export::{Causality, Kind, Model, SilentHost, Start, Store, Values, Variable};
 use robot_models::{FnnPidController, Sensors, Terrain, TrackedRobot};
@@ -50,10 +50,10 @@ fn set(values: &mut Values, v: &Variable, x: Start) {
 
 fn initial_outputs<M: Model>(
     values: &mut Values,
-    resources: &PathBuf,
+    resources: &Path,
 ) -> Result<Vec<(&'static str, u64)>, String> {
     let mut host = SilentHost {
-        resources: Some(resources.clone()),
+        resources: Some(resources.to_owned()),
         ..SilentHost::default()
     };
     M::default()

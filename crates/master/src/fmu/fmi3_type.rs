@@ -115,7 +115,7 @@ pub(super) fn float(
 /// start value and as `--param` takes one).
 pub fn hex_bytes(text: &str) -> Option<Vec<u8>> {
     let t = text.trim();
-    if t.len() % 2 != 0 || !t.is_ascii() {
+    if !t.len().is_multiple_of(2) || !t.is_ascii() {
         return None;
     }
     (0..t.len())

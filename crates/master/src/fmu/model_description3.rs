@@ -86,7 +86,9 @@ impl<T> Default for Children<T> {
     }
 }
 
+/// The element names of FMI 3.0's TypeDefinitions, which all end in `Type`.
 #[derive(Deserialize)]
+#[allow(clippy::enum_variant_names)]
 enum TypeDefinition {
     Float32Type(TypeAttributes),
     Float64Type(TypeAttributes),

@@ -430,10 +430,8 @@ impl Simulation {
                     "no step size: give --step or a DefaultExperiment stepSize",
                 )
             })?;
-        if !(step.is_finite() && step > 0.0)
-            || !(start.is_finite() && stop.is_finite())
-            || stop < start
-        {
+        let span_ok = step.is_finite() && step > 0.0 && start.is_finite() && stop.is_finite();
+        if !span_ok || stop < start {
             return Err(system_error(
                 spec,
                 format!(
