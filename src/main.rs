@@ -126,6 +126,11 @@ enum Command {
         /// Folders where an .ssd's FMUs are looked for by file name (as simulate --fmu).
         #[arg(long = "fmu", value_name = "DIR")]
         fmu_folders: Vec<PathBuf>,
+        /// Load each FMU binary (and, for a system, run the dry initialization) in a child
+        /// process, as simulate --isolate: a binary that crashes when loaded is a problem
+        /// reported, not a crash of validate.
+        #[arg(long)]
+        isolate: bool,
     },
     /// Pack an .ssd and the FMUs and .ssv files it names into an .ssp (each at the path its source attribute gives).
     Pack {
@@ -337,15 +342,20 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Validate {
             fmu: path,
             fmu_folders,
+            isolate,
         } => {
+            let isolation = match isolate {
+                true => Some(tunnel_cosim::fmi2::isolated::Isolation::new(None)?),
+                false => None,
+            };
             let problems = if is_system(&path) {
                 let spec = SystemSpec::load_with_fmu_folders(&path, &fmu_folders)?;
                 for w in master::portability_warnings(&spec) {
                     outln!("{}: warning: {w}", path.display());
                 }
-                master::check_system(&spec)
+                master::check_system_with(&spec, isolation.as_ref())
             } else {
-                fmu::validate(&fmu::Fmu::open(&path)?)
+                fmu::validate_with(&fmu::Fmu::open(&path)?, isolation.as_ref())
             };
             if problems.is_empty() {
                 outln!("{}: no problems found", path.display());

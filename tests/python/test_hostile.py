@@ -257,6 +257,22 @@ def test_a_binary_with_an_unresolved_symbol_is_refused_when_loaded(run, tmp_path
     assert not out.exists() and not list(tmp_path.glob(".*.partial")) and run.leftovers() == []
 
 
+def test_validate_isolate_survives_a_binary_that_crashes_when_loaded(run, tmp_path):
+    """A constructor that segfaults at dlopen takes an in-process validate down; with
+    --isolate the crash is a problem reported (exit 1) naming the signal (issue 24)."""
+    crashing = faulty(tmp_path, defines=("CRASH_ON_LOAD",), name="CrashOnLoad")
+    inside = run("validate", crashing)
+    assert inside.returncode < 0 or inside.returncode > 128, (inside.returncode, inside.stderr)
+    crashed = run.leftovers()  # a crashed process cannot remove its unpacked folder
+    assert len(crashed) == 1 and "CrashOnLoad" in crashed[0], crashed
+    isolated = run("validate", crashing, "--isolate")
+    assert isolated.returncode == 1, (isolated.returncode, isolated.stdout, isolated.stderr)
+    assert "SIGSEGV" in isolated.stdout and "CrashOnLoad" in isolated.stdout, isolated.stdout
+    fine = run("validate", faulty(tmp_path, name="Fine"), "--isolate")
+    assert fine.returncode == 0 and "no problems found" in fine.stdout, fine.stdout + fine.stderr
+    assert run.leftovers() == crashed, "the isolated validations left nothing"
+
+
 def test_the_whole_run_is_capped_on_unpacked_bytes(run, faulty_fmu, tmp_path):
     """Four small archives that each unpack to 40 MiB: each is within any per-archive
     cap, together they are over a run's cap of 100 MiB, refused before one is unpacked."""

@@ -194,3 +194,14 @@ FMI2_EXPORT fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKin
 extern void tunnel_cosim_test_symbol_nobody_defines(void);
 FMI2_EXPORT void faulty_needs_a_missing_symbol(void) { tunnel_cosim_test_symbol_nobody_defines(); }
 #endif
+
+/* For validate --isolate: built with -DCRASH_ON_LOAD, the library segfaults in a
+ * constructor, when it is loaded, before any FMI function is called. */
+#ifdef CRASH_ON_LOAD
+/* A real invalid write (raise(SIGSEGV) would only reach the host's handler, which may
+ * return), through a pointer the compiler cannot prove NULL: getenv of an unset name. */
+__attribute__((constructor)) static void faulty_crash_on_load(void) {
+    volatile int *nowhere = (volatile int *)getenv("TUNNEL_COSIM_TEST_NEVER_SET");
+    *nowhere = 1;
+}
+#endif

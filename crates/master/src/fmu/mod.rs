@@ -23,7 +23,7 @@ pub use model_description::{
     Causality, ModelDescription, ScalarVariable, Value, Variability, VariableType,
 };
 pub use model_description3::Fmi3Type;
-pub use validate::{check_description, validate};
+pub use validate::{check_description, validate, validate_with};
 
 use crate::fmi2::{Binary, InstantiateOptions};
 use crate::instance::Instance;
@@ -334,7 +334,7 @@ impl Fmu {
         Ok(self.binary.get_or_init(|| loaded).clone())
     }
 
-    fn missing_binary(&self, path: &Path) -> Error {
+    pub(crate) fn missing_binary(&self, path: &Path) -> Error {
         Error::MissingBinary {
             binary: path.strip_prefix(self.root()).unwrap_or(path).to_owned(),
             fmu: self.label.clone(),

@@ -300,8 +300,32 @@ pub fn check_description(md: &ModelDescription) -> Vec<String> {
 
 /// The description's problems plus the binary's: it exists and exports every function.
 pub fn validate(fmu: &Fmu) -> Vec<String> {
+    validate_with(fmu, None)
+}
+
+/// [`validate`], the binary loaded by an isolated host process when `isolation` is given
+/// (`validate --isolate`: a library whose constructor crashes at load time is a problem
+/// reported, not a crash of the validator). FMI 3.0 binaries are FMI 2.0's host's
+/// business only as far as loading: they are refused, as `--isolate` refuses them.
+pub fn validate_with(
+    fmu: &Fmu,
+    isolation: Option<&crate::fmi2::isolated::Isolation>,
+) -> Vec<String> {
     let mut problems = check_description(&fmu.description);
-    if let Err(e) = fmu.load_binary() {
+    let loaded = match isolation {
+        None => fmu.load_binary(),
+        Some(_) if fmu.is_fmi3() => Err(crate::Error::Unsupported(
+            "--isolate checks FMI 2.0 binaries only; an FMI 3.0 one is not loaded".into(),
+        )),
+        Some(isolation) => fmu.binary_path().and_then(|path| {
+            if path.is_file() {
+                crate::fmi2::isolated::binary(&path, isolation).map(drop)
+            } else {
+                Err(fmu.missing_binary(&path))
+            }
+        }),
+    };
+    if let Err(e) = loaded {
         problems.push(e.to_string());
     }
     problems

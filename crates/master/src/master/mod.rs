@@ -792,11 +792,20 @@ impl Simulation {
 /// (connections, types, units, parameters, algebraic loops), which stops at the first
 /// problem it meets.
 pub fn check_system(spec: &SystemSpec) -> Vec<String> {
+    check_system_with(spec, None)
+}
+
+/// [`check_system`], every binary loaded and the dry initialization run in isolated host
+/// processes when `isolation` is given (`validate --isolate`).
+pub fn check_system_with(
+    spec: &SystemSpec,
+    isolation: Option<&crate::fmi2::isolated::Isolation>,
+) -> Vec<String> {
     let mut problems = Vec::new();
     for c in &spec.components {
         match Fmu::open_as(&c.source, &c.label) {
             Ok(fmu) => problems.extend(
-                crate::fmu::validate(&fmu)
+                crate::fmu::validate_with(&fmu, isolation)
                     .into_iter()
                     .map(|p| format!("component {}: {p}", c.name)),
             ),
@@ -809,6 +818,7 @@ pub fn check_system(spec: &SystemSpec) -> Vec<String> {
         let options = Options {
             stop_time: spec.stop_time.or(Some(1.0)),
             step_size: spec.step_size.or(Some(0.01)),
+            isolation: isolation.cloned(),
             ..Options::default()
         };
         if let Err(e) = Simulation::new(spec, &options) {
