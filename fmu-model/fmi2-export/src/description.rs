@@ -563,30 +563,40 @@ pub(crate) fn render<T: Serialize>(fmd: &T) -> String {
     format!("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n{body}\n")
 }
 
-/// The GUID of model `M`: UUID v5 of its description with a placeholder GUID.
-pub fn guid<M: Model>() -> String {
-    // Every fmi2Instantiate checks the GUID; rendering the description each time cost
-    // milliseconds per instance, so each model's GUID is computed once per process.
-    static CACHE: std::sync::OnceLock<
-        std::sync::Mutex<std::collections::HashMap<&'static str, String>>,
-    > = std::sync::OnceLock::new();
-    let cache = CACHE.get_or_init(Default::default);
-    if let Some(g) = cache
-        .lock()
-        .ok()
-        .and_then(|c| c.get(M::INFO.identifier).cloned())
-    {
-        return g;
+/// One name-based UUID per model, computed once per process.
+pub(crate) type UuidCache =
+    std::sync::OnceLock<std::sync::Mutex<std::collections::HashMap<&'static str, String>>>;
+
+/// `{UUID v5}` of the text `template` renders, in `namespace`, for the model called
+/// `identifier`: from `cache` after the first time (the GUID and the FMI 3.0
+/// instantiation token; every instantiation checks one, and rendering a description
+/// costs milliseconds).
+pub(crate) fn cached_uuid(
+    cache: &'static UuidCache,
+    identifier: &'static str,
+    namespace: &uuid::Uuid,
+    template: impl FnOnce() -> String,
+) -> String {
+    let cache = cache.get_or_init(Default::default);
+    if let Some(known) = cache.lock().ok().and_then(|c| c.get(identifier).cloned()) {
+        return known;
     }
-    let template = render(&build::<M>(GUID_PLACEHOLDER.to_owned()));
-    let g = format!(
+    let id = format!(
         "{{{}}}",
-        uuid::Uuid::new_v5(&GUID_NAMESPACE, template.as_bytes())
+        uuid::Uuid::new_v5(namespace, template().as_bytes())
     );
     if let Ok(mut c) = cache.lock() {
-        c.insert(M::INFO.identifier, g.clone());
+        c.insert(identifier, id.clone());
     }
-    g
+    id
+}
+
+/// The GUID of model `M`: UUID v5 of its description with a placeholder GUID.
+pub fn guid<M: Model>() -> String {
+    static CACHE: UuidCache = UuidCache::new();
+    cached_uuid(&CACHE, M::INFO.identifier, &GUID_NAMESPACE, || {
+        render(&build::<M>(GUID_PLACEHOLDER.to_owned()))
+    })
 }
 
 /// The complete modelDescription.xml of model `M`.

@@ -15,8 +15,9 @@
 use serde::Serialize;
 
 use crate::description::{
-    described, items_xml, render, unit_definitions, CategoryXml, ChoicesXml, DefaultExperiment,
-    IntegerChoicesXml, LogCategories, UnitDefinitions, CHOICES_TOOL, LOG_CATEGORIES,
+    cached_uuid, described, items_xml, render, unit_definitions, CategoryXml, ChoicesXml,
+    DefaultExperiment, IntegerChoicesXml, LogCategories, UnitDefinitions, UuidCache, CHOICES_TOOL,
+    LOG_CATEGORIES,
 };
 use crate::model::Model;
 use crate::variable::{Causality, Initial, Kind, Start, Variable};
@@ -381,26 +382,10 @@ fn fmi3_wording(description: &'static str) -> &'static str {
 /// The instantiationToken of model `M`: UUID v5 of its FMI 3.0 description with a
 /// placeholder token, computed once per process and model.
 pub fn instantiation_token<M: Model>() -> String {
-    static CACHE: std::sync::OnceLock<
-        std::sync::Mutex<std::collections::HashMap<&'static str, String>>,
-    > = std::sync::OnceLock::new();
-    let cache = CACHE.get_or_init(Default::default);
-    if let Some(t) = cache
-        .lock()
-        .ok()
-        .and_then(|c| c.get(M::INFO.identifier).cloned())
-    {
-        return t;
-    }
-    let template = render(&build::<M>(TOKEN_PLACEHOLDER.to_owned()));
-    let token = format!(
-        "{{{}}}",
-        uuid::Uuid::new_v5(&TOKEN_NAMESPACE, template.as_bytes())
-    );
-    if let Ok(mut c) = cache.lock() {
-        c.insert(M::INFO.identifier, token.clone());
-    }
-    token
+    static CACHE: UuidCache = UuidCache::new();
+    cached_uuid(&CACHE, M::INFO.identifier, &TOKEN_NAMESPACE, || {
+        render(&build::<M>(TOKEN_PLACEHOLDER.to_owned()))
+    })
 }
 
 /// The complete FMI 3.0 modelDescription.xml of model `M`.

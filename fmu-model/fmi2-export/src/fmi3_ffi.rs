@@ -15,7 +15,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use crate::ffi::{self, slice, slice_mut, string_arg, with_instance, Status};
 use crate::fmi3_description::instantiation_token;
-use crate::instance::Instance;
+use crate::instance::{CallResult, Instance};
 use crate::logger::{Callback, Category, LogMessageFn, Logger};
 use crate::model::Model;
 use crate::rules::{Call, FMI3};
@@ -233,6 +233,56 @@ fn variables(refs: &[Option<u32>]) -> Vec<u32> {
     refs.iter().flatten().copied().collect()
 }
 
+/// What every typed getter shares: the call checked through [`with_instance`], the
+/// value references decoded (`None` for `time`), the output array; `body` fills it.
+///
+/// # Safety
+/// As [`with_instance`]; `vr` holds `n_vr` and `values` `n_values` elements.
+unsafe fn get_values<M: Model, T>(
+    c: Fmi3Instance,
+    store: Store,
+    (vr, n_vr): (*const u32, usize),
+    (values, n_values): (*mut T, usize),
+    body: impl FnOnce(&mut Instance<M>, &[Option<u32>], &mut [T]) -> CallResult,
+) -> c_int {
+    let call = Call::Get(store);
+    // SAFETY: the caller's contract; slice/slice_mut refuse NULL with a length.
+    unsafe {
+        with_instance::<M>(c, call, |inst| {
+            let name = inst.name(call);
+            let vrs = slice(name, "valueReferences", vr, n_vr)?;
+            let out = slice_mut(name, "values", values, n_values)?;
+            let refs = decode_refs(inst, call, vrs, n_values)?;
+            body(inst, &refs, out)
+        })
+    }
+}
+
+/// What every typed setter shares: the call checked through [`with_instance`], the value
+/// references decoded to the store's own and as given, the values; `body` sets them.
+///
+/// # Safety
+/// As [`with_instance`]; `vr` holds `n_vr` and `values` `n_values` elements.
+unsafe fn set_values<M: Model, T>(
+    c: Fmi3Instance,
+    store: Store,
+    (vr, n_vr): (*const u32, usize),
+    (values, n_values): (*const T, usize),
+    body: impl FnOnce(&mut Instance<M>, &[u32], &[u32], &[T]) -> CallResult,
+) -> c_int {
+    let call = Call::Set(store);
+    // SAFETY: the caller's contract; slice refuses NULL with a length.
+    unsafe {
+        with_instance::<M>(c, call, |inst| {
+            let name = inst.name(call);
+            let vrs = slice(name, "valueReferences", vr, n_vr)?;
+            let given = slice(name, "values", values, n_values)?;
+            let vr2 = variables(&decode_refs(inst, call, vrs, n_values)?);
+            body(inst, &vr2, vrs, given)
+        })
+    }
+}
+
 /// # Safety
 /// As [`with_instance`]; `vr` holds `n_vr` and `values` `n_values` elements.
 pub unsafe fn get_float64<M: Model>(
@@ -242,26 +292,27 @@ pub unsafe fn get_float64<M: Model>(
     values: *mut f64,
     n_values: usize,
 ) -> c_int {
-    let call = Call::Get(Store::Real);
-    // SAFETY: the caller's contract; slice/slice_mut refuse NULL with a length.
+    // SAFETY: the caller's contract, passed on.
     unsafe {
-        with_instance::<M>(c, call, |inst| {
-            let name = inst.name(call);
-            let vrs = slice(name, "valueReferences", vr, n_vr)?;
-            let out = slice_mut(name, "values", values, n_values)?;
-            let refs = decode_refs(inst, call, vrs, n_values)?;
-            let vr2 = variables(&refs);
-            let mut got = vec![0.0; vr2.len()];
-            let status = inst.get_real(&vr2, &mut got)?;
-            let mut got = got.into_iter();
-            for (o, r) in out.iter_mut().zip(&refs) {
-                *o = match r {
-                    None => inst.data.time,
-                    Some(_) => got.next().unwrap_or_default(),
-                };
-            }
-            Ok(status)
-        })
+        get_values::<M, _>(
+            c,
+            Store::Real,
+            (vr, n_vr),
+            (values, n_values),
+            |inst, refs, out| {
+                let vr2 = variables(refs);
+                let mut got = vec![0.0; vr2.len()];
+                let status = inst.get_real(&vr2, &mut got)?;
+                let mut got = got.into_iter();
+                for (o, r) in out.iter_mut().zip(refs) {
+                    *o = match r {
+                        None => inst.data.time,
+                        Some(_) => got.next().unwrap_or_default(),
+                    };
+                }
+                Ok(status)
+            },
+        )
     }
 }
 
@@ -274,16 +325,15 @@ pub unsafe fn get_int32<M: Model>(
     values: *mut i32,
     n_values: usize,
 ) -> c_int {
-    let call = Call::Get(Store::Integer);
-    // SAFETY: the caller's contract; slice/slice_mut refuse NULL with a length.
+    // SAFETY: the caller's contract, passed on.
     unsafe {
-        with_instance::<M>(c, call, |inst| {
-            let name = inst.name(call);
-            let vrs = slice(name, "valueReferences", vr, n_vr)?;
-            let out = slice_mut(name, "values", values, n_values)?;
-            let vr2 = variables(&decode_refs(inst, call, vrs, n_values)?);
-            inst.get_integer(&vr2, out)
-        })
+        get_values::<M, _>(
+            c,
+            Store::Integer,
+            (vr, n_vr),
+            (values, n_values),
+            |inst, refs, out| inst.get_integer(&variables(refs), out),
+        )
     }
 }
 
@@ -296,21 +346,23 @@ pub unsafe fn get_boolean<M: Model>(
     values: *mut u8,
     n_values: usize,
 ) -> c_int {
-    let call = Call::Get(Store::Boolean);
-    // SAFETY: the caller's contract; slice/slice_mut refuse NULL with a length.
+    // SAFETY: the caller's contract, passed on.
     unsafe {
-        with_instance::<M>(c, call, |inst| {
-            let name = inst.name(call);
-            let vrs = slice(name, "valueReferences", vr, n_vr)?;
-            let out = slice_mut(name, "values", values, n_values)?;
-            let vr2 = variables(&decode_refs(inst, call, vrs, n_values)?);
-            let mut got = vec![false; vr2.len()];
-            let status = inst.get_boolean(&vr2, &mut got)?;
-            for (o, b) in out.iter_mut().zip(got) {
-                *o = b as u8;
-            }
-            Ok(status)
-        })
+        get_values::<M, _>(
+            c,
+            Store::Boolean,
+            (vr, n_vr),
+            (values, n_values),
+            |inst, refs, out| {
+                let vr2 = variables(refs);
+                let mut got = vec![false; vr2.len()];
+                let status = inst.get_boolean(&vr2, &mut got)?;
+                for (o, b) in out.iter_mut().zip(got) {
+                    *o = b as u8;
+                }
+                Ok(status)
+            },
+        )
     }
 }
 
@@ -324,24 +376,25 @@ pub unsafe fn get_string<M: Model>(
     values: *mut *const c_char,
     n_values: usize,
 ) -> c_int {
-    let call = Call::Get(Store::String);
-    // SAFETY: the caller's contract; slice/slice_mut refuse NULL with a length.
+    // SAFETY: the caller's contract, passed on.
     unsafe {
-        with_instance::<M>(c, call, |inst| {
-            let name = inst.name(call);
-            let vrs = slice(name, "valueReferences", vr, n_vr)?;
-            let out = slice_mut(name, "values", values, n_values)?;
-            let vr2 = variables(&decode_refs(inst, call, vrs, n_values)?);
-            let strings = inst.get_string(&vr2)?;
-            inst.string_out = strings
-                .into_iter()
-                .map(|s| CString::new(s.replace('\0', "")).unwrap_or_default())
-                .collect();
-            for (o, s) in out.iter_mut().zip(&inst.string_out) {
-                *o = s.as_ptr();
-            }
-            Ok(Status::Ok)
-        })
+        get_values::<M, _>(
+            c,
+            Store::String,
+            (vr, n_vr),
+            (values, n_values),
+            |inst, refs, out| {
+                let strings = inst.get_string(&variables(refs))?;
+                inst.string_out = strings
+                    .into_iter()
+                    .map(|s| CString::new(s.replace('\0', "")).unwrap_or_default())
+                    .collect();
+                for (o, s) in out.iter_mut().zip(&inst.string_out) {
+                    *o = s.as_ptr();
+                }
+                Ok(Status::Ok)
+            },
+        )
     }
 }
 
@@ -354,16 +407,15 @@ pub unsafe fn set_float64<M: Model>(
     values: *const f64,
     n_values: usize,
 ) -> c_int {
-    let call = Call::Set(Store::Real);
-    // SAFETY: the caller's contract; slice refuses NULL with a length.
+    // SAFETY: the caller's contract, passed on.
     unsafe {
-        with_instance::<M>(c, call, |inst| {
-            let name = inst.name(call);
-            let vrs = slice(name, "valueReferences", vr, n_vr)?;
-            let given = slice(name, "values", values, n_values)?;
-            let vr2 = variables(&decode_refs(inst, call, vrs, n_values)?);
-            inst.set_real(&vr2, given)
-        })
+        set_values::<M, _>(
+            c,
+            Store::Real,
+            (vr, n_vr),
+            (values, n_values),
+            |inst, vr2, _, given| inst.set_real(vr2, given),
+        )
     }
 }
 
@@ -376,16 +428,15 @@ pub unsafe fn set_int32<M: Model>(
     values: *const i32,
     n_values: usize,
 ) -> c_int {
-    let call = Call::Set(Store::Integer);
-    // SAFETY: the caller's contract; slice refuses NULL with a length.
+    // SAFETY: the caller's contract, passed on.
     unsafe {
-        with_instance::<M>(c, call, |inst| {
-            let name = inst.name(call);
-            let vrs = slice(name, "valueReferences", vr, n_vr)?;
-            let given = slice(name, "values", values, n_values)?;
-            let vr2 = variables(&decode_refs(inst, call, vrs, n_values)?);
-            inst.set_integer(&vr2, given)
-        })
+        set_values::<M, _>(
+            c,
+            Store::Integer,
+            (vr, n_vr),
+            (values, n_values),
+            |inst, vr2, _, given| inst.set_integer(vr2, given),
+        )
     }
 }
 
@@ -398,17 +449,18 @@ pub unsafe fn set_boolean<M: Model>(
     values: *const u8,
     n_values: usize,
 ) -> c_int {
-    let call = Call::Set(Store::Boolean);
-    // SAFETY: the caller's contract; slice refuses NULL with a length.
+    // SAFETY: the caller's contract, passed on.
     unsafe {
-        with_instance::<M>(c, call, |inst| {
-            let name = inst.name(call);
-            let vrs = slice(name, "valueReferences", vr, n_vr)?;
-            let given = slice(name, "values", values, n_values)?;
-            let vr2 = variables(&decode_refs(inst, call, vrs, n_values)?);
-            let bools: Vec<bool> = given.iter().map(|&b| b != 0).collect();
-            inst.set_boolean(&vr2, &bools)
-        })
+        set_values::<M, _>(
+            c,
+            Store::Boolean,
+            (vr, n_vr),
+            (values, n_values),
+            |inst, vr2, _, given| {
+                let bools: Vec<bool> = given.iter().map(|&b| b != 0).collect();
+                inst.set_boolean(vr2, &bools)
+            },
+        )
     }
 }
 
@@ -421,22 +473,25 @@ pub unsafe fn set_string<M: Model>(
     values: *const *const c_char,
     n_values: usize,
 ) -> c_int {
-    let call = Call::Set(Store::String);
-    // SAFETY: the caller's contract; slice refuses NULL with a length, string_arg NULL.
+    let name = Call::Set(Store::String);
+    // SAFETY: the caller's contract, passed on; string_arg refuses NULL.
     unsafe {
-        with_instance::<M>(c, call, |inst| {
-            let name = inst.name(call);
-            let vrs = slice(name, "valueReferences", vr, n_vr)?;
-            let ptrs = slice(name, "values", values, n_values)?;
-            let vr2 = variables(&decode_refs(inst, call, vrs, n_values)?);
-            let mut strings = Vec::with_capacity(ptrs.len());
-            for (&p, &r) in ptrs.iter().zip(vrs) {
-                strings.push(string_arg(p).ok_or_else(|| {
-                    format!("{name}: value for value reference {r} is NULL or not UTF-8")
-                })?);
-            }
-            inst.set_string(&vr2, strings)
-        })
+        set_values::<M, _>(
+            c,
+            Store::String,
+            (vr, n_vr),
+            (values, n_values),
+            |inst, vr2, vrs, ptrs| {
+                let name = inst.name(name);
+                let mut strings = Vec::with_capacity(ptrs.len());
+                for (&p, &r) in ptrs.iter().zip(vrs) {
+                    strings.push(string_arg(p).ok_or_else(|| {
+                        format!("{name}: value for value reference {r} is NULL or not UTF-8")
+                    })?);
+                }
+                inst.set_string(vr2, strings)
+            },
+        )
     }
 }
 
