@@ -59,14 +59,23 @@ pub fn unpacked_size(source: &Path) -> Result<u64, Error> {
     archive::uncompressed_size_except(source, other_platforms_binary)
 }
 
+/// The model description of the FMU archive (or unpacked folder) `source`, read without
+/// unpacking anything: `None` when it has none or it does not parse (opening the FMU
+/// then says why). For what is decided before a run unpacks, and for advice.
+pub fn peek_description(source: &Path) -> Result<Option<ModelDescription>, Error> {
+    let xml = if source.is_dir() {
+        std::fs::read_to_string(source.join("modelDescription.xml")).ok()
+    } else {
+        archive::read_entry(source, "modelDescription.xml", 16 << 20)?
+    };
+    Ok(xml.and_then(|xml| ModelDescription::parse(&xml).ok()))
+}
+
 /// Whether the FMU archive `source` says `canBeInstantiatedOnlyOncePerProcess`, from its
 /// modelDescription.xml alone (for the unpacking cap, before anything is unpacked); an
 /// archive whose description cannot be read says no here and fails when it is opened.
 pub fn only_once_per_process(source: &Path) -> Result<bool, Error> {
-    let Some(xml) = archive::read_entry(source, "modelDescription.xml", 16 << 20)? else {
-        return Ok(false);
-    };
-    Ok(ModelDescription::parse(&xml).is_ok_and(|d| {
+    Ok(peek_description(source)?.is_some_and(|d| {
         d.co_simulation
             .is_some_and(|cs| cs.can_be_instantiated_only_once_per_process)
     }))

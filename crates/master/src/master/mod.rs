@@ -832,11 +832,15 @@ pub fn check_system_with(
 /// OMSimulator or fmpy ignore or refuse (see [`crate::ssp::portability`]). Advice for
 /// `validate`, not problems: our master runs every one of them.
 pub fn portability_warnings(spec: &SystemSpec) -> Vec<String> {
+    // The descriptions only, read from each archive: nothing is unpacked for advice
+    // (check_system opens every FMU afterwards anyway).
     let mut warnings = crate::ssp::portability::warnings(spec);
     for c in &spec.components {
-        if let Ok(fmu) = Fmu::open(&c.source) {
+        if let Ok(Some(description)) = crate::fmu::peek_description(&c.source) {
             warnings.extend(crate::ssp::portability::variable_warnings(
-                spec, &c.name, &fmu,
+                spec,
+                &c.name,
+                &description,
             ));
         }
     }

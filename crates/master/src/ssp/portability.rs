@@ -7,7 +7,7 @@
 use std::collections::{BTreeMap, BTreeSet};
 
 use super::{BoundAt, ParameterValue, SystemSpec};
-use crate::fmu::{Fmu, VariableType};
+use crate::fmu::{ModelDescription, VariableType};
 
 /// The annotation type whose `osp:FixedStepAlgorithm baseStepSize` libcosim reads.
 pub const LIBCOSIM_ANNOTATION: &str = "com.opensimulationplatform";
@@ -78,10 +78,16 @@ pub fn warnings(spec: &SystemSpec) -> Vec<String> {
 }
 
 /// Warnings about the bound variables of one component's FMU.
-pub fn variable_warnings(spec: &SystemSpec, component: &str, fmu: &Fmu) -> Vec<String> {
+pub fn variable_warnings(
+    spec: &SystemSpec,
+    component: &str,
+    description: &ModelDescription,
+) -> Vec<String> {
     let mut out = Vec::new();
     for p in spec.parameters.iter().filter(|p| p.component == component) {
-        let kind = fmu.variable(&p.variable).and_then(|v| v.variable_type());
+        let kind = description
+            .variable(&p.variable)
+            .and_then(|v| v.variable_type());
         let name = format!("{}.{}", p.component, p.variable);
         match kind {
             Some(VariableType::Enumeration) => out.push(format!(
