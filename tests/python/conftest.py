@@ -37,6 +37,11 @@ def pytest_sessionfinish(session, exitstatus):
         session.exitstatus = 1
     else:
         shutil.rmtree(SUITE_TEMP, ignore_errors=True)
+        if os.path.exists(SUITE_TEMP):
+            # A child process still writing there made the removal fail: once more when
+            # this interpreter ends.
+            import atexit
+            atexit.register(shutil.rmtree, SUITE_TEMP, ignore_errors=True)
 # tools/fmpy_ssp.py is shared with the benchmark's fmpy side.
 sys.path.insert(0, str(ROOT / "tools"))
 DIST = ROOT / "dist"
