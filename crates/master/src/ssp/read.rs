@@ -170,16 +170,9 @@ fn bindings(
                 ))
             }
         };
-        let bound_at = match component {
-            Some(_) => BoundAt::Component {
-                set: set.name.clone(),
-            },
-            None => BoundAt::System,
-        };
         for p in &set.parameters.parameters {
-            let mut parameter = parameter(origin, file, p, b.prefix.as_deref(), component)?;
-            parameter.bound_at = bound_at.clone();
-            out.push(parameter);
+            let at = (component, set.name.as_deref());
+            out.push(parameter(origin, file, p, b.prefix.as_deref(), at)?);
         }
     }
     Ok(out)
@@ -190,8 +183,14 @@ fn parameter(
     file: &Path,
     p: &xml::Parameter,
     prefix: Option<&str>,
-    component: Option<&str>,
+    (component, set): (Option<&str>, Option<&str>),
 ) -> Result<Parameter, Error> {
+    let bound_at = match component {
+        Some(_) => BoundAt::Component {
+            set: set.map(str::to_owned),
+        },
+        None => BoundAt::System,
+    };
     // SSP: the binding's prefix is prepended to every name of its parameter source.
     let name = format!("{}{}", prefix.unwrap_or(""), p.name);
     let (component, variable) = match component {
@@ -214,7 +213,7 @@ fn parameter(
         variable,
         value: parameter_value(origin, file, p)?,
         unit: p.real.as_ref().and_then(|r| r.unit.clone()),
-        bound_at: BoundAt::System,
+        bound_at,
     })
 }
 
