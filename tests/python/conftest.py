@@ -61,6 +61,22 @@ def cosim_binary() -> pathlib.Path:
     return COSIM
 
 
+PEER_MODULES = ("libcosimpy", "ecospy")
+
+
+def peers_or_skip():
+    """Skip the calling test when the peer masters (libcosim, Ecos) are not installed:
+    tools/toolchain writes why into .venv/peers-skipped when it could not install them."""
+    import importlib.util
+
+    skipped = ROOT / ".venv" / "peers-skipped"
+    if skipped.is_file():
+        pytest.skip(f"peer masters not installed: {skipped.read_text().strip()}")
+    for module in PEER_MODULES:
+        if importlib.util.find_spec(module) is None:
+            pytest.skip(f"{module} is not installed in this Python (tools/toolchain installs it)")
+
+
 def _slave(fmu, name):
     """An FMU2Slave on a fresh extraction of `fmu`, the value references by name, and the
     extraction folder (the caller removes it)."""

@@ -12,7 +12,6 @@ tools/toolchain installs the peers (tests/python/requirements-peers.txt and Debi
 libtbb12); where that failed, these tests are skipped with the reason it gave.
 """
 import csv
-import importlib.util
 import json
 import pathlib
 import subprocess
@@ -23,22 +22,13 @@ import zipfile
 import pytest
 from fmpy import read_model_description
 
-from conftest import DIST, ROOT, cosim_binary, fmu_path
+from conftest import DIST, ROOT, cosim_binary, fmu_path, peers_or_skip
 
 PEERS = ["libcosim", "ecos"]
 STEP = 0.01
 SSD = "{http://ssp-standard.org/SSP1/SystemStructureDescription}"
 SSV = "{http://ssp-standard.org/SSP1/SystemStructureParameterValues}"
 MODELS = ["TrackedRobot", "FnnPidController", "Terrain", "Sensors"]
-SKIPPED = ROOT / ".venv" / "peers-skipped"
-
-
-def _peers_or_skip():
-    if SKIPPED.is_file():
-        pytest.skip(f"peer masters not installed: {SKIPPED.read_text().strip()}")
-    for module in ("libcosimpy", "ecospy"):
-        if importlib.util.find_spec(module) is None:
-            pytest.skip(f"{module} is not installed in this Python (tools/toolchain installs it)")
 
 
 def _peer(peer, ssp, tmp_path, stop, record, read=(), parameter_set=None):
@@ -94,7 +84,7 @@ def _largest_difference(ours, theirs):
 @pytest.mark.parametrize("peer", PEERS)
 @pytest.mark.parametrize("system", ["straight", "curve", "keypoints"])
 def test_shipped_system_runs_unchanged_with_our_answer(peer, system, tmp_path):
-    _peers_or_skip()
+    peers_or_skip()
     ssp = ROOT / "scenarios" / f"{system}.ssp"
     bindings, sets = _component_bindings(ssp)
     assert bindings and sets == {system}, "every component binds in one set named after the system"
@@ -141,7 +131,7 @@ def _system_of_one(model, folder):
 @pytest.mark.parametrize("peer", PEERS)
 @pytest.mark.parametrize("model", MODELS)
 def test_each_fmu_alone_runs_ten_seconds(peer, model, tmp_path):
-    _peers_or_skip()
+    peers_or_skip()
     ssp, outputs = _system_of_one(model, tmp_path)
     theirs, printed = _peer(peer, ssp, tmp_path, 10.0, outputs)
     assert theirs["finite"], printed
