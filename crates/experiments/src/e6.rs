@@ -1,4 +1,4 @@
-//! E6 (ours, SPEC §7, issue 12): a robustness Monte Carlo. The paper claims robustness
+//! E6 (ours, docs/MODEL.md §7, issue 12): a robustness Monte Carlo. The paper claims robustness
 //! through online tuning; a fixed PID tuned well on the nominal plant is the honest
 //! baseline, and the plants a real robot is built as, or wears into, are the test.
 //!

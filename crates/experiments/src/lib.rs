@@ -2,7 +2,7 @@
 //! master (`cosim-master`), which knows nothing of them. A user who wants only to run
 //! FMUs takes the master; this crate is what reproduces the paper.
 //!
-//! The paper's experiments E1-E5 (§3, SPEC §7) and our E6, through our master on the shipped SSP
+//! The paper's experiments E1-E5 (its §3; docs/MODEL.md §7) and our E6, through our master on the shipped SSP
 //! scenarios: every figure in `results/` comes from simulations run here, with the
 //! metrics of [`crate::metrics`]. Beside them: [`paper_system`] (the four FMUs wired by
 //! hand through the FMI layer, for the closed-loop tests) and [`direct`] (the same models

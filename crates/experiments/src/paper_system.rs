@@ -64,7 +64,7 @@ pub struct Scenario {
     pub clock: Clock,
 }
 
-/// What the Sensors FMU adds to the truth (its parameters, SPEC §2).
+/// What the Sensors FMU adds to the truth (its parameters, docs/MODEL.md §2).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sensing {
     /// σ of x and y [m].
@@ -105,7 +105,7 @@ impl Sensing {
     }
 }
 
-/// The time patterns of the masters our FMUs meet (SPEC §2, Time).
+/// The time patterns of the masters our FMUs meet (README, "FMI behaviour": Time).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Clock {
     /// `t_k = k·h`, exact to the last bit (ours).

@@ -475,7 +475,7 @@ pub fn write(path: &Path, config: &Config, r: &Results) -> Result<PathBuf, Error
     let _ = writeln!(
         s,
         "Written by `tunnel-cosim experiments` from simulations of `{}` through the SSP master (fixed-step Jacobi, h = {} s). \
-         Every system has the Sensors FMU between robot and controller at its declared noise (SPEC §2; `fmu-model/models/src/sensors.rs`); \
+         Every system has the Sensors FMU between robot and controller at its declared noise (docs/MODEL.md §2; `fmu-model/models/src/sensors.rs`); \
          terrain and sensor seeds: E1, E4 and E5 seed {}; E2 seeds {}…{}; E3 seeds {}…{}; E6 one per plant. How each experiment reads the paper: the module \
          doc of `crates/experiments/src/lib.rs`. Plots: `fig6_steering_deviation`, `fig4_kd_correction`, `fig7_complex_trajectory`, \
          `table4_key_positions`, `e6_robustness` (PNG and SVG).\n",

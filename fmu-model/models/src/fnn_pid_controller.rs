@@ -1,5 +1,5 @@
 //! FnnPidController: route guidance, a steering PID and two track-speed PIDs whose gains
-//! the six-layer FNN of [`crate::fnn`] corrects online (SPEC §4, paper §2.2).
+//! the six-layer FNN of [`crate::fnn`] corrects online (docs/MODEL.md §4; the paper's §2.2).
 //!
 //! One control update per communication step (dt = the step):
 //! 1. Guidance ([`crate::guidance`]) gives the reference heading `θ_ref` (segment heading

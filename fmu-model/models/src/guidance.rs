@@ -6,9 +6,9 @@
 //! Built-in routes: `straight` (from the origin along +x, `straight_length` metres),
 //! `curve` (5 m straight, a left quarter circle of `arc_radius`, 5 m straight, the arc
 //! sampled every 5 cm), `keypoints` (`resources/keypoints.csv`: the 10 key positions of
-//! Table 4 read as metres). Any other value is the path of a CSV file of `x,y` waypoints
-//! (a header line and `#` comments are allowed), relative paths resolved against the FMU's
-//! resources folder.
+//! Table 4 read as metres; docs/MODEL.md §4.2). A `route_file` replaces them: a CSV file
+//! of `x,y[,key]` waypoints ([`Route::parse_csv`]), a relative path tried as given, then
+//! in the FMU's resources folder.
 
 use std::f64::consts::FRAC_PI_2;
 use std::path::Path;

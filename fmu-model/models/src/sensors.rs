@@ -1,4 +1,4 @@
-//! Sensors: what the controller sees of the robot (SPEC §2): the true pose and track
+//! Sensors: what the controller sees of the robot (docs/MODEL.md §2): the true pose and track
 //! speeds with white Gaussian noise, a heading bias and a latency.
 //!
 //! `x_measured = x + position_noise·N(0,1)` (and y), `theta_measured = theta +

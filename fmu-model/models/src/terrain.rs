@@ -1,6 +1,6 @@
 //! Terrain: the paper's interference conditions (none, intermittent, continuous) and its
 //! two scenes (single, complex), as the slip, side slip, ICR expansion, load and slope the
-//! plant takes as inputs (SPEC §5).
+//! plant takes as inputs (docs/MODEL.md §5).
 //!
 //! * Scene: `single` is a flat, clean floor (slip 0.02, χ = 1.05); `complex` has higher
 //!   slip (0.05), χ = 1.2, rougher ground (load 0.03), a rolling slope

@@ -1,4 +1,4 @@
-//! TrackedRobot: the plant of SPEC §3, the paper's eq. 1-3 with drive lag and terrain.
+//! TrackedRobot: the plant of docs/MODEL.md §3, the paper's eq. 1-3 with drive lag and terrain.
 //!
 //! * Drive: `T_m·dω_s/dt = ω_max,s·u_s − ω_s − ω_load,s`, with `ω_max = 2·v_max/D`,
 //!   `ω_max,l = ω_max·(1 − a/2)`, `ω_max,r = ω_max·(1 + a/2)` (`drive_asymmetry` a) and the
