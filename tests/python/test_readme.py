@@ -18,7 +18,7 @@ Markers, an HTML comment on the line right above a block (invisible when rendere
   in the folder, as the text around it tells the reader to save it.
 
 Stand-ins: a cluster's scheduler `tcp://scheduler:8786` is a Dask LocalCluster this test
-starts (two single-threaded worker processes), a cluster's shared folder `/shared/...` a
+starts (one single-threaded worker process), a cluster's shared folder `/shared/...` a
 folder of the temporary one. Blocks that use the peer masters (libcosim, Ecos) are
 skipped as test_peers.py is when tools/toolchain could not install them.
 """
@@ -159,7 +159,7 @@ class Workspace:
         if self.cluster is None:
             from dask.distributed import LocalCluster
 
-            self.cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+            self.cluster = LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
                                         dashboard_address=None)
         return self.cluster.scheduler_address
 

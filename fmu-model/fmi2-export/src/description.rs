@@ -604,8 +604,11 @@ pub fn model_description<M: Model>() -> String {
     render(&build::<M>(guid::<M>()))
 }
 
-/// A plain-text table of the variables, for the FMU's `documentation/` folder.
+/// A Markdown table of the variables, for the FMU's `documentation/` folder (and, all FMUs
+/// together, the repository's `docs/VARIABLES.md`). A `|` in a cell is escaped, so a
+/// description such as "Bound of |dKp|" stays in its column.
 pub fn variable_table<M: Model>() -> String {
+    let cell = |text: &str| text.replace('|', "\\|");
     let mut out = format!("# {}\n\n{}\n\n| name | causality | variability | type | unit | start | min | max | description |\n|---|---|---|---|---|---|---|---|---|\n", M::INFO.identifier, M::INFO.description);
     for v in M::VARIABLES {
         let start = match v.start {
@@ -627,10 +630,10 @@ pub fn variable_table<M: Model>() -> String {
             v.variability.as_str(),
             kind,
             v.unit.unwrap_or(""),
-            start,
+            cell(&start),
             opt(v.min),
             opt(v.max),
-            described(v)
+            cell(&described(v))
         ));
     }
     for e in M::ENUMERATIONS {

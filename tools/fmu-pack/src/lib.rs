@@ -13,6 +13,7 @@ use zip::write::SimpleFileOptions;
 
 pub mod inspect;
 pub mod platforms;
+pub mod variables_doc;
 
 pub use platforms::{platforms, Platform};
 

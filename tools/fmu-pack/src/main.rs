@@ -2,8 +2,9 @@
 //! for this machine (the tests load them from target/release) and for every platform of
 //! `fmu_pack::platforms()`, then writes `dist/<Model>.fmu` (FMI 2.0) and
 //! `dist/fmi3/<Model>.fmu` (FMI 3.0, the same binaries) with all of them, refreshes
-//! `modelDescription/` (and `modelDescription/fmi3/`), writes `dist/PLATFORMS.txt` and
-//! packs each `scenarios/<name>.ssd` with its FMUs into `scenarios/<name>.ssp`.
+//! `modelDescription/` (and `modelDescription/fmi3/`) and `docs/VARIABLES.md`, writes
+//! `dist/PLATFORMS.txt` and packs each `scenarios/<name>.ssd` with its FMUs into
+//! `scenarios/<name>.ssp`.
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -21,7 +22,7 @@ fn main() -> Result<()> {
             "--no-build" => build = false,
             "--out" => out = PathBuf::from(args.next().context("--out needs a folder")?),
             "-h" | "--help" => {
-                println!("usage: fmu-pack [--no-build] [--out DIR]\n\nBuilds the FMU binaries in release for this machine and for linux64 (glibc 2.17),\nwin64, darwin64 and aarch64-linux (glibc 2.17), and writes DIR/<Model>.fmu (FMI 2.0,\ndefault dist/), DIR/fmi3/<Model>.fmu (FMI 3.0), DIR/PLATFORMS.txt and\nmodelDescription/<Model>.xml, modelDescription/fmi3/<Model>.xml. A platform whose tools are missing is skipped\nwith a warning; --no-build packs what was built before.");
+                println!("usage: fmu-pack [--no-build] [--out DIR]\n\nBuilds the FMU binaries in release for this machine and for linux64 (glibc 2.17),\nwin64, darwin64 and aarch64-linux (glibc 2.17), and writes DIR/<Model>.fmu (FMI 2.0,\ndefault dist/), DIR/fmi3/<Model>.fmu (FMI 3.0), DIR/PLATFORMS.txt and\nmodelDescription/<Model>.xml, modelDescription/fmi3/<Model>.xml, docs/VARIABLES.md. A platform whose tools are missing is skipped\nwith a warning; --no-build packs what was built before.");
                 return Ok(());
             }
             other => bail!("unknown argument {other}; see --help"),
@@ -95,6 +96,10 @@ fn main() -> Result<()> {
         );
     }
     package_fmi3(&fmus, &outcomes, &target, &out)?;
+    println!(
+        "wrote {}",
+        fmu_pack::variables_doc::write(&fmus, &root)?.display()
+    );
     // The facts of the last FMU's binaries stand for the platform: all are built alike.
     for (platform, outcome) in &mut outcomes {
         if let Ok(facts) = outcome {
