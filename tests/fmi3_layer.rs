@@ -114,7 +114,8 @@ fn instantiate_refuses_bad_arguments_with_a_reason() {
 #[test]
 fn null_instance_and_null_arrays_are_errors_not_crashes() {
     let b = binary();
-    // SAFETY: the FMU must refuse NULL instances and arrays; that is under test.
+    // SAFETY: the robot FMU's entry points (fmi2-export) take NULL for every pointer (their
+    // contract: NULL or valid) and must refuse it, which is under test.
     unsafe {
         let null = std::ptr::null_mut();
         assert_eq!((b.exit_init)(null), ERROR);
@@ -146,7 +147,8 @@ fn null_instance_and_null_arrays_are_errors_not_crashes() {
     assert_eq!(inst.reset(), OK);
     inst.initialized();
     // fmi3DoStep's out-arguments may not be NULL.
-    // SAFETY: the FMU must refuse the NULL out-pointers.
+    // SAFETY: `inst.c` is live; the layer takes NULL out-pointers (NULL or valid) and must
+    // refuse them, which is under test; `last` is a local.
     let s = unsafe {
         let mut last = 0.0;
         (b.do_step)(
@@ -356,7 +358,8 @@ fn an_fmi2_state_is_refused_by_an_fmi3_instance() {
     let mut two = common::robot(&b2, "two");
     assert_eq!(two.setup_experiment(0.0, None), OK2);
     let mut s2 = std::ptr::null_mut();
-    assert_eq!(two.get_fmu_state(&mut s2), OK2);
+    // SAFETY: `s2` is NULL, for the FMU to fill with a new state.
+    assert_eq!(unsafe { two.get_fmu_state(&mut s2) }, OK2);
     // SAFETY: `s2` is a live state of this FMI 2.0 instance.
     let (s, bytes) = unsafe { two.serialize_fmu_state(s2) };
     assert_eq!(s, OK2);
@@ -367,7 +370,8 @@ fn an_fmi2_state_is_refused_by_an_fmi3_instance() {
     assert_eq!(three.reset(), OK);
     assert_eq!(three.set_state(s2), ERROR);
     assert!(three.last_error().contains("FMI 3.0"));
-    assert_eq!(two.free_fmu_state(&mut s2), OK2);
+    // SAFETY: `s2` is live (the FMI 3.0 instance refused it untouched) and freed once here.
+    assert_eq!(unsafe { two.free_fmu_state(&mut s2) }, OK2);
 }
 
 #[test]

@@ -51,6 +51,9 @@ fn run(inst: &mut Instance, t0: f64, steps: usize) -> Vec<[f64; 3]> {
 #[test]
 fn versions_and_platform() {
     let b = robot_binary();
+    // SAFETY: both functions take no argument and return a static C string (FMI 2.0's
+    // fmi2GetVersion and fmi2GetTypesPlatform), which CStr reads while `b` keeps the
+    // library loaded.
     unsafe {
         assert_eq!(
             std::ffi::CStr::from_ptr((b.functions.get_version)())
@@ -80,6 +83,9 @@ fn instantiate_refuses_bad_arguments_with_a_reason() {
     assert!(err.to_string().contains("instanceName"), "{err}");
     let guid = CString::new(robot_guid()).unwrap();
     let name = c"r";
+    // SAFETY: the functions are the robot FMU's, built from fmi2-export, whose entry points
+    // take NULL for every pointer (their contract: NULL or valid), which is what this test
+    // checks; the other pointers are live locals of the lengths passed.
     unsafe {
         // Model Exchange, NULL callbacks, NULL everything: NULL and no crash.
         let callbacks = CallbackFunctions {
@@ -138,6 +144,9 @@ fn model_exchange_is_refused_with_a_logged_reason() {
 #[test]
 fn null_component_and_null_arrays_are_errors_not_crashes() {
     let b = robot_binary();
+    // SAFETY: the functions are the robot FMU's, built from fmi2-export, whose entry points
+    // take NULL for every pointer (their contract: NULL or valid), which is what this test
+    // checks; the other pointers are live locals of the lengths passed.
     unsafe {
         assert_eq!(
             (b.functions.do_step)(std::ptr::null_mut(), 0.0, H, 1),
@@ -157,6 +166,10 @@ fn null_component_and_null_arrays_are_errors_not_crashes() {
     let mut inst = robot(&b, "nulls");
     initialized(&mut inst);
     let vrs = [vr::X];
+    // SAFETY: `inst.component()` is the live instance `inst` owns and uses on this thread
+    // only; the robot FMU (fmi2-export) takes NULL for every array, refused when its
+    // length is not 0, which is what these calls check; the others are locals of that
+    // length.
     unsafe {
         let s =
             (inst.functions().get_real)(inst.component(), vrs.as_ptr(), 1, std::ptr::null_mut());
@@ -165,6 +178,7 @@ fn null_component_and_null_arrays_are_errors_not_crashes() {
     assert!(last_error(&inst).contains("value"), "{}", last_error(&inst));
     assert_eq!(inst.reset(), OK);
     initialized(&mut inst);
+    // SAFETY: as above.
     unsafe {
         let s =
             (inst.functions().set_real)(inst.component(), std::ptr::null(), 2, [1.0, 2.0].as_ptr());
@@ -174,6 +188,7 @@ fn null_component_and_null_arrays_are_errors_not_crashes() {
     // nvr = 0 with NULL pointers is a valid no-op.
     assert_eq!(inst.reset(), OK);
     initialized(&mut inst);
+    // SAFETY: as above.
     unsafe {
         assert_eq!(
             (inst.functions().get_real)(
@@ -328,17 +343,21 @@ fn fmu_state_get_set_and_serialize_continue_bit_for_bit() {
     initialized(&mut a);
     run(&mut a, 0.0, 100);
     let mut state = std::ptr::null_mut();
-    assert_eq!(a.get_fmu_state(&mut state), OK);
+    // SAFETY: `state` is NULL, for the FMU to fill with a new state of `a`'s FMU.
+    assert_eq!(unsafe { a.get_fmu_state(&mut state) }, OK);
     let first = run(&mut a, 1.0, 100);
+    // SAFETY: `state` is the live state get_fmu_state made, freed only at the end.
     assert_eq!(unsafe { a.set_fmu_state(state) }, OK);
     let again = run(&mut a, 1.0, 100);
     assert_eq!(first, again);
 
+    // SAFETY: as above.
     let (s, bytes) = unsafe { a.serialize_fmu_state(state) };
     assert_eq!(s, OK);
     let mut other = robot(&b, "other");
     let mut restored = std::ptr::null_mut();
     assert_eq!(other.deserialize_fmu_state(&bytes, &mut restored), OK);
+    // SAFETY: `restored` is the live state deserialize_fmu_state made for `other`'s FMU.
     assert_eq!(unsafe { other.set_fmu_state(restored) }, OK);
     let elsewhere = run(&mut other, 1.0, 100);
     assert_eq!(first, elsewhere);
@@ -354,10 +373,12 @@ fn fmu_state_get_set_and_serialize_continue_bit_for_bit() {
         other.deserialize_fmu_state(b"not a state", &mut junk),
         ERROR
     );
-    assert_eq!(a.free_fmu_state(&mut state), OK);
+    // SAFETY: `state` is live and freed once here (the FMU sets it to NULL).
+    assert_eq!(unsafe { a.free_fmu_state(&mut state) }, OK);
     assert!(state.is_null());
     assert_eq!(other.reset(), OK);
-    assert_eq!(other.free_fmu_state(&mut restored), OK);
+    // SAFETY: `restored` is live (set_fmu_state copies from it) and freed once here.
+    assert_eq!(unsafe { other.free_fmu_state(&mut restored) }, OK);
 }
 
 #[test]
@@ -399,11 +420,14 @@ fn unsupported_capabilities_answer_error_with_the_reason() {
     let b = robot_binary();
     let mut inst = robot(&b, "caps");
     initialized(&mut inst);
+    // SAFETY: `inst.component()` is the live instance `inst` owns, used on this thread.
     let s = unsafe { (inst.functions().cancel_step)(inst.component()) };
     assert_eq!(s, ERROR);
     assert!(last_error(&inst).contains("synchronously"));
     assert_eq!(inst.reset(), OK);
     initialized(&mut inst);
+    // SAFETY: a live instance as above; NULL arrays of length 0, which the robot FMU
+    // (fmi2-export) does not read.
     let s = unsafe {
         (inst.functions().get_directional_derivative)(
             inst.component(),

@@ -83,7 +83,8 @@ fn process_cpu_seconds() -> f64 {
             tv_sec: 0,
             tv_nsec: 0,
         };
-        // SAFETY: clock_gettime writes the timespec it is given.
+        // SAFETY: `t` is a writable timespec on the stack, all clock_gettime writes; the
+        // clock id is a constant the kernel knows (an unknown one would only fail).
         let ok = unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut t) };
         assert_eq!(ok, 0, "clock_gettime(CLOCK_PROCESS_CPUTIME_ID)");
         t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9

@@ -100,7 +100,7 @@ pub(crate) unsafe fn lossy(p: *const c_char) -> String {
     if p.is_null() {
         String::new()
     } else {
-        // SAFETY: the caller promises a live NUL-terminated string.
+        // SAFETY: not NULL, so a live NUL-terminated string by this function's contract.
         unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
     }
 }
@@ -149,9 +149,12 @@ unsafe extern "C" fn fmi2_sink(
     message: *const c_char,
 ) {
     let _ = std::panic::catch_unwind(|| {
-        // SAFETY: `env` is the LogEnv we passed as componentEnvironment, alive while the
-        // instance is (it is leaked, never freed, after a Fatal); the strings are the
-        // FMU's, valid during the callback.
+        // SAFETY: the C shim calls this sink only with a non-NULL `env` whose first field
+        // is this sink, which is the LogEnv of CallLog::env_ptr that the instance gave
+        // fmi2Instantiate as componentEnvironment: the FMU must pass it back unchanged, and
+        // it lives as long as the instance (for ever after a Fatal: CallLog::leak). It is
+        // Sync and only read through `&`, so a call from any FMU thread is fine. The three
+        // strings are NUL-terminated, valid during the callback (the FMU's or the shim's).
         unsafe {
             let env = &*(env as *const LogEnv);
             env.add(LogRecord {
@@ -175,8 +178,11 @@ pub(crate) unsafe extern "C" fn fmi3_log_message(
         if env.is_null() {
             return;
         }
-        // SAFETY: as in `fmi2_sink`: `env` is our instanceEnvironment, the strings the
-        // FMU's, valid during the callback.
+        // SAFETY: as in `fmi2_sink`: a non-NULL `env` is the LogEnv of CallLog::env_ptr
+        // given to fmi3InstantiateCoSimulation as instanceEnvironment, which the FMU passes
+        // back unchanged and which lives as long as the instance (for ever after a Fatal);
+        // only read through `&`. Both strings are NUL-terminated and valid for the callback
+        // (FMI 3.0's rule for fmi3LogMessageCallback).
         unsafe {
             let env = &*(env as *const LogEnv);
             env.add(LogRecord {
@@ -217,7 +223,10 @@ pub fn remove_folders_of_fatal_fmus() {
 
 /// One instance's log and call bookkeeping.
 pub struct CallLog {
-    env: Box<LogEnv>,
+    /// Shared with the FMU, which holds a raw pointer to it ([`CallLog::env_ptr`]) and
+    /// may log from any of its threads: only ever read through `&LogEnv` (its state is
+    /// behind a Mutex and atomics), so the FMU's references and ours never conflict.
+    env: Arc<LogEnv>,
     /// Set by any instance of the same FMU that got Fatal.
     shared_fatal: Arc<AtomicBool>,
     /// This instance got Fatal.
@@ -238,7 +247,7 @@ impl CallLog {
         shared_fatal: Arc<AtomicBool>,
     ) -> CallLog {
         CallLog {
-            env: Box::new(LogEnv::new(name, echo, silent, standard)),
+            env: Arc::new(LogEnv::new(name, echo, silent, standard)),
             shared_fatal,
             fatal: false,
             refused: false,
@@ -251,9 +260,10 @@ impl CallLog {
         self.env.standard
     }
 
-    /// The pointer the FMU gets as its environment.
-    pub(crate) fn env_ptr(&mut self) -> *mut c_void {
-        &mut *self.env as *mut LogEnv as *mut c_void
+    /// The pointer the FMU gets as its environment: valid as long as this log, or for
+    /// ever after [`CallLog::leak`]; the callbacks only read through it.
+    pub(crate) fn env_ptr(&self) -> *mut c_void {
+        Arc::as_ptr(&self.env) as *mut c_void
     }
 
     /// Whether a call may be made: `false` (and the call refused) once any instance of
@@ -384,12 +394,8 @@ impl CallLog {
     /// [`remove_folders_of_fatal_fmus`]. Called from the instances' `Drop`.
     pub(crate) fn leak(&mut self, keep: Option<Arc<dyn std::any::Any + Send + Sync>>) {
         self.print_held();
-        let standard = self.env.standard;
-        let env = std::mem::replace(
-            &mut self.env,
-            Box::new(LogEnv::new("", false, true, standard)),
-        );
-        std::mem::forget(env);
+        // One reference never dropped: the environment outlives this log.
+        std::mem::forget(Arc::clone(&self.env));
         if let Some(folder) = keep {
             if let Ok(mut kept) = KEPT_AFTER_FATAL.lock() {
                 kept.push(folder);

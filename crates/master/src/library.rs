@@ -11,17 +11,21 @@ use crate::Error;
 /// "symbol lookup error" (exit 127) in the middle of a run. Windows binds at load anyway.
 ///
 /// # Safety
-/// As `libloading::Library::new`: the library's initialisers run.
+/// As `libloading::Library::new`: loading runs the library's initialisers (and, on
+/// unix, binds its symbols), arbitrary code the caller must be willing to run.
 unsafe fn open(path: &Path) -> Result<libloading::Library, libloading::Error> {
     #[cfg(unix)]
     {
         use libloading::os::unix::{Library, RTLD_LOCAL, RTLD_NOW};
-        // SAFETY: as this function's contract.
+        // SAFETY: the caller accepts the library's initialisers (this function's contract,
+        // Library::open's only one); RTLD_LOCAL keeps its symbols from resolving another
+        // library's.
         unsafe { Library::open(Some(path), RTLD_NOW | RTLD_LOCAL) }.map(libloading::Library::from)
     }
     #[cfg(not(unix))]
     {
-        // SAFETY: as this function's contract.
+        // SAFETY: the caller accepts the library's initialisers (this function's contract,
+        // Library::new's only one).
         unsafe { libloading::Library::new(path) }
     }
 }
@@ -31,8 +35,10 @@ pub fn load(path: &Path) -> Result<libloading::Library, Error> {
     if !path.is_file() {
         return Err(Error::Missing(path.to_owned()));
     }
-    // SAFETY: loading a shared library runs its initialisers; an FMU binary is code the
-    // user asked us to run.
+    // SAFETY: open runs the library's initialisers. An FMU binary is code the user asked
+    // us to run, and it runs with the user's rights either way; what it does at load time
+    // is as trusted as what it does in fmi2DoStep (`--isolate` loads it in a child process,
+    // which contains a crash, not misbehaviour).
     unsafe { open(path) }.map_err(|e| {
         // libloading puts dlerror()'s text (the missing library, the bad ELF) in the
         // source, not in the message.
@@ -61,10 +67,14 @@ macro_rules! functions {
 
         impl Functions {
             /// # Safety
-            /// Each symbol must be the function of the signature given here.
+            /// Each symbol the library exports under one of these names must be a function
+            /// of the signature given here.
             unsafe fn resolve(lib: &libloading::Library, path: &std::path::Path) -> Result<Functions, crate::Error> {
                 Ok(Functions {
-                    // SAFETY: the caller promises the signatures.
+                    // SAFETY: Library::get is sound when the symbol has the type asked for,
+                    // which the caller promises for every name of the table; each name is
+                    // NUL-terminated by concat!. The fn pointer copied out stays valid as long
+                    // as the library, which every Binary keeps loaded beside its Functions.
                     $($field: *unsafe { lib
                         .get::<unsafe extern "C" fn($($arg),*) $(-> $ret)?>(concat!($sym, "\0").as_bytes()) }
                         .map_err(|_| crate::Error::MissingSymbol { binary: path.to_owned(), symbol: $sym })?,)*

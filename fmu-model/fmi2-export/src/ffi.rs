@@ -3,6 +3,13 @@
 //! Every function here is total: NULL pointers, bad lengths, invalid UTF-8 and panics all
 //! end in a status code and a logged message. [`crate::export_fmu!`] turns these generics
 //! into the `#[no_mangle]` symbols of one FMU's shared library.
+//!
+//! What cannot be checked is the importer's side of the FMI contract, which every
+//! `# Safety` section here names: an instance pointer is NULL or one this library handed
+//! out and has not freed, used by one call at a time; an array argument holds as many
+//! elements as its count says; a string argument is NUL-terminated. NULL (with a non-zero
+//! count) and misaligned arrays are refused with an error; a dangling or foreign pointer
+//! looks like any other and is undefined behaviour, as in every C FMU.
 
 use std::ffi::{c_char, c_int, c_uint, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -33,8 +40,12 @@ fn panic_text(payload: Box<dyn std::any::Any + Send>) -> String {
 /// and enter the Error state, a panic is logged and enters the Fatal state.
 ///
 /// # Safety
-/// `c` must be NULL or a pointer returned by [`instantiate`] for the same `M` and not yet
-/// freed, and not in use on another thread.
+/// `c` must be NULL or a pointer returned by [`instantiate`] (or
+/// [`crate::fmi3_ffi::instantiate_co_simulation`]) of this library, so for the same `M`,
+/// and not freed yet, and no other call may be using it meanwhile (FMI 2.0 §2.1.5 and
+/// FMI 3.0 §2.2.1 ask the importer not to call one instance from two threads at once).
+/// Only NULL is recognised: a freed, foreign or garbage pointer cannot be told apart from
+/// a live instance without reading through it, which is already undefined behaviour.
 pub unsafe fn with_instance<M: Model>(
     c: Component,
     call: Call,
@@ -43,23 +54,55 @@ pub unsafe fn with_instance<M: Model>(
     if c.is_null() {
         return Status::Error as c_int;
     }
-    let instance = c as *mut Instance<M>;
-    let call = (*instance).name(call);
-    if (*instance).phase() == Phase::Fatal {
-        let free = (*instance).name(Call::FreeInstance);
-        (*instance).error(&format!("{call}: the instance is in state fatal after an internal error; only {free} is allowed"));
+    // SAFETY: by this function's contract a non-NULL `c` is the `Box<Instance<M>>` that
+    // instantiate leaked with Box::into_raw, still alive, so it is aligned, initialised and
+    // of this type; and nothing else uses it during this call, so this is the only
+    // reference to it until the function returns.
+    let instance = unsafe { &mut *(c as *mut Instance<M>) };
+    let call = instance.name(call);
+    if instance.phase() == Phase::Fatal {
+        let free = instance.name(Call::FreeInstance);
+        instance.error(&format!("{call}: the instance is in state fatal after an internal error; only {free} is allowed"));
         return Status::Fatal as c_int;
     }
-    match catch_unwind(AssertUnwindSafe(|| body(&mut *instance))) {
-        Ok(result) => (*instance).finish(result) as c_int,
+    match catch_unwind(AssertUnwindSafe(|| body(instance))) {
+        Ok(result) => instance.finish(result) as c_int,
         Err(payload) => {
-            (*instance).fatal(&format!("{call}: internal error: {}", panic_text(payload)));
+            // The instance may be half-updated by the panicking body; it is only logged
+            // through and marked fatal, after which every call but FreeInstance is refused.
+            instance.fatal(&format!("{call}: internal error: {}", panic_text(payload)));
             Status::Fatal as c_int
         }
     }
 }
 
-/// A C array as a slice, or an error naming the argument when it is NULL with n > 0.
+/// Why a C array cannot be read as a slice: NULL with a length, misaligned for `T`, or
+/// longer than any allocation can be.
+fn array_problem<T>(call: &str, what: &str, ptr: *const T, n: usize) -> Option<String> {
+    if ptr.is_null() {
+        Some(format!(
+            "{call}: argument {what} is NULL but its length is {n}"
+        ))
+    } else if !ptr.is_aligned() {
+        Some(format!(
+            "{call}: argument {what} ({ptr:p}) is not aligned for its element type"
+        ))
+    } else if n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
+        Some(format!(
+            "{call}: argument {what} has an impossible length {n}"
+        ))
+    } else {
+        None
+    }
+}
+
+/// A C array as a slice, or an error naming the argument when it is NULL with n > 0,
+/// misaligned, or longer than memory.
+///
+/// # Safety
+/// When `n > 0` and `ptr` is not NULL, `ptr` must point to `n` initialised elements that
+/// stay valid and unchanged for `'a` (the FMI contract on the importer's arrays, for the
+/// duration of the call the slice is used in).
 pub(crate) unsafe fn slice<'a, T>(
     call: &str,
     what: &str,
@@ -67,16 +110,21 @@ pub(crate) unsafe fn slice<'a, T>(
     n: usize,
 ) -> Result<&'a [T], String> {
     if n == 0 {
-        Ok(&[])
-    } else if ptr.is_null() {
-        Err(format!(
-            "{call}: argument {what} is NULL but its length is {n}"
-        ))
-    } else {
-        Ok(std::slice::from_raw_parts(ptr, n))
+        return Ok(&[]);
     }
+    if let Some(problem) = array_problem(call, what, ptr, n) {
+        return Err(problem);
+    }
+    // SAFETY: non-NULL, aligned and at most isize::MAX bytes (checked just above); `n`
+    // valid elements for `'a` by this function's contract.
+    Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
 }
 
+/// [`slice`] for an array the call writes into.
+///
+/// # Safety
+/// As [`slice`], and the elements must be writable and not reachable through any other
+/// reference for `'a` (the importer's output array, or a one-element out-argument).
 pub(crate) unsafe fn slice_mut<'a, T>(
     call: &str,
     what: &str,
@@ -84,21 +132,47 @@ pub(crate) unsafe fn slice_mut<'a, T>(
     n: usize,
 ) -> Result<&'a mut [T], String> {
     if n == 0 {
-        Ok(&mut [])
-    } else if ptr.is_null() {
-        Err(format!(
-            "{call}: argument {what} is NULL but its length is {n}"
-        ))
-    } else {
-        Ok(std::slice::from_raw_parts_mut(ptr, n))
+        return Ok(&mut []);
     }
+    if let Some(problem) = array_problem(call, what, ptr, n) {
+        return Err(problem);
+    }
+    // SAFETY: non-NULL, aligned and at most isize::MAX bytes (checked just above); `n`
+    // writable elements, borrowed by nothing else for `'a`, by this function's contract.
+    Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
 }
 
+/// A one-element out-argument, or an error naming it when it is NULL or misaligned.
+///
+/// # Safety
+/// As [`slice_mut`] with one element.
+pub(crate) unsafe fn out_arg<'a, T>(
+    call: &str,
+    what: &str,
+    ptr: *mut T,
+) -> Result<&'a mut T, String> {
+    if ptr.is_null() {
+        return Err(format!("{call}: argument {what} is NULL"));
+    }
+    // SAFETY: one writable, unaliased element for `'a` by this function's contract, which
+    // is slice_mut's for n = 1.
+    unsafe { slice_mut(call, what, ptr, 1) }.map(|one| &mut one[0])
+}
+
+/// A C string argument as text; `None` for NULL or invalid UTF-8.
+///
+/// # Safety
+/// `ptr` must be NULL or point to a NUL-terminated string valid for the call.
 pub(crate) unsafe fn string_arg(ptr: *const c_char) -> Option<String> {
     if ptr.is_null() {
         None
     } else {
-        CStr::from_ptr(ptr).to_str().ok().map(str::to_owned)
+        // SAFETY: non-NULL, so by this function's contract a NUL-terminated string that
+        // stays valid while it is copied here.
+        unsafe { CStr::from_ptr(ptr) }
+            .to_str()
+            .ok()
+            .map(str::to_owned)
     }
 }
 
@@ -154,10 +228,13 @@ pub unsafe fn instantiate<M: Model>(
     logging_on: c_int,
 ) -> Component {
     let result = catch_unwind(AssertUnwindSafe(|| {
-        let callbacks = functions.as_ref();
+        // SAFETY: `functions` is NULL or points to the importer's fmi2CallbackFunctions,
+        // which FMI 2.0 requires to stay valid for the instance's life (we copy the two
+        // fields we use); `instance_name` is NULL or a C string (this function's contract).
+        let (callbacks, name) = unsafe { (functions.as_ref(), string_arg(instance_name)) };
         let callback = callbacks.and_then(|f| f.logger);
         let environment = callbacks.map_or(std::ptr::null_mut(), |f| f.component_environment);
-        let name = string_arg(instance_name).unwrap_or_default();
+        let name = name.unwrap_or_default();
         let logger = Logger::new(
             callback.map(Callback::Fmi2),
             environment,
@@ -185,7 +262,10 @@ pub unsafe fn instantiate<M: Model>(
             ));
         }
         let expected = guid::<M>();
-        match string_arg(fmu_guid) {
+        // SAFETY: NULL or C strings, by this function's contract.
+        let (fmu_guid, resource_location) =
+            unsafe { (string_arg(fmu_guid), string_arg(resource_location)) };
+        match fmu_guid {
             Some(g) if g == expected => {}
             other => {
                 return refuse(format!(
@@ -194,7 +274,7 @@ pub unsafe fn instantiate<M: Model>(
                 ))
             }
         }
-        let resources = string_arg(resource_location).and_then(|l| resource_path(&l));
+        let resources = resource_location.and_then(|l| resource_path(&l));
         let instance: Instance<M> = Instance::new(&FMI2, expected, logger, resources);
         Box::into_raw(Box::new(instance)) as Component
     }));
@@ -202,15 +282,18 @@ pub unsafe fn instantiate<M: Model>(
 }
 
 /// # Safety
-/// As [`with_instance`]; `c` is invalid afterwards.
+/// As [`with_instance`]; `c` is invalid afterwards (the importer's contract: it is freed
+/// once).
 pub unsafe fn free_instance<M: Model>(c: Component) {
     if c.is_null() {
         return;
     }
-    // SAFETY: `c` came from Box::into_raw in instantiate (the caller's contract).
-    let _ = catch_unwind(AssertUnwindSafe(|| unsafe {
-        drop(Box::from_raw(c as *mut Instance<M>))
-    }));
+    // SAFETY: a non-NULL `c` is the Box::into_raw of instantiate, not freed before and not
+    // in use by another call (this function's contract), so taking the box back owns it;
+    // the importer never passes it again.
+    let instance = unsafe { Box::from_raw(c as *mut Instance<M>) };
+    // A panic in a model's Drop must not unwind into C.
+    let _ = catch_unwind(AssertUnwindSafe(|| drop(instance)));
 }
 
 /// # Safety
@@ -221,18 +304,23 @@ pub unsafe fn set_debug_logging<M: Model>(
     n: usize,
     categories: *const *const c_char,
 ) -> c_int {
-    with_instance::<M>(c, Call::SetDebugLogging, |inst| {
-        let call = inst.name(Call::SetDebugLogging);
-        let ptrs = slice(call, "categories", categories, n)?;
-        let mut names = Vec::with_capacity(n);
-        for &p in ptrs {
-            names.push(
-                string_arg(p).ok_or_else(|| format!("{call}: a category is NULL or not UTF-8"))?,
-            );
-        }
-        let names: Vec<&str> = names.iter().map(String::as_str).collect();
-        inst.set_debug_logging(on != 0, &names)
-    })
+    // SAFETY: `c` as with_instance requires, `categories` an array of `n` pointers each NULL
+    // or a C string: this function's contract, passed on unchanged; slice refuses NULL.
+    unsafe {
+        with_instance::<M>(c, Call::SetDebugLogging, |inst| {
+            let call = inst.name(Call::SetDebugLogging);
+            let ptrs = slice(call, "categories", categories, n)?;
+            let mut names = Vec::with_capacity(n);
+            for &p in ptrs {
+                names.push(
+                    string_arg(p)
+                        .ok_or_else(|| format!("{call}: a category is NULL or not UTF-8"))?,
+                );
+            }
+            let names: Vec<&str> = names.iter().map(String::as_str).collect();
+            inst.set_debug_logging(on != 0, &names)
+        })
+    }
 }
 
 /// # Safety
@@ -245,9 +333,12 @@ pub unsafe fn setup_experiment<M: Model>(
     stop_defined: c_int,
     stop: f64,
 ) -> c_int {
-    with_instance::<M>(c, Call::SetupExperiment, |inst| {
-        inst.setup_experiment(start, (stop_defined != 0).then_some(stop))
-    })
+    // SAFETY: `c` as with_instance requires (this function's contract); no other pointer.
+    unsafe {
+        with_instance::<M>(c, Call::SetupExperiment, |inst| {
+            inst.setup_experiment(start, (stop_defined != 0).then_some(stop))
+        })
+    }
 }
 
 macro_rules! simple_call {
@@ -256,7 +347,9 @@ macro_rules! simple_call {
         /// # Safety
         /// As [`with_instance`].
         pub unsafe fn $fn_name<M: Model>(c: Component) -> c_int {
-            with_instance::<M>(c, $call, |inst| inst.$method())
+            // SAFETY: `c` as with_instance requires (this function's contract); no other
+            // pointer.
+            unsafe { with_instance::<M>(c, $call, |inst| inst.$method()) }
         }
     };
 }
@@ -282,11 +375,16 @@ pub unsafe fn get_real<M: Model>(
     n: usize,
     value: *mut f64,
 ) -> c_int {
-    with_instance::<M>(c, Call::Get(Store::Real), |inst| {
-        let vrs = slice("fmi2GetReal", "vr", vr, n)?;
-        let out = slice_mut("fmi2GetReal", "value", value, n)?;
-        inst.get_real(vrs, out)
-    })
+    // SAFETY: `c` as with_instance requires; `vr` holds `n` value references and `value`
+    // room for `n` results, two separate arrays: this function's contract (FMI 2.0's for
+    // fmi2Get*), passed on; slice and slice_mut refuse NULL and misaligned arrays.
+    unsafe {
+        with_instance::<M>(c, Call::Get(Store::Real), |inst| {
+            let vrs = slice("fmi2GetReal", "vr", vr, n)?;
+            let out = slice_mut("fmi2GetReal", "value", value, n)?;
+            inst.get_real(vrs, out)
+        })
+    }
 }
 
 /// # Safety
@@ -297,11 +395,16 @@ pub unsafe fn get_integer<M: Model>(
     n: usize,
     value: *mut c_int,
 ) -> c_int {
-    with_instance::<M>(c, Call::Get(Store::Integer), |inst| {
-        let vrs = slice("fmi2GetInteger", "vr", vr, n)?;
-        let out = slice_mut("fmi2GetInteger", "value", value, n)?;
-        inst.get_integer(vrs, out)
-    })
+    // SAFETY: `c` as with_instance requires; `vr` holds `n` value references and `value`
+    // room for `n` results, two separate arrays: this function's contract (FMI 2.0's for
+    // fmi2Get*), passed on; slice and slice_mut refuse NULL and misaligned arrays.
+    unsafe {
+        with_instance::<M>(c, Call::Get(Store::Integer), |inst| {
+            let vrs = slice("fmi2GetInteger", "vr", vr, n)?;
+            let out = slice_mut("fmi2GetInteger", "value", value, n)?;
+            inst.get_integer(vrs, out)
+        })
+    }
 }
 
 /// # Safety
@@ -312,16 +415,21 @@ pub unsafe fn get_boolean<M: Model>(
     n: usize,
     value: *mut c_int,
 ) -> c_int {
-    with_instance::<M>(c, Call::Get(Store::Boolean), |inst| {
-        let vrs = slice("fmi2GetBoolean", "vr", vr, n)?;
-        let out = slice_mut("fmi2GetBoolean", "value", value, n)?;
-        let mut bools = vec![false; n];
-        let status = inst.get_boolean(vrs, &mut bools)?;
-        for (o, b) in out.iter_mut().zip(bools) {
-            *o = b as c_int;
-        }
-        Ok(status)
-    })
+    // SAFETY: `c` as with_instance requires; `vr` holds `n` value references and `value`
+    // room for `n` results, two separate arrays: this function's contract (FMI 2.0's for
+    // fmi2Get*), passed on; slice and slice_mut refuse NULL and misaligned arrays.
+    unsafe {
+        with_instance::<M>(c, Call::Get(Store::Boolean), |inst| {
+            let vrs = slice("fmi2GetBoolean", "vr", vr, n)?;
+            let out = slice_mut("fmi2GetBoolean", "value", value, n)?;
+            let mut bools = vec![false; n];
+            let status = inst.get_boolean(vrs, &mut bools)?;
+            for (o, b) in out.iter_mut().zip(bools) {
+                *o = b as c_int;
+            }
+            Ok(status)
+        })
+    }
 }
 
 /// # Safety
@@ -333,19 +441,26 @@ pub unsafe fn get_string<M: Model>(
     n: usize,
     value: *mut *const c_char,
 ) -> c_int {
-    with_instance::<M>(c, Call::Get(Store::String), |inst| {
-        let vrs = slice("fmi2GetString", "vr", vr, n)?;
-        let out = slice_mut("fmi2GetString", "value", value, n)?;
-        let strings = inst.get_string(vrs)?;
-        inst.string_out = strings
-            .into_iter()
-            .map(|s| CString::new(s.replace('\0', "")).unwrap_or_default())
-            .collect();
-        for (o, s) in out.iter_mut().zip(&inst.string_out) {
-            *o = s.as_ptr();
-        }
-        Ok(Status::Ok)
-    })
+    // SAFETY: `c` as with_instance requires; `vr` holds `n` value references and `value`
+    // room for `n` results, two separate arrays: this function's contract (FMI 2.0's for
+    // fmi2Get*), passed on; slice and slice_mut refuse NULL and misaligned arrays.
+    // The pointers written out point into `inst.string_out`, which keeps them until the next
+    // fmi2GetString of this instance, as FMI 2.0 lets the importer assume.
+    unsafe {
+        with_instance::<M>(c, Call::Get(Store::String), |inst| {
+            let vrs = slice("fmi2GetString", "vr", vr, n)?;
+            let out = slice_mut("fmi2GetString", "value", value, n)?;
+            let strings = inst.get_string(vrs)?;
+            inst.string_out = strings
+                .into_iter()
+                .map(|s| CString::new(s.replace('\0', "")).unwrap_or_default())
+                .collect();
+            for (o, s) in out.iter_mut().zip(&inst.string_out) {
+                *o = s.as_ptr();
+            }
+            Ok(Status::Ok)
+        })
+    }
 }
 
 /// # Safety
@@ -356,11 +471,16 @@ pub unsafe fn set_real<M: Model>(
     n: usize,
     value: *const f64,
 ) -> c_int {
-    with_instance::<M>(c, Call::Set(Store::Real), |inst| {
-        let vrs = slice("fmi2SetReal", "vr", vr, n)?;
-        let values = slice("fmi2SetReal", "value", value, n)?;
-        inst.set_real(vrs, values)
-    })
+    // SAFETY: `c` as with_instance requires; `vr` and `value` hold `n` elements each, only
+    // read: this function's contract (FMI 2.0's for fmi2Set*), passed on; slice refuses NULL
+    // and misaligned arrays.
+    unsafe {
+        with_instance::<M>(c, Call::Set(Store::Real), |inst| {
+            let vrs = slice("fmi2SetReal", "vr", vr, n)?;
+            let values = slice("fmi2SetReal", "value", value, n)?;
+            inst.set_real(vrs, values)
+        })
+    }
 }
 
 /// # Safety
@@ -371,11 +491,16 @@ pub unsafe fn set_integer<M: Model>(
     n: usize,
     value: *const c_int,
 ) -> c_int {
-    with_instance::<M>(c, Call::Set(Store::Integer), |inst| {
-        let vrs = slice("fmi2SetInteger", "vr", vr, n)?;
-        let values = slice("fmi2SetInteger", "value", value, n)?;
-        inst.set_integer(vrs, values)
-    })
+    // SAFETY: `c` as with_instance requires; `vr` and `value` hold `n` elements each, only
+    // read: this function's contract (FMI 2.0's for fmi2Set*), passed on; slice refuses NULL
+    // and misaligned arrays.
+    unsafe {
+        with_instance::<M>(c, Call::Set(Store::Integer), |inst| {
+            let vrs = slice("fmi2SetInteger", "vr", vr, n)?;
+            let values = slice("fmi2SetInteger", "value", value, n)?;
+            inst.set_integer(vrs, values)
+        })
+    }
 }
 
 /// # Safety
@@ -386,12 +511,17 @@ pub unsafe fn set_boolean<M: Model>(
     n: usize,
     value: *const c_int,
 ) -> c_int {
-    with_instance::<M>(c, Call::Set(Store::Boolean), |inst| {
-        let vrs = slice("fmi2SetBoolean", "vr", vr, n)?;
-        let values = slice("fmi2SetBoolean", "value", value, n)?;
-        let bools: Vec<bool> = values.iter().map(|&b| b != 0).collect();
-        inst.set_boolean(vrs, &bools)
-    })
+    // SAFETY: `c` as with_instance requires; `vr` and `value` hold `n` elements each, only
+    // read: this function's contract (FMI 2.0's for fmi2Set*), passed on; slice refuses NULL
+    // and misaligned arrays.
+    unsafe {
+        with_instance::<M>(c, Call::Set(Store::Boolean), |inst| {
+            let vrs = slice("fmi2SetBoolean", "vr", vr, n)?;
+            let values = slice("fmi2SetBoolean", "value", value, n)?;
+            let bools: Vec<bool> = values.iter().map(|&b| b != 0).collect();
+            inst.set_boolean(vrs, &bools)
+        })
+    }
 }
 
 /// # Safety
@@ -402,17 +532,23 @@ pub unsafe fn set_string<M: Model>(
     n: usize,
     value: *const *const c_char,
 ) -> c_int {
-    with_instance::<M>(c, Call::Set(Store::String), |inst| {
-        let vrs = slice("fmi2SetString", "vr", vr, n)?;
-        let ptrs = slice("fmi2SetString", "value", value, n)?;
-        let mut strings = Vec::with_capacity(n);
-        for (&p, &r) in ptrs.iter().zip(vrs) {
-            strings.push(string_arg(p).ok_or_else(|| {
-                format!("fmi2SetString: value for value reference {r} is NULL or not UTF-8")
-            })?);
-        }
-        inst.set_string(vrs, strings)
-    })
+    // SAFETY: `c` as with_instance requires; `vr` and `value` hold `n` elements each, only
+    // read: this function's contract (FMI 2.0's for fmi2Set*), passed on; slice refuses NULL
+    // and misaligned arrays.
+    // Each value pointer is NULL (refused) or a C string, copied before the call returns.
+    unsafe {
+        with_instance::<M>(c, Call::Set(Store::String), |inst| {
+            let vrs = slice("fmi2SetString", "vr", vr, n)?;
+            let ptrs = slice("fmi2SetString", "value", value, n)?;
+            let mut strings = Vec::with_capacity(n);
+            for (&p, &r) in ptrs.iter().zip(vrs) {
+                strings.push(string_arg(p).ok_or_else(|| {
+                    format!("fmi2SetString: value for value reference {r} is NULL or not UTF-8")
+                })?);
+            }
+            inst.set_string(vrs, strings)
+        })
+    }
 }
 
 /// # Safety
@@ -423,9 +559,12 @@ pub unsafe fn do_step<M: Model>(
     step: f64,
     no_set_prior: c_int,
 ) -> c_int {
-    with_instance::<M>(c, Call::DoStep, |inst| {
-        inst.do_step(current, step, no_set_prior != 0)
-    })
+    // SAFETY: `c` as with_instance requires (this function's contract); no other pointer.
+    unsafe {
+        with_instance::<M>(c, Call::DoStep, |inst| {
+            inst.do_step(current, step, no_set_prior != 0)
+        })
+    }
 }
 
 /// Entry points for capabilities the modelDescription declares absent: they exist
@@ -434,48 +573,62 @@ pub unsafe fn do_step<M: Model>(
 /// # Safety
 /// As [`with_instance`].
 pub unsafe fn unsupported<M: Model>(c: Component, call: &'static str, reason: &str) -> c_int {
-    with_instance::<M>(c, Call::Named(call), |_| Err(format!("{call}: {reason}")))
+    // SAFETY: `c` as with_instance requires (this function's contract); the body touches no
+    // other argument.
+    unsafe { with_instance::<M>(c, Call::Named(call), |_| Err(format!("{call}: {reason}"))) }
 }
 
 /// # Safety
 /// As [`with_instance`]; `value` points to one element.
 pub unsafe fn get_status<M: Model>(c: Component, kind: c_int, value: *mut c_int) -> c_int {
-    with_instance::<M>(c, Call::Named("fmi2GetStatus"), |inst| {
-        inst.require(Call::GetStatus)?;
-        let out = slice_mut("fmi2GetStatus", "value", value, 1)?;
-        match kind {
-            DO_STEP_STATUS => {
-                out[0] = Status::Ok as c_int;
-                Ok(Status::Ok)
+    // SAFETY: `c` as with_instance requires; `value` is NULL (refused by out_arg) or points
+    // to one writable element: this function's contract (FMI 2.0's for fmi2Get*Status).
+    unsafe {
+        with_instance::<M>(c, Call::Named("fmi2GetStatus"), |inst| {
+            inst.require(Call::GetStatus)?;
+            let out = out_arg("fmi2GetStatus", "value", value)?;
+            match kind {
+                DO_STEP_STATUS => {
+                    *out = Status::Ok as c_int;
+                    Ok(Status::Ok)
+                }
+                _ => Ok(discard(inst, &format!("fmi2GetStatus: status kind {kind} is not available (fmi2DoStep never returns fmi2Pending)"))),
             }
-            _ => Ok(discard(inst, &format!("fmi2GetStatus: status kind {kind} is not available (fmi2DoStep never returns fmi2Pending)"))),
-        }
-    })
+        })
+    }
 }
 
 /// # Safety
 /// As [`with_instance`]; `value` points to one element.
 pub unsafe fn get_real_status<M: Model>(c: Component, kind: c_int, value: *mut f64) -> c_int {
-    with_instance::<M>(c, Call::Named("fmi2GetRealStatus"), |inst| {
-        inst.require(Call::GetStatus)?;
-        let out = slice_mut("fmi2GetRealStatus", "value", value, 1)?;
-        match kind {
-            LAST_SUCCESSFUL_TIME => {
-                out[0] = inst.data.time;
-                Ok(Status::Ok)
+    // SAFETY: `c` as with_instance requires; `value` is NULL (refused by out_arg) or points
+    // to one writable element: this function's contract (FMI 2.0's for fmi2Get*Status).
+    unsafe {
+        with_instance::<M>(c, Call::Named("fmi2GetRealStatus"), |inst| {
+            inst.require(Call::GetStatus)?;
+            let out = out_arg("fmi2GetRealStatus", "value", value)?;
+            match kind {
+                LAST_SUCCESSFUL_TIME => {
+                    *out = inst.data.time;
+                    Ok(Status::Ok)
+                }
+                _ => Ok(discard(inst, &format!("fmi2GetRealStatus: status kind {kind} is not available; only fmi2LastSuccessfulTime"))),
             }
-            _ => Ok(discard(inst, &format!("fmi2GetRealStatus: status kind {kind} is not available; only fmi2LastSuccessfulTime"))),
-        }
-    })
+        })
+    }
 }
 
 /// # Safety
 /// As [`with_instance`]; `value` points to one element.
 pub unsafe fn get_integer_status<M: Model>(c: Component, kind: c_int, _value: *mut c_int) -> c_int {
-    with_instance::<M>(c, Call::Named("fmi2GetIntegerStatus"), |inst| {
-        inst.require(Call::GetStatus)?;
-        Ok(discard(inst, &format!("fmi2GetIntegerStatus: status kind {kind} is not available; FMI 2.0 defines no integer status")))
-    })
+    // SAFETY: `c` as with_instance requires (this function's contract); `value` is not
+    // touched.
+    unsafe {
+        with_instance::<M>(c, Call::Named("fmi2GetIntegerStatus"), |inst| {
+            inst.require(Call::GetStatus)?;
+            Ok(discard(inst, &format!("fmi2GetIntegerStatus: status kind {kind} is not available; FMI 2.0 defines no integer status")))
+        })
+    }
 }
 
 /// A status the FMU cannot report: FMI 2.0 answers fmi2Discard, which leaves the
@@ -488,18 +641,22 @@ fn discard<M: Model>(inst: &Instance<M>, message: &str) -> Status {
 /// # Safety
 /// As [`with_instance`]; `value` points to one element.
 pub unsafe fn get_boolean_status<M: Model>(c: Component, kind: c_int, value: *mut c_int) -> c_int {
-    with_instance::<M>(c, Call::Named("fmi2GetBooleanStatus"), |inst| {
-        inst.require(Call::GetStatus)?;
-        let out = slice_mut("fmi2GetBooleanStatus", "value", value, 1)?;
-        match kind {
-            TERMINATED => {
-                // The slave never asks the master to end the simulation.
-                out[0] = 0;
-                Ok(Status::Ok)
+    // SAFETY: `c` as with_instance requires; `value` is NULL (refused by out_arg) or points
+    // to one writable element: this function's contract (FMI 2.0's for fmi2Get*Status).
+    unsafe {
+        with_instance::<M>(c, Call::Named("fmi2GetBooleanStatus"), |inst| {
+            inst.require(Call::GetStatus)?;
+            let out = out_arg("fmi2GetBooleanStatus", "value", value)?;
+            match kind {
+                TERMINATED => {
+                    // The slave never asks the master to end the simulation.
+                    *out = 0;
+                    Ok(Status::Ok)
+                }
+                _ => Ok(discard(inst, &format!("fmi2GetBooleanStatus: status kind {kind} is not available; only fmi2Terminated"))),
             }
-            _ => Ok(discard(inst, &format!("fmi2GetBooleanStatus: status kind {kind} is not available; only fmi2Terminated"))),
-        }
-    })
+        })
+    }
 }
 
 /// # Safety
@@ -509,17 +666,21 @@ pub unsafe fn get_string_status<M: Model>(
     kind: c_int,
     value: *mut *const c_char,
 ) -> c_int {
-    with_instance::<M>(c, Call::Named("fmi2GetStringStatus"), |inst| {
-        inst.require(Call::GetStatus)?;
-        let out = slice_mut("fmi2GetStringStatus", "value", value, 1)?;
-        match kind {
-            PENDING_STATUS => {
-                out[0] = c"".as_ptr();
-                Ok(Status::Ok)
+    // SAFETY: `c` as with_instance requires; `value` is NULL (refused by out_arg) or points
+    // to one writable element: this function's contract (FMI 2.0's for fmi2Get*Status).
+    unsafe {
+        with_instance::<M>(c, Call::Named("fmi2GetStringStatus"), |inst| {
+            inst.require(Call::GetStatus)?;
+            let out = out_arg("fmi2GetStringStatus", "value", value)?;
+            match kind {
+                PENDING_STATUS => {
+                    *out = c"".as_ptr();
+                    Ok(Status::Ok)
+                }
+                _ => Ok(discard(inst, &format!("fmi2GetStringStatus: status kind {kind} is not available; only fmi2PendingStatus"))),
             }
-            _ => Ok(discard(inst, &format!("fmi2GetStringStatus: status kind {kind} is not available; only fmi2PendingStatus"))),
-        }
-    })
+        })
+    }
 }
 
 // The FMU state functions of both versions: `crate::state`.

@@ -13,7 +13,7 @@
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-use crate::ffi::{self, slice, slice_mut, string_arg, with_instance, Status};
+use crate::ffi::{self, out_arg, slice, slice_mut, string_arg, with_instance, Status};
 use crate::fmi3_description::instantiation_token;
 use crate::instance::{CallResult, Instance};
 use crate::logger::{Callback, Category, LogMessageFn, Logger};
@@ -32,13 +32,17 @@ pub type IntermediateUpdateFn =
 pub static VERSION: &CStr = c"3.0";
 
 /// A logger for the reason an instantiation is refused (before any instance exists).
+///
+/// # Safety
+/// `name` is NULL or a NUL-terminated string valid for the call.
 unsafe fn early_logger(
     name: *const c_char,
     environment: *mut c_void,
     log: Option<LogMessageFn>,
     logging_on: bool,
 ) -> Logger {
-    // SAFETY: `name` is NULL or a C string (the importer's contract).
+    // SAFETY: `name` is NULL or a C string, by this function's contract, which is
+    // string_arg's.
     let name = unsafe { string_arg(name) }.unwrap_or_default();
     Logger::new(log.map(Callback::Fmi3), environment, &name, logging_on)
 }
@@ -68,7 +72,9 @@ pub unsafe fn instantiate_co_simulation<M: Model>(
     _intermediate_update: Option<IntermediateUpdateFn>,
 ) -> Fmi3Instance {
     let result = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: the strings are NULL or C strings (the importer's contract).
+        // SAFETY: each string argument is NULL or a NUL-terminated string valid for the
+        // call (this function's contract, FMI 3.0's for fmi3InstantiateCoSimulation);
+        // string_arg copies it and reads nothing else.
         let (name, given, resources) = unsafe {
             (
                 string_arg(instance_name).unwrap_or_default(),
@@ -139,7 +145,8 @@ pub unsafe fn instantiate_other<M: Model>(
     log: Option<LogMessageFn>,
 ) -> Fmi3Instance {
     let _ = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: the importer's contract, as above.
+        // SAFETY: `instance_name` is NULL or a C string (this function's contract, which is
+        // early_logger's).
         let logger = unsafe { early_logger(instance_name, environment, log, true) };
         let message = format!(
             "{call}: {} is a co-simulation FMU only (the modelDescription has no <ModelExchange> or <ScheduledExecution>)",
@@ -163,7 +170,7 @@ pub unsafe fn enter_initialization_mode<M: Model>(
     stop_defined: u8,
     stop: f64,
 ) -> c_int {
-    // SAFETY: the caller's contract.
+    // SAFETY: `c` as with_instance requires (this function's contract); no other pointer.
     unsafe {
         with_instance::<M>(c, Call::EnterInitializationMode, |inst| {
             inst.require(Call::EnterInitializationMode)?;
@@ -246,7 +253,9 @@ unsafe fn get_values<M: Model, T>(
     body: impl FnOnce(&mut Instance<M>, &[Option<u32>], &mut [T]) -> CallResult,
 ) -> c_int {
     let call = Call::Get(store);
-    // SAFETY: the caller's contract; slice/slice_mut refuse NULL with a length.
+    // SAFETY: `c` as with_instance requires; `vr` holds `n_vr` value references and `values`
+    // room for `n_values` results, two separate arrays: this function's contract (FMI
+    // 3.0's for fmi3Get*), passed on; slice and slice_mut refuse NULL and misaligned arrays.
     unsafe {
         with_instance::<M>(c, call, |inst| {
             let name = inst.name(call);
@@ -271,7 +280,9 @@ unsafe fn set_values<M: Model, T>(
     body: impl FnOnce(&mut Instance<M>, &[u32], &[u32], &[T]) -> CallResult,
 ) -> c_int {
     let call = Call::Set(store);
-    // SAFETY: the caller's contract; slice refuses NULL with a length.
+    // SAFETY: `c` as with_instance requires; `vr` holds `n_vr` and `values` `n_values`
+    // elements, only read: this function's contract (FMI 3.0's for fmi3Set*), passed on;
+    // slice refuses NULL and misaligned arrays.
     unsafe {
         with_instance::<M>(c, call, |inst| {
             let name = inst.name(call);
@@ -292,7 +303,9 @@ pub unsafe fn get_float64<M: Model>(
     values: *mut f64,
     n_values: usize,
 ) -> c_int {
-    // SAFETY: the caller's contract, passed on.
+    // SAFETY: get_values asks what this function's contract promises (`c` NULL or a live
+    // instance of this library, `vr` holding `n_vr` and `values` `n_values` elements), and
+    // the arguments are passed on unchanged.
     unsafe {
         get_values::<M, _>(
             c,
@@ -325,7 +338,9 @@ pub unsafe fn get_int32<M: Model>(
     values: *mut i32,
     n_values: usize,
 ) -> c_int {
-    // SAFETY: the caller's contract, passed on.
+    // SAFETY: get_values asks what this function's contract promises (`c` NULL or a live
+    // instance of this library, `vr` holding `n_vr` and `values` `n_values` elements), and
+    // the arguments are passed on unchanged.
     unsafe {
         get_values::<M, _>(
             c,
@@ -346,7 +361,9 @@ pub unsafe fn get_boolean<M: Model>(
     values: *mut u8,
     n_values: usize,
 ) -> c_int {
-    // SAFETY: the caller's contract, passed on.
+    // SAFETY: get_values asks what this function's contract promises (`c` NULL or a live
+    // instance of this library, `vr` holding `n_vr` and `values` `n_values` elements), and
+    // the arguments are passed on unchanged.
     unsafe {
         get_values::<M, _>(
             c,
@@ -376,7 +393,10 @@ pub unsafe fn get_string<M: Model>(
     values: *mut *const c_char,
     n_values: usize,
 ) -> c_int {
-    // SAFETY: the caller's contract, passed on.
+    // SAFETY: get_values asks what this function's contract promises (`c` NULL or a live
+    // instance of this library, `vr` holding `n_vr` and `values` `n_values` elements), and
+    // the arguments are passed on unchanged. The pointers written out point into
+    // `inst.string_out`, which keeps them until the next fmi3GetString of this instance.
     unsafe {
         get_values::<M, _>(
             c,
@@ -407,7 +427,9 @@ pub unsafe fn set_float64<M: Model>(
     values: *const f64,
     n_values: usize,
 ) -> c_int {
-    // SAFETY: the caller's contract, passed on.
+    // SAFETY: set_values asks what this function's contract promises (`c` NULL or a live
+    // instance of this library, `vr` holding `n_vr` and `values` `n_values` elements), and
+    // the arguments are passed on unchanged.
     unsafe {
         set_values::<M, _>(
             c,
@@ -428,7 +450,9 @@ pub unsafe fn set_int32<M: Model>(
     values: *const i32,
     n_values: usize,
 ) -> c_int {
-    // SAFETY: the caller's contract, passed on.
+    // SAFETY: set_values asks what this function's contract promises (`c` NULL or a live
+    // instance of this library, `vr` holding `n_vr` and `values` `n_values` elements), and
+    // the arguments are passed on unchanged.
     unsafe {
         set_values::<M, _>(
             c,
@@ -449,7 +473,9 @@ pub unsafe fn set_boolean<M: Model>(
     values: *const u8,
     n_values: usize,
 ) -> c_int {
-    // SAFETY: the caller's contract, passed on.
+    // SAFETY: set_values asks what this function's contract promises (`c` NULL or a live
+    // instance of this library, `vr` holding `n_vr` and `values` `n_values` elements), and
+    // the arguments are passed on unchanged.
     unsafe {
         set_values::<M, _>(
             c,
@@ -474,7 +500,10 @@ pub unsafe fn set_string<M: Model>(
     n_values: usize,
 ) -> c_int {
     let name = Call::Set(Store::String);
-    // SAFETY: the caller's contract, passed on; string_arg refuses NULL.
+    // SAFETY: set_values asks what this function's contract promises (`c` NULL or a live
+    // instance of this library, `vr` holding `n_vr` and `values` `n_values` elements), and
+    // the arguments are passed on unchanged; each of the `n_values` pointers is NULL
+    // (refused) or a C string (the same contract), which string_arg copies.
     unsafe {
         set_values::<M, _>(
             c,
@@ -512,7 +541,10 @@ pub unsafe fn do_step<M: Model>(
     early_return: *mut u8,
     last_successful_time: *mut f64,
 ) -> c_int {
-    // SAFETY: the caller's contract; each out-pointer is checked for NULL first.
+    // SAFETY: `c` as with_instance requires; each out-pointer is NULL or one writable
+    // element (this function's contract, FMI 3.0's for fmi3DoStep); out_arg refuses NULL
+    // and misalignment. Each reference it makes lives for one write, so out-arguments
+    // that share memory alias nothing.
     unsafe {
         with_instance::<M>(c, Call::DoStep, |inst| {
             let name = inst.name(Call::DoStep);
@@ -521,19 +553,13 @@ pub unsafe fn do_step<M: Model>(
                 (terminate_simulation, "terminateSimulation"),
                 (early_return, "earlyReturn"),
             ];
-            for (p, what) in flags {
-                if p.is_null() {
-                    return Err(format!("{name}: argument {what} is NULL"));
-                }
+            for (flag, what) in flags {
+                *out_arg(name, what, flag)? = 0;
             }
-            if last_successful_time.is_null() {
-                return Err(format!("{name}: argument lastSuccessfulTime is NULL"));
-            }
-            for (p, _) in flags {
-                *p = 0;
-            }
+            // Checked before the step, written after it.
+            out_arg(name, "lastSuccessfulTime", last_successful_time)?;
             let result = inst.do_step(current, step, no_set_prior != 0);
-            *last_successful_time = inst.data.time;
+            *out_arg(name, "lastSuccessfulTime", last_successful_time)? = inst.data.time;
             result
         })
     }
@@ -552,7 +578,8 @@ pub unsafe fn no_such_type<M: Model>(
     vr: *const u32,
     n_vr: usize,
 ) -> c_int {
-    // SAFETY: the caller's contract; slice refuses NULL with a length.
+    // SAFETY: `c` as with_instance requires, `vr` holds `n_vr` value references (this
+    // function's contract); slice refuses NULL and misaligned arrays.
     unsafe {
         with_instance::<M>(c, Call::Named(call), |_| {
             let vrs = slice(call, "valueReferences", vr, n_vr)?;
@@ -577,10 +604,11 @@ pub unsafe fn zero_count<M: Model>(
     call: &'static str,
     count: *mut usize,
 ) -> c_int {
-    // SAFETY: the caller's contract; slice_mut refuses NULL.
+    // SAFETY: `c` as with_instance requires, `count` NULL or one writable element (this
+    // function's contract); out_arg refuses NULL and misalignment.
     unsafe {
         with_instance::<M>(c, Call::Named(call), |_| {
-            slice_mut(call, "count", count, 1)?[0] = 0;
+            *out_arg(call, "count", count)? = 0;
             Ok(Status::Ok)
         })
     }

@@ -17,7 +17,10 @@ macro_rules! __fmi3_unsupported {
             $($arg: $t),*
         ) -> ::std::ffi::c_int {
             $( let _ = $arg; )*
-            // SAFETY: `instance` is the importer's, as every FMI call's.
+            // SAFETY: ffi::unsupported reads only `instance`, which the FMI standard requires
+            // to be NULL or an instance this library returned and has not freed, used by one
+            // call at a time: this function's contract and unsupported's. The other
+            // arguments are not touched.
             unsafe { $crate::ffi::unsupported::<$m>(instance, stringify!($name), $reason) }
         }
     };
@@ -36,7 +39,10 @@ macro_rules! __fmi3_no_such_type {
             _values: *mut $t,
             _n_values: usize,
         ) -> ::std::ffi::c_int {
-            // SAFETY: the importer's contract for fmi3Get*.
+            // SAFETY: no_such_type reads `instance` and the `n_vr` value references at `vr`,
+            // which the FMI standard requires to be NULL or a live instance of this library
+            // and an array of `n_vr` elements: this function's contract and no_such_type's.
+            // The values array is not touched.
             unsafe {
                 $crate::fmi3_ffi::no_such_type::<$m>(
                     instance,
@@ -55,7 +61,8 @@ macro_rules! __fmi3_no_such_type {
             _values: *const $t,
             _n_values: usize,
         ) -> ::std::ffi::c_int {
-            // SAFETY: the importer's contract for fmi3Set*.
+            // SAFETY: as in the getter above: `instance` and `vr` as FMI requires, the values
+            // not touched.
             unsafe {
                 $crate::fmi3_ffi::no_such_type::<$m>(
                     instance,
@@ -84,302 +91,171 @@ macro_rules! export_fmi3 {
             pub extern "C" fn fmi3GetVersion() -> *const c_char {
                 f3::VERSION.as_ptr()
             }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetDebugLogging(
-                c: Fmi3Instance,
-                on: u8,
-                n: usize,
-                categories: *const *const c_char,
-            ) -> c_int {
-                // SAFETY: the importer's contract for fmi3SetDebugLogging.
-                unsafe { $crate::ffi::set_debug_logging::<M>(c, on as c_int, n, categories) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
-                name: *const c_char,
-                token: *const c_char,
-                resources: *const c_char,
-                visible: u8,
-                logging_on: u8,
-                event_mode_used: u8,
-                early_return_allowed: u8,
-                required: *const u32,
-                n_required: usize,
-                environment: *mut c_void,
-                log: Option<LogMessageFn>,
-                intermediate: Option<IntermediateUpdateFn>,
-            ) -> Fmi3Instance {
-                // SAFETY: the importer's contract for fmi3InstantiateCoSimulation.
-                unsafe {
-                    f3::instantiate_co_simulation::<M>(
-                        name,
-                        token,
-                        resources,
-                        visible,
-                        logging_on,
-                        event_mode_used,
-                        early_return_allowed,
-                        required,
-                        n_required,
-                        environment,
-                        log,
-                        intermediate,
-                    )
-                }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3InstantiateModelExchange(
-                name: *const c_char,
-                _token: *const c_char,
-                _resources: *const c_char,
-                _visible: u8,
-                _logging_on: u8,
-                environment: *mut c_void,
-                log: Option<LogMessageFn>,
-            ) -> Fmi3Instance {
-                // SAFETY: the importer's contract for fmi3InstantiateModelExchange.
-                unsafe {
-                    f3::instantiate_other::<M>("fmi3InstantiateModelExchange", name, environment, log)
-                }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
-                name: *const c_char,
-                _token: *const c_char,
-                _resources: *const c_char,
-                _visible: u8,
-                _logging_on: u8,
-                environment: *mut c_void,
-                log: Option<LogMessageFn>,
-                _clock_update: Option<unsafe extern "C" fn(*mut c_void)>,
-                _lock: Option<unsafe extern "C" fn()>,
-                _unlock: Option<unsafe extern "C" fn()>,
-            ) -> Fmi3Instance {
-                // SAFETY: the importer's contract for fmi3InstantiateScheduledExecution.
-                unsafe {
-                    f3::instantiate_other::<M>(
-                        "fmi3InstantiateScheduledExecution",
-                        name,
-                        environment,
-                        log,
-                    )
-                }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3FreeInstance(c: Fmi3Instance) {
-                // SAFETY: the importer's contract for fmi3FreeInstance.
-                unsafe { $crate::ffi::free_instance::<M>(c) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3EnterInitializationMode(
-                c: Fmi3Instance,
-                tolerance_defined: u8,
-                tolerance: f64,
-                start: f64,
-                stop_defined: u8,
-                stop: f64,
-            ) -> c_int {
-                // SAFETY: the importer's contract for fmi3EnterInitializationMode.
-                unsafe {
-                    f3::enter_initialization_mode::<M>(
+            $crate::__fmi_entry_points! {
+                fmi3SetDebugLogging(
+                    c: Fmi3Instance,
+                    on: u8,
+                    n: usize,
+                    categories: *const *const c_char,
+                ) -> c_int => $crate::ffi::set_debug_logging::<M>(c, on as c_int, n, categories);
+                fmi3InstantiateCoSimulation(
+                    name: *const c_char,
+                    token: *const c_char,
+                    resources: *const c_char,
+                    visible: u8,
+                    logging_on: u8,
+                    event_mode_used: u8,
+                    early_return_allowed: u8,
+                    required: *const u32,
+                    n_required: usize,
+                    environment: *mut c_void,
+                    log: Option<LogMessageFn>,
+                    intermediate: Option<IntermediateUpdateFn>,
+                ) -> Fmi3Instance => f3::instantiate_co_simulation::<M>(
+                    name,
+                    token,
+                    resources,
+                    visible,
+                    logging_on,
+                    event_mode_used,
+                    early_return_allowed,
+                    required,
+                    n_required,
+                    environment,
+                    log,
+                    intermediate,
+                );
+                fmi3InstantiateModelExchange(
+                    name: *const c_char,
+                    _token: *const c_char,
+                    _resources: *const c_char,
+                    _visible: u8,
+                    _logging_on: u8,
+                    environment: *mut c_void,
+                    log: Option<LogMessageFn>,
+                ) -> Fmi3Instance => f3::instantiate_other::<M>(
+                    "fmi3InstantiateModelExchange",
+                    name,
+                    environment,
+                    log,
+                );
+                fmi3InstantiateScheduledExecution(
+                    name: *const c_char,
+                    _token: *const c_char,
+                    _resources: *const c_char,
+                    _visible: u8,
+                    _logging_on: u8,
+                    environment: *mut c_void,
+                    log: Option<LogMessageFn>,
+                    _clock_update: Option<unsafe extern "C" fn(*mut c_void)>,
+                    _lock: Option<unsafe extern "C" fn()>,
+                    _unlock: Option<unsafe extern "C" fn()>,
+                ) -> Fmi3Instance => f3::instantiate_other::<M>(
+                    "fmi3InstantiateScheduledExecution",
+                    name,
+                    environment,
+                    log,
+                );
+                fmi3FreeInstance(c: Fmi3Instance) => $crate::ffi::free_instance::<M>(c);
+                fmi3EnterInitializationMode(
+                    c: Fmi3Instance,
+                    tolerance_defined: u8,
+                    tolerance: f64,
+                    start: f64,
+                    stop_defined: u8,
+                    stop: f64,
+                ) -> c_int => f3::enter_initialization_mode::<M>(
+                    c,
+                    tolerance_defined,
+                    tolerance,
+                    start,
+                    stop_defined,
+                    stop,
+                );
+                fmi3ExitInitializationMode(c: Fmi3Instance) -> c_int
+                    => $crate::ffi::exit_initialization_mode::<M>(c);
+                fmi3Terminate(c: Fmi3Instance) -> c_int => $crate::ffi::terminate::<M>(c);
+                fmi3Reset(c: Fmi3Instance) -> c_int => $crate::ffi::reset::<M>(c);
+                fmi3GetFloat64(c: Fmi3Instance, vr: *const u32, n_vr: usize, v: *mut f64, n: usize)
+                    -> c_int => f3::get_float64::<M>(c, vr, n_vr, v, n);
+                fmi3GetInt32(c: Fmi3Instance, vr: *const u32, n_vr: usize, v: *mut i32, n: usize)
+                    -> c_int => f3::get_int32::<M>(c, vr, n_vr, v, n);
+                fmi3GetBoolean(c: Fmi3Instance, vr: *const u32, n_vr: usize, v: *mut u8, n: usize)
+                    -> c_int => f3::get_boolean::<M>(c, vr, n_vr, v, n);
+                fmi3GetString(
+                    c: Fmi3Instance,
+                    vr: *const u32,
+                    n_vr: usize,
+                    v: *mut *const c_char,
+                    n: usize,
+                ) -> c_int => f3::get_string::<M>(c, vr, n_vr, v, n);
+                fmi3SetFloat64(
+                    c: Fmi3Instance,
+                    vr: *const u32,
+                    n_vr: usize,
+                    v: *const f64,
+                    n: usize,
+                ) -> c_int => f3::set_float64::<M>(c, vr, n_vr, v, n);
+                fmi3SetInt32(c: Fmi3Instance, vr: *const u32, n_vr: usize, v: *const i32, n: usize)
+                    -> c_int => f3::set_int32::<M>(c, vr, n_vr, v, n);
+                fmi3SetBoolean(c: Fmi3Instance, vr: *const u32, n_vr: usize, v: *const u8, n: usize)
+                    -> c_int => f3::set_boolean::<M>(c, vr, n_vr, v, n);
+                fmi3SetString(
+                    c: Fmi3Instance,
+                    vr: *const u32,
+                    n_vr: usize,
+                    v: *const *const c_char,
+                    n: usize,
+                ) -> c_int => f3::set_string::<M>(c, vr, n_vr, v, n);
+                fmi3DoStep(
+                    c: Fmi3Instance,
+                    t: f64,
+                    h: f64,
+                    no_set_prior: u8,
+                    event_handling_needed: *mut u8,
+                    terminate_simulation: *mut u8,
+                    early_return: *mut u8,
+                    last_successful_time: *mut f64,
+                ) -> c_int => f3::do_step::<M>(
+                    c,
+                    t,
+                    h,
+                    no_set_prior,
+                    event_handling_needed,
+                    terminate_simulation,
+                    early_return,
+                    last_successful_time,
+                );
+                fmi3GetFMUState(c: Fmi3Instance, s: *mut FmuState) -> c_int
+                    => $crate::state::get_fmu_state::<M>(c, s);
+                fmi3SetFMUState(c: Fmi3Instance, s: FmuState) -> c_int
+                    => $crate::state::set_fmu_state::<M>(c, s);
+                fmi3FreeFMUState(c: Fmi3Instance, s: *mut FmuState) -> c_int
+                    => $crate::state::free_fmu_state::<M>(c, s);
+                fmi3SerializedFMUStateSize(c: Fmi3Instance, s: FmuState, size: *mut usize) -> c_int
+                    => $crate::state::serialized_fmu_state_size::<M>(c, s, size);
+                fmi3SerializeFMUState(c: Fmi3Instance, s: FmuState, bytes: *mut u8, size: usize)
+                    -> c_int => $crate::state::serialize_fmu_state::<M>(
                         c,
-                        tolerance_defined,
-                        tolerance,
-                        start,
-                        stop_defined,
-                        stop,
-                    )
-                }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3ExitInitializationMode(c: Fmi3Instance) -> c_int {
-                // SAFETY: the importer's contract.
-                unsafe { $crate::ffi::exit_initialization_mode::<M>(c) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3Terminate(c: Fmi3Instance) -> c_int {
-                // SAFETY: the importer's contract.
-                unsafe { $crate::ffi::terminate::<M>(c) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3Reset(c: Fmi3Instance) -> c_int {
-                // SAFETY: the importer's contract.
-                unsafe { $crate::ffi::reset::<M>(c) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetFloat64(
-                c: Fmi3Instance,
-                vr: *const u32,
-                n_vr: usize,
-                v: *mut f64,
-                n: usize,
-            ) -> c_int {
-                // SAFETY: the importer's contract for fmi3GetFloat64.
-                unsafe { f3::get_float64::<M>(c, vr, n_vr, v, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetInt32(
-                c: Fmi3Instance,
-                vr: *const u32,
-                n_vr: usize,
-                v: *mut i32,
-                n: usize,
-            ) -> c_int {
-                // SAFETY: the importer's contract for fmi3GetInt32.
-                unsafe { f3::get_int32::<M>(c, vr, n_vr, v, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetBoolean(
-                c: Fmi3Instance,
-                vr: *const u32,
-                n_vr: usize,
-                v: *mut u8,
-                n: usize,
-            ) -> c_int {
-                // SAFETY: the importer's contract for fmi3GetBoolean.
-                unsafe { f3::get_boolean::<M>(c, vr, n_vr, v, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetString(
-                c: Fmi3Instance,
-                vr: *const u32,
-                n_vr: usize,
-                v: *mut *const c_char,
-                n: usize,
-            ) -> c_int {
-                // SAFETY: the importer's contract for fmi3GetString.
-                unsafe { f3::get_string::<M>(c, vr, n_vr, v, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetFloat64(
-                c: Fmi3Instance,
-                vr: *const u32,
-                n_vr: usize,
-                v: *const f64,
-                n: usize,
-            ) -> c_int {
-                // SAFETY: the importer's contract for fmi3SetFloat64.
-                unsafe { f3::set_float64::<M>(c, vr, n_vr, v, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetInt32(
-                c: Fmi3Instance,
-                vr: *const u32,
-                n_vr: usize,
-                v: *const i32,
-                n: usize,
-            ) -> c_int {
-                // SAFETY: the importer's contract for fmi3SetInt32.
-                unsafe { f3::set_int32::<M>(c, vr, n_vr, v, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetBoolean(
-                c: Fmi3Instance,
-                vr: *const u32,
-                n_vr: usize,
-                v: *const u8,
-                n: usize,
-            ) -> c_int {
-                // SAFETY: the importer's contract for fmi3SetBoolean.
-                unsafe { f3::set_boolean::<M>(c, vr, n_vr, v, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetString(
-                c: Fmi3Instance,
-                vr: *const u32,
-                n_vr: usize,
-                v: *const *const c_char,
-                n: usize,
-            ) -> c_int {
-                // SAFETY: the importer's contract for fmi3SetString.
-                unsafe { f3::set_string::<M>(c, vr, n_vr, v, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3DoStep(
-                c: Fmi3Instance,
-                t: f64,
-                h: f64,
-                no_set_prior: u8,
-                event_handling_needed: *mut u8,
-                terminate_simulation: *mut u8,
-                early_return: *mut u8,
-                last_successful_time: *mut f64,
-            ) -> c_int {
-                // SAFETY: the importer's contract for fmi3DoStep.
-                unsafe {
-                    f3::do_step::<M>(
-                        c,
-                        t,
-                        h,
-                        no_set_prior,
-                        event_handling_needed,
-                        terminate_simulation,
-                        early_return,
-                        last_successful_time,
-                    )
-                }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetFMUState(c: Fmi3Instance, s: *mut FmuState) -> c_int {
-                // SAFETY: the importer's contract.
-                unsafe { $crate::state::get_fmu_state::<M>(c, s) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetFMUState(c: Fmi3Instance, s: FmuState) -> c_int {
-                // SAFETY: the importer's contract.
-                unsafe { $crate::state::set_fmu_state::<M>(c, s) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3FreeFMUState(c: Fmi3Instance, s: *mut FmuState) -> c_int {
-                // SAFETY: the importer's contract.
-                unsafe { $crate::state::free_fmu_state::<M>(c, s) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
-                c: Fmi3Instance,
-                s: FmuState,
-                size: *mut usize,
-            ) -> c_int {
-                // SAFETY: the importer's contract.
-                unsafe { $crate::state::serialized_fmu_state_size::<M>(c, s, size) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SerializeFMUState(
-                c: Fmi3Instance,
-                s: FmuState,
-                bytes: *mut u8,
-                size: usize,
-            ) -> c_int {
-                // SAFETY: the importer's contract.
-                unsafe { $crate::state::serialize_fmu_state::<M>(c, s, bytes as *mut c_char, size) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3DeserializeFMUState(
-                c: Fmi3Instance,
-                bytes: *const u8,
-                size: usize,
-                s: *mut FmuState,
-            ) -> c_int {
-                // SAFETY: the importer's contract.
-                unsafe {
-                    $crate::state::deserialize_fmu_state::<M>(c, bytes as *const c_char, size, s)
-                }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(
-                c: Fmi3Instance,
-                n: *mut usize,
-            ) -> c_int {
-                // SAFETY: the importer's contract.
-                unsafe { f3::zero_count::<M>(c, "fmi3GetNumberOfContinuousStates", n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(
-                c: Fmi3Instance,
-                n: *mut usize,
-            ) -> c_int {
-                // SAFETY: the importer's contract.
-                unsafe { f3::zero_count::<M>(c, "fmi3GetNumberOfEventIndicators", n) }
+                        s,
+                        bytes as *mut c_char,
+                        size,
+                    );
+                fmi3DeserializeFMUState(
+                    c: Fmi3Instance,
+                    bytes: *const u8,
+                    size: usize,
+                    s: *mut FmuState,
+                ) -> c_int => $crate::state::deserialize_fmu_state::<M>(
+                    c,
+                    bytes as *const c_char,
+                    size,
+                    s,
+                );
+                fmi3GetNumberOfContinuousStates(c: Fmi3Instance, n: *mut usize) -> c_int
+                    => f3::zero_count::<M>(c, "fmi3GetNumberOfContinuousStates", n);
+                fmi3GetNumberOfEventIndicators(c: Fmi3Instance, n: *mut usize) -> c_int
+                    => f3::zero_count::<M>(c, "fmi3GetNumberOfEventIndicators", n);
             }
 
             $crate::__fmi3_no_such_type!(M, "Float32", fmi3GetFloat32, fmi3SetFloat32, f32);

@@ -117,9 +117,11 @@ impl Logger {
         let cat = CString::new(category.name()).unwrap_or_default();
         const FORMAT: &[u8] = b"%s\0";
         match callback {
-            // SAFETY: the importer gave us this callback in fmi2Instantiate; all strings
-            // are NUL-terminated and live for the call, and "%s" consumes exactly one
-            // vararg.
+            // SAFETY: the importer passed this callback to fmi2Instantiate, and FMI 2.0 has
+            // it stay callable until fmi2FreeInstance (a Logger lives inside its instance);
+            // `environment` is handed back as it came, unread. The three strings are
+            // NUL-terminated and owned here until the call returns, and the format "%s"
+            // consumes exactly the one vararg passed, a C string.
             Callback::Fmi2(f) => unsafe {
                 f(
                     self.environment,
@@ -130,8 +132,10 @@ impl Logger {
                     message.as_ptr(),
                 );
             },
-            // SAFETY: the importer gave us this callback in fmi3InstantiateCoSimulation;
-            // both strings are NUL-terminated and live for the call.
+            // SAFETY: the importer passed this callback to fmi3InstantiateCoSimulation,
+            // which has it stay callable until fmi3FreeInstance (a Logger lives inside its
+            // instance); `environment` is handed back unread; both strings are
+            // NUL-terminated and owned here until the call returns.
             Callback::Fmi3(f) => unsafe {
                 f(
                     self.environment,

@@ -16,8 +16,15 @@ pub type FmuState = *mut c_void;
 /// `fmi2Component` / `fmi3Instance`.
 type Component = *mut c_void;
 
-/// Boxed FMU state. `magic` comes first (repr(C)) so a state from another model or a
-/// dangling garbage pointer is recognised before its contents are touched.
+/// Boxed FMU state. `magic` comes first (repr(C)), at the same offset in the state of
+/// every model and version of this layer, so a live state of ours made by another model
+/// or for the other FMI version (an importer mixing up its pointers between FMUs of this
+/// workspace loaded into one process) is refused before the snapshot is read as the wrong
+/// type. It is a check of the importer's bookkeeping, no protection: a dangling, freed or
+/// garbage pointer is read through to compare the magic, which is already undefined
+/// behaviour, and a state of some other FMU's library need not even be 8 bytes long. The
+/// importer's contract (a state pointer is one this FMU handed out and not freed) is what
+/// makes reading it sound.
 #[repr(C)]
 struct StateBox<M> {
     magic: u64,
@@ -41,8 +48,9 @@ const SERIAL_VERSION: u32 = 1;
 /// The state behind `state`, checked to be one of this model and version.
 ///
 /// # Safety
-/// `state` is NULL or a pointer some instance of ours handed out (the importer's
-/// contract); its first 8 bytes are read before anything else.
+/// `state` is NULL or a live state that an instance of this layer handed out (the
+/// importer's contract), of any model and version, not in use by another call and not
+/// freed; its first 8 bytes are read before anything else.
 unsafe fn state_ref<'a, M: Model>(
     inst: &Instance<M>,
     call: Call,
@@ -52,25 +60,28 @@ unsafe fn state_ref<'a, M: Model>(
     if state.is_null() {
         return Err(format!("{call}: FMUstate is NULL"));
     }
-    let boxed = state as *mut StateBox<M>;
-    // SAFETY: by the contract above the pointer is one of our boxes; the magic word is
-    // read first and a mismatch refused before the snapshot is touched.
-    unsafe {
-        if (*boxed).magic != state_magic(inst) {
-            return Err(format!(
-                "{call}: FMUstate was not created by an FMI {} instance of {}",
-                inst.rules.version,
-                M::INFO.identifier
-            ));
-        }
-        Ok(&mut *boxed)
+    // SAFETY: by this function's contract `state` is a live, aligned StateBox of some
+    // model of this layer, and every StateBox starts with its u64 magic (repr(C)), so the
+    // first field can be read whatever the model; nothing else reads or writes it now.
+    let magic = unsafe { (*(state as *const StateBox<M>)).magic };
+    if magic != state_magic(inst) {
+        return Err(format!(
+            "{call}: FMUstate was not created by an FMI {} instance of {}",
+            inst.rules.version,
+            M::INFO.identifier
+        ));
     }
+    // SAFETY: the magic says this model and version made the box, so it is a
+    // StateBox<M>; it stays valid and unaliased for the call (this function's contract).
+    Ok(unsafe { &mut *(state as *mut StateBox<M>) })
 }
 
 /// # Safety
 /// As [`with_instance`]; `state` points to NULL or to a state of this FMU.
 pub unsafe fn get_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> c_int {
-    // SAFETY: the caller's contract; `state` is checked for NULL by slice_mut.
+    // SAFETY: `c` as with_instance requires; `state` NULL (refused by slice_mut) or pointing
+    // to the importer's FMUstate variable, which holds NULL or a live state of this FMU
+    // (this function's contract, FMI's for fmi2GetFMUstate), so state_ref may read it.
     unsafe {
         with_instance::<M>(c, Call::GetFmuState, |inst| {
             inst.require(Call::GetFmuState)?;
@@ -92,7 +103,8 @@ pub unsafe fn get_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> c_i
 /// # Safety
 /// As [`with_instance`]; `state` is a state of this FMU.
 pub unsafe fn set_fmu_state<M: Model>(c: Component, state: FmuState) -> c_int {
-    // SAFETY: the caller's contract; state_ref checks the state's magic.
+    // SAFETY: `c` as with_instance requires; `state` NULL (refused by state_ref) or a live
+    // state of this FMU: this function's contract, which is state_ref's.
     unsafe {
         with_instance::<M>(c, Call::SetFmuState, |inst| {
             inst.require(Call::SetFmuState)?;
@@ -107,16 +119,23 @@ pub unsafe fn set_fmu_state<M: Model>(c: Component, state: FmuState) -> c_int {
 /// # Safety
 /// As [`with_instance`]; `state` points to NULL or to a state of this FMU.
 pub unsafe fn free_fmu_state<M: Model>(c: Component, state: *mut FmuState) -> c_int {
-    // SAFETY: the caller's contract; the box is checked by state_ref before it is freed,
-    // and the importer's pointer is set to NULL after.
+    // SAFETY: `c` as with_instance requires; `state` NULL or pointing to the importer's
+    // FMUstate variable (aligned: slice_mut checks), which holds NULL or a live state of
+    // this FMU (this function's contract). state_ref checks the magic of the box; a box it
+    // accepts is a StateBox<M> that Box::into_raw made, freed here once, and the
+    // importer's variable is set to NULL so it cannot be freed twice through it.
     unsafe {
         with_instance::<M>(c, Call::FreeFmuState, |inst| {
-            if state.is_null() || (*state).is_null() {
+            if state.is_null() {
                 return Ok(Status::Ok);
             }
-            state_ref::<M>(inst, Call::FreeFmuState, *state)?;
-            drop(Box::from_raw(*state as *mut StateBox<M>));
-            *state = std::ptr::null_mut();
+            let slot = &mut slice_mut(inst.name(Call::FreeFmuState), "FMUstate", state, 1)?[0];
+            if slot.is_null() {
+                return Ok(Status::Ok);
+            }
+            state_ref::<M>(inst, Call::FreeFmuState, *slot)?;
+            drop(Box::from_raw(*slot as *mut StateBox<M>));
+            *slot = std::ptr::null_mut();
             Ok(Status::Ok)
         })
     }
@@ -193,7 +212,9 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
     state: FmuState,
     size: *mut usize,
 ) -> c_int {
-    // SAFETY: the caller's contract; `size` is checked for NULL by slice_mut.
+    // SAFETY: `c` as with_instance requires; `size` NULL (refused by slice_mut) or one
+    // writable element; `state` NULL (refused by state_ref) or a live state of this FMU:
+    // this function's contract.
     unsafe {
         with_instance::<M>(c, Call::SerializedFmuStateSize, |inst| {
             let call = inst.name(Call::SerializedFmuStateSize);
@@ -213,7 +234,9 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     bytes: *mut c_char,
     size: usize,
 ) -> c_int {
-    // SAFETY: the caller's contract; `bytes` is checked for NULL by slice_mut.
+    // SAFETY: `c` as with_instance requires; `state` NULL (refused by state_ref) or a live
+    // state of this FMU; `bytes` has room for `size` bytes (slice_mut refuses NULL): this
+    // function's contract.
     unsafe {
         with_instance::<M>(c, Call::SerializeFmuState, |inst| {
             let call = inst.name(Call::SerializeFmuState);
@@ -241,7 +264,9 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
     size: usize,
     state: *mut FmuState,
 ) -> c_int {
-    // SAFETY: the caller's contract; both pointers are checked for NULL by slice(_mut).
+    // SAFETY: `c` as with_instance requires; `bytes` holds `size` readable bytes and
+    // `state` is one writable FMUstate variable (this function's contract); slice and
+    // slice_mut refuse NULL. The new box is the importer's until fmi2FreeFMUstate.
     unsafe {
         with_instance::<M>(c, Call::DeserializeFmuState, |inst| {
             let call = inst.name(Call::DeserializeFmuState);

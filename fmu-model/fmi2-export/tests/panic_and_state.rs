@@ -42,9 +42,16 @@ unsafe extern "C" fn logger(
     format: *const c_char,
     message: *const c_char,
 ) {
-    assert_eq!(CStr::from_ptr(format).to_str().unwrap(), "%s");
-    let text = CStr::from_ptr(message).to_string_lossy().into_owned();
-    let cat = CStr::from_ptr(category).to_string_lossy().into_owned();
+    // SAFETY: the layer's Logger passes the category, "%s" and the message as CStrings it
+    // owns for the call (logger.rs), so each is a live NUL-terminated string here.
+    let (format, text, cat) = unsafe {
+        (
+            CStr::from_ptr(format).to_str().unwrap(),
+            CStr::from_ptr(message).to_string_lossy().into_owned(),
+            CStr::from_ptr(category).to_string_lossy().into_owned(),
+        )
+    };
+    assert_eq!(format, "%s");
     LOG.lock().unwrap().push((status, cat, text));
 }
 
@@ -52,6 +59,12 @@ unsafe extern "C" fn logger(
 #[cfg(all(target_arch = "x86_64", target_os = "linux"))]
 fn a_panic_becomes_fatal_with_its_message() {
     let callbacks = CallbackFunctions {
+        // SAFETY: a fn pointer and a data pointer have the same size on this target. Rust
+        // does not define calling a non-variadic function through a variadic pointer; this
+        // test is built for x86-64 System V only, where a variadic call passes the fixed
+        // and the pointer-sized variadic arguments in the same registers as a plain call
+        // (plus %al, which a non-variadic callee ignores), and the layer always passes
+        // exactly one vararg, a pointer. A C variadic logger would need a C compiler here.
         logger: Some(unsafe {
             std::mem::transmute::<*const (), ffi::LoggerFn>(logger as *const ())
         }),
@@ -61,6 +74,8 @@ fn a_panic_becomes_fatal_with_its_message() {
         component_environment: std::ptr::null_mut(),
     };
     let guid = std::ffi::CString::new(fmi2_export::guid::<Exploding>()).unwrap();
+    // SAFETY: the strings and `callbacks` are locals that outlive the instance; `c` is
+    // used only between its instantiation and its single free, on this thread.
     unsafe {
         let c = ffi::instantiate::<Exploding>(
             c"boom".as_ptr(),
@@ -108,8 +123,14 @@ unsafe extern "C" fn log_message(
     category: *const c_char,
     message: *const c_char,
 ) {
-    let text = CStr::from_ptr(message).to_string_lossy().into_owned();
-    let cat = CStr::from_ptr(category).to_string_lossy().into_owned();
+    // SAFETY: the layer's Logger passes the category and message as CStrings it owns for
+    // the call (logger.rs), so both are live NUL-terminated strings here.
+    let (text, cat) = unsafe {
+        (
+            CStr::from_ptr(message).to_string_lossy().into_owned(),
+            CStr::from_ptr(category).to_string_lossy().into_owned(),
+        )
+    };
     LOG3.lock().unwrap().push((status, cat, text));
 }
 
@@ -117,8 +138,9 @@ unsafe extern "C" fn log_message(
 fn an_fmi3_panic_becomes_fatal_with_its_message() {
     use fmi2_export::fmi3_ffi;
     let token = std::ffi::CString::new(fmi2_export::instantiation_token::<Exploding>()).unwrap();
-    // SAFETY: valid C strings and a logger of fmi3LogMessageCallback's type; the
-    // instance is freed once at the end.
+    // SAFETY: the strings are live locals and `log_message` has fmi3LogMessageCallback's
+    // exact type; `c` is used only between its instantiation and its single free, on this
+    // thread, and the out-arguments of fmi3_ffi::do_step are locals.
     unsafe {
         let c = fmi3_ffi::instantiate_co_simulation::<Exploding>(
             c"boom3".as_ptr(),

@@ -42,7 +42,9 @@ extern "C" {
 /// # Safety
 /// Called by the FMU only, as `calloc`.
 pub unsafe extern "C" fn calloc_callback(n: usize, size: usize) -> *mut c_void {
-    libc_calloc(n, size)
+    // SAFETY: calloc has no precondition: any `n` and `size` give memory or NULL (an
+    // overflowing product included).
+    unsafe { libc_calloc(n, size) }
 }
 
 /// `freeMemory` of fmi2CallbackFunctions.
@@ -50,7 +52,9 @@ pub unsafe extern "C" fn calloc_callback(n: usize, size: usize) -> *mut c_void {
 /// # Safety
 /// Called by the FMU only, as `free`, with memory from [`calloc_callback`] or NULL.
 pub unsafe extern "C" fn free_callback(p: *mut c_void) {
-    libc_free(p)
+    // SAFETY: `p` is NULL or memory from calloc_callback, so from the same C allocator,
+    // not freed yet (this function's contract, FMI 2.0's for freeMemory).
+    unsafe { libc_free(p) }
 }
 
 extern "C" {
@@ -116,7 +120,11 @@ impl Binary {
     /// Loads `path` and resolves every function.
     pub fn load(path: &Path) -> Result<Binary, Error> {
         let library = crate::library::load(path)?;
-        // SAFETY: each symbol is read as the FMI 2.0 signature the standard gives it.
+        // SAFETY: Functions::resolve reads each `fmi2*` symbol as the signature that
+        // fmi2FunctionTypes.h gives it (the table above is written from that header), which
+        // is what an FMI 2.0 binary exporting that name promises; a binary that exports a
+        // different function under an FMI name breaks the standard, and no importer can
+        // tell from the symbol.
         let functions = unsafe { Functions::resolve(&library, path)? };
         Ok(Binary {
             functions,

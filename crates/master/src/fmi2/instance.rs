@@ -29,6 +29,12 @@ pub struct InstantiateOptions {
 /// Boolean arrays up to this length are converted without a heap allocation.
 const SMALL: usize = 32;
 
+/// The unsafe calls below rest on one invariant: `component` is the non-NULL pointer that
+/// `binary`'s fmi2Instantiate returned, live until [`Instance::release`] frees it and
+/// sets it to NULL, which only `free` and `Drop` do, so every call through
+/// [`Instance::guarded`] gets a live component of the binary whose functions it calls;
+/// `&mut self` makes those calls one at a time. What each call's other arguments need
+/// (arrays of the length passed, C strings) is said where it is made.
 pub struct Instance {
     binary: Arc<Binary>,
     component: Component,
@@ -42,8 +48,11 @@ pub struct Instance {
     pub name: String,
 }
 
-// SAFETY: our FMUs and every FMU declaring canBeInstantiatedOnlyOncePerProcess="false"
-// keep instances independent; an Instance is used from one thread at a time (&mut self).
+// SAFETY: the raw pointers (the component, the logger environment inside `log`) are what
+// keeps Instance from being Send. FMI 2.0 lets an importer call an instance from any
+// thread as long as calls to it do not overlap, which `&mut self` ensures; the FMU's
+// logger may run on whatever thread calls it, and the environment it writes to is Sync.
+// An FMU that keeps thread-local state across calls breaks FMI 2.0, not this impl.
 unsafe impl Send for Instance {}
 
 impl Instance {
@@ -53,7 +62,7 @@ impl Instance {
         guid: &str,
         options: &InstantiateOptions,
     ) -> Result<Instance, Error> {
-        let mut log = CallLog::new(
+        let log = CallLog::new(
             name,
             options.echo,
             options.silent,
@@ -76,9 +85,11 @@ impl Instance {
             .map(CString::new)
             .transpose()
             .map_err(|_| Error::Invalid("resource URI contains NUL".into()))?;
-        // SAFETY: the strings and the callbacks outlive the call (the callbacks and the
-        // log environment they point to live as long as the instance, or are leaked).
-        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
+        // SAFETY: `instantiate` has fmi2Instantiate's signature (resolved by name, or the
+        // isolated proxy). The three strings are CStrings alive across the call; the
+        // callbacks are boxed and moved into the instance, and with the log environment
+        // they point to they live as long as the instance (or for ever after a Fatal, see
+        // Drop), which is what FMI 2.0 asks of fmi2CallbackFunctions.
         let component = unsafe {
             let instantiate = match &binary.isolation {
                 Some(_) => super::isolated::instantiate_with(&binary),
@@ -86,7 +97,11 @@ impl Instance {
             };
             instantiate(
                 c_name.as_ptr(),
-                if options.model_exchange { 0 } else { 1 },
+                if options.model_exchange {
+                    fmi2_types::MODEL_EXCHANGE
+                } else {
+                    fmi2_types::CO_SIMULATION
+                },
                 c_guid.as_ptr(),
                 c_resources
                     .as_ref()
@@ -194,7 +209,9 @@ impl Instance {
         if self.component.is_null() || self.is_fatal() {
             return;
         }
-        // SAFETY: the component came from fmi2Instantiate and is freed once (nulled).
+        // SAFETY: the component is live and not NULL (checked above; the struct's
+        // invariant), and is set to NULL right after, so it is freed once and no call
+        // reaches it afterwards.
         unsafe { (self.binary.functions.free_instance)(self.component) };
         self.component = std::ptr::null_mut();
     }
@@ -228,7 +245,7 @@ impl Instance {
         start: f64,
         stop: Option<f64>,
     ) -> Status {
-        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
+        // SAFETY: `c` is live (the struct's invariant); no other pointer.
         self.guarded(|f, c| unsafe {
             (f.setup_experiment)(
                 c,
@@ -242,12 +259,12 @@ impl Instance {
     }
 
     pub fn enter_initialization_mode(&mut self) -> Status {
-        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
+        // SAFETY: `c` is live (the struct's invariant); no other pointer.
         self.guarded(|f, c| unsafe { (f.enter_initialization_mode)(c) })
     }
 
     pub fn exit_initialization_mode(&mut self) -> Status {
-        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
+        // SAFETY: `c` is live (the struct's invariant); no other pointer.
         self.guarded(|f, c| unsafe { (f.exit_initialization_mode)(c) })
     }
 
@@ -262,7 +279,8 @@ impl Instance {
             return;
         }
         self.started = match &self.binary.isolation {
-            // SAFETY: an isolated instance's component is the proxy's handle, alive until freed.
+            // SAFETY: an isolated binary's component is the Remote of its proxy_instantiate,
+            // live (the struct's invariant), which is what begin_step asks.
             Some(_) if unsafe { super::isolated::begin_step(self.component, t, h) } => None,
             Some(_) => Some(binding::FATAL),
             None => Some(self.do_step(t, h)),
@@ -277,42 +295,46 @@ impl Instance {
     pub fn finish_step(&mut self) -> Status {
         let status = match self.started.take() {
             Some(done) => done,
-            // SAFETY: an isolated instance's component is the proxy's handle, alive until freed.
+            // SAFETY: `started` is None only after begin_step succeeded on this isolated
+            // instance, whose component is its live Remote (the struct's invariant).
             None => unsafe { super::isolated::finish_step(self.component) },
         };
         self.log.record(status)
     }
 
     pub fn do_step(&mut self, t: f64, h: f64) -> Status {
-        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
+        // SAFETY: `c` is live (the struct's invariant); no other pointer.
         self.guarded(|f, c| unsafe { (f.do_step)(c, t, h, 1) })
     }
 
     pub fn terminate(&mut self) -> Status {
-        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
+        // SAFETY: `c` is live (the struct's invariant); no other pointer.
         self.guarded(|f, c| unsafe { (f.terminate)(c) })
     }
 
     pub fn reset(&mut self) -> Status {
-        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
+        // SAFETY: `c` is live (the struct's invariant); no other pointer.
         self.guarded(|f, c| unsafe { (f.reset)(c) })
     }
 
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Status {
         assert_eq!(vrs.len(), out.len());
-        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
+        // SAFETY: `c` is live (the struct's invariant); `vrs` and the values are slices of
+        // the length passed (asserted equal above).
         self.guarded(|f, c| unsafe { (f.get_real)(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) })
     }
 
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
         assert_eq!(vrs.len(), values.len());
-        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
+        // SAFETY: `c` is live (the struct's invariant); `vrs` and the values are slices of
+        // the length passed (asserted equal above).
         self.guarded(|f, c| unsafe { (f.set_real)(c, vrs.as_ptr(), vrs.len(), values.as_ptr()) })
     }
 
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
         assert_eq!(vrs.len(), out.len());
-        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
+        // SAFETY: `c` is live (the struct's invariant); `vrs` and the values are slices of
+        // the length passed (asserted equal above).
         self.guarded(|f, c| unsafe {
             (f.get_integer)(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
         })
@@ -320,7 +342,8 @@ impl Instance {
 
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Status {
         assert_eq!(vrs.len(), values.len());
-        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
+        // SAFETY: `c` is live (the struct's invariant); `vrs` and the values are slices of
+        // the length passed (asserted equal above).
         self.guarded(|f, c| unsafe { (f.set_integer)(c, vrs.as_ptr(), vrs.len(), values.as_ptr()) })
     }
 
@@ -336,7 +359,8 @@ impl Instance {
             large.resize(vrs.len(), 0);
             &mut large
         };
-        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
+        // SAFETY: `c` is live (the struct's invariant); `vrs` and `raw` are slices of the
+        // length passed (`raw` is cut to vrs.len(), asserted equal to out.len()).
         let s = self.guarded(|f, c| unsafe {
             (f.get_boolean)(c, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr())
         });
@@ -359,33 +383,47 @@ impl Instance {
             large = values.iter().map(|&b| b as c_int).collect();
             &large
         };
-        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
+        // SAFETY: `c` is live (the struct's invariant); `vrs` and `raw` are slices of the
+        // length passed (`raw` is cut to values.len(), asserted equal to vrs.len()).
         self.guarded(|f, c| unsafe { (f.set_boolean)(c, vrs.as_ptr(), vrs.len(), raw.as_ptr()) })
     }
 
     pub fn get_string(&mut self, vrs: &[u32]) -> (Status, Vec<String>) {
         let mut raw = vec![std::ptr::null::<c_char>(); vrs.len()];
-        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
+        // SAFETY: `c` is live (the struct's invariant); `vrs` and `raw` hold vrs.len()
+        // elements, the length passed.
         let s = self.guarded(|f, c| unsafe {
             (f.get_string)(c, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr())
         });
-        // SAFETY: the FMU's strings stay valid until its next call (FMI 2.0 §2.1.7).
+        // SAFETY: each pointer is NULL (after a failed call) or a string of the FMU, which
+        // FMI 2.0 keeps valid until the next call to the instance: none is made before all
+        // are copied here.
         let strings = raw.iter().map(|&p| unsafe { lossy(p) }).collect();
         (s, strings)
     }
 
     pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Status {
+        assert_eq!(vrs.len(), values.len());
         let owned: Vec<CString> = values
             .iter()
             .map(|v| CString::new(v.replace('\0', "")).unwrap_or_default())
             .collect();
         let ptrs: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
-        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
+        // SAFETY: `c` is live (the struct's invariant); `vrs` and `ptrs` hold the length
+        // passed (asserted equal above), and `ptrs` points into `owned`, C strings alive
+        // across the call.
         self.guarded(|f, c| unsafe { (f.set_string)(c, vrs.as_ptr(), vrs.len(), ptrs.as_ptr()) })
     }
 
-    pub fn get_fmu_state(&mut self, state: &mut FmuState) -> Status {
-        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
+    /// `fmi2GetFMUstate`: a new state into `*state` when it is NULL, else the current one
+    /// copied into the state it holds.
+    ///
+    /// # Safety
+    /// `*state` is NULL or a live state of this FMU (see [`Instance::set_fmu_state`]): the
+    /// FMU writes into a state it is given.
+    pub unsafe fn get_fmu_state(&mut self, state: &mut FmuState) -> Status {
+        // SAFETY: `c` is live (the struct's invariant); `state` is a writable FMUstate
+        // variable holding NULL or a live state of this FMU (this function's contract).
         self.guarded(|f, c| unsafe { (f.get_fmu_state)(c, state) })
     }
 
@@ -394,12 +432,18 @@ impl Instance {
     /// [`Instance::deserialize_fmu_state`] of an instance of this FMU and not be freed: the
     /// FMU dereferences it.
     pub unsafe fn set_fmu_state(&mut self, state: FmuState) -> Status {
-        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
+        // SAFETY: `c` is live (the struct's invariant); `state` is a live state of this FMU
+        // (this function's contract).
         self.guarded(|f, c| unsafe { (f.set_fmu_state)(c, state) })
     }
 
-    pub fn free_fmu_state(&mut self, state: &mut FmuState) -> Status {
-        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
+    /// `fmi2FreeFMUstate`: frees the state in `*state` and sets it to NULL.
+    ///
+    /// # Safety
+    /// `*state` is NULL or a live state of this FMU (see [`Instance::set_fmu_state`]).
+    pub unsafe fn free_fmu_state(&mut self, state: &mut FmuState) -> Status {
+        // SAFETY: `c` is live (the struct's invariant); `state` is a writable FMUstate
+        // variable holding NULL or a live state of this FMU (this function's contract).
         self.guarded(|f, c| unsafe { (f.free_fmu_state)(c, state) })
     }
 
@@ -409,13 +453,14 @@ impl Instance {
     /// As for [`Instance::set_fmu_state`]: `state` is a live state of this FMU.
     pub unsafe fn serialize_fmu_state(&mut self, state: FmuState) -> (Status, Vec<u8>) {
         let mut size = 0usize;
-        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
+        // SAFETY: `c` is live (the struct's invariant); `state` a live state of this FMU
+        // (this function's contract); `size` a local.
         let s = self.guarded(|f, c| unsafe { (f.serialized_fmu_state_size)(c, state, &mut size) });
         if s != binding::OK {
             return (s, Vec::new());
         }
         let mut bytes = vec![0u8; size];
-        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
+        // SAFETY: as above; `bytes` has room for the `size` bytes passed.
         let s = self.guarded(|f, c| unsafe {
             (f.serialize_fmu_state)(c, state, bytes.as_mut_ptr() as *mut c_char, size)
         });
@@ -423,7 +468,8 @@ impl Instance {
     }
 
     pub fn deserialize_fmu_state(&mut self, bytes: &[u8], state: &mut FmuState) -> Status {
-        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
+        // SAFETY: `c` is live (the struct's invariant); `bytes` holds bytes.len() bytes, the
+        // size passed; `state` is a writable FMUstate variable.
         self.guarded(|f, c| unsafe {
             (f.deserialize_fmu_state)(c, bytes.as_ptr() as *const c_char, bytes.len(), state)
         })
@@ -435,20 +481,21 @@ impl Instance {
             .map(|c| CString::new(*c).unwrap_or_default())
             .collect();
         let ptrs: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
-        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
+        // SAFETY: `c` is live (the struct's invariant); `ptrs` holds ptrs.len() pointers, the
+        // count passed, into `owned`, C strings alive across the call.
         self.guarded(|f, c| unsafe {
             (f.set_debug_logging)(c, on as c_int, ptrs.len(), ptrs.as_ptr())
         })
     }
 
     pub fn get_real_status(&mut self, kind: c_int, value: &mut f64) -> Status {
-        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
+        // SAFETY: `c` is live (the struct's invariant); `value` is one writable f64.
         self.guarded(|f, c| unsafe { (f.get_real_status)(c, kind, value) })
     }
 
     pub fn get_boolean_status(&mut self, kind: c_int, value: &mut bool) -> Status {
         let mut raw: c_int = 0;
-        // SAFETY: `c` is this instance's live component (`guarded` refuses every call after fmi2Fatal); each pointer is to a live local or a slice of the length passed.
+        // SAFETY: `c` is live (the struct's invariant); `raw` is one writable int.
         let s = self.guarded(|f, c| unsafe { (f.get_boolean_status)(c, kind, &mut raw) });
         *value = raw != 0;
         s

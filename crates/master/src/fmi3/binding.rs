@@ -94,7 +94,10 @@ impl Binary {
     /// Loads `path` and resolves every function.
     pub fn load(path: &Path) -> Result<Binary, Error> {
         let library = crate::library::load(path)?;
-        // SAFETY: each symbol is read as the signature fmi3FunctionTypes.h gives it.
+        // SAFETY: Functions::resolve reads each `fmi3*` symbol as the signature that
+        // fmi3FunctionTypes.h gives it (the table above is written from that header), what
+        // an FMI 3.0 binary exporting that name promises; as for FMI 2.0, a binary that
+        // exports something else under an FMI name cannot be told apart by its symbol.
         let functions = unsafe { Functions::resolve(&library, path)? };
         Ok(Binary {
             functions,

@@ -49,6 +49,12 @@ pub enum Stepped {
     Ended { at: Option<f64> },
 }
 
+/// As for FMI 2.0 ([`crate::fmi2::Instance`]), the unsafe calls rest on one invariant:
+/// `instance` is the non-NULL pointer `binary`'s fmi3InstantiateCoSimulation returned,
+/// live until [`Instance::release`] frees it and sets it to NULL (only `free` and `Drop`
+/// do), so every call through [`Instance::guarded`] gets a live instance of the binary
+/// whose functions it calls, one call at a time (`&mut self`). What the other arguments
+/// need is said where each call is made.
 pub struct Instance {
     binary: Arc<Binary>,
     instance: Instance3,
@@ -64,8 +70,10 @@ pub struct Instance {
     pub name: String,
 }
 
-// SAFETY: as for FMI 2.0 instances: instances of FMUs that can be instantiated more than
-// once per process are independent, and one is used from one thread at a time (&mut).
+// SAFETY: as for FMI 2.0 instances: the raw pointers are what keeps Instance from being
+// Send; FMI 3.0 lets an importer call an instance from any thread as long as calls to it
+// do not overlap, which `&mut self` ensures, and the log environment the FMU writes to
+// from whatever thread is Sync.
 unsafe impl Send for Instance {}
 
 /// Value references by type, with where each value sits in the master's bank.
@@ -93,7 +101,7 @@ impl Instance {
         variables: Arc<HashMap<u32, (Fmi3Type, String)>>,
         options: &InstantiateOptions,
     ) -> Result<Instance, Error> {
-        let mut log = CallLog::new(
+        let log = CallLog::new(
             name,
             options.echo,
             options.silent,
@@ -109,9 +117,11 @@ impl Instance {
             .as_deref()
             .map(|r| text(r, "resource path"))
             .transpose()?;
-        // SAFETY: the strings outlive the call; the environment is the CallLog's, which
-        // lives as long as the instance (or is leaked after a Fatal); the logger has the
-        // fmi3LogMessageCallback signature.
+        // SAFETY: the function has fmi3InstantiateCoSimulation's signature (resolved by
+        // name). The three strings are CStrings alive across the call; no required
+        // intermediate variables (NULL with count 0); the environment is the CallLog's,
+        // which lives as long as the instance (for ever after a Fatal: see Drop), and
+        // fmi3_log_message has the fmi3LogMessageCallback signature.
         let instance = unsafe {
             (binary.functions.instantiate_co_simulation)(
                 c_name.as_ptr(),
@@ -200,7 +210,7 @@ impl Instance {
     pub fn enter_initialization_mode(&mut self) -> Result<(), Error> {
         let (tolerance, start, stop) = self.experiment;
         self.call("fmi3EnterInitializationMode", |f, i| {
-            // SAFETY: a live instance; plain values.
+            // SAFETY: `i` is live (the struct's invariant); no other pointer.
             unsafe {
                 (f.enter_initialization_mode)(
                     i,
@@ -219,7 +229,7 @@ impl Instance {
     /// (FMI 3.0 §4.2.2), so the discrete states are settled and step mode entered.
     /// `Ok(false)` when the FMU asks to terminate there.
     pub fn exit_initialization_mode(&mut self) -> Result<bool, Error> {
-        // SAFETY: a live instance.
+        // SAFETY: `i` is live (the struct's invariant); no other pointer.
         self.call("fmi3ExitInitializationMode", |f, i| unsafe {
             (f.exit_initialization_mode)(i)
         })?;
@@ -239,7 +249,8 @@ impl Instance {
             let mut next_event_time = 0.0;
             let [need, terminate, nominals, values, next] = &mut flags;
             self.call("fmi3UpdateDiscreteStates", |f, i| {
-                // SAFETY: a live instance; every out-argument points to a local.
+                // SAFETY: `i` is live (the struct's invariant); each out-argument is a
+                // distinct writable local (the five flags split out of one array).
                 unsafe {
                     (f.update_discrete_states)(
                         i,
@@ -256,7 +267,7 @@ impl Instance {
                 return Ok(false);
             }
             if flags[0] == 0 {
-                // SAFETY: a live instance.
+                // SAFETY: `i` is live (the struct's invariant); no other pointer.
                 self.call("fmi3EnterStepMode", |f, i| unsafe {
                     (f.enter_step_mode)(i)
                 })?;
@@ -284,7 +295,8 @@ impl Instance {
         let mut last = t;
         let [event, terminate, early] = &mut flags;
         let status = self.guarded(|f, i| {
-            // SAFETY: a live instance; the out-arguments point to locals.
+            // SAFETY: `i` is live (the struct's invariant); each out-argument is a
+            // distinct writable local (three flags split out of one array, and `last`).
             unsafe { (f.do_step)(i, t, h, true, event, terminate, early, &mut last) }
         });
         StepReport {
@@ -338,7 +350,7 @@ impl Instance {
                 return Err(e);
             }
             if r.event_handling_needed && self.event_mode_used {
-                // SAFETY: a live instance.
+                // SAFETY: `i` is live (the struct's invariant); no other pointer.
                 self.call("fmi3EnterEventMode", |f, i| unsafe {
                     (f.enter_event_mode)(i)
                 })?;
@@ -394,7 +406,8 @@ impl Instance {
     ) -> Result<Vec<T>, Error> {
         let mut out = vec![T::default(); vrs.len()];
         self.call(call, |f, i| {
-            // SAFETY: `vrs` and `out` hold vrs.len() elements, one value per scalar.
+            // SAFETY: `i` is live (the struct's invariant); `vrs` holds the nValueReferences
+            // passed and `out` the nValues passed, which bounds what the FMU may write.
             unsafe { get(f)(i, vrs.as_ptr(), vrs.len(), out.as_mut_ptr(), out.len()) }
         })?;
         Ok(out)
@@ -408,7 +421,8 @@ impl Instance {
         values: &[T],
     ) -> Result<(), Error> {
         self.call(call, |f, i| {
-            // SAFETY: `vrs` and `values` hold vrs.len() elements, one value per scalar.
+            // SAFETY: `i` is live (the struct's invariant); `vrs` holds the nValueReferences
+            // passed and `values` the nValues passed, which bounds what the FMU may read.
             unsafe { set(f)(i, vrs.as_ptr(), vrs.len(), values.as_ptr(), values.len()) }
         })
         .map(drop)
@@ -425,7 +439,8 @@ impl Instance {
         if self.all_float64(vrs) {
             return self
                 .call("fmi3GetFloat64", |f, i| {
-                    // SAFETY: `vrs` and `out` hold as many elements, one value a scalar.
+                    // SAFETY: `i` is live (the struct's invariant); `vrs` and `out` hold the
+                    // nValueReferences and nValues passed, which bound what the FMU touches.
                     unsafe {
                         (f.get_float64)(i, vrs.as_ptr(), vrs.len(), out.as_mut_ptr(), out.len())
                     }
@@ -508,14 +523,16 @@ impl Instance {
 
     pub fn get_string(&mut self, vr: u32) -> Result<String, Error> {
         let raw = self.get_typed::<*const c_char>("fmi3GetString", |f| f.get_string, &[vr]);
-        // SAFETY: the FMU's string stays valid until its next call (FMI 3.0 §2.2.6.2).
+        // SAFETY: the pointer is NULL or a string of the FMU, which FMI 3.0 keeps valid
+        // until the next call to the instance; it is copied here before any.
         raw.map(|p| unsafe { lossy(p[0]) })
     }
 
     pub fn set_binary(&mut self, vr: u32, value: &[u8]) -> Result<(), Error> {
         let (size, ptr) = (value.len(), value.as_ptr());
         self.call("fmi3SetBinary", |f, i| {
-            // SAFETY: one value reference, one size, one pointer to `size` bytes.
+            // SAFETY: `i` is live (the struct's invariant); one value reference, one size and
+            // one pointer to `size` bytes of `value`, all alive across the call.
             unsafe { (f.set_binary)(i, &vr, 1, &size, &ptr, 1) }
         })
         .map(drop)
@@ -524,18 +541,20 @@ impl Instance {
     pub fn get_binary(&mut self, vr: u32) -> Result<Vec<u8>, Error> {
         let (mut size, mut ptr) = (0usize, std::ptr::null::<u8>());
         self.call("fmi3GetBinary", |f, i| {
-            // SAFETY: one value reference, out-arguments for one size and one pointer.
+            // SAFETY: `i` is live (the struct's invariant); one value reference, and writable
+            // locals for the one size and the one pointer the FMU answers.
             unsafe { (f.get_binary)(i, &vr, 1, &mut size, &mut ptr, 1) }
         })?;
         if ptr.is_null() {
             return Ok(Vec::new());
         }
-        // SAFETY: the FMU hands `size` bytes valid until its next call.
+        // SAFETY: not NULL (checked), so `size` bytes the FMU keeps valid until the next
+        // call to the instance (FMI 3.0's rule for fmi3GetBinary), copied here before any.
         Ok(unsafe { std::slice::from_raw_parts(ptr, size) }.to_vec())
     }
 
     pub fn terminate(&mut self) -> Result<(), Error> {
-        // SAFETY: a live instance.
+        // SAFETY: `i` is live (the struct's invariant); no other pointer.
         self.call("fmi3Terminate", |f, i| unsafe { (f.terminate)(i) })
             .map(drop)
     }
@@ -551,7 +570,9 @@ impl Instance {
             return;
         }
         self.log.print_held();
-        // SAFETY: the instance came from fmi3InstantiateCoSimulation and is freed once.
+        // SAFETY: the instance is live and not NULL (checked above; the struct's
+        // invariant), and is set to NULL right after, so it is freed once and no call
+        // reaches it afterwards.
         unsafe { (self.binary.functions.free_instance)(self.instance) };
         self.instance = std::ptr::null_mut();
     }

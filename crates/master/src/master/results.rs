@@ -53,7 +53,9 @@ impl Sink {
         #[cfg(target_os = "linux")]
         if let Sink::Replace(f) = self {
             use std::os::fd::AsRawFd;
-            // SAFETY: a plain system call on an open descriptor; it reads no memory.
+            // SAFETY: sync_file_range takes a descriptor (open: the file is borrowed for
+            // the call) and plain integers, and reads or writes no memory of ours; a bad
+            // range only fails, and the result is a hint either way.
             unsafe {
                 libc::sync_file_range(
                     f.as_file().as_raw_fd(),

@@ -122,14 +122,16 @@ pub fn serve(library: &Path, check: bool) -> i32 {
 #[cfg(unix)]
 fn protocol_streams() -> io::Result<(io::Stdin, std::fs::File)> {
     use std::os::fd::FromRawFd;
-    // SAFETY: plain descriptor calls on this process's own descriptors 1 and 2.
-    unsafe {
-        let protocol = libc::dup(1);
-        if protocol < 0 || libc::dup2(2, 1) < 0 {
-            return Err(io::Error::last_os_error());
-        }
-        Ok((io::stdin(), std::fs::File::from_raw_fd(protocol)))
+    // SAFETY: dup and dup2 take and return descriptor numbers and touch no memory of
+    // ours; at worst they fail, which is checked.
+    let protocol = unsafe { libc::dup(1) };
+    // SAFETY: as above; fd 1 now names stderr's file, the protocol keeps the original.
+    if protocol < 0 || unsafe { libc::dup2(2, 1) } < 0 {
+        return Err(io::Error::last_os_error());
     }
+    // SAFETY: `protocol` is an open descriptor dup just made, which nothing else knows
+    // of: the File becomes its only owner and closes it once.
+    Ok((io::stdin(), unsafe { std::fs::File::from_raw_fd(protocol) }))
 }
 
 #[cfg(not(unix))]

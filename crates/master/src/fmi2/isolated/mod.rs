@@ -22,10 +22,11 @@ use std::time::Duration;
 use serde::{Deserialize, Serialize};
 
 mod host;
+mod proxies;
 mod remote;
 
 pub use host::serve;
-pub use remote::{begin_step, finish_step, instantiate_with, proxy_functions};
+pub use proxies::{begin_step, finish_step, instantiate_with, proxy_functions};
 
 use super::binding::Binary;
 use crate::Error;
