@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="TrackedRobot" guid="{28b44ed7-833c-5105-874a-0cf2a8c77940}" description="Tracked tunnel-inspection robot: differential-drive kinematics (paper eq. 1-3) with drive lag, slip, side slip, ICR expansion and terrain load" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="TrackedRobot" guid="{a3787845-c1e9-5b98-82ca-820363f0c260}" description="Tracked tunnel-inspection robot: differential-drive kinematics (paper eq. 1-3) with drive lag, slip, side slip, ICR expansion and terrain load" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="TrackedRobot" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -101,13 +101,13 @@
     <ScalarVariable name="track_gauge" valueReference="19" description="Distance L between the track centres" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.1" max="5" start="0.55"/>
     </ScalarVariable>
-    <ScalarVariable name="sprocket_diameter" valueReference="20" description="Diameter D of the track drive wheel" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="sprocket_diameter" valueReference="20" description="Diameter D of the track drive wheel; changed during the run (wear), the motors keep their top speed, so the tracks' top ground speed scales with D" causality="parameter" variability="tunable" initial="exact">
       <Real unit="m" min="0.01" max="2" start="0.17"/>
     </ScalarVariable>
     <ScalarVariable name="max_speed" valueReference="21" description="Track speed at full command (Table 1: 1.5 m/s)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s" min="0.01" max="20" start="1.5"/>
     </ScalarVariable>
-    <ScalarVariable name="motor_time_constant" valueReference="22" description="First-order lag T_m of each drive" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="motor_time_constant" valueReference="22" description="First-order lag T_m of each drive (a payload makes it longer)" causality="parameter" variability="tunable" initial="exact">
       <Real unit="s" min="0.0001" max="10" start="0.1"/>
     </ScalarVariable>
     <ScalarVariable name="x0" valueReference="23" description="Initial position x" causality="parameter" variability="fixed" initial="exact">
@@ -125,11 +125,23 @@
     <ScalarVariable name="grade_sensitivity" valueReference="27" description="Fraction of top sprocket speed lost per unit sin(slope)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0" max="10" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="drive_asymmetry" valueReference="28" description="Right drive gain minus left drive gain, relative: the right track's top speed is (1 + a/2) and the left's (1 - a/2) of max_speed" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="drive_asymmetry" valueReference="28" description="Right drive gain minus left drive gain, relative: the right track's top speed is (1 + a/2) and the left's (1 - a/2) of max_speed" causality="parameter" variability="tunable" initial="exact">
       <Real unit="1" min="-0.5" max="0.5" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="integration_tolerance" valueReference="29" description="Largest local error per internal step of integrator = dormand_prince, absolute in each state's unit (m, rad, rad/s)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.00000000000001" max="0.01" start="0.0000001"/>
+    </ScalarVariable>
+    <ScalarVariable name="drive_gain_left" valueReference="30" description="Gain of the left drive: its top sprocket speed is this fraction of the rated one (a weak motor, a worn gearbox)" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="1" min="0" max="2" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="drive_gain_right" valueReference="31" description="Gain of the right drive: its top sprocket speed is this fraction of the rated one" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="1" min="0" max="2" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="slip_scale_left" valueReference="32" description="Factor on the left track's slip input (a wet floor: 2 doubles it); the product is held to [0, 1]" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="1" min="0" max="10" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="slip_scale_right" valueReference="33" description="Factor on the right track's slip input; the product is held to [0, 1]" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="1" min="0" max="10" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="integrator" valueReference="0" description="How the ODE is integrated over a communication step (1 dormand_prince, 2 rk4)" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="2" start="1"/>

@@ -39,6 +39,9 @@ pub struct SimulateArgs {
     /// Set a parameter or start value: component.variable=value (repeatable; wins over the system's bindings).
     #[arg(long = "param", value_name = "COMPONENT.VARIABLE=VALUE")]
     pub params: Vec<String>,
+    /// Timed events during the run (YAML or JSON, libcosim's scenario format with ramps and durations added): override, bias, ramp or reset inputs and tunable parameters of any component at given times. Each applies at the first communication point at or after its time; the result file's `#` header lines list them.
+    #[arg(long, value_name = "FILE")]
+    pub scenario: Option<PathBuf>,
     /// Result file, `-` for standard output; default: <system name>_out.csv in the current folder. A run stopped by --timeout or a signal keeps the rows it computed in <name>.stopped.csv (run.csv -> run.stopped.csv), never under the result's name.
     #[arg(long)]
     pub output: Option<PathBuf>,
@@ -125,6 +128,12 @@ fn options(a: &SimulateArgs) -> Result<master::Options> {
         timeout: seconds("--timeout", a.timeout)?,
         cancel: Some(stop_on_signals()),
         end_after: None,
+        scenario: a
+            .scenario
+            .as_deref()
+            .map(master::Scenario::load)
+            .transpose()?
+            .map(Arc::new),
     })
 }
 

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="TrackedRobot" instantiationToken="{d7b9d327-98e3-5a76-b0fe-1d9b2a33d7f6}" description="Tracked tunnel-inspection robot: differential-drive kinematics (paper eq. 1-3) with drive lag, slip, side slip, ICR expansion and terrain load" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="TrackedRobot" instantiationToken="{3d5af51b-4544-5e0c-af18-b0484a2002bf}" description="Tracked tunnel-inspection robot: differential-drive kinematics (paper eq. 1-3) with drive lag, slip, side slip, ICR expansion and terrain load" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="TrackedRobot" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" hasEventMode="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -52,16 +52,20 @@
     <Float64 name="omega_right" valueReference="1017" description="Right sprocket angular speed" causality="output" variability="continuous" initial="calculated" unit="rad/s"/>
     <Float64 name="distance" valueReference="1018" description="Path length travelled by the body centre" causality="output" variability="continuous" initial="calculated" unit="m"/>
     <Float64 name="track_gauge" valueReference="1019" description="Distance L between the track centres" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.1" max="5" start="0.55"/>
-    <Float64 name="sprocket_diameter" valueReference="1020" description="Diameter D of the track drive wheel" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.01" max="2" start="0.17"/>
+    <Float64 name="sprocket_diameter" valueReference="1020" description="Diameter D of the track drive wheel; changed during the run (wear), the motors keep their top speed, so the tracks' top ground speed scales with D" causality="parameter" variability="tunable" initial="exact" unit="m" min="0.01" max="2" start="0.17"/>
     <Float64 name="max_speed" valueReference="1021" description="Track speed at full command (Table 1: 1.5 m/s)" causality="parameter" variability="fixed" initial="exact" unit="m/s" min="0.01" max="20" start="1.5"/>
-    <Float64 name="motor_time_constant" valueReference="1022" description="First-order lag T_m of each drive" causality="parameter" variability="fixed" initial="exact" unit="s" min="0.0001" max="10" start="0.1"/>
+    <Float64 name="motor_time_constant" valueReference="1022" description="First-order lag T_m of each drive (a payload makes it longer)" causality="parameter" variability="tunable" initial="exact" unit="s" min="0.0001" max="10" start="0.1"/>
     <Float64 name="x0" valueReference="1023" description="Initial position x" causality="parameter" variability="fixed" initial="exact" unit="m" start="0"/>
     <Float64 name="y0" valueReference="1024" description="Initial position y" causality="parameter" variability="fixed" initial="exact" unit="m" start="0"/>
     <Float64 name="theta0" valueReference="1025" description="Initial heading" causality="parameter" variability="fixed" initial="exact" unit="rad" start="0"/>
     <Float64 name="max_substep" valueReference="1026" description="Largest internal substep of integrator = rk4" causality="parameter" variability="fixed" initial="exact" unit="s" min="0.000001" max="1" start="0.001"/>
     <Float64 name="grade_sensitivity" valueReference="1027" description="Fraction of top sprocket speed lost per unit sin(slope)" causality="parameter" variability="fixed" initial="exact" unit="1" min="0" max="10" start="1"/>
-    <Float64 name="drive_asymmetry" valueReference="1028" description="Right drive gain minus left drive gain, relative: the right track's top speed is (1 + a/2) and the left's (1 - a/2) of max_speed" causality="parameter" variability="fixed" initial="exact" unit="1" min="-0.5" max="0.5" start="0"/>
+    <Float64 name="drive_asymmetry" valueReference="1028" description="Right drive gain minus left drive gain, relative: the right track's top speed is (1 + a/2) and the left's (1 - a/2) of max_speed" causality="parameter" variability="tunable" initial="exact" unit="1" min="-0.5" max="0.5" start="0"/>
     <Float64 name="integration_tolerance" valueReference="1029" description="Largest local error per internal step of integrator = dormand_prince, absolute in each state's unit (m, rad, rad/s)" causality="parameter" variability="fixed" initial="exact" unit="1" min="0.00000000000001" max="0.01" start="0.0000001"/>
+    <Float64 name="drive_gain_left" valueReference="1030" description="Gain of the left drive: its top sprocket speed is this fraction of the rated one (a weak motor, a worn gearbox)" causality="parameter" variability="tunable" initial="exact" unit="1" min="0" max="2" start="1"/>
+    <Float64 name="drive_gain_right" valueReference="1031" description="Gain of the right drive: its top sprocket speed is this fraction of the rated one" causality="parameter" variability="tunable" initial="exact" unit="1" min="0" max="2" start="1"/>
+    <Float64 name="slip_scale_left" valueReference="1032" description="Factor on the left track's slip input (a wet floor: 2 doubles it); the product is held to [0, 1]" causality="parameter" variability="tunable" initial="exact" unit="1" min="0" max="10" start="1"/>
+    <Float64 name="slip_scale_right" valueReference="1033" description="Factor on the right track's slip input; the product is held to [0, 1]" causality="parameter" variability="tunable" initial="exact" unit="1" min="0" max="10" start="1"/>
     <Int32 name="integrator" valueReference="2000" description="How the ODE is integrated over a communication step (1 dormand_prince, 2 rk4)" causality="parameter" variability="fixed" initial="exact" min="1" max="2" start="1"/>
   </ModelVariables>
   <ModelStructure>

@@ -1,11 +1,18 @@
 //! TrackedRobot: the plant of docs/MODEL.md §3, the paper's eq. 1-3 with drive lag and terrain.
 //!
 //! * Drive: `T_m·dω_s/dt = ω_max,s·u_s − ω_s − ω_load,s`, with `ω_max = 2·v_max/D`,
-//!   `ω_max,l = ω_max·(1 − a/2)`, `ω_max,r = ω_max·(1 + a/2)` (`drive_asymmetry` a) and the
+//!   `ω_max,l = ω_max·(1 − a/2)·g_l`, `ω_max,r = ω_max·(1 + a/2)·g_r` (`drive_asymmetry` a,
+//!   `drive_gain_left`/`_right` g) and the
 //!   load speed drop `ω_load,s = ω_max·(load_s·tanh(ω_s/ω_ε) + grade_sensitivity·sin(slope))`:
 //!   resistance opposes the sense of rotation (smoothly, so a robot at rest does not
 //!   creep), gravity on a slope (positive uphill along the heading) slows both tracks.
-//! * Ground speed `v_s = (D/2)·ω_s·(1 − i_s)`; body `v = (v_l + v_r)/2`,
+//! * Parameters that wear, weather or a payload change are tunable, so a scenario can
+//!   change them during a run: `drive_gain_left`/`_right`, `slip_scale_left`/`_right`
+//!   (factors on the terrain's slip inputs), `motor_time_constant`, `drive_asymmetry` and
+//!   `sprocket_diameter`. `ω_max` is fixed at initialization: a smaller `D` later (wear)
+//!   leaves the motors' top speed and so lowers the tracks' top ground speed.
+//! * Ground speed `v_s = (D/2)·ω_s·(1 − s_s·i_s)` (`s` the slip scale, the product held to
+//!   [0, 1]); body `v = (v_l + v_r)/2`,
 //!   `ω = (v_r − v_l)/(χ·L)`, lateral `v_y = v·tan α`.
 //! * Pose `ẋ = v cosθ − v_y sinθ`, `ẏ = v sinθ + v_y cosθ`, `θ̇ = ω`.
 //! * Integration (issue 15), `integrator`: by default Dormand-Prince 5(4) with error
@@ -62,6 +69,10 @@ pub mod vr {
     pub const GRADE_SENSITIVITY: u32 = 27;
     pub const DRIVE_ASYMMETRY: u32 = 28;
     pub const INTEGRATION_TOLERANCE: u32 = 29;
+    pub const DRIVE_GAIN_LEFT: u32 = 30;
+    pub const DRIVE_GAIN_RIGHT: u32 = 31;
+    pub const SLIP_SCALE_LEFT: u32 = 32;
+    pub const SLIP_SCALE_RIGHT: u32 = 33;
     // Integer (choice)
     pub const INTEGRATOR: u32 = 0;
 }
@@ -129,16 +140,20 @@ const VARIABLES: &[Variable] = &[
     Variable::output_real("omega_right", vr::OMEGA_RIGHT, "Right sprocket angular speed").unit("rad/s").initial_dependencies(&[]),
     Variable::output_real("distance", vr::DISTANCE, "Path length travelled by the body centre").unit("m").initial_dependencies(&[]),
     Variable::parameter_real("track_gauge", vr::TRACK_GAUGE, 0.55, "Distance L between the track centres").unit("m").range(0.1, 5.0),
-    Variable::parameter_real("sprocket_diameter", vr::SPROCKET_DIAMETER, 0.17, "Diameter D of the track drive wheel").unit("m").range(0.01, 2.0),
+    Variable::parameter_real("sprocket_diameter", vr::SPROCKET_DIAMETER, 0.17, "Diameter D of the track drive wheel; changed during the run (wear), the motors keep their top speed, so the tracks' top ground speed scales with D").unit("m").range(0.01, 2.0).tunable(),
     Variable::parameter_real("max_speed", vr::MAX_SPEED, 1.5, "Track speed at full command (Table 1: 1.5 m/s)").unit("m/s").range(0.01, 20.0),
-    Variable::parameter_real("motor_time_constant", vr::MOTOR_TIME_CONSTANT, 0.1, "First-order lag T_m of each drive").unit("s").range(1e-4, 10.0),
+    Variable::parameter_real("motor_time_constant", vr::MOTOR_TIME_CONSTANT, 0.1, "First-order lag T_m of each drive (a payload makes it longer)").unit("s").range(1e-4, 10.0).tunable(),
     Variable::parameter_real("x0", vr::X0, 0.0, "Initial position x").unit("m"),
     Variable::parameter_real("y0", vr::Y0, 0.0, "Initial position y").unit("m"),
     Variable::parameter_real("theta0", vr::THETA0, 0.0, "Initial heading").unit("rad"),
     Variable::parameter_real("max_substep", vr::MAX_SUBSTEP, 1e-3, "Largest internal substep of integrator = rk4").unit("s").range(1e-6, 1.0),
     Variable::parameter_real("grade_sensitivity", vr::GRADE_SENSITIVITY, 1.0, "Fraction of top sprocket speed lost per unit sin(slope)").unit("1").range(0.0, 10.0),
-    Variable::parameter_real("drive_asymmetry", vr::DRIVE_ASYMMETRY, 0.0, "Right drive gain minus left drive gain, relative: the right track's top speed is (1 + a/2) and the left's (1 - a/2) of max_speed").unit("1").range(-0.5, 0.5),
+    Variable::parameter_real("drive_asymmetry", vr::DRIVE_ASYMMETRY, 0.0, "Right drive gain minus left drive gain, relative: the right track's top speed is (1 + a/2) and the left's (1 - a/2) of max_speed").unit("1").range(-0.5, 0.5).tunable(),
     Variable::parameter_real("integration_tolerance", vr::INTEGRATION_TOLERANCE, DEFAULT_TOLERANCE, "Largest local error per internal step of integrator = dormand_prince, absolute in each state's unit (m, rad, rad/s)").unit("1").range(1e-14, 1e-2),
+    Variable::parameter_real("drive_gain_left", vr::DRIVE_GAIN_LEFT, 1.0, "Gain of the left drive: its top sprocket speed is this fraction of the rated one (a weak motor, a worn gearbox)").unit("1").range(0.0, 2.0).tunable(),
+    Variable::parameter_real("drive_gain_right", vr::DRIVE_GAIN_RIGHT, 1.0, "Gain of the right drive: its top sprocket speed is this fraction of the rated one").unit("1").range(0.0, 2.0).tunable(),
+    Variable::parameter_real("slip_scale_left", vr::SLIP_SCALE_LEFT, 1.0, "Factor on the left track's slip input (a wet floor: 2 doubles it); the product is held to [0, 1]").unit("1").range(0.0, 10.0).tunable(),
+    Variable::parameter_real("slip_scale_right", vr::SLIP_SCALE_RIGHT, 1.0, "Factor on the right track's slip input; the product is held to [0, 1]").unit("1").range(0.0, 10.0).tunable(),
     Variable::parameter_choice("integrator", vr::INTEGRATOR, &INTEGRATOR, 1, "How the ODE is integrated over a communication step"),
 ];
 
@@ -170,7 +185,9 @@ struct Drive {
 type State = [f64; 6];
 
 impl Drive {
-    fn from_values(values: &Values, host: &mut dyn Host) -> Drive {
+    /// The drive of the step from the values set now; `omega_max` the motors' rated top
+    /// sprocket speed, fixed at initialization (`2·max_speed/D` with the `D` then).
+    fn from_values(values: &Values, omega_max: f64, host: &mut dyn Host) -> Drive {
         let r = &values.real;
         let mut held = [0.0; 9];
         for (slot, &(vr, name, min, max)) in held.iter_mut().zip(&INPUT_RANGES) {
@@ -183,7 +200,6 @@ impl Drive {
         let [u_l, u_r, slip_l, slip_r, alpha, chi, load_l, load_r, slope] = held;
         let d = r[vr::SPROCKET_DIAMETER as usize];
         let gauge = r[vr::TRACK_GAUGE as usize];
-        let omega_max = 2.0 * r[vr::MAX_SPEED as usize] / d;
         let grade_sensitivity = r[vr::GRADE_SENSITIVITY as usize];
         let tan_alpha = libm::tan(alpha);
         let asymmetry = r[vr::DRIVE_ASYMMETRY as usize];
@@ -191,12 +207,15 @@ impl Drive {
             half_d: d / 2.0,
             omega_max,
             omega_drive: [
-                omega_max * (1.0 - 0.5 * asymmetry),
-                omega_max * (1.0 + 0.5 * asymmetry),
+                omega_max * (1.0 - 0.5 * asymmetry) * r[vr::DRIVE_GAIN_LEFT as usize],
+                omega_max * (1.0 + 0.5 * asymmetry) * r[vr::DRIVE_GAIN_RIGHT as usize],
             ],
             time_constant: r[vr::MOTOR_TIME_CONSTANT as usize],
             u: [u_l, u_r],
-            slip: [slip_l, slip_r],
+            slip: [
+                (slip_l * r[vr::SLIP_SCALE_LEFT as usize]).clamp(0.0, 1.0),
+                (slip_r * r[vr::SLIP_SCALE_RIGHT as usize]).clamp(0.0, 1.0),
+            ],
             load: [load_l, load_r],
             tan_alpha,
             sec_alpha: (1.0 + tan_alpha * tan_alpha).sqrt(),
@@ -254,6 +273,9 @@ impl Drive {
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct TrackedRobot {
     state: State,
+    /// The motors' rated top sprocket speed `2·max_speed/D` [rad/s], from the diameter
+    /// at initialization: a diameter changed later (wear) changes the ground speed.
+    omega_max: f64,
     /// Dormand-Prince's proposed first step for the next communication step (0: none
     /// yet, the whole step is tried first).
     next_step: f64,
@@ -298,7 +320,8 @@ impl Model for TrackedRobot {
             0.0,
         ];
         self.next_step = 0.0;
-        let drive = Drive::from_values(values, host);
+        self.omega_max = 2.0 * r[vr::MAX_SPEED as usize] / r[vr::SPROCKET_DIAMETER as usize];
+        let drive = Drive::from_values(values, self.omega_max, host);
         self.write_outputs(&drive, values);
         Ok(())
     }
@@ -310,7 +333,7 @@ impl Model for TrackedRobot {
         step: f64,
         host: &mut dyn Host,
     ) -> Result<(), ModelError> {
-        let drive = Drive::from_values(values, host);
+        let drive = Drive::from_values(values, self.omega_max, host);
         if values.integer[vr::INTEGRATOR as usize] == 2 {
             let max_substep = values.real[vr::MAX_SUBSTEP as usize];
             let substeps = (step / max_substep).ceil().max(1.0);

@@ -244,3 +244,41 @@ fn dormand_prince_follows_rk4_at_a_tenth_of_a_millisecond_open_loop() {
         "{worst_position:e} m, {worst_heading:e} rad"
     );
 }
+
+/// Issue 22: the tunable parameters change the plant from the step after they are set:
+/// a weaker left drive and a worn sprocket lower the steady track speeds to
+/// `v_max·u·g` and `v_max·u·D/D₀`, a doubled slip scale doubles the slip the tracks see,
+/// a longer motor time constant slows the response.
+#[test]
+fn wear_and_weather_change_the_plant_during_a_run() {
+    let u = 0.4;
+    let mut p = Plant::new(&[(vr::U_LEFT, u), (vr::U_RIGHT, u)]);
+    p.run(2.0, 0.01);
+    assert!((p.get(vr::V_LEFT) - V_MAX * u).abs() < 1e-7);
+    p.values.real[vr::DRIVE_GAIN_LEFT as usize] = 0.7;
+    p.values.real[vr::SPROCKET_DIAMETER as usize] = 0.17 * 0.95;
+    p.run(3.0, 0.01);
+    let (v_l, v_r) = (p.get(vr::V_LEFT), p.get(vr::V_RIGHT));
+    assert!((v_l - V_MAX * u * 0.7 * 0.95).abs() < 1e-7, "{v_l}");
+    assert!((v_r - V_MAX * u * 0.95).abs() < 1e-7, "{v_r}");
+
+    let mut wet = Plant::new(&[(vr::U_LEFT, u), (vr::U_RIGHT, u), (vr::SLIP_LEFT, 0.05)]);
+    wet.values.real[vr::SLIP_SCALE_LEFT as usize] = 2.0;
+    wet.run(2.0, 0.01);
+    assert!((wet.get(vr::V_LEFT) - V_MAX * u * (1.0 - 0.1)).abs() < 1e-7);
+    wet.values.real[vr::SLIP_SCALE_LEFT as usize] = 30.0;
+    wet.run(0.01, 0.01);
+    assert!(wet.get(vr::V_LEFT).abs() < 1e-12, "slip held to 1: no ground speed");
+
+    // Time constant 0.1 s → 0.3 s: 0.1 s after a step of the command the slower drive
+    // has covered 1 − e^(−1/3) of it, the nominal one 1 − e^(−1).
+    let response = |tm: f64| {
+        let mut p = Plant::new(&[]);
+        p.values.real[vr::MOTOR_TIME_CONSTANT as usize] = tm;
+        p.values.real[vr::U_LEFT as usize] = u;
+        p.run(0.1, 0.01);
+        p.get(vr::V_LEFT) / (V_MAX * u)
+    };
+    assert!((response(0.1) - (1.0 - (-1.0f64).exp())).abs() < 1e-6);
+    assert!((response(0.3) - (1.0 - (-1.0f64 / 3.0).exp())).abs() < 1e-6);
+}

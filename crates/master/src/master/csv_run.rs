@@ -37,11 +37,12 @@ pub fn simulate_to_csv_reporting(
 ) -> Result<Outcome, Error> {
     let inputs: Vec<&Path> = std::iter::once(spec.file.as_path())
         .chain(spec.components.iter().map(|c| c.source.as_path()))
+        .chain(options.scenario.iter().map(|s| s.file.as_path()))
         .collect();
     check_output(output, &inputs)?;
     let mut sim = Simulation::new(spec, options)?;
     let (start, stop) = sim.span();
-    let mut csv = CsvResults::create(output, sim.column_names())?;
+    let mut csv = CsvResults::create_with_notes(output, sim.column_names(), sim.scenario_notes())?;
     let mut rows = 0usize;
     let outcome = sim.run(|time, values| {
         rows += 1;

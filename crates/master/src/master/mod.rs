@@ -36,6 +36,8 @@ mod csv_run;
 mod parameters;
 mod result_file;
 mod results;
+pub mod scenario;
+pub mod scenario_file;
 pub mod schedule;
 mod signals;
 mod stepping;
@@ -48,6 +50,7 @@ pub use cache::SystemCache;
 pub use csv_run::{simulate_to_csv, simulate_to_csv_reporting, Progress};
 pub use result_file::{summarize, ColumnSummary, ResultFile};
 pub use results::{stopped_name, CsvResults, STDOUT};
+pub use scenario::Scenario;
 pub use table::{simulate_to_table, ColumnType, Table};
 
 use crate::fmu::{Causality, Fmu, FmuCache, VariableType};
@@ -109,6 +112,9 @@ pub struct Options {
     /// for [`EndAfter::seconds`] (the experiments end each run a second after the
     /// controller's `finished`: nothing later is measured).
     pub end_after: Option<EndAfter>,
+    /// Timed changes of inputs and tunable parameters during the run
+    /// ([`scenario`], `--scenario FILE`).
+    pub scenario: Option<Arc<Scenario>>,
 }
 
 /// [`Options::end_after`]: the run ends at the first recorded row, at or more than
@@ -172,6 +178,8 @@ pub struct Simulation {
     end_after: Option<(usize, f64)>,
     /// Where the component that ended the run got to, when it said.
     ended_at: Option<f64>,
+    /// [`Options::scenario`], resolved against the components.
+    scenario: Option<scenario::Runtime>,
     /// The unpacked system archive: an FMU given as a folder inside it must outlive the
     /// spec the simulation was built from.
     _system_files: Option<Arc<tempfile::TempDir>>,
@@ -678,6 +686,15 @@ impl Simulation {
         for &(u, p, _) in targets.iter().filter(|t| t.2) {
             parameters::apply(spec, &mut units[u], p)?;
         }
+        let scenario = match &options.scenario {
+            Some(s) => Some(scenario::Runtime::resolve(
+                s,
+                spec,
+                &units,
+                (start, stop, step),
+            )?),
+            None => None,
+        };
         let mut sim = Simulation {
             name: spec.name.clone(),
             units,
@@ -694,6 +711,7 @@ impl Simulation {
             cancel: options.cancel.clone(),
             end_after,
             ended_at: None,
+            scenario,
             _system_files: spec.files(),
         };
         if !sim.zero_first_step {

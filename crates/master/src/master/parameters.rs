@@ -177,7 +177,7 @@ pub(super) fn apply(spec: &SystemSpec, unit: &mut super::Unit, p: &Parameter) ->
 }
 
 /// Why `value` is outside the variable's declared `[min, max]`, if it is.
-fn outside_range(v: &ScalarVariable, value: &crate::fmu::Value) -> Option<String> {
+pub(super) fn outside_range(v: &ScalarVariable, value: &crate::fmu::Value) -> Option<String> {
     let (x, min, max) = match (value, &v.real, &v.integer) {
         (crate::fmu::Value::Real(x), Some(r), _) => (*x, r.min, r.max),
         (crate::fmu::Value::Integer(n), _, Some(i)) => {

@@ -21,7 +21,10 @@ fn broken(path: &Path, reason: String) -> Error {
 impl ResultFile {
     pub fn read(path: &Path) -> Result<ResultFile, Error> {
         let file = crate::input::open(path)?;
-        let mut reader = csv::Reader::from_reader(std::io::BufReader::new(file));
+        // `#` lines are comments: a run with a scenario says what it did in them.
+        let mut reader = csv::ReaderBuilder::new()
+            .comment(Some(b'#'))
+            .from_reader(std::io::BufReader::new(file));
         let names: Vec<String> = reader
             .headers()
             .map_err(|e| broken(path, e.to_string()))?

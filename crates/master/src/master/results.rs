@@ -277,6 +277,16 @@ impl CsvResults {
     /// Starts `target` with a `time` column and `columns`. Everything that can make the
     /// file unwritable is found here, before a simulation runs.
     pub fn create(target: &Path, columns: &[String]) -> Result<CsvResults, Error> {
+        CsvResults::create_with_notes(target, columns, &[])
+    }
+
+    /// [`CsvResults::create`], the file opened with `notes` as comment lines (`# ` and
+    /// the note) before the header: what a run's scenario did, so the file tells it.
+    pub fn create_with_notes(
+        target: &Path,
+        columns: &[String],
+        notes: &[String],
+    ) -> Result<CsvResults, Error> {
         let file_error = |source| Error::File {
             path: target.to_owned(),
             reason: source,
@@ -321,9 +331,14 @@ impl CsvResults {
         header
             .write_record(std::iter::once("time").chain(columns.iter().map(String::as_str)))
             .map_err(|e| csv_error(e, target))?;
-        let header = header
+        let mut header = header
             .into_inner()
             .map_err(|e| file_error(std::io::Error::other(e.to_string())))?;
+        let comments: String = notes
+            .iter()
+            .map(|n| format!("# {}\n", n.replace(['\n', '\r'], " ")))
+            .collect();
+        header.splice(0..0, comments.into_bytes());
         sink.write_all(&header).map_err(file_error)?;
         let width = columns.len() + 1;
         let block_values = (BLOCK_VALUES / width).max(1) * width;

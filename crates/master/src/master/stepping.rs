@@ -132,6 +132,7 @@ impl Simulation {
             } else {
                 self.step
             };
+            self.scenario_point(k, t)?;
             // With zero initial connectors the first Jacobi step sees the zeros the input
             // buffers start with.
             let zero = std::mem::take(&mut self.zero_first_step);

@@ -1,0 +1,544 @@
+//! Scenarios: timed changes of a system's inputs and tunable parameters during a run
+//! (a sensor that sticks, a drive that weakens), read from a file by
+//! [`super::scenario_file`] and applied by the master at communication points.
+//!
+//! - **When.** An event at `time` (seconds after the run's start) takes effect at the
+//!   first communication point at or after it, before the step that starts there; one
+//!   between two points is said so (a warning, and in the result's header). An event at
+//!   or after the stop time never applies, and is said so too.
+//! - **What.** `override` replaces the variable's value, `bias` adds to it, `ramp` goes
+//!   linearly from the value in force to its target over its duration and holds it,
+//!   `reset` releases the variable; `duration` releases an override or bias by itself.
+//!   A later event on a variable replaces the earlier one's modification (a bias is
+//!   added to the variable's own value, not to an override), as in libcosim.
+//! - **How.** A connected input keeps its connection: a bias is added to the
+//!   connection's offset (so Gauss-Seidel still hands it the value of this step), an
+//!   override or ramp holds the connection aside while it lasts and writes the input.
+//!   An unconnected input or a tunable parameter is set on the FMU when it changes
+//!   (and at every point of a ramp); released, it gets back the value read from the FMU
+//!   before its first change.
+//! - **Which variables.** Inputs, and parameters of variability `tunable` (a fixed one
+//!   cannot change once initialized, FMI 2.0 §4.2.4: set it with `--param`). Outputs are
+//!   refused: libcosim's output modifiers are not supported.
+
+use std::path::{Path, PathBuf};
+
+use super::parameters::{convert, kind_of, no_component, outside_range, system_error};
+use super::signals::{Bank, Link, RealLink};
+use super::{Simulation, Unit};
+use crate::fmu::{Causality, Value, Variability, VariableType};
+use crate::ssp::{ParameterValue, SystemSpec};
+use crate::Error;
+
+/// A scenario as read from its file.
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    pub file: PathBuf,
+    pub description: Option<String>,
+    pub events: Vec<Event>,
+    /// libcosim's `end` [s after the start]: every modification still in force is
+    /// released there (or one step after the last event, if that is later).
+    pub end: Option<f64>,
+}
+
+impl Scenario {
+    /// Reads a scenario file (YAML or JSON, libcosim's format and ours).
+    pub fn load(path: &Path) -> Result<Scenario, Error> {
+        super::scenario_file::read(path)
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct Event {
+    /// Seconds after the run's start.
+    pub time: f64,
+    pub component: String,
+    pub variable: String,
+    pub action: Action,
+    /// An override or bias is released this many seconds after it took effect; a ramp
+    /// lasts this long.
+    pub duration: Option<f64>,
+}
+
+#[derive(Clone, Debug)]
+pub enum Action {
+    Override(ParameterValue),
+    Bias(f64),
+    /// To this value, over the event's duration.
+    Ramp(f64),
+    Reset,
+}
+
+impl Action {
+    fn text(&self) -> String {
+        match self {
+            Action::Override(v) => format!("override {}", v.text()),
+            Action::Bias(b) => format!("bias {b}"),
+            Action::Ramp(to) => format!("ramp to {to}"),
+            Action::Reset => "reset".into(),
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Scalar {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+}
+
+impl Scalar {
+    fn real(self) -> f64 {
+        match self {
+            Scalar::Real(x) => x,
+            Scalar::Integer(n) => f64::from(n),
+            Scalar::Boolean(b) => f64::from(u8::from(b)),
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Change {
+    Set(Scalar),
+    Bias(f64),
+    Ramp { to: f64, seconds: f64 },
+    Release,
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Active {
+    Set,
+    Bias,
+    Ramp {
+        from: f64,
+        to: f64,
+        since: f64,
+        seconds: f64,
+    },
+}
+
+/// One variable a scenario changes.
+struct Target {
+    unit: usize,
+    vr: u32,
+    bank: Bank,
+    /// Its index in the unit's inputs of its bank when a connection feeds it.
+    connected: Option<usize>,
+    /// Its own value, read before its first change (unconnected variables).
+    own: Option<Scalar>,
+    active: Option<Active>,
+    /// The connections into it, held aside while an override or ramp replaces them.
+    held_real: Vec<RealLink>,
+    held: Vec<Link>,
+    /// The offset of the connection into it before a bias changed it.
+    link_offset: Option<f64>,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Scheduled {
+    /// The communication point: `start + point·step`.
+    point: usize,
+    target: usize,
+    change: Change,
+}
+
+/// A scenario resolved against a simulation's components, applied by
+/// [`Simulation::scenario_point`].
+pub(super) struct Runtime {
+    targets: Vec<Target>,
+    schedule: Vec<Scheduled>,
+    next: usize,
+    /// libcosim's end: every target released at this point.
+    end_point: Option<usize>,
+    /// What the run's result says of the scenario: one line each.
+    notes: Vec<String>,
+}
+
+/// The index of the first communication point at or after `seconds` past the start,
+/// and whether the time is on the grid (within 1e-9 of a step).
+fn point_of(seconds: f64, step: f64) -> (usize, bool) {
+    let ratio = seconds / step;
+    if (ratio - ratio.round()).abs() <= 1e-9 * ratio.max(1.0) {
+        (ratio.round() as usize, true)
+    } else {
+        (ratio.ceil() as usize, false)
+    }
+}
+
+fn scalar(v: Value) -> Option<Scalar> {
+    match v {
+        Value::Real(x) => Some(Scalar::Real(x)),
+        Value::Integer(n) => Some(Scalar::Integer(n)),
+        Value::Boolean(b) => Some(Scalar::Boolean(b)),
+        Value::String(_) | Value::Binary(_) => None,
+    }
+}
+
+impl Runtime {
+    /// Checks every event against the system (components, variables, causality,
+    /// variability, types, ranges) and schedules it on the communication grid.
+    pub(super) fn resolve(
+        scenario: &Scenario,
+        spec: &SystemSpec,
+        units: &[Unit],
+        (start, stop, step): (f64, f64, f64),
+    ) -> Result<Runtime, Error> {
+        let file = scenario.file.display().to_string();
+        let mut notes = vec![match &scenario.description {
+            Some(d) => format!("scenario {file}: {}", d.replace(['\n', '\r'], " ")),
+            None => format!("scenario {file}"),
+        }];
+        let mut targets: Vec<Target> = Vec::new();
+        let mut schedule = Vec::new();
+        let (steps, _) = point_of(stop - start, step);
+        let mut last_point = None;
+        for (k, e) in scenario.events.iter().enumerate() {
+            let what = format!("{}.{}", e.component, e.variable);
+            let refuse = |reason: String| {
+                system_error(
+                    spec,
+                    format!("scenario {file}: event {} ({what}): {reason}", k + 1),
+                )
+            };
+            let u = units
+                .iter()
+                .position(|unit| unit.name == e.component)
+                .ok_or_else(|| refuse(no_component(spec, &e.component)))?;
+            let fmu = &units[u].fmu;
+            let v = fmu
+                .variable(&e.variable)
+                .ok_or_else(|| refuse(fmu.no_variable(&e.variable)))?;
+            match (v.causality, v.variability) {
+                (Causality::Input, _) | (Causality::Parameter, Variability::Tunable) => {}
+                (Causality::Parameter, _) => return Err(refuse(format!("a {:?} parameter cannot change once the run is initialized (only tunable ones can); set it before the run with --param", v.variability).to_lowercase())),
+                (c, _) => return Err(refuse(format!("the variable is {c:?}, not an input or a tunable parameter (a scenario does not modify outputs)").to_lowercase())),
+            }
+            let kind = kind_of(spec, &e.component, v)?;
+            let bank = super::signals::bank(kind)
+                .ok_or_else(|| refuse(format!("{} variables are not supported", kind.name())))?;
+            let connected = match units[u].inputs.slots.get(&v.name) {
+                Some(&(_, index)) if v.causality == Causality::Input => Some(index),
+                _ => None,
+            };
+            let check_range = |x: Value| match outside_range(v, &x) {
+                Some(range) => Err(refuse(format!("{x}: {range}"))),
+                None => Ok(x),
+            };
+            let change = match &e.action {
+                Action::Override(value) => {
+                    let x = convert(fmu, v, kind, value).map_err(&refuse)?;
+                    Change::Set(scalar(check_range(x)?).expect("a bank's type"))
+                }
+                Action::Bias(b) => match kind {
+                    VariableType::Real => Change::Bias(*b),
+                    VariableType::Integer if connected.is_none() && b.fract() == 0.0 => {
+                        Change::Bias(*b)
+                    }
+                    VariableType::Integer if connected.is_none() => {
+                        return Err(refuse(format!("bias {b} on an Integer variable")))
+                    }
+                    _ => return Err(refuse(format!("bias needs a Real variable or an unconnected Integer one, this one is {}{}", kind.name(), if connected.is_some() { " and connected" } else { "" }))),
+                },
+                Action::Ramp(to) => {
+                    if kind != VariableType::Real {
+                        return Err(refuse(format!(
+                            "a ramp needs a Real variable, this one is {}",
+                            kind.name()
+                        )));
+                    }
+                    check_range(Value::Real(*to))?;
+                    Change::Ramp {
+                        to: *to,
+                        seconds: e.duration.expect("the reader requires it"),
+                    }
+                }
+                Action::Reset => Change::Release,
+            };
+            let target = match targets
+                .iter()
+                .position(|t| t.unit == u && t.vr == v.value_reference && t.bank == bank)
+            {
+                Some(t) => t,
+                None => {
+                    targets.push(Target {
+                        unit: u,
+                        vr: v.value_reference,
+                        bank,
+                        connected,
+                        own: None,
+                        active: None,
+                        held_real: Vec::new(),
+                        held: Vec::new(),
+                        link_offset: None,
+                    });
+                    targets.len() - 1
+                }
+            };
+            let (point, on_grid) = point_of(e.time, step);
+            let at = start + point as f64 * step;
+            let mut line = format!(
+                "event {} at t = {} s: {what} {}",
+                k + 1,
+                start + e.time,
+                e.action.text()
+            );
+            match (&e.action, e.duration) {
+                (Action::Override(_) | Action::Bias(_), Some(d)) => line += &format!(" for {d} s"),
+                (Action::Ramp(_), Some(d)) => line += &format!(" over {d} s"),
+                _ => {}
+            }
+            if point >= steps {
+                line += ", at or after the stop time: never applied";
+                crate::diagnostics::report(format!("warning: scenario {file}: {line}"));
+                notes.push(line);
+                continue;
+            }
+            if !on_grid {
+                line +=
+                    &format!(", between communication points: applied at the next one, t = {at} s");
+                crate::diagnostics::report(format!("note: scenario {file}: {line}"));
+            }
+            notes.push(line);
+            schedule.push(Scheduled {
+                point,
+                target,
+                change,
+            });
+            last_point = last_point.max(Some(point));
+            if let (Action::Override(_) | Action::Bias(_), Some(d)) = (&e.action, e.duration) {
+                // Released `d` after it took effect, on the grid as any event.
+                let (release, _) = point_of((at - start) + d, step);
+                schedule.push(Scheduled {
+                    point: release,
+                    target,
+                    change: Change::Release,
+                });
+            }
+        }
+        // Stable: events of one point apply in the file's order.
+        schedule.sort_by_key(|s| s.point);
+        let end_point = scenario.end.map(|end| {
+            let (point, _) = point_of(end, step);
+            let point = point.max(last_point.map_or(0, |p| p + 1));
+            notes.push(format!(
+                "end at t = {} s: every modification still in force released at t = {} s",
+                start + end,
+                start + point as f64 * step
+            ));
+            point
+        });
+        Ok(Runtime {
+            targets,
+            schedule,
+            next: 0,
+            end_point,
+            notes,
+        })
+    }
+
+    pub(super) fn notes(&self) -> &[String] {
+        &self.notes
+    }
+
+    /// Applies what falls on communication point `point` (time `t`), before its step.
+    fn at_point(&mut self, point: usize, t: f64, units: &mut [Unit]) -> Result<(), Error> {
+        if self.end_point == Some(point) {
+            for target in 0..self.targets.len() {
+                self.change(target, Change::Release, t, units)?;
+            }
+        }
+        while let Some(&s) = self.schedule.get(self.next) {
+            if s.point > point {
+                break;
+            }
+            self.next += 1;
+            self.change(s.target, s.change, t, units)?;
+        }
+        for target in &mut self.targets {
+            if let Some(Active::Ramp {
+                from,
+                to,
+                since,
+                seconds,
+            }) = target.active
+            {
+                let done = ((t - since) / seconds).min(1.0);
+                if done >= 1.0 {
+                    target.active = Some(Active::Set);
+                }
+                target.write(Scalar::Real(from + (to - from) * done), units)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn change(
+        &mut self,
+        target: usize,
+        change: Change,
+        t: f64,
+        units: &mut [Unit],
+    ) -> Result<(), Error> {
+        let target = &mut self.targets[target];
+        if target.connected.is_none() && target.own.is_none() {
+            target.own = Some(target.read(units)?);
+        }
+        match change {
+            Change::Set(x) => {
+                target.active = Some(Active::Set);
+                target.write(x, units)
+            }
+            Change::Ramp { to, seconds } => {
+                let from = target.current(units)?;
+                target.active = Some(Active::Ramp {
+                    from,
+                    to,
+                    since: t,
+                    seconds,
+                });
+                Ok(())
+            }
+            Change::Bias(b) => {
+                target.active = Some(Active::Bias);
+                match target.connected {
+                    Some(_) => {
+                        target.restore_links(units);
+                        target.bias_links(b, units);
+                        Ok(())
+                    }
+                    None => {
+                        let biased = match target.own.expect("read above") {
+                            Scalar::Integer(n) => Scalar::Integer(n.saturating_add(b as i32)),
+                            own => Scalar::Real(own.real() + b),
+                        };
+                        target.write(biased, units)
+                    }
+                }
+            }
+            Change::Release => {
+                if target.active.take().is_none() {
+                    return Ok(());
+                }
+                match target.connected {
+                    Some(_) => {
+                        target.restore_links(units);
+                        target.bias_links(0.0, units);
+                        Ok(())
+                    }
+                    None => target.write(target.own.expect("read above"), units),
+                }
+            }
+        }
+    }
+}
+
+impl Target {
+    /// The variable's value as the FMU holds it.
+    fn read(&self, units: &mut [Unit]) -> Result<Scalar, Error> {
+        let instance = &mut units[self.unit].instance;
+        Ok(match self.bank {
+            Bank::Real => {
+                let mut x = [0.0];
+                instance.get_real(&[self.vr], &mut x)?;
+                Scalar::Real(x[0])
+            }
+            Bank::Integer => {
+                let mut n = [0];
+                instance.get_integer(&[self.vr], &mut n)?;
+                Scalar::Integer(n[0])
+            }
+            Bank::Boolean => {
+                let mut b = [false];
+                instance.get_boolean(&[self.vr], &mut b)?;
+                Scalar::Boolean(b[0])
+            }
+        })
+    }
+
+    /// The value in force: what the input was last handed, or the FMU's.
+    fn current(&self, units: &mut [Unit]) -> Result<f64, Error> {
+        match self.connected {
+            Some(i) => Ok(units[self.unit].inputs.get((self.bank, i))),
+            None => Ok(self.read(units)?.real()),
+        }
+    }
+
+    /// Puts `x` in force: into the input (its connections held aside), or onto the FMU.
+    fn write(&mut self, x: Scalar, units: &mut [Unit]) -> Result<(), Error> {
+        let unit = &mut units[self.unit];
+        match self.connected {
+            Some(i) => {
+                let held = unit.real_links.iter().filter(|l| l.to_index == i);
+                if self.bank == Bank::Real {
+                    self.held_real.extend(held);
+                    unit.real_links.retain(|l| l.to_index != i);
+                }
+                let slot = (self.bank, i);
+                self.held
+                    .extend(unit.links.iter().filter(|l| l.to_slot == slot));
+                unit.links.retain(|l| l.to_slot != slot);
+                match x {
+                    Scalar::Real(v) => unit.inputs.real[i] = v,
+                    Scalar::Integer(n) => unit.inputs.integer[i] = n,
+                    Scalar::Boolean(b) => unit.inputs.boolean[i] = b,
+                }
+                Ok(())
+            }
+            None => {
+                let vr = [self.vr];
+                match x {
+                    Scalar::Real(v) => unit.instance.set_real(&vr, &[v]),
+                    Scalar::Integer(n) => unit.instance.set_integer(&vr, &[n]),
+                    Scalar::Boolean(b) => unit.instance.set_boolean(&vr, &[b]),
+                }
+            }
+        }
+    }
+
+    /// Gives the connections held aside back to the input.
+    fn restore_links(&mut self, units: &mut [Unit]) {
+        let unit = &mut units[self.unit];
+        unit.real_links.append(&mut self.held_real);
+        unit.links.append(&mut self.held);
+    }
+
+    /// Makes the bias added to the offset of the connection into the input `b` (an
+    /// input has one): its own offset plus `b`, so a release restores it bit for bit.
+    fn bias_links(&mut self, b: f64, units: &mut [Unit]) {
+        let Some(i) = self.connected else { return };
+        let unit = &mut units[self.unit];
+        let offset = unit
+            .real_links
+            .iter_mut()
+            .filter(|l| l.to_index == i)
+            .map(|l| &mut l.offset)
+            .chain(
+                unit.links
+                    .iter_mut()
+                    .filter(|l| l.to_slot == (Bank::Real, i))
+                    .map(|l| &mut l.offset),
+            )
+            .next();
+        if let Some(offset) = offset {
+            let own = *self.link_offset.get_or_insert(*offset);
+            *offset = if b == 0.0 { own } else { own + b };
+        }
+    }
+}
+
+impl Simulation {
+    /// The scenario's part of communication point `point` (time `t`): called by the
+    /// stepping loop before each step.
+    pub(super) fn scenario_point(&mut self, point: usize, t: f64) -> Result<(), Error> {
+        match &mut self.scenario {
+            Some(runtime) => runtime.at_point(point, t, &mut self.units),
+            None => Ok(()),
+        }
+    }
+
+    /// What the run's result should say of its scenario, one line each (empty without
+    /// one): the file, each event and the communication point it applies at.
+    pub fn scenario_notes(&self) -> &[String] {
+        self.scenario.as_ref().map_or(&[], |s| s.notes())
+    }
+}

@@ -1,0 +1,271 @@
+//! `tunnel-cosim simulate keypoints.ssp --scenario faults.yaml` (issue 22): each event
+//! takes effect at its communication point, seen in the affected variable before and
+//! after (a tunable parameter, a connected input biased and overridden, a ramp between
+//! grid points), the result's header lists the events, and broken scenarios are refused
+//! with exit 3 and the reason.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn keypoints() -> String {
+    let p = tunnel_cosim::workspace_root().join("scenarios/keypoints.ssp");
+    assert!(p.is_file(), "run `cargo run --release -p fmu-pack` first");
+    p.display().to_string()
+}
+
+fn cosim(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_tunnel-cosim"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap()
+}
+
+const FAULTS: &str = "\
+description: faults on the keypoints route
+defaults: {model: robot}
+events:
+  - {time: 2, variable: drive_gain_left, action: override, value: 0.7}
+  - {time: 3, variable: slip_left, action: bias, value: 0.1, duration: 1}
+  - {time: 4.005, variable: motor_time_constant, action: ramp, value: 0.3, duration: 1}
+  - {time: 5, variable: u_left, action: override, value: 0.2, duration: 0.5}
+  - {time: 6, variable: motor_time_constant, action: reset}
+  - {time: 9, variable: drive_gain_right, action: override, value: 0.5}
+";
+
+const COLUMNS: &str = "robot.drive_gain_left,robot.motor_time_constant,robot.slip_left,terrain.slip_left,robot.u_left,controller.u_left,robot.drive_gain_right";
+
+/// The header comments, the column names and the rows of a result.
+fn read(path: &Path) -> (Vec<String>, Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let comments = text
+        .lines()
+        .filter_map(|l| l.strip_prefix("# "))
+        .map(str::to_owned)
+        .collect();
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+    let names = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_owned)
+        .collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    (comments, names, rows)
+}
+
+fn run_faults(dir: &Path) -> (Output, PathBuf) {
+    std::fs::write(dir.join("faults.yaml"), FAULTS).unwrap();
+    let out = cosim(
+        dir,
+        &[
+            "simulate",
+            &keypoints(),
+            "--scenario",
+            "faults.yaml",
+            "--stop-time",
+            "8",
+            "--columns",
+            COLUMNS,
+            "--output",
+            "run.csv",
+            "--quiet",
+        ],
+    );
+    (out, dir.join("run.csv"))
+}
+
+#[test]
+fn each_event_takes_effect_at_its_communication_point() {
+    let dir = tempfile::tempdir().unwrap();
+    let (out, csv) = run_faults(dir.path());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    let (comments, names, rows) = read(&csv);
+    let col = |name: &str| names.iter().position(|n| n == name).unwrap();
+    // The row at time t holds what the FMUs held after the step that ended at t: a change
+    // at communication point p shows from the row of p + h on.
+    let at = |t: f64| {
+        rows.iter()
+            .find(|r| (r[0] - t).abs() < 1e-9)
+            .unwrap_or_else(|| panic!("no row at {t}"))
+    };
+    let value = |t: f64, name: &str| at(t)[col(name)];
+
+    // A tunable parameter: 1 until the step from t = 2, then 0.7.
+    assert_eq!(value(2.0, "robot.drive_gain_left"), 1.0);
+    assert_eq!(value(2.01, "robot.drive_gain_left"), 0.7);
+    assert_eq!(value(8.0, "robot.drive_gain_left"), 0.7);
+
+    // A connected input biased for 1 s: the robot's slip input is the terrain's output of
+    // the row before (Jacobi: each hop a step), plus 0.1 from the step at t = 3 to the one
+    // at t = 4, released bit for bit after.
+    let previous = |t: f64| value(t - 0.01, "terrain.slip_left");
+    for (t, bias) in [
+        (2.5, 0.0),
+        (3.0, 0.0),
+        (3.01, 0.1),
+        (3.5, 0.1),
+        (4.0, 0.1),
+        (4.01, 0.0),
+        (6.0, 0.0),
+    ] {
+        let slip = value(t, "robot.slip_left");
+        if bias == 0.0 {
+            assert_eq!(slip, previous(t), "slip at {t}");
+        } else {
+            assert!(
+                (slip - previous(t) - bias).abs() < 1e-15,
+                "slip at {t}: {slip} vs {}",
+                previous(t)
+            );
+        }
+    }
+
+    // A ramp asked for between two points (4.005) starts at the next one, 4.01, and goes
+    // from 0.1 to 0.3 over 1 s; the reset at 6 gives the FMU's own 0.1 back.
+    assert_eq!(value(4.01, "robot.motor_time_constant"), 0.1);
+    for t in [4.02, 4.51, 5.0, 5.01] {
+        let expected = 0.1 + 0.2 * ((t - 0.01 - 4.01) / 1.0);
+        let got = value(t, "robot.motor_time_constant");
+        assert!(
+            (got - expected).abs() < 1e-9,
+            "ramp at {t}: {got}, expected {expected}"
+        );
+    }
+    assert!((value(5.5, "robot.motor_time_constant") - 0.3).abs() < 1e-15);
+    assert!((value(6.0, "robot.motor_time_constant") - 0.3).abs() < 1e-15);
+    assert_eq!(value(6.01, "robot.motor_time_constant"), 0.1);
+
+    // A connected input overridden for 0.5 s: the controller's command replaced by 0.2,
+    // then the connection again.
+    assert_eq!(value(5.0, "robot.u_left"), value(4.99, "controller.u_left"));
+    for t in [5.01, 5.25, 5.5] {
+        assert_eq!(value(t, "robot.u_left"), 0.2, "u_left at {t}");
+    }
+    assert_eq!(value(5.51, "robot.u_left"), value(5.5, "controller.u_left"));
+    assert_ne!(value(5.51, "robot.u_left"), 0.2);
+
+    // After the stop time: never applied, said so.
+    assert_eq!(value(8.0, "robot.drive_gain_right"), 1.0);
+
+    // The header says what the scenario did; stderr says what did not apply as written.
+    assert!(
+        comments[0].contains("faults.yaml: faults on the keypoints route"),
+        "{comments:?}"
+    );
+    assert_eq!(comments.len(), 7, "{comments:?}");
+    assert!(
+        comments[1].starts_with("event 1 at t = 2 s: robot.drive_gain_left override 0.7"),
+        "{comments:?}"
+    );
+    assert!(
+        comments[2].contains("robot.slip_left bias 0.1 for 1 s"),
+        "{comments:?}"
+    );
+    assert!(
+        comments[3].contains("between communication points: applied at the next one, t = 4.01 s"),
+        "{comments:?}"
+    );
+    assert!(comments[6].contains("never applied"), "{comments:?}");
+    assert!(err.contains("applied at the next one, t = 4.01 s"), "{err}");
+    assert!(
+        err.contains("event 6 at t = 9 s") && err.contains("never applied"),
+        "{err}"
+    );
+}
+
+#[test]
+fn the_result_with_a_scenario_reads_back_in_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let (out, _) = run_faults(dir.path());
+    assert!(out.status.success());
+    let summary = cosim(dir.path(), &["summary", "run.csv"]);
+    assert!(
+        summary.status.success(),
+        "{}",
+        String::from_utf8_lossy(&summary.stderr)
+    );
+    assert!(String::from_utf8_lossy(&summary.stdout).contains("robot.drive_gain_left"));
+}
+
+#[test]
+fn broken_scenarios_are_refused_with_exit_3_and_the_reason() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let cases = [
+        ("events: [{time: 1, model: robt, variable: x0, action: reset}]", "did you mean \"robot\""),
+        ("events: [{time: 1, model: robot, variable: drive_gain_lft, action: reset}]", "drive_gain_left"),
+        ("events: [{time: 1, model: robot, variable: track_gauge, action: override, value: 0.6}]", "fixed parameter cannot change"),
+        ("events: [{time: 1, model: robot, variable: x, action: override, value: 0.6}]", "not an input or a tunable parameter"),
+        ("events: [{time: 1, model: robot, variable: drive_gain_left, action: override, value: 5}]", "above the variable's maximum"),
+        ("events: [{time: 1, model: robot, variable: drive_gain_left, action: overide, value: 1}]", "did you mean \"override\""),
+    ];
+    for (text, expected) in cases {
+        std::fs::write(d.join("bad.yaml"), text).unwrap();
+        let out = cosim(
+            d,
+            &[
+                "simulate",
+                &keypoints(),
+                "--scenario",
+                "bad.yaml",
+                "--stop-time",
+                "1",
+                "--output",
+                "run.csv",
+            ],
+        );
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(3), "{text}: {err}");
+        assert!(err.contains(expected), "{text}: {err}");
+        assert!(err.contains("bad.yaml"), "{text}: {err}");
+        assert!(
+            !d.join("run.csv").exists(),
+            "{text}: no result of a refused run"
+        );
+    }
+    let out = cosim(
+        d,
+        &[
+            "simulate",
+            &keypoints(),
+            "--scenario",
+            "missing.yaml",
+            "--stop-time",
+            "1",
+            "--output",
+            "run.csv",
+        ],
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(5), "{err}");
+    assert!(err.contains("missing.yaml"), "{err}");
+    // The scenario is an input of the run: --output naming it is refused.
+    std::fs::write(d.join("ok.yaml"), "events: []").unwrap();
+    let out = cosim(
+        d,
+        &[
+            "simulate",
+            &keypoints(),
+            "--scenario",
+            "ok.yaml",
+            "--stop-time",
+            "1",
+            "--output",
+            "ok.yaml",
+        ],
+    );
+    assert_eq!(
+        out.status.code(),
+        Some(5),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        std::fs::read_to_string(d.join("ok.yaml")).unwrap(),
+        "events: []"
+    );
+}
