@@ -4,7 +4,7 @@ values of chosen variables after initialization, and what the peer printed.
 
 usage: peer_masters.py {libcosim,ecos} SYSTEM.ssp --stop S --step H
                        --record comp.var,... [--read comp.var,...] [--parameter-set NAME]
-                       --out OUT.json
+                       [--scenario FILE] --out OUT.json
 
 Each run is its own process: libcosim aborts the process on some inputs (an
 ssv:Enumeration binding: "Internal error", std::terminate), and the two wheels bundle
@@ -16,6 +16,9 @@ libcosim counts time in integer nanoseconds (step_size=10_000_000 for 10 ms); it
 step also initializes, so the values read "after initialization" are read after that
 first step (a parameter does not change in a step). Ecos initializes in init(), and its
 values after init() are those of t0.
+
+`--scenario FILE` (libcosim only): a libcosim scenario file, loaded with libcosimpy's
+scenario manager (`load_scenario`) before the first step, so its times count from t0.
 """
 import argparse
 import json
@@ -29,14 +32,19 @@ def split(names):
     return [tuple(n.split(".", 1)) for n in names.split(",") if n] if names else []
 
 
-def run_libcosim(ssp, stop, step, record, read):
+def run_libcosim(ssp, stop, step, record, read, scenario=None):
     from libcosimpy.CosimEnums import CosimVariableType
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimManipulator import CosimManipulator
     from libcosimpy.CosimObserver import CosimObserver
 
     log_output_level(CosimLogLevel.WARNING)
     ex = CosimExecution.from_ssp_file(str(ssp), step_size=int(round(step * NS)))
+    if scenario is not None:
+        manager = CosimManipulator.create_scenario_manager()
+        if not ex.add_manipulator(manager) or not ex.load_scenario(manager, str(scenario)):
+            raise SystemExit(f"libcosim: cannot load the scenario {scenario}")
     observer = CosimObserver.create_last_value()
     ex.add_observer(observer)
     getters = {
@@ -110,11 +118,14 @@ def main():
     ap.add_argument("--record", required=True, help="comp.var,... read after every step")
     ap.add_argument("--read", default="", help="comp.var,... read after initialization")
     ap.add_argument("--parameter-set", default=None, help="Ecos: the parameter set to apply")
+    ap.add_argument("--scenario", default=None, help="libcosim: a scenario file, loaded before the first step")
     ap.add_argument("--out", required=True)
     a = ap.parse_args()
     record, read = split(a.record), split(a.read)
     if a.peer == "libcosim":
-        series, after_init = run_libcosim(a.ssp, a.stop, a.step, record, read)
+        series, after_init = run_libcosim(a.ssp, a.stop, a.step, record, read, a.scenario)
+    elif a.scenario is not None:
+        ap.error("--scenario is for libcosim only")
     else:
         series, after_init = run_ecos(a.ssp, a.stop, a.step, record, read, a.parameter_set)
     finite = all(math.isfinite(x) for s in series for x in s if isinstance(x, float))

@@ -158,7 +158,7 @@ fn run_interruptible<T: Send + 'static>(
 }
 
 #[pyfunction]
-#[pyo3(signature = (path, *, start_time=None, stop_time=None, step=None, algorithm=None, parameters=None, columns=None, output_interval=None, fmpy_compatible=false, log=false, timeout=None, max_steps=None, cache=true, end_after=None, isolation_host=None, call_timeout=None))]
+#[pyo3(signature = (path, *, start_time=None, stop_time=None, step=None, algorithm=None, parameters=None, columns=None, output_interval=None, fmpy_compatible=false, log=false, timeout=None, max_steps=None, cache=true, end_after=None, isolation_host=None, call_timeout=None, scenario=None))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 fn simulate<'py>(
     py: Python<'py>,
@@ -178,6 +178,7 @@ fn simulate<'py>(
     end_after: Option<(String, f64)>,
     isolation_host: Option<PathBuf>,
     call_timeout: Option<f64>,
+    scenario: Option<PathBuf>,
 ) -> PyResult<(
     Vec<String>,
     Vec<&'static str>,
@@ -230,7 +231,7 @@ fn simulate<'py>(
         None => None,
     };
     let cancel = Arc::new(AtomicBool::new(false));
-    let options = master::Options {
+    let mut options = master::Options {
         isolation,
         start_time,
         stop_time,
@@ -255,6 +256,9 @@ fn simulate<'py>(
             };
             for (name, value) in overrides {
                 spec.set_parameter(&name, value)?;
+            }
+            if let Some(file) = &scenario {
+                options.scenario = Some(Arc::new(master::Scenario::load(file)?));
             }
             let table = master::simulate_to_table(&spec, &options, &fmus);
             if matches!(&table, Err(e) if e.class() == ErrorClass::SimulationFailed) {

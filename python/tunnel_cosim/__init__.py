@@ -61,7 +61,8 @@ _DTYPES = {"Real": _np.float64, "Integer": _np.int32, "Boolean": _np.bool_}
 
 def simulate(path, *, start_time=None, stop_time=None, step=None, algorithm=None, parameters=None,
              columns=None, output_interval=None, fmpy_compatible=False, log=False,
-             timeout=None, max_steps=None, cache=True, end_after=None, isolate=False, call_timeout=None):
+             timeout=None, max_steps=None, cache=True, end_after=None, isolate=False, call_timeout=None,
+             scenario=None):
     """Simulates an ``.fmu``, ``.ssp`` or ``.ssd`` with the master and returns its results.
 
     Every argument means what the CLI option of the same name means (``tunnel-cosim
@@ -97,6 +98,11 @@ def simulate(path, *, start_time=None, stop_time=None, step=None, algorithm=None
       by the environment variable ``TUNNEL_COSIM_HOST``, else the one on ``PATH``; a path
       names it. ``call_timeout`` [s]: the CLI's ``--call-timeout``, a host whose call takes
       longer is killed.
+    - ``scenario``: the CLI's ``--scenario``, a YAML or JSON file of timed events
+      (libcosim's scenario format, with ramps and durations): each overrides, biases,
+      ramps or resets an input or tunable parameter at the first communication point at
+      or after its time. An event between two points, or at or after the stop time, is
+      said in a ``SimulationWarning``.
 
     Returns a numpy structured array with one record per recorded time: ``time`` (float64),
     then each column as float64 (Real), int32 (Integer, Enumeration) or bool (Boolean).
@@ -105,7 +111,7 @@ def simulate(path, *, start_time=None, stop_time=None, step=None, algorithm=None
     result, warned = _run(path, start_time=start_time, stop_time=stop_time, step=step, algorithm=algorithm,
                           parameters=parameters, columns=columns, output_interval=output_interval,
                           fmpy_compatible=fmpy_compatible, log=log, timeout=timeout, max_steps=max_steps, cache=cache,
-                          end_after=end_after, isolate=isolate, call_timeout=call_timeout)
+                          end_after=end_after, isolate=isolate, call_timeout=call_timeout, scenario=scenario)
     for line in warned:
         _warnings.warn(line, SimulationWarning, stacklevel=2)
     return result
@@ -128,14 +134,15 @@ def _isolation_host(isolate):
     return host
 
 
-def _run(path, *, parameters=None, columns=None, isolate=False, **options):
+def _run(path, *, parameters=None, columns=None, isolate=False, scenario=None, **options):
     """``simulate``'s run: the structured array and the warning lines, for callers that
     keep the lines rather than issue them (a sweep's worker records them in its row, where
     the ``warnings`` module's global filters would mix up concurrent tasks). The host of
     ``isolate=True`` is looked up where the run runs (a sweep's worker)."""
     names, types, values, warned, _terminated_by = _native.simulate(
         os.fspath(path), parameters=dict(parameters) if parameters is not None else None,
-        columns=list(columns) if columns is not None else None, isolation_host=_isolation_host(isolate), **options)
+        columns=list(columns) if columns is not None else None, isolation_host=_isolation_host(isolate),
+        scenario=os.fspath(scenario) if scenario is not None else None, **options)
     dtype = _np.dtype([("time", _np.float64)] + [(n, _DTYPES[t]) for n, t in zip(names, types)])
     result = _np.empty(values.shape[0], dtype=dtype)
     result["time"] = values[:, 0]

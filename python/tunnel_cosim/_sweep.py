@@ -150,8 +150,9 @@ def sweep(path, runs, *, client=None, stop_time=None, metrics=None, results=None
       shared file system.
     - ``stop_time`` and ``simulate_options`` (``start_time``, ``step``, ``algorithm``,
       ``columns``, ``output_interval``, ``fmpy_compatible``, ``end_after``, ``isolate``,
-      ``call_timeout``): as ``tunnel_cosim.simulate`` (``isolate=True`` finds the host
-      executable on each worker).
+      ``call_timeout``, ``scenario``): as ``tunnel_cosim.simulate`` (``isolate=True`` finds
+      the host executable on each worker; ``scenario``, one file for every run, is read on
+      each worker at its absolute path, also with ``ship``).
     - ``metrics``: ``{name: f}`` (or a list of functions, named by ``__name__``), each
       ``f(result)`` of a run's structured array, evaluated on the worker; its value is a
       column of the run's row. They travel by cloudpickle: lambdas and functions of the
@@ -185,6 +186,8 @@ def sweep(path, runs, *, client=None, stop_time=None, metrics=None, results=None
     path = os.path.abspath(os.fspath(path))
     if stop_time is not None:
         simulate_options["stop_time"] = stop_time
+    if simulate_options.get("scenario") is not None:
+        simulate_options["scenario"] = os.path.abspath(os.fspath(simulate_options["scenario"]))
     param_types = {name: _arrow_type([r.get(name) for r in runs]) for name in parameter_names}
     if results is not None:
         if not _has_pyarrow():

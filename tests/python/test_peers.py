@@ -31,22 +31,25 @@ SSV = "{http://ssp-standard.org/SSP1/SystemStructureParameterValues}"
 MODELS = ["TrackedRobot", "FnnPidController", "Terrain", "Sensors"]
 
 
-def _peer(peer, ssp, tmp_path, stop, record, read=(), parameter_set=None):
+def _peer(peer, ssp, tmp_path, stop, record, read=(), parameter_set=None, scenario=None):
     out = tmp_path / f"{peer}-{pathlib.Path(ssp).stem}.json"
     args = [sys.executable, str(ROOT / "tools" / "peer_masters.py"), peer, str(ssp),
             "--stop", repr(stop), "--step", repr(STEP), "--record", ",".join(record),
             "--read", ",".join(read), "--out", str(out)]
     if parameter_set:
         args += ["--parameter-set", parameter_set]
+    if scenario:
+        args += ["--scenario", str(scenario)]
     r = subprocess.run(args, capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, f"{peer} on {ssp}: exit {r.returncode}\n{r.stdout[-2000:]}{r.stderr[-3000:]}"
     return json.loads(out.read_text()), r.stdout + r.stderr
 
 
-def _ours(system, tmp_path, stop, columns):
-    out = tmp_path / f"ours-{pathlib.Path(system).stem}.csv"
+def _ours(system, tmp_path, stop, columns, scenario=None):
+    out = tmp_path / f"ours-{pathlib.Path(system).stem}{'-scenario' if scenario else ''}.csv"
+    extra = ["--scenario", str(scenario)] if scenario else []
     r = subprocess.run([str(cosim_binary()), "simulate", str(system), "--stop-time", repr(stop),
-                        "--step", repr(STEP), "--columns", ",".join(columns), "--output", str(out)],
+                        "--step", repr(STEP), "--columns", ",".join(columns), "--output", str(out), *extra],
                        capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr
     rows = list(csv.reader(line for line in out.read_text().splitlines() if not line.startswith("#")))

@@ -165,6 +165,11 @@ fn point_of(seconds: f64, step: f64) -> (usize, bool) {
     }
 }
 
+/// A time for a note, to the nanosecond (`201·0.01` is 2.0100000000000002).
+fn seconds(t: f64) -> f64 {
+    (t * 1e9).round() / 1e9
+}
+
 fn scalar(v: Value) -> Option<Scalar> {
     match v {
         Value::Real(x) => Some(Scalar::Real(x)),
@@ -279,7 +284,7 @@ impl Runtime {
             let mut line = format!(
                 "event {} at t = {} s: {what} {}",
                 k + 1,
-                start + e.time,
+                seconds(start + e.time),
                 e.action.text()
             );
             match (&e.action, e.duration) {
@@ -294,8 +299,10 @@ impl Runtime {
                 continue;
             }
             if !on_grid {
-                line +=
-                    &format!(", between communication points: applied at the next one, t = {at} s");
+                line += &format!(
+                    ", between communication points: applied at the next one, t = {} s",
+                    seconds(at)
+                );
                 crate::diagnostics::report(format!("note: scenario {file}: {line}"));
             }
             notes.push(line);
@@ -322,8 +329,8 @@ impl Runtime {
             let point = point.max(last_point.map_or(0, |p| p + 1));
             notes.push(format!(
                 "end at t = {} s: every modification still in force released at t = {} s",
-                start + end,
-                start + point as f64 * step
+                seconds(start + end),
+                seconds(start + point as f64 * step)
             ));
             point
         });
