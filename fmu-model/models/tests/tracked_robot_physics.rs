@@ -268,7 +268,10 @@ fn wear_and_weather_change_the_plant_during_a_run() {
     assert!((wet.get(vr::V_LEFT) - V_MAX * u * (1.0 - 0.1)).abs() < 1e-7);
     wet.values.real[vr::SLIP_SCALE_LEFT as usize] = 30.0;
     wet.run(0.01, 0.01);
-    assert!(wet.get(vr::V_LEFT).abs() < 1e-12, "slip held to 1: no ground speed");
+    assert!(
+        wet.get(vr::V_LEFT).abs() < 1e-12,
+        "slip held to 1: no ground speed"
+    );
 
     // Time constant 0.1 s → 0.3 s: 0.1 s after a step of the command the slower drive
     // has covered 1 − e^(−1/3) of it, the nominal one 1 − e^(−1).
