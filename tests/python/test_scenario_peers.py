@@ -16,8 +16,8 @@ failed, the test is skipped with the reason it gave, as test_peers.py is.
 import json
 import pathlib
 
-from conftest import ROOT
-from test_peers import _largest_difference, _ours, _peer, _peers_or_skip
+from conftest import ROOT, peers_or_skip
+from test_peers import _largest_difference, _ours, _peer
 
 SCENARIO = pathlib.Path(__file__).parent / "scenario_files" / "libcosim_straight.json"
 RECORD = ["robot.x", "robot.y", "robot.theta", "controller.u_left", "controller.u_right",
@@ -25,7 +25,7 @@ RECORD = ["robot.x", "robot.y", "robot.theta", "controller.u_left", "controller.
 
 
 def test_a_libcosim_scenario_gives_libcosims_answer_in_our_master(tmp_path):
-    _peers_or_skip()
+    peers_or_skip()
     text = SCENARIO.read_text()
     assert "ramp" not in text and "duration" not in text, "the file is libcosim's format only"
     assert json.loads(text)["end"] == 30.0
