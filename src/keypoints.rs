@@ -50,6 +50,7 @@ pub fn keypoints(system: Option<&Path>) -> Result<()> {
             params: vec![format!("controller.fnn_enabled={fnn_enabled}")],
             stop_time: 900.0,
             step: 0.01,
+            events: None,
         };
         let trace = run_one_recording(&spec, &DRIVE)?;
         let controller = if fnn_enabled { "FNN-PID" } else { "fixed PID" };

@@ -60,7 +60,7 @@ enum Scene {
 enum Command {
     /// Simulate an SSP system (.ssp, or .ssd beside its FMUs) or a single FMU; writes CSV.
     Simulate(simulate::SimulateArgs),
-    /// Run the paper's experiments E1-E5 and our E6 (robustness over sampled plants) through the master on the shipped scenarios; writes CSVs, plots and REPORT.md.
+    /// Run the paper's experiments E1-E5, our E6 (robustness over sampled plants) and E7 (the plant changed during the run) through the master on the shipped scenarios; writes CSVs, plots and REPORT.md.
     Experiments {
         /// Where the CSVs, plots and REPORT.md go.
         #[arg(long, default_value = "results")]
@@ -74,12 +74,15 @@ enum Command {
         /// Communication step [s].
         #[arg(long, default_value_t = 0.01)]
         step: f64,
-        /// Terrain and sensor seed of every run (E2, E3 and E6 derive theirs from it).
+        /// Terrain and sensor seed of every run (E2, E3, E6 and E7 derive theirs from it).
         #[arg(long, default_value_t = 1)]
         seed: i32,
         /// Sampled plants of E6, the robustness Monte Carlo.
         #[arg(long, default_value_t = tunnel_cosim::experiments::e6::E6_PLANTS)]
         plants: usize,
+        /// Seeds per route and change of E7, the plant changed during the run.
+        #[arg(long, default_value_t = tunnel_cosim::experiments::e7::E7_SEEDS)]
+        e7_seeds: usize,
     },
     /// One screen about a result CSV: rows, time span, and each column's final value, minimum and maximum.
     Summary {
@@ -266,6 +269,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             step,
             seed,
             plants,
+            e7_seeds,
         } => {
             let scenarios = match scenarios {
                 Some(s) => s,
@@ -285,10 +289,11 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 step,
                 seed,
                 e6_plants: plants,
+                e7_seeds,
             };
             let r = tunnel_cosim::experiments::run(&config)?;
             eprintln!(
-                "experiments E1-E6 done in {:.1} s; wrote:",
+                "experiments E1-E7 done in {:.1} s; wrote:",
                 started.elapsed().as_secs_f64()
             );
             for f in &r.files {

@@ -98,6 +98,7 @@ pub fn run(args: &RouteArgs) -> Result<()> {
         params,
         stop_time: args.stop_time,
         step: args.step,
+        events: None,
     };
     let trace = run_one_recording(&spec, &DRIVE)?;
     let controller = if args.fixed_pid {

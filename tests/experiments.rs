@@ -16,6 +16,7 @@ fn experiments_write_every_table_plot_and_the_report() {
         step: 0.01,
         seed: 1,
         e6_plants: 4,
+        e7_seeds: 2,
     };
     let r = run(&config)
         .expect("E1-E5 run (needs `cargo run --release -p fmu-pack` first; tools/test does)");
@@ -58,12 +59,19 @@ fn experiments_write_every_table_plot_and_the_report() {
         1 + 4 * 5 * 3,
         "header + a row per run"
     );
+    assert_eq!(
+        lines("e7_runs.csv"),
+        1 + 2 * 4 * 4 * 2,
+        "header + 2 routes x 4 changes x 4 controllers x 2 seeds"
+    );
+    assert_eq!(lines("e7_summary.csv"), 1 + 2 * 4 * 4);
     for stem in [
         "fig6_steering_deviation",
         "fig4_kd_correction",
         "fig7_complex_trajectory",
         "table4_key_positions",
         "e6_robustness",
+        "e7_changes",
     ] {
         let png = std::fs::read(results.path().join(format!("{stem}.png"))).unwrap();
         assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{stem}.png is a PNG");
@@ -82,6 +90,9 @@ fn experiments_write_every_table_plot_and_the_report() {
         "## E4 (Fig. 7)",
         "## E5 (Table 4)",
         "## E6",
+        "## E7",
+        "- Verdict against the best fixed PID tuned on the nominal plant",
+        "- E7, plant changed during the run",
     ] {
         assert!(report.contains(section), "REPORT.md lacks {section}");
     }
@@ -117,5 +128,26 @@ fn experiments_write_every_table_plot_and_the_report() {
     // Each E3 pair ran the two controllers on the same seed: the fixed PID keeps its gains
     // and the FNN-PID's differ, so the two rows cannot be the same run twice.
     assert!(r.e3.iter().all(|d| d.fnn != d.fixed));
+    // E7: a changed run and its unchanged twin are the same run up to the change (the
+    // plotted effect is exactly 0 before it), and a 1° heading bias moves every
+    // controller's robot by millimetres.
+    for case in &r.e7.cases {
+        for series in &case.plot {
+            assert!(
+                series.iter().any(|&(t, _)| t > 0.0),
+                "{} {}",
+                case.route,
+                case.change
+            );
+            assert!(series
+                .iter()
+                .filter(|&&(t, _)| t < 0.0)
+                .all(|&(_, d)| d == 0.0));
+        }
+    }
+    let bias = r.e7.cases.iter().filter(|c| c.change == "heading_bias");
+    assert!(bias
+        .flat_map(|c| c.figures.iter().flatten())
+        .all(|f| f.effect_cm > 0.1));
     assert!(r.files.iter().all(|f| f.starts_with(results.path())));
 }

@@ -567,6 +567,7 @@ fn sweep(full: bool, report: &mut Report) {
         step: 0.01,
         seed: 1,
         e6_plants: 0,
+        e7_seeds: 0,
     };
     let smoke: Vec<RunSpec> = (0..4)
         .map(|i| RunSpec {
@@ -575,6 +576,7 @@ fn sweep(full: bool, report: &mut Report) {
             params: vec![format!("terrain.seed={i}")],
             stop_time: 1.0,
             step: 0.01,
+            events: None,
         })
         .collect();
     let mut seconds = Vec::new();

@@ -321,6 +321,7 @@ fn rayon_sweep(
             params,
             stop_time,
             step,
+            events: None,
         })
         .collect();
     py.detach(move || {
@@ -353,6 +354,7 @@ fn e6_specs<'py>(
         step,
         seed: 0,
         e6_plants: 0,
+        e7_seeds: 0,
     };
     list.iter()
         .map(|run| {
@@ -499,6 +501,7 @@ fn e6_rayon<'py>(
         step,
         seed: 0,
         e6_plants: 0,
+        e7_seeds: 0,
     };
     let (e, files) = py
         .detach(move || -> Result<_, MasterError> {
@@ -527,6 +530,7 @@ fn e6_new_runs(path: PathBuf, seed: i32, plants: usize, best: (f64, f64, f64)) -
         step: 0.01,
         seed,
         e6_plants: plants,
+        e7_seeds: 0,
     };
     let (kp, ki, kd) = best;
     let list = e6::runs(

@@ -94,6 +94,7 @@ pub fn straight_run(
         params,
         stop_time: 2.0 * length / 0.5 + 60.0,
         step: config.step,
+        events: None,
     }
 }
 

@@ -166,6 +166,7 @@ impl E6Run {
                     params,
                     stop_time: 900.0,
                     step: config.step,
+                    events: None,
                 }
             }
         };
@@ -640,6 +641,7 @@ mod tests {
             step: 0.01,
             seed: 7,
             e6_plants: 3,
+            e7_seeds: 0,
         }
     }
 

@@ -37,11 +37,15 @@
 //!   leaves the robot).
 //! - **E6** (ours, issue 12): a robustness Monte Carlo over sampled plants with the
 //!   sensors on, module doc of `e6.rs`.
+//! - **E7** (ours, issue 22): the plant changes during the run (a weaker drive, a wet
+//!   section, a payload, a heading bias), through the master's scenarios; figures in the
+//!   window after each change, module doc of `e7.rs`.
 
 pub mod baselines;
 pub mod direct;
 pub mod e3;
 pub mod e6;
+pub mod e7;
 pub mod metrics;
 mod paper;
 pub mod paper_system;
@@ -69,6 +73,8 @@ pub struct Config {
     pub seed: i32,
     /// E6's number of sampled plants ([`e6::E6_PLANTS`] for the report).
     pub e6_plants: usize,
+    /// E7's seeds per route and change ([`e7::E7_SEEDS`] for the report).
+    pub e7_seeds: usize,
 }
 
 /// E1: one gain's sweep on one route.
@@ -95,6 +101,7 @@ pub struct Results {
     /// The best fixed PID of the grid, per amplitude.
     pub e3_tunings: Vec<baselines::Tuning>,
     pub e6: e6::E6,
+    pub e7: e7::E7,
     pub e4: Trajectory,
     /// FNN-PID as shipped (homing on each key position).
     pub e5: Vec<KeyPositionDeviation>,
@@ -137,6 +144,7 @@ fn spec(
         params,
         stop_time,
         step: config.step,
+        events: None,
     }
 }
 
@@ -583,6 +591,8 @@ pub fn run(config: &Config) -> Result<Results, Error> {
         .ok_or_else(|| Error::Invalid("no E3 tuning".into()))?;
     let e6 = e6::run(config, best_nominal)?;
     files.extend(e6::write(config, &e6)?);
+    let e7 = e7::run(config, best_nominal)?;
+    files.extend(e7::write(config, &e7)?);
 
     let e45 = run_all(
         &[
@@ -719,6 +729,7 @@ pub fn run(config: &Config) -> Result<Results, Error> {
         e3: e3.rows,
         e3_tunings: e3.tunings,
         e6,
+        e7,
         e4,
         e5,
         e5_fixed,

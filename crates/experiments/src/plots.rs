@@ -448,3 +448,78 @@ where
     }
     area.present().map_err(e)
 }
+
+/// One panel of [`panels`]: its title and its lines (name, points).
+pub struct Panel {
+    pub title: String,
+    pub lines: Vec<(String, Vec<(f64, f64)>)>,
+}
+
+/// Line plots in a grid of `(rows, columns)` under one title, as PNG and SVG: E7's
+/// error around each change. The lines of a panel take the palette in order, so a name
+/// has the same colour in every panel.
+pub fn panels(
+    stem: &Path,
+    title: &str,
+    (rows, columns): (usize, usize),
+    panels: &[Panel],
+) -> Result<Vec<PathBuf>, Error> {
+    font()?;
+    let plots: Vec<Plot> = panels
+        .iter()
+        .map(|p| Plot {
+            title: p.title.clone(),
+            x_desc: String::new(),
+            y_desc: String::new(),
+            lines: p
+                .lines
+                .iter()
+                .enumerate()
+                .map(|(k, (name, points))| Line {
+                    name: name.clone(),
+                    points: points.clone(),
+                    colour: PALETTE[k % PALETTE.len()],
+                })
+                .collect(),
+            markers: vec![],
+            equal_aspect: false,
+        })
+        .collect();
+    let size = (450 * columns as u32, 380 * rows as u32 + 40);
+    let png = stem.with_extension("png");
+    let svg = stem.with_extension("svg");
+    let fail = |path: &Path, e: String| Error::Invalid(format!("plotting {}: {e}", path.display()));
+    render_grid(
+        BitMapBackend::new(&png, size).into_drawing_area(),
+        title,
+        (rows, columns),
+        &plots,
+    )
+    .map_err(|e| fail(&png, e))?;
+    render_grid(
+        SVGBackend::new(&svg, size).into_drawing_area(),
+        title,
+        (rows, columns),
+        &plots,
+    )
+    .map_err(|e| fail(&svg, e))?;
+    Ok(vec![png, svg])
+}
+
+fn render_grid<DB: DrawingBackend>(
+    area: DrawingArea<DB, Shift>,
+    title: &str,
+    grid: (usize, usize),
+    plots: &[Plot],
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    area.fill(&WHITE).map_err(e)?;
+    let area = area.titled(title, ("sans-serif", 20)).map_err(e)?;
+    for (panel, plot) in area.split_evenly(grid).into_iter().zip(plots) {
+        render(panel, plot)?;
+    }
+    area.present().map_err(e)
+}

@@ -386,8 +386,15 @@ fn summary(s: &mut String, r: &Results) {
     let target = r.e6.figures[0].p95_ratio <= 0.67 && r.e6.figures[0].worse_by_10_percent == 0;
     let _ = writeln!(
         s,
-        "- Issue 12's target (E6 peak steering deviation: FNN-PID p95 ≤ 0.67× the best fixed PID's, no plant worse by more than 10 %): **{}**.\n",
+        "- Issue 12's target (E6 peak steering deviation: FNN-PID p95 ≤ 0.67× the best fixed PID's, no plant worse by more than 10 %): **{}**.",
         if target { "reached" } else { "not reached" }
+    );
+    let (better, worse, pairs) = e7_totals(&r.e7, 2, 4);
+    let _ = writeln!(
+        s,
+        "- E7, plant changed during the run, the change's peak effect on the cross-track error in the {} s after it: FNN-PID better than the best fixed PID by more than 10 % in {better} of {pairs} paired runs, worse in {worse}: **{}**.\n",
+        super::e7::WINDOW,
+        e7_sentence(better, worse, pairs)
     );
 }
 
@@ -471,21 +478,23 @@ fn e5(s: &mut String, config: &Config, r: &Results) {
 
 pub fn write(path: &Path, config: &Config, r: &Results) -> Result<PathBuf, Error> {
     let mut s = String::new();
-    let _ = writeln!(s, "# Experiments E1-E6 against the paper\n");
+    let _ = writeln!(s, "# Experiments E1-E7 against the paper\n");
     let _ = writeln!(
         s,
         "Written by `tunnel-cosim experiments` from simulations of `{}` through the SSP master (fixed-step Jacobi, h = {} s). \
          Every system has the Sensors FMU between robot and controller at its declared noise (docs/MODEL.md §2; `fmu-model/models/src/sensors.rs`); \
-         terrain and sensor seeds: E1, E4 and E5 seed {}; E2 seeds {}…{}; E3 seeds {}…{}; E6 one per plant. How each experiment reads the paper: the module \
+         terrain and sensor seeds: E1, E4 and E5 seed {}; E2 seeds {}…{}; E3 seeds {}…{}; E6 one per plant; E7 seeds {}…{}. How each experiment reads the paper: the module \
          doc of `crates/experiments/src/lib.rs`. Plots: `fig6_steering_deviation`, `fig4_kd_correction`, `fig7_complex_trajectory`, \
-         `table4_key_positions`, `e6_robustness` (PNG and SVG).\n",
+         `table4_key_positions`, `e6_robustness`, `e7_changes` (PNG and SVG).\n",
         config.scenarios.display(),
         config.step,
         config.seed,
         config.seed,
         config.seed + E2_SEEDS - 1,
         config.seed,
-        config.seed + E3_SEEDS - 1
+        config.seed + E3_SEEDS - 1,
+        r.e7.seeds.first().copied().unwrap_or_default(),
+        r.e7.seeds.last().copied().unwrap_or_default()
     );
     summary(&mut s, r);
     e1(&mut s, r);
@@ -494,6 +503,150 @@ pub fn write(path: &Path, config: &Config, r: &Results) -> Result<PathBuf, Error
     e4(&mut s, r);
     e5(&mut s, config, r);
     e6(&mut s, r);
+    e7(&mut s, r);
 
     super::write_file(path, s.as_bytes())
+}
+
+/// E7's verdict over every route, change and seed: FNN-PID against `other` on figure
+/// `figure`, the pairs it is better or worse in by more than 10 %, and all pairs.
+fn e7_totals(e: &super::e7::E7, other: usize, figure: usize) -> (usize, usize, usize) {
+    e.cases.iter().fold((0, 0, 0), |(b, w, n), case| {
+        let (_, worse, better, pairs) = super::e7::paired(case, other, figure);
+        (b + better, w + worse, n + pairs)
+    })
+}
+
+/// The plain sentence of a verdict: better, worse or neither, by the counts.
+fn e7_sentence(better: usize, worse: usize, pairs: usize) -> &'static str {
+    if better > 2 * worse && 2 * better >= pairs {
+        "FNN-PID does better"
+    } else if worse > 2 * better && 2 * worse >= pairs {
+        "FNN-PID does worse"
+    } else if better > worse {
+        "no consistent difference, FNN-PID better somewhat more often"
+    } else if worse > better {
+        "no consistent difference, FNN-PID worse somewhat more often"
+    } else {
+        "no difference"
+    }
+}
+
+fn e7(s: &mut String, r: &Results) {
+    use super::e7::{self, CHANGES, CONTROLLERS, FIGURES, ROUTES};
+    let e = &r.e7;
+    let _ = writeln!(s, "## E7 (ours): the plant changes during the run\n");
+    let changes: Vec<String> = CHANGES
+        .iter()
+        .map(|c| format!("`{c}` ({})", e7::describe(c)))
+        .collect();
+    let _ = writeln!(
+        s,
+        "Changes, each a scenario event of the master (`--scenario`'s): {}; at {} s on the 60 m straight (continuous interference, single \
+         scene, from 30 cm / 0.2 rad off the route) and at {} s on the keypoints route by line-following alone (continuous, complex). \
+         Seeds {}…{}, the same terrain and sensor noise for every controller. Controllers: FNN-PID, the fixed PID at the base gains, \
+         the best fixed PID tuned on the nominal plant ({}, E3's grid winner at the shipped amplitude) and the fixed PID at the FNN's \
+         average gains of the same route, change and seed. Figures in the {} s after the change while driving. Every changed run has an unchanged twin (same route, seed, controller; \
+         identical up to the change): the change's effect is the difference of their true cross-track errors, its peak in the window \
+         a figure, and the recovery time the last time in the window the effect exceeds a fifth of that peak ({} s when it still does \
+         at the window's end, 0 below 1 mm; the plot starts {} s before the change). Every run's figures: `e7_runs.csv`; \
+         medians: `e7_summary.csv`; the effect around each change, seed {}: `e7_changes.png`/`.svg`. How: module doc of `crates/experiments/src/e7.rs`.\n",
+        changes.join(", "),
+        e7::change_at("straight"),
+        e7::change_at("keypoints"),
+        e.seeds.first().copied().unwrap_or_default(),
+        e.seeds.last().copied().unwrap_or_default(),
+        gains(&e.best),
+        e7::WINDOW,
+        e7::WINDOW,
+        e7::BEFORE,
+        e.seeds.first().copied().unwrap_or_default()
+    );
+    for route in ROUTES {
+        let _ = writeln!(s, "Medians over the seeds, {route}:\n");
+        let figures = if route == "keypoints" { 7 } else { 6 };
+        let mut header = "| change | controller | finished |".to_string();
+        for (name, unit) in &FIGURES[..figures] {
+            let _ = write!(header, " {name} [{unit}] |");
+        }
+        let _ = writeln!(s, "{header}");
+        let _ = writeln!(s, "|---|---|---|{}", "---|".repeat(figures));
+        for case in e.cases.iter().filter(|c| c.route == route) {
+            for (c, runs) in case.figures.iter().enumerate() {
+                let mut row = format!(
+                    "| {} | {} | {}/{} |",
+                    case.change,
+                    CONTROLLERS[c],
+                    runs.iter().filter(|f| f.finished).count(),
+                    runs.len()
+                );
+                for i in 0..figures {
+                    let _ = write!(
+                        row,
+                        " {:.3} |",
+                        e7::median(runs.iter().map(|f| f.values()[i]))
+                    );
+                }
+                let _ = writeln!(s, "{row}");
+            }
+        }
+        let _ = writeln!(s);
+    }
+    let _ = writeln!(
+        s,
+        "Paired by seed, FNN-PID ÷ each fixed PID: median ratio, and in how many of the seeds FNN-PID is worse / better by more than 10 %.\n"
+    );
+    let _ = writeln!(
+        s,
+        "| route | change | figure | ÷ base gains | ÷ best nominal | ÷ FNN's average gains |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|");
+    for case in &e.cases {
+        for figure in [0, 2, 3, 4, 5, 6] {
+            if figure == 6 && case.route != "keypoints" {
+                continue;
+            }
+            let mut row = format!(
+                "| {} | {} | {} |",
+                case.route, case.change, FIGURES[figure].0
+            );
+            for other in 1..4 {
+                let (ratio, worse, better, n) = e7::paired(case, other, figure);
+                let _ = write!(row, " {ratio:.2} (worse {worse}, better {better} of {n}) |");
+            }
+            let _ = writeln!(s, "{row}");
+        }
+    }
+    let _ = writeln!(s);
+    for (other, name) in [
+        (2, "the best fixed PID tuned on the nominal plant"),
+        (1, "the fixed PID at the base gains"),
+        (3, "the fixed PID at the FNN's average gains"),
+    ] {
+        let (better, worse, pairs) = e7_totals(e, other, 4);
+        let (rb, rw, rn) = e7_totals(e, other, 3);
+        let _ = writeln!(
+            s,
+            "- Verdict against {name}, the change's peak effect on the cross-track error: FNN-PID better by more than 10 % in {better} of {pairs} paired runs, worse in {worse}: **{}**. RMS cross-track error after the change: better in {rb}, worse in {rw} of {rn}: {}.",
+            e7_sentence(better, worse, pairs),
+            e7_sentence(rb, rw, rn)
+        );
+    }
+    let largest = |c: usize| {
+        e.cases
+            .iter()
+            .map(|case| e7::median(case.figures[c].iter().map(|f| f.effect_cm)))
+            .fold(0.0, f64::max)
+    };
+    let (fnn, base, best) = (largest(0), largest(1), largest(2));
+    let _ = writeln!(
+        s,
+        "- Size of the effects: the largest median peak effect of a change on the cross-track error is {fnn:.2} cm with FNN-PID, {best:.2} cm with the best fixed PID and {base:.2} cm at the base gains; {}.",
+        if fnn.max(best).max(base) < 1.0 {
+            "every controller keeps the robot within a centimetre of its unchanged run, so whatever the online tuning does, it has millimetres to win"
+        } else {
+            "a change moves the robot by a centimetre or more off its unchanged run"
+        }
+    );
+    let _ = writeln!(s);
 }

@@ -22,6 +22,8 @@ pub struct RunSpec {
     pub params: Vec<String>,
     pub stop_time: f64,
     pub step: f64,
+    /// Events during the run (E7's mid-run changes), `None` for none.
+    pub events: Option<std::sync::Arc<cosim_master::master::Scenario>>,
 }
 
 /// The signals every experiment reads.
@@ -154,6 +156,7 @@ impl RunSpec {
                 column: "controller.finished".into(),
                 seconds: IDLE_AFTER_FINISH,
             }),
+            scenario: self.events.clone(),
             ..Options::default()
         }
     }
