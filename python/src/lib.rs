@@ -41,7 +41,7 @@ create_exception!(
     tunnel_cosim,
     Stopped,
     Error,
-    "The run was stopped: its timeout or its step limit (the CLI's exit code 6)."
+    "The run was stopped before its end: its timeout (the CLI's exit code 6)."
 );
 
 /// The exception of the library's classification, with the message the CLI prints.
@@ -88,10 +88,6 @@ fn column_type(t: ColumnType) -> &'static str {
     }
 }
 
-/// One run of the master into memory. Returns `(names, types, values, warnings,
-/// terminated_by)`: the column names (without `time`), their FMI types, a float64 array
-/// of shape (rows, 1 + columns) with time first, the warning lines the run reported
-/// (captured, not printed), and who ended the run early, if anyone. Ctrl-C interrupts it.
 /// Runs `work` on its own thread while this one, without the GIL, looks every 50 ms for
 /// a signal Python wants handled (Ctrl-C): then the master is cancelled at its next step
 /// (`Options::cancel`) and the KeyboardInterrupt raised once it stopped. Without this,
@@ -157,6 +153,10 @@ fn run_interruptible<T: Send + 'static>(
     }
 }
 
+/// One run of the master into memory. Returns `(names, types, values, warnings,
+/// terminated_by)`: the column names (without `time`), their FMI types, a float64 array
+/// of shape (rows, 1 + columns) with time first, the warning lines the run reported
+/// (captured, not printed), and who ended the run early, if anyone. Ctrl-C interrupts it.
 #[pyfunction]
 #[pyo3(signature = (path, *, start_time=None, stop_time=None, step=None, algorithm=None, parameters=None, columns=None, output_interval=None, fmpy_compatible=false, log=false, timeout=None, max_steps=None, cache=true, end_after=None, isolation_host=None, call_timeout=None, scenario=None))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]

@@ -1,4 +1,4 @@
-"""tunnel_cosim: the tunnel-cosim FMI 2.0 co-simulation master, from Python.
+"""tunnel_cosim: the tunnel-cosim FMI 2.0 / 3.0 co-simulation master, from Python.
 
 The runs are the Rust master's own (the native module calls the library the CLI is built
 on), so ``simulate`` gives the same numbers as ``tunnel-cosim simulate``, bit for bit.
@@ -81,9 +81,10 @@ def simulate(path, *, start_time=None, stop_time=None, step=None, algorithm=None
     - ``log``: the CLI's ``--log``: the FMUs' debug logging on, every message they log
       issued as a ``SimulationWarning`` (some FMUs, pythonfmu's, say why they failed only
       with it).
-    - ``timeout`` [s] and ``max_steps``: the CLI's ``--timeout`` and ``--max-steps``; a run
-      past either raises ``Stopped``. Ctrl-C stops the run at its next step and raises
-      ``KeyboardInterrupt``.
+    - ``timeout`` [s]: the CLI's ``--timeout``; a run past it raises ``Stopped``. Ctrl-C
+      stops the run at its next step and raises ``KeyboardInterrupt``.
+    - ``max_steps``: the CLI's ``--max-steps``; a run of more communication steps is
+      refused before it starts with ``BrokenInput``.
     - ``cache``: reuse the system and FMUs an earlier call in this process loaded, while
       the size and modification time of the system file and of every component's source
       are unchanged (loading is most of a short run); ``False`` loads afresh.

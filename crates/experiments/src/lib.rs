@@ -476,7 +476,7 @@ fn f(x: f64) -> String {
     format!("{x:.4}")
 }
 
-/// Runs E1-E5 and writes their CSVs, plots and `REPORT.md` into `config.results`.
+/// Runs E1-E6 and writes their CSVs, plots and `REPORT.md` into `config.results`.
 pub fn run(config: &Config) -> Result<Results, Error> {
     std::fs::create_dir_all(&config.results)?;
     let out = |name: &str| config.results.join(name);

@@ -88,7 +88,8 @@ pub enum ErrorClass {
     SimulationFailed,
     /// A file could not be read or written.
     FileError,
-    /// The run was stopped from outside: a timeout, the step limit, a signal.
+    /// The run was stopped from outside: its timeout, a signal or a cancel. (A run of more
+    /// steps than `Options::max_steps` is refused before it starts: a broken input.)
     Stopped,
 }
 

@@ -11,18 +11,45 @@ use crate::model::Model;
 use crate::units;
 use crate::variable::{Causality, EnumType, Initial, Kind, Start, Variable};
 
-/// Log categories every FMU of ours declares; `fmi2SetDebugLogging` accepts these names.
-pub const LOG_CATEGORIES: &[(&str, &str)] = &[
-    (
-        "logEvents",
-        "Model events: initialization and what the model reports during a run (clamped inputs, a controller's stops and turns)",
-    ),
-    ("logStatusWarning", "Calls that returned fmi2Warning"),
-    ("logStatusDiscard", "Calls that returned fmi2Discard"),
-    ("logStatusError", "Calls that returned fmi2Error"),
-    ("logStatusFatal", "Calls that returned fmi2Fatal"),
-    ("logAll", "Every message"),
+/// Log categories every FMU of ours declares, in [`crate::logger::Category`]'s order and
+/// then `logAll`; `fmi2SetDebugLogging` and `fmi3SetDebugLogging` accept these names.
+pub const LOG_CATEGORIES: &[&str] = &[
+    "logEvents",
+    "logStatusWarning",
+    "logStatusDiscard",
+    "logStatusError",
+    "logStatusFatal",
+    "logAll",
 ];
+
+/// The LogCategories of model `M`'s modelDescription.xml. `fmi` ("fmi2", "fmi3") names
+/// the statuses; logEvents says what is logged there: the layer's events and the model's
+/// own ([`Model::EVENTS`]). Warnings, clamped inputs among them, are logStatusWarning.
+pub(crate) fn log_categories<M: Model>(fmi: &str) -> LogCategories {
+    let own = match M::EVENTS {
+        "" => String::new(),
+        events => format!("; from {}: {events}", M::INFO.identifier),
+    };
+    let description = |name: &str| {
+        match name {
+        "logEvents" => format!("Events, logged with debug logging on: initialization done, a step no longer than the rounding of the master's clock (the time moves, the model does not step){own}"),
+        "logAll" => "Every message".to_owned(),
+        status => format!(
+            "Calls that returned {fmi}{}",
+            status.trim_start_matches("logStatus")
+        ),
+    }
+    };
+    LogCategories {
+        categories: LOG_CATEGORIES
+            .iter()
+            .map(|&name| CategoryXml {
+                name,
+                description: description(name),
+            })
+            .collect(),
+    }
+}
 
 const GUID_PLACEHOLDER: &str = "{00000000-0000-0000-0000-000000000000}";
 const GUID_NAMESPACE: uuid::Uuid = uuid::Uuid::from_u128(0x6d1f_55b2_8a57_4c6e_9b0e_5f3a_c1d2_7e40);
@@ -182,7 +209,7 @@ pub(crate) struct CategoryXml {
     #[serde(rename = "@name")]
     pub(crate) name: &'static str,
     #[serde(rename = "@description")]
-    pub(crate) description: &'static str,
+    pub(crate) description: String,
 }
 
 #[derive(Serialize)]
@@ -517,12 +544,7 @@ fn build<M: Model>(guid: String) -> Fmd {
                 })
                 .collect(),
         },
-        log_categories: LogCategories {
-            categories: LOG_CATEGORIES
-                .iter()
-                .map(|(name, description)| CategoryXml { name, description })
-                .collect(),
-        },
+        log_categories: log_categories::<M>("fmi2"),
         default_experiment: DefaultExperiment {
             start_time: M::INFO.start_time,
             stop_time: M::INFO.stop_time,

@@ -15,9 +15,8 @@
 use serde::Serialize;
 
 use crate::description::{
-    cached_uuid, described, items_xml, render, unit_definitions, CategoryXml, ChoicesXml,
+    cached_uuid, described, items_xml, log_categories, render, unit_definitions, ChoicesXml,
     DefaultExperiment, IntegerChoicesXml, LogCategories, UnitDefinitions, UuidCache, CHOICES_TOOL,
-    LOG_CATEGORIES,
 };
 use crate::model::Model;
 use crate::variable::{Causality, Initial, Kind, Start, Variable};
@@ -347,15 +346,7 @@ fn build<M: Model>(token: String) -> Fmd3 {
             has_event_mode: false,
         },
         unit_definitions: unit_definitions(units),
-        log_categories: LogCategories {
-            categories: LOG_CATEGORIES
-                .iter()
-                .map(|(name, description)| CategoryXml {
-                    name,
-                    description: fmi3_wording(description),
-                })
-                .collect(),
-        },
+        log_categories: log_categories::<M>("fmi3"),
         default_experiment: DefaultExperiment {
             start_time: M::INFO.start_time,
             stop_time: M::INFO.stop_time,
@@ -364,18 +355,6 @@ fn build<M: Model>(token: String) -> Fmd3 {
         model_variables: ModelVariables3 { variables },
         model_structure: model_structure(vars),
         annotations: annotations(vars),
-    }
-}
-
-/// "Calls that returned fmi2Error" → "... fmi3Error": the categories' descriptions name
-/// the status of the version at hand (the 2.0 text is part of the 2.0 GUID).
-fn fmi3_wording(description: &'static str) -> &'static str {
-    match description {
-        "Calls that returned fmi2Warning" => "Calls that returned fmi3Warning",
-        "Calls that returned fmi2Discard" => "Calls that returned fmi3Discard",
-        "Calls that returned fmi2Error" => "Calls that returned fmi3Error",
-        "Calls that returned fmi2Fatal" => "Calls that returned fmi3Fatal",
-        other => other,
     }
 }
 

@@ -28,7 +28,7 @@ impl Category {
     }
 
     pub fn name(self) -> &'static str {
-        LOG_CATEGORIES[self.index()].0
+        LOG_CATEGORIES[self.index()]
     }
 
     fn status(self) -> Status {
@@ -91,14 +91,13 @@ impl Logger {
             return Ok(());
         }
         for name in categories {
-            match LOG_CATEGORIES.iter().position(|(n, _)| n == name) {
+            match LOG_CATEGORIES.iter().position(|n| n == name) {
                 Some(i) if i < self.enabled.len() => self.enabled[i] = on,
                 Some(_) => self.enabled = [on; 5],
                 None => {
-                    let known: Vec<&str> = LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
                     return Err(format!(
                         "{call}: unknown log category \"{name}\"; known: {}",
-                        known.join(", ")
+                        LOG_CATEGORIES.join(", ")
                     ));
                 }
             }

@@ -100,6 +100,10 @@ pub trait Model: Clone + Default + Serialize + DeserializeOwned + Send + 'static
     const INFO: ModelInfo;
     const VARIABLES: &'static [Variable];
     const ENUMERATIONS: &'static [EnumType] = &[];
+    /// What the model itself logs as events ([`Host::event`]), for the logEvents category's
+    /// description in modelDescription.xml; empty when it logs none (the layer's own events
+    /// are described anyway).
+    const EVENTS: &'static str = "";
 
     /// Sets the internal state from the parameters and start values, and writes the
     /// initial outputs. Called when the importer reads a calculated value in

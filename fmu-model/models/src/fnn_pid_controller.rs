@@ -607,6 +607,8 @@ impl Model for FnnPidController {
         step_size: 0.01,
     };
     const VARIABLES: &'static [Variable] = VARIABLES;
+    const EVENTS: &'static str =
+        "the route it follows (waypoints, length), each corner reached or a stop missed (then homed on), the end of the route";
 
     fn initialize(&mut self, values: &mut Values, host: &mut dyn Host) -> Result<(), ModelError> {
         let file = &values.string[vr::ROUTE_FILE as usize];
