@@ -2,7 +2,7 @@
 //! master (`cosim-master`), which knows nothing of them. A user who wants only to run
 //! FMUs takes the master; this crate is what reproduces the paper.
 //!
-//! The paper's experiments E1-E5 (its §3; docs/MODEL.md §7) and our E6, through our master on the shipped SSP
+//! The paper's experiments E1-E5 (its §3; docs/MODEL.md §7) and our E6 and E7, through our master on the shipped SSP
 //! scenarios: every figure in `results/` comes from simulations run here, with the
 //! metrics of [`crate::metrics`]. Beside them: [`paper_system`] (the four FMUs wired by
 //! hand through the FMI layer, for the closed-loop tests) and [`direct`] (the same models
@@ -476,7 +476,7 @@ fn f(x: f64) -> String {
     format!("{x:.4}")
 }
 
-/// Runs E1-E6 and writes their CSVs, plots and `REPORT.md` into `config.results`.
+/// Runs E1-E7 and writes their CSVs, plots and `REPORT.md` into `config.results`.
 pub fn run(config: &Config) -> Result<Results, Error> {
     std::fs::create_dir_all(&config.results)?;
     let out = |name: &str| config.results.join(name);
