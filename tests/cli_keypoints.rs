@@ -84,10 +84,11 @@ fn keypoints_runs_from_any_folder_and_says_why_a_run_took_long() {
 }
 
 #[test]
-fn the_help_names_e1_to_e6() {
+fn the_help_names_e1_to_e7() {
     let dir = tempfile::tempdir().unwrap();
     let help = stdout(&cosim(dir.path(), &["--help"]));
-    assert!(help.contains("E1-E5 and our E6"), "{help}");
+    assert!(help.contains("E1-E5, our E6"), "{help}");
+    assert!(help.contains(" and E7 "), "{help}");
     assert!(!help.contains("E1-E5 through"), "{help}");
 }
 
