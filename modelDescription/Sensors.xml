@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Sensors" guid="{0c3caab7-f60e-5975-a788-a867875791d2}" description="Pose and track-speed sensors of the tracked robot: white noise, heading bias and latency on the true values" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Sensors" guid="{13a36e1b-4980-5283-8872-124412746d12}" description="Pose and track-speed sensors of the tracked robot: white noise, heading bias and latency on the true values" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="Sensors" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -70,8 +70,8 @@
     <ScalarVariable name="heading_bias" valueReference="13" description="Constant error added to the measured heading" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" min="-1" max="1" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="latency" valueReference="14" description="Delay of every measurement beyond the coupling's one step, a whole number of steps" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="0" max="10" start="0"/>
+    <ScalarVariable name="latency" valueReference="14" description="Age of every measurement when delivered, a whole number of steps; 0 passes the current inputs through (direct feedthrough)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0" max="10" start="0.01"/>
     </ScalarVariable>
     <ScalarVariable name="seed" valueReference="0" description="Seed of the measurement noise" causality="parameter" variability="fixed" initial="exact">
       <Integer start="1"/>
@@ -79,11 +79,11 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="6" dependencies=""/>
-      <Unknown index="7" dependencies=""/>
-      <Unknown index="8" dependencies=""/>
-      <Unknown index="9" dependencies=""/>
-      <Unknown index="10" dependencies=""/>
+      <Unknown index="6" dependencies="1"/>
+      <Unknown index="7" dependencies="2"/>
+      <Unknown index="8" dependencies="3"/>
+      <Unknown index="9" dependencies="4"/>
+      <Unknown index="10" dependencies="5"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="6" dependencies="1 11 16"/>

@@ -36,6 +36,18 @@ pub struct SimulateArgs {
     /// Co-simulation algorithm; default: the system's master annotation, else Jacobi.
     #[arg(long, value_enum)]
     pub algorithm: Option<AlgorithmArg>,
+    /// How an algebraic loop (components whose outputs feed through to each other) is solved at each communication point: newton (finite-difference Jacobian), fixed-point (with --loop-relaxation), or refuse (a system with a loop is refused).
+    #[arg(long, value_name = "SOLVER", default_value = "newton", value_parser = parse_loop_solver)]
+    pub loop_solver: master::LoopSolver,
+    /// A loop is solved when |G(u) - u| <= tolerance * (1 + |u|), max norms over its inputs.
+    #[arg(long, value_name = "TOLERANCE", default_value_t = master::LoopOptions::default().tolerance)]
+    pub loop_tolerance: f64,
+    /// Most iterations a loop may take at one communication point; more ends the run (exit 4) naming the loop.
+    #[arg(long, value_name = "N", default_value_t = master::LoopOptions::default().max_iterations)]
+    pub loop_iterations: usize,
+    /// The fixed-point iteration's relaxation ω in (0, 1]: u <- u + ω (G(u) - u).
+    #[arg(long, value_name = "OMEGA", default_value_t = master::LoopOptions::default().relaxation)]
+    pub loop_relaxation: f64,
     /// Set a parameter or start value: component.variable=value (repeatable; wins over the system's bindings).
     #[arg(long = "param", value_name = "COMPONENT.VARIABLE=VALUE")]
     pub params: Vec<String>,
@@ -134,7 +146,17 @@ fn options(a: &SimulateArgs) -> Result<master::Options> {
             .map(master::Scenario::load)
             .transpose()?
             .map(Arc::new),
+        loops: master::LoopOptions {
+            solver: a.loop_solver,
+            tolerance: a.loop_tolerance,
+            max_iterations: a.loop_iterations,
+            relaxation: a.loop_relaxation,
+        },
     })
+}
+
+fn parse_loop_solver(s: &str) -> Result<master::LoopSolver, String> {
+    s.parse()
 }
 
 /// `<system name>_out.csv`, the name kept to a plain file name.

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="Sensors" instantiationToken="{43ef1816-6ebc-5ae7-ac09-5fd861c91912}" description="Pose and track-speed sensors of the tracked robot: white noise, heading bias and latency on the true values" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="Sensors" instantiationToken="{0b2a1ab8-e7dc-5bbf-b016-552c4524f778}" description="Pose and track-speed sensors of the tracked robot: white noise, heading bias and latency on the true values" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="Sensors" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" hasEventMode="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -43,15 +43,15 @@
     <Float64 name="heading_noise" valueReference="1011" description="Standard deviation of the heading measurement noise" causality="parameter" variability="fixed" initial="exact" unit="rad" min="0" max="1" start="0.002"/>
     <Float64 name="speed_noise" valueReference="1012" description="Standard deviation of the track speed noise, as a fraction of the speed" causality="parameter" variability="fixed" initial="exact" unit="1" min="0" max="1" start="0.01"/>
     <Float64 name="heading_bias" valueReference="1013" description="Constant error added to the measured heading" causality="parameter" variability="fixed" initial="exact" unit="rad" min="-1" max="1" start="0"/>
-    <Float64 name="latency" valueReference="1014" description="Delay of every measurement beyond the coupling's one step, a whole number of steps" causality="parameter" variability="fixed" initial="exact" unit="s" min="0" max="10" start="0"/>
+    <Float64 name="latency" valueReference="1014" description="Age of every measurement when delivered, a whole number of steps; 0 passes the current inputs through (direct feedthrough)" causality="parameter" variability="fixed" initial="exact" unit="s" min="0" max="10" start="0.01"/>
     <Int32 name="seed" valueReference="2000" description="Seed of the measurement noise" causality="parameter" variability="fixed" initial="exact" start="1"/>
   </ModelVariables>
   <ModelStructure>
-    <Output valueReference="1005" dependencies=""/>
-    <Output valueReference="1006" dependencies=""/>
-    <Output valueReference="1007" dependencies=""/>
-    <Output valueReference="1008" dependencies=""/>
-    <Output valueReference="1009" dependencies=""/>
+    <Output valueReference="1005" dependencies="1000"/>
+    <Output valueReference="1006" dependencies="1001"/>
+    <Output valueReference="1007" dependencies="1002"/>
+    <Output valueReference="1008" dependencies="1003"/>
+    <Output valueReference="1009" dependencies="1004"/>
     <InitialUnknown valueReference="1005" dependencies="1000 1010 2000"/>
     <InitialUnknown valueReference="1006" dependencies="1001 1010 2000"/>
     <InitialUnknown valueReference="1007" dependencies="1002 1011 1013 2000"/>

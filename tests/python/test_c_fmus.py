@@ -463,11 +463,12 @@ def test_gauss_seidel_hands_every_type_on_in_the_same_step(fmus, tmp_path):
 
 def test_the_system_in_jacobi_matches_fmpy_simulate_ssp(fmus, tmp_path):
     ssp = system_ssp(tmp_path, fmus)
-    # Our Jacobi hands each value on one step later; the initial outputs reach the inputs
-    # before the first step (row 0).
+    # Our Jacobi steps every component from the outputs of the last point, then hands
+    # the new outputs through the feedthrough FMU at the new point (issue 21): its
+    # outputs are the sources' of the same row, as with Gauss-Seidel.
     r = run_system(ssp, tmp_path, "--algorithm", "jacobi")
     for out, source in FEEDS.items():
-        assert r[out][0] == r[source][0] and np.array_equal(r[out][1:], r[source][:-1]), out
+        assert np.array_equal(r[out], r[source]), out
     # fmpy's simulate_ssp starts every connection at 0 (our --fmpy-compatible), ignores
     # the .ssd's own bindings (given as parameter_set), accumulates t += h and stamps
     # each row with the time before its step, and records only the connectors.
@@ -497,11 +498,13 @@ def two_feedthroughs(tmp_path, fmus, links, parameters=()):
 
 
 def test_loops_follow_the_declared_dependencies_of_each_output(fmus, tmp_path):
-    # Real out of ft into ft2 and back through the same pair: a real algebraic loop.
+    # Real out of ft into ft2 and back through the same pair: a real algebraic loop, and
+    # one of the identity (y = u both ways), which every value solves: refused as such.
     loop = two_feedthroughs(tmp_path, fmus, [("ft", "real_continuous_out", "ft2", "real_continuous_in"),
                                              ("ft2", "real_continuous_out", "ft", "real_continuous_in")])
     done = cosim("simulate", loop, "--step", H, "--output", tmp_path / "loop.csv")
     assert done.returncode == 3 and "algebraic loop" in done.stderr, done.stderr
+    assert "no unique solution" in done.stderr, done.stderr
     assert "ft.real_continuous_out → ft2.real_continuous_in → ft2.real_continuous_out → ft.real_continuous_in" in done.stderr
     # Real one way, Integer the other: the components feed each other, but no output
     # depends on itself (ModelStructure says integer_out depends on integer_in only).

@@ -74,7 +74,7 @@ pub struct Sensing {
     /// σ of the track speeds, a fraction of the speed.
     pub speed_noise: f64,
     pub heading_bias: f64,
-    /// [s], whole steps beyond the coupling's one.
+    /// Age of each measurement [s], whole steps (0: direct feedthrough).
     pub latency: f64,
 }
 
@@ -93,14 +93,15 @@ impl Sensing {
         }
     }
 
-    /// The truth itself (one step late, the delay of every signal through an FMU).
+    /// The truth itself, at the declared latency (one step at 10 ms: the delay of every
+    /// signal through an FMU without feedthrough).
     pub fn exact() -> Sensing {
         Sensing {
             position_noise: 0.0,
             heading_noise: 0.0,
             speed_noise: 0.0,
             heading_bias: 0.0,
-            latency: 0.0,
+            latency: Sensing::declared().latency,
         }
     }
 }

@@ -65,6 +65,9 @@ pub enum Error {
     Stopped(String),
     #[error("system {system}: {reason}")]
     System { system: String, reason: String },
+    /// An algebraic loop that did not converge at a communication point of the run.
+    #[error("{0}")]
+    Loop(String),
     #[error(transparent)]
     Io(#[from] std::io::Error),
     /// Not a `#[source]`: the reason is part of the message, and a chain printer (anyhow's
@@ -222,7 +225,9 @@ impl Error {
 
     pub fn class(&self) -> ErrorClass {
         match self {
-            Error::Call { .. } | Error::Instantiate { .. } => ErrorClass::SimulationFailed,
+            Error::Call { .. } | Error::Instantiate { .. } | Error::Loop(_) => {
+                ErrorClass::SimulationFailed
+            }
             Error::Io(_) | Error::File { .. } => ErrorClass::FileError,
             Error::Stopped(_) => ErrorClass::Stopped,
             _ => ErrorClass::BrokenInput,

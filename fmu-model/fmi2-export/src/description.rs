@@ -465,19 +465,29 @@ pub(crate) fn unit_definitions(mut unit_names: Vec<&'static str>) -> UnitDefinit
 fn build<M: Model>(guid: String) -> Fmd {
     let vars = M::VARIABLES;
     let units = unit_definitions(vars.iter().filter_map(|v| v.unit).collect());
-    // Our co-simulation outputs change only in fmi2DoStep / initialization: none depends
-    // directly on an input, so every Output has dependencies="" and coupling our FMUs in
-    // a loop never forms an algebraic loop. InitialUnknowns lists every calculated output
-    // with the knowns its declaration names (`Variable::initial_dependencies`, checked
-    // against the model by a perturbation test), so an importer sees no loop there either.
+    // An output changes only in fmi2DoStep / initialization (dependencies="") unless it
+    // declares direct feedthrough (`Variable::feedthrough`): then it lists those inputs.
+    // InitialUnknowns lists every calculated output with the knowns its declaration names
+    // (`Variable::initial_dependencies`, checked against the model by a perturbation
+    // test), so an importer sees no loop at initialization where there is none.
     let index_of = |name: &str| vars.iter().position(|k| k.name == name).map(|i| i + 1);
+    let indices = |names: &[&str]| {
+        let mut indices: Vec<usize> = names
+            .iter()
+            .map(|n| index_of(n).unwrap_or_else(|| panic!("unknown dependency {n}")))
+            .collect();
+        indices.sort_unstable();
+        indices.dedup();
+        let indices: Vec<String> = indices.iter().map(usize::to_string).collect();
+        indices.join(" ")
+    };
     let outputs: Vec<Unknown> = vars
         .iter()
         .enumerate()
         .filter(|(_, v)| v.causality == Causality::Output)
-        .map(|(i, _)| Unknown {
+        .map(|(i, v)| Unknown {
             index: i + 1,
-            dependencies: Some(String::new()),
+            dependencies: Some(v.feedthrough.map_or_else(String::new, indices)),
         })
         .collect();
     let initial_unknowns = vars
@@ -488,22 +498,7 @@ fn build<M: Model>(guid: String) -> Fmd {
                 || v.causality == Causality::CalculatedParameter
         })
         .map(|(i, v)| {
-            let dependencies = v.initial_dependencies.map(|names| {
-                let mut indices: Vec<usize> = names
-                    .iter()
-                    .map(|n| {
-                        index_of(n)
-                            .unwrap_or_else(|| panic!("{}: unknown initial dependency {n}", v.name))
-                    })
-                    .collect();
-                indices.sort_unstable();
-                indices.dedup();
-                indices
-                    .iter()
-                    .map(|i| i.to_string())
-                    .collect::<Vec<_>>()
-                    .join(" ")
-            });
+            let dependencies = v.initial_dependencies.map(indices);
             Unknown {
                 index: i + 1,
                 dependencies,

@@ -240,21 +240,29 @@ fn variable(v: &Variable) -> Var3 {
     }
 }
 
-/// Outputs (no direct feedthrough: `dependencies=""`, as in 2.0) and InitialUnknowns
-/// with each calculated output's declared initial dependencies, by value reference.
+/// Outputs (their direct feedthrough, `dependencies=""` for none, as in 2.0) and
+/// InitialUnknowns with each calculated output's declared initial dependencies, by value
+/// reference.
 fn model_structure(vars: &[Variable]) -> ModelStructure3 {
     let vr_of = |name: &str| {
         vars.iter()
             .find(|k| k.name == name)
             .map(value_reference)
-            .unwrap_or_else(|| panic!("unknown initial dependency {name}"))
+            .unwrap_or_else(|| panic!("unknown dependency {name}"))
+    };
+    let refs = |names: &[&str]| {
+        let mut refs: Vec<u32> = names.iter().map(|n| vr_of(n)).collect();
+        refs.sort_unstable();
+        refs.dedup();
+        let refs: Vec<String> = refs.iter().map(u32::to_string).collect();
+        refs.join(" ")
     };
     let outputs = vars
         .iter()
         .filter(|v| v.causality == Causality::Output)
         .map(|v| Unknown3 {
             value_reference: value_reference(v),
-            dependencies: Some(String::new()),
+            dependencies: Some(v.feedthrough.map_or_else(String::new, refs)),
         })
         .collect();
     let initial_unknowns = vars
@@ -264,13 +272,7 @@ fn model_structure(vars: &[Variable]) -> ModelStructure3 {
                 || v.causality == Causality::CalculatedParameter
         })
         .map(|v| {
-            let dependencies = v.initial_dependencies.map(|names| {
-                let mut refs: Vec<u32> = names.iter().map(|n| vr_of(n)).collect();
-                refs.sort_unstable();
-                refs.dedup();
-                let refs: Vec<String> = refs.iter().map(u32::to_string).collect();
-                refs.join(" ")
-            });
+            let dependencies = v.initial_dependencies.map(refs);
             Unknown3 {
                 value_reference: value_reference(v),
                 dependencies,

@@ -51,7 +51,9 @@ pub struct Snapshot<M> {
     pub step: f64,
     pub start_time: f64,
     pub stop_time: Option<f64>,
-    /// Initial outputs are stale since the last set in initialization mode.
+    /// The outputs are up to date with the inputs and parameters: false after a set,
+    /// until initialization (in initialization mode) or [`Model::update_outputs`] (after
+    /// it) or a step brings them up to date again.
     pub initialized: bool,
 }
 
@@ -313,8 +315,16 @@ impl<M: Model> Instance<M> {
                 ));
             }
         }
-        if self.data.phase == InitializationMode {
-            self.ensure_initialized()?;
+        match self.data.phase {
+            InitializationMode => self.ensure_initialized()?,
+            StepComplete if !self.data.initialized => {
+                let d = &mut self.data;
+                d.model
+                    .update_outputs(&mut d.values)
+                    .map_err(|e| format!("{call} at t = {}: {}", d.time, e.0))?;
+                d.initialized = true;
+            }
+            _ => {}
         }
         Ok(())
     }
@@ -520,6 +530,7 @@ impl<M: Model> Instance<M> {
         }
         d.steps += 1;
         d.time = d.anchor + d.steps as f64 * d.step;
+        d.initialized = true;
         Ok(Status::Ok)
     }
 }

@@ -119,4 +119,14 @@ pub trait Model: Clone + Default + Serialize + DeserializeOwned + Send + 'static
         step: f64,
         host: &mut dyn Host,
     ) -> Result<(), ModelError>;
+
+    /// Recomputes the outputs declared with direct feedthrough ([`Variable::feedthrough`])
+    /// from the inputs and tunable parameters set at the current communication point.
+    /// Called before a get that follows such a set after initialization, as often as the
+    /// importer sets them (a master solving a loop sets its inputs many times at one
+    /// point), so it must not change the model's state. A model without feedthrough
+    /// keeps the default, which changes nothing.
+    fn update_outputs(&mut self, _values: &mut Values) -> Result<(), ModelError> {
+        Ok(())
+    }
 }

@@ -147,6 +147,11 @@ pub struct Variable {
     /// Without a precise list an importer must assume every known, inputs included, and
     /// then sees an algebraic loop at initialization wherever two FMUs feed each other.
     pub initial_dependencies: Option<&'static [&'static str]>,
+    /// For an output: the inputs whose values at the current communication point it
+    /// follows (direct feedthrough, ModelStructure/Outputs `dependencies`); `None` for an
+    /// output that changes only in a step. The model recomputes it in
+    /// [`crate::Model::update_outputs`] when one of them is set.
+    pub feedthrough: Option<&'static [&'static str]>,
 }
 
 impl Variable {
@@ -175,6 +180,7 @@ impl Variable {
             max: None,
             description,
             initial_dependencies: None,
+            feedthrough: None,
         }
     }
 
@@ -364,6 +370,13 @@ impl Variable {
         self
     }
 
+    /// The inputs this output follows at the current communication point (direct
+    /// feedthrough).
+    pub const fn feedthrough(mut self, inputs: &'static [&'static str]) -> Self {
+        self.feedthrough = Some(inputs);
+        self
+    }
+
     /// A parameter the importer may change between steps.
     pub const fn tunable(mut self) -> Self {
         self.variability = Variability::Tunable;
@@ -486,6 +499,25 @@ pub fn check_declarations(vars: &[Variable], enums: &[EnumType]) -> Result<(), S
                 }
             }
             (false, None) => {}
+        }
+        if let Some(inputs) = v.feedthrough {
+            if v.causality != Causality::Output {
+                return Err(format!(
+                    "variable {}: feedthrough belongs to outputs only",
+                    v.name
+                ));
+            }
+            for name in inputs {
+                if !vars
+                    .iter()
+                    .any(|k| k.name == *name && k.causality == Causality::Input)
+                {
+                    return Err(format!(
+                        "output {}: feedthrough input {name} is no input of this model",
+                        v.name
+                    ));
+                }
+            }
         }
         if let Some(u) = v.unit {
             if crate::units::lookup(u).is_none() {

@@ -8,14 +8,23 @@
 //! because an encoder's error is a count error over the sampling window: a robot at rest
 //! measures exactly 0.
 //!
-//! Timing. Our FMUs have no direct feedthrough, so the measurement delivered at the
-//! communication point `t + h` is the truth the master set at `t`: the one-step delay of
-//! every signal through a co-simulation FMU, a sample-and-hold sensor. `latency` adds
-//! `round(latency/h)` whole steps on top (h of the first step; a latency that is not a
-//! whole number of steps is rounded with a warning, and a master's shortened last step
-//! shifts the queue by one sample as any other step). Until the queue has filled, the
-//! first sample is repeated. With zero noise, bias and latency every output is the input
-//! of the previous step bit for bit: an exact pass-through.
+//! Timing. `latency` is the age of every measurement when it is delivered, a whole
+//! number `d = round(latency/h)` of communication steps (h of the first step; a latency
+//! that is not a whole number of steps is rounded with a warning, and a master's
+//! shortened last step shifts the queue by one sample as any other step):
+//! * `d = 0`: direct feedthrough. The outputs follow the inputs set at the current
+//!   communication point (`y(t) = x(t) + noise(t)`; the outputs declare it in
+//!   ModelStructure), so a master that honours the dependencies (ours) hands the
+//!   controller the pose of the same point. A master that ignores them reads, after
+//!   each step, the measurement of the inputs it set before the step: `d = 1`.
+//! * `d ≥ 1`: sample and hold. The measurement delivered at `t + h` is that of the
+//!   truth the master set at `t + h - d·h`; until the queue has filled the first sample
+//!   is repeated. The outputs then do not in fact depend on the current inputs; the
+//!   declaration is the same (the latency is a parameter, the structure is not), which
+//!   only orders this FMU after the robot.
+//!
+//! One draw of noise per signal per step either way. With zero noise and bias every
+//! output is its input `d` steps earlier bit for bit: an exact pass-through.
 //!
 //! Defaults, a tunnel robot's (no GNSS underground; pose from LiDAR map matching fused
 //! with odometry and a MEMS IMU, speeds from the track encoders). They are the jitter of
@@ -32,13 +41,15 @@
 //! * `speed_noise` 1 %: quadrature counts of a sprocket encoder over a 10 ms window,
 //!   plus the track's own speed ripple over the sprocket teeth.
 //! * `heading_bias` 0: a calibrated IMU mount; users set one to test it.
-//! * `latency` 0: the measurement is already a step old when the controller gets it
-//!   (the coupling's one step, 10 ms: a 100 Hz estimator), and a real robot's speed
-//!   loops read the encoders at the drive. More latency is a parameter to study, not a
-//!   default: the paper's loops as tuned here (3 dB gain margin at the one-step delay,
-//!   `tools/gain_margins.py`) lose most of their damping with 20 ms more on every signal (on the
-//!   150 m straight, amplitude 1, intermittent, seed 1, fixed PID at the base gains: peak
-//!   steering deviation 5.4° against 1.5° without, the same noise-free sensors).
+//! * `latency` 0.01 s: one step at the default 10 ms, a 100 Hz estimator whose
+//!   measurement is a step old when the controller gets it (and what every master gets,
+//!   feedthrough or not, so the shipped systems give one answer everywhere); a real
+//!   robot's speed loops read the encoders at the drive. `latency = 0` is the ideal
+//!   sensor; more latency is a parameter to study, not a default: the paper's loops as
+//!   tuned here (3 dB gain margin at the one-step delay, `tools/gain_margins.py`) lose
+//!   most of their damping with 20 ms more on every signal (on the 150 m straight,
+//!   amplitude 1, intermittent, seed 1, fixed PID at the base gains: peak steering
+//!   deviation 5.4° against 1.5° without, the same noise-free sensors).
 
 use std::collections::VecDeque;
 
@@ -88,12 +99,15 @@ const VARIABLES: &[Variable] = &[
     .unit("m/s"),
     Variable::output_real("x_measured", vr::X_MEASURED, "Measured position x")
         .unit("m")
+        .feedthrough(&["x"])
         .initial_dependencies(&["x", "position_noise", "seed"]),
     Variable::output_real("y_measured", vr::Y_MEASURED, "Measured position y")
         .unit("m")
+        .feedthrough(&["y"])
         .initial_dependencies(&["y", "position_noise", "seed"]),
     Variable::output_real("theta_measured", vr::THETA_MEASURED, "Measured heading")
         .unit("rad")
+        .feedthrough(&["theta"])
         .initial_dependencies(&["theta", "heading_noise", "heading_bias", "seed"]),
     Variable::output_real(
         "v_left_measured",
@@ -101,14 +115,16 @@ const VARIABLES: &[Variable] = &[
         "Measured ground speed of the left track",
     )
     .unit("m/s")
-    .initial_dependencies(&["v_left", "speed_noise", "seed"]),
+    .feedthrough(&["v_left"])
+        .initial_dependencies(&["v_left", "speed_noise", "seed"]),
     Variable::output_real(
         "v_right_measured",
         vr::V_RIGHT_MEASURED,
         "Measured ground speed of the right track",
     )
     .unit("m/s")
-    .initial_dependencies(&["v_right", "speed_noise", "seed"]),
+    .feedthrough(&["v_right"])
+        .initial_dependencies(&["v_right", "speed_noise", "seed"]),
     Variable::parameter_real(
         "position_noise",
         vr::POSITION_NOISE,
@@ -144,8 +160,8 @@ const VARIABLES: &[Variable] = &[
     Variable::parameter_real(
         "latency",
         vr::LATENCY,
-        0.0,
-        "Delay of every measurement beyond the coupling's one step, a whole number of steps",
+        DEFAULT_LATENCY,
+        "Age of every measurement when delivered, a whole number of steps; 0 passes the current inputs through (direct feedthrough)",
     )
     .unit("s")
     .range(0.0, 10.0),
@@ -156,6 +172,8 @@ const VARIABLES: &[Variable] = &[
 /// `position_accuracy` and `heading_accuracy` (what it assumes of its sensors) are these.
 pub const DEFAULT_POSITION_NOISE: f64 = 0.003;
 pub const DEFAULT_HEADING_NOISE: f64 = 0.002;
+/// Default `latency`: one step at the default 10 ms.
+pub const DEFAULT_LATENCY: f64 = 0.01;
 
 /// The five measured signals of one sample, in output order.
 type Sample = [f64; 5];
@@ -166,10 +184,33 @@ pub struct Sensors {
     /// Measurements not yet delivered, oldest first; `None` until the first step fixes
     /// the latency in steps.
     queue: Option<VecDeque<Sample>>,
+    /// The latency in whole steps, `d` (valid once `queue` is set).
+    delay_steps: usize,
+    /// The noise of the current communication point, standard normal, one per signal:
+    /// what [`Model::update_outputs`] adds to the inputs with zero latency.
+    noise: Sample,
 }
 
 impl Sensors {
+    /// Measures the inputs with the next draws of noise.
     fn measure(&mut self, values: &Values) -> Sample {
+        // Draw every number even when its σ is zero, so one signal's noise never changes
+        // another's sequence.
+        self.noise = std::array::from_fn(|_| self.rng.normal());
+        Self::measure_with(&self.noise, values)
+    }
+
+    /// Does the measurement follow the current inputs? (zero latency; before the first
+    /// step, whose size fixes the latency in steps, a latency of exactly 0)
+    fn feeds_through(&self, values: &Values) -> bool {
+        match &self.queue {
+            Some(_) => self.delay_steps == 0,
+            None => values.real[vr::LATENCY as usize] == 0.0,
+        }
+    }
+
+    /// The inputs measured with the standard normal draws `n`.
+    fn measure_with(n: &Sample, values: &Values) -> Sample {
         let r = &values.real;
         let (position, heading, speed) = (
             r[vr::POSITION_NOISE as usize],
@@ -177,10 +218,7 @@ impl Sensors {
             r[vr::SPEED_NOISE as usize],
         );
         let bias = r[vr::HEADING_BIAS as usize];
-        // Draw every number even when its σ is zero, so one signal's noise never changes
-        // another's sequence.
         // A zero error is not added at all: `-0.0 + 0.0` would turn into `+0.0`.
-        let n: [f64; 5] = std::array::from_fn(|_| self.rng.normal());
         let plus = |x: f64, error: f64| if error == 0.0 { x } else { x + error };
         [
             plus(r[vr::X as usize], position * n[0]),
@@ -218,10 +256,23 @@ impl Model for Sensors {
         *self = Sensors {
             rng: SplitMix64::new(seed ^ 0x5E45_0000_0000),
             queue: None,
+            delay_steps: 0,
+            noise: [0.0; 5],
         };
-        // The initial outputs are the start values of the inputs, measured.
-        let first = self.clone().measure(values);
-        Self::write(&first, values);
+        // The initial outputs are the start values of the inputs, measured with the first
+        // draws, which a sample-and-hold sensor's first step measures again (its first
+        // delivered sample is that of t0).
+        let mut first = self.clone();
+        let sample = first.measure(values);
+        self.noise = first.noise;
+        Self::write(&sample, values);
+        Ok(())
+    }
+
+    fn update_outputs(&mut self, values: &mut Values) -> Result<(), ModelError> {
+        if self.feeds_through(values) {
+            Self::write(&Self::measure_with(&self.noise, values), values);
+        }
         Ok(())
     }
 
@@ -232,15 +283,32 @@ impl Model for Sensors {
         step: f64,
         host: &mut dyn Host,
     ) -> Result<(), ModelError> {
-        let sample = self.measure(values);
-        let queue = self.queue.get_or_insert_with(|| {
+        if self.queue.is_none() {
             let latency = values.real[vr::LATENCY as usize];
             let steps = (latency / step).round();
             if (latency / step - steps).abs() > 1e-6 {
                 host.warn_once("latency", &|| format!("latency {latency} s is not a whole number of {step} s steps; delayed by {steps} steps"));
             }
-            VecDeque::from(vec![sample; steps as usize])
-        });
+            if steps == 0.0 {
+                // The first draws measured t0 at initialization; t0 + h has its own.
+                self.measure(values);
+            }
+            // Held samples before the first one measured: d - 1 (the first is repeated
+            // until the queue has filled).
+            let held = (steps as usize).saturating_sub(1);
+            let sample = self.clone().measure(values);
+            self.queue = Some(VecDeque::from(vec![sample; held]));
+            self.delay_steps = steps as usize;
+        }
+        let sample = self.measure(values);
+        if self.delay_steps == 0 {
+            // The noise just drawn is that of t + h; the master sets the inputs of t + h
+            // next and reads update_outputs' measurement of them (a master that does not
+            // reads this one, of the inputs before the step).
+            Self::write(&sample, values);
+            return Ok(());
+        }
+        let queue = self.queue.as_mut().expect("set above");
         queue.push_back(sample);
         let delivered = queue
             .pop_front()
@@ -295,18 +363,64 @@ mod tests {
     ];
 
     #[test]
-    fn zero_noise_and_latency_pass_the_inputs_through_bit_for_bit() {
-        let (mut s, mut values, mut host) = sensors(&EXACT);
+    fn one_step_of_latency_delivers_the_inputs_of_the_step_before_bit_for_bit() {
+        let mut params = EXACT;
+        params[3].1 = 0.01;
+        let (mut s, mut values, mut host) = sensors(&params);
         for k in 0..200 {
             set(&mut values, &truth(k));
             s.step(&mut values, k as f64 * 0.01, 0.01, &mut host)
                 .unwrap();
+            // The inputs of t + h change nothing: the sample is of t.
+            set(&mut values, &truth(k + 1));
+            s.update_outputs(&mut values).unwrap();
             let (m, t) = (measured(&values), truth(k));
             assert!(
                 m.iter().zip(&t).all(|(a, b)| a.to_bits() == b.to_bits()),
                 "step {k}: {m:?} vs {t:?}"
             );
         }
+    }
+
+    #[test]
+    fn zero_latency_follows_the_inputs_of_the_current_point_bit_for_bit() {
+        let (mut s, mut values, mut host) = sensors(&EXACT);
+        set(&mut values, &truth(0));
+        s.initialize(&mut values, &mut host).unwrap();
+        assert_eq!(measured(&values), truth(0));
+        for k in 0..200 {
+            s.step(&mut values, k as f64 * 0.01, 0.01, &mut host)
+                .unwrap();
+            set(&mut values, &truth(k + 1));
+            s.update_outputs(&mut values).unwrap();
+            let (m, t) = (measured(&values), truth(k + 1));
+            assert!(
+                m.iter().zip(&t).all(|(a, b)| a.to_bits() == b.to_bits()),
+                "step {k}: {m:?} vs {t:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn zero_latency_noise_is_drawn_per_step_not_per_read() {
+        let (mut s, mut values, mut host) = sensors(&[(vr::LATENCY, 0.0)]);
+        let mut seen = Vec::new();
+        for k in 0..3 {
+            s.step(&mut values, k as f64 * 0.01, 0.01, &mut host)
+                .unwrap();
+            // A master solving a loop sets the inputs many times at one point: the same
+            // inputs measure the same, whatever came between.
+            set(&mut values, &truth(7));
+            s.update_outputs(&mut values).unwrap();
+            let first = measured(&values);
+            set(&mut values, &truth(9));
+            s.update_outputs(&mut values).unwrap();
+            set(&mut values, &truth(7));
+            s.update_outputs(&mut values).unwrap();
+            assert_eq!(measured(&values), first);
+            seen.push(first);
+        }
+        assert!(seen[0] != seen[1] && seen[1] != seen[2], "{seen:?}");
     }
 
     #[test]
@@ -318,7 +432,12 @@ mod tests {
             set(&mut values, &truth(k));
             s.step(&mut values, k as f64 * 0.01, 0.01, &mut host)
                 .unwrap();
-            assert_eq!(measured(&values), truth(k.saturating_sub(3)), "step {k}");
+            // Delivered at t_(k+1): the truth of t_(k+1) - 3 h.
+            assert_eq!(
+                measured(&values),
+                truth((k + 1).saturating_sub(3)),
+                "step {k}"
+            );
         }
         assert!(host.warnings.is_empty());
         let mut odd = EXACT;

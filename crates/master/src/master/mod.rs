@@ -12,9 +12,11 @@
 //!   fmpy's `simulate_ssp` does, for cross-checks against it.
 //! - **Time** is `start + k·h`, never accumulated; the last step is shortened when the
 //!   stop time is not a multiple of `h` (only for FMUs that can vary their step).
-//! - **Algebraic loops** (a cycle of direct feedthrough, from each FMU's
-//!   ModelStructure; an output without `dependencies` depends on every input) are refused
-//!   with the cycle spelled out, for both algorithms.
+//! - **Direct feedthrough** (from each FMU's ModelStructure; an output without
+//!   `dependencies` depends on every input) is honoured at every communication point
+//!   after the step, upstream first, and **algebraic loops** are solved there by
+//!   iteration ([`loops`], [`LoopOptions`]; `LoopSolver::Refuse` refuses them with the
+//!   cycle spelled out, as before), for both algorithms.
 //! - **Discard**: when an FMU discards a step and reports `fmi2Terminated`, the run stops
 //!   there cleanly and says so, its last row at the FMU's `fmi2LastSuccessfulTime`; a
 //!   discard without termination is an error, because a fixed-step master cannot retry a
@@ -33,6 +35,7 @@
 
 mod cache;
 mod csv_run;
+mod loops;
 mod parameters;
 mod result_file;
 mod results;
@@ -48,6 +51,7 @@ use std::sync::Arc;
 
 pub use cache::SystemCache;
 pub use csv_run::{simulate_to_csv, simulate_to_csv_reporting, Progress};
+pub use loops::{LoopOptions, LoopSolver};
 pub use result_file::{summarize, ColumnSummary, ResultFile};
 pub use results::{stopped_name, CsvResults, STDOUT};
 pub use scenario::Scenario;
@@ -115,6 +119,8 @@ pub struct Options {
     /// Timed changes of inputs and tunable parameters during the run
     /// ([`scenario`], `--scenario FILE`).
     pub scenario: Option<Arc<Scenario>>,
+    /// How algebraic loops of direct feedthrough are solved ([`LoopOptions`]).
+    pub loops: LoopOptions,
 }
 
 /// [`Options::end_after`]: the run ends at the first recorded row, at or more than
@@ -156,6 +162,8 @@ pub(super) struct Unit {
     /// Links that end at this unit: Real to Real ones apart, because they are nearly all
     /// and copying them needs no conversion (the gather was 45 instructions a link).
     real_links: Vec<RealLink>,
+    /// Per Real link: does an output of this unit follow the link's input directly?
+    feeds_through: Vec<bool>,
     links: Vec<Link>,
 }
 
@@ -180,6 +188,9 @@ pub struct Simulation {
     ended_at: Option<f64>,
     /// [`Options::scenario`], resolved against the components.
     scenario: Option<scenario::Runtime>,
+    /// Direct feedthrough at each communication point ([`loops`]).
+    settle: Vec<loops::Settle>,
+    loop_options: LoopOptions,
     /// The unpacked system archive: an FMU given as a folder inside it must outlive the
     /// spec the simulation was built from.
     _system_files: Option<Arc<tempfile::TempDir>>,
@@ -380,10 +391,14 @@ impl Simulation {
             .iter()
             .map(|f| schedule::feedthrough_by_input(f.description.direct_feedthrough()))
             .collect();
-        if let Some(cycle) = schedule::algebraic_loop(&names, &edges, &feedthrough) {
+        options.loops.check().map_err(|e| system_error(spec, e))?;
+        let refuse_loops = options.loops.solver == LoopSolver::Refuse;
+        if let Some(cycle) =
+            schedule::algebraic_loop(&names, &edges, &feedthrough).filter(|_| refuse_loops)
+        {
             return Err(system_error(
                 spec,
-                format!("algebraic loop (direct feedthrough all the way round): {cycle}"),
+                format!("algebraic loop (direct feedthrough all the way round): {cycle}; the loop solver is off (--loop-solver refuse)"),
             ));
         }
         let order = schedule::gauss_seidel_order(names.len(), &edges, &feedthrough);
@@ -527,6 +542,7 @@ impl Simulation {
                 outputs: Signals::default(),
                 inputs: Signals::default(),
                 real_links: Vec::new(),
+                feeds_through: Vec::new(),
                 links: Vec::new(),
             });
         }
@@ -589,6 +605,8 @@ impl Simulation {
             );
             match (from_slot, to_slot) {
                 ((Bank::Real, from_index), (Bank::Real, to_index)) => {
+                    let through = feedthrough[*to].get(input).is_some_and(|o| !o.is_empty());
+                    units[*to].feeds_through.push(through);
                     units[*to].real_links.push(RealLink {
                         from: *from,
                         from_index,
@@ -712,8 +730,16 @@ impl Simulation {
             end_after,
             ended_at: None,
             scenario,
+            settle: Vec::new(),
+            loop_options: options.loops,
             _system_files: spec.files(),
         };
+        // Direct feedthrough after each step; not with zero initial connectors, which
+        // mimic fmpy's simulate_ssp (it passes every value on one step later).
+        if !sim.zero_first_step {
+            let groups = schedule::settle_groups(&names, &edges, &feedthrough);
+            sim.settle = loops::plan(&sim, groups).map_err(|e| system_error(spec, e))?;
+        }
         if !sim.zero_first_step {
             sim.propagate_initial_values()?;
         }
@@ -762,8 +788,18 @@ impl Simulation {
             .sum();
         for _ in 0..=links {
             let mut changed = false;
+            let before = self.outputs_snapshot();
+            // A loop that cannot be solved at the start is the system's fault.
+            self.solve_loops(self.start).map_err(|e| match e {
+                Error::Loop(m) => Error::Invalid(format!("{m} (at initialization)")),
+                e => e,
+            })?;
+            changed |= before != self.outputs_snapshot();
             for k in 0..self.order.len() {
                 let u = self.order[k];
+                if self.in_loop(u) {
+                    continue;
+                }
                 self.gather(u);
                 let unit = &mut self.units[u];
                 unit.inputs.push(&mut unit.instance)?;
@@ -785,6 +821,20 @@ impl Simulation {
             }
         }
         Ok(())
+    }
+
+    /// Every unit's outputs, to see whether a pass changed any.
+    fn outputs_snapshot(&self) -> Vec<(Vec<f64>, Vec<i32>, Vec<bool>)> {
+        self.units
+            .iter()
+            .map(|u| {
+                (
+                    u.outputs.real.clone(),
+                    u.outputs.integer.clone(),
+                    u.outputs.boolean.clone(),
+                )
+            })
+            .collect()
     }
 
     pub fn column_names(&self) -> &[String] {

@@ -170,6 +170,122 @@ pub fn gauss_seidel_order(count: usize, edges: &[Edge], feedthrough: &Feedthroug
     order
 }
 
+/// One group of the work at a communication point after the step, in dependency order:
+/// a component whose outputs feed through from connected inputs gets those inputs again
+/// and its outputs are read again; components that feed each other through (a strongly
+/// connected component of the feedthrough connections) are solved together.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SettleGroup {
+    Unit(usize),
+    /// Components in one strongly connected component, in the system file's order, and
+    /// the cycle of direct feedthrough through them, spelled out.
+    Loop {
+        units: Vec<usize>,
+        cycle: String,
+    },
+    /// Components that feed each other through, but no output depends on itself: passes
+    /// over them settle it.
+    Chain(Vec<usize>),
+}
+
+/// The groups, upstream first: Tarjan's strongly connected components over the
+/// connections into inputs that some output follows directly (linear in components and
+/// connections). Components no such connection reaches are not listed: their outputs
+/// do not change at a communication point.
+pub fn settle_groups(
+    names: &[String],
+    edges: &[Edge],
+    feedthrough: &Feedthrough,
+) -> Vec<SettleGroup> {
+    let count = names.len();
+    let mut successors: Vec<Vec<usize>> = vec![Vec::new(); count];
+    let mut reached = vec![false; count];
+    let mut self_loop = vec![false; count];
+    for e in edges {
+        if !feeds(feedthrough, e.to, &e.to_input).is_empty() {
+            successors[e.from].push(e.to);
+            reached[e.to] = true;
+            self_loop[e.to] |= e.from == e.to;
+        }
+    }
+    let components = strongly_connected(&successors);
+    let mut groups = Vec::new();
+    // Tarjan's order is downstream first.
+    for mut members in components.into_iter().rev() {
+        if members.len() == 1 && !self_loop[members[0]] {
+            if reached[members[0]] {
+                groups.push(SettleGroup::Unit(members[0]));
+            }
+            continue;
+        }
+        members.sort_unstable();
+        let inside: Vec<Edge> = edges
+            .iter()
+            .filter(|e| members.contains(&e.from) && members.contains(&e.to))
+            .cloned()
+            .collect();
+        groups.push(match algebraic_loop(names, &inside, feedthrough) {
+            Some(cycle) => SettleGroup::Loop {
+                units: members,
+                cycle,
+            },
+            None => SettleGroup::Chain(members),
+        });
+    }
+    groups
+}
+
+/// Tarjan's strongly connected components, iteratively (no recursion depth limit), each
+/// emitted after every component it reaches.
+fn strongly_connected(successors: &[Vec<usize>]) -> Vec<Vec<usize>> {
+    let n = successors.len();
+    const UNSEEN: usize = usize::MAX;
+    let (mut index, mut low) = (vec![UNSEEN; n], vec![0usize; n]);
+    let mut on_stack = vec![false; n];
+    let (mut stack, mut components) = (Vec::new(), Vec::new());
+    let mut next_index = 0;
+    for root in 0..n {
+        if index[root] != UNSEEN {
+            continue;
+        }
+        let mut work: Vec<(usize, usize)> = vec![(root, 0)];
+        while let Some(&mut (v, ref mut k)) = work.last_mut() {
+            if *k == 0 && index[v] == UNSEEN {
+                index[v] = next_index;
+                low[v] = next_index;
+                next_index += 1;
+                stack.push(v);
+                on_stack[v] = true;
+            }
+            if let Some(&w) = successors[v].get(*k) {
+                *k += 1;
+                if index[w] == UNSEEN {
+                    work.push((w, 0));
+                } else if on_stack[w] {
+                    low[v] = low[v].min(index[w]);
+                }
+                continue;
+            }
+            work.pop();
+            if let Some(&(parent, _)) = work.last() {
+                low[parent] = low[parent].min(low[v]);
+            }
+            if low[v] == index[v] {
+                let mut members = Vec::new();
+                while let Some(w) = stack.pop() {
+                    on_stack[w] = false;
+                    members.push(w);
+                    if w == v {
+                        break;
+                    }
+                }
+                components.push(members);
+            }
+        }
+    }
+    components
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -218,6 +334,39 @@ mod tests {
             message.contains("c0.y → c1.u") && message.contains("c1.y → c0.u"),
             "{message}"
         );
+    }
+
+    #[test]
+    fn settle_groups_go_upstream_first_and_join_loops() {
+        // c0 (no feedthrough) → c1 → c2 ⇄ c3 → c4; c1..c4 feed through.
+        let edges = [
+            edge(0, "y", 1, "u"),
+            edge(1, "y", 2, "u"),
+            edge(2, "y", 3, "u"),
+            edge(3, "y", 2, "v"),
+            edge(3, "y", 4, "u"),
+        ];
+        let through = feedthrough_by_input([("y", vec!["u", "v"])]);
+        let mut ft: Feedthrough = vec![through; 5];
+        ft[0] = HashMap::new();
+        let groups = settle_groups(&names(5), &edges, &ft);
+        assert_eq!(groups.len(), 3, "{groups:?}");
+        assert_eq!(groups[0], SettleGroup::Unit(1));
+        match &groups[1] {
+            SettleGroup::Loop { units, cycle } => {
+                assert_eq!(units, &[2, 3]);
+                assert!(cycle.contains("c2.y → c3.u"), "{cycle}");
+            }
+            other => panic!("{other:?}"),
+        }
+        assert_eq!(groups[2], SettleGroup::Unit(4));
+    }
+
+    #[test]
+    fn without_feedthrough_nothing_settles() {
+        let edges = [edge(0, "y", 1, "u"), edge(1, "y", 0, "u")];
+        let ft: Feedthrough = vec![HashMap::new(); 2];
+        assert!(settle_groups(&names(2), &edges, &ft).is_empty());
     }
 
     /// The best of five CPU times of `small` and of `large`, measured in turns so a

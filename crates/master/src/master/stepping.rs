@@ -175,6 +175,9 @@ impl Simulation {
                     }
                 }
             }
+            if ended.is_none() {
+                self.settle(t_next)?;
+            }
             if let Some(u) = ended {
                 outcome.end_time = t;
                 if let Some(last) = self.ended_at.take() {

@@ -1,0 +1,57 @@
+/* A linear feedthrough FMU for algebraic loops with a closed-form answer:
+ *     y = k·u + c + r·t
+ * at every communication point t (y follows the input set at t, declared as direct
+ * feedthrough), so two of them coupled y_a → u_b, y_b → u_a solve
+ *     y_a = (c_a + r_a·t + k_a·(c_b + r_b·t)) / (1 − k_a·k_b),
+ * unique unless k_a·k_b = 1. |k_a·k_b| < 1: plain fixed-point iteration converges;
+ * |k_a·k_b| > 1: it diverges, Newton's method still solves it in one step. The time of
+ * the point is the model's own (start, then each step's end), so t is exact on the
+ * master's grid. No dynamics: MODEL_FIXED_STEP = 0. */
+#include <stddef.h>
+
+#include "../slave.h"
+
+typedef struct {
+    fmi2Real u, y, k, c, r, time;
+} LinearGain;
+
+const char MODEL_GUID[] = "{5d0e8c61-2f4b-4c1a-9e37-8b1f6a2d4c55}";
+const double MODEL_FIXED_STEP = 0.0;
+const size_t MODEL_DATA_SIZE = sizeof(LinearGain);
+
+#define VAR(vr, name, type, settable) {vr, #name, type, settable, offsetof(LinearGain, name)}
+const VarInfo MODEL_VARIABLES[] = {
+    VAR(1, u, VT_REAL, SET_INPUT),
+    VAR(2, y, VT_REAL, SET_NEVER),
+    VAR(3, k, VT_REAL, SET_INITIAL),
+    VAR(4, c, VT_REAL, SET_INITIAL),
+    VAR(5, r, VT_REAL, SET_INITIAL),
+};
+const size_t MODEL_VARIABLE_COUNT = sizeof MODEL_VARIABLES / sizeof MODEL_VARIABLES[0];
+
+void model_set_start_values(void *data) {
+    LinearGain *m = data;
+    m->k = 0.5;
+    m->c = 1.0;
+    m->r = 0.0;
+}
+
+void model_calculate(void *data) {
+    LinearGain *m = data;
+    m->y = m->k * m->u + m->c + m->r * m->time;
+}
+
+fmi2Status model_initialize(Slave *s, void *data, double start_time) {
+    (void)s;
+    LinearGain *m = data;
+    m->time = start_time;
+    model_calculate(data);
+    return fmi2OK;
+}
+
+StepOutcome model_step(Slave *s, void *data, double t, double t_next, double *t_end) {
+    (void)s, (void)t, (void)t_end;
+    LinearGain *m = data;
+    m->time = t_next;
+    return STEP_CONTINUE;
+}
