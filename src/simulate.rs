@@ -36,6 +36,29 @@ pub struct SimulateArgs {
     /// Co-simulation algorithm; default: the system's master annotation, else Jacobi.
     #[arg(long, value_enum)]
     pub algorithm: Option<AlgorithmArg>,
+    /// Vary the communication step by an error estimate (Jacobi; the change of every connected value over a step is held below --tolerance); rejected steps are rolled back through the FMUs' states when every FMU can. --step is the first step, rows at --output-interval (default --step).
+    #[arg(long)]
+    pub step_control: bool,
+    /// With --step-control: bound of each connected value's change over a step, relative to 1 + |value|.
+    #[arg(
+        long,
+        value_name = "TOLERANCE",
+        default_value_t = 1e-3,
+        requires = "step_control"
+    )]
+    pub tolerance: f64,
+    /// With --step-control: how a step's error is estimated: input-change (every connected value's change over the step; no rollback needed) or step-doubling (the step against two half steps, every Real output; needs FMUs that roll back).
+    #[arg(long, value_name = "ESTIMATE", default_value = "input-change", value_parser = parse_estimator, requires = "step_control")]
+    pub step_error: master::Estimator,
+    /// With --step-control: a row at every accepted step as well as at the output points.
+    #[arg(long, requires = "step_control")]
+    pub record_steps: bool,
+    /// With --step-control: smallest step [s] (default a thousandth of --step); a step this small is accepted whatever its error.
+    #[arg(long, value_name = "SECONDS", requires = "step_control")]
+    pub min_step: Option<f64>,
+    /// With --step-control: largest step [s] (default: no bound but the output points).
+    #[arg(long, value_name = "SECONDS", requires = "step_control")]
+    pub max_step: Option<f64>,
     /// How an algebraic loop (components whose outputs feed through to each other) is solved at each communication point: newton (finite-difference Jacobian), fixed-point (with --loop-relaxation), or refuse (a system with a loop is refused).
     #[arg(long, value_name = "SOLVER", default_value = "newton", value_parser = parse_loop_solver)]
     pub loop_solver: master::LoopSolver,
@@ -146,6 +169,13 @@ fn options(a: &SimulateArgs) -> Result<master::Options> {
             .map(master::Scenario::load)
             .transpose()?
             .map(Arc::new),
+        step_control: a.step_control.then(|| master::StepControl {
+            tolerance: a.tolerance,
+            min_step: a.min_step.unwrap_or(a.step.unwrap_or(0.01) * 1e-3),
+            max_step: a.max_step.unwrap_or(f64::MAX),
+            record_steps: a.record_steps,
+            estimator: a.step_error,
+        }),
         loops: master::LoopOptions {
             solver: a.loop_solver,
             tolerance: a.loop_tolerance,
@@ -153,6 +183,10 @@ fn options(a: &SimulateArgs) -> Result<master::Options> {
             relaxation: a.loop_relaxation,
         },
     })
+}
+
+fn parse_estimator(s: &str) -> Result<master::Estimator, String> {
+    s.parse()
 }
 
 fn parse_loop_solver(s: &str) -> Result<master::LoopSolver, String> {
@@ -204,9 +238,17 @@ pub fn simulate(a: SimulateArgs) -> Result<ExitCode> {
     let outcome = outcome?;
     if !a.quiet {
         eprintln!(
-            "{}: {} steps to t = {} s, {} rows written to {}{}",
+            "{}: {} steps{} to t = {} s, {} rows written to {}{}",
             spec.name,
             outcome.steps,
+            if a.step_control {
+                format!(
+                    " ({} rejected and rolled back, {} tried)",
+                    outcome.rejected, outcome.tried
+                )
+            } else {
+                String::new()
+            },
             outcome.end_time,
             outcome.rows,
             if output == std::path::Path::new(master::STDOUT) {

@@ -16,9 +16,10 @@
  * - fmi2GetRealStatus(fmi2LastSuccessfulTime) and fmi2GetBooleanStatus(fmi2Terminated)
  *   answer; the other status kinds answer fmi2Discard ("not available"), as FMI 2.0
  *   §4.2.3 allows for a slave that never runs asynchronously;
- * - FMU state, directional derivatives and input/output derivatives exist as symbols
+ * - FMU state (get, set, free) copies the layer's time keeping and the model data, for a
+ *   model that offers it (MODEL_CAN_GET_AND_SET_FMU_STATE); its serialization, directional derivatives and input/output derivatives exist as symbols
  *   and answer fmi2Error "not supported", as the modelDescription's capability flags
- *   (all false / 0) announce. */
+ *   announce. */
 #include <math.h>
 #include <stdarg.h>
 #include <stdint.h>
@@ -398,17 +399,85 @@ static fmi2Status unsupported(fmi2Component c, const char *function, const char 
     return fmi2Error;
 }
 
+/* FMU state: a copy of the layer's time keeping and the model data (plain data by the
+ * contract of slave.h), in memory from the master's allocator; for the models that set
+ * MODEL_CAN_GET_AND_SET_FMU_STATE, as their descriptions announce. */
+#define STATE_MAGIC 0x53544154u
+typedef struct {
+    uint32_t magic;
+    Mode mode;
+    int dirty, terminated;
+    double comm_time, last_successful_time;
+    uint64_t grid_steps;
+    /* MODEL_DATA_SIZE bytes of model data follow */
+} SavedState;
+
 FMI2_EXPORT fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
-    (void)state;
-    return unsupported(c, "fmi2GetFMUstate", "canGetAndSetFMUstate=\"false\"");
+    if (!MODEL_CAN_GET_AND_SET_FMU_STATE) return unsupported(c, "fmi2GetFMUstate", "canGetAndSetFMUstate=\"false\"");
+    Slave *s = c;
+    if (!s) return fmi2Error;
+    if (require(s, "fmi2GetFMUstate", IN(ST_INITIALIZATION) | IN(ST_STEP) | IN(ST_TERMINATED))) return fmi2Error;
+    if (!state) {
+        slave_log(s, fmi2Error, "logStatusError", "fmi2GetFMUstate: state is NULL");
+        return fmi2Error;
+    }
+    SavedState *saved = *state;
+    if (saved && saved->magic != STATE_MAGIC) {
+        slave_log(s, fmi2Error, "logStatusError", "fmi2GetFMUstate: *state is no state of this FMU");
+        return fmi2Error;
+    }
+    if (!saved) {
+        saved = s->cb.allocateMemory(1, sizeof(SavedState) + MODEL_DATA_SIZE);
+        if (!saved) {
+            slave_log(s, fmi2Error, "logStatusError", "fmi2GetFMUstate: out of memory");
+            return fmi2Error;
+        }
+    }
+    saved->magic = STATE_MAGIC;
+    saved->mode = s->mode;
+    saved->dirty = s->dirty;
+    saved->terminated = s->terminated;
+    saved->comm_time = s->comm_time;
+    saved->last_successful_time = s->last_successful_time;
+    saved->grid_steps = s->grid_steps;
+    memcpy(saved + 1, s->data, MODEL_DATA_SIZE);
+    *state = saved;
+    return fmi2OK;
 }
 FMI2_EXPORT fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
-    (void)state;
-    return unsupported(c, "fmi2SetFMUstate", "canGetAndSetFMUstate=\"false\"");
+    if (!MODEL_CAN_GET_AND_SET_FMU_STATE) return unsupported(c, "fmi2SetFMUstate", "canGetAndSetFMUstate=\"false\"");
+    Slave *s = c;
+    if (!s) return fmi2Error;
+    if (require(s, "fmi2SetFMUstate", IN(ST_INITIALIZATION) | IN(ST_STEP) | IN(ST_TERMINATED))) return fmi2Error;
+    const SavedState *saved = state;
+    if (!saved || saved->magic != STATE_MAGIC) {
+        slave_log(s, fmi2Error, "logStatusError", "fmi2SetFMUstate: no state of this FMU");
+        return fmi2Error;
+    }
+    s->mode = saved->mode;
+    s->dirty = saved->dirty;
+    s->terminated = saved->terminated;
+    s->comm_time = saved->comm_time;
+    s->last_successful_time = saved->last_successful_time;
+    s->grid_steps = saved->grid_steps;
+    memcpy(s->data, saved + 1, MODEL_DATA_SIZE);
+    return fmi2OK;
 }
 FMI2_EXPORT fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {
-    (void)state;
-    return unsupported(c, "fmi2FreeFMUstate", "canGetAndSetFMUstate=\"false\"");
+    if (!MODEL_CAN_GET_AND_SET_FMU_STATE) return unsupported(c, "fmi2FreeFMUstate", "canGetAndSetFMUstate=\"false\"");
+    Slave *s = c;
+    if (!s || !state) return fmi2Error;
+    SavedState *saved = *state;
+    if (saved) {
+        if (saved->magic != STATE_MAGIC) {
+            slave_log(s, fmi2Error, "logStatusError", "fmi2FreeFMUstate: no state of this FMU");
+            return fmi2Error;
+        }
+        saved->magic = 0;
+        s->cb.freeMemory(saved);
+    }
+    *state = NULL;
+    return fmi2OK;
 }
 FMI2_EXPORT fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size) {
     (void)state;

@@ -49,6 +49,9 @@ extern const size_t MODEL_VARIABLE_COUNT;
 extern const size_t MODEL_DATA_SIZE;
 /* Internal solver step in seconds, or 0 for a model without dynamics (stepped in one go). */
 extern const double MODEL_FIXED_STEP;
+/* 1: the layer offers fmi2GetFMUstate/SetFMUstate/FreeFMUstate (the description then says
+ * canGetAndSetFMUstate="true"); 0: they answer fmi2Error "not supported". */
+extern const int MODEL_CAN_GET_AND_SET_FMU_STATE;
 
 /* The start values of the modelDescription.xml, into zeroed model data. */
 void model_set_start_values(void *data);

@@ -19,6 +19,19 @@ pub enum Instance {
     V3(fmi3::Instance),
 }
 
+/// An FMU state saved by [`Instance::save_state`], of the instance that saved it;
+/// [`Instance::free_state`] frees it (before the instance is freed).
+#[derive(Default)]
+pub struct SavedState(Slot);
+
+#[derive(Default)]
+enum Slot {
+    #[default]
+    Empty,
+    V2(fmi2::binding::FmuState),
+    V3(fmi3::binding::FmuState3),
+}
+
 /// The same call on either arm.
 macro_rules! each {
     ($self:expr, $i:ident => $body:expr) => {
@@ -182,6 +195,78 @@ impl Instance {
             Instance::V2(i) => finish_fmi2_step(i, t, h),
             Instance::V3(i) => i.finish_step(),
         }
+    }
+
+    /// Saves the FMU's state into `saved` (`fmi2GetFMUstate` / `fmi3GetFMUState`, into
+    /// the state `saved` already holds after the first call), for a rollback.
+    pub fn save_state(&mut self, saved: &mut SavedState) -> Result<(), Error> {
+        match (self, &mut saved.0) {
+            (Instance::V2(i), slot) => {
+                let mut state = match slot {
+                    Slot::V2(s) => *s,
+                    _ => std::ptr::null_mut(),
+                };
+                // SAFETY: `state` is NULL or the live state this instance saved before
+                // (a SavedState is used with one instance only, and freed by it).
+                i.call("fmi2GetFMUstate", |i| unsafe {
+                    i.get_fmu_state(&mut state)
+                })?;
+                *slot = Slot::V2(state);
+            }
+            (Instance::V3(i), slot) => {
+                let mut state = match slot {
+                    Slot::V3(s) => *s,
+                    _ => std::ptr::null_mut(),
+                };
+                // SAFETY: `i` is live (the instance's invariant); `state` is NULL or the
+                // live state this instance saved before.
+                i.call("fmi3GetFMUState", |f, c| unsafe {
+                    (f.get_fmu_state)(c, &mut state)
+                })?;
+                *slot = Slot::V3(state);
+            }
+        }
+        Ok(())
+    }
+
+    /// Restores the state [`Instance::save_state`] saved in `saved`.
+    pub fn restore_state(&mut self, saved: &SavedState) -> Result<(), Error> {
+        match (self, &saved.0) {
+            // SAFETY: the state is live: saved by this instance and not freed (only
+            // free_state frees it, and empties the slot).
+            (Instance::V2(i), Slot::V2(s)) => i
+                .call("fmi2SetFMUstate", |i| unsafe { i.set_fmu_state(*s) })
+                .map(drop),
+            // SAFETY: as above, for FMI 3.0.
+            (Instance::V3(i), Slot::V3(s)) => i
+                .call("fmi3SetFMUState", |f, c| unsafe {
+                    (f.set_fmu_state)(c, *s)
+                })
+                .map(drop),
+            (i, _) => Err(Error::Invalid(format!(
+                "{}: no saved state to restore",
+                i.name()
+            ))),
+        }
+    }
+
+    /// Frees the state in `saved`, which is empty afterwards.
+    pub fn free_state(&mut self, saved: &mut SavedState) -> Result<(), Error> {
+        let result = match (self, &mut saved.0) {
+            // SAFETY: a live state this instance saved (see restore_state).
+            (Instance::V2(i), Slot::V2(s)) => i
+                .call("fmi2FreeFMUstate", |i| unsafe { i.free_fmu_state(s) })
+                .map(drop),
+            // SAFETY: as above, for FMI 3.0.
+            (Instance::V3(i), Slot::V3(s)) => i
+                .call("fmi3FreeFMUState", |f, c| unsafe {
+                    (f.free_fmu_state)(c, s)
+                })
+                .map(drop),
+            _ => Ok(()),
+        };
+        saved.0 = Slot::Empty;
+        result
     }
 
     pub fn terminate(&mut self) -> Result<(), Error> {

@@ -22,6 +22,7 @@ typedef struct {
 
 const char MODEL_GUID[] = "{5e0b8c41-2f7a-4d93-b6c5-8a1d3e9f7b02}";
 const double MODEL_FIXED_STEP = 1e-3;
+const int MODEL_CAN_GET_AND_SET_FMU_STATE = 0;
 const size_t MODEL_DATA_SIZE = sizeof(Ball);
 
 const VarInfo MODEL_VARIABLES[] = {

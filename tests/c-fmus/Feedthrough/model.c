@@ -28,6 +28,7 @@ typedef struct {
 
 const char MODEL_GUID[] = "{a92d4f17-63c8-4e05-8f1b-2c7e6d5a9b03}";
 const double MODEL_FIXED_STEP = 0.0;
+const int MODEL_CAN_GET_AND_SET_FMU_STATE = 0;
 const size_t MODEL_DATA_SIZE = sizeof(Feedthrough);
 
 #define VAR(vr, name, type, settable) {vr, #name, type, settable, offsetof(Feedthrough, name)}

@@ -17,6 +17,7 @@ typedef struct {
 
 const char MODEL_GUID[] = "{5d0e8c61-2f4b-4c1a-9e37-8b1f6a2d4c55}";
 const double MODEL_FIXED_STEP = 0.0;
+const int MODEL_CAN_GET_AND_SET_FMU_STATE = 0;
 const size_t MODEL_DATA_SIZE = sizeof(LinearGain);
 
 #define VAR(vr, name, type, settable) {vr, #name, type, settable, offsetof(LinearGain, name)}

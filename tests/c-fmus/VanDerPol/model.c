@@ -15,6 +15,7 @@ typedef struct {
 
 const char MODEL_GUID[] = "{c7f3a1d2-5b4e-4f60-9a8b-7d2e1c0f3a01}";
 const double MODEL_FIXED_STEP = 1e-3;
+const int MODEL_CAN_GET_AND_SET_FMU_STATE = 0;
 const size_t MODEL_DATA_SIZE = sizeof(VanDerPol);
 
 const VarInfo MODEL_VARIABLES[] = {

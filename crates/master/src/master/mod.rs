@@ -43,6 +43,7 @@ pub mod scenario;
 pub mod scenario_file;
 pub mod schedule;
 mod signals;
+mod step_control;
 mod stepping;
 mod table;
 
@@ -55,6 +56,7 @@ pub use loops::{LoopOptions, LoopSolver};
 pub use result_file::{summarize, ColumnSummary, ResultFile};
 pub use results::{stopped_name, CsvResults, STDOUT};
 pub use scenario::Scenario;
+pub use step_control::{Estimator, StepControl};
 pub use table::{simulate_to_table, ColumnType, Table};
 
 use crate::fmu::{Causality, Fmu, FmuCache, VariableType};
@@ -121,6 +123,9 @@ pub struct Options {
     pub scenario: Option<Arc<Scenario>>,
     /// How algebraic loops of direct feedthrough are solved ([`LoopOptions`]).
     pub loops: LoopOptions,
+    /// A variable communication step ([`StepControl`]); `step_size` is then the first
+    /// step and, with `output_interval`, sets the output points. `None`: fixed step.
+    pub step_control: Option<StepControl>,
 }
 
 /// [`Options::end_after`]: the run ends at the first recorded row, at or more than
@@ -150,6 +155,11 @@ pub struct Outcome {
     pub end_time: f64,
     /// `component at t` when an FMU ended the run with fmi2Discard + fmi2Terminated.
     pub terminated_by: Option<String>,
+    /// Steps rejected and rolled back under [`Options::step_control`].
+    pub rejected: usize,
+    /// Communication steps tried under step control, every FMU stepping in each
+    /// (rejected ones and step doubling's whole steps included); 0 with a fixed step.
+    pub tried: usize,
 }
 
 /// A component at run time.
@@ -191,6 +201,8 @@ pub struct Simulation {
     /// Direct feedthrough at each communication point ([`loops`]).
     settle: Vec<loops::Settle>,
     loop_options: LoopOptions,
+    /// Under [`Options::step_control`].
+    controlled: Option<step_control::Controlled>,
     /// The unpacked system archive: an FMU given as a folder inside it must outlive the
     /// spec the simulation was built from.
     _system_files: Option<Arc<tempfile::TempDir>>,
@@ -732,6 +744,7 @@ impl Simulation {
             scenario,
             settle: Vec::new(),
             loop_options: options.loops,
+            controlled: step_control(spec, options, algorithm, &fmus)?,
             _system_files: spec.files(),
         };
         // Direct feedthrough after each step; not with zero initial connectors, which
@@ -853,6 +866,60 @@ impl Simulation {
     pub fn span(&self) -> (f64, f64) {
         (self.start, self.stop)
     }
+}
+
+/// [`Options::step_control`] checked against the system: Jacobi only, every FMU able to
+/// vary its step; with rollback when every FMU can get and set its state (and none runs
+/// isolated, whose host does not carry states).
+fn step_control(
+    spec: &SystemSpec,
+    options: &Options,
+    algorithm: Algorithm,
+    fmus: &[Arc<Fmu>],
+) -> Result<Option<step_control::Controlled>, Error> {
+    let Some(control) = options.step_control else {
+        return Ok(None);
+    };
+    control.check().map_err(|e| system_error(spec, e))?;
+    if algorithm != Algorithm::Jacobi {
+        return Err(system_error(
+            spec,
+            "step-size control steps every component at once: use the jacobi algorithm",
+        ));
+    }
+    if options.zero_initial_connectors {
+        return Err(system_error(
+            spec,
+            "step-size control and --fmpy-compatible do not mix",
+        ));
+    }
+    let capability = |f: &Fmu, flag: fn(&crate::fmu::model_description::CoSimulation) -> bool| {
+        f.description.co_simulation.as_ref().is_some_and(flag)
+    };
+    if let Some(f) = fmus
+        .iter()
+        .find(|f| !capability(f, |cs| cs.can_handle_variable_communication_step_size))
+    {
+        return Err(system_error(spec, format!("{} cannot vary its communication step (canHandleVariableCommunicationStepSize=false): run it with a fixed step", f.label.display())));
+    }
+    let rollback = options.isolation.is_none()
+        && fmus
+            .iter()
+            .all(|f| capability(f, |cs| cs.can_get_and_set_fmu_state));
+    if !rollback && control.estimator == step_control::Estimator::StepDoubling {
+        let why = match fmus
+            .iter()
+            .find(|f| !capability(f, |cs| cs.can_get_and_set_fmu_state))
+        {
+            Some(f) => format!("{} cannot get and set its state", f.label.display()),
+            None => "isolated FMUs do not carry their states across".into(),
+        };
+        return Err(system_error(
+            spec,
+            format!("step doubling rolls every FMU back, and {why}: use --step-error input-change"),
+        ));
+    }
+    Ok(Some(step_control::Controlled::new(control, rollback)))
 }
 
 /// Every problem of a system without running it: each component's FMU (model description

@@ -29,7 +29,7 @@ impl Simulation {
         }
     }
 
-    fn row(&self, values: &mut Vec<f64>) {
+    pub(super) fn row(&self, values: &mut Vec<f64>) {
         values.clear();
         values.extend(
             self.columns
@@ -47,7 +47,13 @@ impl Simulation {
     /// that row are those the master holds then: with Jacobi every component stepped, so
     /// theirs at the end of the step; with Gauss-Seidel the components after `u` in the
     /// order were not stepped and still show the start.
-    fn step_unit(&mut self, u: usize, t: f64, h: f64, started: bool) -> Result<bool, Error> {
+    pub(super) fn step_unit(
+        &mut self,
+        u: usize,
+        t: f64,
+        h: f64,
+        started: bool,
+    ) -> Result<bool, Error> {
         let unit = &mut self.units[u];
         let stepped = if started {
             unit.instance.finish_step(t, h)?
@@ -72,6 +78,9 @@ impl Simulation {
         &mut self,
         mut record: impl FnMut(f64, &[f64]) -> Result<(), Error>,
     ) -> Result<Outcome, Error> {
+        if self.controlled.is_some() {
+            return self.run_controlled(record);
+        }
         let span = self.stop - self.start;
         let ratio = span / self.step;
         let steps = if (ratio - ratio.round()).abs() <= 1e-9 * ratio.max(1.0) {
@@ -88,6 +97,8 @@ impl Simulation {
             rows: 0,
             end_time: self.start,
             terminated_by: None,
+            rejected: 0,
+            tried: 0,
         };
         let started = std::time::Instant::now();
         // Options::end_after: when its column first read non-zero; `ends` says whether
@@ -102,26 +113,7 @@ impl Simulation {
         let steps = if ends(self.start, &values) { 0 } else { steps };
         for k in 0..steps {
             let t = self.start + k as f64 * self.step;
-            if self
-                .cancel
-                .as_ref()
-                .is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed))
-            {
-                return Err(Error::Stopped(format!(
-                    "{}: interrupted at t = {t} s of {} s",
-                    self.name, self.stop
-                )));
-            }
-            if let Some(limit) = self.timeout {
-                if k % 16 == 0 && started.elapsed() > limit {
-                    return Err(Error::Stopped(format!(
-                        "{}: stopped by --timeout {} s at t = {t} s of {} s",
-                        self.name,
-                        limit.as_secs_f64(),
-                        self.stop
-                    )));
-                }
-            }
+            self.check_stop(k, t, started)?;
             let t_next = if k + 1 == steps {
                 self.stop
             } else {
@@ -139,26 +131,12 @@ impl Simulation {
             let mut ended = None;
             match self.algorithm {
                 Algorithm::Jacobi => {
-                    for u in 0..self.units.len() {
-                        if !zero {
+                    if !zero {
+                        for u in 0..self.units.len() {
                             self.gather(u);
                         }
-                        let unit = &mut self.units[u];
-                        unit.inputs.push(&mut unit.instance)?;
                     }
-                    // Every step is started before any is waited for: isolated FMUs then
-                    // step in their processes at the same time.
-                    for unit in &mut self.units {
-                        unit.instance.start_step(t, h);
-                    }
-                    for u in 0..self.units.len() {
-                        if !self.step_unit(u, t, h, true)? && ended.is_none() {
-                            ended = Some(u);
-                        }
-                    }
-                    for unit in &mut self.units {
-                        unit.outputs.fetch(&mut unit.instance)?;
-                    }
+                    ended = self.jacobi_step(t, h)?;
                 }
                 Algorithm::GaussSeidel => {
                     for k in 0..self.order.len() {
@@ -180,23 +158,7 @@ impl Simulation {
             }
             if let Some(u) = ended {
                 outcome.end_time = t;
-                if let Some(last) = self.ended_at.take() {
-                    self.row(&mut values);
-                    record(last, &values)?;
-                    rows += 1;
-                    outcome.end_time = last;
-                }
-                let name = &self.units[u].name;
-                let name = crate::terminal::escape_controls(name, false);
-                let how = match &self.units[u].instance {
-                    crate::instance::Instance::V2(_) => "fmi2Discard with fmi2Terminated",
-                    crate::instance::Instance::V3(_) => "fmi3 terminateSimulation",
-                };
-                crate::diagnostics::report(format!(
-                    "[{name}] ended the simulation: {how} at t = {} (in the step from t = {t})",
-                    outcome.end_time
-                ));
-                outcome.terminated_by = Some(format!("{name} at t = {}", outcome.end_time));
+                rows += self.report_end(u, &mut outcome, &mut values, &mut record)?;
                 break;
             }
             outcome.steps = k + 1;
@@ -211,9 +173,75 @@ impl Simulation {
             }
         }
         outcome.rows = rows;
-        // The run is complete: a component that fails to terminate is reported, and the
-        // others still terminate. A Fatal is not a failed clean-up but an FMU in an
-        // undefined state: it fails the run (and no further call reaches that FMU).
+        self.terminate_all()?;
+        Ok(outcome)
+    }
+
+    /// Ends the run at once when it was interrupted or its `--timeout` passed (checked
+    /// every 16th step `k`).
+    pub(super) fn check_stop(
+        &self,
+        k: usize,
+        t: f64,
+        started: std::time::Instant,
+    ) -> Result<(), Error> {
+        if self
+            .cancel
+            .as_ref()
+            .is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed))
+        {
+            return Err(Error::Stopped(format!(
+                "{}: interrupted at t = {t} s of {} s",
+                self.name, self.stop
+            )));
+        }
+        if let Some(limit) = self.timeout {
+            if k.is_multiple_of(16) && started.elapsed() > limit {
+                return Err(Error::Stopped(format!(
+                    "{}: stopped by --timeout {} s at t = {t} s of {} s",
+                    self.name,
+                    limit.as_secs_f64(),
+                    self.stop
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// Unit `u` ended the simulation inside the step from `outcome.end_time`: the row at
+    /// the time it got to (when it said one), and the report. The rows recorded.
+    pub(super) fn report_end(
+        &mut self,
+        u: usize,
+        outcome: &mut Outcome,
+        values: &mut Vec<f64>,
+        record: &mut impl FnMut(f64, &[f64]) -> Result<(), Error>,
+    ) -> Result<usize, Error> {
+        let (mut rows, from) = (0, outcome.end_time);
+        if let Some(last) = self.ended_at.take() {
+            self.row(values);
+            record(last, values)?;
+            rows += 1;
+            outcome.end_time = last;
+        }
+        let name = &self.units[u].name;
+        let name = crate::terminal::escape_controls(name, false);
+        let how = match &self.units[u].instance {
+            crate::instance::Instance::V2(_) => "fmi2Discard with fmi2Terminated",
+            crate::instance::Instance::V3(_) => "fmi3 terminateSimulation",
+        };
+        crate::diagnostics::report(format!(
+            "[{name}] ended the simulation: {how} at t = {} (in the step from t = {from})",
+            outcome.end_time
+        ));
+        outcome.terminated_by = Some(format!("{name} at t = {}", outcome.end_time));
+        Ok(rows)
+    }
+
+    /// The run is complete: a component that fails to terminate is reported, and the
+    /// others still terminate. A Fatal is not a failed clean-up but an FMU in an
+    /// undefined state: it fails the run (and no further call reaches that FMU).
+    pub(super) fn terminate_all(&mut self) -> Result<(), Error> {
         let mut fatal = None;
         for unit in &mut self.units {
             unit.instance.mark_log();
@@ -228,7 +256,7 @@ impl Simulation {
         }
         match fatal {
             Some(e) => Err(e),
-            None => Ok(outcome),
+            None => Ok(()),
         }
     }
 }

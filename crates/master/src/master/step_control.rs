@@ -1,0 +1,327 @@
+//! Communication step-size control (issue 21): Jacobi steps whose size follows an error
+//! estimate, rejected steps rolled back through the FMUs' saved states, rows at fixed
+//! output points.
+//!
+//! The estimate is the input extrapolation error: over a step every input is held at its
+//! value at the step's start (zero-order hold), so the coupling's local error grows with
+//! how far each connected value moved meanwhile. After the step (and the feedthrough at
+//! its end) the master compares every Real connection's new value `u(t + H)` with the
+//! value held, `u(t)`, scaled by the tolerance: `err = max |u(t + H) − u(t)| / (tol·(1 +
+//! |u(t)|))`. `err ≤ 1` accepts the step; otherwise every FMU is set back to its state
+//! before the step (`fmi2SetFMUstate` / `fmi3SetFMUState`, so the repeated step starts
+//! from bit-identical states) and the step is retried with `H·max(0.2, 0.9/err)`, never
+//! below the minimum step (a step at the minimum is accepted whatever its error). The
+//! next step is `H·min(2, 0.9/err)` (the estimate is first order in `H`), within the
+//! bounds and cut to land on each output point.
+//!
+//! Without rollback (some FMU cannot get and set its state) every step is accepted and
+//! only the next one adapts: the same estimate, no retry. An FMU that declares
+//! `canHandleVariableCommunicationStepSize="false"` cannot take part: such a system is
+//! refused.
+
+use super::{Outcome, Simulation};
+use crate::instance::SavedState;
+use crate::Error;
+
+/// [`super::Options::step_control`]: the bounds and tolerance of the variable step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepControl {
+    /// Bound of every connection's change over a step, relative to `1 + |u|`.
+    pub tolerance: f64,
+    /// Smallest step [s]: a step this small is accepted whatever its error.
+    pub min_step: f64,
+    /// Largest step [s].
+    pub max_step: f64,
+    /// A row at every accepted step too, not only at the output points.
+    pub record_steps: bool,
+    pub estimator: Estimator,
+}
+
+/// How a step's error is estimated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Estimator {
+    /// The change of every connected value over the step (one FMU step per try; works
+    /// without rollback).
+    #[default]
+    InputChange,
+    /// The step against two half steps (Richardson): the difference of every Real output,
+    /// the local error of the coupling itself; three FMU steps per try, the half steps'
+    /// result kept. Needs rollback.
+    StepDoubling,
+}
+
+impl std::str::FromStr for Estimator {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.to_ascii_lowercase().replace(['-', '_'], "").as_str() {
+            "inputchange" => Ok(Estimator::InputChange),
+            "stepdoubling" => Ok(Estimator::StepDoubling),
+            _ => Err(format!(
+                "unknown step error estimate {s:?}: input-change or step-doubling{}",
+                crate::suggest::did_you_mean(s, ["input-change", "step-doubling"])
+            )),
+        }
+    }
+}
+
+impl StepControl {
+    pub(super) fn check(&self) -> Result<(), String> {
+        if !(self.tolerance > 0.0 && self.tolerance.is_finite()) {
+            return Err(format!("tolerance {} must be a number > 0", self.tolerance));
+        }
+        if !(self.min_step > 0.0 && self.min_step <= self.max_step && self.max_step.is_finite()) {
+            return Err(format!(
+                "need 0 < min step <= max step, got {} and {}",
+                self.min_step, self.max_step
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// What [`Simulation::run`] does under step control, kept by the simulation.
+pub(super) struct Controlled {
+    pub(super) control: StepControl,
+    /// Can every FMU roll back?
+    pub(super) rollback: bool,
+    states: Vec<SavedState>,
+}
+
+impl Controlled {
+    pub(super) fn new(control: StepControl, rollback: bool) -> Controlled {
+        Controlled {
+            control,
+            rollback,
+            states: Vec::new(),
+        }
+    }
+}
+
+impl Simulation {
+    /// [`Simulation::run`] under step control: rows at `start + k·interval` (the step
+    /// times the output interval's multiple) and at the stop time.
+    pub(super) fn run_controlled(
+        &mut self,
+        mut record: impl FnMut(f64, &[f64]) -> Result<(), Error>,
+    ) -> Result<Outcome, Error> {
+        let mut controlled = self.controlled.take().expect("run under step control");
+        let result = self.controlled_steps(&mut controlled, &mut record);
+        for (unit, state) in self.units.iter_mut().zip(&mut controlled.states) {
+            unit.instance.free_state(state)?;
+        }
+        self.controlled = Some(controlled);
+        let outcome = result?;
+        self.terminate_all()?;
+        Ok(outcome)
+    }
+
+    fn controlled_steps(
+        &mut self,
+        controlled: &mut Controlled,
+        record: &mut impl FnMut(f64, &[f64]) -> Result<(), Error>,
+    ) -> Result<Outcome, Error> {
+        let StepControl {
+            tolerance,
+            min_step,
+            max_step,
+            record_steps,
+            estimator,
+        } = controlled.control;
+        if controlled.rollback {
+            controlled.states = (0..self.units.len())
+                .map(|_| SavedState::default())
+                .collect();
+        }
+        let interval = self.step * self.record_every as f64;
+        let points = ((self.stop - self.start) / interval - 1e-9).ceil().max(0.0) as usize;
+        let (start, stop) = (self.start, self.stop);
+        let point = |k: usize| {
+            if k >= points {
+                stop
+            } else {
+                start + k as f64 * interval
+            }
+        };
+        let mut values = Vec::with_capacity(self.columns.len());
+        self.row(&mut values);
+        record(self.start, &values)?;
+        let mut outcome = Outcome {
+            steps: 0,
+            rows: 1,
+            end_time: self.start,
+            terminated_by: None,
+            rejected: 0,
+            tried: 0,
+        };
+        let started = std::time::Instant::now();
+        let (mut t, mut next, mut h) = (self.start, 1, self.step.clamp(min_step, max_step));
+        let mut attempts = 0usize;
+        while next <= points {
+            self.check_stop(attempts, t, started)?;
+            attempts += 1;
+            let target = point(next);
+            let lands = t + h >= target - 1e-9 * h;
+            let step = if lands { target - t } else { h };
+            if controlled.rollback {
+                for (unit, state) in self.units.iter_mut().zip(&mut controlled.states) {
+                    unit.instance.save_state(state)?;
+                }
+            }
+            let saved_outputs = controlled.rollback.then(|| self.outputs_snapshot());
+            let (ended, err) = match estimator {
+                Estimator::InputChange => {
+                    let held = self.held_inputs();
+                    outcome.tried += 1;
+                    let ended = self.jacobi_step(t, step)?;
+                    if ended.is_none() {
+                        self.settle(t + step)?;
+                    }
+                    (ended, self.extrapolation_error(&held, tolerance))
+                }
+                Estimator::StepDoubling => {
+                    self.doubling_step(controlled, t, step, tolerance, &mut outcome)?
+                }
+            };
+            if let Some(u) = ended {
+                outcome.end_time = t;
+                self.report_end(u, &mut outcome, &mut values, record)?;
+                return Ok(outcome);
+            }
+            if err > 1.0 && controlled.rollback && step > min_step * (1.0 + 1e-9) {
+                for (unit, state) in self.units.iter_mut().zip(&controlled.states) {
+                    unit.instance.restore_state(state)?;
+                }
+                self.restore_outputs(saved_outputs.expect("saved with rollback"));
+                outcome.rejected += 1;
+                h = (step * shrink(err, estimator)).max(min_step);
+                continue;
+            }
+            outcome.steps += 1;
+            t = if lands { target } else { t + step };
+            outcome.end_time = t;
+            if lands || record_steps {
+                self.row(&mut values);
+                record(t, &values)?;
+                outcome.rows += 1;
+            }
+            next += lands as usize;
+            let grow = if err > 0.0 {
+                factor(err, estimator).min(2.0)
+            } else {
+                2.0
+            };
+            // A step cut to land on a point says nothing about the size that fits.
+            h = (if lands { h.max(step) } else { step } * grow.max(0.2)).clamp(min_step, max_step);
+        }
+        Ok(outcome)
+    }
+
+    /// [`Estimator::StepDoubling`]: the step of `h` from `t` (the FMUs saved before it),
+    /// rolled back, then two of `h/2`; the half steps' result is kept. The unit that ended
+    /// the simulation, if one did, and the error.
+    fn doubling_step(
+        &mut self,
+        controlled: &Controlled,
+        t: f64,
+        h: f64,
+        tolerance: f64,
+        outcome: &mut Outcome,
+    ) -> Result<(Option<usize>, f64), Error> {
+        let before = self.outputs_snapshot();
+        self.held_inputs();
+        outcome.tried += 1;
+        if let Some(u) = self.jacobi_step(t, h)? {
+            return Ok((Some(u), 0.0));
+        }
+        self.settle(t + h)?;
+        let whole: Vec<Vec<f64>> = self.units.iter().map(|u| u.outputs.real.clone()).collect();
+        for (unit, state) in self.units.iter_mut().zip(&controlled.states) {
+            unit.instance.restore_state(state)?;
+        }
+        self.restore_outputs(before);
+        for k in 0..2 {
+            let from = t + k as f64 * h / 2.0;
+            let size = if k == 0 { h / 2.0 } else { t + h - from };
+            self.held_inputs();
+            outcome.tried += 1;
+            if let Some(u) = self.jacobi_step(from, size)? {
+                return Ok((Some(u), 0.0));
+            }
+            self.settle(from + size)?;
+        }
+        let mut err: f64 = 0.0;
+        for (unit, whole) in self.units.iter().zip(&whole) {
+            for (half, one) in unit.outputs.real.iter().zip(whole) {
+                err = err.max((half - one).abs() / (tolerance * (1.0 + half.abs())));
+            }
+        }
+        Ok((None, err))
+    }
+
+    /// Every unit's Real inputs from the current outputs, as they are held over a step.
+    fn held_inputs(&mut self) -> Vec<Vec<f64>> {
+        (0..self.units.len())
+            .map(|u| {
+                self.gather(u);
+                self.units[u].inputs.real.clone()
+            })
+            .collect()
+    }
+
+    /// `max |u(t + H) − u(t)| / (tol·(1 + |u(t)|))` over the Real connections.
+    fn extrapolation_error(&self, held: &[Vec<f64>], tolerance: f64) -> f64 {
+        let mut err: f64 = 0.0;
+        for (unit, held) in self.units.iter().zip(held) {
+            for l in &unit.real_links {
+                let now = self.units[l.from].outputs.real[l.from_index] * l.factor + l.offset;
+                let before = held[l.to_index];
+                err = err.max((now - before).abs() / (tolerance * (1.0 + before.abs())));
+            }
+        }
+        err
+    }
+
+    fn restore_outputs(&mut self, saved: Vec<(Vec<f64>, Vec<i32>, Vec<bool>)>) {
+        for (unit, (real, integer, boolean)) in self.units.iter_mut().zip(saved) {
+            unit.outputs.real = real;
+            unit.outputs.integer = integer;
+            unit.outputs.boolean = boolean;
+        }
+    }
+
+    /// One Jacobi step from `t` of `h`: the inputs as gathered pushed, every step started
+    /// before any is waited for (isolated FMUs step at once), outputs fetched. `Some(u)` when unit `u` ended the simulation.
+    pub(super) fn jacobi_step(&mut self, t: f64, h: f64) -> Result<Option<usize>, Error> {
+        for unit in &mut self.units {
+            unit.inputs.push(&mut unit.instance)?;
+        }
+        for unit in &mut self.units {
+            unit.instance.start_step(t, h);
+        }
+        let mut ended = None;
+        for u in 0..self.units.len() {
+            if !self.step_unit(u, t, h, true)? && ended.is_none() {
+                ended = Some(u);
+            }
+        }
+        for unit in &mut self.units {
+            unit.outputs.fetch(&mut unit.instance)?;
+        }
+        Ok(ended)
+    }
+}
+
+/// The step's factor for an error `err` (1 on the tolerance): the input change grows
+/// with `h` (first order), the step-doubling difference with `h²` (a first-order
+/// coupling's local error); 0.9 for safety.
+fn factor(err: f64, estimator: Estimator) -> f64 {
+    match estimator {
+        Estimator::InputChange => 0.9 / err,
+        Estimator::StepDoubling => 0.9 / err.sqrt(),
+    }
+}
+
+/// The factor of a rejected step, at least 0.2.
+fn shrink(err: f64, estimator: Estimator) -> f64 {
+    factor(err, estimator).max(0.2)
+}
