@@ -59,7 +59,7 @@ enum Scene {
 #[derive(Subcommand)]
 enum Command {
     /// Simulate an SSP system (.ssp, or .ssd beside its FMUs) or a single FMU; writes CSV.
-    Simulate(simulate::SimulateArgs),
+    Simulate(Box<simulate::SimulateArgs>),
     /// Run the paper's experiments E1-E5, our E6 (robustness over sampled plants) and E7 (the plant changed during the run) through the master on the shipped scenarios; writes CSVs, plots and REPORT.md.
     Experiments {
         /// Where the CSVs, plots and REPORT.md go.
@@ -261,7 +261,7 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> Result<ExitCode> {
     match cli.command.unwrap_or(Command::Keypoints { system: None }) {
-        Command::Simulate(args) => simulate::simulate(args),
+        Command::Simulate(args) => simulate::simulate(*args),
         Command::Experiments {
             results,
             scenarios,

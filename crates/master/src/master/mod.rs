@@ -893,6 +893,9 @@ fn step_control(
             "step-size control and --fmpy-compatible do not mix",
         ));
     }
+    if options.scenario.is_some() {
+        return Err(system_error(spec, "a scenario's events apply at the fixed step's communication points: not with step-size control (yet)"));
+    }
     let capability = |f: &Fmu, flag: fn(&crate::fmu::model_description::CoSimulation) -> bool| {
         f.description.co_simulation.as_ref().is_some_and(flag)
     };
