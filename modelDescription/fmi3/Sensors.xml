@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="Sensors" instantiationToken="{0b2a1ab8-e7dc-5bbf-b016-552c4524f778}" description="Pose and track-speed sensors of the tracked robot: white noise, heading bias and latency on the true values" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="Sensors" instantiationToken="{9bf79834-f289-57b2-9b50-f001caaea1c5}" description="Pose and track-speed sensors of the tracked robot: white noise, heading bias and latency on the true values" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="Sensors" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" hasEventMode="false"/>
   <UnitDefinitions>
     <Unit name="1">
