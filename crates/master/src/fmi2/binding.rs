@@ -134,6 +134,17 @@ impl Binary {
         })
     }
 
+    /// A binary whose functions are already part of this program (an FMU it exports
+    /// itself, as the protocol's fuzz target in `fuzz/` does): nothing is loaded.
+    pub fn linked(functions: Functions) -> Binary {
+        Binary {
+            functions,
+            fatal: Default::default(),
+            isolation: None,
+            _library: None,
+        }
+    }
+
     /// A binary whose instances each run in a child process (see [`super::isolated`]).
     pub fn isolated(isolated: super::isolated::Isolated) -> Binary {
         Binary {

@@ -1,7 +1,7 @@
 //! The host process of an isolated FMU: `tunnel-cosim fmu-host LIBRARY` loads the library
 //! into itself and serves one instance's calls from stdin, answering on stdout.
 
-use std::io::{self, BufReader, BufWriter, Write};
+use std::io::{self, BufReader, BufWriter, Read, Write};
 use std::path::Path;
 use std::sync::Arc;
 
@@ -31,6 +31,13 @@ pub fn serve(library: &Path, check: bool) -> i32 {
             return 1;
         }
     };
+    serve_streams(binary, input, output)
+}
+
+/// The host's loop: serves one instance of `binary` from the request frames of `input`,
+/// answering each with a reply frame on `output`, until fmi2FreeInstance or the end of
+/// `input`; the host's exit code.
+pub(super) fn serve_streams(binary: Arc<Binary>, input: impl Read, output: impl Write) -> i32 {
     // Replies are flushed when no request is waiting: the sets, step and gets the
     // master sends together are answered together.
     let (mut input, mut output) = (

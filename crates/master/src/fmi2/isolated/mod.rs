@@ -90,6 +90,35 @@ pub fn binary(library: &Path, isolation: &Isolation) -> Result<Binary, Error> {
     }))
 }
 
+/// The protocol's host side in this process, for its fuzz target (`fuzz/`): serves the
+/// byte stream `requests` (request frames, as the master writes them) with `binary`, and
+/// returns the host's exit code and each reply frame it wrote as the master reads it
+/// (its status, or why it is no reply).
+#[doc(hidden)]
+pub fn serve_bytes(
+    binary: std::sync::Arc<Binary>,
+    requests: &[u8],
+) -> (i32, Vec<Result<i32, String>>) {
+    let mut written = Vec::new();
+    let code = host::serve_streams(binary, requests, &mut written);
+    let mut replies = Vec::new();
+    let mut rest = written.as_slice();
+    while !rest.is_empty() {
+        match read_frame(&mut rest) {
+            Ok(frame) => replies.push(
+                postcard::from_bytes::<Reply>(&frame)
+                    .map(|r| r.status)
+                    .map_err(|e| e.to_string()),
+            ),
+            Err(e) => {
+                replies.push(Err(format!("a cut frame: {e}")));
+                break;
+            }
+        }
+    }
+    (code, replies)
+}
+
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 enum Request {
     Instantiate {

@@ -1,0 +1,10 @@
+//! FMI 2.0 and 3.0 call sequences into the TrackedRobot FMU, through the C functions its binary
+//! exports (`export_fmu!` below defines them in this target as in the FMU):
+//! see `tunnel_cosim_fuzz::calls`.
+#![no_main]
+
+fmi2_export::export_fmu!(robot_models::TrackedRobot);
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+    tunnel_cosim_fuzz::calls::run::<robot_models::TrackedRobot>(data);
+});
