@@ -53,3 +53,52 @@ pub(crate) fn thread_cpu_seconds() -> f64 {
     assert_eq!(ok, 0, "clock_gettime(CLOCK_THREAD_CPUTIME_ID)");
     t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
 }
+
+/// The unit tests' allocator: the system's, noting the largest single request made on
+/// each thread, so a test can bound what an input makes the master allocate.
+#[cfg(test)]
+pub(crate) mod test_alloc {
+    use std::alloc::{GlobalAlloc, Layout, System};
+    use std::cell::Cell;
+
+    thread_local! {
+        static LARGEST: Cell<usize> = const { Cell::new(0) };
+    }
+
+    pub struct Noting;
+
+    fn note(size: usize) {
+        // try_with: a thread being torn down has no slot left, and needs none.
+        let _ = LARGEST.try_with(|l| l.set(l.get().max(size)));
+    }
+
+    // SAFETY: every call goes to the system allocator unchanged; noting the size
+    // allocates nothing (a const-initialized thread-local Cell).
+    unsafe impl GlobalAlloc for Noting {
+        unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+            note(layout.size());
+            unsafe { System.alloc(layout) }
+        }
+        unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+            note(layout.size());
+            unsafe { System.alloc_zeroed(layout) }
+        }
+        unsafe fn realloc(&self, p: *mut u8, layout: Layout, size: usize) -> *mut u8 {
+            note(size);
+            unsafe { System.realloc(p, layout, size) }
+        }
+        unsafe fn dealloc(&self, p: *mut u8, layout: Layout) {
+            unsafe { System.dealloc(p, layout) }
+        }
+    }
+
+    #[global_allocator]
+    static NOTING: Noting = Noting;
+
+    /// What `f` returns, and the largest single allocation it made on this thread.
+    pub fn largest_allocation<T>(f: impl FnOnce() -> T) -> (T, usize) {
+        LARGEST.with(|l| l.set(0));
+        let value = f();
+        (value, LARGEST.with(Cell::get))
+    }
+}

@@ -185,8 +185,17 @@ fn read_frame(r: &mut impl Read) -> io::Result<Vec<u8>> {
     if n > MAX_FRAME {
         return Err(io::Error::other(format!("a frame of {n} bytes")));
     }
-    let mut bytes = vec![0u8; n];
-    r.read_exact(&mut bytes)?;
+    // Memory grows with the bytes that arrive, never ahead of them: a length that lies
+    // (a host whose FMU wrote over its output) would otherwise cost up to MAX_FRAME
+    // before the first byte, and abort a master that cannot have it.
+    let mut bytes = Vec::with_capacity(n.min(1 << 16));
+    r.take(n as u64).read_to_end(&mut bytes)?;
+    if bytes.len() < n {
+        return Err(io::Error::new(
+            io::ErrorKind::UnexpectedEof,
+            format!("a frame cut after {} of its {n} bytes", bytes.len()),
+        ));
+    }
     Ok(bytes)
 }
 
@@ -212,5 +221,32 @@ fn describe(status: std::process::ExitStatus) -> String {
     match status.code() {
         Some(code) => format!("it exited with status {code} (the FMU ended its process)"),
         None => "it ended".into(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Found by fuzz/isolation_frames (libFuzzer: "malloc(471597057)" from a 4-byte
+    /// length): a frame whose length says 1 GiB and whose bytes stop after a few is a
+    /// cut frame, and reading it allocates what came, not what it said.
+    #[test]
+    fn a_lying_frame_length_costs_only_the_bytes_that_came() {
+        let mut stream: Vec<u8> = (MAX_FRAME as u32).to_le_bytes().to_vec();
+        stream.extend_from_slice(b"abc");
+        let (result, largest) = crate::test_alloc::largest_allocation(|| {
+            read_frame(&mut stream.as_slice()).map(|frame| frame.len())
+        });
+        let e = result.expect_err("a cut frame");
+        assert_eq!(e.kind(), io::ErrorKind::UnexpectedEof, "{e}");
+        assert!(
+            largest < 1 << 20,
+            "reading it allocated {largest} bytes at once"
+        );
+        // A whole frame still reads as it did.
+        let mut whole = 3u32.to_le_bytes().to_vec();
+        whole.extend_from_slice(b"abc");
+        assert_eq!(read_frame(&mut whole.as_slice()).unwrap(), b"abc");
     }
 }
