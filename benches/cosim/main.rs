@@ -30,6 +30,7 @@ use tunnel_cosim::master::{CsvResults, Options, Simulation};
 use tunnel_cosim::ssp::SystemSpec;
 
 mod report;
+mod soak;
 use report::{Figure, Report};
 
 /// How long and how often: the full run for BENCHMARKS.md, or one short smoke iteration.
@@ -41,6 +42,8 @@ struct Plan {
     repetitions: usize,
     /// Steps of each per-doStep measurement.
     micro_steps: usize,
+    /// Communication steps of the soak run (issue 24).
+    soak_steps: usize,
 }
 
 const FULL: Plan = Plan {
@@ -48,12 +51,14 @@ const FULL: Plan = Plan {
     stop_1ms: 300.0,
     repetitions: 5,
     micro_steps: 20_000,
+    soak_steps: 10_000_000,
 };
 const SMOKE: Plan = Plan {
     stop_10ms: 2.0,
     stop_1ms: 0.2,
     repetitions: 1,
     micro_steps: 50,
+    soak_steps: 2_000,
 };
 
 fn root() -> PathBuf {
@@ -772,7 +777,7 @@ fn main() {
     std::fs::create_dir_all(&out_dir).unwrap();
     let mut report = Report::new(full);
 
-    // `--only closed-loop|fmpy|c-loop|per-step|fnn|sweep|isolation`: one section, for profiling.
+    // `--only closed-loop|fmpy|c-loop|per-step|fnn|sweep|isolation|soak`: one section, for profiling.
     let only = args
         .iter()
         .position(|a| a == "--only")
@@ -805,6 +810,9 @@ fn main() {
     }
     if runs("isolation") {
         isolation(plan, &mut report);
+    }
+    if runs("soak") {
+        soak::keypoints_steps(plan, &mut report);
     }
     report.print();
     if let Some(out) = value("--out") {

@@ -62,7 +62,8 @@ impl Report {
         }
     }
 
-    fn section(&mut self, title: &str, header: &[&str]) -> &mut Vec<String> {
+    /// The rows of the table `title` (made with `header` on first use).
+    pub fn section(&mut self, title: &str, header: &[&str]) -> &mut Vec<String> {
         if !self.sections.iter().any(|(t, _)| t == title) {
             let rows = vec![
                 format!("| {} |", header.join(" | ")),
