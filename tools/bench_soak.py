@@ -9,14 +9,36 @@ when a threaded result differs from its sequential twin.
 """
 
 import argparse
+import atexit
 import os
+import shutil
 import sys
 import tempfile
 import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-import tunnel_cosim
+# A temporary folder of this process's own, set before the master is loaded: what the
+# master leaves in it is ours alone, whatever else runs on the machine.
+PRIVATE_TMP = tempfile.mkdtemp(prefix="bench-soak-")
+os.environ["TMPDIR"] = PRIVATE_TMP
+tempfile.tempdir = PRIVATE_TMP
+REPORT = []  # the Markdown file, once written
+
+
+def left_at_exit():
+    """Registered before the package, so it runs after the package's own clean-up."""
+    left = os.listdir(PRIVATE_TMP)
+    if REPORT:
+        with open(REPORT[0], "a") as f:
+            f.write(f"Temporary folders left when the interpreter exited: {len(left)}.\n")
+    print(f"temporary folders left when the interpreter exited: {len(left)} {left}")
+    shutil.rmtree(PRIVATE_TMP, ignore_errors=True)
+
+
+atexit.register(left_at_exit)
+
+import tunnel_cosim  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIOS = ROOT / "scenarios"
@@ -32,8 +54,8 @@ def open_fds():
 
 
 def master_temp_folders():
-    """The folders the master unpacks into (tunnel-cosim-*) in this process's temp dir."""
-    return sum(1 for name in os.listdir(tempfile.gettempdir()) if name.startswith("tunnel-cosim"))
+    """The folders the master unpacked into in this process's temporary folder."""
+    return len(os.listdir(PRIVATE_TMP))
 
 
 def calls_soak(calls, stop_time):
@@ -67,6 +89,10 @@ def run(job, stop_time):
 
 
 def threads_against_sequential(stop_time):
+    # Loading is cached per process: a first pass loads every system, so neither timed
+    # pass below pays for unpacking.
+    for job in RUNS:
+        run(job, 0.1)
     t0 = time.perf_counter()
     sequential = [run(job, stop_time) for job in RUNS]
     t_sequential = time.perf_counter() - t0
@@ -84,7 +110,7 @@ def main():
     parser.add_argument("--calls", type=int, default=10_000)
     parser.add_argument("--call-stop-time", type=float, default=0.1,
                         help="stop time [s] of each of the many calls (10 ms steps)")
-    parser.add_argument("--thread-stop-time", type=float, default=60.0,
+    parser.add_argument("--thread-stop-time", type=float, default=300.0,
                         help="stop time [s] of each of the four threaded runs")
     parser.add_argument("--out", type=Path, default=ROOT / "target" / "bench" / "soak.md")
     args = parser.parse_args()
@@ -120,12 +146,14 @@ def main():
         label = name + "".join(f", {k}={v}" for k, v in parameters.items())
         out.append(f"| {label} | {n} | {'yes' if ok else 'NO'} |")
     out.append("")
-    out.append(f"Wall: sequential {t_seq:.2f} s, four threads {t_thr:.2f} s ({t_seq / t_thr:.2f}x).")
+    out.append(f"Wall: sequential {t_seq:.2f} s, four threads {t_thr:.2f} s ({t_seq / t_thr:.2f}x), "
+               f"on {os.cpu_count()} cores.")
     out.append("")
     text = "\n".join(out)
     print(text)
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(text)
+    args.out.write_text(text + "\n")
+    REPORT.append(args.out)
     if not all(same):
         print("!! a threaded result differs from its sequential run", file=sys.stderr)
         return 1
