@@ -128,7 +128,7 @@ def main():
                "| RSS min–max | growth first tenth → end | open fds (before; min–max) "
                "| tunnel-cosim temp folders (before; min–max) |")
     out.append("|" + "---|" * 11)
-    out.append(f"| {args.calls} | {rows} | {wall:.1} s | {wall / args.calls * 1e3:.2f} "
+    out.append(f"| {args.calls} | {rows} | {wall:.1f} s | {wall / args.calls * 1e3:.2f} "
                f"| {before[0] / 1024:.1f} MiB | {first[1] / 1024:.1f} MiB | {last[1] / 1024:.1f} MiB "
                f"| {min(rss) / 1024:.1f}–{max(rss) / 1024:.1f} MiB | {last[1] - first[1]:+d} KiB "
                f"| {before[1]}; {min(fds)}–{max(fds)} | {before[2]}; {min(folders)}–{max(folders)} |")
