@@ -77,17 +77,22 @@ pub(crate) mod test_alloc {
     unsafe impl GlobalAlloc for Noting {
         unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
             note(layout.size());
+            // SAFETY: the caller's contract for alloc, passed on unchanged.
             unsafe { System.alloc(layout) }
         }
         unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
             note(layout.size());
+            // SAFETY: the caller's contract for alloc_zeroed, passed on unchanged.
             unsafe { System.alloc_zeroed(layout) }
         }
         unsafe fn realloc(&self, p: *mut u8, layout: Layout, size: usize) -> *mut u8 {
             note(size);
+            // SAFETY: `p` came from this allocator, that is from System (the caller's
+            // contract for realloc).
             unsafe { System.realloc(p, layout, size) }
         }
         unsafe fn dealloc(&self, p: *mut u8, layout: Layout) {
+            // SAFETY: `p` came from this allocator, that is from System.
             unsafe { System.dealloc(p, layout) }
         }
     }

@@ -189,6 +189,7 @@ pub fn run<M: Model>(data: &[u8]) {
         match live[i].version {
             // SAFETY: the handle is a live instance of this version.
             Version::Fmi2 => unsafe { fmi2::call2::<M>(&mut input, &mut live[i], op % 16) },
+            // SAFETY: as above, an FMI 3.0 one.
             Version::Fmi3 => unsafe { fmi3::call3::<M>(&mut input, &mut live[i], op % 16) },
         }
     }
