@@ -10,7 +10,6 @@ files (named by their content's SHA-1, so equal seeds are one file).
 
 import hashlib
 import io
-import re
 import shutil
 import struct
 import zipfile
@@ -186,8 +185,8 @@ def u32s(values):
 
 
 def frames():
-    xml = (ROOT / "modelDescription" / "TrackedRobot.xml").read_text()
-    guid = re.search(r'guid="([^"]+)"', xml).group(1)
+    # The target puts the TrackedRobot's GUID in place of this (same length).
+    guid = "{00000000-0000-0000-0000-000000000000}"
     instantiate = frame(varint(INSTANTIATE) + text("robot") + text(guid) + b"\x00" + b"\x01")
     setup = frame(varint(SETUP_EXPERIMENT) + b"\x00" + f64(0.0) + b"\x01" + f64(10.0))
     start = instantiate + setup + frame(varint(ENTER_INIT)) + frame(varint(EXIT_INIT))

@@ -121,7 +121,7 @@ def main():
     fds = [s[2] for s in samples]
     folders = [s[3] for s in samples]
     out = []
-    out.append(f"### 10. Soak of the Python package: {args.calls} `tunnel_cosim.simulate` calls of "
+    out.append(f"### 11. Soak of the Python package: {args.calls} `tunnel_cosim.simulate` calls of "
                f"straight.ssp (stop_time {args.call_stop_time} s, default cache=True) in one process, "
                "sampled every tenth of the calls\n")
     out.append("| calls | rows returned | wall | ms/call | RSS before | RSS at the first tenth | RSS at the end "
@@ -138,7 +138,7 @@ def main():
     out.append("")
 
     same, run_rows, t_seq, t_thr = threads_against_sequential(args.thread_stop_time)
-    out.append(f"### 11. Four threads simulating at once in one Python process against the same four "
+    out.append(f"### 12. Four threads simulating at once in one Python process against the same four "
                f"runs one after another (stop_time {args.thread_stop_time} s, 10 ms)\n")
     out.append("| run | rows | threaded result = sequential, bit for bit |")
     out.append("|---|---|---|")

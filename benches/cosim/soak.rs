@@ -55,7 +55,7 @@ pub fn keypoints_steps(plan: Plan, report: &mut Report) {
     let rss: Vec<u64> = samples.iter().map(|(_, (kib, _))| *kib).collect();
     let fds: Vec<usize> = samples.iter().map(|(_, (_, n))| *n).collect();
     let table = report.section(
-        "9. Soak: keypoints.ssp at 10 ms in one process, one Simulation, resident memory (RSS) and open file descriptors sampled every tenth of the steps",
+        "10. Soak: keypoints.ssp at 10 ms in one process, one Simulation, resident memory (RSS) and open file descriptors sampled every tenth of the steps",
         &["communication steps", "wall", "µs/step", "RSS before setup", "RSS at the first tenth", "RSS at the end", "RSS min–max over the run", "growth first tenth → end", "fds before setup", "fds during the run (min–max)", "fds after finish"],
     );
     table.push(format!(
@@ -76,5 +76,5 @@ pub fn keypoints_steps(plan: Plan, report: &mut Report) {
         .iter()
         .map(|(r, (kib, n))| format!("{r}: {kib} KiB, {n} fds"))
         .collect();
-    report.note("9a. Soak samples (row: RSS, open fds)", trace.join("; "));
+    report.note("10a. Soak samples (row: RSS, open fds)", trace.join("; "));
 }
