@@ -269,3 +269,107 @@ fn broken_scenarios_are_refused_with_exit_3_and_the_reason() {
         "events: []"
     );
 }
+
+/// The done-when: `simulate keypoints.ssp --scenario faults.yaml` (the shipped
+/// one) applies each event at its time, plant and sensor faults alike.
+#[test]
+fn the_shipped_faults_scenario_applies_each_event_at_its_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let faults = tunnel_cosim::workspace_root().join("scenarios/faults.yaml");
+    let columns = "robot.drive_gain_left,robot.slip_scale_left,robot.slip_scale_right,robot.motor_time_constant,sensors.fault_signal,sensors.fault_bias,sensors.fault_stuck,sensors.fault_dropout,sensors.theta,sensors.theta_measured,sensors.x,sensors.x_measured";
+    let out = cosim(
+        dir.path(),
+        &[
+            "simulate",
+            &keypoints(),
+            "--scenario",
+            &faults.display().to_string(),
+            "--stop-time",
+            "170",
+            "--columns",
+            columns,
+            "--output",
+            "run.csv",
+            "--quiet",
+        ],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (comments, names, rows) = read(&dir.path().join("run.csv"));
+    assert_eq!(comments.len(), 1 + 8, "{comments:?}");
+    let col = |name: &str| names.iter().position(|n| n == name).unwrap();
+    let row = |t: f64| {
+        rows.iter()
+            .position(|r| (r[0] - t).abs() < 1e-9)
+            .unwrap_or_else(|| panic!("no row at {t}"))
+    };
+    let value = |t: f64, name: &str| rows[row(t)][col(name)];
+    // Before and after each event's communication point (a change at t shows from the
+    // row of t + h on).
+    for (t, name, before, after) in [
+        (20.0, "robot.drive_gain_left", 1.0, 0.7),
+        (40.0, "robot.slip_scale_left", 1.0, 2.0),
+        (40.0, "robot.slip_scale_right", 1.0, 2.0),
+        (80.0, "robot.slip_scale_left", 2.0, 1.0),
+        (90.0, "sensors.fault_signal", 1.0, 4.0),
+        (90.0, "sensors.fault_bias", 0.0, 0.0174533),
+        (120.0, "sensors.fault_stuck", 0.0, 1.0),
+        (122.0, "sensors.fault_stuck", 1.0, 0.0),
+        (150.0, "sensors.fault_dropout", 0.0, 0.2),
+        (160.0, "sensors.fault_dropout", 0.2, 0.0),
+    ] {
+        assert_eq!(value(t, name), before, "{name} before {t}");
+        assert_eq!(value(t + 0.01, name), after, "{name} after {t}");
+    }
+    assert_eq!(value(60.01, "robot.motor_time_constant"), 0.1);
+    assert!((value(65.01, "robot.motor_time_constant") - 0.2).abs() < 1e-9);
+    assert!((value(75.0, "robot.motor_time_constant") - 0.3).abs() < 1e-15);
+    // The sensor faults in what the controller sees: the heading bias from the step at
+    // 90 s (a row's measurement is of the input that row shows, plus noise of 0.002 rad
+    // σ), the heading stuck from 120 to 122 s, x never faulted.
+    let error = |t: f64| value(t, "sensors.theta_measured") - value(t, "sensors.theta");
+    let mean = |from: f64, to: f64| {
+        let ks: Vec<usize> = (row(from)..row(to)).collect();
+        ks.iter().map(|&k| error(rows[k][0])).sum::<f64>() / ks.len() as f64
+    };
+    assert!(mean(80.0, 90.0).abs() < 0.002, "{}", mean(80.0, 90.0));
+    assert!(
+        (mean(95.0, 115.0) - 0.0174533).abs() < 0.002,
+        "{}",
+        mean(95.0, 115.0)
+    );
+    let stuck = value(120.01, "sensors.theta_measured");
+    assert_eq!(
+        stuck,
+        value(120.0, "sensors.theta_measured"),
+        "stuck at its value when the fault came on"
+    );
+    assert!((row(120.01)..=row(122.0)).all(|k| rows[k][col("sensors.theta_measured")] == stuck));
+    assert_ne!(value(122.01, "sensors.theta_measured"), stuck);
+    // The dropout: about a fifth of the heading samples repeat the one before, none before.
+    let repeats = |from: f64, to: f64| {
+        (row(from)..row(to))
+            .filter(|&k| {
+                rows[k][col("sensors.theta_measured")] == rows[k - 1][col("sensors.theta_measured")]
+            })
+            .count()
+    };
+    assert_eq!(repeats(140.0, 150.0), 0);
+    let lost = repeats(150.02, 160.0);
+    assert!(
+        (100..=300).contains(&lost),
+        "{lost} of 998 heading samples lost at p = 0.2"
+    );
+    assert_eq!(
+        (row(150.0)..row(160.0))
+            .filter(
+                |&k| rows[k][col("sensors.x_measured")] == rows[k - 1][col("sensors.x_measured")]
+            )
+            .count(),
+        0,
+        "x is not faulted"
+    );
+}

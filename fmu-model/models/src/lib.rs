@@ -14,6 +14,7 @@ pub mod fnn_pid_controller;
 pub mod guidance;
 pub mod pid;
 pub mod rng;
+pub mod sensor_faults;
 pub mod sensors;
 pub mod terrain;
 pub mod tracked_robot;

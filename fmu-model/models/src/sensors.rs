@@ -26,6 +26,10 @@
 //! One draw of noise per signal per step either way. With zero noise and bias every
 //! output is its input `d` steps earlier bit for bit: an exact pass-through.
 //!
+//! Fault modes a scenario can switch on during a run (stuck output, dropout holding the
+//! last value, bias step), all tunable and off by default, act on every delivery, after
+//! noise and latency: [`crate::sensor_faults`].
+//!
 //! Defaults, a tunnel robot's (no GNSS underground; pose from LiDAR map matching fused
 //! with odometry and a MEMS IMU, speeds from the track encoders). They are the jitter of
 //! the fused estimate from one 10 ms sample to the next, not its absolute accuracy
@@ -57,6 +61,7 @@ use fmi2_export::{Host, Model, ModelError, ModelInfo, Values, Variable};
 use serde::{Deserialize, Serialize};
 
 use crate::rng::SplitMix64;
+use crate::sensor_faults::{self as faults, Faults};
 
 pub mod vr {
     // Real
@@ -166,6 +171,10 @@ const VARIABLES: &[Variable] = &[
     .unit("s")
     .range(0.0, 10.0),
     Variable::parameter_integer("seed", vr::SEED, 1, "Seed of the measurement noise"),
+    faults::VARIABLES[0],
+    faults::VARIABLES[1],
+    faults::VARIABLES[2],
+    faults::VARIABLES[3],
 ];
 
 /// Default σ of the position and heading measurement; the controller's declared
@@ -189,6 +198,9 @@ pub struct Sensors {
     /// The noise of the current communication point, standard normal, one per signal:
     /// what [`Model::update_outputs`] adds to the inputs with zero latency.
     noise: Sample,
+    /// Stuck outputs, dropouts and bias steps ([`crate::sensor_faults`]): every delivery
+    /// goes through them.
+    faults: Faults,
 }
 
 impl Sensors {
@@ -235,9 +247,18 @@ impl Sensors {
         ]
     }
 
-    fn write(sample: &Sample, values: &mut Values) {
+    /// Delivers `sample`, through the faults.
+    fn write(&self, sample: &Sample, values: &mut Values) {
+        let delivered = self.faults.apply(values, sample);
         values.real[vr::X_MEASURED as usize..=vr::V_RIGHT_MEASURED as usize]
-            .copy_from_slice(sample);
+            .copy_from_slice(&delivered);
+    }
+
+    /// What was delivered last.
+    fn delivered(values: &Values) -> Sample {
+        values.real[vr::X_MEASURED as usize..=vr::V_RIGHT_MEASURED as usize]
+            .try_into()
+            .expect("five outputs")
     }
 }
 
@@ -258,6 +279,7 @@ impl Model for Sensors {
             queue: None,
             delay_steps: 0,
             noise: [0.0; 5],
+            faults: Faults::default(),
         };
         // The initial outputs are the start values of the inputs, measured with the first
         // draws, which a sample-and-hold sensor's first step measures again (its first
@@ -265,13 +287,15 @@ impl Model for Sensors {
         let mut first = self.clone();
         let sample = first.measure(values);
         self.noise = first.noise;
-        Self::write(&sample, values);
+        self.faults = Faults::new(seed, sample);
+        self.write(&sample, values);
         Ok(())
     }
 
     fn update_outputs(&mut self, values: &mut Values) -> Result<(), ModelError> {
         if self.feeds_through(values) {
-            Self::write(&Self::measure_with(&self.noise, values), values);
+            let sample = Self::measure_with(&self.noise, values);
+            self.write(&sample, values);
         }
         Ok(())
     }
@@ -283,6 +307,7 @@ impl Model for Sensors {
         step: f64,
         host: &mut dyn Host,
     ) -> Result<(), ModelError> {
+        self.faults.begin_step(values, Self::delivered(values));
         if self.queue.is_none() {
             let latency = values.real[vr::LATENCY as usize];
             let steps = (latency / step).round();
@@ -305,7 +330,7 @@ impl Model for Sensors {
             // The noise just drawn is that of t + h; the master sets the inputs of t + h
             // next and reads update_outputs' measurement of them (a master that does not
             // reads this one, of the inputs before the step).
-            Self::write(&sample, values);
+            self.write(&sample, values);
             return Ok(());
         }
         let queue = self.queue.as_mut().expect("set above");
@@ -313,7 +338,7 @@ impl Model for Sensors {
         let delivered = queue
             .pop_front()
             .expect("the queue holds the sample just pushed");
-        Self::write(&delivered, values);
+        self.write(&delivered, values);
         Ok(())
     }
 }
