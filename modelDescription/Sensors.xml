@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Sensors" guid="{375ae53f-d168-52d9-acd7-665f935d7bea}" description="Pose and track-speed sensors of the tracked robot: white noise, heading bias and latency on the true values" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Sensors" guid="{c953a7c2-aa9e-54ef-a775-fc33e2a3db5a}" description="Pose and track-speed sensors of the tracked robot: white noise, heading bias and latency on the true values" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="Sensors" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -27,6 +27,20 @@
     <Category name="logAll" description="Every message"/>
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="10" stepSize="0.01"/>
+  <VendorAnnotations>
+    <Tool name="org.tunnel-cosim">
+      <IntegerChoices>
+        <Variable name="fault_signal">
+          <Item name="all" value="1" description="Every measured output"/>
+          <Item name="x" value="2" description="x_measured"/>
+          <Item name="y" value="3" description="y_measured"/>
+          <Item name="theta" value="4" description="theta_measured"/>
+          <Item name="v_left" value="5" description="v_left_measured"/>
+          <Item name="v_right" value="6" description="v_right_measured"/>
+        </Variable>
+      </IntegerChoices>
+    </Tool>
+  </VendorAnnotations>
   <ModelVariables>
     <ScalarVariable name="x" valueReference="0" description="True position x of the robot" causality="input" variability="continuous">
       <Real unit="m" start="0"/>
@@ -75,6 +89,18 @@
     </ScalarVariable>
     <ScalarVariable name="seed" valueReference="0" description="Seed of the measurement noise" causality="parameter" variability="fixed" initial="exact">
       <Integer start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="fault_signal" valueReference="1" description="The measured output(s) the faults act on (1 all, 2 x, 3 y, 4 theta, 5 v_left, 6 v_right)" causality="parameter" variability="tunable" initial="exact">
+      <Integer min="1" max="6" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="fault_stuck" valueReference="0" description="Fault: the output sticks at its value when this comes on" causality="parameter" variability="tunable" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <ScalarVariable name="fault_dropout" valueReference="16" description="Fault: probability per step that a sample is lost, the output holding the last value delivered" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="1" min="0" max="1" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="fault_bias" valueReference="15" description="Fault: added to the output, in its unit (a bias step when set during a run)" causality="parameter" variability="tunable" initial="exact">
+      <Real min="-100" max="100" start="0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

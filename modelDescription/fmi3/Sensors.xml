@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="Sensors" instantiationToken="{9bf79834-f289-57b2-9b50-f001caaea1c5}" description="Pose and track-speed sensors of the tracked robot: white noise, heading bias and latency on the true values" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="Sensors" instantiationToken="{4acbd133-7840-5ab5-8e18-fa63497320a0}" description="Pose and track-speed sensors of the tracked robot: white noise, heading bias and latency on the true values" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="Sensors" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" hasEventMode="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -45,6 +45,10 @@
     <Float64 name="heading_bias" valueReference="1013" description="Constant error added to the measured heading" causality="parameter" variability="fixed" initial="exact" unit="rad" min="-1" max="1" start="0"/>
     <Float64 name="latency" valueReference="1014" description="Age of every measurement when delivered, a whole number of steps; 0 passes the current inputs through (direct feedthrough)" causality="parameter" variability="fixed" initial="exact" unit="s" min="0" max="10" start="0.01"/>
     <Int32 name="seed" valueReference="2000" description="Seed of the measurement noise" causality="parameter" variability="fixed" initial="exact" start="1"/>
+    <Int32 name="fault_signal" valueReference="2001" description="The measured output(s) the faults act on (1 all, 2 x, 3 y, 4 theta, 5 v_left, 6 v_right)" causality="parameter" variability="tunable" initial="exact" min="1" max="6" start="1"/>
+    <Boolean name="fault_stuck" valueReference="3000" description="Fault: the output sticks at its value when this comes on" causality="parameter" variability="tunable" initial="exact" start="false"/>
+    <Float64 name="fault_dropout" valueReference="1016" description="Fault: probability per step that a sample is lost, the output holding the last value delivered" causality="parameter" variability="tunable" initial="exact" unit="1" min="0" max="1" start="0"/>
+    <Float64 name="fault_bias" valueReference="1015" description="Fault: added to the output, in its unit (a bias step when set during a run)" causality="parameter" variability="tunable" initial="exact" min="-100" max="100" start="0"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="1005" dependencies="1000"/>
@@ -58,4 +62,18 @@
     <InitialUnknown valueReference="1008" dependencies="1003 1012 2000"/>
     <InitialUnknown valueReference="1009" dependencies="1004 1012 2000"/>
   </ModelStructure>
+  <Annotations>
+    <Annotation type="org.tunnel-cosim">
+      <IntegerChoices>
+        <Variable name="fault_signal">
+          <Item name="all" value="1" description="Every measured output"/>
+          <Item name="x" value="2" description="x_measured"/>
+          <Item name="y" value="3" description="y_measured"/>
+          <Item name="theta" value="4" description="theta_measured"/>
+          <Item name="v_left" value="5" description="v_left_measured"/>
+          <Item name="v_right" value="6" description="v_right_measured"/>
+        </Variable>
+      </IntegerChoices>
+    </Annotation>
+  </Annotations>
 </fmiModelDescription>
