@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Sensors" guid="{c953a7c2-aa9e-54ef-a775-fc33e2a3db5a}" description="Pose and track-speed sensors of the tracked robot: white noise, heading bias and latency on the true values" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Sensors" guid="{0c46d11f-0feb-5fab-9f93-106b6a1fcb1c}" description="Pose and track-speed sensors of the tracked robot: white noise, heading bias and latency on the true values" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="Sensors" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -112,11 +112,11 @@
       <Unknown index="10" dependencies="5"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="6" dependencies="1 11 16"/>
-      <Unknown index="7" dependencies="2 11 16"/>
-      <Unknown index="8" dependencies="3 12 14 16"/>
-      <Unknown index="9" dependencies="4 13 16"/>
-      <Unknown index="10" dependencies="5 13 16"/>
+      <Unknown index="6" dependencies="1 11 16 17 20"/>
+      <Unknown index="7" dependencies="2 11 16 17 20"/>
+      <Unknown index="8" dependencies="3 12 14 16 17 20"/>
+      <Unknown index="9" dependencies="4 13 16 17 20"/>
+      <Unknown index="10" dependencies="5 13 16 17 20"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -373,3 +373,55 @@ fn the_shipped_faults_scenario_applies_each_event_at_its_time() {
         "x is not faulted"
     );
 }
+
+/// A change of a direct-feedthrough component's input reaches its consumers at the
+/// event's own point: with `latency` 0 the Sensors feed the heading straight through, and
+/// a bias on their `theta` input is in the controller's heading input from the step at
+/// 2 s on (the outputs are settled again after the event), not a step later.
+#[test]
+fn an_event_on_a_feedthrough_input_reaches_the_consumer_at_its_point() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("bias.yaml"),
+        "events: [{time: 2, model: sensors, variable: theta, action: bias, value: 0.5}]",
+    )
+    .unwrap();
+    let out = cosim(
+        dir.path(),
+        &[
+            "simulate",
+            &keypoints(),
+            "--scenario",
+            "bias.yaml",
+            "--param",
+            "sensors.latency=0",
+            "--param",
+            "sensors.heading_noise=0",
+            "--stop-time",
+            "3",
+            "--columns",
+            "robot.theta,controller.theta",
+            "--output",
+            "run.csv",
+            "--quiet",
+        ],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (_, names, rows) = read(&dir.path().join("run.csv"));
+    let (robot, controller) = (
+        names.iter().position(|n| n == "robot.theta").unwrap(),
+        names.iter().position(|n| n == "controller.theta").unwrap(),
+    );
+    let row = |t: f64| rows.iter().position(|r| (r[0] - t).abs() < 1e-9).unwrap();
+    // The row at t holds the controller's input of the step from t − h, the robot's
+    // heading at t − h passed straight through, plus the bias from the step at 2 s.
+    for t in [1.5, 2.0, 2.01, 2.5, 3.0] {
+        let (k, bias) = (row(t), if t > 2.0 { 0.5 } else { 0.0 });
+        let expected = rows[k - 1][robot] + bias;
+        assert_eq!(rows[k][controller], expected, "t = {t}");
+    }
+}

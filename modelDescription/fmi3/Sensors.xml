@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="Sensors" instantiationToken="{4acbd133-7840-5ab5-8e18-fa63497320a0}" description="Pose and track-speed sensors of the tracked robot: white noise, heading bias and latency on the true values" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="Sensors" instantiationToken="{52f4ec10-2d6b-523f-8f2d-221bcdf8fb26}" description="Pose and track-speed sensors of the tracked robot: white noise, heading bias and latency on the true values" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="Sensors" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" hasEventMode="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -56,11 +56,11 @@
     <Output valueReference="1007" dependencies="1002"/>
     <Output valueReference="1008" dependencies="1003"/>
     <Output valueReference="1009" dependencies="1004"/>
-    <InitialUnknown valueReference="1005" dependencies="1000 1010 2000"/>
-    <InitialUnknown valueReference="1006" dependencies="1001 1010 2000"/>
-    <InitialUnknown valueReference="1007" dependencies="1002 1011 1013 2000"/>
-    <InitialUnknown valueReference="1008" dependencies="1003 1012 2000"/>
-    <InitialUnknown valueReference="1009" dependencies="1004 1012 2000"/>
+    <InitialUnknown valueReference="1005" dependencies="1000 1010 1015 2000 2001"/>
+    <InitialUnknown valueReference="1006" dependencies="1001 1010 1015 2000 2001"/>
+    <InitialUnknown valueReference="1007" dependencies="1002 1011 1013 1015 2000 2001"/>
+    <InitialUnknown valueReference="1008" dependencies="1003 1012 1015 2000 2001"/>
+    <InitialUnknown valueReference="1009" dependencies="1004 1012 1015 2000 2001"/>
   </ModelStructure>
   <Annotations>
     <Annotation type="org.tunnel-cosim">

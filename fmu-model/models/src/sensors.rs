@@ -105,15 +105,15 @@ const VARIABLES: &[Variable] = &[
     Variable::output_real("x_measured", vr::X_MEASURED, "Measured position x")
         .unit("m")
         .feedthrough(&["x"])
-        .initial_dependencies(&["x", "position_noise", "seed"]),
+        .initial_dependencies(&["x", "position_noise", "seed", "fault_signal", "fault_bias"]),
     Variable::output_real("y_measured", vr::Y_MEASURED, "Measured position y")
         .unit("m")
         .feedthrough(&["y"])
-        .initial_dependencies(&["y", "position_noise", "seed"]),
+        .initial_dependencies(&["y", "position_noise", "seed", "fault_signal", "fault_bias"]),
     Variable::output_real("theta_measured", vr::THETA_MEASURED, "Measured heading")
         .unit("rad")
         .feedthrough(&["theta"])
-        .initial_dependencies(&["theta", "heading_noise", "heading_bias", "seed"]),
+        .initial_dependencies(&["theta", "heading_noise", "heading_bias", "seed", "fault_signal", "fault_bias"]),
     Variable::output_real(
         "v_left_measured",
         vr::V_LEFT_MEASURED,
@@ -121,7 +121,7 @@ const VARIABLES: &[Variable] = &[
     )
     .unit("m/s")
     .feedthrough(&["v_left"])
-        .initial_dependencies(&["v_left", "speed_noise", "seed"]),
+        .initial_dependencies(&["v_left", "speed_noise", "seed", "fault_signal", "fault_bias"]),
     Variable::output_real(
         "v_right_measured",
         vr::V_RIGHT_MEASURED,
@@ -129,7 +129,7 @@ const VARIABLES: &[Variable] = &[
     )
     .unit("m/s")
     .feedthrough(&["v_right"])
-        .initial_dependencies(&["v_right", "speed_noise", "seed"]),
+        .initial_dependencies(&["v_right", "speed_noise", "seed", "fault_signal", "fault_bias"]),
     Variable::parameter_real(
         "position_noise",
         vr::POSITION_NOISE,

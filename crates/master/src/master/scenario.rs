@@ -347,12 +347,15 @@ impl Runtime {
         &self.notes
     }
 
-    /// Applies what falls on communication point `point` (time `t`), before its step.
-    fn at_point(&mut self, point: usize, t: f64, units: &mut [Unit]) -> Result<(), Error> {
+    /// Applies what falls on communication point `point` (time `t`), before its step;
+    /// whether anything changed.
+    fn at_point(&mut self, point: usize, t: f64, units: &mut [Unit]) -> Result<bool, Error> {
+        let mut changed = false;
         if self.end_point == Some(point) {
             for target in 0..self.targets.len() {
                 self.change(target, Change::Release, t, units)?;
             }
+            changed = true;
         }
         while let Some(&s) = self.schedule.get(self.next) {
             if s.point > point {
@@ -360,6 +363,7 @@ impl Runtime {
             }
             self.next += 1;
             self.change(s.target, s.change, t, units)?;
+            changed = true;
         }
         for target in &mut self.targets {
             if let Some(Active::Ramp {
@@ -374,9 +378,10 @@ impl Runtime {
                     target.active = Some(Active::Set);
                 }
                 target.write(Scalar::Real(from + (to - from) * done), units)?;
+                changed = true;
             }
         }
-        Ok(())
+        Ok(changed)
     }
 
     fn change(
@@ -535,12 +540,19 @@ impl Target {
 
 impl Simulation {
     /// The scenario's part of communication point `point` (time `t`): called by the
-    /// stepping loop before each step.
+    /// stepping loop before each step. When something changed, the outputs that feed
+    /// through from inputs are settled again, so a change of a direct-feedthrough
+    /// component's input reaches its consumers at this point, not one step later.
     pub(super) fn scenario_point(&mut self, point: usize, t: f64) -> Result<(), Error> {
-        match &mut self.scenario {
-            Some(runtime) => runtime.at_point(point, t, &mut self.units),
-            None => Ok(()),
+        let changed = match &mut self.scenario {
+            Some(runtime) => runtime.at_point(point, t, &mut self.units)?,
+            None => false,
+        };
+        // With zero initial connectors the first step keeps its zeros.
+        if changed && !self.zero_first_step {
+            self.settle(t)?;
         }
+        Ok(())
     }
 
     /// What the run's result should say of its scenario, one line each (empty without
