@@ -181,6 +181,12 @@ const VARIABLES: &[Variable] = &[
 /// `position_accuracy` and `heading_accuracy` (what it assumes of its sensors) are these.
 pub const DEFAULT_POSITION_NOISE: f64 = 0.003;
 pub const DEFAULT_HEADING_NOISE: f64 = 0.002;
+/// The longest delay line, in steps: the largest latency (10 s) at 10 µs steps, 40 MB
+/// of samples. A smaller first step would ask for more (found by fuzz/fmi_sensors: a step
+/// of 1e-300 overflowed the buffer's capacity, and one of 1e-9 would have asked for 40 GB,
+/// an allocation failure that aborts the importer's process).
+const MAX_DELAY_STEPS: f64 = 1e6;
+
 /// Default `latency`: one step at the default 10 ms.
 pub const DEFAULT_LATENCY: f64 = 0.01;
 
@@ -314,6 +320,9 @@ impl Model for Sensors {
             if (latency / step - steps).abs() > 1e-6 {
                 host.warn_once("latency", &|| format!("latency {latency} s is not a whole number of {step} s steps; delayed by {steps} steps"));
             }
+            if !(steps <= MAX_DELAY_STEPS) {
+                return Err(ModelError(format!("latency {latency} s at a first step of {step} s is {steps:.0} steps of delay; at most {MAX_DELAY_STEPS:.0} are held: use a larger step or a smaller latency")));
+            }
             if steps == 0.0 {
                 // The first draws measured t0 at initialization; t0 + h has its own.
                 self.measure(values);
@@ -386,6 +395,24 @@ mod tests {
         (vr::SPEED_NOISE, 0.0),
         (vr::LATENCY, 0.0),
     ];
+
+    #[test]
+    fn a_delay_line_longer_than_the_cap_is_refused_not_allocated() {
+        let mut params = EXACT;
+        params[3].1 = 10.0;
+        for step in [1e-300, 1e-9, 1e-6] {
+            let (mut s, mut values, mut host) = sensors(&params);
+            set(&mut values, &truth(0));
+            let e = s
+                .step(&mut values, 0.0, step, &mut host)
+                .expect_err("a delay of over a million steps");
+            assert!(e.0.contains("at most 1000000 are held"), "{}", e.0);
+        }
+        // At the cap it runs.
+        let (mut s, mut values, mut host) = sensors(&params);
+        set(&mut values, &truth(0));
+        s.step(&mut values, 0.0, 1e-5, &mut host).unwrap();
+    }
 
     #[test]
     fn one_step_of_latency_delivers_the_inputs_of_the_step_before_bit_for_bit() {
