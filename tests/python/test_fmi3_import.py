@@ -230,9 +230,12 @@ def test_a_system_mixes_fmi2_and_fmi3_components(fmus2, fmus3, tmp_path):
     assert set(r["ft2.integer_out"]) == {77} and set(r["ft3.y_i8"]) == {77} and set(r["ft3.y_bool"]) == {1}
     jacobi = cosim("simulate", ssd, "--step", H, "--output", tmp_path / "jacobi.csv")
     assert jacobi.returncode == 0, jacobi.stderr
-    # Jacobi hands each input the previous step's output: the Float64 copy lags a step.
+    # Jacobi steps every component from the last point's outputs, then hands them
+    # through the two feedthrough FMUs at the new point (issue 21): the Float64 copy is
+    # the oscillator of the same row, as with Gauss-Seidel (ft2 and ft3 feed each other,
+    # but no output depends on itself: no loop to solve).
     j = read_csv(tmp_path / "jacobi.csv")
-    assert np.array_equal(j["osc.x"], alone["x"]) and np.array_equal(j["ft3.y_f64"][2:], j["osc.x"][:-2])
+    assert np.array_equal(j["osc.x"], alone["x"]) and np.array_equal(j["ft3.y_f64"], j["osc.x"])
     checked = cosim("validate", ssd)
     assert checked.returncode == 0 and "no problems" in checked.stdout, checked.stdout + checked.stderr
 
