@@ -8,7 +8,7 @@ use std::ffi::CString;
 
 use common::*;
 use robot_models::tracked_robot::vr;
-use tunnel_cosim::fmi2::binding::{self, CallbackFunctions, ERROR, OK};
+use tunnel_cosim::fmi2::binding::{self, CallbackFunctions, StatusKind, ERROR, OK};
 use tunnel_cosim::fmi2::{Instance, InstantiateOptions};
 
 const H: f64 = 0.01;
@@ -97,7 +97,7 @@ fn instantiate_refuses_bad_arguments_with_a_reason() {
         };
         assert!((b.functions.instantiate)(
             name.as_ptr(),
-            0,
+            binding::MODEL_EXCHANGE,
             guid.as_ptr(),
             std::ptr::null(),
             &callbacks,
@@ -107,7 +107,7 @@ fn instantiate_refuses_bad_arguments_with_a_reason() {
         .is_null());
         assert!((b.functions.instantiate)(
             name.as_ptr(),
-            1,
+            binding::CO_SIMULATION,
             guid.as_ptr(),
             std::ptr::null(),
             std::ptr::null(),
@@ -117,7 +117,7 @@ fn instantiate_refuses_bad_arguments_with_a_reason() {
         .is_null());
         assert!((b.functions.instantiate)(
             std::ptr::null(),
-            1,
+            binding::CO_SIMULATION,
             std::ptr::null(),
             std::ptr::null(),
             std::ptr::null(),
@@ -308,8 +308,10 @@ fn master_style_accumulated_time_is_accepted() {
         t += h;
     }
     let mut last = 0.0;
-    const LAST_SUCCESSFUL_TIME: i32 = 2;
-    assert_eq!(inst.get_real_status(LAST_SUCCESSFUL_TIME, &mut last), OK);
+    assert_eq!(
+        inst.get_real_status(StatusKind::LastSuccessfulTime, &mut last),
+        OK
+    );
     assert!((last - 150.0).abs() < 1e-9, "instance time {last}");
 }
 
@@ -551,4 +553,82 @@ fn every_shipped_fmu_refuses_misuse_by_name_and_steps_after_reset() {
         assert!(out[0].is_finite(), "{id}: {} = {}", output.name, out[0]);
         assert_eq!(inst.terminate(), OK);
     }
+}
+
+#[test]
+fn status_queries_answer_their_one_kind_and_discard_the_others() {
+    use std::ffi::{c_char, c_int};
+    let b = robot_binary();
+    let mut inst = robot(&b, "status");
+    let (terminated, last_time) = (StatusKind::Terminated, StatusKind::LastSuccessfulTime);
+    let mut flag = true;
+    // Before the first step no status exists yet: a state error, not a crash.
+    assert_eq!(inst.get_boolean_status(terminated, &mut flag), ERROR);
+    assert!(
+        last_error(&inst).contains("fmi2GetBooleanStatus"),
+        "{}",
+        last_error(&inst)
+    );
+    assert_eq!(inst.reset(), OK);
+    initialized(&mut inst);
+    assert_eq!(inst.do_step(0.0, H), OK);
+    let mut time = f64::NAN;
+    assert_eq!(inst.get_real_status(last_time, &mut time), OK);
+    assert_eq!(time, H);
+    assert_eq!(inst.get_boolean_status(terminated, &mut flag), OK);
+    assert!(!flag, "the robot never asks to end the run");
+    let discarded = |inst: &Instance| {
+        let records = inst.messages();
+        let r = records.last().expect("a message").clone();
+        assert_eq!(
+            (r.status, r.category.as_str()),
+            (binding::DISCARD, "logStatusDiscard")
+        );
+        r.message
+    };
+    // A kind another function answers, and one FMI 2.0 lacks.
+    assert_eq!(
+        inst.get_real_status(terminated, &mut time),
+        binding::DISCARD
+    );
+    let text = discarded(&inst);
+    assert!(
+        text.contains("fmi2Terminated (3) is not available; only fmi2LastSuccessfulTime"),
+        "{text}"
+    );
+    let (mut int, mut text_out) = (-1 as c_int, std::ptr::null::<c_char>());
+    // SAFETY: `inst.component()` is the live instance `inst` owns, used on this thread; each
+    // value pointer is one writable local, or NULL, which the robot FMU (fmi2-export)
+    // refuses with a length of one.
+    unsafe {
+        let f = inst.functions();
+        assert_eq!(
+            (f.get_boolean_status)(inst.component(), 7, &mut int),
+            binding::DISCARD
+        );
+        assert!(discarded(&inst).contains("status kind 7 is not available"));
+        assert_eq!(
+            (f.get_integer_status)(inst.component(), 0, &mut int),
+            binding::DISCARD
+        );
+        assert!(discarded(&inst).contains("FMI 2.0 defines no integer status"));
+        assert_eq!(int, -1, "a discarded query writes nothing");
+        let kind = StatusKind::DoStepStatus.code();
+        assert_eq!((f.get_status)(inst.component(), kind, &mut int), OK);
+        assert_eq!(int, OK);
+        let kind = StatusKind::PendingStatus.code();
+        assert_eq!(
+            (f.get_string_status)(inst.component(), kind, &mut text_out),
+            OK
+        );
+        assert_eq!(std::ffi::CStr::from_ptr(text_out).to_bytes(), b"");
+        let kind = terminated.code();
+        let null = std::ptr::null_mut();
+        assert_eq!((f.get_boolean_status)(inst.component(), kind, null), ERROR);
+    }
+    assert!(
+        last_error(&inst).contains("argument value is NULL"),
+        "{}",
+        last_error(&inst)
+    );
 }

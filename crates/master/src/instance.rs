@@ -8,7 +8,7 @@
 //! `fmi3EnterInitializationMode`, event mode and early return inside a step.
 
 use crate::fmi2;
-use crate::fmi2::binding::{DISCARD, FATAL, OK, WARNING};
+use crate::fmi2::binding::{StatusKind, DISCARD, FATAL, OK, WARNING};
 use crate::fmi3;
 use crate::Error;
 
@@ -300,12 +300,12 @@ fn finish_fmi2_step(i: &mut fmi2::Instance, t: f64, h: f64) -> Result<Stepped, E
     if status == DISCARD {
         let mut terminated = false;
         i.mark_log();
-        let asked = i.get_boolean_status(3, &mut terminated);
+        let asked = i.get_boolean_status(StatusKind::Terminated, &mut terminated);
         if asked == OK && terminated {
             let mut last = f64::NAN;
             let slack = 1e-9 * h;
-            let at = (i.get_real_status(2, &mut last) == OK && last > t && last <= t + h + slack)
-                .then_some(last);
+            let reached = i.get_real_status(StatusKind::LastSuccessfulTime, &mut last);
+            let at = (reached == OK && last > t && last <= t + h + slack).then_some(last);
             return Ok(Stepped::Ended { at });
         }
         if asked == FATAL {

@@ -24,8 +24,8 @@ use crate::variable::Store;
 
 // The C types are `fmi2-types`', shared with the master.
 pub use fmi2_types::{
-    CallbackFunctions, Component, FmuState, LoggerFn, Status, CO_SIMULATION, DO_STEP_STATUS,
-    LAST_SUCCESSFUL_TIME, MODEL_EXCHANGE, PENDING_STATUS, TERMINATED, TYPES_PLATFORM, VERSION,
+    CallbackFunctions, Component, FmuState, LoggerFn, Status, StatusKind, CO_SIMULATION,
+    MODEL_EXCHANGE, TYPES_PLATFORM, VERSION,
 };
 
 fn panic_text(payload: Box<dyn std::any::Any + Send>) -> String {
@@ -578,108 +578,125 @@ pub unsafe fn unsupported<M: Model>(c: Component, call: &'static str, reason: &s
     unsafe { with_instance::<M>(c, Call::Named(call), |_| Err(format!("{call}: {reason}"))) }
 }
 
+/// The one status kind an `fmi2Get*Status` function answers, and how it reads its value.
+type StatusAnswer<M, T> = (StatusKind, fn(&Instance<M>) -> T);
+
+/// What the five `fmi2Get*Status` functions share: the state checked, and `kind` either
+/// the one kind this function answers (`answered`, its value written by `read`) or
+/// anything else, answered fmi2Discard with `note` (the instance stays usable).
+///
 /// # Safety
-/// As [`with_instance`]; `value` points to one element.
+/// As [`with_instance`]; `value` is NULL or points to one writable element.
+unsafe fn status_query<M: Model, T>(
+    c: Component,
+    query: Call,
+    (kind, value): (c_int, *mut T),
+    answered: Option<StatusAnswer<M, T>>,
+    note: &str,
+) -> c_int {
+    // SAFETY: `c` as with_instance requires; `value` is NULL (refused by out_arg) or points
+    // to one writable element: this function's contract.
+    unsafe {
+        with_instance::<M>(c, query, |inst| {
+            inst.require(query)?;
+            let call = inst.name(query);
+            let asked = StatusKind::from_code(kind);
+            match answered {
+                Some((answered, read)) if asked == Some(answered) => {
+                    *out_arg(call, "value", value)? = read(inst);
+                    Ok(Status::Ok)
+                }
+                _ => {
+                    let kind =
+                        asked.map_or(format!("{kind}"), |k| format!("{} ({kind})", k.name()));
+                    let message = format!("{call}: status kind {kind} is not available; {note}");
+                    inst.logger.log(Category::StatusDiscard, &message);
+                    Ok(Status::Discard)
+                }
+            }
+        })
+    }
+}
+
+/// # Safety
+/// As [`with_instance`]; `value` is NULL or points to one element.
 pub unsafe fn get_status<M: Model>(c: Component, kind: c_int, value: *mut c_int) -> c_int {
-    // SAFETY: `c` as with_instance requires; `value` is NULL (refused by out_arg) or points
-    // to one writable element: this function's contract (FMI 2.0's for fmi2Get*Status).
-    unsafe {
-        with_instance::<M>(c, Call::Named("fmi2GetStatus"), |inst| {
-            inst.require(Call::GetStatus)?;
-            let out = out_arg("fmi2GetStatus", "value", value)?;
-            match kind {
-                DO_STEP_STATUS => {
-                    *out = Status::Ok as c_int;
-                    Ok(Status::Ok)
-                }
-                _ => Ok(discard(inst, &format!("fmi2GetStatus: status kind {kind} is not available (fmi2DoStep never returns fmi2Pending)"))),
-            }
-        })
-    }
+    let answer: StatusAnswer<M, _> = (StatusKind::DoStepStatus, |_| Status::Ok as c_int);
+    let note = "only fmi2DoStepStatus, always fmi2OK: fmi2DoStep never returns fmi2Pending";
+    // SAFETY: this function's contract, which is status_query's, passed on.
+    unsafe { status_query::<M, _>(c, Call::GetStatus(None), (kind, value), Some(answer), note) }
 }
 
 /// # Safety
-/// As [`with_instance`]; `value` points to one element.
+/// As [`with_instance`]; `value` is NULL or points to one element.
 pub unsafe fn get_real_status<M: Model>(c: Component, kind: c_int, value: *mut f64) -> c_int {
-    // SAFETY: `c` as with_instance requires; `value` is NULL (refused by out_arg) or points
-    // to one writable element: this function's contract (FMI 2.0's for fmi2Get*Status).
+    let answer: StatusAnswer<M, _> = (StatusKind::LastSuccessfulTime, |i| i.data.time);
+    let note = "only fmi2LastSuccessfulTime";
+    // SAFETY: this function's contract, which is status_query's, passed on.
     unsafe {
-        with_instance::<M>(c, Call::Named("fmi2GetRealStatus"), |inst| {
-            inst.require(Call::GetStatus)?;
-            let out = out_arg("fmi2GetRealStatus", "value", value)?;
-            match kind {
-                LAST_SUCCESSFUL_TIME => {
-                    *out = inst.data.time;
-                    Ok(Status::Ok)
-                }
-                _ => Ok(discard(inst, &format!("fmi2GetRealStatus: status kind {kind} is not available; only fmi2LastSuccessfulTime"))),
-            }
-        })
+        status_query::<M, _>(
+            c,
+            Call::GetStatus(Some(Store::Real)),
+            (kind, value),
+            Some(answer),
+            note,
+        )
     }
 }
 
 /// # Safety
-/// As [`with_instance`]; `value` points to one element.
-pub unsafe fn get_integer_status<M: Model>(c: Component, kind: c_int, _value: *mut c_int) -> c_int {
-    // SAFETY: `c` as with_instance requires (this function's contract); `value` is not
-    // touched.
+/// As [`with_instance`]; `value` is NULL or points to one element (never written).
+pub unsafe fn get_integer_status<M: Model>(c: Component, kind: c_int, value: *mut c_int) -> c_int {
+    let note = "FMI 2.0 defines no integer status";
+    // SAFETY: this function's contract, which is status_query's, passed on.
     unsafe {
-        with_instance::<M>(c, Call::Named("fmi2GetIntegerStatus"), |inst| {
-            inst.require(Call::GetStatus)?;
-            Ok(discard(inst, &format!("fmi2GetIntegerStatus: status kind {kind} is not available; FMI 2.0 defines no integer status")))
-        })
+        status_query::<M, _>(
+            c,
+            Call::GetStatus(Some(Store::Integer)),
+            (kind, value),
+            None,
+            note,
+        )
     }
 }
 
-/// A status the FMU cannot report: FMI 2.0 answers fmi2Discard, which leaves the
-/// instance usable.
-fn discard<M: Model>(inst: &Instance<M>, message: &str) -> Status {
-    inst.logger.log(Category::StatusDiscard, message);
-    Status::Discard
-}
-
 /// # Safety
-/// As [`with_instance`]; `value` points to one element.
+/// As [`with_instance`]; `value` is NULL or points to one element.
 pub unsafe fn get_boolean_status<M: Model>(c: Component, kind: c_int, value: *mut c_int) -> c_int {
-    // SAFETY: `c` as with_instance requires; `value` is NULL (refused by out_arg) or points
-    // to one writable element: this function's contract (FMI 2.0's for fmi2Get*Status).
+    // The slave never asks the master to end the simulation.
+    let answer: StatusAnswer<M, _> = (StatusKind::Terminated, |_| 0);
+    let note = "only fmi2Terminated";
+    // SAFETY: this function's contract, which is status_query's, passed on.
     unsafe {
-        with_instance::<M>(c, Call::Named("fmi2GetBooleanStatus"), |inst| {
-            inst.require(Call::GetStatus)?;
-            let out = out_arg("fmi2GetBooleanStatus", "value", value)?;
-            match kind {
-                TERMINATED => {
-                    // The slave never asks the master to end the simulation.
-                    *out = 0;
-                    Ok(Status::Ok)
-                }
-                _ => Ok(discard(inst, &format!("fmi2GetBooleanStatus: status kind {kind} is not available; only fmi2Terminated"))),
-            }
-        })
+        status_query::<M, _>(
+            c,
+            Call::GetStatus(Some(Store::Boolean)),
+            (kind, value),
+            Some(answer),
+            note,
+        )
     }
 }
 
 /// # Safety
-/// As [`with_instance`]; `value` points to one element.
+/// As [`with_instance`]; `value` is NULL or points to one element.
 pub unsafe fn get_string_status<M: Model>(
     c: Component,
     kind: c_int,
     value: *mut *const c_char,
 ) -> c_int {
-    // SAFETY: `c` as with_instance requires; `value` is NULL (refused by out_arg) or points
-    // to one writable element: this function's contract (FMI 2.0's for fmi2Get*Status).
+    // No step is ever pending: an empty, static description.
+    let answer: StatusAnswer<M, _> = (StatusKind::PendingStatus, |_| c"".as_ptr());
+    let note = "only fmi2PendingStatus";
+    // SAFETY: this function's contract, which is status_query's, passed on.
     unsafe {
-        with_instance::<M>(c, Call::Named("fmi2GetStringStatus"), |inst| {
-            inst.require(Call::GetStatus)?;
-            let out = out_arg("fmi2GetStringStatus", "value", value)?;
-            match kind {
-                PENDING_STATUS => {
-                    *out = c"".as_ptr();
-                    Ok(Status::Ok)
-                }
-                _ => Ok(discard(inst, &format!("fmi2GetStringStatus: status kind {kind} is not available; only fmi2PendingStatus"))),
-            }
-        })
+        status_query::<M, _>(
+            c,
+            Call::GetStatus(Some(Store::String)),
+            (kind, value),
+            Some(answer),
+            note,
+        )
     }
 }
 

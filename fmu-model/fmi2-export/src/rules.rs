@@ -33,8 +33,9 @@ pub enum Call {
     SerializedFmuStateSize,
     SerializeFmuState,
     DeserializeFmuState,
-    /// fmi2Get*Status (FMI 2.0 only).
-    GetStatus,
+    /// fmi2GetStatus (`None`) and fmi2GetRealStatus ... fmi2GetStringStatus (the store
+    /// of the value asked); FMI 2.0 only.
+    GetStatus(Option<Store>),
     FreeInstance,
     /// A call with no state rule of its own (capabilities we do not offer): its C name.
     Named(&'static str),
@@ -143,7 +144,27 @@ pub static FMI2: Rules = Rules {
         ),
         (Call::SerializeFmuState, "fmi2SerializeFMUstate", ALL),
         (Call::DeserializeFmuState, "fmi2DeSerializeFMUstate", ALL),
-        (Call::GetStatus, "fmi2GetStatus", STATUS),
+        (Call::GetStatus(None), "fmi2GetStatus", STATUS),
+        (
+            Call::GetStatus(Some(Store::Real)),
+            "fmi2GetRealStatus",
+            STATUS,
+        ),
+        (
+            Call::GetStatus(Some(Store::Integer)),
+            "fmi2GetIntegerStatus",
+            STATUS,
+        ),
+        (
+            Call::GetStatus(Some(Store::Boolean)),
+            "fmi2GetBooleanStatus",
+            STATUS,
+        ),
+        (
+            Call::GetStatus(Some(Store::String)),
+            "fmi2GetStringStatus",
+            STATUS,
+        ),
         (Call::FreeInstance, "fmi2FreeInstance", ALL),
     ],
     phase_names: &[
@@ -257,6 +278,20 @@ mod tests {
                 let prefix = format!("fmi{}", &rules.version[..1]);
                 assert!(name.starts_with(&prefix), "{call:?}: {name}");
             }
+        }
+        let status = [
+            None,
+            Some(Store::Real),
+            Some(Store::Integer),
+            Some(Store::Boolean),
+        ];
+        for store in status.into_iter().chain([Some(Store::String)]) {
+            let name = FMI2.name(Call::GetStatus(store));
+            assert!(
+                name.starts_with("fmi2Get") && name.ends_with("Status"),
+                "{name}"
+            );
+            assert_eq!(FMI2.allowed(Call::GetStatus(store)), STATUS);
         }
         assert_eq!(FMI3.name(Call::Get(Store::Real)), "fmi3GetFloat64");
         assert!(FMI3.allowed(Call::Get(Store::Real)).contains(&Instantiated));

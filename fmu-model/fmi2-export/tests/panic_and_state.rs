@@ -79,7 +79,7 @@ fn a_panic_becomes_fatal_with_its_message() {
     unsafe {
         let c = ffi::instantiate::<Exploding>(
             c"boom".as_ptr(),
-            1,
+            ffi::CO_SIMULATION,
             guid.as_ptr(),
             std::ptr::null(),
             &callbacks,

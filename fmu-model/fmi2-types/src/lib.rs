@@ -77,11 +77,45 @@ impl Status {
 pub const MODEL_EXCHANGE: c_int = 0;
 pub const CO_SIMULATION: c_int = 1;
 
-/// `fmi2StatusKind` of the `fmi2Get*Status` functions.
-pub const DO_STEP_STATUS: c_int = 0;
-pub const PENDING_STATUS: c_int = 1;
-pub const LAST_SUCCESSFUL_TIME: c_int = 2;
-pub const TERMINATED: c_int = 3;
+/// `fmi2StatusKind`, what an `fmi2Get*Status` call asks. A C int on the wire, like
+/// [`Status`]: an FMU is asked any int and names it with [`StatusKind::from_code`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(i32)]
+pub enum StatusKind {
+    /// fmi2GetStatus: the status of an asynchronous fmi2DoStep.
+    DoStepStatus = 0,
+    /// fmi2GetStringStatus: what a pending step is doing.
+    PendingStatus = 1,
+    /// fmi2GetRealStatus: the time the last step reached.
+    LastSuccessfulTime = 2,
+    /// fmi2GetBooleanStatus: whether the slave asks to end the simulation.
+    Terminated = 3,
+}
+
+impl StatusKind {
+    pub const fn code(self) -> c_int {
+        self as c_int
+    }
+
+    pub const fn from_code(code: c_int) -> Option<StatusKind> {
+        Some(match code {
+            0 => StatusKind::DoStepStatus,
+            1 => StatusKind::PendingStatus,
+            2 => StatusKind::LastSuccessfulTime,
+            3 => StatusKind::Terminated,
+            _ => return None,
+        })
+    }
+
+    pub const fn name(self) -> &'static str {
+        match self {
+            StatusKind::DoStepStatus => "fmi2DoStepStatus",
+            StatusKind::PendingStatus => "fmi2PendingStatus",
+            StatusKind::LastSuccessfulTime => "fmi2LastSuccessfulTime",
+            StatusKind::Terminated => "fmi2Terminated",
+        }
+    }
+}
 
 /// What `fmi2GetTypesPlatform` and `fmi2GetVersion` answer.
 pub static TYPES_PLATFORM: &CStr = c"default";
@@ -89,7 +123,7 @@ pub static VERSION: &CStr = c"2.0";
 
 #[cfg(test)]
 mod tests {
-    use super::Status;
+    use super::{Status, StatusKind};
 
     #[test]
     fn codes_round_trip_and_unknown_ones_are_named() {
@@ -99,5 +133,14 @@ mod tests {
         assert_eq!(Status::from_code(6), None);
         assert_eq!(Status::name_of(4), "fmi2Fatal");
         assert_eq!(Status::name_of(-1), "invalid status");
+    }
+
+    #[test]
+    fn status_kinds_round_trip() {
+        for code in 0..4 {
+            assert_eq!(StatusKind::from_code(code).unwrap().code(), code);
+        }
+        assert_eq!(StatusKind::from_code(4), None);
+        assert_eq!(StatusKind::Terminated.name(), "fmi2Terminated");
     }
 }

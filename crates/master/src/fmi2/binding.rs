@@ -10,7 +10,9 @@ use crate::Error;
 /// The C types come from `fmi2-types`, which the export layer shares: an importer needs
 /// no exporter to know the FMI 2.0 layout. Statuses stay raw C ints here, since a foreign
 /// FMU may answer any int.
-pub use fmi2_types::{CallbackFunctions, Component, FmuState, LoggerFn};
+pub use fmi2_types::{
+    CallbackFunctions, Component, FmuState, LoggerFn, StatusKind, CO_SIMULATION, MODEL_EXCHANGE,
+};
 
 pub type Status = c_int;
 

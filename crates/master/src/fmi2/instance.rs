@@ -5,6 +5,7 @@
 use std::ffi::{c_char, c_int, CString};
 use std::sync::Arc;
 
+use super::binding::StatusKind;
 use super::binding::{self, Binary, CallbackFunctions, Component, FmuState, Functions, Status};
 use crate::calls::{lossy, CallLog, Standard};
 use crate::Error;
@@ -98,9 +99,9 @@ impl Instance {
             instantiate(
                 c_name.as_ptr(),
                 if options.model_exchange {
-                    fmi2_types::MODEL_EXCHANGE
+                    binding::MODEL_EXCHANGE
                 } else {
-                    fmi2_types::CO_SIMULATION
+                    binding::CO_SIMULATION
                 },
                 c_guid.as_ptr(),
                 c_resources
@@ -488,12 +489,14 @@ impl Instance {
         })
     }
 
-    pub fn get_real_status(&mut self, kind: c_int, value: &mut f64) -> Status {
+    pub fn get_real_status(&mut self, kind: StatusKind, value: &mut f64) -> Status {
+        let kind = kind.code();
         // SAFETY: `c` is live (the struct's invariant); `value` is one writable f64.
         self.guarded(|f, c| unsafe { (f.get_real_status)(c, kind, value) })
     }
 
-    pub fn get_boolean_status(&mut self, kind: c_int, value: &mut bool) -> Status {
+    pub fn get_boolean_status(&mut self, kind: StatusKind, value: &mut bool) -> Status {
+        let kind = kind.code();
         let mut raw: c_int = 0;
         // SAFETY: `c` is live (the struct's invariant); `raw` is one writable int.
         let s = self.guarded(|f, c| unsafe { (f.get_boolean_status)(c, kind, &mut raw) });

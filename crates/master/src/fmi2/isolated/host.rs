@@ -5,8 +5,8 @@ use std::io::{self, BufReader, BufWriter, Read, Write};
 use std::path::Path;
 use std::sync::Arc;
 
-use super::{read_frame, write_frame, Reply, Request};
-use crate::fmi2::binding::{Binary, ERROR, OK};
+use super::{read_frame, write_frame, Reply, Request, INSTANTIATE_REFUSED};
+use crate::fmi2::binding::{Binary, StatusKind, DISCARD, ERROR, OK};
 use crate::fmi2::instance::{Instance, InstantiateOptions};
 use crate::Error;
 
@@ -78,14 +78,14 @@ pub(super) fn serve_streams(binary: Arc<Binary>, input: impl Read, output: impl 
                 match Instance::instantiate(binary.clone(), &name, &guid, &options) {
                     Ok(i) => instance = Some(i),
                     Err(Error::Instantiate { messages, .. }) => {
-                        reply.status = -1;
+                        reply.status = INSTANTIATE_REFUSED;
                         reply.logs = messages
                             .into_iter()
                             .map(|m| (ERROR, "logStatusError".to_owned(), m))
                             .collect();
                     }
                     Err(e) => {
-                        reply.status = -1;
+                        reply.status = INSTANTIATE_REFUSED;
                         reply
                             .logs
                             .push((ERROR, "logStatusError".into(), e.to_string()));
@@ -146,6 +146,16 @@ fn protocol_streams() -> io::Result<(io::Stdin, io::Stdout)> {
     Ok((io::stdin(), io::stdout()))
 }
 
+/// fmi2Discard for a status kind FMI 2.0 does not define, as an FMU would answer it (the
+/// master only asks named kinds; the proxy passes on whatever it was given).
+fn unknown_kind(reply: &mut Reply, call: &str, kind: i32) -> i32 {
+    let message = format!("{call}: status kind {kind} is not an fmi2StatusKind");
+    reply
+        .logs
+        .push((DISCARD, "logStatusDiscard".into(), message));
+    DISCARD
+}
+
 fn execute(i: &mut Instance, request: Request, reply: &mut Reply) {
     reply.status = match request {
         Request::Instantiate { .. } => ERROR,
@@ -194,18 +204,24 @@ fn execute(i: &mut Instance, request: Request, reply: &mut Reply) {
         | Request::SetBoolean(..)
         | Request::SetString(..) => ERROR,
         Request::DoStep { t, h } => i.do_step(t, h),
-        Request::GetRealStatus(kind) => {
-            let mut value = 0.0;
-            let status = i.get_real_status(kind, &mut value);
-            reply.reals = vec![value];
-            status
-        }
-        Request::GetBooleanStatus(kind) => {
-            let mut value = false;
-            let status = i.get_boolean_status(kind, &mut value);
-            reply.booleans = vec![value];
-            status
-        }
+        Request::GetRealStatus(kind) => match StatusKind::from_code(kind) {
+            Some(kind) => {
+                let mut value = 0.0;
+                let status = i.get_real_status(kind, &mut value);
+                reply.reals = vec![value];
+                status
+            }
+            None => unknown_kind(reply, "fmi2GetRealStatus", kind),
+        },
+        Request::GetBooleanStatus(kind) => match StatusKind::from_code(kind) {
+            Some(kind) => {
+                let mut value = false;
+                let status = i.get_boolean_status(kind, &mut value);
+                reply.booleans = vec![value];
+                status
+            }
+            None => unknown_kind(reply, "fmi2GetBooleanStatus", kind),
+        },
         Request::FreeInstance => OK,
     };
 }

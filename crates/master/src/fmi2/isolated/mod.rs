@@ -157,7 +157,10 @@ enum Request {
     FreeInstance,
 }
 
-/// A call's answer: its status (-1: fmi2Instantiate returned NULL), the values asked
+/// [`Reply::status`] of an fmi2Instantiate that returned NULL (no fmi2Status).
+const INSTANTIATE_REFUSED: i32 = -1;
+
+/// A call's answer: its status ([`INSTANTIATE_REFUSED`] or an fmi2Status), the values asked
 /// for, and what the FMU logged meanwhile as (status, category, message).
 #[derive(Debug, Default, Serialize, Deserialize)]
 struct Reply {

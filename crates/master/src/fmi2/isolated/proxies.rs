@@ -14,7 +14,7 @@ use super::remote::Remote;
 use super::{Isolated, Reply, Request};
 use crate::calls::lossy;
 use crate::fmi2::binding::{
-    Binary, CallbackFunctions, Component, FmuState, Functions, Status, ERROR, OK,
+    Binary, CallbackFunctions, Component, FmuState, Functions, Status, CO_SIMULATION, ERROR, OK,
 };
 
 /// The instantiate function of an isolated binary: spawns the host process and asks it
@@ -65,7 +65,7 @@ unsafe extern "C" fn proxy_instantiate(
     let Some(callbacks) = (unsafe { callbacks.as_ref() }) else {
         return std::ptr::null_mut();
     };
-    if kind != fmi2_types::CO_SIMULATION {
+    if kind != CO_SIMULATION {
         return std::ptr::null_mut();
     }
     // SAFETY: NULL or C strings valid for the call (this function's contract), copied here.
