@@ -28,7 +28,7 @@ fn cosim(dir: &Path, args: &[&str]) -> (i32, String) {
 /// scenario writes (`resources/X.fmu`): they are found by file name beside it.
 fn system_folder() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
-    for m in ["FnnPidController", "TrackedRobot", "Terrain", "Sensors"] {
+    for m in robot_models::registry::fmus().iter().map(|f| f.identifier) {
         let fmu = root().join(format!("dist/{m}.fmu"));
         assert!(fmu.is_file(), "run `cargo run --release -p fmu-pack` first");
         std::fs::copy(fmu, dir.path().join(format!("{m}.fmu"))).unwrap();

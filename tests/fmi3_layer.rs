@@ -22,7 +22,7 @@ const fn f(vr: u32) -> u32 {
 }
 
 fn binary() -> Arc<Binary> {
-    Binary::load(&library("libtracked_robot_fmu.so"))
+    Binary::load(&library(&library_file::<robot_models::TrackedRobot>()))
 }
 
 fn token() -> String {
@@ -447,7 +447,7 @@ fn every_shipped_fmu_instantiates_steps_and_refuses_misuse() {
     use fmi2_export::{Causality, Kind};
     for fmu in every_fmu() {
         let id = fmu.identifier;
-        let b = Binary::load(&library(fmu.library_file));
+        let b = Binary::load(&library(&fmu.library_file));
         let token = fmu.token3.clone();
         let resources = tunnel_cosim::workspace_root()
             .join("fmu-model/models/resources")

@@ -333,7 +333,7 @@ fn end_after_ends_the_run_at_the_first_row_that_long_after_a_column_first_read_t
 fn an_ssd_beside_its_fmus_runs_like_the_ssp() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::create_dir(dir.path().join("resources")).unwrap();
-    for m in ["FnnPidController", "TrackedRobot", "Terrain", "Sensors"] {
+    for m in robot_models::registry::fmus().iter().map(|f| f.identifier) {
         std::fs::copy(dist(m), dir.path().join(format!("resources/{m}.fmu"))).unwrap();
     }
     std::fs::copy(

@@ -22,6 +22,7 @@ use std::time::Instant;
 
 use fmi2_export::{Causality, Model, Store, Values};
 use robot_models::fnn::{Fnn, FnnConfig, LoopSignals};
+use robot_models::registry::{self, ModelVisitor, ShippedFmu};
 use robot_models::rng::SplitMix64;
 use tunnel_cosim::direct::DirectSystem;
 use tunnel_cosim::fmi2::Instance;
@@ -295,23 +296,16 @@ fn per_step(plan: Plan, report: &mut Report) {
         let fmu = Fmu::open(&trace.source).unwrap();
         let identifier = fmu.model_identifier().to_owned();
         let resources = fmu.root().join("resources");
-        let direct = match identifier.as_str() {
-            "FnnPidController" => {
-                direct_steps::<robot_models::FnnPidController>(plan, trace, step, &resources)
-            }
-            "TrackedRobot" => {
-                direct_steps::<robot_models::TrackedRobot>(plan, trace, step, &resources)
-            }
-            "Terrain" => direct_steps::<robot_models::Terrain>(plan, trace, step, &resources),
-            "Sensors" => direct_steps::<robot_models::Sensors>(plan, trace, step, &resources),
-            other => panic!("unknown model {other}"),
+        let mut direct_steps = DirectSteps {
+            plan,
+            trace,
+            step,
+            resources: &resources,
         };
-        let variables = match identifier.as_str() {
-            "FnnPidController" => robot_models::FnnPidController::VARIABLES,
-            "TrackedRobot" => robot_models::TrackedRobot::VARIABLES,
-            "Sensors" => robot_models::Sensors::VARIABLES,
-            _ => robot_models::Terrain::VARIABLES,
-        };
+        let (direct, variables) = registry::with_fmu(&identifier, &mut direct_steps)
+            .unwrap_or_else(|| {
+                panic!("{identifier} is not a shipped FMU (robot_models::registry)")
+            });
         let fmi = time_runs(
             plan.repetitions,
             || lone_instance(&fmu, trace, variables),
@@ -347,6 +341,22 @@ fn per_step(plan: Plan, report: &mut Report) {
             Figure::new(fmi),
             (outputs.len(), Figure::new(get)),
         );
+    }
+}
+
+/// [`direct_steps`] of the trace's model, with the model's declarations.
+struct DirectSteps<'a> {
+    plan: Plan,
+    trace: &'a Trace,
+    step: f64,
+    resources: &'a Path,
+}
+
+impl ModelVisitor for DirectSteps<'_> {
+    type Output = (Vec<f64>, &'static [fmi2_export::Variable]);
+    fn apply<M: Model>(&mut self, _: &ShippedFmu) -> Self::Output {
+        let times = direct_steps::<M>(self.plan, self.trace, self.step, self.resources);
+        (times, M::VARIABLES)
     }
 }
 

@@ -5,6 +5,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+use robot_models::registry::{self, ModelVisitor, ShippedFmu};
 use tunnel_cosim::fmi2::{Binary, Instance, InstantiateOptions};
 
 pub fn library(file: &str) -> PathBuf {
@@ -20,8 +21,16 @@ pub fn library(file: &str) -> PathBuf {
     path
 }
 
+/// The file name of model `M`'s host build (from the registry).
+pub fn library_file<M: fmi2_export::Model>() -> String {
+    registry::entry::<M>()
+        .unwrap_or_else(|| panic!("{} is not in the registry", M::INFO.identifier))
+        .host_library()
+}
+
 pub fn robot_binary() -> Arc<Binary> {
-    Arc::new(Binary::load(&library("libtracked_robot_fmu.so")).expect("TrackedRobot binary loads"))
+    let file = library_file::<robot_models::TrackedRobot>();
+    Arc::new(Binary::load(&library(&file)).expect("TrackedRobot binary loads"))
 }
 
 pub fn robot_guid() -> String {
@@ -46,32 +55,34 @@ pub struct Shipped {
     pub guid: String,
     /// The FMI 3.0 instantiationToken of the same binary.
     pub token3: String,
-    pub library_file: &'static str,
+    pub library_file: String,
     pub variables: &'static [fmi2_export::Variable],
 }
 
-fn shipped<M: fmi2_export::Model>(library_file: &'static str) -> Shipped {
-    Shipped {
-        identifier: M::INFO.identifier,
-        binary: Arc::new(
-            Binary::load(&library(library_file))
-                .unwrap_or_else(|e| panic!("{library_file} loads: {e}")),
-        ),
-        guid: fmi2_export::guid::<M>(),
-        token3: fmi2_export::instantiation_token::<M>(),
-        library_file,
-        variables: M::VARIABLES,
+/// Loads each registered FMU's host build as a [`Shipped`].
+struct Load;
+
+impl ModelVisitor for Load {
+    type Output = Shipped;
+    fn apply<M: fmi2_export::Model>(&mut self, fmu: &ShippedFmu) -> Shipped {
+        let library_file = fmu.host_library();
+        Shipped {
+            identifier: fmu.identifier,
+            binary: Arc::new(
+                Binary::load(&library(&library_file))
+                    .unwrap_or_else(|e| panic!("{library_file} loads: {e}")),
+            ),
+            guid: fmi2_export::guid::<M>(),
+            token3: fmi2_export::instantiation_token::<M>(),
+            library_file,
+            variables: M::VARIABLES,
+        }
     }
 }
 
-/// Every FMU binary the workspace ships (the list of `tools/fmu-pack`).
+/// Every FMU binary the workspace ships (`robot_models::registry`, which fmu-pack packs).
 pub fn every_fmu() -> Vec<Shipped> {
-    vec![
-        shipped::<robot_models::TrackedRobot>("libtracked_robot_fmu.so"),
-        shipped::<robot_models::FnnPidController>("libfnn_pid_controller_fmu.so"),
-        shipped::<robot_models::Terrain>("libterrain_fmu.so"),
-        shipped::<robot_models::Sensors>("libsensors_fmu.so"),
-    ]
+    registry::every_fmu(&mut Load)
 }
 
 /// Writes a zip archive of `(name, bytes)` entries.

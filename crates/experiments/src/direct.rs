@@ -13,46 +13,47 @@
 //! default, not `zero_initial_connectors`).
 
 use fmi2_export::{Causality, Kind, Model, SilentHost, Store, Values, Variable};
-use robot_models::{FnnPidController, Sensors, Terrain, TrackedRobot};
 
 use cosim_master::fmu::Fmu;
 use cosim_master::master::Options;
 use cosim_master::ssp::{ParameterValue, SystemSpec};
 use cosim_master::Error;
 
-/// One of the workspace's models, by value, so calls are static and can inline (a box
-/// would add the indirection this loop exists to measure without).
-#[derive(Clone)]
-#[allow(clippy::large_enum_variant)]
-enum AnyModel {
-    Controller(FnnPidController),
-    Robot(TrackedRobot),
-    Terrain(Terrain),
-    Sensors(Sensors),
-}
+/// Defines [`AnyModel`], one variant per model of the registry
+/// ([`robot_models::shipped_models!`]).
+macro_rules! any_model {
+    ($($name:ident: $model:path => $package:literal, $lib:literal;)*) => {
+        /// One of the workspace's models, by value, so calls are static and can inline (a
+        /// box would add the indirection this loop exists to measure without).
+        #[derive(Clone)]
+        #[allow(clippy::large_enum_variant)]
+        enum AnyModel {
+            $($name($model),)*
+        }
 
-macro_rules! each {
-    ($model:expr, $m:ident => $body:expr) => {
-        match $model {
-            AnyModel::Controller($m) => $body,
-            AnyModel::Robot($m) => $body,
-            AnyModel::Terrain($m) => $body,
-            AnyModel::Sensors($m) => $body,
+        impl AnyModel {
+            fn for_identifier(identifier: &str) -> Option<AnyModel> {
+                $(if identifier == <$model as Model>::INFO.identifier {
+                    return Some(AnyModel::$name(<$model>::default()));
+                })*
+                None
+            }
+        }
+
+        /// `$body` with `$m` bound to the model inside `$any`, whichever it is.
+        macro_rules! each {
+            ($any:expr, $m:ident => $body:expr) => {
+                match $any {
+                    $(AnyModel::$name($m) => $body,)*
+                }
+            };
         }
     };
 }
 
-impl AnyModel {
-    fn for_identifier(identifier: &str) -> Option<AnyModel> {
-        match identifier {
-            "FnnPidController" => Some(AnyModel::Controller(FnnPidController::default())),
-            "TrackedRobot" => Some(AnyModel::Robot(TrackedRobot::default())),
-            "Terrain" => Some(AnyModel::Terrain(Terrain::default())),
-            "Sensors" => Some(AnyModel::Sensors(Sensors::default())),
-            _ => None,
-        }
-    }
+robot_models::shipped_models!(any_model);
 
+impl AnyModel {
     fn variables(&self) -> &'static [Variable] {
         fn of<M: Model>(_: &M) -> &'static [Variable] {
             M::VARIABLES
@@ -128,8 +129,8 @@ pub struct DirectSystem {
 
 impl DirectSystem {
     /// Builds and initializes the models of `spec`; `options` may override start, stop and
-    /// step as for the master. Only Jacobi, only our four models, only a stop time that
-    /// is a whole number of steps.
+    /// step as for the master. Only Jacobi, only the models of `robot_models::registry`,
+    /// only a stop time that is a whole number of steps.
     pub fn new(spec: &SystemSpec, options: &Options) -> Result<DirectSystem, Error> {
         let fail = |reason: String| Error::System {
             system: spec.file.display().to_string(),

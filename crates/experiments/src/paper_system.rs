@@ -8,9 +8,10 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+use fmi2_export::Model;
 use robot_models::{
-    fnn_pid_controller::vr as ctrl, sensors::vr as sens, terrain::vr as terr,
-    tracked_robot::vr as plant,
+    fnn_pid_controller::vr as ctrl, registry, sensors::vr as sens, terrain::vr as terr,
+    tracked_robot::vr as plant, FnnPidController, Sensors, Terrain, TrackedRobot,
 };
 
 use cosim_master::fmi2::{Binary, Instance, InstantiateOptions};
@@ -27,14 +28,18 @@ pub struct Binaries {
 }
 
 impl Binaries {
-    /// The release cdylibs of this workspace, as `cargo run -p fmu-pack` builds them.
+    /// The release cdylibs of this workspace, as `cargo run -p fmu-pack` builds them
+    /// (their names from [`registry`]).
     pub fn from_target(target_release: &Path, workspace: &Path) -> Result<Binaries, Error> {
-        let load = |f: &str| Binary::load(&target_release.join(f)).map(Arc::new);
+        fn load<M: Model>(target_release: &Path) -> Result<Arc<Binary>, Error> {
+            let fmu = registry::entry::<M>().expect("the paper's models are all shipped");
+            Binary::load(&target_release.join(fmu.host_library())).map(Arc::new)
+        }
         Ok(Binaries {
-            controller: load("libfnn_pid_controller_fmu.so")?,
-            plant: load("libtracked_robot_fmu.so")?,
-            terrain: load("libterrain_fmu.so")?,
-            sensors: load("libsensors_fmu.so")?,
+            controller: load::<FnnPidController>(target_release)?,
+            plant: load::<TrackedRobot>(target_release)?,
+            terrain: load::<Terrain>(target_release)?,
+            sensors: load::<Sensors>(target_release)?,
             controller_resources: workspace.join("fmu-model/models/resources/FnnPidController"),
         })
     }

@@ -1,6 +1,7 @@
 //! The four models of the tunnel-inspection robot system, free of FMI plumbing: each file
 //! declares its variables and its step on top of [`fmi2_export::Model`]. The cdylib crates
-//! in `fmu-model/fmus/` export them as FMUs; tests and benchmarks call them directly.
+//! in `fmu-model/fmus/` export them as FMUs ([`registry`] lists them); tests and benchmarks
+//! call them directly.
 //!
 //! Transcendental functions come from the `libm` crate (`libm::sin(x)`, not `x.sin()`):
 //! `f64::sin` and friends call the platform's C library, and glibc, msvcrt and Apple's libm
@@ -13,6 +14,7 @@ pub mod fnn;
 pub mod fnn_pid_controller;
 pub mod guidance;
 pub mod pid;
+pub mod registry;
 pub mod rng;
 pub mod sensor_faults;
 pub mod sensors;

@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use fmi2_export::Model;
+use robot_models::registry::{self, ModelVisitor, ShippedFmu};
 use zip::write::SimpleFileOptions;
 
 pub mod inspect;
@@ -17,13 +18,15 @@ pub mod variables_doc;
 
 pub use platforms::{platforms, Platform};
 
-/// One FMU of the workspace.
+/// One FMU of the workspace: its entry in [`robot_models::registry`] and what fmu-pack
+/// needs of its model type.
 pub struct FmuSpec {
     pub identifier: &'static str,
     /// Cargo package that builds the cdylib.
     pub package: &'static str,
-    /// File name of the host's cdylib in `target/release` (the tests load it there).
-    pub library: &'static str,
+    /// The crate's library name, which names its binary on every target
+    /// (`target/release/lib<name>.so` on this host, where the tests load it).
+    pub lib_name: &'static str,
     pub model_description: fn() -> String,
     /// The FMI 3.0 modelDescription.xml of the same model (`dist/fmi3/<Model>.fmu`).
     pub model_description3: fn() -> String,
@@ -31,42 +34,30 @@ pub struct FmuSpec {
     pub check: fn() -> Result<(), String>,
 }
 
-impl FmuSpec {
-    /// The crate's library name, which names its binary on every target.
-    pub fn lib_name(&self) -> &'static str {
-        self.library
-            .strip_prefix("lib")
-            .and_then(|l| l.strip_suffix(".so"))
-            .expect("FmuSpec::library is lib<name>.so")
+/// The [`FmuSpec`] of each registered model.
+struct Specs;
+
+impl ModelVisitor for Specs {
+    type Output = FmuSpec;
+    fn apply<M: Model>(&mut self, fmu: &ShippedFmu) -> FmuSpec {
+        FmuSpec {
+            identifier: fmu.identifier,
+            package: fmu.package,
+            lib_name: fmu.lib_name,
+            model_description: fmi2_export::model_description::<M>,
+            model_description3: fmi2_export::model_description3::<M>,
+            documentation: fmi2_export::variable_table::<M>,
+            check: || {
+                fmi2_export::check_declarations(M::VARIABLES, M::ENUMERATIONS)?;
+                fmi2_export::check_fmi3::<M>()
+            },
+        }
     }
 }
 
-fn spec<M: Model>(package: &'static str, library: &'static str) -> FmuSpec {
-    FmuSpec {
-        identifier: M::INFO.identifier,
-        package,
-        library,
-        model_description: fmi2_export::model_description::<M>,
-        model_description3: fmi2_export::model_description3::<M>,
-        documentation: fmi2_export::variable_table::<M>,
-        check: || {
-            fmi2_export::check_declarations(M::VARIABLES, M::ENUMERATIONS)?;
-            fmi2_export::check_fmi3::<M>()
-        },
-    }
-}
-
-/// Every FMU we ship.
+/// Every FMU we ship: the registry's ([`robot_models::registry`]), in its order.
 pub fn fmus() -> Vec<FmuSpec> {
-    vec![
-        spec::<robot_models::TrackedRobot>("tracked-robot-fmu", "libtracked_robot_fmu.so"),
-        spec::<robot_models::FnnPidController>(
-            "fnn-pid-controller-fmu",
-            "libfnn_pid_controller_fmu.so",
-        ),
-        spec::<robot_models::Terrain>("terrain-fmu", "libterrain_fmu.so"),
-        spec::<robot_models::Sensors>("sensors-fmu", "libsensors_fmu.so"),
-    ]
+    registry::every_fmu(&mut Specs)
 }
 
 /// The workspace root (two levels above this crate).

@@ -53,7 +53,7 @@ fn main() -> Result<()> {
                 .map(|()| platforms::build(&platform, &root, &target, &packages))
         } else if fmus
             .iter()
-            .all(|f| platform.built_library(&target, f.lib_name()).is_file())
+            .all(|f| platform.built_library(&target, f.lib_name).is_file())
         {
             Ok(Ok(()))
         } else {
@@ -80,7 +80,7 @@ fn main() -> Result<()> {
         let binaries: Vec<_> = outcomes
             .iter()
             .filter(|(p, o)| p.fmi2 && o.is_ok())
-            .map(|(p, _)| (p, p.built_library(&target, f.lib_name())))
+            .map(|(p, _)| (p, p.built_library(&target, f.lib_name)))
             .collect();
         let path = fmu_pack::package(f, &binaries, &out)?;
         let size = std::fs::metadata(&path)?.len();
@@ -104,7 +104,7 @@ fn main() -> Result<()> {
     for (platform, outcome) in &mut outcomes {
         if let Ok(facts) = outcome {
             let last = fmus.last().context("no FMU")?;
-            let bytes = std::fs::read(platform.built_library(&target, last.lib_name()))?;
+            let bytes = std::fs::read(platform.built_library(&target, last.lib_name))?;
             *facts =
                 fmu_pack::inspect::check(platform.folder, &bytes).map_err(anyhow::Error::msg)?;
         }
@@ -143,7 +143,7 @@ fn package_fmi3(
                     (
                         folder.folder,
                         p.binary_name(f.identifier),
-                        p.built_library3(folder, target, f.lib_name()),
+                        p.built_library3(folder, target, f.lib_name),
                     )
                 })
             })
