@@ -5,7 +5,6 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
-use std::time::Duration;
 
 use anyhow::Result;
 use clap::{Args, ValueEnum};
@@ -115,16 +114,6 @@ pub struct SimulateArgs {
     pub max_unpacked_mib: u64,
 }
 
-/// `--timeout 1.5` as a duration.
-fn seconds(flag: &str, value: Option<f64>) -> Result<Option<Duration>> {
-    value
-        .map(|s| {
-            Duration::try_from_secs_f64(s)
-                .map_err(|_| anyhow::anyhow!("{flag} {s}: expected a number of seconds >= 0"))
-        })
-        .transpose()
-}
-
 /// SIGINT, SIGTERM and SIGHUP stop the run at the next step: the rows computed are kept
 /// as after --timeout, and the unpacked FMUs are removed.
 fn stop_on_signals() -> Arc<AtomicBool> {
@@ -136,43 +125,32 @@ fn stop_on_signals() -> Arc<AtomicBool> {
     cancel
 }
 
+/// The master's options from the flags: [`master::Settings`], the conversion the Python
+/// binding shares, then the scenario file.
 fn options(a: &SimulateArgs) -> Result<master::Options> {
-    let isolation = if a.isolate {
-        Some(tunnel_cosim::fmi2::isolated::Isolation::new(seconds(
-            "--call-timeout",
-            a.call_timeout,
-        )?)?)
-    } else {
-        None
-    };
-    Ok(master::Options {
+    let settings = master::Settings {
         start_time: a.start_time,
         stop_time: a.stop_time,
-        step_size: a.step,
+        step: a.step,
         algorithm: a.algorithm.map(|a| match a {
             AlgorithmArg::Jacobi => Algorithm::Jacobi,
             AlgorithmArg::GaussSeidel => Algorithm::GaussSeidel,
         }),
         output_interval: a.output_interval,
         columns: a.columns.clone(),
-        zero_initial_connectors: a.fmpy_compatible,
-        logging_on: a.log,
+        fmpy_compatible: a.fmpy_compatible,
+        log: a.log,
+        timeout: a.timeout,
         max_steps: Some(a.max_steps),
-        max_unpacked_bytes: Some(a.max_unpacked_mib.saturating_mul(1 << 20)),
-        isolation,
-        timeout: seconds("--timeout", a.timeout)?,
-        cancel: Some(stop_on_signals()),
+        max_unpacked_mib: Some(a.max_unpacked_mib),
+        // The host of an isolated FMU is this executable (`tunnel-cosim fmu-host`).
+        isolate: a.isolate.then(std::env::current_exe).transpose()?,
+        call_timeout: a.call_timeout,
         end_after: None,
-        scenario: a
-            .scenario
-            .as_deref()
-            .map(master::Scenario::load)
-            .transpose()?
-            .map(Arc::new),
-        step_control: a.step_control.then(|| master::StepControl {
+        step_control: a.step_control.then_some(master::StepControlSettings {
             tolerance: a.tolerance,
-            min_step: a.min_step.unwrap_or(a.step.unwrap_or(0.01) * 1e-3),
-            max_step: a.max_step.unwrap_or(f64::MAX),
+            min_step: a.min_step,
+            max_step: a.max_step,
             record_steps: a.record_steps,
             estimator: a.step_error,
         }),
@@ -182,7 +160,18 @@ fn options(a: &SimulateArgs) -> Result<master::Options> {
             max_iterations: a.loop_iterations,
             relaxation: a.loop_relaxation,
         },
-    })
+        cancel: Some(stop_on_signals()),
+    };
+    let mut options = settings
+        .options(master::Spelling::Cli)
+        .map_err(anyhow::Error::msg)?;
+    options.scenario = a
+        .scenario
+        .as_deref()
+        .map(master::Scenario::load)
+        .transpose()?
+        .map(Arc::new);
+    Ok(options)
 }
 
 fn parse_estimator(s: &str) -> Result<master::Estimator, String> {

@@ -138,11 +138,7 @@ fn run_interruptible<T: Send + 'static>(
             }
             Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
                 let reason = match worker.join() {
-                    Err(payload) => payload
-                        .downcast_ref::<&str>()
-                        .map(|s| s.to_string())
-                        .or_else(|| payload.downcast_ref::<String>().cloned())
-                        .unwrap_or_default(),
+                    Err(payload) => fmi2_types::panic_text(&*payload),
                     Ok(()) => String::new(),
                 };
                 return Err(pyo3::exceptions::PyRuntimeError::new_err(format!(
@@ -205,48 +201,29 @@ fn simulate<'py>(
         })?;
         overrides.push((name, value));
     }
-    let seconds = |what: &str, s: Option<f64>| match s {
-        None => Ok(None),
-        Some(s) => std::time::Duration::try_from_secs_f64(s)
-            .map(Some)
-            .map_err(|_| {
-                pyo3::exceptions::PyValueError::new_err(format!(
-                    "{what} {s}: expected a number of seconds >= 0"
-                ))
-            }),
-    };
-    let timeout = seconds("timeout", timeout)?;
-    // Every instance in a host process of its own: the executable that serves
-    // `fmu-host` (the tunnel-cosim CLI; the Python side finds it).
-    let isolation = match isolation_host {
-        Some(host) => Some(cosim_master::fmi2::isolated::Isolation {
-            host,
-            call_timeout: seconds("call_timeout", call_timeout)?,
-        }),
-        None if call_timeout.is_some() => {
-            return Err(pyo3::exceptions::PyValueError::new_err(
-                "call_timeout needs isolate",
-            ))
-        }
-        None => None,
-    };
     let cancel = Arc::new(AtomicBool::new(false));
-    let mut options = master::Options {
-        isolation,
+    // The conversion the CLI shares (master::Settings); the host of an isolated FMU is
+    // the tunnel-cosim executable the Python side found.
+    let settings = master::Settings {
         start_time,
         stop_time,
-        step_size: step,
+        step,
         algorithm,
         output_interval,
         columns,
-        zero_initial_connectors: fmpy_compatible,
-        logging_on: log,
+        fmpy_compatible,
+        log,
         timeout,
         max_steps,
+        isolate: isolation_host,
+        call_timeout,
+        end_after,
         cancel: Some(cancel.clone()),
-        end_after: end_after.map(|(column, seconds)| master::EndAfter { column, seconds }),
-        ..master::Options::default()
+        ..master::Settings::default()
     };
+    let mut options = settings
+        .options(master::Spelling::Python)
+        .map_err(pyo3::exceptions::PyValueError::new_err)?;
     let run = move || {
         diagnostics::capture(|| {
             let (mut spec, fmus) = if cache {

@@ -23,18 +23,11 @@ use crate::rules::{Call, FMI2};
 use crate::variable::Store;
 
 // The C types are `fmi2-types`', shared with the master.
+use fmi2_types::panic_text;
 pub use fmi2_types::{
     CallbackFunctions, Component, FmuState, LoggerFn, Status, StatusKind, CO_SIMULATION,
     MODEL_EXCHANGE, TYPES_PLATFORM, VERSION,
 };
-
-fn panic_text(payload: Box<dyn std::any::Any + Send>) -> String {
-    payload
-        .downcast_ref::<&str>()
-        .map(|s| s.to_string())
-        .or_else(|| payload.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "unknown panic".to_owned())
-}
 
 /// Runs `body` on the instance behind `c`, with the state's bookkeeping: errors are logged
 /// and enter the Error state, a panic is logged and enters the Fatal state.
@@ -70,7 +63,10 @@ pub unsafe fn with_instance<M: Model>(
         Err(payload) => {
             // The instance may be half-updated by the panicking body; it is only logged
             // through and marked fatal, after which every call but FreeInstance is refused.
-            instance.fatal(&format!("{call}: internal error: {}", panic_text(payload)));
+            instance.fatal(&format!(
+                "{call}: internal error: {}",
+                panic_text(&*payload)
+            ));
             Status::Fatal as c_int
         }
     }

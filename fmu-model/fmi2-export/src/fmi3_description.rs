@@ -19,7 +19,7 @@ use crate::description::{
     DefaultExperiment, IntegerChoicesXml, LogCategories, UnitDefinitions, UuidCache, CHOICES_TOOL,
 };
 use crate::model::Model;
-use crate::variable::{Causality, Initial, Kind, Start, Variable};
+use crate::variable::{Causality, Initial, Kind, Start, Variability, Variable};
 use crate::vr3;
 
 const TOKEN_PLACEHOLDER: &str = "{00000000-0000-0000-0000-000000000000}";
@@ -183,8 +183,8 @@ fn time_variable() -> Var3 {
         name: "time",
         value_reference: vr3::TIME,
         description: "Simulation time".to_owned(),
-        causality: "independent",
-        variability: "continuous",
+        causality: Causality::Independent.as_str(),
+        variability: Variability::Continuous.as_str(),
         unit: Some("s"),
         ..VarXml::default()
     })

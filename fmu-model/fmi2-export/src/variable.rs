@@ -57,64 +57,8 @@ impl Store {
     }
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Causality {
-    Parameter,
-    CalculatedParameter,
-    Input,
-    Output,
-    Local,
-}
-
-impl Causality {
-    pub const fn as_str(self) -> &'static str {
-        match self {
-            Causality::Parameter => "parameter",
-            Causality::CalculatedParameter => "calculatedParameter",
-            Causality::Input => "input",
-            Causality::Output => "output",
-            Causality::Local => "local",
-        }
-    }
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Variability {
-    Constant,
-    Fixed,
-    Tunable,
-    Discrete,
-    Continuous,
-}
-
-impl Variability {
-    pub const fn as_str(self) -> &'static str {
-        match self {
-            Variability::Constant => "constant",
-            Variability::Fixed => "fixed",
-            Variability::Tunable => "tunable",
-            Variability::Discrete => "discrete",
-            Variability::Continuous => "continuous",
-        }
-    }
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Initial {
-    Exact,
-    Approx,
-    Calculated,
-}
-
-impl Initial {
-    pub const fn as_str(self) -> &'static str {
-        match self {
-            Initial::Exact => "exact",
-            Initial::Approx => "approx",
-            Initial::Calculated => "calculated",
-        }
-    }
-}
+// The attribute values, shared with the master, which reads what this layer writes.
+pub use fmi2_types::{Causality, Initial, Variability};
 
 /// A start value; `None` for variables whose value the FMU calculates.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -454,6 +398,12 @@ pub fn check_declarations(vars: &[Variable], enums: &[EnumType]) -> Result<(), S
         if !type_ok {
             return Err(format!(
                 "variable {}: start value of the wrong type",
+                v.name
+            ));
+        }
+        if v.causality == Causality::Independent {
+            return Err(format!(
+                "variable {}: causality independent is the layer's own (FMI 3.0's time)",
                 v.name
             ));
         }

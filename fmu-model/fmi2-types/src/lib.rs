@@ -1,9 +1,15 @@
 //! The FMI 2.0 C interface as types: what both sides of the boundary must agree on. The
 //! export layer (`fmi2-export`) implements these functions for our models and the master
 //! (`tunnel-cosim`) calls them in anyone's FMU; neither owns the layout, so it lives
-//! here, once, with no other dependency.
+//! here, once, with no other dependency. So do the modelDescription.xml attribute values
+//! the layer writes and the master reads ([`Causality`], [`Variability`], [`Initial`]),
+//! and [`panic_text`], which both use where a panic must not cross into C or Python.
 
 use std::ffi::{c_char, c_int, c_void, CStr};
+
+mod attributes;
+
+pub use attributes::{Causality, Initial, Variability};
 
 /// `fmi2Component`: an instance, opaque to the importer.
 pub type Component = *mut c_void;
@@ -117,6 +123,17 @@ impl StatusKind {
     }
 }
 
+/// A caught panic's message: the `&str` or `String` that `panic!` carries, else
+/// "unknown panic". The export layer logs it when a model panics inside an FMI call, the
+/// Python binding raises it when the master panics.
+pub fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".to_owned())
+}
+
 /// What `fmi2GetTypesPlatform` and `fmi2GetVersion` answer.
 pub static TYPES_PLATFORM: &CStr = c"default";
 pub static VERSION: &CStr = c"2.0";
@@ -133,6 +150,14 @@ mod tests {
         assert_eq!(Status::from_code(6), None);
         assert_eq!(Status::name_of(4), "fmi2Fatal");
         assert_eq!(Status::name_of(-1), "invalid status");
+    }
+
+    #[test]
+    fn panic_texts_of_both_payloads() {
+        let text = |f: fn()| super::panic_text(&*std::panic::catch_unwind(f).unwrap_err());
+        assert_eq!(text(|| panic!("plain")), "plain");
+        assert_eq!(text(|| panic!("formatted {}", 1)), "formatted 1");
+        assert_eq!(text(|| std::panic::panic_any(7u8)), "unknown panic");
     }
 
     #[test]

@@ -2,7 +2,30 @@
 //! serde). Attribute defaults are the standard's (FMI 2.0 §2.2), so code that reads a
 //! variable never has to know which attributes the exporting tool chose to write.
 
-use serde::Deserialize;
+use serde::{Deserialize, Deserializer};
+
+// The attribute values, shared with the export layer, which writes what this reads.
+pub use fmi2_types::{Causality, Initial, Variability};
+
+/// An attribute read by its type's `FromStr` (the shared attribute values of
+/// fmi2-types, which carry no serde): an unknown value is an error quoting it.
+pub(crate) fn attribute<'de, D, T>(d: D) -> Result<T, D::Error>
+where
+    D: Deserializer<'de>,
+    T: std::str::FromStr<Err = String>,
+{
+    let text = String::deserialize(d)?;
+    text.parse().map_err(serde::de::Error::custom)
+}
+
+/// [`attribute`] of an optional attribute (with `#[serde(default)]`: absent is `None`).
+pub(crate) fn optional_attribute<'de, D, T>(d: D) -> Result<Option<T>, D::Error>
+where
+    D: Deserializer<'de>,
+    T: std::str::FromStr<Err = String>,
+{
+    attribute(d).map(Some)
+}
 
 fn default_causality() -> Causality {
     Causality::Local
@@ -277,35 +300,6 @@ pub struct ModelVariables {
     pub variables: Vec<ScalarVariable>,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "camelCase")]
-pub enum Causality {
-    Parameter,
-    CalculatedParameter,
-    Input,
-    Output,
-    Local,
-    Independent,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "camelCase")]
-pub enum Variability {
-    Constant,
-    Fixed,
-    Tunable,
-    Discrete,
-    Continuous,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "camelCase")]
-pub enum Initial {
-    Exact,
-    Approx,
-    Calculated,
-}
-
 #[derive(Clone, Debug, Deserialize)]
 pub struct ScalarVariable {
     #[serde(rename = "@name")]
@@ -314,11 +308,19 @@ pub struct ScalarVariable {
     pub value_reference: u32,
     #[serde(rename = "@description")]
     pub description: Option<String>,
-    #[serde(rename = "@causality", default = "default_causality")]
+    #[serde(
+        rename = "@causality",
+        default = "default_causality",
+        deserialize_with = "attribute"
+    )]
     pub causality: Causality,
-    #[serde(rename = "@variability", default = "default_variability")]
+    #[serde(
+        rename = "@variability",
+        default = "default_variability",
+        deserialize_with = "attribute"
+    )]
     pub variability: Variability,
-    #[serde(rename = "@initial")]
+    #[serde(rename = "@initial", default, deserialize_with = "optional_attribute")]
     pub initial: Option<Initial>,
     #[serde(rename = "@canHandleMultipleSetPerTimeInstant")]
     pub can_handle_multiple_set_per_time_instant: Option<bool>,

@@ -170,9 +170,13 @@ struct Attributes {
     description: Option<String>,
     #[serde(rename = "@causality")]
     causality: Option<String>,
-    #[serde(rename = "@variability")]
+    #[serde(
+        rename = "@variability",
+        default,
+        deserialize_with = "optional_attribute"
+    )]
     variability: Option<Variability>,
-    #[serde(rename = "@initial")]
+    #[serde(rename = "@initial", default, deserialize_with = "optional_attribute")]
     initial: Option<Initial>,
     #[serde(rename = "@canHandleMultipleSetPerTimeInstant")]
     can_handle_multiple_set_per_time_instant: Option<bool>,
@@ -320,20 +324,14 @@ impl Variable {
     }
 }
 
+/// A variable's causality; FMI 3.0's structuralParameter is read as a parameter.
 fn causality(text: Option<&str>, name: &str) -> Result<Causality, Problem> {
-    Ok(match text.unwrap_or("local") {
-        "parameter" | "structuralParameter" => Causality::Parameter,
-        "calculatedParameter" => Causality::CalculatedParameter,
-        "input" => Causality::Input,
-        "output" => Causality::Output,
-        "local" => Causality::Local,
-        "independent" => Causality::Independent,
-        other => {
-            return Err(problem(format!(
-                "variable {name:?}: unknown causality {other:?}"
-            )))
-        }
-    })
+    match text.unwrap_or("local") {
+        "structuralParameter" => Ok(Causality::Parameter),
+        other => other
+            .parse()
+            .map_err(|e| problem(format!("variable {name:?}: {e}"))),
+    }
 }
 
 fn variable(

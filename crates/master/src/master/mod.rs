@@ -42,6 +42,7 @@ mod results;
 pub mod scenario;
 pub mod scenario_file;
 pub mod schedule;
+mod settings;
 mod signals;
 mod step_control;
 mod stepping;
@@ -56,6 +57,7 @@ pub use loops::{LoopOptions, LoopSolver};
 pub use result_file::{summarize, ColumnSummary, ResultFile};
 pub use results::{stopped_name, CsvResults, STDOUT};
 pub use scenario::Scenario;
+pub use settings::{Settings, Spelling, StepControlSettings};
 pub use step_control::{Estimator, StepControl};
 pub use table::{simulate_to_table, ColumnType, Table};
 
