@@ -42,7 +42,7 @@ pub struct SimulateArgs {
     #[arg(
         long,
         value_name = "TOLERANCE",
-        default_value_t = 1e-3,
+        default_value_t = master::StepControlSettings::DEFAULT_TOLERANCE,
         requires = "step_control"
     )]
     pub tolerance: f64,
@@ -58,6 +58,9 @@ pub struct SimulateArgs {
     /// With --step-control: largest step [s] (default: no bound but the output points).
     #[arg(long, value_name = "SECONDS", requires = "step_control")]
     pub max_step: Option<f64>,
+    /// With --step-control: COMPONENT=SECONDS steps that component only at its own instants start + k*SECONDS, by exactly SECONDS, its inputs held from one instant to the next (a sampled controller); the others land on its instants (repeatable). An FMU with canHandleVariableCommunicationStepSize=false is sampled at --step without it.
+    #[arg(long, value_name = "COMPONENT=SECONDS", value_parser = parse_sample_period, requires = "step_control")]
+    pub sample_period: Vec<(String, f64)>,
     /// How an algebraic loop (components whose outputs feed through to each other) is solved at each communication point: newton (finite-difference Jacobian), fixed-point (with --loop-relaxation), or refuse (a system with a loop is refused).
     #[arg(long, value_name = "SOLVER", default_value = "newton", value_parser = parse_loop_solver)]
     pub loop_solver: master::LoopSolver,
@@ -153,6 +156,7 @@ fn options(a: &SimulateArgs) -> Result<master::Options> {
             max_step: a.max_step,
             record_steps: a.record_steps,
             estimator: a.step_error,
+            sample_periods: a.sample_period.clone(),
         }),
         loops: master::LoopOptions {
             solver: a.loop_solver,
@@ -176,6 +180,17 @@ fn options(a: &SimulateArgs) -> Result<master::Options> {
 
 fn parse_estimator(s: &str) -> Result<master::Estimator, String> {
     s.parse()
+}
+
+fn parse_sample_period(s: &str) -> Result<(String, f64), String> {
+    let (component, seconds) = s
+        .split_once('=')
+        .ok_or_else(|| format!("{s:?}: expected COMPONENT=SECONDS"))?;
+    let seconds = seconds
+        .trim()
+        .parse()
+        .map_err(|_| format!("{s:?}: {seconds:?} is not a number of seconds"))?;
+    Ok((component.trim().to_owned(), seconds))
 }
 
 fn parse_loop_solver(s: &str) -> Result<master::LoopSolver, String> {

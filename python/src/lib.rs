@@ -6,6 +6,7 @@
 //! warnings, sweeps) is `python/tunnel_cosim/`. The `e6_*` functions hand E6's run list,
 //! per-run figures and summary, the experiments' own code, to `tools/e6_sweep.py`.
 
+use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -154,7 +155,7 @@ fn run_interruptible<T: Send + 'static>(
 /// of shape (rows, 1 + columns) with time first, the warning lines the run reported
 /// (captured, not printed), and who ended the run early, if anyone. Ctrl-C interrupts it.
 #[pyfunction]
-#[pyo3(signature = (path, *, start_time=None, stop_time=None, step=None, algorithm=None, parameters=None, columns=None, output_interval=None, fmpy_compatible=false, log=false, timeout=None, max_steps=None, cache=true, end_after=None, isolation_host=None, call_timeout=None, scenario=None))]
+#[pyo3(signature = (path, *, start_time=None, stop_time=None, step=None, algorithm=None, parameters=None, columns=None, output_interval=None, fmpy_compatible=false, log=false, timeout=None, max_steps=None, cache=true, end_after=None, isolation_host=None, call_timeout=None, scenario=None, step_control=false, tolerance=None, step_error=None, min_step=None, max_step=None, record_steps=false, sample_periods=None, loop_solver=None, loop_tolerance=None, loop_iterations=None, loop_relaxation=None))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 fn simulate<'py>(
     py: Python<'py>,
@@ -175,6 +176,17 @@ fn simulate<'py>(
     isolation_host: Option<PathBuf>,
     call_timeout: Option<f64>,
     scenario: Option<PathBuf>,
+    step_control: bool,
+    tolerance: Option<f64>,
+    step_error: Option<String>,
+    min_step: Option<f64>,
+    max_step: Option<f64>,
+    record_steps: bool,
+    sample_periods: Option<HashMap<String, f64>>,
+    loop_solver: Option<String>,
+    loop_tolerance: Option<f64>,
+    loop_iterations: Option<usize>,
+    loop_relaxation: Option<f64>,
 ) -> PyResult<(
     Vec<String>,
     Vec<&'static str>,
@@ -201,6 +213,47 @@ fn simulate<'py>(
         })?;
         overrides.push((name, value));
     }
+    let value_error = pyo3::exceptions::PyValueError::new_err;
+    let step_control = if step_control {
+        let estimator = step_error
+            .map(|e| e.parse())
+            .transpose()
+            .map_err(value_error)?;
+        let mut sample_periods: Vec<(String, f64)> =
+            sample_periods.unwrap_or_default().into_iter().collect();
+        sample_periods.sort_by(|a, b| a.0.cmp(&b.0));
+        Some(master::StepControlSettings {
+            tolerance: tolerance.unwrap_or(master::StepControlSettings::DEFAULT_TOLERANCE),
+            min_step,
+            max_step,
+            record_steps,
+            estimator: estimator.unwrap_or_default(),
+            sample_periods,
+        })
+    } else {
+        let given = [
+            ("tolerance", tolerance.is_some()),
+            ("step_error", step_error.is_some()),
+            ("min_step", min_step.is_some()),
+            ("max_step", max_step.is_some()),
+            ("record_steps", record_steps),
+            ("sample_periods", sample_periods.is_some()),
+        ];
+        if let Some((name, _)) = given.iter().find(|(_, given)| *given) {
+            return Err(value_error(format!("{name} needs step_control=True")));
+        }
+        None
+    };
+    let defaults = master::LoopOptions::default();
+    let loops = master::LoopOptions {
+        solver: match loop_solver {
+            Some(s) => s.parse().map_err(value_error)?,
+            None => defaults.solver,
+        },
+        tolerance: loop_tolerance.unwrap_or(defaults.tolerance),
+        max_iterations: loop_iterations.unwrap_or(defaults.max_iterations),
+        relaxation: loop_relaxation.unwrap_or(defaults.relaxation),
+    };
     let cancel = Arc::new(AtomicBool::new(false));
     // The conversion the CLI shares (master::Settings); the host of an isolated FMU is
     // the tunnel-cosim executable the Python side found.
@@ -218,6 +271,8 @@ fn simulate<'py>(
         isolate: isolation_host,
         call_timeout,
         end_after,
+        step_control,
+        loops,
         cancel: Some(cancel.clone()),
         ..master::Settings::default()
     };

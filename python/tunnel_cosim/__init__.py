@@ -62,7 +62,9 @@ _DTYPES = {"Real": _np.float64, "Integer": _np.int32, "Boolean": _np.bool_}
 def simulate(path, *, start_time=None, stop_time=None, step=None, algorithm=None, parameters=None,
              columns=None, output_interval=None, fmpy_compatible=False, log=False,
              timeout=None, max_steps=None, cache=True, end_after=None, isolate=False, call_timeout=None,
-             scenario=None):
+             scenario=None, step_control=False, tolerance=None, step_error=None, min_step=None, max_step=None,
+             record_steps=False, sample_periods=None, loop_solver=None, loop_tolerance=None,
+             loop_iterations=None, loop_relaxation=None):
     """Simulates an ``.fmu``, ``.ssp`` or ``.ssd`` with the master and returns its results.
 
     Every argument means what the CLI option of the same name means (``tunnel-cosim
@@ -104,6 +106,16 @@ def simulate(path, *, start_time=None, stop_time=None, step=None, algorithm=None
       ramps or resets an input or tunable parameter at the first communication point at
       or after its time. An event between two points, or at or after the stop time, is
       said in a ``SimulationWarning``.
+    - ``step_control``: the CLI's ``--step-control``, a communication step that follows an
+      error estimate (Jacobi), with ``tolerance`` (default 1e-3), ``step_error``
+      (``"input-change"`` or ``"step-doubling"``), ``min_step`` and ``max_step`` [s],
+      ``record_steps`` (a row at every accepted step too) and ``sample_periods``
+      (``{"component": seconds}``: components stepped only at their own instants, the
+      CLI's ``--sample-period``); each of these without ``step_control=True`` raises
+      ``ValueError``.
+    - ``loop_solver`` (``"newton"``, ``"fixed-point"`` or ``"refuse"``), ``loop_tolerance``,
+      ``loop_iterations``, ``loop_relaxation``: the CLI's ``--loop-*`` options, how an
+      algebraic loop is solved at each communication point.
 
     Returns a numpy structured array with one record per recorded time: ``time`` (float64),
     then each column as float64 (Real), int32 (Integer, Enumeration) or bool (Boolean).
@@ -112,7 +124,12 @@ def simulate(path, *, start_time=None, stop_time=None, step=None, algorithm=None
     result, warned = _run(path, start_time=start_time, stop_time=stop_time, step=step, algorithm=algorithm,
                           parameters=parameters, columns=columns, output_interval=output_interval,
                           fmpy_compatible=fmpy_compatible, log=log, timeout=timeout, max_steps=max_steps, cache=cache,
-                          end_after=end_after, isolate=isolate, call_timeout=call_timeout, scenario=scenario)
+                          end_after=end_after, isolate=isolate, call_timeout=call_timeout, scenario=scenario,
+                          step_control=step_control, tolerance=tolerance, step_error=step_error,
+                          min_step=min_step, max_step=max_step, record_steps=record_steps,
+                          sample_periods=dict(sample_periods) if sample_periods is not None else None,
+                          loop_solver=loop_solver, loop_tolerance=loop_tolerance,
+                          loop_iterations=loop_iterations, loop_relaxation=loop_relaxation)
     for line in warned:
         _warnings.warn(line, SimulationWarning, stacklevel=2)
     return result

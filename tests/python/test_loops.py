@@ -84,6 +84,23 @@ def test_the_loop_solver_can_be_turned_off(tmp_path, gain):
     assert done.returncode == 3 and "algebraic loop" in done.stderr and "refuse" in done.stderr, done.stderr
 
 
+def test_the_python_package_takes_the_loop_options(tmp_path, gain):
+    import tunnel_cosim
+    contracting = loop(tmp_path, gain, 0.5, -0.8)
+    r = tunnel_cosim.simulate(contracting, step=H, loop_solver="fixed-point", loop_tolerance=1e-13,
+                              loop_iterations=200, loop_relaxation=0.9)
+    a, _ = closed_form(r["time"], 0.5, -0.8)
+    assert np.max(np.abs(r["a.y"] - a)) <= 1e-10
+    diverging = tmp_path / "diverging"
+    diverging.mkdir()
+    with pytest.raises(tunnel_cosim.BrokenInput, match="algebraic loop a.y → b.u"):
+        tunnel_cosim.simulate(loop(diverging, gain, -4.0, 0.5), step=H, loop_solver="fixed-point")
+    with pytest.raises(tunnel_cosim.BrokenInput, match="refuse"):
+        tunnel_cosim.simulate(contracting, step=H, loop_solver="refuse")
+    with pytest.raises(ValueError, match="newton"):
+        tunnel_cosim.simulate(contracting, step=H, loop_solver="broyden")
+
+
 def test_fmpy_runs_the_loop_as_a_delay(tmp_path, gain):
     """What fmpy 0.3 does with the same loop: no error, and not the loop's solution."""
     import zipfile

@@ -746,7 +746,7 @@ impl Simulation {
             scenario,
             settle: Vec::new(),
             loop_options: options.loops,
-            controlled: step_control(spec, options, algorithm, &fmus)?,
+            controlled: step_control::Controlled::plan(spec, options, algorithm, step, &fmus)?,
             _system_files: spec.files(),
         };
         // Direct feedthrough after each step; not with zero initial connectors, which
@@ -868,63 +868,6 @@ impl Simulation {
     pub fn span(&self) -> (f64, f64) {
         (self.start, self.stop)
     }
-}
-
-/// [`Options::step_control`] checked against the system: Jacobi only, every FMU able to
-/// vary its step; with rollback when every FMU can get and set its state (and none runs
-/// isolated, whose host does not carry states).
-fn step_control(
-    spec: &SystemSpec,
-    options: &Options,
-    algorithm: Algorithm,
-    fmus: &[Arc<Fmu>],
-) -> Result<Option<step_control::Controlled>, Error> {
-    let Some(control) = options.step_control else {
-        return Ok(None);
-    };
-    control.check().map_err(|e| system_error(spec, e))?;
-    if algorithm != Algorithm::Jacobi {
-        return Err(system_error(
-            spec,
-            "step-size control steps every component at once: use the jacobi algorithm",
-        ));
-    }
-    if options.zero_initial_connectors {
-        return Err(system_error(
-            spec,
-            "step-size control and --fmpy-compatible do not mix",
-        ));
-    }
-    if options.scenario.is_some() {
-        return Err(system_error(spec, "a scenario's events apply at the fixed step's communication points: not with step-size control (yet)"));
-    }
-    let capability = |f: &Fmu, flag: fn(&crate::fmu::model_description::CoSimulation) -> bool| {
-        f.description.co_simulation.as_ref().is_some_and(flag)
-    };
-    if let Some(f) = fmus
-        .iter()
-        .find(|f| !capability(f, |cs| cs.can_handle_variable_communication_step_size))
-    {
-        return Err(system_error(spec, format!("{} cannot vary its communication step (canHandleVariableCommunicationStepSize=false): run it with a fixed step", f.label.display())));
-    }
-    let rollback = options.isolation.is_none()
-        && fmus
-            .iter()
-            .all(|f| capability(f, |cs| cs.can_get_and_set_fmu_state));
-    if !rollback && control.estimator == step_control::Estimator::StepDoubling {
-        let why = match fmus
-            .iter()
-            .find(|f| !capability(f, |cs| cs.can_get_and_set_fmu_state))
-        {
-            Some(f) => format!("{} cannot get and set its state", f.label.display()),
-            None => "isolated FMUs do not carry their states across".into(),
-        };
-        return Err(system_error(
-            spec,
-            format!("step doubling rolls every FMU back, and {why}: use --step-error input-change"),
-        ));
-    }
-    Ok(Some(step_control::Controlled::new(control, rollback)))
 }
 
 /// Every problem of a system without running it: each component's FMU (model description

@@ -55,6 +55,7 @@ pub struct Settings {
 /// [`StepControl`] as a user gives it: the step bounds may be left to their defaults.
 #[derive(Clone, Debug)]
 pub struct StepControlSettings {
+    /// [`StepControlSettings::DEFAULT_TOLERANCE`] unless given.
     pub tolerance: f64,
     /// Smallest step [s]; default a thousandth of the first step.
     pub min_step: Option<f64>,
@@ -62,6 +63,13 @@ pub struct StepControlSettings {
     pub max_step: Option<f64>,
     pub record_steps: bool,
     pub estimator: Estimator,
+    /// `(component, period [s])`: [`StepControl::sample_periods`].
+    pub sample_periods: Vec<(String, f64)>,
+}
+
+impl StepControlSettings {
+    /// The tolerance when the user gives none, in both front-ends.
+    pub const DEFAULT_TOLERANCE: f64 = 1e-3;
 }
 
 /// How a front-end writes an option's name in its messages: the CLI's `--call-timeout`,
@@ -144,6 +152,7 @@ impl Settings {
                 max_step: s.max_step.unwrap_or(f64::MAX),
                 record_steps: s.record_steps,
                 estimator: s.estimator,
+                sample_periods: s.sample_periods,
             }),
         })
     }
@@ -198,6 +207,7 @@ mod tests {
                 max_step: None,
                 record_steps: false,
                 estimator: Estimator::default(),
+                sample_periods: Vec::new(),
             }),
             ..Settings::default()
         };

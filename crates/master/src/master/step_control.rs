@@ -15,16 +15,35 @@
 //! bounds and cut to land on each output point.
 //!
 //! Without rollback (some FMU cannot get and set its state) every step is accepted and
-//! only the next one adapts: the same estimate, no retry. An FMU that declares
-//! `canHandleVariableCommunicationStepSize="false"` cannot take part: such a system is
-//! refused.
+//! only the next one adapts: the same estimate, no retry.
+//!
+//! Sampled components (a controller with its own sample period) keep their period: an
+//! FMU that declares `canHandleVariableCommunicationStepSize="false"` is sampled at the
+//! system's step, and [`StepControl::sample_periods`] makes any component sampled at a
+//! period of its own. A sampled component steps only from one of its instants
+//! `start + k·T` to the next, always by exactly `T`, with the inputs it was given at the
+//! first: its inputs are gathered at each instant and held, its outputs change only at
+//! its instants (a zero-order hold, as a sampled controller's are). The other components'
+//! steps land on every instant (as on an output point); once the step that lands there
+//! is accepted, each sampled component due then takes its step `(t − T, T)` and the
+//! point settles again. So a sampled component is never rolled back (it needs no FMU
+//! state and no retried step), its inputs do not count in the step's error, and it may
+//! not feed its inputs through to its outputs (such a component is refused). With every
+//! period equal to a fixed step the result is that of fixed-step Jacobi. A stop time off
+//! the sampled grid ends a sampled component at its last instant before it.
 
-use super::{Outcome, Simulation};
+use std::sync::Arc;
+
+use super::parameters::{no_component, system_error};
+use super::{Algorithm, Options, Outcome, Simulation};
+use crate::fmu::model_description::CoSimulation;
+use crate::fmu::Fmu;
 use crate::instance::SavedState;
+use crate::ssp::SystemSpec;
 use crate::Error;
 
 /// [`super::Options::step_control`]: the bounds and tolerance of the variable step.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct StepControl {
     /// Bound of every connection's change over a step, relative to `1 + |u|`.
     pub tolerance: f64,
@@ -35,6 +54,9 @@ pub struct StepControl {
     /// A row at every accepted step too, not only at the output points.
     pub record_steps: bool,
     pub estimator: Estimator,
+    /// `(component, period [s])`: components stepped only at their own instants
+    /// `start + k·period` (the module's doc).
+    pub sample_periods: Vec<(String, f64)>,
 }
 
 /// How a step's error is estimated.
@@ -82,18 +104,115 @@ impl StepControl {
 /// What [`Simulation::run`] does under step control, kept by the simulation.
 pub(super) struct Controlled {
     pub(super) control: StepControl,
-    /// Can every FMU roll back?
+    /// Can every component that is not sampled roll back?
     pub(super) rollback: bool,
     states: Vec<SavedState>,
+    /// Per unit (component): its sample period [s] when it is sampled.
+    sampled: Vec<Option<f64>>,
+}
+
+/// A sampled component's next instant `start + k·period`.
+struct Instant {
+    unit: usize,
+    period: f64,
+    k: u64,
+}
+
+impl Instant {
+    fn time(&self, start: f64) -> f64 {
+        start + self.k as f64 * self.period
+    }
 }
 
 impl Controlled {
-    pub(super) fn new(control: StepControl, rollback: bool) -> Controlled {
-        Controlled {
+    /// [`Options::step_control`] checked against the system: Jacobi only; the sampled
+    /// components (those that cannot vary their step, at `step`, and those the options
+    /// name); rollback when every other component can get and set its state (and none
+    /// runs isolated, whose host does not carry states).
+    pub(super) fn plan(
+        spec: &SystemSpec,
+        options: &Options,
+        algorithm: Algorithm,
+        step: f64,
+        fmus: &[Arc<Fmu>],
+    ) -> Result<Option<Controlled>, Error> {
+        let Some(control) = options.step_control.clone() else {
+            return Ok(None);
+        };
+        control.check().map_err(|e| system_error(spec, e))?;
+        if algorithm != Algorithm::Jacobi {
+            return Err(system_error(
+                spec,
+                "step-size control steps every component at once: use the jacobi algorithm",
+            ));
+        }
+        if options.zero_initial_connectors {
+            return Err(system_error(
+                spec,
+                "step-size control and --fmpy-compatible do not mix",
+            ));
+        }
+        if options.scenario.is_some() {
+            return Err(system_error(spec, "a scenario's events apply at the fixed step's communication points: not with step-size control (yet)"));
+        }
+        let can = |f: &Fmu, flag: fn(&CoSimulation) -> bool| {
+            f.description.co_simulation.as_ref().is_some_and(flag)
+        };
+        let mut sampled: Vec<Option<f64>> = fmus
+            .iter()
+            .map(|f| (!can(f, |cs| cs.can_handle_variable_communication_step_size)).then_some(step))
+            .collect();
+        for (component, period) in &control.sample_periods {
+            let u = spec
+                .components
+                .iter()
+                .position(|c| &c.name == component)
+                .ok_or_else(|| {
+                    system_error(
+                        spec,
+                        format!("sample period: {}", no_component(spec, component)),
+                    )
+                })?;
+            if !(*period > 0.0 && period.is_finite()) {
+                return Err(system_error(
+                    spec,
+                    format!(
+                        "sample period of {component}: {period} must be a number of seconds > 0"
+                    ),
+                ));
+            }
+            sampled[u] = Some(*period);
+        }
+        let stepped = || {
+            fmus.iter()
+                .zip(&sampled)
+                .filter(|(_, s)| s.is_none())
+                .map(|(f, _)| f)
+        };
+        let rollback = options.isolation.is_none()
+            && stepped().all(|f| can(f, |cs| cs.can_get_and_set_fmu_state));
+        if !rollback && control.estimator == Estimator::StepDoubling {
+            let why = match stepped().find(|f| !can(f, |cs| cs.can_get_and_set_fmu_state)) {
+                Some(f) => format!("{} cannot get and set its state", f.label.display()),
+                None => "isolated FMUs do not carry their states across".into(),
+            };
+            return Err(system_error(
+                spec,
+                format!(
+                    "step doubling rolls every FMU back, and {why}: use --step-error input-change"
+                ),
+            ));
+        }
+        Ok(Some(Controlled {
             control,
             rollback,
             states: Vec::new(),
-        }
+            sampled,
+        }))
+    }
+
+    fn is_sampled(&self, u: usize) -> bool {
+        self.sampled[u].is_some()
     }
 }
 
@@ -115,6 +234,56 @@ impl Simulation {
         Ok(outcome)
     }
 
+    /// The sampled components' first instants after the start, their inputs taken at the
+    /// start; an error for one whose inputs feed through to its outputs.
+    fn first_instants(&mut self, controlled: &Controlled) -> Result<Vec<Instant>, Error> {
+        let mut instants = Vec::new();
+        for (unit, period) in controlled.sampled.iter().enumerate() {
+            let Some(period) = *period else { continue };
+            if self.units[unit].feeds_through.iter().any(|&f| f) {
+                return Err(Error::System {
+                    system: self.name.clone(),
+                    reason: format!("{} is sampled (every {period} s) and feeds its inputs through to its outputs: a sampled component with direct feedthrough cannot run under step-size control", self.units[unit].name),
+                });
+            }
+            self.gather(unit);
+            instants.push(Instant { unit, period, k: 1 });
+        }
+        Ok(instants)
+    }
+
+    /// The sampled components whose instant is `t` (the point just reached): each steps
+    /// from its last instant by its period with the inputs it held, then takes its
+    /// inputs at `t`. `Some(u)` when unit `u` ended the simulation.
+    fn step_sampled(&mut self, instants: &mut [Instant], t: f64) -> Result<Option<usize>, Error> {
+        let mut stepped = false;
+        for instant in instants.iter_mut() {
+            let due = instant.time(self.start);
+            if due > t + 1e-9 * instant.period {
+                continue;
+            }
+            let (from, period) = (due - instant.period, instant.period);
+            let unit = &mut self.units[instant.unit];
+            unit.inputs.push(&mut unit.instance)?;
+            if !self.step_unit(instant.unit, from, period, false)? {
+                return Ok(Some(instant.unit));
+            }
+            let unit = &mut self.units[instant.unit];
+            unit.outputs.fetch(&mut unit.instance)?;
+            instant.k += 1;
+            stepped = true;
+        }
+        if stepped {
+            self.settle(t)?;
+            for instant in instants.iter() {
+                if instant.time(self.start) - instant.period > t - 1e-9 * instant.period {
+                    self.gather(instant.unit);
+                }
+            }
+        }
+        Ok(None)
+    }
+
     fn controlled_steps(
         &mut self,
         controlled: &mut Controlled,
@@ -126,12 +295,14 @@ impl Simulation {
             max_step,
             record_steps,
             estimator,
+            ..
         } = controlled.control;
         if controlled.rollback {
             controlled.states = (0..self.units.len())
                 .map(|_| SavedState::default())
                 .collect();
         }
+        let mut instants = self.first_instants(controlled)?;
         let interval = self.step * self.record_every as f64;
         let points = ((self.stop - self.start) / interval - 1e-9).ceil().max(0.0) as usize;
         let (start, stop) = (self.start, self.stop);
@@ -159,24 +330,39 @@ impl Simulation {
         while next <= points {
             self.check_stop(attempts, t, started)?;
             attempts += 1;
-            let target = point(next);
+            let output_point = point(next);
+            let target = instants
+                .iter()
+                .map(|i| i.time(start))
+                .fold(output_point, f64::min);
             let lands = t + h >= target - 1e-9 * h;
             let step = if lands { target - t } else { h };
             if controlled.rollback {
-                for (unit, state) in self.units.iter_mut().zip(&mut controlled.states) {
-                    unit.instance.save_state(state)?;
+                let sampled = &controlled.sampled;
+                for ((unit, state), sampled) in self
+                    .units
+                    .iter_mut()
+                    .zip(&mut controlled.states)
+                    .zip(sampled)
+                {
+                    if sampled.is_none() {
+                        unit.instance.save_state(state)?;
+                    }
                 }
             }
             let saved_outputs = controlled.rollback.then(|| self.outputs_snapshot());
             let (ended, err) = match estimator {
                 Estimator::InputChange => {
-                    let held = self.held_inputs();
+                    let held = self.held_inputs(controlled);
                     outcome.tried += 1;
-                    let ended = self.jacobi_step(t, step)?;
+                    let ended = self.jacobi_step(t, step, Some(controlled))?;
                     if ended.is_none() {
                         self.settle(t + step)?;
                     }
-                    (ended, self.extrapolation_error(&held, tolerance))
+                    (
+                        ended,
+                        self.extrapolation_error(controlled, &held, tolerance),
+                    )
                 }
                 Estimator::StepDoubling => {
                     self.doubling_step(controlled, t, step, tolerance, &mut outcome)?
@@ -188,8 +374,11 @@ impl Simulation {
                 return Ok(outcome);
             }
             if err > 1.0 && controlled.rollback && step > min_step * (1.0 + 1e-9) {
-                for (unit, state) in self.units.iter_mut().zip(&controlled.states) {
-                    unit.instance.restore_state(state)?;
+                for (u, (unit, state)) in self.units.iter_mut().zip(&controlled.states).enumerate()
+                {
+                    if !controlled.is_sampled(u) {
+                        unit.instance.restore_state(state)?;
+                    }
                 }
                 self.restore_outputs(saved_outputs.expect("saved with rollback"));
                 outcome.rejected += 1;
@@ -199,12 +388,19 @@ impl Simulation {
             outcome.steps += 1;
             t = if lands { target } else { t + step };
             outcome.end_time = t;
-            if lands || record_steps {
+            if lands {
+                if let Some(u) = self.step_sampled(&mut instants, t)? {
+                    self.report_end(u, &mut outcome, &mut values, record)?;
+                    return Ok(outcome);
+                }
+            }
+            let at_point = lands && target >= output_point;
+            if at_point || record_steps {
                 self.row(&mut values);
                 record(t, &values)?;
                 outcome.rows += 1;
             }
-            next += lands as usize;
+            next += at_point as usize;
             let grow = if err > 0.0 {
                 factor(err, estimator).min(2.0)
             } else {
@@ -228,23 +424,25 @@ impl Simulation {
         outcome: &mut Outcome,
     ) -> Result<(Option<usize>, f64), Error> {
         let before = self.outputs_snapshot();
-        self.held_inputs();
+        self.held_inputs(controlled);
         outcome.tried += 1;
-        if let Some(u) = self.jacobi_step(t, h)? {
+        if let Some(u) = self.jacobi_step(t, h, Some(controlled))? {
             return Ok((Some(u), 0.0));
         }
         self.settle(t + h)?;
         let whole: Vec<Vec<f64>> = self.units.iter().map(|u| u.outputs.real.clone()).collect();
-        for (unit, state) in self.units.iter_mut().zip(&controlled.states) {
-            unit.instance.restore_state(state)?;
+        for (u, (unit, state)) in self.units.iter_mut().zip(&controlled.states).enumerate() {
+            if !controlled.is_sampled(u) {
+                unit.instance.restore_state(state)?;
+            }
         }
         self.restore_outputs(before);
         for k in 0..2 {
             let from = t + k as f64 * h / 2.0;
             let size = if k == 0 { h / 2.0 } else { t + h - from };
-            self.held_inputs();
+            self.held_inputs(controlled);
             outcome.tried += 1;
-            if let Some(u) = self.jacobi_step(from, size)? {
+            if let Some(u) = self.jacobi_step(from, size, Some(controlled))? {
                 return Ok((Some(u), 0.0));
             }
             self.settle(from + size)?;
@@ -258,20 +456,32 @@ impl Simulation {
         Ok((None, err))
     }
 
-    /// Every unit's Real inputs from the current outputs, as they are held over a step.
-    fn held_inputs(&mut self) -> Vec<Vec<f64>> {
+    /// Every stepped unit's Real inputs from the current outputs, as they are held over a
+    /// step (a sampled unit keeps those of its last instant).
+    fn held_inputs(&mut self, controlled: &Controlled) -> Vec<Vec<f64>> {
         (0..self.units.len())
             .map(|u| {
-                self.gather(u);
+                if !controlled.is_sampled(u) {
+                    self.gather(u);
+                }
                 self.units[u].inputs.real.clone()
             })
             .collect()
     }
 
-    /// `max |u(t + H) − u(t)| / (tol·(1 + |u(t)|))` over the Real connections.
-    fn extrapolation_error(&self, held: &[Vec<f64>], tolerance: f64) -> f64 {
+    /// `max |u(t + H) − u(t)| / (tol·(1 + |u(t)|))` over the Real connections into the
+    /// stepped units.
+    fn extrapolation_error(
+        &self,
+        controlled: &Controlled,
+        held: &[Vec<f64>],
+        tolerance: f64,
+    ) -> f64 {
         let mut err: f64 = 0.0;
-        for (unit, held) in self.units.iter().zip(held) {
+        for (u, (unit, held)) in self.units.iter().zip(held).enumerate() {
+            if controlled.is_sampled(u) {
+                continue;
+            }
             for l in &unit.real_links {
                 let now = self.units[l.from].outputs.real[l.from_index] * l.factor + l.offset;
                 let before = held[l.to_index];
@@ -290,22 +500,36 @@ impl Simulation {
     }
 
     /// One Jacobi step from `t` of `h`: the inputs as gathered pushed, every step started
-    /// before any is waited for (isolated FMUs step at once), outputs fetched. `Some(u)` when unit `u` ended the simulation.
-    pub(super) fn jacobi_step(&mut self, t: f64, h: f64) -> Result<Option<usize>, Error> {
-        for unit in &mut self.units {
-            unit.inputs.push(&mut unit.instance)?;
+    /// before any is waited for (isolated FMUs step at once), outputs fetched; under step
+    /// control the sampled units are left to [`Self::step_sampled`]. `Some(u)` when unit
+    /// `u` ended the simulation.
+    pub(super) fn jacobi_step(
+        &mut self,
+        t: f64,
+        h: f64,
+        controlled: Option<&Controlled>,
+    ) -> Result<Option<usize>, Error> {
+        let stepped = |u: usize| controlled.is_none_or(|c| !c.is_sampled(u));
+        for (u, unit) in self.units.iter_mut().enumerate() {
+            if stepped(u) {
+                unit.inputs.push(&mut unit.instance)?;
+            }
         }
-        for unit in &mut self.units {
-            unit.instance.start_step(t, h);
+        for (u, unit) in self.units.iter_mut().enumerate() {
+            if stepped(u) {
+                unit.instance.start_step(t, h);
+            }
         }
         let mut ended = None;
-        for u in 0..self.units.len() {
+        for u in (0..self.units.len()).filter(|&u| stepped(u)) {
             if !self.step_unit(u, t, h, true)? && ended.is_none() {
                 ended = Some(u);
             }
         }
-        for unit in &mut self.units {
-            unit.outputs.fetch(&mut unit.instance)?;
+        for (u, unit) in self.units.iter_mut().enumerate() {
+            if stepped(u) {
+                unit.outputs.fetch(&mut unit.instance)?;
+            }
         }
         Ok(ended)
     }

@@ -136,7 +136,7 @@ impl Simulation {
                             self.gather(u);
                         }
                     }
-                    ended = self.jacobi_step(t, h)?;
+                    ended = self.jacobi_step(t, h, None)?;
                 }
                 Algorithm::GaussSeidel => {
                     for k in 0..self.order.len() {
