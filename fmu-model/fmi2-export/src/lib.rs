@@ -14,6 +14,7 @@ mod fmi3_macro;
 pub mod instance;
 pub mod logger;
 pub mod model;
+pub mod named;
 pub mod rules;
 pub mod state;
 pub mod units;

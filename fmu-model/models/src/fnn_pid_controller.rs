@@ -67,7 +67,8 @@
 //! thirds of the way).
 //! The adaptation cannot oscillate: for P and I the gradient has one sign.
 
-use fmi2_export::{EnumType, Host, Model, ModelError, ModelInfo, Values, Variable};
+use fmi2_export::named::Choice;
+use fmi2_export::{Host, Model, ModelError, ModelInfo, Values, Variable};
 use serde::{Deserialize, Serialize};
 
 use crate::fnn::{Correction, Fnn, FnnConfig, LoopSignals};
@@ -124,25 +125,73 @@ pub mod vr {
     pub const ROUTE_FILE: u32 = 0;
 }
 
-/// The built-in routes; a `route_file` that is not empty wins over them.
-pub const ROUTES: EnumType = EnumType {
-    name: "Route",
-    description: "Built-in route",
-    items: &[
-        (
-            "straight",
-            "A straight line from the origin along +x, straight_length long",
-        ),
-        (
-            "curve",
-            "A quarter circle of arc_radius from the origin, turning left",
-        ),
-        (
-            "keypoints",
-            "Through the 10 key positions of the paper's Table 4, read as metres",
-        ),
-    ],
-};
+fmi2_export::choice! {
+    /// `route`: the built-in routes; a `route_file` that is not empty wins over them.
+    pub enum BuiltInRoute as ROUTES {
+        name: "Route",
+        description: "Built-in route",
+        Straight = "straight": "A straight line from the origin along +x, straight_length long",
+        Curve = "curve": "A quarter circle of arc_radius from the origin, turning left",
+        Keypoints = "keypoints": "Through the 10 key positions of the paper's Table 4, read as metres",
+    }
+}
+
+fmi2_export::named_variables! {
+    /// FnnPidController's variables by name (`fmi2_export::named`).
+    pub struct Vars, VarsMut {
+        real {
+            x = vr::X,
+            y = vr::Y,
+            theta = vr::THETA,
+            v_left = vr::V_LEFT,
+            v_right = vr::V_RIGHT,
+            u_left = vr::U_LEFT,
+            u_right = vr::U_RIGHT,
+            kp = vr::KP,
+            ki = vr::KI,
+            kd = vr::KD,
+            heading_error = vr::HEADING_ERROR,
+            speed_error_left = vr::SPEED_ERROR_LEFT,
+            speed_error_right = vr::SPEED_ERROR_RIGHT,
+            theta_ref = vr::THETA_REF,
+            v_ref = vr::V_REF,
+            cross_track_error = vr::CROSS_TRACK_ERROR,
+            progress = vr::PROGRESS,
+            delta_kp = vr::DELTA_KP,
+            delta_ki = vr::DELTA_KI,
+            delta_kd = vr::DELTA_KD,
+            kp0 = vr::KP0,
+            ki0 = vr::KI0,
+            kd0 = vr::KD0,
+            learning_rate = vr::LEARNING_RATE,
+            cruise_speed = vr::CRUISE_SPEED,
+            straight_length = vr::STRAIGHT_LENGTH,
+            arc_radius = vr::ARC_RADIUS,
+            corner_threshold = vr::CORNER_THRESHOLD,
+            max_speed = vr::MAX_SPEED,
+            track_gauge = vr::TRACK_GAUGE,
+            momentum = vr::MOMENTUM,
+            steering_weight = vr::STEERING_WEIGHT,
+            lookahead = vr::LOOKAHEAD,
+            gain_correction_scale = vr::GAIN_CORRECTION_SCALE,
+            derivative_correction_scale = vr::DERIVATIVE_CORRECTION_SCALE,
+            stop_tolerance = vr::STOP_TOLERANCE,
+            position_accuracy = vr::POSITION_ACCURACY,
+            heading_accuracy = vr::HEADING_ACCURACY,
+            effort_weight = vr::EFFORT_WEIGHT,
+        }
+        choice {
+            route: BuiltInRoute = vr::ROUTE,
+        }
+        boolean {
+            fnn_enabled = vr::FNN_ENABLED,
+            finished = vr::FINISHED,
+        }
+        string {
+            route_file = vr::ROUTE_FILE,
+        }
+    }
+}
 
 const VARIABLES: &[Variable] = &[
     Variable::input_real("x", vr::X, 0.0, "Measured position x").unit("m"),
@@ -228,6 +277,37 @@ pub struct FnnPidController {
     correction: Correction,
 }
 
+/// What guidance asks of the loops for one update ([`FnnPidController::guide`]).
+struct Guidance {
+    /// Reference heading θ_ref [rad].
+    theta_ref: f64,
+    /// Reference body speed v_ref [m/s].
+    v_ref: f64,
+    /// Signed distance from the route, positive left [m].
+    cross_track: f64,
+    /// Curvature of the bend being driven through, for the feed-forward [1/m]; 0 at a
+    /// stop (a corner taken by turning in place).
+    curvature: f64,
+    /// Fraction of the route's length done.
+    progress: f64,
+}
+
+/// When a turn in place is done ([`FnnPidController::turn_tolerances`]).
+struct TurnTolerances {
+    /// Largest |e_θ| [rad].
+    heading: f64,
+    /// Largest |ė_θ| of the steering loop's filtered derivative [rad/s].
+    rate: f64,
+}
+
+/// The reference while homing on a stop ([`FnnPidController::approach`]).
+struct Approach {
+    theta_ref: f64,
+    v_ref: f64,
+    /// `Some(forwards)` once aligned with the stop and creeping to it.
+    creeping: Option<bool>,
+}
+
 /// What one update computed, written to the outputs.
 struct Report {
     u: [f64; 2],
@@ -240,10 +320,6 @@ struct Report {
 }
 
 impl FnnPidController {
-    fn param(values: &Values, vr: u32) -> f64 {
-        values.real[vr as usize]
-    }
-
     fn stop_distance(&self, segment: usize, along: f64, threshold: f64) -> f64 {
         let mut k = segment;
         while !self.route.stops_after(k, threshold) {
@@ -276,9 +352,8 @@ impl FnnPidController {
     /// smaller than the measurement's own noise cannot be seen, and homing on it would
     /// chase the noise: turning in place towards a point a few millimetres to the side
     /// means a turn of tens of degrees whose direction is mostly the noise of that sample.
-    fn stop_tolerance(values: &Values) -> f64 {
-        Self::param(values, vr::STOP_TOLERANCE)
-            .max(3.0 * Self::param(values, vr::POSITION_ACCURACY))
+    fn stop_tolerance(v: Vars) -> f64 {
+        v.stop_tolerance().max(3.0 * v.position_accuracy())
     }
 
     /// When a turn in place is done: |e_θ| below `TURN_TOLERANCE` or 3σ of the measured
@@ -287,14 +362,14 @@ impl FnnPidController {
     /// 2 mrad band is left by a third of the samples, and the filtered difference quotient
     /// of the noise alone (σ·(a/dt)·√(1 + a/(2 − a)), a = dt/(T_f + dt), ≈ 0.035 rad/s at
     /// 10 ms) is above the 0.02 rad/s bar most of the time: the robot would turn forever.
-    fn turn_tolerances(&self, values: &Values, dt: f64) -> (f64, f64) {
-        let sigma = Self::param(values, vr::HEADING_ACCURACY);
+    fn turn_tolerances(&self, v: Vars, dt: f64) -> TurnTolerances {
+        let sigma = v.heading_accuracy();
         let a = dt / (self.steering.derivative_filter + dt);
         let rate_noise = sigma * a / dt * (1.0 + a / (2.0 - a)).sqrt();
-        (
-            TURN_TOLERANCE.max(3.0 * sigma),
-            TURN_RATE_TOLERANCE.max(3.0 * rate_noise),
-        )
+        TurnTolerances {
+            heading: TURN_TOLERANCE.max(3.0 * sigma),
+            rate: TURN_RATE_TOLERANCE.max(3.0 * rate_noise),
+        }
     }
 
     /// Homing on a stop the line-following left off to the side: a stop is where the
@@ -302,14 +377,8 @@ impl FnnPidController {
     /// a segment with the route's lateral error, millimetres to a centimetre. A tracked
     /// robot can turn in place, so it turns to face the stop (forwards or backwards,
     /// whichever is the smaller turn), then creeps to it at `d/τ` (at most the creep
-    /// speed); the direction is fixed once aligned. Returns (θ_ref, v_ref, creeping).
-    fn approach(
-        stop: (f64, f64),
-        x: f64,
-        y: f64,
-        theta: f64,
-        creeping: Option<bool>,
-    ) -> (f64, f64, Option<bool>) {
+    /// speed); the direction is fixed once aligned.
+    fn approach(stop: (f64, f64), x: f64, y: f64, theta: f64, creeping: Option<bool>) -> Approach {
         let (dx, dy) = (stop.0 - x, stop.1 - y);
         let bearing = libm::atan2(dy, dx);
         let forwards =
@@ -327,24 +396,20 @@ impl FnnPidController {
             Some(true) => speed,
             Some(false) => -speed,
         };
-        (theta_ref, v_ref, creeping)
+        Approach {
+            theta_ref,
+            v_ref,
+            creeping,
+        }
     }
 
-    /// Guidance: (θ_ref, v_ref, cross-track error, curvature, progress along the route).
-    fn guide(
-        &mut self,
-        values: &Values,
-        dt: f64,
-        host: &mut dyn Host,
-    ) -> (f64, f64, f64, f64, f64) {
-        let (x, y, theta) = (
-            Self::param(values, vr::X),
-            Self::param(values, vr::Y),
-            Self::param(values, vr::THETA),
-        );
-        let threshold = Self::param(values, vr::CORNER_THRESHOLD);
-        let cruise = Self::param(values, vr::CRUISE_SPEED);
-        let lookahead = Self::param(values, vr::LOOKAHEAD);
+    /// Guidance: where the robot is on its route (the mode's transitions), and the
+    /// references that follow.
+    fn guide(&mut self, v: Vars, dt: f64, host: &mut dyn Host) -> Guidance {
+        let (x, y, theta) = (v.x(), v.y(), v.theta());
+        let threshold = v.corner_threshold();
+        let cruise = v.cruise_speed();
+        let lookahead = v.lookahead();
         let last = self.route.segments() - 1;
         if self.mode == Mode::Start {
             self.mode = Mode::Turn(0);
@@ -371,7 +436,7 @@ impl FnnPidController {
                     let (vx, vy) = self.route.points[seg + 1];
                     if !stop {
                         self.mode = Mode::Drive(seg + 1);
-                    } else if libm::hypot(vx - x, vy - y) > Self::stop_tolerance(values) {
+                    } else if libm::hypot(vx - x, vy - y) > Self::stop_tolerance(v) {
                         self.mode = Mode::Approach(seg, None);
                         self.steering.reset();
                         host.event(&|| format!("stop at waypoint {} missed by {:.1} mm at ({x:.4}, {y:.4}); homing on it", seg + 2, 1e3 * libm::hypot(vx - x, vy - y)));
@@ -390,7 +455,7 @@ impl FnnPidController {
                         Some(false) => ahead >= 0.0,
                         None => false,
                     };
-                    if libm::hypot(dx, dy) <= Self::stop_tolerance(values) || behind {
+                    if libm::hypot(dx, dy) <= Self::stop_tolerance(v) || behind {
                         self.arrive(seg, x, y, host);
                         continue;
                     }
@@ -398,9 +463,9 @@ impl FnnPidController {
                 }
                 Mode::Turn(seg) => {
                     let error = wrap_angle(self.route.heading(seg) - theta);
-                    let (heading_tolerance, rate_tolerance) = self.turn_tolerances(values, dt);
-                    if error.abs() < heading_tolerance
-                        && self.steering.derivative.abs() < rate_tolerance
+                    let tolerances = self.turn_tolerances(v, dt);
+                    if error.abs() < tolerances.heading
+                        && self.steering.derivative.abs() < tolerances.rate
                     {
                         self.mode = Mode::Drive(seg);
                         self.steering.reset();
@@ -435,64 +500,62 @@ impl FnnPidController {
                 };
                 let progress = (self.route.cumulative[seg] + p.along.clamp(0.0, p.length))
                     / self.route.length();
-                (
-                    p.heading + correction,
+                Guidance {
+                    theta_ref: p.heading + correction,
                     v_ref,
-                    p.cross_track,
+                    cross_track: p.cross_track,
                     curvature,
                     progress,
-                )
+                }
             }
             Mode::Approach(seg, creeping) => {
-                let (theta_ref, v_ref, creeping) =
-                    Self::approach(self.route.points[seg + 1], x, y, theta, creeping);
-                self.mode = Mode::Approach(seg, creeping);
-                let p = self.route.project(seg, x, y);
-                (
-                    theta_ref,
-                    v_ref,
-                    p.cross_track,
-                    0.0,
-                    self.route.cumulative[seg + 1] / self.route.length(),
-                )
+                let approach = Self::approach(self.route.points[seg + 1], x, y, theta, creeping);
+                self.mode = Mode::Approach(seg, approach.creeping);
+                Guidance {
+                    theta_ref: approach.theta_ref,
+                    v_ref: approach.v_ref,
+                    cross_track: self.route.project(seg, x, y).cross_track,
+                    curvature: 0.0,
+                    progress: self.route.cumulative[seg + 1] / self.route.length(),
+                }
             }
-            Mode::Turn(seg) => {
-                let p = self.route.project(seg, x, y);
-                (
-                    self.route.heading(seg),
-                    0.0,
-                    p.cross_track,
-                    0.0,
-                    self.route.cumulative[seg] / self.route.length(),
-                )
-            }
-            Mode::Start | Mode::Finished => {
-                let p = self.route.project(last, x, y);
-                (self.route.heading(last), 0.0, p.cross_track, 0.0, 1.0)
-            }
+            Mode::Turn(seg) => Guidance {
+                theta_ref: self.route.heading(seg),
+                v_ref: 0.0,
+                cross_track: self.route.project(seg, x, y).cross_track,
+                curvature: 0.0,
+                progress: self.route.cumulative[seg] / self.route.length(),
+            },
+            Mode::Start | Mode::Finished => Guidance {
+                theta_ref: self.route.heading(last),
+                v_ref: 0.0,
+                cross_track: self.route.project(last, x, y).cross_track,
+                curvature: 0.0,
+                progress: 1.0,
+            },
         }
     }
 
-    fn update(&mut self, values: &Values, dt: f64, host: &mut dyn Host) -> Report {
-        let (theta, v_meas) = (
-            Self::param(values, vr::THETA),
-            [
-                Self::param(values, vr::V_LEFT),
-                Self::param(values, vr::V_RIGHT),
-            ],
-        );
-        let (theta_ref, v_ref, cross_track, curvature, progress) = self.guide(values, dt, host);
+    fn update(&mut self, v: Vars, dt: f64, host: &mut dyn Host) -> Report {
+        let (theta, v_meas) = (v.theta(), [v.v_left(), v.v_right()]);
+        let Guidance {
+            theta_ref,
+            v_ref,
+            cross_track,
+            curvature,
+            progress,
+        } = self.guide(v, dt, host);
         let heading_error = wrap_angle(theta_ref - theta);
         let heading_rate = self
             .steering
             .previous_error
             .map_or(0.0, |p| wrap_angle(heading_error - p) / dt);
 
-        let fnn_enabled = values.boolean[vr::FNN_ENABLED as usize];
+        let fnn_enabled = v.fnn_enabled();
         let base = Gains {
-            kp: Self::param(values, vr::KP0),
-            ki: Self::param(values, vr::KI0),
-            kd: Self::param(values, vr::KD0),
+            kp: v.kp0(),
+            ki: v.ki0(),
+            kd: v.kd0(),
         };
         self.correction = if fnn_enabled {
             let inputs = [
@@ -518,7 +581,7 @@ impl FnnPidController {
             self.mode,
             Mode::Drive(_) | Mode::Approach(..) | Mode::Turn(_)
         );
-        let gauge = Self::param(values, vr::TRACK_GAUGE);
+        let gauge = v.track_gauge();
         let delta_v = if steering_active {
             let feed_forward = curvature * v_ref * gauge;
             (self
@@ -531,7 +594,7 @@ impl FnnPidController {
             0.0
         };
         let references = [v_ref - 0.5 * delta_v, v_ref + 0.5 * delta_v];
-        let max_speed = Self::param(values, vr::MAX_SPEED);
+        let max_speed = v.max_speed();
         let mut u = [0.0; 2];
         for s in 0..2 {
             let e = references[s] - v_meas[s];
@@ -561,7 +624,7 @@ impl FnnPidController {
                     &self.steering,
                     if steering_active { heading_error } else { 0.0 },
                     universe[4],
-                    Self::param(values, vr::STEERING_WEIGHT),
+                    v.steering_weight(),
                 ),
             ];
             self.fnn.learn(&loops);
@@ -577,24 +640,23 @@ impl FnnPidController {
         }
     }
 
-    fn write(&self, report: &Report, values: &mut Values) {
-        let r = &mut values.real;
-        r[vr::U_LEFT as usize] = report.u[0];
-        r[vr::U_RIGHT as usize] = report.u[1];
-        r[vr::KP as usize] = report.gains.kp;
-        r[vr::KI as usize] = report.gains.ki;
-        r[vr::KD as usize] = report.gains.kd;
-        r[vr::HEADING_ERROR as usize] = report.heading_error;
-        r[vr::SPEED_ERROR_LEFT as usize] = self.speed_errors[0];
-        r[vr::SPEED_ERROR_RIGHT as usize] = self.speed_errors[1];
-        r[vr::THETA_REF as usize] = report.theta_ref;
-        r[vr::V_REF as usize] = report.v_ref;
-        r[vr::CROSS_TRACK_ERROR as usize] = report.cross_track;
-        r[vr::PROGRESS as usize] = report.progress;
-        r[vr::DELTA_KP as usize] = self.correction.delta[0];
-        r[vr::DELTA_KI as usize] = self.correction.delta[1];
-        r[vr::DELTA_KD as usize] = self.correction.delta[2];
-        values.boolean[vr::FINISHED as usize] = self.mode == Mode::Finished;
+    fn write(&self, report: &Report, mut out: VarsMut) {
+        *out.u_left() = report.u[0];
+        *out.u_right() = report.u[1];
+        *out.kp() = report.gains.kp;
+        *out.ki() = report.gains.ki;
+        *out.kd() = report.gains.kd;
+        *out.heading_error() = report.heading_error;
+        *out.speed_error_left() = self.speed_errors[0];
+        *out.speed_error_right() = self.speed_errors[1];
+        *out.theta_ref() = report.theta_ref;
+        *out.v_ref() = report.v_ref;
+        *out.cross_track_error() = report.cross_track;
+        *out.progress() = report.progress;
+        *out.delta_kp() = self.correction.delta[0];
+        *out.delta_ki() = self.correction.delta[1];
+        *out.delta_kd() = self.correction.delta[2];
+        *out.finished() = self.mode == Mode::Finished;
     }
 }
 
@@ -611,31 +673,26 @@ impl Model for FnnPidController {
         "the route it follows (waypoints, length), each corner reached or a stop missed (then homed on), the end of the route";
 
     fn initialize(&mut self, values: &mut Values, host: &mut dyn Host) -> Result<(), ModelError> {
-        let file = &values.string[vr::ROUTE_FILE as usize];
+        let v = Vars(values);
+        let file = v.route_file();
         let route = if file.is_empty() {
-            let choice = values.integer[vr::ROUTE as usize];
-            let name = ROUTES.name_of(choice).unwrap_or("straight");
             Route::built_in(
-                name,
-                Self::param(values, vr::STRAIGHT_LENGTH),
-                Self::param(values, vr::ARC_RADIUS),
+                v.route().name(),
+                v.straight_length(),
+                v.arc_radius(),
                 host.resource_dir(),
             )?
         } else {
             Route::from_file(file, host.resource_dir())?
         };
-        let base = [
-            Self::param(values, vr::KP0),
-            Self::param(values, vr::KI0),
-            Self::param(values, vr::KD0),
-        ];
-        let scale = Self::param(values, vr::GAIN_CORRECTION_SCALE);
-        let d_scale = Self::param(values, vr::DERIVATIVE_CORRECTION_SCALE);
+        let base = [v.kp0(), v.ki0(), v.kd0()];
+        let scale = v.gain_correction_scale();
+        let d_scale = v.derivative_correction_scale();
         let config = FnnConfig {
             limit: [base[0] * scale, base[1] * scale, base[2] * d_scale],
-            learning_rate: Self::param(values, vr::LEARNING_RATE),
-            momentum: Self::param(values, vr::MOMENTUM),
-            effort_weight: Self::param(values, vr::EFFORT_WEIGHT),
+            learning_rate: v.learning_rate(),
+            momentum: v.momentum(),
+            effort_weight: v.effort_weight(),
             base_kd: base[2],
             ..FnnConfig::default()
         };
@@ -664,13 +721,10 @@ impl Model for FnnPidController {
             heading_error: 0.0,
             theta_ref: self.route.heading(0),
             v_ref: 0.0,
-            cross_track: self
-                .route
-                .project(0, Self::param(values, vr::X), Self::param(values, vr::Y))
-                .cross_track,
+            cross_track: self.route.project(0, v.x(), v.y()).cross_track,
             progress: 0.0,
         };
-        self.write(&report, values);
+        self.write(&report, VarsMut(values));
         Ok(())
     }
 
@@ -681,8 +735,18 @@ impl Model for FnnPidController {
         step: f64,
         host: &mut dyn Host,
     ) -> Result<(), ModelError> {
-        let report = self.update(values, step, host);
-        self.write(&report, values);
+        let report = self.update(Vars(values), step, host);
+        self.write(&report, VarsMut(values));
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_named_variables_are_the_declared_ones() {
+        fmi2_export::named::check(VARIABLES, Vars::NAMED).unwrap();
     }
 }

@@ -17,10 +17,11 @@
 //! dropped output holds the last value the controller saw. With every fault off the
 //! outputs are the measurements bit for bit (no arithmetic is done on them).
 
-use fmi2_export::{EnumType, Values, Variable};
+use fmi2_export::Variable;
 use serde::{Deserialize, Serialize};
 
 use crate::rng::SplitMix64;
+use crate::sensors::Vars;
 
 pub mod vr {
     // Real
@@ -32,18 +33,31 @@ pub mod vr {
     pub const FAULT_STUCK: u32 = 0;
 }
 
-pub const FAULT_SIGNAL: EnumType = EnumType {
-    name: "FaultSignal",
-    description: "The measured output a sensor fault acts on",
-    items: &[
-        ("all", "Every measured output"),
-        ("x", "x_measured"),
-        ("y", "y_measured"),
-        ("theta", "theta_measured"),
-        ("v_left", "v_left_measured"),
-        ("v_right", "v_right_measured"),
-    ],
-};
+fmi2_export::choice! {
+    /// `fault_signal`: the measured output(s) the faults act on.
+    pub enum FaultSignal as FAULT_SIGNAL {
+        name: "FaultSignal",
+        description: "The measured output a sensor fault acts on",
+        All = "all": "Every measured output",
+        X = "x": "x_measured",
+        Y = "y": "y_measured",
+        Theta = "theta": "theta_measured",
+        VLeft = "v_left": "v_left_measured",
+        VRight = "v_right": "v_right_measured",
+    }
+}
+
+impl FaultSignal {
+    /// Does a fault on this signal act on the `output`-th measured output (x, y, theta,
+    /// v_left, v_right)?
+    pub fn acts_on(self, output: usize) -> bool {
+        use FaultSignal::*;
+        matches!(
+            (self, output),
+            (All, _) | (X, 0) | (Y, 1) | (Theta, 2) | (VLeft, 3) | (VRight, 4)
+        )
+    }
+}
 
 /// The fault parameters, declared after the Sensors' own.
 pub const VARIABLES: [Variable; 4] = [
@@ -76,32 +90,24 @@ impl Faults {
         }
     }
 
-    fn acts_on(values: &Values, signal: usize) -> bool {
-        match values.integer[vr::FAULT_SIGNAL as usize] {
-            1 => true,
-            n => n as usize == signal + 2,
-        }
-    }
-
     /// At the start of a step: `last` is what the sensor delivered last (what a stuck or
     /// dropped output keeps), and the losses of this step are drawn (only while a dropout
     /// is set, for the signals it acts on).
-    pub fn begin_step(&mut self, values: &Values, last: Sample) {
+    pub fn begin_step(&mut self, v: Vars, last: Sample) {
         self.held = last;
-        let p = values.real[vr::FAULT_DROPOUT as usize];
+        let (p, signal) = (v.fault_dropout(), v.fault_signal());
         for (i, dropped) in self.dropped.iter_mut().enumerate() {
-            *dropped = p > 0.0 && Self::acts_on(values, i) && self.rng.uniform() < p;
+            *dropped = p > 0.0 && signal.acts_on(i) && self.rng.uniform() < p;
         }
     }
 
     /// What the sensor delivers of `sample` with the faults now set; the same for every
     /// call within a step (a sensor without latency delivers again when its inputs are
     /// set, `update_outputs`).
-    pub fn apply(&self, values: &Values, sample: &Sample) -> Sample {
-        let stuck = values.boolean[vr::FAULT_STUCK as usize];
-        let bias = values.real[vr::FAULT_BIAS as usize];
+    pub fn apply(&self, v: Vars, sample: &Sample) -> Sample {
+        let (stuck, bias, signal) = (v.fault_stuck(), v.fault_bias(), v.fault_signal());
         std::array::from_fn(|i| {
-            if !Self::acts_on(values, i) {
+            if !signal.acts_on(i) {
                 sample[i]
             } else if stuck || self.dropped[i] {
                 self.held[i]
@@ -116,9 +122,8 @@ impl Faults {
 
 #[cfg(test)]
 mod tests {
-    use super::vr as fvr;
-    use super::Sample;
-    use crate::sensors::vr;
+    use super::{FaultSignal, Sample};
+    use crate::sensors::{Vars, VarsMut};
     use crate::Sensors;
     use fmi2_export::{Model, SilentHost, Values};
 
@@ -126,31 +131,28 @@ mod tests {
 
     /// Noise-free sensors stepped over a ramp of truth; `fault(k, values)` sets the
     /// faults before step `k`. Returns the delivered samples.
-    fn run(fault: impl Fn(usize, &mut Values)) -> Vec<Sample> {
+    fn run(fault: impl Fn(usize, &mut VarsMut)) -> Vec<Sample> {
         let mut values = Values::from_start(VARIABLES);
-        for vr in [vr::POSITION_NOISE, vr::HEADING_NOISE, vr::SPEED_NOISE] {
-            values.real[vr as usize] = 0.0;
-        }
+        noise_free(&mut VarsMut(&mut values));
         let mut host = SilentHost::default();
         let mut s = Sensors::default();
         s.initialize(&mut values, &mut host).unwrap();
         (0..100)
             .map(|k| {
                 let t = k as f64;
-                values.real[vr::X as usize..=vr::V_RIGHT as usize].copy_from_slice(&[
-                    t,
-                    2.0 * t,
-                    0.1 * t,
-                    1.0 + t,
-                    -1.0 - t,
-                ]);
-                fault(k, &mut values);
+                let mut v = VarsMut(&mut values);
+                crate::sensors::set_truth(&mut v, &[t, 2.0 * t, 0.1 * t, 1.0 + t, -1.0 - t]);
+                fault(k, &mut v);
                 s.step(&mut values, t * 0.01, 0.01, &mut host).unwrap();
-                values.real[vr::X_MEASURED as usize..=vr::V_RIGHT_MEASURED as usize]
-                    .try_into()
-                    .unwrap()
+                crate::sensors::measured(Vars(&values))
             })
             .collect()
+    }
+
+    fn noise_free(v: &mut VarsMut) {
+        *v.position_noise() = 0.0;
+        *v.heading_noise() = 0.0;
+        *v.speed_noise() = 0.0;
     }
 
     #[test]
@@ -165,8 +167,8 @@ mod tests {
     #[test]
     fn a_stuck_output_holds_its_value_from_when_the_fault_came_on_until_it_goes_off() {
         let out = run(|k, v| {
-            v.boolean[fvr::FAULT_STUCK as usize] = (40..60).contains(&k);
-            v.integer[fvr::FAULT_SIGNAL as usize] = 4; // theta
+            *v.fault_stuck() = (40..60).contains(&k);
+            v.fault_signal().set(FaultSignal::Theta);
         });
         for (k, m) in out.iter().enumerate() {
             let theta = if (40..60).contains(&k) {
@@ -182,7 +184,7 @@ mod tests {
     #[test]
     fn a_dropout_holds_the_last_value_and_leaves_the_noise_alone() {
         let out = run(|k, v| {
-            v.real[fvr::FAULT_DROPOUT as usize] = if k >= 50 { 0.5 } else { 0.0 };
+            *v.fault_dropout() = if k >= 50 { 0.5 } else { 0.0 };
         });
         let lost = (50..100).filter(|&k| out[k][0] == out[k - 1][0]).count();
         assert!(
@@ -204,8 +206,7 @@ mod tests {
                 );
             }
         }
-        let total =
-            run(|k, v| v.real[fvr::FAULT_DROPOUT as usize] = if k >= 10 { 1.0 } else { 0.0 });
+        let total = run(|k, v| *v.fault_dropout() = if k >= 10 { 1.0 } else { 0.0 });
         assert!(
             total[10..].iter().all(|m| *m == total[9]),
             "p = 1: the sensor is gone, every output holds"
@@ -213,7 +214,7 @@ mod tests {
         // The measurement noise's own sequence is untouched by the dropout's draws.
         let noisy = |dropout: f64| {
             let mut values = Values::from_start(VARIABLES);
-            values.real[fvr::FAULT_DROPOUT as usize] = dropout;
+            *VarsMut(&mut values).fault_dropout() = dropout;
             let mut host = SilentHost::default();
             let mut s = Sensors::default();
             s.initialize(&mut values, &mut host).unwrap();
@@ -221,7 +222,7 @@ mod tests {
                 .map(|k| {
                     s.step(&mut values, k as f64 * 0.01, 0.01, &mut host)
                         .unwrap();
-                    values.real[vr::Y_MEASURED as usize]
+                    Vars(&values).y_measured()
                 })
                 .collect::<Vec<f64>>()
         };
@@ -232,8 +233,8 @@ mod tests {
     #[test]
     fn a_bias_step_is_added_to_the_chosen_output_from_its_step_on() {
         let out = run(|k, v| {
-            v.real[fvr::FAULT_BIAS as usize] = if k >= 30 { 0.25 } else { 0.0 };
-            v.integer[fvr::FAULT_SIGNAL as usize] = 5; // v_left
+            *v.fault_bias() = if k >= 30 { 0.25 } else { 0.0 };
+            v.fault_signal().set(FaultSignal::VLeft);
         });
         assert_eq!(out[29][3], 30.0);
         assert_eq!(out[30][3], 31.25);
@@ -243,21 +244,15 @@ mod tests {
     #[test]
     fn with_feedthrough_a_stuck_output_stays_when_the_inputs_are_set_again() {
         let mut values = Values::from_start(VARIABLES);
-        for vr in [
-            vr::POSITION_NOISE,
-            vr::HEADING_NOISE,
-            vr::SPEED_NOISE,
-            vr::LATENCY,
-        ] {
-            values.real[vr as usize] = 0.0;
-        }
+        noise_free(&mut VarsMut(&mut values));
+        *VarsMut(&mut values).latency() = 0.0;
         let mut host = SilentHost::default();
         let mut s = Sensors::default();
         s.initialize(&mut values, &mut host).unwrap();
         let x = |k: usize, values: &mut Values, s: &mut Sensors| {
-            values.real[vr::X as usize] = k as f64;
+            *VarsMut(values).x() = k as f64;
             s.update_outputs(values).unwrap();
-            values.real[vr::X_MEASURED as usize]
+            Vars(values).x_measured()
         };
         assert_eq!(
             x(1, &mut values, &mut s),
@@ -266,7 +261,7 @@ mod tests {
         );
         s.step(&mut values, 0.0, 0.01, &mut host).unwrap();
         assert_eq!(x(2, &mut values, &mut s), 2.0);
-        values.boolean[fvr::FAULT_STUCK as usize] = true;
+        *VarsMut(&mut values).fault_stuck() = true;
         s.step(&mut values, 0.01, 0.01, &mut host).unwrap();
         assert_eq!(
             x(3, &mut values, &mut s),
@@ -274,7 +269,7 @@ mod tests {
             "stuck at what was delivered before"
         );
         assert_eq!(x(4, &mut values, &mut s), 2.0);
-        values.boolean[fvr::FAULT_STUCK as usize] = false;
+        *VarsMut(&mut values).fault_stuck() = false;
         s.step(&mut values, 0.02, 0.01, &mut host).unwrap();
         assert_eq!(x(5, &mut values, &mut s), 5.0);
     }

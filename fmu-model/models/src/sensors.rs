@@ -61,7 +61,7 @@ use fmi2_export::{Host, Model, ModelError, ModelInfo, Values, Variable};
 use serde::{Deserialize, Serialize};
 
 use crate::rng::SplitMix64;
-use crate::sensor_faults::{self as faults, Faults};
+use crate::sensor_faults::{self as faults, FaultSignal, Faults};
 
 pub mod vr {
     // Real
@@ -82,6 +82,57 @@ pub mod vr {
     pub const LATENCY: u32 = 14;
     // Integer
     pub const SEED: u32 = 0;
+}
+
+fmi2_export::named_variables! {
+    /// Sensors' variables by name (`fmi2_export::named`), its faults' included.
+    pub struct Vars, VarsMut {
+        real {
+            x = vr::X,
+            y = vr::Y,
+            theta = vr::THETA,
+            v_left = vr::V_LEFT,
+            v_right = vr::V_RIGHT,
+            x_measured = vr::X_MEASURED,
+            y_measured = vr::Y_MEASURED,
+            theta_measured = vr::THETA_MEASURED,
+            v_left_measured = vr::V_LEFT_MEASURED,
+            v_right_measured = vr::V_RIGHT_MEASURED,
+            position_noise = vr::POSITION_NOISE,
+            heading_noise = vr::HEADING_NOISE,
+            speed_noise = vr::SPEED_NOISE,
+            heading_bias = vr::HEADING_BIAS,
+            latency = vr::LATENCY,
+            fault_bias = faults::vr::FAULT_BIAS,
+            fault_dropout = faults::vr::FAULT_DROPOUT,
+        }
+        integer {
+            seed = vr::SEED,
+        }
+        choice {
+            fault_signal: FaultSignal = faults::vr::FAULT_SIGNAL,
+        }
+        boolean {
+            fault_stuck = faults::vr::FAULT_STUCK,
+        }
+    }
+}
+
+/// The measured outputs, in [`Sample`] order.
+pub(crate) fn measured(v: Vars) -> Sample {
+    [
+        v.x_measured(),
+        v.y_measured(),
+        v.theta_measured(),
+        v.v_left_measured(),
+        v.v_right_measured(),
+    ]
+}
+
+/// Sets the truth inputs (tests).
+#[cfg(test)]
+pub(crate) fn set_truth(v: &mut VarsMut, s: &Sample) {
+    [*v.x(), *v.y(), *v.theta(), *v.v_left(), *v.v_right()] = *s;
 }
 
 const VARIABLES: &[Variable] = &[
@@ -223,48 +274,37 @@ impl Sensors {
     fn feeds_through(&self, values: &Values) -> bool {
         match &self.queue {
             Some(_) => self.delay_steps == 0,
-            None => values.real[vr::LATENCY as usize] == 0.0,
+            None => Vars(values).latency() == 0.0,
         }
     }
 
     /// The inputs measured with the standard normal draws `n`.
     fn measure_with(n: &Sample, values: &Values) -> Sample {
-        let r = &values.real;
-        let (position, heading, speed) = (
-            r[vr::POSITION_NOISE as usize],
-            r[vr::HEADING_NOISE as usize],
-            r[vr::SPEED_NOISE as usize],
-        );
-        let bias = r[vr::HEADING_BIAS as usize];
+        let v = Vars(values);
+        let (position, heading, speed) = (v.position_noise(), v.heading_noise(), v.speed_noise());
+        let bias = v.heading_bias();
         // A zero error is not added at all: `-0.0 + 0.0` would turn into `+0.0`.
         let plus = |x: f64, error: f64| if error == 0.0 { x } else { x + error };
         [
-            plus(r[vr::X as usize], position * n[0]),
-            plus(r[vr::Y as usize], position * n[1]),
-            plus(r[vr::THETA as usize], bias + heading * n[2]),
-            plus(
-                r[vr::V_LEFT as usize],
-                r[vr::V_LEFT as usize] * speed * n[3],
-            ),
-            plus(
-                r[vr::V_RIGHT as usize],
-                r[vr::V_RIGHT as usize] * speed * n[4],
-            ),
+            plus(v.x(), position * n[0]),
+            plus(v.y(), position * n[1]),
+            plus(v.theta(), bias + heading * n[2]),
+            plus(v.v_left(), v.v_left() * speed * n[3]),
+            plus(v.v_right(), v.v_right() * speed * n[4]),
         ]
     }
 
     /// Delivers `sample`, through the faults.
     fn write(&self, sample: &Sample, values: &mut Values) {
-        let delivered = self.faults.apply(values, sample);
-        values.real[vr::X_MEASURED as usize..=vr::V_RIGHT_MEASURED as usize]
-            .copy_from_slice(&delivered);
-    }
-
-    /// What was delivered last.
-    fn delivered(values: &Values) -> Sample {
-        values.real[vr::X_MEASURED as usize..=vr::V_RIGHT_MEASURED as usize]
-            .try_into()
-            .expect("five outputs")
+        let delivered = self.faults.apply(Vars(values), sample);
+        let mut out = VarsMut(values);
+        [
+            *out.x_measured(),
+            *out.y_measured(),
+            *out.theta_measured(),
+            *out.v_left_measured(),
+            *out.v_right_measured(),
+        ] = delivered;
     }
 }
 
@@ -279,7 +319,7 @@ impl Model for Sensors {
     const VARIABLES: &'static [Variable] = VARIABLES;
 
     fn initialize(&mut self, values: &mut Values, _host: &mut dyn Host) -> Result<(), ModelError> {
-        let seed = values.integer[vr::SEED as usize] as u32 as u64;
+        let seed = Vars(values).seed() as u32 as u64;
         *self = Sensors {
             rng: SplitMix64::new(seed ^ 0x5E45_0000_0000),
             queue: None,
@@ -313,9 +353,9 @@ impl Model for Sensors {
         step: f64,
         host: &mut dyn Host,
     ) -> Result<(), ModelError> {
-        self.faults.begin_step(values, Self::delivered(values));
+        self.faults.begin_step(Vars(values), measured(Vars(values)));
         if self.queue.is_none() {
-            let latency = values.real[vr::LATENCY as usize];
+            let latency = Vars(values).latency();
             let steps = (latency / step).round();
             if (latency / step - steps).abs() > 1e-6 {
                 host.warn_once("latency", &|| format!("latency {latency} s is not a whole number of {step} s steps; delayed by {steps} steps"));
@@ -357,11 +397,9 @@ mod tests {
     use super::*;
     use fmi2_export::SilentHost;
 
-    fn sensors(params: &[(u32, f64)]) -> (Sensors, Values, SilentHost) {
+    fn sensors(set_up: impl FnOnce(&mut VarsMut)) -> (Sensors, Values, SilentHost) {
         let mut values = Values::from_start(VARIABLES);
-        for &(vr, x) in params {
-            values.real[vr as usize] = x;
-        }
+        set_up(&mut VarsMut(&mut values));
         let mut host = SilentHost::default();
         let mut s = Sensors::default();
         s.initialize(&mut values, &mut host).unwrap();
@@ -380,28 +418,27 @@ mod tests {
     }
 
     fn set(values: &mut Values, s: &Sample) {
-        values.real[vr::X as usize..=vr::V_RIGHT as usize].copy_from_slice(s);
+        set_truth(&mut VarsMut(values), s);
     }
 
     fn measured(values: &Values) -> Sample {
-        values.real[vr::X_MEASURED as usize..=vr::V_RIGHT_MEASURED as usize]
-            .try_into()
-            .unwrap()
+        super::measured(Vars(values))
     }
 
-    const EXACT: [(u32, f64); 4] = [
-        (vr::POSITION_NOISE, 0.0),
-        (vr::HEADING_NOISE, 0.0),
-        (vr::SPEED_NOISE, 0.0),
-        (vr::LATENCY, 0.0),
-    ];
+    /// No noise, no bias, `latency` seconds.
+    fn exact(latency: f64) -> impl FnOnce(&mut VarsMut) {
+        move |v| {
+            *v.position_noise() = 0.0;
+            *v.heading_noise() = 0.0;
+            *v.speed_noise() = 0.0;
+            *v.latency() = latency;
+        }
+    }
 
     #[test]
     fn a_delay_line_longer_than_the_cap_is_refused_not_allocated() {
-        let mut params = EXACT;
-        params[3].1 = 10.0;
         for step in [1e-300, 1e-9, 1e-6] {
-            let (mut s, mut values, mut host) = sensors(&params);
+            let (mut s, mut values, mut host) = sensors(exact(10.0));
             set(&mut values, &truth(0));
             let e = s
                 .step(&mut values, 0.0, step, &mut host)
@@ -409,16 +446,14 @@ mod tests {
             assert!(e.0.contains("at most 1000000 are held"), "{}", e.0);
         }
         // At the cap it runs.
-        let (mut s, mut values, mut host) = sensors(&params);
+        let (mut s, mut values, mut host) = sensors(exact(10.0));
         set(&mut values, &truth(0));
         s.step(&mut values, 0.0, 1e-5, &mut host).unwrap();
     }
 
     #[test]
     fn one_step_of_latency_delivers_the_inputs_of_the_step_before_bit_for_bit() {
-        let mut params = EXACT;
-        params[3].1 = 0.01;
-        let (mut s, mut values, mut host) = sensors(&params);
+        let (mut s, mut values, mut host) = sensors(exact(0.01));
         for k in 0..200 {
             set(&mut values, &truth(k));
             s.step(&mut values, k as f64 * 0.01, 0.01, &mut host)
@@ -436,7 +471,7 @@ mod tests {
 
     #[test]
     fn zero_latency_follows_the_inputs_of_the_current_point_bit_for_bit() {
-        let (mut s, mut values, mut host) = sensors(&EXACT);
+        let (mut s, mut values, mut host) = sensors(exact(0.0));
         set(&mut values, &truth(0));
         s.initialize(&mut values, &mut host).unwrap();
         assert_eq!(measured(&values), truth(0));
@@ -455,7 +490,7 @@ mod tests {
 
     #[test]
     fn zero_latency_noise_is_drawn_per_step_not_per_read() {
-        let (mut s, mut values, mut host) = sensors(&[(vr::LATENCY, 0.0)]);
+        let (mut s, mut values, mut host) = sensors(|v| *v.latency() = 0.0);
         let mut seen = Vec::new();
         for k in 0..3 {
             s.step(&mut values, k as f64 * 0.01, 0.01, &mut host)
@@ -477,9 +512,7 @@ mod tests {
 
     #[test]
     fn latency_delays_by_whole_steps_and_repeats_the_first_sample_until_filled() {
-        let mut params = EXACT;
-        params[3].1 = 0.03;
-        let (mut s, mut values, mut host) = sensors(&params);
+        let (mut s, mut values, mut host) = sensors(exact(0.03));
         for k in 0..50 {
             set(&mut values, &truth(k));
             s.step(&mut values, k as f64 * 0.01, 0.01, &mut host)
@@ -492,9 +525,7 @@ mod tests {
             );
         }
         assert!(host.warnings.is_empty());
-        let mut odd = EXACT;
-        odd[3].1 = 0.025;
-        let (mut s, mut values, mut host) = sensors(&odd);
+        let (mut s, mut values, mut host) = sensors(exact(0.025));
         s.step(&mut values, 0.0, 0.01, &mut host).unwrap();
         assert_eq!(
             host.warnings.len(),
@@ -505,8 +536,10 @@ mod tests {
 
     #[test]
     fn noise_has_the_declared_spread_and_the_bias_its_offset() {
-        let (mut s, mut values, mut host) =
-            sensors(&[(vr::LATENCY, 0.0), (vr::HEADING_BIAS, 0.01)]);
+        let (mut s, mut values, mut host) = sensors(|v| {
+            *v.latency() = 0.0;
+            *v.heading_bias() = 0.01;
+        });
         let n = 20_000;
         let mut err = vec![[0.0; 5]; n];
         for (k, e) in err.iter_mut().enumerate() {
@@ -550,8 +583,7 @@ mod tests {
     #[test]
     fn a_seed_gives_one_sequence_and_another_seed_another() {
         let run = |seed: i32| {
-            let (mut s, mut values, mut host) = sensors(&[]);
-            values.integer[vr::SEED as usize] = seed;
+            let (mut s, mut values, mut host) = sensors(|v| *v.seed() = seed);
             s.initialize(&mut values, &mut host).unwrap();
             (0..100)
                 .map(|k| {
@@ -564,5 +596,10 @@ mod tests {
         };
         assert_eq!(run(4), run(4));
         assert_ne!(run(4), run(5));
+    }
+
+    #[test]
+    fn the_named_variables_are_the_declared_ones() {
+        fmi2_export::named::check(VARIABLES, Vars::NAMED).unwrap();
     }
 }

@@ -18,7 +18,7 @@
 //! output depends directly on an input (ModelStructure: `dependencies=""`) and the
 //! plant-terrain coupling has no algebraic loop. Randomness is SplitMix64 from `seed`.
 
-use fmi2_export::{EnumType, Host, Model, ModelError, ModelInfo, Values, Variable};
+use fmi2_export::{Host, Model, ModelError, ModelInfo, Values, Variable};
 use serde::{Deserialize, Serialize};
 
 use crate::rng::SplitMix64;
@@ -42,33 +42,52 @@ pub mod vr {
     pub const SEED: u32 = 2;
 }
 
-pub const INTERFERENCE: EnumType = EnumType {
-    name: "Interference",
-    description: "Disturbance condition of the paper's robustness tests",
-    items: &[
-        ("none", "No interference"),
-        (
-            "intermittent",
-            "Bursts: obstacles, one-sided resistance, slip spikes",
-        ),
-        (
-            "continuous",
-            "Persistent coloured noise on slip, side slip and load",
-        ),
-    ],
-};
+fmi2_export::choice! {
+    /// `interference`: the disturbance condition.
+    pub enum Interference as INTERFERENCE {
+        name: "Interference",
+        description: "Disturbance condition of the paper's robustness tests",
+        None = "none": "No interference",
+        Intermittent = "intermittent": "Bursts: obstacles, one-sided resistance, slip spikes",
+        Continuous = "continuous": "Persistent coloured noise on slip, side slip and load",
+    }
+}
 
-pub const SCENE: EnumType = EnumType {
-    name: "Scene",
-    description: "Inspection scene of the paper's Table 3",
-    items: &[
-        ("single", "Simple, clean, repetitive roadway"),
-        (
-            "complex",
-            "Curved, narrow, cross-roads, slopes, higher slip",
-        ),
-    ],
-};
+fmi2_export::choice! {
+    /// `scene`: the inspection scene.
+    pub enum Scene as SCENE {
+        name: "Scene",
+        description: "Inspection scene of the paper's Table 3",
+        Single = "single": "Simple, clean, repetitive roadway",
+        Complex = "complex": "Curved, narrow, cross-roads, slopes, higher slip",
+    }
+}
+
+fmi2_export::named_variables! {
+    /// Terrain's variables by name (`fmi2_export::named`).
+    pub struct Vars, VarsMut {
+        real {
+            x = vr::X,
+            y = vr::Y,
+            v = vr::V,
+            slip_left = vr::SLIP_LEFT,
+            slip_right = vr::SLIP_RIGHT,
+            side_slip = vr::SIDE_SLIP,
+            icr_expansion = vr::ICR_EXPANSION,
+            load_left = vr::LOAD_LEFT,
+            load_right = vr::LOAD_RIGHT,
+            slope = vr::SLOPE,
+            amplitude = vr::AMPLITUDE,
+        }
+        integer {
+            seed = vr::SEED,
+        }
+        choice {
+            interference: Interference = vr::INTERFERENCE,
+            scene: Scene = vr::SCENE,
+        }
+    }
+}
 
 const VARIABLES: &[Variable] = &[
     Variable::input_real("x", vr::X, 0.0, "Robot position x").unit("m"),
@@ -173,29 +192,10 @@ pub struct Terrain {
     last_xy: Option<(f64, f64)>,
 }
 
-#[derive(Clone, Copy, PartialEq)]
-enum Kind {
-    None,
-    Intermittent,
-    Continuous,
-}
-
 impl Terrain {
-    fn kind(values: &Values) -> Kind {
-        match values.integer[vr::INTERFERENCE as usize] {
-            2 => Kind::Intermittent,
-            3 => Kind::Continuous,
-            _ => Kind::None,
-        }
-    }
-
-    fn complex(values: &Values) -> bool {
-        values.integer[vr::SCENE as usize] == 2
-    }
-
-    fn write_outputs(&self, values: &mut Values) {
-        let amplitude = values.real[vr::AMPLITUDE as usize];
-        let complex = Self::complex(values);
+    fn write_outputs(&self, mut out: VarsMut) {
+        let amplitude = out.get().amplitude();
+        let complex = out.get().scene() == Scene::Complex;
         let (base_slip, chi, base_load) = if complex {
             (0.05, 1.2, 0.03)
         } else {
@@ -213,14 +213,13 @@ impl Terrain {
         } else {
             (0.0, 0.0)
         };
-        let r = &mut values.real;
-        r[vr::SLIP_LEFT as usize] = (base_slip + disturbance[0]).clamp(0.0, 0.6);
-        r[vr::SLIP_RIGHT as usize] = (base_slip + disturbance[1]).clamp(0.0, 0.6);
-        r[vr::SIDE_SLIP as usize] = (cross_road_slip + disturbance[2]).clamp(-0.3, 0.3);
-        r[vr::ICR_EXPANSION as usize] = chi;
-        r[vr::LOAD_LEFT as usize] = (base_load + disturbance[3]).clamp(0.0, 0.6);
-        r[vr::LOAD_RIGHT as usize] = (base_load + disturbance[4]).clamp(0.0, 0.6);
-        r[vr::SLOPE as usize] = slope;
+        *out.slip_left() = (base_slip + disturbance[0]).clamp(0.0, 0.6);
+        *out.slip_right() = (base_slip + disturbance[1]).clamp(0.0, 0.6);
+        *out.side_slip() = (cross_road_slip + disturbance[2]).clamp(-0.3, 0.3);
+        *out.icr_expansion() = chi;
+        *out.load_left() = (base_load + disturbance[3]).clamp(0.0, 0.6);
+        *out.load_right() = (base_load + disturbance[4]).clamp(0.0, 0.6);
+        *out.slope() = slope;
     }
 
     fn start_burst(&mut self) {
@@ -251,12 +250,12 @@ impl Model for Terrain {
     const VARIABLES: &'static [Variable] = VARIABLES;
 
     fn initialize(&mut self, values: &mut Values, _host: &mut dyn Host) -> Result<(), ModelError> {
-        let seed = values.integer[vr::SEED as usize] as u32 as u64;
+        let seed = Vars(values).seed() as u32 as u64;
         *self = Terrain {
             rng: SplitMix64::new(seed ^ 0x5EED_0000_0000),
             ..Terrain::default()
         };
-        self.write_outputs(values);
+        self.write_outputs(VarsMut(values));
         Ok(())
     }
 
@@ -267,20 +266,21 @@ impl Model for Terrain {
         step: f64,
         _host: &mut dyn Host,
     ) -> Result<(), ModelError> {
-        let (x, y) = (values.real[vr::X as usize], values.real[vr::Y as usize]);
+        let v = Vars(values);
+        let (x, y) = (v.x(), v.y());
         if let Some((x0, y0)) = self.last_xy {
             self.travelled += libm::hypot(x - x0, y - y0);
         }
         self.last_xy = Some((x, y));
-        match Self::kind(values) {
-            Kind::None => {}
-            Kind::Continuous => {
+        match v.interference() {
+            Interference::None => {}
+            Interference::Continuous => {
                 for (n, &(sigma, tau)) in self.noise.iter_mut().zip(&NOISE) {
                     let a = libm::exp(-step / tau);
                     *n = *n * a + sigma * (1.0 - a * a).sqrt() * self.rng.normal();
                 }
             }
-            Kind::Intermittent => {
+            Interference::Intermittent => {
                 self.burst.remaining -= step;
                 if self.burst.remaining <= 0.0 {
                     self.burst = Burst::default();
@@ -290,7 +290,17 @@ impl Model for Terrain {
                 }
             }
         }
-        self.write_outputs(values);
+        self.write_outputs(VarsMut(values));
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_named_variables_are_the_declared_ones() {
+        fmi2_export::named::check(VARIABLES, Vars::NAMED).unwrap();
     }
 }

@@ -34,7 +34,7 @@
 //! Inputs outside their physical range (fmpy's SSP master sends 0 for every input on its
 //! first step, also for `icr_expansion`) are clamped with one warning per input.
 
-use fmi2_export::{EnumType, Host, Model, ModelError, ModelInfo, Values, Variable};
+use fmi2_export::{Host, Model, ModelError, ModelInfo, Values, Variable};
 use serde::{Deserialize, Serialize};
 
 /// Real value references, grouped as declared.
@@ -77,20 +77,60 @@ pub mod vr {
     pub const INTEGRATOR: u32 = 0;
 }
 
-pub const INTEGRATOR: EnumType = EnumType {
-    name: "Integrator",
-    description: "How the plant integrates its ODE over a communication step",
-    items: &[
-        (
-            "dormand_prince",
-            "Dormand-Prince 5(4), error-controlled (integration_tolerance)",
-        ),
-        (
-            "rk4",
-            "Classic RK4 in equal substeps of at most max_substep",
-        ),
-    ],
-};
+fmi2_export::choice! {
+    /// `integrator`: how a communication step is integrated.
+    pub enum Integrator as INTEGRATOR {
+        name: "Integrator",
+        description: "How the plant integrates its ODE over a communication step",
+        DormandPrince = "dormand_prince": "Dormand-Prince 5(4), error-controlled (integration_tolerance)",
+        Rk4 = "rk4": "Classic RK4 in equal substeps of at most max_substep",
+    }
+}
+
+fmi2_export::named_variables! {
+    /// TrackedRobot's variables by name (`fmi2_export::named`).
+    pub struct Vars, VarsMut {
+        real {
+            u_left = vr::U_LEFT,
+            u_right = vr::U_RIGHT,
+            slip_left = vr::SLIP_LEFT,
+            slip_right = vr::SLIP_RIGHT,
+            side_slip = vr::SIDE_SLIP,
+            icr_expansion = vr::ICR_EXPANSION,
+            load_left = vr::LOAD_LEFT,
+            load_right = vr::LOAD_RIGHT,
+            slope = vr::SLOPE,
+            x = vr::X,
+            y = vr::Y,
+            theta = vr::THETA,
+            v_left = vr::V_LEFT,
+            v_right = vr::V_RIGHT,
+            v = vr::V,
+            yaw_rate = vr::YAW_RATE,
+            omega_left = vr::OMEGA_LEFT,
+            omega_right = vr::OMEGA_RIGHT,
+            distance = vr::DISTANCE,
+            track_gauge = vr::TRACK_GAUGE,
+            sprocket_diameter = vr::SPROCKET_DIAMETER,
+            max_speed = vr::MAX_SPEED,
+            motor_time_constant = vr::MOTOR_TIME_CONSTANT,
+            x0 = vr::X0,
+            y0 = vr::Y0,
+            theta0 = vr::THETA0,
+            max_substep = vr::MAX_SUBSTEP,
+            grade_sensitivity = vr::GRADE_SENSITIVITY,
+            drive_asymmetry = vr::DRIVE_ASYMMETRY,
+            integration_tolerance = vr::INTEGRATION_TOLERANCE,
+            drive_gain_left = vr::DRIVE_GAIN_LEFT,
+            drive_gain_right = vr::DRIVE_GAIN_RIGHT,
+            slip_scale_left = vr::SLIP_SCALE_LEFT,
+            slip_scale_right = vr::SLIP_SCALE_RIGHT,
+        }
+        choice {
+            integrator: Integrator = vr::INTEGRATOR,
+        }
+    }
+}
 
 /// `integration_tolerance`'s default: the largest local error per step, absolute. Measured
 /// against RK4 at 0.1 ms: 1e-7 gives at most 3.9e-9 rad (closed loop, keypoints) and
@@ -187,41 +227,48 @@ type State = [f64; 6];
 impl Drive {
     /// The drive of the step from the values set now; `omega_max` the motors' rated top
     /// sprocket speed, fixed at initialization (`2·max_speed/D` with the `D` then).
-    fn from_values(values: &Values, omega_max: f64, host: &mut dyn Host) -> Drive {
-        let r = &values.real;
+    fn from_values(v: Vars, omega_max: f64, host: &mut dyn Host) -> Drive {
+        // In INPUT_RANGES' order (the test `each_input_is_clamped_to_its_own_range`).
+        let inputs = [
+            v.u_left(),
+            v.u_right(),
+            v.slip_left(),
+            v.slip_right(),
+            v.side_slip(),
+            v.icr_expansion(),
+            v.load_left(),
+            v.load_right(),
+            v.slope(),
+        ];
         let mut held = [0.0; 9];
-        for (slot, &(vr, name, min, max)) in held.iter_mut().zip(&INPUT_RANGES) {
-            let x = r[vr as usize];
+        for ((slot, x), &(_, name, min, max)) in held.iter_mut().zip(inputs).zip(&INPUT_RANGES) {
             *slot = x.clamp(min, max);
             if *slot != x {
                 host.warn_once(name, &|| format!("input {name} = {x} is outside [{min}, {max}]; clamped (further clamps not reported)"));
             }
         }
         let [u_l, u_r, slip_l, slip_r, alpha, chi, load_l, load_r, slope] = held;
-        let d = r[vr::SPROCKET_DIAMETER as usize];
-        let gauge = r[vr::TRACK_GAUGE as usize];
-        let grade_sensitivity = r[vr::GRADE_SENSITIVITY as usize];
         let tan_alpha = libm::tan(alpha);
-        let asymmetry = r[vr::DRIVE_ASYMMETRY as usize];
+        let asymmetry = v.drive_asymmetry();
         Drive {
-            half_d: d / 2.0,
+            half_d: v.sprocket_diameter() / 2.0,
             omega_max,
             omega_drive: [
-                omega_max * (1.0 - 0.5 * asymmetry) * r[vr::DRIVE_GAIN_LEFT as usize],
-                omega_max * (1.0 + 0.5 * asymmetry) * r[vr::DRIVE_GAIN_RIGHT as usize],
+                omega_max * (1.0 - 0.5 * asymmetry) * v.drive_gain_left(),
+                omega_max * (1.0 + 0.5 * asymmetry) * v.drive_gain_right(),
             ],
-            time_constant: r[vr::MOTOR_TIME_CONSTANT as usize],
+            time_constant: v.motor_time_constant(),
             u: [u_l, u_r],
             slip: [
-                (slip_l * r[vr::SLIP_SCALE_LEFT as usize]).clamp(0.0, 1.0),
-                (slip_r * r[vr::SLIP_SCALE_RIGHT as usize]).clamp(0.0, 1.0),
+                (slip_l * v.slip_scale_left()).clamp(0.0, 1.0),
+                (slip_r * v.slip_scale_right()).clamp(0.0, 1.0),
             ],
             load: [load_l, load_r],
             tan_alpha,
             sec_alpha: (1.0 + tan_alpha * tan_alpha).sqrt(),
-            chi_gauge: chi * gauge,
+            chi_gauge: chi * v.track_gauge(),
             omega_eps: 0.02 * omega_max,
-            grade: grade_sensitivity * libm::sin(slope),
+            grade: v.grade_sensitivity() * libm::sin(slope),
         }
     }
 
@@ -282,20 +329,19 @@ pub struct TrackedRobot {
 }
 
 impl TrackedRobot {
-    fn write_outputs(&self, drive: &Drive, values: &mut Values) {
+    fn write_outputs(&self, drive: &Drive, mut out: VarsMut) {
         let s = &self.state;
         let [v_l, v_r] = drive.track_speeds(s);
-        let r = &mut values.real;
-        r[vr::X as usize] = s[0];
-        r[vr::Y as usize] = s[1];
-        r[vr::THETA as usize] = s[2];
-        r[vr::OMEGA_LEFT as usize] = s[3];
-        r[vr::OMEGA_RIGHT as usize] = s[4];
-        r[vr::DISTANCE as usize] = s[5];
-        r[vr::V_LEFT as usize] = v_l;
-        r[vr::V_RIGHT as usize] = v_r;
-        r[vr::V as usize] = 0.5 * (v_l + v_r);
-        r[vr::YAW_RATE as usize] = (v_r - v_l) / drive.chi_gauge;
+        *out.x() = s[0];
+        *out.y() = s[1];
+        *out.theta() = s[2];
+        *out.omega_left() = s[3];
+        *out.omega_right() = s[4];
+        *out.distance() = s[5];
+        *out.v_left() = v_l;
+        *out.v_right() = v_r;
+        *out.v() = 0.5 * (v_l + v_r);
+        *out.yaw_rate() = (v_r - v_l) / drive.chi_gauge;
     }
 }
 
@@ -310,19 +356,12 @@ impl Model for TrackedRobot {
     const VARIABLES: &'static [Variable] = VARIABLES;
 
     fn initialize(&mut self, values: &mut Values, host: &mut dyn Host) -> Result<(), ModelError> {
-        let r = &values.real;
-        self.state = [
-            r[vr::X0 as usize],
-            r[vr::Y0 as usize],
-            r[vr::THETA0 as usize],
-            0.0,
-            0.0,
-            0.0,
-        ];
+        let v = Vars(values);
+        self.state = [v.x0(), v.y0(), v.theta0(), 0.0, 0.0, 0.0];
         self.next_step = 0.0;
-        self.omega_max = 2.0 * r[vr::MAX_SPEED as usize] / r[vr::SPROCKET_DIAMETER as usize];
-        let drive = Drive::from_values(values, self.omega_max, host);
-        self.write_outputs(&drive, values);
+        self.omega_max = 2.0 * v.max_speed() / v.sprocket_diameter();
+        let drive = Drive::from_values(v, self.omega_max, host);
+        self.write_outputs(&drive, VarsMut(values));
         Ok(())
     }
 
@@ -333,9 +372,10 @@ impl Model for TrackedRobot {
         step: f64,
         host: &mut dyn Host,
     ) -> Result<(), ModelError> {
-        let drive = Drive::from_values(values, self.omega_max, host);
-        if values.integer[vr::INTEGRATOR as usize] == 2 {
-            let max_substep = values.real[vr::MAX_SUBSTEP as usize];
+        let v = Vars(values);
+        let drive = Drive::from_values(v, self.omega_max, host);
+        if v.integrator() == Integrator::Rk4 {
+            let max_substep = v.max_substep();
             let substeps = (step / max_substep).ceil().max(1.0);
             if substeps > 1e7 {
                 return Err(format!(
@@ -348,7 +388,7 @@ impl Model for TrackedRobot {
                 self.state = drive.rk4(&self.state, dt);
             }
         } else {
-            let tolerance = values.real[vr::INTEGRATION_TOLERANCE as usize];
+            let tolerance = v.integration_tolerance();
             let first = if self.next_step > 0.0 {
                 self.next_step
             } else {
@@ -367,7 +407,52 @@ impl Model for TrackedRobot {
         if self.state.iter().any(|x| !x.is_finite()) {
             return Err(format!("the state became non-finite: {:?}", self.state).into());
         }
-        self.write_outputs(&drive, values);
+        self.write_outputs(&drive, VarsMut(values));
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fmi2_export::SilentHost;
+
+    #[test]
+    fn the_named_variables_are_the_declared_ones() {
+        fmi2_export::named::check(VARIABLES, Vars::NAMED).unwrap();
+    }
+
+    /// The inputs are read by name in INPUT_RANGES' order: each one out of range is
+    /// clamped to its own row's range and reported under its own name.
+    #[test]
+    fn each_input_is_clamped_to_its_own_range() {
+        for &(vr, name, min, max) in &INPUT_RANGES {
+            let mut values = Values::from_start(VARIABLES);
+            *fmi2_export::named::real_mut(&mut values, vr) = max + 1.0;
+            let mut host = SilentHost::default();
+            let drive = Drive::from_values(Vars(&values), 1.0, &mut host);
+            assert_eq!(host.warnings.len(), 1, "{name}: {:?}", host.warnings);
+            assert!(
+                host.warnings[0].starts_with(&format!("input {name} = {}", max + 1.0)),
+                "{name}: {:?}",
+                host.warnings
+            );
+            let held = match name {
+                "u_left" => drive.u[0],
+                "u_right" => drive.u[1],
+                "slip_left" => drive.slip[0],
+                "slip_right" => drive.slip[1],
+                "side_slip" => libm::atan(drive.tan_alpha),
+                "icr_expansion" => drive.chi_gauge / Vars(&values).track_gauge(),
+                "load_left" => drive.load[0],
+                "load_right" => drive.load[1],
+                "slope" => libm::asin(drive.grade),
+                other => panic!("{other} has no range"),
+            };
+            assert!(
+                (held - max).abs() < 1e-12,
+                "{name}: {held} (max {max}, min {min})"
+            );
+        }
     }
 }
