@@ -83,6 +83,9 @@ enum Command {
         /// Seeds per route and change of E7, the plant changed during the run.
         #[arg(long, default_value_t = tunnel_cosim::experiments::e7::E7_SEEDS)]
         e7_seeds: usize,
+        /// Run the whole study a second time with COMPONENT.VARIABLE=VALUE set in every run (repeatable: one variant with each), into <results>/variant_<...>/; REPORT.md then compares the two (tools/run: sensors.latency=0, the sensors' direct feedthrough).
+        #[arg(long = "variant", value_name = "COMPONENT.VARIABLE=VALUE")]
+        variant: Vec<String>,
     },
     /// One screen about a result CSV: rows, time span, and each column's final value, minimum and maximum.
     Summary {
@@ -270,6 +273,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             seed,
             plants,
             e7_seeds,
+            variant,
         } => {
             let scenarios = match scenarios {
                 Some(s) => s,
@@ -290,8 +294,19 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 seed,
                 e6_plants: plants,
                 e7_seeds,
+                overrides: Vec::new(),
             };
-            let r = tunnel_cosim::experiments::run(&config)?;
+            let r = if variant.is_empty() {
+                tunnel_cosim::experiments::run(&config)?
+            } else {
+                let (shipped, variant) =
+                    tunnel_cosim::experiments::run_with_variant(&config, &variant)?;
+                eprintln!("the variant wrote:");
+                for f in &variant.files {
+                    eprintln!("  {}", f.display());
+                }
+                shipped
+            };
             eprintln!(
                 "experiments E1-E7 done in {:.1} s; wrote:",
                 started.elapsed().as_secs_f64()

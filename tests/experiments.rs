@@ -17,6 +17,7 @@ fn experiments_write_every_table_plot_and_the_report() {
         seed: 1,
         e6_plants: 4,
         e7_seeds: 2,
+        overrides: Vec::new(),
     };
     let r = run(&config)
         .expect("E1-E5 run (needs `cargo run --release -p fmu-pack` first; tools/test does)");

@@ -583,6 +583,7 @@ fn sweep(full: bool, report: &mut Report) {
         seed: 1,
         e6_plants: 0,
         e7_seeds: 0,
+        overrides: Vec::new(),
     };
     let smoke: Vec<RunSpec> = (0..4)
         .map(|i| RunSpec {

@@ -387,6 +387,7 @@ fn e6_specs<'py>(
         seed: 0,
         e6_plants: 0,
         e7_seeds: 0,
+        overrides: Vec::new(),
     };
     list.iter()
         .map(|run| {
@@ -534,6 +535,7 @@ fn e6_rayon<'py>(
         seed: 0,
         e6_plants: 0,
         e7_seeds: 0,
+        overrides: Vec::new(),
     };
     let (e, files) = py
         .detach(move || -> Result<_, MasterError> {
@@ -563,6 +565,7 @@ fn e6_new_runs(path: PathBuf, seed: i32, plants: usize, best: (f64, f64, f64)) -
         seed,
         e6_plants: plants,
         e7_seeds: 0,
+        overrides: Vec::new(),
     };
     let (kp, ki, kd) = best;
     let list = e6::runs(

@@ -15,7 +15,7 @@ import sys
 import zipfile
 
 SOURCES = pathlib.Path(__file__).resolve().parents[1] / "c-fmus"
-MODELS = ("VanDerPol", "BouncingBall", "Feedthrough", "LinearGain", "Mass", "Sampler")
+MODELS = ("VanDerPol", "BouncingBall", "Feedthrough", "LinearGain", "Mass", "Sampler", "StepGain")
 # FMI 3.0 test FMUs (tests/c-fmus/fmi3, on the shared layer slave3.c).
 SOURCES3 = SOURCES / "fmi3"
 MODELS3 = ("Oscillator", "BouncingBall", "Feedthrough")

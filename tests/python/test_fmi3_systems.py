@@ -24,11 +24,11 @@ def with_fmi3(ssp, out, models):
     return out
 
 
-def run(system, out):
-    done = subprocess.run([str(cosim_binary()), "simulate", str(system), "--stop-time", "20",
-                           "--output", str(out)], capture_output=True, text=True, timeout=600)
+def run(system, out, *options, stop_time=20):
+    done = subprocess.run([str(cosim_binary()), "simulate", str(system), "--stop-time", str(stop_time),
+                           "--output", str(out), *map(str, options)], capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
-    return [line for line in out.read_text().splitlines() if not line.startswith("#")]
+    return [line for line in out.read_text().splitlines() if not line.startswith("#")], done.stderr
 
 
 @pytest.mark.parametrize("system", ["straight", "curve", "keypoints"])
@@ -37,7 +37,20 @@ def test_a_system_with_fmi3_components_equals_the_all_fmi2_one(system, fmi3, tmp
     shipped = ROOT / "scenarios" / f"{system}.ssp"
     if not (ROOT / "dist" / "fmi3" / "TrackedRobot.fmu").is_file():
         pytest.fail("dist/fmi3 is missing: run `cargo run --release -p fmu-pack` (tools/test does)")
-    reference = run(shipped, tmp_path / "fmi2.csv")
-    swapped = run(with_fmi3(shipped, tmp_path / "fmi3.ssp", fmi3), tmp_path / "fmi3.csv")
+    reference, _ = run(shipped, tmp_path / "fmi2.csv")
+    swapped, _ = run(with_fmi3(shipped, tmp_path / "fmi3.ssp", fmi3), tmp_path / "fmi3.csv")
     assert len(reference) == 1 + 2001 and swapped[0] == reference[0], swapped[0]
     assert swapped == reference, "every row and column, bit for bit (the CSV's round-trip digits)"
+
+
+def test_fmi3_states_roll_back_as_fmi2_states_do(tmp_path):
+    """Step doubling rolls every FMU back once per step (fmi3GetFMUState / fmi3SetFMUState
+    against fmi2GetFMUstate / fmi2SetFMUstate): with all four FMUs as 3.0 the controlled
+    run, its rejected steps included, equals the all-2.0 one bit for bit."""
+    shipped = ROOT / "scenarios" / "keypoints.ssp"
+    control = ("--step-control", "--step-error", "step-doubling", "--tolerance", 1e-4, "--record-steps")
+    reference, said = run(shipped, tmp_path / "fmi2.csv", *control, stop_time=5)
+    rejected = int(said.split("steps (")[1].split(" rejected")[0])
+    assert rejected > 0, said
+    swapped, _ = run(with_fmi3(shipped, tmp_path / "fmi3.ssp", MODELS), tmp_path / "fmi3.csv", *control, stop_time=5)
+    assert len(reference) > 1 + 500 and swapped == reference

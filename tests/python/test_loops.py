@@ -84,6 +84,38 @@ def test_the_loop_solver_can_be_turned_off(tmp_path, gain):
     assert done.returncode == 3 and "algebraic loop" in done.stderr and "refuse" in done.stderr, done.stderr
 
 
+@pytest.fixture(scope="module")
+def step_gain(tmp_path_factory):
+    return c_fmus.build("StepGain", tmp_path_factory.mktemp("step-gain"))
+
+
+@pytest.mark.parametrize("ka, kb, solver", [(0.5, -0.8, "newton"), (-4.0, 0.5, "newton"), (0.5, -0.8, "fixed-point")])
+def test_a_loop_through_fmus_that_compute_in_their_step_is_solved_on_the_step(tmp_path, step_gain, ka, kb, solver):
+    """StepGain declares feedthrough but computes y only in its step: no solution at a
+    point, so the master rolls both back and steps again until the inputs held over the
+    step equal the outputs at its end; every row after the first is the closed form."""
+    out = tmp_path / "out.csv"
+    done = cosim("simulate", loop(tmp_path, step_gain, ka, kb), "--step", H, "--loop-solver", solver,
+                 "--loop-iterations", 200, "--output", out)
+    assert done.returncode == 0, done.stderr
+    r = read_csv(out)
+    assert len(r["time"]) == 101
+    a, b = closed_form(r["time"], ka, kb)
+    assert np.max(np.abs(r["a.y"][1:] - a[1:])) <= 1e-10, (r["a.y"][:3], a[:3])
+    assert np.max(np.abs(r["b.y"][1:] - b[1:])) <= 1e-10, (r["b.y"][:3], b[:3])
+    # The same loop without FMU state, or under Gauss-Seidel, is refused naming why.
+    description = (c_fmus.SOURCES / "StepGain" / "modelDescription.xml").read_text()
+    stateless = c_fmus.build("StepGain", tmp_path, description.replace('canGetAndSetFMUstate="true"',
+                                                                       'canGetAndSetFMUstate="false"'),
+                             name="Stateless")
+    (tmp_path / "stateless").mkdir()
+    done = cosim("simulate", loop(tmp_path / "stateless", stateless, ka, kb), "--step", H, "--output", out)
+    assert done.returncode == 3 and "cannot get and set its state" in done.stderr, done.stderr
+    done = cosim("simulate", loop(tmp_path, step_gain, ka, kb), "--step", H, "--algorithm", "gauss-seidel",
+                 "--output", out)
+    assert done.returncode == 3 and "only under the jacobi algorithm" in done.stderr, done.stderr
+
+
 def test_the_python_package_takes_the_loop_options(tmp_path, gain):
     import tunnel_cosim
     contracting = loop(tmp_path, gain, 0.5, -0.8)

@@ -91,7 +91,7 @@ pub fn straight_run(
     RunSpec {
         label,
         scenario: config.scenarios.join("straight.ssp"),
-        params,
+        params: config.with_overrides(params),
         stop_time: 2.0 * length / 0.5 + 60.0,
         step: config.step,
         events: None,

@@ -163,7 +163,7 @@ impl E6Run {
                 RunSpec {
                     label,
                     scenario: config.scenarios.join("keypoints.ssp"),
-                    params,
+                    params: config.with_overrides(params),
                     stop_time: 900.0,
                     step: config.step,
                     events: None,
@@ -642,6 +642,7 @@ mod tests {
             seed: 7,
             e6_plants: 3,
             e7_seeds: 0,
+            overrides: Vec::new(),
         }
     }
 
@@ -674,6 +675,33 @@ mod tests {
                 .collect::<Vec<_>>()
         };
         assert_eq!(specs(&back), specs(&list));
+    }
+
+    #[test]
+    fn a_variant_of_the_study_reaches_every_run() {
+        let variant = Config {
+            overrides: vec!["sensors.latency=0".into()],
+            ..config()
+        };
+        let mut specs: Vec<RunSpec> = list().iter().map(|r| r.spec(&variant)).collect();
+        specs.extend(crate::e1_specs(&variant));
+        specs.extend(crate::e2_specs(&variant));
+        assert!(specs.iter().any(|s| s.scenario.ends_with("keypoints.ssp")));
+        assert!(specs.iter().any(|s| s.scenario.ends_with("curve.ssp")));
+        for s in &specs {
+            assert!(
+                s.params.contains(&"sensors.latency=0".to_string()),
+                "{}",
+                s.label
+            );
+        }
+        let shipped = list()[0].spec(&config());
+        assert!(!shipped
+            .params
+            .iter()
+            .any(|p| p.starts_with("sensors.latency")));
+        let folder = crate::compare::variant_folder(&variant, &variant.overrides);
+        assert_eq!(folder, PathBuf::from("variant_sensors.latency_0"));
     }
 
     #[test]

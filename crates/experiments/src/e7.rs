@@ -160,7 +160,7 @@ impl E7Run {
                 RunSpec {
                     label,
                     scenario: config.scenarios.join("keypoints.ssp"),
-                    params,
+                    params: config.with_overrides(params),
                     stop_time: 900.0,
                     step: config.step,
                     events: None,

@@ -42,6 +42,7 @@
 //!   window after each change, module doc of `e7.rs`.
 
 pub mod baselines;
+pub mod compare;
 pub mod direct;
 pub mod e3;
 pub mod e6;
@@ -75,6 +76,17 @@ pub struct Config {
     pub e6_plants: usize,
     /// E7's seeds per route and change ([`e7::E7_SEEDS`] for the report).
     pub e7_seeds: usize,
+    /// `component.variable=value` set in every run after the run's own (a variant of the
+    /// whole study, such as `sensors.latency=0`); empty for the shipped systems.
+    pub overrides: Vec<String>,
+}
+
+impl Config {
+    /// A run's own parameters followed by [`Config::overrides`].
+    pub fn with_overrides(&self, mut params: Vec<String>) -> Vec<String> {
+        params.extend(self.overrides.iter().cloned());
+        params
+    }
 }
 
 /// E1: one gain's sweep on one route.
@@ -141,7 +153,7 @@ fn spec(
     RunSpec {
         label,
         scenario: config.scenarios.join(format!("{scenario}.ssp")),
-        params,
+        params: config.with_overrides(params),
         stop_time,
         step: config.step,
         events: None,
@@ -478,6 +490,41 @@ fn f(x: f64) -> String {
 
 /// Runs E1-E7 and writes their CSVs, plots and `REPORT.md` into `config.results`.
 pub fn run(config: &Config) -> Result<Results, Error> {
+    let mut results = study(config)?;
+    let report = report::write(&config.results.join("REPORT.md"), config, &results, None)?;
+    results.files.push(report);
+    Ok(results)
+}
+
+/// [`run`], then the whole study again with `overrides` set in every run as well
+/// ([`compare::variant_folder`] gets its files and REPORT.md); the first REPORT.md has a
+/// section comparing the two. Both results, as shipped first.
+pub fn run_with_variant(
+    config: &Config,
+    overrides: &[String],
+) -> Result<(Results, Results), Error> {
+    let mut shipped = study(config)?;
+    let folder = compare::variant_folder(config, overrides);
+    let variant_config = Config {
+        results: folder.clone(),
+        overrides: config.with_overrides(overrides.to_vec()),
+        ..config.clone()
+    };
+    let variant = run(&variant_config)?;
+    let shown = folder.strip_prefix(&config.results).unwrap_or(&folder);
+    let section = compare::section(overrides, &shown.display().to_string(), &shipped, &variant);
+    let report = report::write(
+        &config.results.join("REPORT.md"),
+        config,
+        &shipped,
+        Some(&section),
+    )?;
+    shipped.files.push(report);
+    Ok((shipped, variant))
+}
+
+/// Every experiment of the study: its CSVs and plots written, the report not yet.
+fn study(config: &Config) -> Result<Results, Error> {
     std::fs::create_dir_all(&config.results)?;
     let out = |name: &str| config.results.join(name);
     let mut files = Vec::new();
@@ -722,7 +769,7 @@ pub fn run(config: &Config) -> Result<Results, Error> {
         &keys,
     )?);
 
-    let mut results = Results {
+    Ok(Results {
         e1,
         e2,
         e2_worst,
@@ -735,9 +782,5 @@ pub fn run(config: &Config) -> Result<Results, Error> {
         e5_fixed,
         e5_line,
         files,
-    };
-    results
-        .files
-        .push(report::write(&out("REPORT.md"), config, &results)?);
-    Ok(results)
+    })
 }

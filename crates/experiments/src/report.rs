@@ -476,7 +476,14 @@ fn e5(s: &mut String, config: &Config, r: &Results) {
     );
 }
 
-pub fn write(path: &Path, config: &Config, r: &Results) -> Result<PathBuf, Error> {
+/// REPORT.md of `r`; `compared`, a section set beside the summary (the study run again
+/// as a variant, [`super::compare`]).
+pub fn write(
+    path: &Path,
+    config: &Config,
+    r: &Results,
+    compared: Option<&str>,
+) -> Result<PathBuf, Error> {
     let mut s = String::new();
     let _ = writeln!(s, "# Experiments E1-E7 against the paper\n");
     let _ = writeln!(
@@ -496,7 +503,17 @@ pub fn write(path: &Path, config: &Config, r: &Results) -> Result<PathBuf, Error
         r.e7.seeds.first().copied().unwrap_or_default(),
         r.e7.seeds.last().copied().unwrap_or_default()
     );
+    if !config.overrides.is_empty() {
+        let _ = writeln!(
+            s,
+            "**A variant of the study**: every run with `{}` set after its own parameters.\n",
+            config.overrides.join(", ")
+        );
+    }
     summary(&mut s, r);
+    if let Some(section) = compared {
+        s.push_str(section);
+    }
     e1(&mut s, r);
     e2(&mut s, config, r);
     e3(&mut s, config, r);
@@ -510,7 +527,7 @@ pub fn write(path: &Path, config: &Config, r: &Results) -> Result<PathBuf, Error
 
 /// E7's verdict over every route, change and seed: FNN-PID against `other` on figure
 /// `figure`, the pairs it is better or worse in by more than 10 %, and all pairs.
-fn e7_totals(e: &super::e7::E7, other: usize, figure: usize) -> (usize, usize, usize) {
+pub(crate) fn e7_totals(e: &super::e7::E7, other: usize, figure: usize) -> (usize, usize, usize) {
     e.cases.iter().fold((0, 0, 0), |(b, w, n), case| {
         let (_, worse, better, pairs) = super::e7::paired(case, other, figure);
         (b + better, w + worse, n + pairs)

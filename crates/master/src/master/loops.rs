@@ -10,14 +10,24 @@
 //! norm), by Newton's method on `G(u) − u` with a finite-difference Jacobian (the
 //! default, which solves a linear loop in one step and a loop that fixed-point iteration
 //! cannot solve), or by fixed-point iteration `u ← u + ω·(G(u) − u)`. FMI 2.0 §4.2.1 and
-//! 3.0 allow inputs to be set any number of times at one communication point; an FMU
-//! that declares feedthrough but computes its outputs only in its step cannot take part
-//! and is refused, naming the loop and the FMU.
+//! 3.0 allow inputs to be set any number of times at one communication point.
+//!
+//! An FMU that declares feedthrough but computes its outputs only in its step (its
+//! outputs do not follow inputs set at a point: the first solve finds that out) cannot
+//! be solved at a point. When every component of such a loop can get and set its state
+//! and the run is fixed-step Jacobi, the loop is solved on the step instead: `G(u)` is
+//! then "roll the loop's components back to the step's start, set the loop's inputs to
+//! `u` (the others as gathered at the start), step, read the outputs", the same
+//! iteration on it, so the inputs held over each step equal the outputs at its end (an
+//! implicit coupling of the loop; its initial point stays the initialization's sweep).
+//! Without rollback, or under Gauss-Seidel or step control, such a loop is refused,
+//! naming the loop and the FMU.
 
 use nalgebra::{DMatrix, DVector};
 
 use super::schedule::SettleGroup;
-use super::Simulation;
+use super::{Algorithm, Simulation};
+use crate::instance::SavedState;
 use crate::Error;
 
 /// How algebraic loops are solved.
@@ -116,6 +126,16 @@ pub(super) struct Loop {
     unknowns: Vec<Unknown>,
     /// The first solve checks that every component answers its inputs at the point.
     checked: bool,
+    /// Solved on the step (the module doc): the states of `units` at the step's start.
+    stepwise: Option<Vec<SavedState>>,
+}
+
+/// Where a loop's `G(u)` is evaluated: at the communication point `t`, or on the step from
+/// `t` of `h` (rolled back to its start first).
+#[derive(Clone, Copy)]
+enum At {
+    Point { t: f64 },
+    Step { t: f64, h: f64 },
 }
 
 /// The run's [`Settle`] plan from the groups; `Err` names a loop with no Real connection
@@ -150,6 +170,7 @@ pub(super) fn plan(sim: &Simulation, groups: Vec<SettleGroup>) -> Result<Vec<Set
                     cycle,
                     unknowns,
                     checked: false,
+                    stepwise: None,
                 }))
             }
         })
@@ -184,6 +205,66 @@ impl Simulation {
         result
     }
 
+    /// Before a Jacobi step: the state of every component of a loop solved on the step.
+    pub(super) fn save_stepwise(&mut self) -> Result<(), Error> {
+        for group in &mut self.settle {
+            if let Settle::Loop(Loop {
+                units,
+                stepwise: Some(states),
+                ..
+            }) = group
+            {
+                for (&u, state) in units.iter().zip(states.iter_mut()) {
+                    self.units[u].instance.save_state(state)?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// After the Jacobi step from `t` of `h`: each loop solved on the step, iterated
+    /// until the inputs its components held over the step equal their outputs at its end.
+    pub(super) fn solve_stepwise(&mut self, t: f64, h: f64) -> Result<(), Error> {
+        let mut plan = std::mem::take(&mut self.settle);
+        let result = plan.iter_mut().try_for_each(|group| match group {
+            Settle::Loop(lp) if lp.stepwise.is_some() => {
+                let u = self.held_unknowns(lp);
+                self.iterate(lp, At::Step { t, h }, u)
+            }
+            _ => Ok(()),
+        });
+        self.settle = plan;
+        result
+    }
+
+    /// Frees the states [`Self::save_stepwise`] kept.
+    pub(super) fn free_stepwise(&mut self) -> Result<(), Error> {
+        for group in &mut self.settle {
+            if let Settle::Loop(Loop {
+                units,
+                stepwise: Some(states),
+                ..
+            }) = group
+            {
+                for (&u, state) in units.iter().zip(states.iter_mut()) {
+                    self.units[u].instance.free_state(state)?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The loop's unknown inputs as its components hold them.
+    fn held_unknowns(&self, lp: &Loop) -> DVector<f64> {
+        DVector::from_iterator(
+            lp.unknowns.len(),
+            lp.unknowns.iter().map(|k| {
+                let to_index = self.units[k.unit].real_links[k.link].to_index;
+                self.units[k.unit].inputs.real[to_index]
+            }),
+        )
+    }
+
     /// Unit `u`'s inputs from the current outputs, and its outputs read again.
     fn refresh(&mut self, u: usize) -> Result<(), Error> {
         self.gather(u);
@@ -212,10 +293,18 @@ impl Simulation {
     }
 
     /// `G(u)`: the loop's unknown inputs set to `u`, its outputs read, mapped along the
-    /// unknowns' links.
-    fn evaluate(&mut self, lp: &Loop, u: &DVector<f64>) -> Result<DVector<f64>, Error> {
-        for &v in &lp.units {
-            self.gather(v);
+    /// unknowns' links. At a point every other input comes from the current outputs; on
+    /// a step the components are rolled back to its start and stepped again, every other
+    /// input as gathered at the start (still in their input buffers).
+    fn evaluate(&mut self, lp: &Loop, u: &DVector<f64>, at: At) -> Result<DVector<f64>, Error> {
+        match at {
+            At::Point { .. } => lp.units.iter().for_each(|&v| self.gather(v)),
+            At::Step { .. } => {
+                let states = lp.stepwise.as_ref().expect("a loop solved on the step");
+                for (&v, state) in lp.units.iter().zip(states) {
+                    self.units[v].instance.restore_state(state)?;
+                }
+            }
         }
         for (k, x) in lp.unknowns.iter().zip(u.iter()) {
             let to_index = self.units[k.unit].real_links[k.link].to_index;
@@ -224,6 +313,13 @@ impl Simulation {
         for &v in &lp.units {
             let unit = &mut self.units[v];
             unit.inputs.push(&mut unit.instance)?;
+            if let At::Step { t, h } = at {
+                if !self.step_unit(v, t, h, false)? {
+                    let name = crate::terminal::escape_controls(&self.units[v].name, false);
+                    return Err(Error::Loop(format!("algebraic loop {}: {name} ended the simulation inside the step from t = {t} s, while the loop was iterated on it", lp.cycle)));
+                }
+            }
+            let unit = &mut self.units[v];
             unit.outputs.fetch(&mut unit.instance)?;
         }
         Ok(DVector::from_iterator(
@@ -236,10 +332,11 @@ impl Simulation {
     }
 
     fn solve(&mut self, lp: &mut Loop, t: f64) -> Result<(), Error> {
-        let options = self.loop_options;
-        let fail = |what: String| Error::Loop(format!("algebraic loop {}: {what}", lp.cycle));
+        if lp.stepwise.is_some() {
+            return Ok(());
+        }
         // The start: what the links carry now (the last point's solution).
-        let mut u = DVector::from_iterator(
+        let u = DVector::from_iterator(
             lp.unknowns.len(),
             lp.unknowns.iter().map(|k| {
                 let l = self.units[k.unit].real_links[k.link];
@@ -248,15 +345,66 @@ impl Simulation {
         );
         if !lp.checked {
             // A system that cannot be solved is a broken input, not a failed run.
-            self.check_answers(lp, &u).map_err(|e| match e {
-                Error::Loop(m) => Error::Invalid(format!("algebraic loop {}: {m}", lp.cycle)),
+            let cycle = lp.cycle.clone();
+            let invalid = move |e| match e {
+                Error::Loop(m) => Error::Invalid(format!("algebraic loop {cycle}: {m}")),
                 e => e,
-            })?;
+            };
+            let silent = self.check_answers(lp, &u, t).map_err(&invalid)?;
             lp.checked = true;
+            if let Some(v) = silent {
+                return self.solve_on_steps(lp, v).map_err(invalid);
+            }
         }
+        self.iterate(lp, At::Point { t }, u)
+    }
+
+    /// Unit `v` of the loop does not answer its inputs at a point: the loop is solved on
+    /// the step where it can be (the module doc), else refused naming `v`.
+    fn solve_on_steps(&mut self, lp: &mut Loop, v: usize) -> Result<(), Error> {
+        let cannot_roll_back = lp.units.iter().copied().find(|&w| {
+            !self.units[w]
+                .fmu
+                .description
+                .co_simulation
+                .as_ref()
+                .is_some_and(|cs| cs.can_get_and_set_fmu_state)
+        });
+        let name = |w: usize| crate::terminal::escape_controls(&self.units[w].name, false);
+        let why = match cannot_roll_back {
+            _ if self.algorithm != Algorithm::Jacobi => Some(
+                "the loop can be solved on the step only under the jacobi algorithm".to_owned(),
+            ),
+            _ if self.controlled.is_some() => Some("not under step-size control".to_owned()),
+            Some(w) => Some(format!(
+                "{} cannot get and set its state to be stepped again",
+                name(w)
+            )),
+            None => None,
+        };
+        match why {
+            Some(why) => Err(Error::Loop(format!(
+                "{} declares direct feedthrough (ModelStructure/Outputs) but its outputs do not follow inputs set at a communication point (it computes them in its step, or its gain is zero), so the loop cannot be solved there, nor on the step ({why}); break the loop, or run with --loop-solver refuse to have such systems refused up front",
+                name(v)
+            ))),
+            None => {
+                lp.stepwise = Some(lp.units.iter().map(|_| SavedState::default()).collect());
+                Ok(())
+            }
+        }
+    }
+
+    /// The iteration on `G(u) − u` from `u`, at `at`.
+    fn iterate(&mut self, lp: &Loop, at: At, mut u: DVector<f64>) -> Result<(), Error> {
+        let options = self.loop_options;
+        let t = match at {
+            At::Point { t } => t.to_string(),
+            At::Step { t, h } => format!("{} (on the step from {t})", t + h),
+        };
+        let fail = |what: String| Error::Loop(format!("algebraic loop {}: {what}", lp.cycle));
         let mut residual = f64::INFINITY;
         for iteration in 0..options.max_iterations {
-            let g = self.evaluate(lp, &u)?;
+            let g = self.evaluate(lp, &u, at)?;
             let r = &g - &u;
             residual = max_norm(&r);
             if !residual.is_finite() {
@@ -268,7 +416,7 @@ impl Simulation {
             u = match options.solver {
                 LoopSolver::FixedPoint => &u + options.relaxation * r,
                 LoopSolver::Newton | LoopSolver::Refuse => {
-                    let lu = self.jacobian(lp, &u, &g)?.lu();
+                    let lu = self.jacobian(lp, &u, &g, at)?.lu();
                     // Singular to the precision of its finite differences (1e-7): a
                     // pivot below 1e-6 of the largest is no pivot.
                     let pivots = lu.u().diagonal().map(f64::abs);
@@ -295,6 +443,7 @@ impl Simulation {
         lp: &Loop,
         u: &DVector<f64>,
         g: &DVector<f64>,
+        at: At,
     ) -> Result<DMatrix<f64>, Error> {
         let n = u.len();
         let mut jacobian = DMatrix::zeros(n, n);
@@ -302,7 +451,7 @@ impl Simulation {
             let delta = 1e-7 * u[j].abs().max(1.0);
             let mut shifted = u.clone();
             shifted[j] += delta;
-            let column = (self.evaluate(lp, &shifted)? - g) / delta;
+            let column = (self.evaluate(lp, &shifted, at)? - g) / delta;
             jacobian.set_column(j, &column);
             jacobian[(j, j)] -= 1.0;
         }
@@ -313,10 +462,17 @@ impl Simulation {
     /// and has the loop one solution there? One that computes its outputs only in its
     /// step declares feedthrough it cannot deliver here: iterating would settle on its
     /// stale outputs, a silent wrong answer. Read off the finite-difference Jacobian of
-    /// `G` at the start (the identity taken off again).
-    fn check_answers(&mut self, lp: &Loop, u: &DVector<f64>) -> Result<(), Error> {
-        let g = self.evaluate(lp, u)?;
-        let mut jacobian = self.jacobian(lp, u, &g)?;
+    /// `G` at the start (the identity taken off again). `Some(v)`: unit `v` does not
+    /// answer.
+    fn check_answers(
+        &mut self,
+        lp: &Loop,
+        u: &DVector<f64>,
+        t: f64,
+    ) -> Result<Option<usize>, Error> {
+        let at = At::Point { t };
+        let g = self.evaluate(lp, u, at)?;
+        let mut jacobian = self.jacobian(lp, u, &g, at)?;
         for &v in &lp.units {
             let feeds = |k: &Unknown| self.units[k.unit].real_links[k.link].from == v;
             if !lp.unknowns.iter().any(feeds) || !lp.unknowns.iter().any(|k| k.unit == v) {
@@ -330,10 +486,9 @@ impl Simulation {
                     })
             });
             if !answers {
-                return Err(Error::Loop(format!(
-                    "{} declares direct feedthrough (ModelStructure/Outputs) but its outputs do not follow inputs set at a communication point (it computes them in its step, or its gain is zero), so the loop cannot be solved there; break the loop, or run with --loop-solver refuse to have such systems refused up front",
-                    crate::terminal::escape_controls(&self.units[v].name, false)
-                )));
+                // Back to the start: the inputs as they were.
+                self.evaluate(lp, u, at)?;
+                return Ok(Some(v));
             }
         }
         let pivots = std::mem::replace(&mut jacobian, DMatrix::zeros(0, 0))
@@ -345,7 +500,7 @@ impl Simulation {
             return Err(Error::Loop("no unique solution (the loop's Jacobian is singular: a loop gain of 1, at the start values)".into()));
         }
         // Back to the start for the iteration.
-        self.evaluate(lp, u)?;
-        Ok(())
+        self.evaluate(lp, u, at)?;
+        Ok(None)
     }
 }

@@ -136,7 +136,11 @@ impl Simulation {
                             self.gather(u);
                         }
                     }
+                    self.save_stepwise()?;
                     ended = self.jacobi_step(t, h, None)?;
+                    if ended.is_none() {
+                        self.solve_stepwise(t, h)?;
+                    }
                 }
                 Algorithm::GaussSeidel => {
                     for k in 0..self.order.len() {
@@ -173,6 +177,7 @@ impl Simulation {
             }
         }
         outcome.rows = rows;
+        self.free_stepwise()?;
         self.terminate_all()?;
         Ok(outcome)
     }
