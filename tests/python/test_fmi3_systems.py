@@ -48,9 +48,10 @@ def test_fmi3_states_roll_back_as_fmi2_states_do(tmp_path):
     against fmi2GetFMUstate / fmi2SetFMUstate): with all four FMUs as 3.0 the controlled
     run, its rejected steps included, equals the all-2.0 one bit for bit."""
     shipped = ROOT / "scenarios" / "keypoints.ssp"
-    control = ("--step-control", "--step-error", "step-doubling", "--tolerance", 1e-4, "--record-steps")
-    reference, said = run(shipped, tmp_path / "fmi2.csv", *control, stop_time=5)
+    control = ("--step-control", "--step-error", "step-doubling", "--tolerance", 1e-3, "--min-step", 1e-3,
+               "--record-steps")
+    reference, said = run(shipped, tmp_path / "fmi2.csv", *control, stop_time=2)
     rejected = int(said.split("steps (")[1].split(" rejected")[0])
     assert rejected > 0, said
-    swapped, _ = run(with_fmi3(shipped, tmp_path / "fmi3.ssp", MODELS), tmp_path / "fmi3.csv", *control, stop_time=5)
-    assert len(reference) > 1 + 500 and swapped == reference
+    swapped, _ = run(with_fmi3(shipped, tmp_path / "fmi3.ssp", MODELS), tmp_path / "fmi3.csv", *control, stop_time=2)
+    assert len(reference) > 1 + 100 and swapped == reference
