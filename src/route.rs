@@ -80,6 +80,10 @@ pub fn run(args: &RouteArgs) -> Result<()> {
         Some(s) => s.clone(),
         None => default_system()?,
     };
+    if !system.exists() {
+        // Before "the same run" line, which would suggest a run that cannot start.
+        return Err(cosim_master::Error::Missing(system).into());
+    }
     let params = route_parameters(&file, &route, args)?;
     outln!(
         "the same run: tunnel-cosim simulate {} --stop-time {} --step {} {}",

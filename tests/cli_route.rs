@@ -122,4 +122,17 @@ fn a_broken_route_file_is_a_broken_input_and_a_missing_one_a_file_error() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("bad.csv: line 2"));
     let out = tunnel_cosim(dir.path(), &["route", "missing.csv"]);
     assert_eq!(out.status.code(), Some(5));
+    // A missing system is named before any "the same run" line suggests a run.
+    std::fs::write(dir.path().join("good.csv"), "x,y\n0,0\n5,0\n").unwrap();
+    let out = tunnel_cosim(
+        dir.path(),
+        &["route", "good.csv", "--system", "missing.ssp"],
+    );
+    assert_eq!(out.status.code(), Some(3));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("missing.ssp does not exist"));
+    assert!(
+        out.stdout.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
 }
