@@ -43,12 +43,12 @@ pub mod scenario;
 pub mod scenario_file;
 pub mod schedule;
 mod settings;
+mod setup;
 mod signals;
 mod step_control;
 mod stepping;
 mod table;
 
-use std::path::Path;
 use std::sync::Arc;
 
 pub use cache::SystemCache;
@@ -61,13 +61,13 @@ pub use settings::{Settings, Spelling, StepControlSettings};
 pub use step_control::{Estimator, StepControl};
 pub use table::{simulate_to_table, ColumnType, Table};
 
-use crate::fmu::{Causality, Fmu, FmuCache, VariableType};
+use crate::fmu::{Fmu, FmuCache};
 use crate::instance::Instance;
 use crate::ssp::SystemSpec;
 use crate::Error;
-use parameters::{kind_of, no_component, system_error};
-use schedule::{Edge, Feedthrough};
-use signals::{bank, Bank, Link, RealLink, Signals};
+use setup::instances;
+use setup::timing::Span;
+use signals::{Bank, Link, RealLink, SignalValues, Signals};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Algorithm {
@@ -217,507 +217,36 @@ impl Simulation {
         Simulation::with_cache(spec, options, &FmuCache::default())
     }
 
-    /// [`Simulation::new`] with FMUs taken from (and kept in) `cache`.
+    /// [`Simulation::new`] with FMUs taken from (and kept in) `cache`. The phases
+    /// ([`setup`]): every check that needs no instance first, then the instances, their
+    /// parameters and signals, and initialization.
     pub fn with_cache(
         spec: &SystemSpec,
         options: &Options,
         cache: &FmuCache,
     ) -> Result<Simulation, Error> {
-        // What the run unpacks, before anything is: every archive is capped on its own,
-        // and a system of several must not write several times that cap.
-        let limit = options.max_unpacked_bytes.unwrap_or(MAX_UNPACKED_BYTES);
-        let mut sources: Vec<&Path> = spec
-            .components
-            .iter()
-            .map(|c| c.source.as_path())
-            .filter(|s| !s.is_dir())
-            .collect();
-        sources.sort();
-        let mut unpacked = spec.unpacked_bytes;
-        for (source, uses) in sources.chunk_by(|a, b| a == b).map(|c| (c[0], c.len())) {
-            // A shareable FMU is unpacked once for all its components; one that can be
-            // instantiated only once per process, once per component.
-            let copies = if uses > 1 && crate::fmu::only_once_per_process(source)? {
-                uses as u64
-            } else {
-                1
-            };
-            let size = crate::fmu::unpacked_size(source)?;
-            unpacked = unpacked.saturating_add(size.saturating_mul(copies));
-        }
-        if unpacked > limit {
-            return Err(system_error(spec, format!("the run would unpack {} MiB of archives, more than the limit of {} MiB (raise it with --max-unpacked-mib)", unpacked >> 20, limit >> 20)));
-        }
+        setup::check_unpacked_size(spec, options)?;
+        let components = setup::open_components(spec, cache)?;
+        let wiring = setup::connections::resolve(spec, &components)?;
+        let schedule = setup::plan_schedule(spec, options, &components, &wiring)?;
+        let timing = setup::timing::choose(spec, options, &components)?;
+        let Span { start, stop, step } = timing.span;
 
-        // Load and check everything before the first instance exists.
-        let mut fmus: Vec<Arc<Fmu>> = Vec::new();
-        for c in &spec.components {
-            let fmu = cache.open_as(&c.source, &c.label)?;
-            for (connector, kind, declared) in &c.connectors {
-                let v = fmu.variable(connector).ok_or_else(|| {
-                    system_error(
-                        spec,
-                        format!(
-                            "connector {}.{connector}: {}",
-                            c.name,
-                            fmu.no_variable(connector)
-                        ),
-                    )
-                })?;
-                let expected = match v.causality {
-                    Causality::Input => "input",
-                    Causality::Output => "output",
-                    Causality::Parameter => "parameter",
-                    Causality::CalculatedParameter => "calculatedParameter",
-                    _ => "",
-                };
-                if kind != expected
-                    && !(kind == "inout"
-                        && matches!(v.causality, Causality::Input | Causality::Output))
-                {
-                    return Err(system_error(spec, format!("connector {}.{connector} is declared {kind} but the variable's causality is {:?}", c.name, v.causality)));
-                }
-                let actual = v.variable_type().map(VariableType::name);
-                if let (Some(declared), Some(actual)) = (declared, actual) {
-                    if *declared != actual {
-                        return Err(system_error(spec, format!("connector {}.{connector} is declared {declared} but the variable is {actual}", c.name)));
-                    }
-                }
-            }
-            fmus.push(fmu);
-        }
-        let names: Vec<String> = spec.components.iter().map(|c| c.name.clone()).collect();
-        let find = |name: &str| names.iter().position(|n| n == name);
+        let mut units = instances::instantiate(options, &components, timing.span)?;
+        let parameters = instances::ParameterTargets::resolve(spec, &components, &units)?;
+        parameters.apply_before_initialization(spec, &mut units)?;
+        let record_every_output = options.columns.is_none();
+        instances::attach_signals(
+            &components,
+            &mut units,
+            &wiring,
+            &schedule.feedthrough,
+            record_every_output,
+        );
+        let recording = instances::choose_columns(spec, options, &components, &mut units)?;
 
-        // Connections: known variables, output → input, same type, one source per input.
-        let mut edges = Vec::new();
-        let mut resolved: Vec<(usize, usize, String, &crate::ssp::ConnectionSpec, f64, f64)> =
-            Vec::new();
-        let mut connections = spec.connections.clone();
-        for c in &mut connections {
-            let what = format!(
-                "connection {}.{} → {}.{}",
-                c.from.0, c.from.1, c.to.0, c.to.1
-            );
-            let component = |name: &str| {
-                find(name).ok_or_else(|| {
-                    system_error(spec, format!("{what}: {}", no_component(spec, name)))
-                })
-            };
-            let (from, to) = (component(&c.from.0)?, component(&c.to.0)?);
-            let variable = |u: usize, name: &str| {
-                fmus[u].variable(name).ok_or_else(|| {
-                    system_error(spec, format!("{what}: {}", fmus[u].no_variable(name)))
-                })
-            };
-            let (vf, vt) = (variable(from, &c.from.1)?, variable(to, &c.to.1)?);
-            // SSP: start and end do not give the direction, the causalities do.
-            if vf.causality == Causality::Input && vt.causality == Causality::Output {
-                std::mem::swap(&mut c.from, &mut c.to);
-            }
-        }
-        for c in &connections {
-            let what = format!(
-                "connection {}.{} → {}.{}",
-                c.from.0, c.from.1, c.to.0, c.to.1
-            );
-            let (from, to) = (
-                find(&c.from.0).expect("checked"),
-                find(&c.to.0).expect("checked"),
-            );
-            let vf = fmus[from].variable(&c.from.1).expect("checked");
-            let vt = fmus[to].variable(&c.to.1).expect("checked");
-            if vf.causality != Causality::Output {
-                return Err(system_error(
-                    spec,
-                    format!(
-                        "{what}: the start {}.{} is {:?}, not an output",
-                        c.from.0, c.from.1, vf.causality
-                    ),
-                ));
-            }
-            if vt.causality != Causality::Input {
-                return Err(system_error(
-                    spec,
-                    format!(
-                        "{what}: the end {}.{} is {:?}, not an input",
-                        c.to.0, c.to.1, vt.causality
-                    ),
-                ));
-            }
-            let (kf, kt) = (kind_of(spec, &c.from.0, vf)?, kind_of(spec, &c.to.0, vt)?);
-            // FMI 3.0's types meet 2.0's as SSP 1.0 types them: Float32/Float64 are Real,
-            // the sized integers Integer (values narrowed with a check, never wrapped).
-            let compatible = kf == kt || (kf.is_integer_like() && kt.is_integer_like());
-            let exact = |v: &crate::fmu::ScalarVariable, k: VariableType| match v.fmi3_type {
-                Some(t) if t.name() != k.name() => format!("{} (FMI 3.0 {})", k.name(), t.name()),
-                _ => k.name().to_owned(),
-            };
-            if !compatible {
-                return Err(system_error(
-                    spec,
-                    format!(
-                        "{what}: type mismatch, {} → {}: a connection joins Real to Real (FMI 3.0 Float64, Float32), Integer or Enumeration to Integer or Enumeration (FMI 3.0 Int8 to UInt64), Boolean to Boolean",
-                        exact(vf, kf),
-                        exact(vt, kt)
-                    ),
-                ));
-            }
-            if bank(kf).is_none() {
-                return Err(system_error(
-                    spec,
-                    format!("{what}: {} connections are not supported", kf.name()),
-                ));
-            }
-            let (factor, offset) = match (vf.unit(), vt.unit()) {
-                (Some(uf), Some(ut)) if uf != ut && !c.suppress_unit_conversion => {
-                    let (a, b) = parameters::unit_conversion(&fmus[from], uf, &fmus[to], ut)
-                        .map_err(|e| system_error(spec, format!("{what}: {e}")))?;
-                    // The connection's LinearTransformation first, then the unit conversion.
-                    (a * c.factor, a * c.offset + b)
-                }
-                _ => (c.factor, c.offset),
-            };
-            if (c.factor != 1.0 || c.offset != 0.0) && kf != VariableType::Real {
-                return Err(system_error(
-                    spec,
-                    format!("{what}: a LinearTransformation needs Real variables"),
-                ));
-            }
-            if resolved
-                .iter()
-                .any(|(_, t, vt2, ..)| *t == to && *vt2 == c.to.1)
-            {
-                return Err(system_error(
-                    spec,
-                    format!("{what}: input {}.{} is already connected", c.to.0, c.to.1),
-                ));
-            }
-            edges.push(Edge {
-                from,
-                from_output: c.from.1.clone(),
-                to,
-                to_input: c.to.1.clone(),
-            });
-            resolved.push((from, to, c.to.1.clone(), c, factor, offset));
-        }
-        let feedthrough: Feedthrough = fmus
-            .iter()
-            .map(|f| schedule::feedthrough_by_input(f.description.direct_feedthrough()))
-            .collect();
-        options.loops.check().map_err(|e| system_error(spec, e))?;
-        let refuse_loops = options.loops.solver == LoopSolver::Refuse;
-        if let Some(cycle) =
-            schedule::algebraic_loop(&names, &edges, &feedthrough).filter(|_| refuse_loops)
-        {
-            return Err(system_error(
-                spec,
-                format!("algebraic loop (direct feedthrough all the way round): {cycle}; the loop solver is off (--loop-solver refuse)"),
-            ));
-        }
-        let order = schedule::gauss_seidel_order(names.len(), &edges, &feedthrough);
-
-        // Timing.
-        let default_experiment =
-            |f: fn(&crate::fmu::model_description::DefaultExperiment) -> Option<f64>| {
-                fmus.iter()
-                    .filter_map(|m| m.description.default_experiment.as_ref().and_then(f))
-                    .reduce(f64::min)
-            };
-        let start = options
-            .start_time
-            .or(spec.start_time)
-            .or_else(|| {
-                if fmus.len() == 1 {
-                    fmus[0]
-                        .description
-                        .default_experiment
-                        .and_then(|d| d.start_time)
-                } else {
-                    None
-                }
-            })
-            .unwrap_or(0.0);
-        let stop = options
-            .stop_time
-            .or(spec.stop_time)
-            .or_else(|| {
-                if fmus.len() == 1 {
-                    fmus[0]
-                        .description
-                        .default_experiment
-                        .and_then(|d| d.stop_time)
-                } else {
-                    None
-                }
-            })
-            .ok_or_else(|| {
-                system_error(
-                    spec,
-                    "no stop time: give --stop-time or a DefaultExperiment",
-                )
-            })?;
-        let step = options
-            .step_size
-            .or(spec.step_size)
-            .or_else(|| default_experiment(|d| d.step_size))
-            .ok_or_else(|| {
-                system_error(
-                    spec,
-                    "no step size: give --step or a DefaultExperiment stepSize",
-                )
-            })?;
-        let span_ok = step.is_finite() && step > 0.0 && start.is_finite() && stop.is_finite();
-        if !span_ok || stop < start {
-            return Err(system_error(
-                spec,
-                format!(
-                    "need 0 < step and start <= stop, got step {step}, start {start}, stop {stop}"
-                ),
-            ));
-        }
-        let algorithm = match (options.algorithm, &spec.algorithm) {
-            (Some(a), _) => a,
-            (None, Some(a)) => a.parse().map_err(|e: String| system_error(spec, e))?,
-            (None, None) => Algorithm::Jacobi,
-        };
-        if options.zero_initial_connectors && algorithm != Algorithm::Jacobi {
-            return Err(system_error(spec, "zero initial connectors mimic fmpy's simulate_ssp, which is Jacobi; use the jacobi algorithm"));
-        }
-        let ratio = (stop - start) / step;
-        let max_steps = options.max_steps.unwrap_or(MAX_STEPS);
-        if !(ratio.ceil() <= max_steps as f64) {
-            return Err(system_error(spec, format!("the run from {start:?} to {stop:?} s takes {:.3e} steps of {step} s, more than the limit of {max_steps} (raise it with --max-steps)", ratio.ceil())));
-        }
-        if (ratio - ratio.round()).abs() > 1e-9 * ratio.max(1.0) {
-            if let Some(f) = fmus.iter().find(|f| {
-                !f.description
-                    .co_simulation
-                    .as_ref()
-                    .is_some_and(|cs| cs.can_handle_variable_communication_step_size)
-            }) {
-                return Err(system_error(
-                    spec,
-                    format!("the span {start}…{stop} s is not a whole number of {step} s steps, and {} cannot shorten its last step (canHandleVariableCommunicationStepSize=false)", f.label.display()),
-                ));
-            }
-        }
-        if let Some(f) = fmus.iter().find(|f| {
-            f.description
-                .co_simulation
-                .as_ref()
-                .is_some_and(|cs| cs.can_be_instantiated_only_once_per_process)
-        }) {
-            // Archives unpack per component, so each loads its own copy of the library; an
-            // unpacked folder named twice would share one.
-            if f.source.is_dir()
-                && spec
-                    .components
-                    .iter()
-                    .filter(|c| c.source == f.source)
-                    .count()
-                    > 1
-            {
-                return Err(system_error(spec, format!("{} can be instantiated only once per process, and the system uses it twice from one folder", f.label.display())));
-            }
-        }
-        let record_every = match options.output_interval {
-            None => 1,
-            Some(interval) => {
-                let m = (interval / step).round();
-                if !(m >= 1.0) || ((m * step - interval).abs() > 1e-9 * interval) {
-                    return Err(system_error(
-                        spec,
-                        format!(
-                            "output interval {interval} s is not a multiple of the step {step} s"
-                        ),
-                    ));
-                }
-                m as usize
-            }
-        };
-
-        // Instances, parameters, initialization.
-        let mut units = Vec::with_capacity(fmus.len());
-        for (name, fmu) in names.iter().zip(&fmus) {
-            let mut instance = match &options.isolation {
-                Some(isolation) => fmu.instantiate_isolated(name, options.logging_on, isolation)?,
-                None => fmu.instantiate(name, options.logging_on)?,
-            };
-            // The FMU's own DefaultExperiment tolerance, for FMUs with an internal solver.
-            let tolerance = fmu.description.default_experiment.and_then(|d| d.tolerance);
-            instance
-                .setup(tolerance, start, stop)
-                .map_err(Error::refused_input)?;
-            units.push(Unit {
-                name: name.clone(),
-                fmu: fmu.clone(),
-                instance,
-                outputs: Signals::default(),
-                inputs: Signals::default(),
-                real_links: Vec::new(),
-                feeds_through: Vec::new(),
-                links: Vec::new(),
-            });
-        }
-        // FMI 2.0 §4.2.4: variables with initial exact/approx (parameters, start values) are
-        // set when instantiated; inputs only from initialization mode on.
-        let targets: Vec<(usize, &crate::ssp::Parameter, bool)> = spec
-            .parameters
-            .iter()
-            .map(|p| {
-                let what = format!("parameter {}.{}", p.component, p.variable);
-                let u = find(&p.component).ok_or_else(|| {
-                    system_error(
-                        spec,
-                        format!("{what}: {}", no_component(spec, &p.component)),
-                    )
-                })?;
-                let v = units[u].fmu.variable(&p.variable).ok_or_else(|| {
-                    system_error(
-                        spec,
-                        format!("{what}: {}", units[u].fmu.no_variable(&p.variable)),
-                    )
-                })?;
-                Ok((u, p, v.causality == Causality::Input))
-            })
-            .collect::<Result<_, Error>>()?;
-        for &(u, p, _) in targets.iter().filter(|t| !t.2) {
-            parameters::apply(spec, &mut units[u], p)?;
-        }
-        // Signals: what is connected, and what is recorded: every output by default,
-        // else the selected columns (added below). An output nobody reads is not fetched:
-        // each get is a call into the FMU every step.
-        if options.columns.is_none() {
-            for unit in &mut units {
-                for v in unit
-                    .fmu
-                    .description
-                    .variables()
-                    .iter()
-                    .filter(|v| v.causality == Causality::Output)
-                {
-                    if let Some(b) = v.variable_type().and_then(bank) {
-                        unit.outputs.slot(&v.name, v.value_reference, b);
-                    }
-                }
-            }
-        }
-        for (from, to, input, c, factor, offset) in &resolved {
-            let (factor, offset) = (*factor, *offset);
-            let vf = fmus[*from].variable(&c.from.1).expect("checked");
-            let vt = fmus[*to].variable(input).expect("checked");
-            let from_slot = units[*from].outputs.slot(
-                &vf.name,
-                vf.value_reference,
-                bank(vf.variable_type().unwrap()).unwrap(),
-            );
-            let to_slot = units[*to].inputs.slot(
-                &vt.name,
-                vt.value_reference,
-                bank(vt.variable_type().unwrap()).unwrap(),
-            );
-            match (from_slot, to_slot) {
-                ((Bank::Real, from_index), (Bank::Real, to_index)) => {
-                    let through = feedthrough[*to].get(input).is_some_and(|o| !o.is_empty());
-                    units[*to].feeds_through.push(through);
-                    units[*to].real_links.push(RealLink {
-                        from: *from,
-                        from_index,
-                        to_index,
-                        factor,
-                        offset,
-                    })
-                }
-                _ => units[*to].links.push(Link {
-                    from: *from,
-                    from_slot,
-                    to_slot,
-                    factor,
-                    offset,
-                }),
-            }
-        }
-        let mut columns = Vec::new();
-        let mut column_names = Vec::new();
-        match &options.columns {
-            None => {
-                for (u, unit) in units.iter().enumerate() {
-                    for v in unit.fmu.description.variables() {
-                        if let Some(&slot) = unit.outputs.slots.get(&v.name) {
-                            columns.push((u, slot));
-                            column_names.push(format!("{}.{}", unit.name, v.name));
-                        }
-                    }
-                }
-            }
-            Some(selected) => {
-                for column in selected {
-                    let (c, var) = spec.component_and_variable(column).ok_or_else(|| {
-                        system_error(
-                            spec,
-                            format!("column {column:?}: expected component.variable"),
-                        )
-                    })?;
-                    let u = find(c).ok_or_else(|| {
-                        system_error(
-                            spec,
-                            format!("column {column:?}: {}", no_component(spec, c)),
-                        )
-                    })?;
-                    let v = units[u]
-                        .fmu
-                        .variable(var)
-                        .ok_or_else(|| {
-                            system_error(
-                                spec,
-                                format!("column {column:?}: {}", units[u].fmu.no_variable(var)),
-                            )
-                        })?
-                        .clone();
-                    let b = kind_of(spec, c, &v).ok().and_then(bank).ok_or_else(|| {
-                        system_error(
-                            spec,
-                            format!(
-                                "column {column:?}: String and Binary variables cannot be recorded"
-                            ),
-                        )
-                    })?;
-                    let slot = units[u].outputs.slot(&v.name, v.value_reference, b);
-                    columns.push((u, slot));
-                    column_names.push(format!("{c}.{var}"));
-                }
-            }
-        }
-        let end_after = match &options.end_after {
-            None => None,
-            Some(EndAfter { column, seconds }) => {
-                let index = column_names
-                    .iter()
-                    .position(|n| n == column)
-                    .ok_or_else(|| {
-                        system_error(spec, format!("end after {column:?}: not a recorded column"))
-                    })?;
-                if !(seconds.is_finite() && *seconds >= 0.0) {
-                    return Err(system_error(
-                        spec,
-                        format!(
-                            "end after {column:?}: {seconds} s, expected a number of seconds >= 0"
-                        ),
-                    ));
-                }
-                Some((index, *seconds))
-            }
-        };
-
-        for unit in &mut units {
-            unit.instance
-                .enter_initialization_mode()
-                .map_err(Error::refused_input)?;
-        }
-        for &(u, p, _) in targets.iter().filter(|t| t.2) {
-            parameters::apply(spec, &mut units[u], p)?;
-        }
+        setup::initialization::enter(&mut units)?;
+        parameters.apply_inputs(spec, &mut units)?;
         let scenario = match &options.scenario {
             Some(s) => Some(scenario::Runtime::resolve(
                 s,
@@ -727,129 +256,49 @@ impl Simulation {
             )?),
             None => None,
         };
+        let controlled = step_control::Controlled::plan(
+            spec,
+            options,
+            timing.algorithm,
+            step,
+            &components.fmus,
+        )?;
         let mut sim = Simulation {
             name: spec.name.clone(),
             units,
-            order,
-            algorithm,
+            order: schedule.order,
+            algorithm: timing.algorithm,
             start,
             stop,
             step,
-            record_every,
-            columns,
-            column_names,
+            record_every: timing.record_every,
+            columns: recording.columns,
+            column_names: recording.column_names,
             zero_first_step: options.zero_initial_connectors,
             timeout: options.timeout,
             cancel: options.cancel.clone(),
-            end_after,
+            end_after: recording.end_after,
             ended_at: None,
             scenario,
             settle: Vec::new(),
             loop_options: options.loops,
-            controlled: step_control::Controlled::plan(spec, options, algorithm, step, &fmus)?,
+            controlled,
             _system_files: spec.files(),
         };
-        // Direct feedthrough after each step; not with zero initial connectors, which
-        // mimic fmpy's simulate_ssp (it passes every value on one step later).
+        // Direct feedthrough after each step, and initial values through the
+        // connections; not with zero initial connectors, which mimic fmpy's
+        // simulate_ssp (it passes every value on one step later).
         if !sim.zero_first_step {
-            let groups = schedule::settle_groups(&names, &edges, &feedthrough);
-            sim.settle = loops::plan(&sim, groups).map_err(|e| system_error(spec, e))?;
-        }
-        if !sim.zero_first_step {
+            sim.plan_settling(spec, &components, &wiring, &schedule.feedthrough)?;
             sim.propagate_initial_values()?;
         }
-        for unit in &mut sim.units {
-            let goes_on = unit
-                .instance
-                .exit_initialization_mode()
-                .map_err(Error::refused_input)?;
-            if !goes_on {
-                return Err(Error::Call {
-                    instance: unit.name.clone(),
-                    call: "fmi3UpdateDiscreteStates",
-                    status: "fmi3OK",
-                    messages: vec!["the FMU asked to terminate the simulation (terminateSimulation) in the event mode after initialization, before the first step".into()],
-                });
-            }
-        }
-        // The outputs as initialization left them: the first step's inputs (an FMU may
-        // still change an output when it leaves initialization mode).
-        for unit in &mut sim.units {
-            unit.outputs.fetch(&mut unit.instance)?;
-        }
+        sim.exit_initialization()?;
         Ok(sim)
     }
 
-    /// Initial values, in initialization mode (FMI 2.0 §3.2.3: there the master sets the
-    /// connected inputs and reads the outputs that depend on them, so every FMU leaves
-    /// initialization consistent with its neighbours). Along the Gauss-Seidel order each
-    /// unit gets its inputs from the outputs read so far and its outputs are read again.
-    /// Components can feed each other without an algebraic loop (a.y → b.u and b.z → a.v,
-    /// where z does not depend on u): one pass would then hand `a` the start values of
-    /// outputs not read yet, so every output is read first and the pass repeats until
-    /// nothing changes; without a loop that takes at most one pass per connection (each
-    /// pass settles at least one more link of the longest chain), plus one to see it.
-    /// libcosim and Ecos do the same with sweeps of Jacobi transfers and reach the same
-    /// values: a sensor between the robot and the controller then hands the controller
-    /// the robot's start pose at t0, not the sensor's start inputs.
-    fn propagate_initial_values(&mut self) -> Result<(), Error> {
-        for unit in &mut self.units {
-            unit.outputs.fetch(&mut unit.instance)?;
-        }
-        let links: usize = self
-            .units
-            .iter()
-            .map(|u| u.real_links.len() + u.links.len())
-            .sum();
-        for _ in 0..=links {
-            let mut changed = false;
-            let before = self.outputs_snapshot();
-            // A loop that cannot be solved at the start is the system's fault.
-            self.solve_loops(self.start).map_err(|e| match e {
-                Error::Loop(m) => Error::Invalid(format!("{m} (at initialization)")),
-                e => e,
-            })?;
-            changed |= before != self.outputs_snapshot();
-            for k in 0..self.order.len() {
-                let u = self.order[k];
-                if self.in_loop(u) {
-                    continue;
-                }
-                self.gather(u);
-                let unit = &mut self.units[u];
-                unit.inputs.push(&mut unit.instance)?;
-                let before = (
-                    unit.outputs.real.clone(),
-                    unit.outputs.integer.clone(),
-                    unit.outputs.boolean.clone(),
-                );
-                unit.outputs.fetch(&mut unit.instance)?;
-                changed |= before
-                    != (
-                        unit.outputs.real.clone(),
-                        unit.outputs.integer.clone(),
-                        unit.outputs.boolean.clone(),
-                    );
-            }
-            if !changed {
-                return Ok(());
-            }
-        }
-        Ok(())
-    }
-
     /// Every unit's outputs, to see whether a pass changed any.
-    fn outputs_snapshot(&self) -> Vec<(Vec<f64>, Vec<i32>, Vec<bool>)> {
-        self.units
-            .iter()
-            .map(|u| {
-                (
-                    u.outputs.real.clone(),
-                    u.outputs.integer.clone(),
-                    u.outputs.boolean.clone(),
-                )
-            })
-            .collect()
+    fn outputs_snapshot(&self) -> Vec<SignalValues> {
+        self.units.iter().map(|u| u.outputs.values()).collect()
     }
 
     pub fn column_names(&self) -> &[String] {

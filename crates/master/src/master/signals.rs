@@ -35,7 +35,32 @@ pub(super) struct Signals {
     pub(super) slots: HashMap<String, (Bank, usize)>,
 }
 
+/// The values of a [`Signals`] at one moment, to see whether they changed or to put
+/// them back.
+#[derive(Clone, Debug, PartialEq)]
+pub(super) struct SignalValues {
+    real: Vec<f64>,
+    integer: Vec<i32>,
+    boolean: Vec<bool>,
+}
+
 impl Signals {
+    /// A copy of the values.
+    pub(super) fn values(&self) -> SignalValues {
+        SignalValues {
+            real: self.real.clone(),
+            integer: self.integer.clone(),
+            boolean: self.boolean.clone(),
+        }
+    }
+
+    /// The values put back as [`Signals::values`] copied them.
+    pub(super) fn restore(&mut self, values: SignalValues) {
+        self.real = values.real;
+        self.integer = values.integer;
+        self.boolean = values.boolean;
+    }
+
     pub(super) fn slot(&mut self, name: &str, vr: u32, bank: Bank) -> (Bank, usize) {
         if let Some(&s) = self.slots.get(name) {
             return s;

@@ -35,6 +35,7 @@
 use std::sync::Arc;
 
 use super::parameters::{no_component, system_error};
+use super::signals::SignalValues;
 use super::{Algorithm, Options, Outcome, Simulation};
 use crate::fmu::model_description::CoSimulation;
 use crate::fmu::Fmu;
@@ -491,11 +492,9 @@ impl Simulation {
         err
     }
 
-    fn restore_outputs(&mut self, saved: Vec<(Vec<f64>, Vec<i32>, Vec<bool>)>) {
-        for (unit, (real, integer, boolean)) in self.units.iter_mut().zip(saved) {
-            unit.outputs.real = real;
-            unit.outputs.integer = integer;
-            unit.outputs.boolean = boolean;
+    fn restore_outputs(&mut self, saved: Vec<SignalValues>) {
+        for (unit, values) in self.units.iter_mut().zip(saved) {
+            unit.outputs.restore(values);
         }
     }
 
