@@ -65,7 +65,7 @@ use crate::fmu::{Fmu, FmuCache};
 use crate::instance::Instance;
 use crate::ssp::SystemSpec;
 use crate::Error;
-use setup::instances;
+use setup::instances::{self, SetWhen};
 use setup::timing::Span;
 use signals::{Bank, Link, RealLink, SignalValues, Signals};
 
@@ -234,7 +234,7 @@ impl Simulation {
 
         let mut units = instances::instantiate(options, &components, timing.span)?;
         let parameters = instances::ParameterTargets::resolve(spec, &components, &units)?;
-        parameters.apply_before_initialization(spec, &mut units)?;
+        parameters.apply(spec, &mut units, SetWhen::Instantiated)?;
         let record_every_output = options.columns.is_none();
         instances::attach_signals(
             &components,
@@ -246,7 +246,7 @@ impl Simulation {
         let recording = instances::choose_columns(spec, options, &components, &mut units)?;
 
         setup::initialization::enter(&mut units)?;
-        parameters.apply_inputs(spec, &mut units)?;
+        parameters.apply(spec, &mut units, SetWhen::InInitializationMode)?;
         let scenario = match &options.scenario {
             Some(s) => Some(scenario::Runtime::resolve(
                 s,

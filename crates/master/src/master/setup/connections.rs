@@ -94,24 +94,8 @@ impl Wiring {
         );
         let vf = fmus[from].variable(&c.from.1).expect("checked");
         let vt = fmus[to].variable(&c.to.1).expect("checked");
-        if vf.causality != Causality::Output {
-            return Err(system_error(
-                spec,
-                format!(
-                    "{what}: the start {}.{} is {:?}, not an output",
-                    c.from.0, c.from.1, vf.causality
-                ),
-            ));
-        }
-        if vt.causality != Causality::Input {
-            return Err(system_error(
-                spec,
-                format!(
-                    "{what}: the end {}.{} is {:?}, not an input",
-                    c.to.0, c.to.1, vt.causality
-                ),
-            ));
-        }
+        check_end(spec, &what, "start", &c.from, vf, Causality::Output)?;
+        check_end(spec, &what, "end", &c.to, vt, Causality::Input)?;
         let kind = check_types(spec, c, &what, vf, vt)?;
         let (factor, offset) = match (vf.unit(), vt.unit()) {
             (Some(uf), Some(ut)) if uf != ut && !c.suppress_unit_conversion => {
@@ -147,6 +131,33 @@ impl Wiring {
         self.conversions.push(Conversion { factor, offset });
         Ok(())
     }
+}
+
+/// The `end` ("start" or "end") of connection `what`, `component.variable` `v`, is of
+/// the causality it must be (`wanted`: an output or an input).
+fn check_end(
+    spec: &SystemSpec,
+    what: &str,
+    end: &str,
+    (component, variable): &(String, String),
+    v: &ScalarVariable,
+    wanted: Causality,
+) -> Result<(), Error> {
+    if v.causality == wanted {
+        return Ok(());
+    }
+    let role = if wanted == Causality::Output {
+        "an output"
+    } else {
+        "an input"
+    };
+    Err(system_error(
+        spec,
+        format!(
+            "{what}: the {end} {component}.{variable} is {:?}, not {role}",
+            v.causality
+        ),
+    ))
 }
 
 /// The two ends' types joined as SSP 1.0 types them, FMI 3.0's among them: Float32 and

@@ -43,13 +43,21 @@ pub(in crate::master) fn instantiate(
     Ok(units)
 }
 
+/// When a bound value is set (FMI 2.0 §4.2.4).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(in crate::master) enum SetWhen {
+    /// Parameters and start values (variables with initial exact or approx): once
+    /// instantiated.
+    Instantiated,
+    /// Inputs: only from initialization mode on.
+    InInitializationMode,
+}
+
 /// A bound value and the unit whose variable it sets.
 pub(in crate::master) struct ParameterTarget<'a> {
     unit: usize,
     parameter: &'a Parameter,
-    /// An input, set only from initialization mode on (FMI 2.0 §4.2.4: variables with
-    /// initial exact or approx, parameters and start values, are set when instantiated).
-    is_input: bool,
+    when: SetWhen,
 }
 
 /// The system's parameters and start values, each found in its component.
@@ -80,37 +88,29 @@ impl<'a> ParameterTargets<'a> {
                         format!("{what}: {}", units[u].fmu.no_variable(&p.variable)),
                     )
                 })?;
+                let when = if v.causality == Causality::Input {
+                    SetWhen::InInitializationMode
+                } else {
+                    SetWhen::Instantiated
+                };
                 Ok(ParameterTarget {
                     unit: u,
                     parameter: p,
-                    is_input: v.causality == Causality::Input,
+                    when,
                 })
             })
             .collect::<Result<_, Error>>()?;
         Ok(ParameterTargets(targets))
     }
 
-    /// Sets the parameters and start values, in the system's order, before
-    /// initialization mode.
-    pub(in crate::master) fn apply_before_initialization(
+    /// Sets, in the system's order, the values to be set `when`.
+    pub(in crate::master) fn apply(
         &self,
         spec: &SystemSpec,
         units: &mut [Unit],
+        when: SetWhen,
     ) -> Result<(), Error> {
-        self.apply(spec, units, false)
-    }
-
-    /// Sets the inputs, in the system's order, in initialization mode.
-    pub(in crate::master) fn apply_inputs(
-        &self,
-        spec: &SystemSpec,
-        units: &mut [Unit],
-    ) -> Result<(), Error> {
-        self.apply(spec, units, true)
-    }
-
-    fn apply(&self, spec: &SystemSpec, units: &mut [Unit], inputs: bool) -> Result<(), Error> {
-        for t in self.0.iter().filter(|t| t.is_input == inputs) {
+        for t in self.0.iter().filter(|t| t.when == when) {
             parameters::apply(spec, &mut units[t.unit], t.parameter)?;
         }
         Ok(())

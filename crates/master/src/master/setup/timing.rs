@@ -70,6 +70,7 @@ fn choose_span(spec: &SystemSpec, options: &Options, fmus: &[Arc<Fmu>]) -> Resul
             None
         }
     };
+    let missing = |what: &str| system_error(spec, what);
     let start = options
         .start_time
         .or(spec.start_time)
@@ -79,22 +80,12 @@ fn choose_span(spec: &SystemSpec, options: &Options, fmus: &[Arc<Fmu>]) -> Resul
         .stop_time
         .or(spec.stop_time)
         .or_else(|| only_fmus(|d| d.stop_time))
-        .ok_or_else(|| {
-            system_error(
-                spec,
-                "no stop time: give --stop-time or a DefaultExperiment",
-            )
-        })?;
+        .ok_or_else(|| missing("no stop time: give --stop-time or a DefaultExperiment"))?;
     let step = options
         .step_size
         .or(spec.step_size)
         .or_else(|| default_experiment(|d| d.step_size))
-        .ok_or_else(|| {
-            system_error(
-                spec,
-                "no step size: give --step or a DefaultExperiment stepSize",
-            )
-        })?;
+        .ok_or_else(|| missing("no step size: give --step or a DefaultExperiment stepSize"))?;
     let span_ok = step.is_finite() && step > 0.0 && start.is_finite() && stop.is_finite();
     if !span_ok || stop < start {
         return Err(system_error(
