@@ -425,3 +425,66 @@ fn an_event_on_a_feedthrough_input_reaches_the_consumer_at_its_point() {
         assert_eq!(rows[k][controller], expected, "t = {t}");
     }
 }
+
+#[test]
+fn under_step_control_events_land_on_their_points() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("faults.yaml"), FAULTS).unwrap();
+    let keypoints = keypoints();
+    let run = |name: &str, extra: &[&str]| {
+        let mut args = vec![
+            "simulate",
+            keypoints.as_str(),
+            "--scenario",
+            "faults.yaml",
+            "--stop-time",
+            "10",
+            "--algorithm",
+            "jacobi",
+            "--columns",
+            COLUMNS,
+            "--output",
+            name,
+            "--quiet",
+        ];
+        args.extend(extra);
+        let out = cosim(dir.path(), &args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        read(&dir.path().join(name))
+    };
+    let (_, names, fixed) = run("fixed.csv", &[]);
+    // Every step held at the fixed step: the fixed-step run, bit for bit.
+    let held_at_step = ["--step-control", "--tolerance", "1e9", "--max-step", "0.01"];
+    let (_, _, held) = run("held.csv", &held_at_step);
+    assert_eq!(held, fixed);
+    // A controlled step lands on each event's point: the drive gain is 1 in the row at
+    // t = 2 s (the event applies before the step from there) and 0.7 in the next.
+    let controlled = [
+        "--step-control",
+        "--tolerance",
+        "1e-2",
+        "--min-step",
+        "1e-3",
+        "--record-steps",
+    ];
+    let (comments, _, rows) = run("controlled.csv", &controlled);
+    assert!(comments.iter().any(|c| c.contains("event 1 at t = 2 s")));
+    let gain = names
+        .iter()
+        .position(|n| n == "robot.drive_gain_left")
+        .unwrap();
+    let at = rows
+        .iter()
+        .position(|r| r[0] == 2.0)
+        .expect("a row at t = 2 s");
+    assert!(
+        rows[at + 1][0] < 2.01,
+        "a step after the event shorter than the grid's"
+    );
+    assert_eq!((rows[at][gain], rows[at + 1][gain]), (1.0, 0.7));
+    assert!(rows.iter().any(|r| r[0] == 9.0), "the last event's point");
+}

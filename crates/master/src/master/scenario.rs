@@ -351,7 +351,9 @@ impl Runtime {
     /// whether anything changed.
     fn at_point(&mut self, point: usize, t: f64, units: &mut [Unit]) -> Result<bool, Error> {
         let mut changed = false;
-        if self.end_point == Some(point) {
+        if self.end_point.is_some_and(|end| end <= point) {
+            // Once: step-size control reaches a grid point more than once.
+            self.end_point = None;
             for target in 0..self.targets.len() {
                 self.change(target, Change::Release, t, units)?;
             }
@@ -553,6 +555,18 @@ impl Simulation {
             self.settle(t)?;
         }
         Ok(())
+    }
+
+    /// The first grid point after `point` where the scenario changes something (an
+    /// event, a release, its end): step-size control lands on it.
+    pub(super) fn next_event_point(&self, point: usize) -> Option<usize> {
+        let runtime = self.scenario.as_ref()?;
+        let scheduled = runtime.schedule[runtime.next..]
+            .iter()
+            .map(|s| s.point)
+            .find(|&p| p > point);
+        let end = runtime.end_point.filter(|&p| p > point);
+        scheduled.into_iter().chain(end).min()
     }
 
     /// What the run's result should say of its scenario, one line each (empty without

@@ -31,6 +31,11 @@
 //! not feed its inputs through to its outputs (such a component is refused). With every
 //! period equal to a fixed step the result is that of fixed-step Jacobi. A stop time off
 //! the sampled grid ends a sampled component at its last instant before it.
+//!
+//! A scenario's events keep the points of the fixed grid `start + k·step` they are
+//! scheduled on; the variable step lands on each (as on an output point), and the
+//! events of a point apply once the step that reaches it is accepted, before the next
+//! step (a ramp moves at every accepted step).
 
 use std::sync::Arc;
 
@@ -153,9 +158,6 @@ impl Controlled {
                 "step-size control and --fmpy-compatible do not mix",
             ));
         }
-        if options.scenario.is_some() {
-            return Err(system_error(spec, "a scenario's events apply at the fixed step's communication points: not with step-size control (yet)"));
-        }
         let can = |f: &Fmu, flag: fn(&CoSimulation) -> bool| {
             f.description.co_simulation.as_ref().is_some_and(flag)
         };
@@ -254,9 +256,13 @@ impl Simulation {
     }
 
     /// The sampled components whose instant is `t` (the point just reached): each steps
-    /// from its last instant by its period with the inputs it held, then takes its
-    /// inputs at `t`. `Some(u)` when unit `u` ended the simulation.
-    fn step_sampled(&mut self, instants: &mut [Instant], t: f64) -> Result<Option<usize>, Error> {
+    /// from its last instant by its period with the inputs it held. `Ok(Some(u))` when
+    /// unit `u` ended the simulation, else whether any stepped.
+    fn step_sampled(
+        &mut self,
+        instants: &mut [Instant],
+        t: f64,
+    ) -> Result<Result<bool, usize>, Error> {
         let mut stepped = false;
         for instant in instants.iter_mut() {
             let due = instant.time(self.start);
@@ -267,13 +273,26 @@ impl Simulation {
             let unit = &mut self.units[instant.unit];
             unit.inputs.push(&mut unit.instance)?;
             if !self.step_unit(instant.unit, from, period, false)? {
-                return Ok(Some(instant.unit));
+                return Ok(Err(instant.unit));
             }
             let unit = &mut self.units[instant.unit];
             unit.outputs.fetch(&mut unit.instance)?;
             instant.k += 1;
             stepped = true;
         }
+        Ok(Ok(stepped))
+    }
+
+    /// The point `t` reached by an accepted step: the sampled components due step, the
+    /// scenario's events of the point apply (as before a fixed step), the point settles
+    /// again where a sampled component stepped, and those take their inputs at `t`.
+    /// `Some(u)` when unit `u` ended the simulation.
+    fn reach_point(&mut self, instants: &mut [Instant], t: f64) -> Result<Option<usize>, Error> {
+        let stepped = match self.step_sampled(instants, t)? {
+            Ok(stepped) => stepped,
+            Err(u) => return Ok(Some(u)),
+        };
+        self.scenario_point(self.grid_point(t), t)?;
         if stepped {
             self.settle(t)?;
             for instant in instants.iter() {
@@ -283,6 +302,12 @@ impl Simulation {
             }
         }
         Ok(None)
+    }
+
+    /// The last point of the fixed grid `start + k·step` at or before `t` (the scenario
+    /// schedules its events on it).
+    fn grid_point(&self, t: f64) -> usize {
+        ((t - self.start) / self.step + 1e-9).floor().max(0.0) as usize
     }
 
     fn controlled_steps(
@@ -304,6 +329,7 @@ impl Simulation {
                 .collect();
         }
         let mut instants = self.first_instants(controlled)?;
+        self.scenario_point(0, self.start)?;
         let interval = self.step * self.record_every as f64;
         let points = ((self.stop - self.start) / interval - 1e-9).ceil().max(0.0) as usize;
         let (start, stop) = (self.start, self.stop);
@@ -332,9 +358,11 @@ impl Simulation {
             self.check_stop(attempts, t, started)?;
             attempts += 1;
             let output_point = point(next);
+            let event = self.next_event_point(self.grid_point(t));
             let target = instants
                 .iter()
                 .map(|i| i.time(start))
+                .chain(event.map(|p| start + p as f64 * self.step))
                 .fold(output_point, f64::min);
             let lands = t + h >= target - 1e-9 * h;
             let step = if lands { target - t } else { h };
@@ -389,11 +417,9 @@ impl Simulation {
             outcome.steps += 1;
             t = if lands { target } else { t + step };
             outcome.end_time = t;
-            if lands {
-                if let Some(u) = self.step_sampled(&mut instants, t)? {
-                    self.report_end(u, &mut outcome, &mut values, record)?;
-                    return Ok(outcome);
-                }
+            if let Some(u) = self.reach_point(&mut instants, t)? {
+                self.report_end(u, &mut outcome, &mut values, record)?;
+                return Ok(outcome);
             }
             let at_point = lands && target >= output_point;
             if at_point || record_steps {
