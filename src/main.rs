@@ -14,6 +14,9 @@ macro_rules! outln {
     ($($arg:tt)*) => { writeln!(std::io::stdout(), $($arg)*)? };
 }
 
+mod closed_loop;
+mod experiments;
+mod inspect;
 mod keypoints;
 mod progress;
 mod results_view;
@@ -24,12 +27,8 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::{bail, Context, Result};
-use clap::{Parser, Subcommand, ValueEnum};
-use tunnel_cosim::fmu;
-use tunnel_cosim::master;
-use tunnel_cosim::paper_system::{self, Binaries, Sample, Scenario};
-use tunnel_cosim::ssp::SystemSpec;
+use anyhow::Result;
+use clap::{Parser, Subcommand};
 use tunnel_cosim::terminal::escape_controls;
 
 #[derive(Parser)]
@@ -43,50 +42,12 @@ struct Cli {
     command: Option<Command>,
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-enum Interference {
-    None,
-    Intermittent,
-    Continuous,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-enum Scene {
-    Single,
-    Complex,
-}
-
 #[derive(Subcommand)]
 enum Command {
     /// Simulate an SSP system (.ssp, or .ssd beside its FMUs) or a single FMU; writes CSV.
     Simulate(Box<simulate::SimulateArgs>),
     /// Run the paper's experiments E1-E5, our E6 (robustness over sampled plants) and E7 (the plant changed during the run) through the master on the shipped scenarios; writes CSVs, plots and REPORT.md.
-    Experiments {
-        /// Where the CSVs, plots and REPORT.md go.
-        #[arg(long, default_value = "results")]
-        results: PathBuf,
-        /// Folder with straight.ssp, curve.ssp and keypoints.ssp (tools/fmu-pack writes them); default the shipped scenarios/, found from any folder.
-        #[arg(long)]
-        scenarios: Option<PathBuf>,
-        /// Worker threads for the independent runs; 0 uses every core.
-        #[arg(long, default_value_t = 0)]
-        threads: usize,
-        /// Communication step [s].
-        #[arg(long, default_value_t = 0.01)]
-        step: f64,
-        /// Terrain and sensor seed of every run (E2, E3, E6 and E7 derive theirs from it).
-        #[arg(long, default_value_t = 1)]
-        seed: i32,
-        /// Sampled plants of E6, the robustness Monte Carlo.
-        #[arg(long, default_value_t = tunnel_cosim::experiments::e6::E6_PLANTS)]
-        plants: usize,
-        /// Seeds per route and change of E7, the plant changed during the run.
-        #[arg(long, default_value_t = tunnel_cosim::experiments::e7::E7_SEEDS)]
-        e7_seeds: usize,
-        /// Run the whole study a second time with COMPONENT.VARIABLE=VALUE set in every run (repeatable: one variant with each), into <results>/variant_<...>/; REPORT.md then compares the two (tools/run: sensors.latency=0, the sensors' direct feedthrough).
-        #[arg(long = "variant", value_name = "COMPONENT.VARIABLE=VALUE")]
-        variant: Vec<String>,
-    },
+    Experiments(experiments::ExperimentsArgs),
     /// One screen about a result CSV: rows, time span, and each column's final value, minimum and maximum.
     Summary {
         /// The result file (simulate's CSV, or any CSV with a header row).
@@ -158,89 +119,7 @@ enum Command {
     /// Your own tunnel: a route file (x,y[,key] per waypoint) driven from its first point on the keypoints system (or --system); prints the miss at each key position.
     Route(route::RouteArgs),
     /// One closed-loop run, written as CSV (full precision) to --output or stdout.
-    ClosedLoop {
-        #[arg(long, default_value = "straight")]
-        route: String,
-        #[arg(long, value_enum, default_value = "none")]
-        interference: Interference,
-        #[arg(long, value_enum, default_value = "single")]
-        scene: Scene,
-        #[arg(long, default_value_t = 1)]
-        seed: i32,
-        #[arg(long, default_value_t = 60.0)]
-        stop_time: f64,
-        #[arg(long, default_value_t = 0.01)]
-        step: f64,
-        /// Start pose x,y,theta [m, m, rad]; default: on the route's first point, facing along it.
-        #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
-        start: Option<Vec<f64>>,
-        /// The fixed-gain PID baseline (fnn_enabled = false).
-        #[arg(long)]
-        fixed_pid: bool,
-        /// A Real parameter of the controller, name=value (repeatable), e.g. --set learning_rate=0.1.
-        #[arg(long = "set", value_name = "NAME=VALUE")]
-        set: Vec<String>,
-        #[arg(long)]
-        output: Option<std::path::PathBuf>,
-    },
-}
-
-fn binaries() -> Result<Binaries> {
-    let root = tunnel_cosim::workspace_root();
-    Binaries::from_target(&root.join("target/release"), &root)
-        .context("build the FMUs first: cargo run --release -p fmu-pack")
-}
-
-/// The columns of `closed-loop`, after `time`.
-const CLOSED_LOOP_COLUMNS: [&str; 13] = [
-    "x",
-    "y",
-    "theta",
-    "v",
-    "u_left",
-    "u_right",
-    "heading_error",
-    "cross_track_error",
-    "kp",
-    "ki",
-    "kd",
-    "progress",
-    "finished",
-];
-
-/// `closed-loop`'s samples as CSV through the master's writer: `time` first and the
-/// numbers as `simulate` writes them (shortest round trip), into `output` or stdout.
-fn write_closed_loop(samples: &[Sample], output: Option<&std::path::Path>) -> Result<()> {
-    let columns: Vec<String> = CLOSED_LOOP_COLUMNS.iter().map(|c| c.to_string()).collect();
-    let target = output.unwrap_or(std::path::Path::new(master::STDOUT));
-    let mut csv = master::CsvResults::create(target, &columns)?;
-    for s in samples {
-        let row = [
-            s.x,
-            s.y,
-            s.theta,
-            s.v,
-            s.u_left,
-            s.u_right,
-            s.heading_error,
-            s.cross_track_error,
-            s.kp,
-            s.ki,
-            s.kd,
-            s.progress,
-            f64::from(u8::from(s.finished)),
-        ];
-        csv.row(s.t, &row)?;
-    }
-    csv.finish()?;
-    Ok(())
-}
-
-/// Whether `path` names a system file (.ssp, .ssd) rather than an FMU.
-fn is_system(path: &std::path::Path) -> bool {
-    path.extension()
-        .and_then(|e| e.to_str())
-        .is_some_and(|e| e.eq_ignore_ascii_case("ssp") || e.eq_ignore_ascii_case("ssd"))
+    ClosedLoop(closed_loop::ClosedLoopArgs),
 }
 
 fn main() -> ExitCode {
@@ -265,57 +144,7 @@ fn main() -> ExitCode {
 fn run(cli: Cli) -> Result<ExitCode> {
     match cli.command.unwrap_or(Command::Keypoints { system: None }) {
         Command::Simulate(args) => simulate::simulate(*args),
-        Command::Experiments {
-            results,
-            scenarios,
-            threads,
-            step,
-            seed,
-            plants,
-            e7_seeds,
-            variant,
-        } => {
-            let scenarios = match scenarios {
-                Some(s) => s,
-                None => keypoints::shipped_scenarios()?,
-            };
-            for name in ["straight", "curve", "keypoints"] {
-                let p = scenarios.join(format!("{name}.ssp"));
-                if !p.is_file() {
-                    bail!("{} is missing: build the FMUs and scenarios first with `cargo run --release -p fmu-pack` (tools/run does)", p.display());
-                }
-            }
-            let started = std::time::Instant::now();
-            let config = tunnel_cosim::experiments::Config {
-                scenarios,
-                results,
-                threads,
-                step,
-                seed,
-                e6_plants: plants,
-                e7_seeds,
-                overrides: Vec::new(),
-            };
-            let r = if variant.is_empty() {
-                tunnel_cosim::experiments::run(&config)?
-            } else {
-                let (shipped, variant) =
-                    tunnel_cosim::experiments::run_with_variant(&config, &variant)?;
-                eprintln!("the variant wrote:");
-                for f in &variant.files {
-                    eprintln!("  {}", f.display());
-                }
-                shipped
-            };
-            eprintln!(
-                "experiments E1-E7 done in {:.1} s; wrote:",
-                started.elapsed().as_secs_f64()
-            );
-            for f in &r.files {
-                eprintln!("  {}", f.display());
-            }
-            Ok(ExitCode::SUCCESS)
-        }
+        Command::Experiments(args) => experiments::run(args).map(|_| ExitCode::SUCCESS),
         Command::Summary { result, columns } => {
             write!(
                 std::io::stdout(),
@@ -337,15 +166,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::FmuHost { check, library } => Ok(ExitCode::from(
             tunnel_cosim::fmi2::isolated::serve(&library, check) as u8,
         )),
-        Command::Info { fmu, fmu_folders } => {
-            let text = if is_system(&fmu) {
-                tunnel_cosim::ssp::describe(&SystemSpec::load_with_fmu_folders(&fmu, &fmu_folders)?)
-            } else {
-                fmu::describe(&fmu::Fmu::open(&fmu)?)
-            };
-            write!(std::io::stdout(), "{}", escape_controls(&text, true))?;
-            Ok(ExitCode::SUCCESS)
-        }
+        Command::Info { fmu, fmu_folders } => inspect::info(&fmu, &fmu_folders),
         Command::Pack {
             system,
             fmu_folders,
@@ -360,79 +181,14 @@ fn run(cli: Cli) -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Validate {
-            fmu: path,
+            fmu,
             fmu_folders,
             isolate,
-        } => {
-            let isolation = match isolate {
-                true => Some(tunnel_cosim::fmi2::isolated::Isolation::new(None)?),
-                false => None,
-            };
-            let problems = if is_system(&path) {
-                let spec = SystemSpec::load_with_fmu_folders(&path, &fmu_folders)?;
-                for w in master::portability_warnings(&spec) {
-                    outln!("{}: warning: {w}", path.display());
-                }
-                master::check_system_with(&spec, isolation.as_ref())
-            } else {
-                fmu::validate_with(&fmu::Fmu::open(&path)?, isolation.as_ref())
-            };
-            if problems.is_empty() {
-                outln!("{}: no problems found", path.display());
-                Ok(ExitCode::SUCCESS)
-            } else {
-                for p in &problems {
-                    outln!("{}: {p}", path.display());
-                }
-                Ok(ExitCode::from(1))
-            }
-        }
+        } => inspect::validate(&fmu, &fmu_folders, isolate),
         Command::Keypoints { system } => {
             keypoints::keypoints(system.as_deref()).map(|_| ExitCode::SUCCESS)
         }
         Command::Route(args) => route::run(&args).map(|_| ExitCode::SUCCESS),
-        Command::ClosedLoop {
-            route,
-            interference,
-            scene,
-            seed,
-            stop_time,
-            step,
-            start,
-            fixed_pid,
-            set,
-            output,
-        } => {
-            let mut controller_parameters = Vec::new();
-            for item in &set {
-                let (name, value) = item
-                    .split_once('=')
-                    .with_context(|| format!("--set {item}: expected name=value"))?;
-                let value: f64 = value
-                    .parse()
-                    .with_context(|| format!("--set {item}: {value:?} is not a number"))?;
-                controller_parameters.push((name.to_string(), value));
-            }
-            let start = match start.as_deref() {
-                None => None,
-                Some([x, y, theta]) => Some((*x, *y, *theta)),
-                Some(_) => bail!("--start takes x,y,theta"),
-            };
-            let scenario = Scenario {
-                route,
-                interference: interference as i32 + 1,
-                scene: scene as i32 + 1,
-                seed,
-                stop_time,
-                step,
-                start,
-                fnn_enabled: !fixed_pid,
-                controller_parameters,
-                ..Scenario::default()
-            };
-            let samples = paper_system::run(&binaries()?, &scenario)?;
-            write_closed_loop(&samples, output.as_deref())?;
-            Ok(ExitCode::SUCCESS)
-        }
+        Command::ClosedLoop(args) => closed_loop::run(&args).map(|_| ExitCode::SUCCESS),
     }
 }
