@@ -2,13 +2,18 @@
 //!
 //! Hand-written rather than taken from `ode_solvers` or similar: those store every step's
 //! output in growing vectors and take dynamically checked vector types, where the plant
-//! needs one allocation-free call per communication step on a `[f64; N]` (its whole
-//! budget is a few hundred nanoseconds). The method is the textbook one (Hairer, Nørsett
-//! & Wanner, *Solving ODEs I*, II.4 and II.5): local extrapolation (the 5th-order
-//! solution is propagated), FSAL (the last stage of an accepted step is the first of the
-//! next), the error of the embedded 4th-order solution measured in the max norm against
-//! an absolute tolerance, and the usual step-size controller (safety 0.9, factor within
-//! [0.2, 5]).
+//! needs one allocation-free call per communication step on a fixed-size state (its whole
+//! budget is a few hundred nanoseconds): nalgebra's `SVector<f64, N>`, on the stack. The
+//! method is the textbook one (Hairer, Nørsett & Wanner, *Solving ODEs I*, II.4 and
+//! II.5): local extrapolation (the 5th-order solution is propagated), FSAL (the last
+//! stage of an accepted step is the first of the next), the error of the embedded
+//! 4th-order solution measured in the max norm against an absolute tolerance, and the
+//! usual step-size controller (safety 0.9, factor within [0.2, 5]).
+//!
+//! The sums run over the stages in order from 0, as the array loops before nalgebra did,
+//! so the results are the same to the bit (the plant's bit-identity tests hold them).
+
+use nalgebra::SVector;
 
 const A2: [f64; 1] = [1.0 / 5.0];
 const A3: [f64; 2] = [3.0 / 40.0, 9.0 / 40.0];
@@ -60,21 +65,25 @@ pub struct Outcome {
     pub rejected: usize,
 }
 
-/// `y + h·Σ a_j·k_j`.
+/// `Σ_j c_j·k_j` over the first `c.len()` stages, in stage order.
 #[inline(always)]
-fn stage<const N: usize, const S: usize>(
-    y: &[f64; N],
+fn combination<const N: usize>(c: &[f64], k: &[SVector<f64, N>; 7]) -> SVector<f64, N> {
+    let mut sum = SVector::zeros();
+    for (k_j, &c_j) in k.iter().zip(c) {
+        sum += k_j * c_j;
+    }
+    sum
+}
+
+/// The stage argument `y + h·Σ_j a_j·k_j`.
+#[inline(always)]
+fn stage<const N: usize>(
+    y: &SVector<f64, N>,
     h: f64,
-    a: &[f64; S],
-    k: &[[f64; N]; 7],
-) -> [f64; N] {
-    std::array::from_fn(|i| {
-        let mut sum = 0.0;
-        for j in 0..S {
-            sum += a[j] * k[j][i];
-        }
-        y[i] + h * sum
-    })
+    a: &[f64],
+    k: &[SVector<f64, N>; 7],
+) -> SVector<f64, N> {
+    y + combination(a, k) * h
 }
 
 /// Integrates the autonomous `dy/dt = f(y)` from `y` over `length` (> 0), starting with
@@ -82,13 +91,13 @@ fn stage<const N: usize, const S: usize>(
 /// `tolerance` (absolute, in the state's own units). Errors when the step size underflows
 /// or more than [`MAX_ATTEMPTS`] steps are needed (the state is then left as it was).
 pub fn integrate<const N: usize>(
-    f: impl Fn(&[f64; N]) -> [f64; N],
-    y: &mut [f64; N],
+    f: impl Fn(&SVector<f64, N>) -> SVector<f64, N>,
+    y: &mut SVector<f64, N>,
     length: f64,
     first_step: f64,
     tolerance: f64,
 ) -> Result<Outcome, String> {
-    let mut k = [[0.0; N]; 7];
+    let mut k = [SVector::<f64, N>::zeros(); 7];
     k[0] = f(y);
     let mut state = *y;
     let mut done = 0.0;
@@ -111,21 +120,16 @@ pub fn integrate<const N: usize>(
         k[5] = f(&stage(&state, step, &A6, &k));
         let next = stage(&state, step, &B, &k);
         k[6] = f(&next);
-        // The largest component error; a NaN one (f64::max would drop it) and a
-        // non-finite result count as infinite.
-        let mut error: f64 = if next.iter().all(|x| x.is_finite()) {
-            0.0
-        } else {
-            f64::INFINITY
-        };
-        for i in 0..N {
-            let mut e = 0.0;
-            for (weight, stage) in E.iter().zip(&k) {
-                e += weight * stage[i];
-            }
-            let e = (step * e).abs();
-            error = error.max(if e.is_nan() { f64::INFINITY } else { e });
-        }
+        // The error estimate `‖h·Σ_j e_j·k_j‖∞`, the largest component error; a NaN one
+        // (f64::max would drop it, as nalgebra's `amax` does) and a non-finite result
+        // count as infinite.
+        let finite = next.iter().all(|x| x.is_finite());
+        let error = (combination(&E, &k) * step)
+            .iter()
+            .map(|e| e.abs())
+            .fold(if finite { 0.0 } else { f64::INFINITY }, |m, e| {
+                m.max(if e.is_nan() { f64::INFINITY } else { e })
+            });
         let ratio = error / tolerance;
         // Step-size factor 0.9·ratio^(-1/5), kept within [0.2, 5]; a non-finite estimate
         // (NaN stages of a step too large) is a rejection by the largest factor.
@@ -163,11 +167,12 @@ pub fn integrate<const N: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::{Vector1, Vector2};
 
     #[test]
     fn exponential_decay_to_the_tolerance() {
-        let mut y = [1.0, 0.0];
-        let out = integrate(|y| [-2.0 * y[0], y[0]], &mut y, 3.0, 1.0, 1e-10).unwrap();
+        let mut y = Vector2::new(1.0, 0.0);
+        let out = integrate(|y| Vector2::new(-2.0 * y[0], y[0]), &mut y, 3.0, 1.0, 1e-10).unwrap();
         assert!((y[0] - (-6.0f64).exp()).abs() < 1e-9, "{y:?}");
         assert!((y[1] - (1.0 - (-6.0f64).exp()) / 2.0).abs() < 1e-9, "{y:?}");
         assert!(out.accepted > 5 && out.rejected < out.accepted, "{out:?}");
@@ -177,14 +182,28 @@ mod tests {
     fn both_solutions_are_exact_for_a_quartic() {
         // y' = 4 t^3 as a system (t' = 1): the 4th-order solution is exact too, so the
         // error estimate is (round-off) zero and one step does the whole interval.
-        let mut y = [0.0, 0.0];
-        let out = integrate(|y| [1.0, 4.0 * y[0].powi(3)], &mut y, 1.0, 1.0, 1e-12).unwrap();
+        let mut y = Vector2::zeros();
+        let out = integrate(
+            |y| Vector2::new(1.0, 4.0 * y[0].powi(3)),
+            &mut y,
+            1.0,
+            1.0,
+            1e-12,
+        )
+        .unwrap();
         assert_eq!((out.accepted, out.rejected), (1, 0));
         assert!((y[1] - 1.0).abs() < 1e-14, "{y:?}");
         // One degree more: the 5th-order result stays exact, the estimate sees the 4th's
         // error and takes smaller steps.
-        let mut y = [0.0, 0.0];
-        let out = integrate(|y| [1.0, 5.0 * y[0].powi(4)], &mut y, 1.0, 1.0, 1e-12).unwrap();
+        let mut y = Vector2::zeros();
+        let out = integrate(
+            |y| Vector2::new(1.0, 5.0 * y[0].powi(4)),
+            &mut y,
+            1.0,
+            1.0,
+            1e-12,
+        )
+        .unwrap();
         assert!(out.accepted > 1, "{out:?}");
         assert!((y[1] - 1.0).abs() < 1e-13, "{y:?}");
     }
@@ -192,18 +211,18 @@ mod tests {
     #[test]
     fn a_kink_costs_rejected_steps_not_accuracy() {
         // d|x|: x' = -1 through zero, z' = |x|; z(2) = 1.
-        let mut y = [1.0, 0.0];
-        let out = integrate(|y| [-1.0, y[0].abs()], &mut y, 2.0, 2.0, 1e-12).unwrap();
+        let mut y = Vector2::new(1.0, 0.0);
+        let out = integrate(|y| Vector2::new(-1.0, y[0].abs()), &mut y, 2.0, 2.0, 1e-12).unwrap();
         assert!((y[1] - 1.0).abs() < 1e-9, "{y:?}");
         assert!(out.rejected > 0, "{out:?}");
     }
 
     #[test]
     fn a_nan_derivative_is_an_error_and_the_state_stays() {
-        let mut y = [1.0, 2.0];
+        let mut y = Vector2::new(1.0, 2.0);
         let before = y;
         let err = integrate(
-            |y| [if y[0] > 1.05 { f64::NAN } else { 1.0 }, 0.0],
+            |y| Vector2::new(if y[0] > 1.05 { f64::NAN } else { 1.0 }, 0.0),
             &mut y,
             1.0,
             1.0,
@@ -215,9 +234,9 @@ mod tests {
 
     #[test]
     fn a_blow_up_is_an_error() {
-        let mut y = [1.0];
+        let mut y = Vector1::new(1.0);
         let before = y;
-        assert!(integrate(|y| [y[0] * y[0]], &mut y, 2.0, 0.1, 1e-9).is_err());
+        assert!(integrate(|y| Vector1::new(y[0] * y[0]), &mut y, 2.0, 0.1, 1e-9).is_err());
         assert_eq!(y, before);
     }
 }

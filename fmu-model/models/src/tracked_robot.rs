@@ -35,6 +35,7 @@
 //! first step, also for `icr_expansion`) are clamped with one warning per input.
 
 use fmi2_export::{Host, Model, ModelError, ModelInfo, Values, Variable};
+use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
 /// Real value references, grouped as declared.
@@ -221,8 +222,8 @@ struct Drive {
     grade: f64,
 }
 
-/// State vector: x, y, θ, ω_l, ω_r, distance.
-type State = [f64; 6];
+/// State vector `q`: x, y, θ, ω_l, ω_r, distance.
+type State = SVector<f64, 6>;
 
 impl Drive {
     /// The drive of the step from the values set now; `omega_max` the motors' rated top
@@ -296,24 +297,24 @@ impl Drive {
             let drop = self.omega_max * (resistance + self.grade);
             (self.omega_drive[k] * self.u[k] - omega - drop) / self.time_constant
         };
-        [
+        State::new(
             v * cos - v_y * sin,
             v * sin + v_y * cos,
             yaw_rate,
             motor(0, s[3]),
             motor(1, s[4]),
             v.abs() * self.sec_alpha,
-        ]
+        )
     }
 
-    fn rk4(&self, s: &State, dt: f64) -> State {
-        let add =
-            |a: &State, k: &State, f: f64| -> State { std::array::from_fn(|i| a[i] + f * k[i]) };
-        let k1 = self.derivative(s);
-        let k2 = self.derivative(&add(s, &k1, dt / 2.0));
-        let k3 = self.derivative(&add(s, &k2, dt / 2.0));
-        let k4 = self.derivative(&add(s, &k3, dt));
-        std::array::from_fn(|i| s[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
+    /// One classic RK4 step `q + dt/6·(k₁ + 2k₂ + 2k₃ + k₄)`, each component's operations
+    /// in the order of the array loop before nalgebra (same bits).
+    fn rk4(&self, q: &State, dt: f64) -> State {
+        let k1 = self.derivative(q);
+        let k2 = self.derivative(&(q + k1 * (dt / 2.0)));
+        let k3 = self.derivative(&(q + k2 * (dt / 2.0)));
+        let k4 = self.derivative(&(q + k3 * dt));
+        q + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0)
     }
 }
 
@@ -357,7 +358,7 @@ impl Model for TrackedRobot {
 
     fn initialize(&mut self, values: &mut Values, host: &mut dyn Host) -> Result<(), ModelError> {
         let v = Vars(values);
-        self.state = [v.x0(), v.y0(), v.theta0(), 0.0, 0.0, 0.0];
+        self.state = State::new(v.x0(), v.y0(), v.theta0(), 0.0, 0.0, 0.0);
         self.next_step = 0.0;
         self.omega_max = 2.0 * v.max_speed() / v.sprocket_diameter();
         let drive = Drive::from_values(v, self.omega_max, host);
@@ -405,7 +406,7 @@ impl Model for TrackedRobot {
             self.next_step = outcome.next_step;
         }
         if self.state.iter().any(|x| !x.is_finite()) {
-            return Err(format!("the state became non-finite: {:?}", self.state).into());
+            return Err(format!("the state became non-finite: {:?}", self.state.as_slice()).into());
         }
         self.write_outputs(&drive, VarsMut(values));
         Ok(())
