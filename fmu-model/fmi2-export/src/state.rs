@@ -43,7 +43,9 @@ fn state_magic<M: Model>(inst: &Instance<M>) -> u64 {
 }
 
 const SERIAL_MAGIC: &[u8; 8] = b"FNNFMUST";
-const SERIAL_VERSION: u32 = 1;
+/// 2: FnnPidController's network in fixed-size nalgebra matrices instead of vectors (issue
+/// 23), so a version-1 state of it no longer reads.
+const SERIAL_VERSION: u32 = 2;
 
 /// The state behind `state`, checked to be one of this model and version.
 ///

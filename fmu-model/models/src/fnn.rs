@@ -38,7 +38,20 @@
 //!   [`Fnn::surrogate_cost`] is the J this gradient belongs to (the error after a unit-gain
 //!   linearised plant responds to the change of command), so a finite-difference test can
 //!   check it.
+//!
+//! In matrix form (nalgebra, fixed sizes, no heap): the normalised strengths `φ ∈ R^R`, the
+//! weights `W ∈ R^{R×3}` (row r the rule, column k the output p, i, d, so each output's
+//! weights are contiguous), eq. 16 is `O⁵ = Wᵀφ`, eq. 17-18 `ΔK = (Ŷ·β) ∘ O⁵`, the
+//! gradient the outer product `∂J/∂W = φ·fᵀ` with `f_k` the part common to every rule of
+//! output k ([`Fnn::gradient`]), and the learning step `V ← μ·V − η·φ·fᵀ`,
+//! `W ← clamp(W + V, −1, 1)` ([`Fnn::learn`]). Every sum runs over the rules in order, one
+//! multiply-add each, as before nalgebra: the bits are the same (`tests/fnn.rs` and the
+//! closed-loop results hold them). The loops of every control step (`Σ O³`, `Wᵀφ`, the
+//! learning step) run over the matrices' slices, not through nalgebra's element iterator
+//! or its gemv/ger: those forms gave the same bits in 1.5x (forward) and 1.7x (learning)
+//! the instructions of the loops before nalgebra; these in 0.96x (see each).
 
+use nalgebra::{SMatrix, SVector, Vector3};
 use serde::{Deserialize, Serialize};
 
 pub mod reference;
@@ -60,6 +73,16 @@ pub struct LoopSignals {
     /// Weight of the loop in J (1 for speed loops, λ for steering).
     pub weight: f64,
 }
+
+/// Inputs of layer 1 (eq. 5): e_l, ė_l, e_r, ė_r, e_θ, ė_θ.
+pub const INPUTS: usize = 6;
+/// Rules of the paper's network ([`FnnConfig::default`]'s terms): 2⁴·5² = 400.
+pub const RULES: usize = 400;
+/// The most membership terms one input may have.
+pub const MAX_TERMS: usize = 8;
+
+/// Per-rule weights `W`: row r the rule, column k ∈ {p, i, d} the output.
+pub type Weights<const R: usize> = SMatrix<f64, R, 3>;
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct FnnConfig {
@@ -98,27 +121,36 @@ impl Default for FnnConfig {
     }
 }
 
-/// The network's state: weights and momentum, plus scratch buffers reused every step so
-/// a control step allocates nothing.
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
-pub struct Fnn {
+/// The network's state: weights and momentum, and what the last forward pass computed;
+/// `R` rules (the product of [`FnnConfig::terms`]), all of fixed size, so a control step
+/// allocates nothing.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Fnn<const R: usize = RULES> {
     pub config: FnnConfig,
-    /// Centres per input (flattened, `offsets[i]..offsets[i+1]`).
-    centres: Vec<f64>,
-    sigmas: [f64; 6],
-    offsets: [usize; 7],
-    /// w[k][r], k ∈ {p, i, d}.
-    pub weights: [Vec<f64>; 3],
-    velocity: [Vec<f64>; 3],
-    /// Normalised firing strengths of the last forward pass.
-    pub phi: Vec<f64>,
-    memberships: Vec<f64>,
+    /// Membership terms per input, `config.terms` at least 1.
+    terms: [usize; INPUTS],
+    /// Centres `c_ij` of each input's terms (the first `terms[i]`).
+    centres: [[f64; MAX_TERMS]; INPUTS],
+    sigmas: [f64; INPUTS],
+    /// `W`, k ∈ {p, i, d} by rule.
+    pub weights: Weights<R>,
+    velocity: Weights<R>,
+    /// Normalised firing strengths `φ` of the last forward pass (layer 4).
+    pub phi: SVector<f64, R>,
+    /// Layer 2 of the last forward pass: `O²_ij`, the first `terms[i]` of each input.
+    memberships: [[f64; MAX_TERMS]; INPUTS],
     /// β of the last forward pass.
     pub beta: f64,
     /// Σ_r w_{d,r}·φ_r of the last forward pass (its ΔKd before scaling), kept for the
     /// learning step's Kd: recomputing it there was a second 400-long chain of dependent
     /// additions, most of `learn`'s time. Same sum, same order, same bits.
     derivative_sum: f64,
+}
+
+impl Default for Fnn {
+    fn default() -> Self {
+        Fnn::new(FnnConfig::default())
+    }
 }
 
 /// Result of a forward pass.
@@ -129,40 +161,55 @@ pub struct Correction {
 }
 
 impl Fnn {
+    /// The paper's network: [`RULES`] rules (`config.terms` must have that many).
     pub fn new(config: FnnConfig) -> Fnn {
-        let mut offsets = [0usize; 7];
-        let mut centres = Vec::new();
-        let mut sigmas = [1.0; 6];
-        for (i, &n) in config.terms.iter().enumerate() {
-            let n = n.max(1);
+        Fnn::with_rules(config)
+    }
+}
+
+impl<const R: usize> Fnn<R> {
+    /// A network of `R` rules, the weights at 0. Panics unless the product of
+    /// `config.terms` (each at least 1) is `R` and no input has more than [`MAX_TERMS`].
+    pub fn with_rules(config: FnnConfig) -> Self {
+        let terms = config.terms.map(|n| n.max(1));
+        assert!(
+            terms.iter().all(|&n| n <= MAX_TERMS),
+            "at most {MAX_TERMS} terms per input: {terms:?}"
+        );
+        assert_eq!(
+            terms.iter().product::<usize>(),
+            R,
+            "terms {terms:?} make another number of rules than the network's {R}"
+        );
+        let mut centres = [[0.0; MAX_TERMS]; INPUTS];
+        let mut sigmas = [1.0; INPUTS];
+        for (i, &n) in terms.iter().enumerate() {
             let spacing = if n > 1 { 2.0 / (n - 1) as f64 } else { 2.0 };
             sigmas[i] = 0.6 * spacing;
-            for j in 0..n {
-                centres.push(if n > 1 {
+            for (j, c) in centres[i][..n].iter_mut().enumerate() {
+                *c = if n > 1 {
                     -1.0 + spacing * j as f64
                 } else {
                     0.0
-                });
+                };
             }
-            offsets[i + 1] = centres.len();
         }
-        let rules: usize = config.terms.iter().map(|&n| n.max(1)).product();
         Fnn {
             config,
-            memberships: vec![0.0; centres.len()],
+            terms,
             centres,
             sigmas,
-            offsets,
-            weights: [vec![0.0; rules], vec![0.0; rules], vec![0.0; rules]],
-            velocity: [vec![0.0; rules], vec![0.0; rules], vec![0.0; rules]],
-            phi: vec![0.0; rules],
+            weights: Weights::zeros(),
+            velocity: Weights::zeros(),
+            phi: SVector::zeros(),
+            memberships: [[0.0; MAX_TERMS]; INPUTS],
             beta: 0.0,
             derivative_sum: 0.0,
         }
     }
 
     pub fn rules(&self) -> usize {
-        self.phi.len()
+        R
     }
 
     /// η of eq. 11 for one input pair, clamped.
@@ -217,8 +264,12 @@ impl Fnn {
         }
         self.beta = beta_sum / 3.0;
         for (i, &zi) in z.iter().enumerate() {
-            for j in self.offsets[i]..self.offsets[i + 1] {
-                self.memberships[j] = Self::membership(zi, self.centres[j], self.sigmas[i]);
+            let n = self.terms[i];
+            for (o, &c) in self.memberships[i][..n]
+                .iter_mut()
+                .zip(&self.centres[i][..n])
+            {
+                *o = Self::membership(zi, c, self.sigmas[i]);
             }
         }
     }
@@ -234,52 +285,68 @@ impl Fnn {
     /// that of the plain per-rule loop ([`reference::forward`], which a test holds it to).
     pub fn forward(&mut self, inputs: &[f64; 6]) -> Correction {
         self.fuzzify(inputs);
-        // Layer 3. `size` is the length of the finished level (inputs i+1..5).
+        // Layer 3 (eq. 7). `size` is the length of the finished level (inputs i+1..5).
         let mut size = 1;
-        self.phi[0] = 1.0;
-        for i in (0..6).rev() {
-            let m = &self.memberships[self.offsets[i]..self.offsets[i + 1]];
+        let phi = self.phi.as_mut_slice();
+        phi[0] = 1.0;
+        for i in (0..INPUTS).rev() {
+            let m = &self.memberships[i][..self.terms[i]];
             // Higher terms first: they write above `size`, term 0 then rewrites in place.
             for j in (1..m.len()).rev() {
-                let (lower, upper) = self.phi.split_at_mut(j * size);
+                let (lower, upper) = phi.split_at_mut(j * size);
                 upper[..size]
                     .iter_mut()
                     .zip(&lower[..size])
                     .for_each(|(t, &p)| *t = p * m[j]);
             }
-            self.phi[..size].iter_mut().for_each(|p| *p *= m[0]);
+            phi[..size].iter_mut().for_each(|p| *p *= m[0]);
             size *= m.len();
         }
-        debug_assert_eq!(size, self.phi.len());
-        let total: f64 = self.phi.iter().fold(0.0, |t, &p| t + p);
+        debug_assert_eq!(size, R);
+        // Σ O³ from 0 in rule order, over the slice: nalgebra's `sum` folds the same way
+        // but through its element iterator, which walks rows and columns with strides and
+        // does not vectorise (with it and the slices below, a forward pass took 2.1x the
+        // instructions of the loops before nalgebra).
+        let total = self.phi.as_slice().iter().fold(0.0, |t, &p| t + p);
         self.normalise_and_defuzzify(total)
     }
 
     /// Layers 4-6 from the firing strengths in `phi` and their sum.
     fn normalise_and_defuzzify(&mut self, total: f64) -> Correction {
-        let n_rules = self.phi.len();
+        // Layer 4 (eq. 15): φ = O³ / Σ O³.
         if total > 0.0 && total.is_finite() {
-            let inv = 1.0 / total;
-            self.phi.iter_mut().for_each(|p| *p *= inv);
+            self.phi *= 1.0 / total;
         } else {
-            let share = 1.0 / n_rules as f64;
-            self.phi.iter_mut().for_each(|p| *p = share);
+            self.phi.fill(1.0 / R as f64);
         }
-        // The three sums in one pass (independent chains, each in rule order from -0.0 as
-        // `Iterator::sum` does, so the bits match the per-output sums).
-        let mut o5 = [-0.0f64; 3];
-        let [w0, w1, w2] = &self.weights;
-        for (((p, a), b), c) in self.phi.iter().zip(w0).zip(w1).zip(w2) {
+        // Layer 5 (eq. 16): O⁵ = Wᵀφ, O⁵_k = Σ_r w_{r,k}·φ_r, the three sums in one pass
+        // over the rules (independent chains, each in rule order from -0.0 as
+        // `Iterator::sum` starts). Not `self.weights.tr_mul(&self.phi)`: nalgebra's dot
+        // products sum in eight interleaved chains, other bits. Not `W·φ` with W stored
+        // 3×R either (gemv: the same sums in the same order): with it (and `phi.sum()`,
+        // measured together) the forward pass took 1.5x the instructions (callgrind of
+        // the per-step bench, 1.53 G against 1.02 G before nalgebra).
+        let [w_p, w_i, w_d] = self.columns();
+        let mut o5 = Vector3::repeat(-0.0);
+        for (((p, a), b), c) in self.phi.as_slice().iter().zip(w_p).zip(w_i).zip(w_d) {
             o5[0] += a * p;
             o5[1] += b * p;
             o5[2] += c * p;
         }
         self.derivative_sum = o5[2];
-        let delta = std::array::from_fn(|k| self.output_gain(k) * self.beta * o5[k]);
+        // Layer 6 (eq. 17-18): ΔK = (Ŷ·β) ∘ O⁵.
+        let delta = (self.output_gains() * self.beta).component_mul(&o5);
         Correction {
-            delta,
+            delta: delta.into(),
             beta: self.beta,
         }
+    }
+
+    /// The weights of p, i and d: W's columns, contiguous (column-major).
+    fn columns(&self) -> [&[f64]; 3] {
+        let (p, rest) = self.weights.as_slice().split_at(R);
+        let (i, d) = rest.split_at(R);
+        [p, i, d]
     }
 
     /// Ŷ_k of eq. 17.
@@ -287,7 +354,12 @@ impl Fnn {
         self.config.limit[k] / (1.0 + 2.0 * self.config.chi)
     }
 
-    /// ∂J/∂w_{k,r} = factor_k·φ_r: the part common to every rule of output k.
+    /// Ŷ of eq. 17 for p, i, d.
+    fn output_gains(&self) -> Vector3<f64> {
+        Vector3::from_fn(|k, _| self.output_gain(k))
+    }
+
+    /// ∂J/∂w_{k,r} = f_k·φ_r: the part `f_k` common to every rule of output k.
     fn gradient_factor(&self, k: usize, loops: &[LoopSignals; 3]) -> f64 {
         let mut sensitivity: f64 = loops
             .iter()
@@ -311,9 +383,20 @@ impl Fnn {
         sensitivity * self.output_gain(k) * self.beta
     }
 
-    /// Kd = base + ΔKd for derivative weights `w` and the last forward pass's φ and β.
-    fn derivative_gain(&self, w: &[f64]) -> f64 {
-        self.kd_of_sum(w.iter().zip(&self.phi).map(|(w, p)| w * p).sum::<f64>())
+    /// `f` of ∂J/∂W = φ·fᵀ, for p, i, d.
+    fn gradient_factors(&self, loops: &[LoopSignals; 3]) -> Vector3<f64> {
+        Vector3::from_fn(|k, _| self.gradient_factor(k, loops))
+    }
+
+    /// Kd = base + ΔKd for the weights `w` and the last forward pass's φ and β.
+    fn derivative_gain(&self, w: &Weights<R>) -> f64 {
+        // Σ_r w_{r,d}·φ_r in rule order from -0.0, as the forward pass sums it.
+        let sum = w
+            .column(2)
+            .iter()
+            .zip(self.phi.iter())
+            .fold(-0.0, |s, (w, p)| s + w * p);
+        self.kd_of_sum(sum)
     }
 
     /// Kd from the rule sum Σ w_{d,r}·φ_r and the last forward pass's β.
@@ -321,46 +404,31 @@ impl Fnn {
         self.config.base_kd + self.output_gain(2) * self.beta * sum
     }
 
-    /// ∂J/∂w for the last forward pass (see the module doc): call after [`Fnn::forward`],
-    /// with the weights that pass used (as [`Fnn::learn`] does).
-    pub fn gradient(&self, loops: &[LoopSignals; 3]) -> [Vec<f64>; 3] {
-        let mut g = [
-            vec![0.0; self.phi.len()],
-            vec![0.0; self.phi.len()],
-            vec![0.0; self.phi.len()],
-        ];
-        for (k, gk) in g.iter_mut().enumerate() {
-            let factor = self.gradient_factor(k, loops);
-            for (gr, p) in gk.iter_mut().zip(&self.phi) {
-                *gr = factor * p;
-            }
-        }
-        g
+    /// ∂J/∂W = φ·fᵀ for the last forward pass (see the module doc): call after
+    /// [`Fnn::forward`], with the weights that pass used (as [`Fnn::learn`] does).
+    pub fn gradient(&self, loops: &[LoopSignals; 3]) -> Weights<R> {
+        self.phi * self.gradient_factors(loops).transpose()
     }
 
     /// The cost whose gradient [`Fnn::gradient`] is: each loop's error after a unit-gain
     /// plant answers the command change `Δu = s·Σ_k (ΔK_k(w) − ΔK_k(w₀))·x_k`, with the
     /// normalised firing strengths of the last forward pass held fixed.
-    pub fn surrogate_cost(&self, weights: &[Vec<f64>; 3], loops: &[LoopSignals; 3]) -> f64 {
+    pub fn surrogate_cost(&self, weights: &Weights<R>, loops: &[LoopSignals; 3]) -> f64 {
+        // ΔO⁵ = (W − W₀)ᵀφ.
+        let dw: Vector3<f64> = (weights - self.weights).tr_mul(&self.phi);
         let mut cost = 0.0;
         for l in loops {
             let x = [l.error, l.integral, l.derivative];
             let mut du = 0.0;
             for k in 0..3 {
-                let dw: f64 = weights[k]
-                    .iter()
-                    .zip(&self.weights[k])
-                    .zip(&self.phi)
-                    .map(|((w, w0), p)| (w - w0) * p)
-                    .sum();
-                du += l.scale * self.output_gain(k) * self.beta * dw * x[k];
+                du += l.scale * self.output_gain(k) * self.beta * dw[k] * x[k];
             }
             let e_next = l.error - du;
             cost += 0.5 * l.weight * (e_next / l.universe).powi(2);
             cost += 0.5
                 * self.config.effort_weight
                 * l.weight
-                * (self.derivative_gain(&weights[2]) * l.derivative / l.universe).powi(2);
+                * (self.derivative_gain(weights) * l.derivative / l.universe).powi(2);
         }
         cost
     }
@@ -375,14 +443,20 @@ impl Fnn {
             return;
         }
         let (rate, momentum) = (self.config.learning_rate, self.config.momentum);
-        for k in 0..3 {
-            let factor = self.gradient_factor(k, loops);
-            for ((w, v), p) in self.weights[k]
-                .iter_mut()
-                .zip(self.velocity[k].iter_mut())
-                .zip(&self.phi)
-            {
-                *v = momentum * *v - rate * factor * p;
+        // η·f, so that each rule's step is (η·f_k)·φ_r as the loops before nalgebra had it.
+        let rate_factors = self.gradient_factors(loops) * rate;
+        // V ← μ·V − φ·(η·f)ᵀ and W ← clamp(W + V, −1, 1), column by column (output k):
+        // v_{r,k} ← μ·v_{r,k} − (η·f_k)·φ_r. Over the columns' slices, one pass each, not
+        // as `velocity *= momentum; velocity.ger(-1.0, &phi, &rate_factors, 1.0)` (the
+        // outer product; ger's own β = μ would skip μ·V at μ = 0 and flip the sign of
+        // zero velocities) and a clamping `zip_apply`: the same bits, in 1.7x the
+        // instructions (callgrind of the per-step bench, W stored 3×R: 1.96 G against
+        // 1.18 G before nalgebra; this loop 1.15 G).
+        let weights = self.weights.as_mut_slice().chunks_exact_mut(R);
+        let velocity = self.velocity.as_mut_slice().chunks_exact_mut(R);
+        for ((w_k, v_k), f_k) in weights.zip(velocity).zip(rate_factors.iter()) {
+            for ((w, v), p) in w_k.iter_mut().zip(v_k).zip(self.phi.as_slice()) {
+                *v = momentum * *v - f_k * p;
                 *w = (*w + *v).clamp(-1.0, 1.0);
             }
         }
@@ -412,7 +486,7 @@ mod tests {
             let cached = fnn.kd_of_sum(fnn.derivative_sum);
             assert_eq!(
                 cached.to_bits(),
-                fnn.derivative_gain(&fnn.weights[2]).to_bits(),
+                fnn.derivative_gain(&fnn.weights).to_bits(),
                 "step {step}"
             );
             nonzero += (fnn.derivative_sum != 0.0) as usize;

@@ -1,11 +1,11 @@
 //! The FNN layer by layer on hand-computed cases, its learning gradient against central
 //! finite differences, and its bounds.
 
-use robot_models::fnn::{Fnn, FnnConfig, LoopSignals};
+use robot_models::fnn::{Fnn, FnnConfig, LoopSignals, Weights};
 
-fn small() -> Fnn {
+fn small() -> Fnn<2> {
     // Two terms on e_l, one on every other input: two rules, easy to compute by hand.
-    Fnn::new(FnnConfig {
+    Fnn::with_rules(FnnConfig {
         terms: [2, 1, 1, 1, 1, 1],
         ..FnnConfig::default()
     })
@@ -15,7 +15,7 @@ fn small() -> Fnn {
 fn layers_match_a_hand_computed_case() {
     let mut fnn = small();
     assert_eq!(fnn.rules(), 2);
-    fnn.weights[0] = vec![0.2, -0.4];
+    fnn.weights.column_mut(0).copy_from_slice(&[0.2, -0.4]);
     let c = fnn.forward(&[0.1, 0.0, 0.0, 0.0, 0.0, 0.0]);
     // η clamps to 2 (eq. 11 is huge at zero rate); α(e) = (0.1/0.2)² + 0.5 = 0.75.
     let alpha = 0.75;
@@ -70,9 +70,7 @@ fn alpha_starts_at_chi_and_grows_with_the_error() {
 #[test]
 fn corrections_stay_bounded_and_finite_for_extreme_inputs() {
     let mut fnn = Fnn::new(FnnConfig::default());
-    fnn.weights
-        .iter_mut()
-        .for_each(|w| w.iter_mut().for_each(|x| *x = 1.0));
+    fnn.weights.fill(1.0);
     for inputs in [
         [f64::NAN; 6],
         [f64::INFINITY, -f64::INFINITY, 1e300, -1e300, 1e-300, 0.0],
@@ -95,7 +93,7 @@ fn corrections_stay_bounded_and_finite_for_extreme_inputs() {
             weight: 1.0,
         };
         fnn.learn(&[nan_loop; 3]);
-        assert!(fnn.weights.iter().flatten().all(|w| w.is_finite()));
+        assert!(fnn.weights.iter().all(|w| w.is_finite()));
     }
 }
 
@@ -115,11 +113,7 @@ fn learning_gradient_matches_central_finite_differences() {
 
 fn gradient_matches_finite_differences(config: FnnConfig) {
     let mut fnn = Fnn::new(config);
-    for (k, w) in fnn.weights.iter_mut().enumerate() {
-        for (r, x) in w.iter_mut().enumerate() {
-            *x = 0.4 * ((r * 7 + k * 13) as f64 * 0.37).sin();
-        }
-    }
+    fnn.weights = Weights::from_fn(|r, k| 0.4 * ((r * 7 + k * 13) as f64 * 0.37).sin());
     fnn.forward(&[0.04, -0.5, -0.03, 0.7, 0.1, -0.2]);
     let loops = [
         LoopSignals {
@@ -152,19 +146,16 @@ fn gradient_matches_finite_differences(config: FnnConfig) {
     let mut checked = 0;
     // Rules whose firing strength is ~1e-18 have gradients below what a difference of
     // two O(1e-2) costs can resolve in f64; check every rule that matters.
-    let largest = gradient
-        .iter()
-        .flatten()
-        .fold(0.0f64, |m, g| m.max(g.abs()));
+    let largest = gradient.iter().fold(0.0f64, |m, g| m.max(g.abs()));
     for k in 0..3 {
-        for r in (0..fnn.rules()).filter(|&r| gradient[k][r].abs() > 1e-4 * largest) {
-            let mut plus = fnn.weights.clone();
-            let mut minus = fnn.weights.clone();
-            plus[k][r] += h;
-            minus[k][r] -= h;
+        for r in (0..fnn.rules()).filter(|&r| gradient[(r, k)].abs() > 1e-4 * largest) {
+            let mut plus = fnn.weights;
+            let mut minus = fnn.weights;
+            plus[(r, k)] += h;
+            minus[(r, k)] -= h;
             let numeric = (fnn.surrogate_cost(&plus, &loops) - fnn.surrogate_cost(&minus, &loops))
                 / (2.0 * h);
-            let analytic = gradient[k][r];
+            let analytic = gradient[(r, k)];
             let relative = (numeric - analytic).abs() / analytic.abs().max(1e-300);
             assert!(
                 relative < 1e-6,
@@ -201,12 +192,12 @@ fn a_learning_step_lowers_the_cost_it_descends() {
             ..l
         },
     ];
-    let before = fnn.weights.clone();
+    let before = fnn.weights;
     let cost_before = fnn.surrogate_cost(&before, &loops);
     fnn.learn(&loops);
-    let after = fnn.weights.clone();
+    let after = fnn.weights;
     // surrogate_cost measures relative to the current weights; restore them for the check.
-    fnn.weights = before.clone();
+    fnn.weights = before;
     assert!(fnn.surrogate_cost(&after, &loops) < cost_before);
 }
 
@@ -215,50 +206,56 @@ fn a_learning_step_lowers_the_cost_it_descends() {
 /// inputs sweep the universes (small, large, saturating and non-finite values).
 #[test]
 fn fast_forward_pass_is_bit_identical_to_the_per_rule_loop() {
+    fast_matches_the_per_rule_loop::<400>([2, 2, 2, 2, 5, 5]);
+    fast_matches_the_per_rule_loop::<120>([3, 1, 2, 4, 1, 5]);
+    fast_matches_the_per_rule_loop::<1>([1; 6]);
+}
+
+fn fast_matches_the_per_rule_loop<const R: usize>(terms: [usize; 6]) {
     use robot_models::fnn::reference;
     use robot_models::rng::SplitMix64;
-    for terms in [[2, 2, 2, 2, 5, 5], [3, 1, 2, 4, 1, 5], [1; 6]] {
-        let config = FnnConfig {
-            terms,
-            learning_rate: 5.0,
-            effort_weight: 3.0,
-            ..FnnConfig::default()
-        };
-        let (mut fast, mut slow) = (Fnn::new(config.clone()), Fnn::new(config.clone()));
-        let mut rng = SplitMix64::new(7);
-        for step in 0..3000 {
-            let spread = [0.01, 0.3, 1.0, 5.0][step % 4];
-            let mut x: [f64; 6] =
-                std::array::from_fn(|i| config.universe[i] * spread * rng.normal());
-            if step % 500 == 7 {
-                x[step % 6] = f64::NAN;
-            }
-            let (a, b) = (fast.forward(&x), reference::forward(&mut slow, &x));
-            let bits = |c: robot_models::fnn::Correction| c.delta.map(f64::to_bits);
-            assert_eq!(bits(a), bits(b), "step {step}, terms {terms:?}");
-            assert_eq!(a.beta.to_bits(), b.beta.to_bits());
-            assert!(
-                fast.phi
-                    .iter()
-                    .zip(&slow.phi)
-                    .all(|(p, q)| p.to_bits() == q.to_bits()),
-                "phi differs at step {step}"
-            );
-            let loops = std::array::from_fn(|l| LoopSignals {
-                error: x[2 * l],
-                integral: x[2 * l],
-                derivative: 0.1 * x[2 * l + 1],
-                scale: 2.0,
-                universe: config.universe[2 * l],
-                weight: 1.0,
-            });
-            fast.learn(&loops);
-            slow.learn(&loops);
+    let config = FnnConfig {
+        terms,
+        learning_rate: 5.0,
+        effort_weight: 3.0,
+        ..FnnConfig::default()
+    };
+    let (mut fast, mut slow) = (
+        Fnn::<R>::with_rules(config.clone()),
+        Fnn::<R>::with_rules(config.clone()),
+    );
+    let mut rng = SplitMix64::new(7);
+    for step in 0..3000 {
+        let spread = [0.01, 0.3, 1.0, 5.0][step % 4];
+        let mut x: [f64; 6] = std::array::from_fn(|i| config.universe[i] * spread * rng.normal());
+        if step % 500 == 7 {
+            x[step % 6] = f64::NAN;
         }
+        let (a, b) = (fast.forward(&x), reference::forward(&mut slow, &x));
+        let bits = |c: robot_models::fnn::Correction| c.delta.map(f64::to_bits);
+        assert_eq!(bits(a), bits(b), "step {step}, terms {terms:?}");
+        assert_eq!(a.beta.to_bits(), b.beta.to_bits());
         assert!(
-            fast.weights[0].iter().any(|&w| w != 0.0),
-            "the run learned something"
+            fast.phi
+                .iter()
+                .zip(slow.phi.iter())
+                .all(|(p, q)| p.to_bits() == q.to_bits()),
+            "phi differs at step {step}"
         );
-        assert_eq!(fast.weights, slow.weights);
+        let loops = std::array::from_fn(|l| LoopSignals {
+            error: x[2 * l],
+            integral: x[2 * l],
+            derivative: 0.1 * x[2 * l + 1],
+            scale: 2.0,
+            universe: config.universe[2 * l],
+            weight: 1.0,
+        });
+        fast.learn(&loops);
+        slow.learn(&loops);
     }
+    assert!(
+        fast.weights.column(0).iter().any(|&w| w != 0.0),
+        "the run learned something"
+    );
+    assert_eq!(fast.weights, slow.weights);
 }

@@ -3,19 +3,19 @@
 //! readable definition that [`Fnn::forward`]'s level-by-level product must reproduce bit
 //! for bit. Kept for that test and for the benchmark's before/after figure.
 
-use super::{Correction, Fnn};
+use super::{Correction, Fnn, INPUTS};
 
 /// Layers 1-6 exactly as [`Fnn::forward`] defines them, one rule at a time.
-pub fn forward(fnn: &mut Fnn, inputs: &[f64; 6]) -> Correction {
+pub fn forward<const R: usize>(fnn: &mut Fnn<R>, inputs: &[f64; 6]) -> Correction {
     fnn.fuzzify(inputs);
     let mut total = 0.0;
     let n_rules = fnn.phi.len();
     for r in 0..n_rules {
         let mut strength = 1.0;
         let mut rest = r;
-        for i in (0..6).rev() {
-            let n = fnn.offsets[i + 1] - fnn.offsets[i];
-            strength *= fnn.memberships[fnn.offsets[i] + rest % n];
+        for i in (0..INPUTS).rev() {
+            let n = fnn.terms[i];
+            strength *= fnn.memberships[i][rest % n];
             rest /= n;
         }
         fnn.phi[r] = strength;
@@ -30,9 +30,11 @@ pub fn forward(fnn: &mut Fnn, inputs: &[f64; 6]) -> Correction {
     }
     let mut delta = [0.0; 3];
     for (k, d) in delta.iter_mut().enumerate() {
-        let o5: f64 = fnn.weights[k]
+        let o5: f64 = fnn
+            .weights
+            .column(k)
             .iter()
-            .zip(&fnn.phi)
+            .zip(fnn.phi.iter())
             .map(|(w, p)| w * p)
             .sum();
         *d = fnn.output_gain(k) * fnn.beta * o5;
