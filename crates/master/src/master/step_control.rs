@@ -316,7 +316,6 @@ impl Simulation {
         record: &mut impl FnMut(f64, &[f64]) -> Result<(), Error>,
     ) -> Result<Outcome, Error> {
         let StepControl {
-            tolerance,
             min_step,
             max_step,
             record_steps,
@@ -358,57 +357,19 @@ impl Simulation {
             self.check_stop(attempts, t, started)?;
             attempts += 1;
             let output_point = point(next);
-            let event = self.next_event_point(self.grid_point(t));
-            let target = instants
-                .iter()
-                .map(|i| i.time(start))
-                .chain(event.map(|p| start + p as f64 * self.step))
-                .fold(output_point, f64::min);
+            let target = self.next_target(&instants, output_point, t);
             let lands = t + h >= target - 1e-9 * h;
             let step = if lands { target - t } else { h };
-            if controlled.rollback {
-                let sampled = &controlled.sampled;
-                for ((unit, state), sampled) in self
-                    .units
-                    .iter_mut()
-                    .zip(&mut controlled.states)
-                    .zip(sampled)
-                {
-                    if sampled.is_none() {
-                        unit.instance.save_state(state)?;
-                    }
-                }
-            }
+            self.save_stepped(controlled)?;
             let saved_outputs = controlled.rollback.then(|| self.outputs_snapshot());
-            let (ended, err) = match estimator {
-                Estimator::InputChange => {
-                    let held = self.held_inputs(controlled);
-                    outcome.tried += 1;
-                    let ended = self.jacobi_step(t, step, Some(controlled))?;
-                    if ended.is_none() {
-                        self.settle(t + step)?;
-                    }
-                    (
-                        ended,
-                        self.extrapolation_error(controlled, &held, tolerance),
-                    )
-                }
-                Estimator::StepDoubling => {
-                    self.doubling_step(controlled, t, step, tolerance, &mut outcome)?
-                }
-            };
+            let (ended, err) = self.try_step(controlled, t, step, &mut outcome)?;
             if let Some(u) = ended {
                 outcome.end_time = t;
                 self.report_end(u, &mut outcome, &mut values, record)?;
                 return Ok(outcome);
             }
             if err > 1.0 && controlled.rollback && step > min_step * (1.0 + 1e-9) {
-                for (u, (unit, state)) in self.units.iter_mut().zip(&controlled.states).enumerate()
-                {
-                    if !controlled.is_sampled(u) {
-                        unit.instance.restore_state(state)?;
-                    }
-                }
+                self.restore_stepped(controlled)?;
                 self.restore_outputs(saved_outputs.expect("saved with rollback"));
                 outcome.rejected += 1;
                 h = (step * shrink(err, estimator)).max(min_step);
@@ -439,6 +400,67 @@ impl Simulation {
         Ok(outcome)
     }
 
+    /// The next point a step must land on: an output point, a sampled component's
+    /// instant or a scenario's event, whichever comes first after `t`.
+    fn next_target(&self, instants: &[Instant], output_point: f64, t: f64) -> f64 {
+        let event = self.next_event_point(self.grid_point(t));
+        instants
+            .iter()
+            .map(|i| i.time(self.start))
+            .chain(event.map(|p| self.start + p as f64 * self.step))
+            .fold(output_point, f64::min)
+    }
+
+    /// With rollback: every stepped (not sampled) unit's state, before a try.
+    fn save_stepped(&mut self, controlled: &mut Controlled) -> Result<(), Error> {
+        if !controlled.rollback {
+            return Ok(());
+        }
+        let units = self.units.iter_mut().zip(&mut controlled.states);
+        for ((unit, state), sampled) in units.zip(&controlled.sampled) {
+            if sampled.is_none() {
+                unit.instance.save_state(state)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Every stepped unit back to the state [`Self::save_stepped`] saved.
+    fn restore_stepped(&mut self, controlled: &Controlled) -> Result<(), Error> {
+        let units = self.units.iter_mut().zip(&controlled.states);
+        for ((unit, state), sampled) in units.zip(&controlled.sampled) {
+            if sampled.is_none() {
+                unit.instance.restore_state(state)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// One try of the step from `t` of `step` under the chosen estimate: the unit that
+    /// ended the simulation, if one did, and the error (1 on the tolerance).
+    fn try_step(
+        &mut self,
+        controlled: &Controlled,
+        t: f64,
+        step: f64,
+        outcome: &mut Outcome,
+    ) -> Result<(Option<usize>, f64), Error> {
+        let tolerance = controlled.control.tolerance;
+        match controlled.control.estimator {
+            Estimator::InputChange => {
+                let held = self.held_inputs(controlled);
+                outcome.tried += 1;
+                let ended = self.jacobi_step(t, step, Some(controlled))?;
+                if ended.is_none() {
+                    self.settle(t + step)?;
+                }
+                let err = self.extrapolation_error(controlled, &held, tolerance);
+                Ok((ended, err))
+            }
+            Estimator::StepDoubling => self.doubling_step(controlled, t, step, tolerance, outcome),
+        }
+    }
+
     /// [`Estimator::StepDoubling`]: the step of `h` from `t` (the FMUs saved before it),
     /// rolled back, then two of `h/2`; the half steps' result is kept. The unit that ended
     /// the simulation, if one did, and the error.
@@ -458,11 +480,7 @@ impl Simulation {
         }
         self.settle(t + h)?;
         let whole: Vec<Vec<f64>> = self.units.iter().map(|u| u.outputs.real.clone()).collect();
-        for (u, (unit, state)) in self.units.iter_mut().zip(&controlled.states).enumerate() {
-            if !controlled.is_sampled(u) {
-                unit.instance.restore_state(state)?;
-            }
-        }
+        self.restore_stepped(controlled)?;
         self.restore_outputs(before);
         for k in 0..2 {
             let from = t + k as f64 * h / 2.0;
