@@ -23,12 +23,15 @@
 
 use std::path::{Path, PathBuf};
 
-use super::parameters::{convert, kind_of, no_component, outside_range, system_error};
+use super::parameters::system_error;
 use super::signals::{Bank, Link, RealLink};
 use super::{Simulation, Unit};
-use crate::fmu::{Causality, Value, Variability, VariableType};
+use crate::fmu::Value;
 use crate::ssp::{ParameterValue, SystemSpec};
 use crate::Error;
+use checks::{event_line, resolve_event, Refused};
+
+mod checks;
 
 /// A scenario as read from its file.
 #[derive(Clone, Debug)]
@@ -199,99 +202,17 @@ impl Runtime {
         let mut last_point = None;
         for (k, e) in scenario.events.iter().enumerate() {
             let what = format!("{}.{}", e.component, e.variable);
-            let refuse = |reason: String| {
-                system_error(
+            let refuse = |e: Refused| match e {
+                Refused::Because(reason) => system_error(
                     spec,
                     format!("scenario {file}: event {} ({what}): {reason}", k + 1),
-                )
+                ),
+                Refused::Error(e) => e,
             };
-            let u = units
-                .iter()
-                .position(|unit| unit.name == e.component)
-                .ok_or_else(|| refuse(no_component(spec, &e.component)))?;
-            let fmu = &units[u].fmu;
-            let v = fmu
-                .variable(&e.variable)
-                .ok_or_else(|| refuse(fmu.no_variable(&e.variable)))?;
-            match (v.causality, v.variability) {
-                (Causality::Input, _) | (Causality::Parameter, Variability::Tunable) => {}
-                (Causality::Parameter, _) => return Err(refuse(format!("a {:?} parameter cannot change once the run is initialized (only tunable ones can); set it before the run with --param", v.variability).to_lowercase())),
-                (c, _) => return Err(refuse(format!("the variable is {c:?}, not an input or a tunable parameter (a scenario does not modify outputs)").to_lowercase())),
-            }
-            let kind = kind_of(spec, &e.component, v)?;
-            let bank = super::signals::bank(kind)
-                .ok_or_else(|| refuse(format!("{} variables are not supported", kind.name())))?;
-            let connected = match units[u].inputs.slots.get(&v.name) {
-                Some(&(_, index)) if v.causality == Causality::Input => Some(index),
-                _ => None,
-            };
-            let check_range = |x: Value| match outside_range(v, &x) {
-                Some(range) => Err(refuse(format!("{x}: {range}"))),
-                None => Ok(x),
-            };
-            let change = match &e.action {
-                Action::Override(value) => {
-                    let x = convert(fmu, v, kind, value).map_err(&refuse)?;
-                    Change::Set(scalar(check_range(x)?).expect("a bank's type"))
-                }
-                Action::Bias(b) => match kind {
-                    VariableType::Real => Change::Bias(*b),
-                    VariableType::Integer if connected.is_none() && b.fract() == 0.0 => {
-                        Change::Bias(*b)
-                    }
-                    VariableType::Integer if connected.is_none() => {
-                        return Err(refuse(format!("bias {b} on an Integer variable")))
-                    }
-                    _ => return Err(refuse(format!("bias needs a Real variable or an unconnected Integer one, this one is {}{}", kind.name(), if connected.is_some() { " and connected" } else { "" }))),
-                },
-                Action::Ramp(to) => {
-                    if kind != VariableType::Real {
-                        return Err(refuse(format!(
-                            "a ramp needs a Real variable, this one is {}",
-                            kind.name()
-                        )));
-                    }
-                    check_range(Value::Real(*to))?;
-                    Change::Ramp {
-                        to: *to,
-                        seconds: e.duration.expect("the reader requires it"),
-                    }
-                }
-                Action::Reset => Change::Release,
-            };
-            let target = match targets
-                .iter()
-                .position(|t| t.unit == u && t.vr == v.value_reference && t.bank == bank)
-            {
-                Some(t) => t,
-                None => {
-                    targets.push(Target {
-                        unit: u,
-                        vr: v.value_reference,
-                        bank,
-                        connected,
-                        own: None,
-                        active: None,
-                        held_real: Vec::new(),
-                        held: Vec::new(),
-                        link_offset: None,
-                    });
-                    targets.len() - 1
-                }
-            };
+            let (target, change) = resolve_event(e, spec, units, &mut targets).map_err(refuse)?;
             let (point, on_grid) = point_of(e.time, step);
             let at = start + point as f64 * step;
-            let mut line = format!(
-                "event {} at t = {} s: {what} {}",
-                k + 1,
-                seconds(start + e.time),
-                e.action.text()
-            );
-            match (&e.action, e.duration) {
-                (Action::Override(_) | Action::Bias(_), Some(d)) => line += &format!(" for {d} s"),
-                (Action::Ramp(_), Some(d)) => line += &format!(" over {d} s"),
-                _ => {}
-            }
+            let mut line = event_line(k, e, &what, start);
             if point >= steps {
                 line += ", at or after the stop time: never applied";
                 crate::diagnostics::report(format!("warning: scenario {file}: {line}"));
