@@ -128,35 +128,7 @@ impl Simulation {
             // With zero initial connectors the first Jacobi step sees the zeros the input
             // buffers start with.
             let zero = std::mem::take(&mut self.zero_first_step);
-            let mut ended = None;
-            match self.algorithm {
-                Algorithm::Jacobi => {
-                    if !zero {
-                        for u in 0..self.units.len() {
-                            self.gather(u);
-                        }
-                    }
-                    self.save_stepwise()?;
-                    ended = self.jacobi_step(t, h, None)?;
-                    if ended.is_none() {
-                        self.solve_stepwise(t, h)?;
-                    }
-                }
-                Algorithm::GaussSeidel => {
-                    for k in 0..self.order.len() {
-                        let u = self.order[k];
-                        self.gather(u);
-                        let unit = &mut self.units[u];
-                        unit.inputs.push(&mut unit.instance)?;
-                        if !self.step_unit(u, t, h, false)? {
-                            ended = Some(u);
-                            break;
-                        }
-                        let unit = &mut self.units[u];
-                        unit.outputs.fetch(&mut unit.instance)?;
-                    }
-                }
-            }
+            let ended = self.fixed_step(t, h, zero)?;
             if ended.is_none() {
                 self.settle(t_next)?;
             }
@@ -180,6 +152,41 @@ impl Simulation {
         self.free_stepwise()?;
         self.terminate_all()?;
         Ok(outcome)
+    }
+
+    /// One fixed step from `t` of `h` under the system's algorithm (`zero`: the first
+    /// Jacobi step of zero initial connectors, which keeps the zeros the input buffers
+    /// start with). `Some(u)` when unit `u` ended the simulation.
+    fn fixed_step(&mut self, t: f64, h: f64, zero: bool) -> Result<Option<usize>, Error> {
+        match self.algorithm {
+            Algorithm::Jacobi => {
+                if !zero {
+                    for u in 0..self.units.len() {
+                        self.gather(u);
+                    }
+                }
+                self.save_stepwise()?;
+                let ended = self.jacobi_step(t, h, None)?;
+                if ended.is_none() {
+                    self.solve_stepwise(t, h)?;
+                }
+                Ok(ended)
+            }
+            Algorithm::GaussSeidel => {
+                for k in 0..self.order.len() {
+                    let u = self.order[k];
+                    self.gather(u);
+                    let unit = &mut self.units[u];
+                    unit.inputs.push(&mut unit.instance)?;
+                    if !self.step_unit(u, t, h, false)? {
+                        return Ok(Some(u));
+                    }
+                    let unit = &mut self.units[u];
+                    unit.outputs.fetch(&mut unit.instance)?;
+                }
+                Ok(None)
+            }
+        }
     }
 
     /// Ends the run at once when it was interrupted or its `--timeout` passed (checked
