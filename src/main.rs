@@ -76,6 +76,9 @@ enum Command {
         /// Only load the library and resolve its functions.
         #[arg(long)]
         check: bool,
+        /// The frames go through the shared memory of this inherited descriptor (Linux).
+        #[arg(long, value_name = "FD")]
+        shared_memory: Option<i32>,
         library: PathBuf,
     },
     /// Show an FMU's model information, capabilities and variables (like `fmpy dump`), or a system's (.ssp/.ssd) components, connectors, connections and parameter bindings.
@@ -163,8 +166,12 @@ fn run(cli: Cli) -> Result<ExitCode> {
             eprintln!("wrote {}", written.display());
             Ok(ExitCode::SUCCESS)
         }
-        Command::FmuHost { check, library } => Ok(ExitCode::from(
-            tunnel_cosim::fmi2::isolated::serve(&library, check) as u8,
+        Command::FmuHost {
+            check,
+            shared_memory,
+            library,
+        } => Ok(ExitCode::from(
+            tunnel_cosim::fmi2::isolated::serve(&library, check, shared_memory) as u8,
         )),
         Command::Info { fmu, fmu_folders } => inspect::info(&fmu, &fmu_folders),
         Command::Pack {

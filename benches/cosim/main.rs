@@ -622,7 +622,7 @@ fn sweep(full: bool, report: &mut Report) {
 /// Issue 13: keypoints in-process and isolated, and one fmi2GetReal of the robot's
 /// outputs repeated (each a round trip when isolated: a get not following a step).
 fn isolation(plan: Plan, report: &mut Report) {
-    use tunnel_cosim::fmi2::isolated::Isolation;
+    use tunnel_cosim::fmi2::isolated::{Isolation, PIPES_VARIABLE};
     // The bench is not the CLI: the host processes are the CLI built beside it.
     let isolation = Isolation {
         host: PathBuf::from(env!("CARGO_BIN_EXE_tunnel-cosim")),
@@ -636,7 +636,7 @@ fn isolation(plan: Plan, report: &mut Report) {
     };
     let run = |options: &Options| {
         time_runs(
-            plan.repetitions,
+            1,
             || Simulation::new(&spec, options).unwrap(),
             |mut sim| {
                 sim.run(|_, v| {
@@ -647,7 +647,31 @@ fn isolation(plan: Plan, report: &mut Report) {
             },
         )
     };
-    let (in_process, isolated) = (run(&o), run(&isolated_options));
+    // The transports: shared memory (Linux) and the pipes, chosen by the environment
+    // variable the host processes are started under.
+    let transports: &[(&str, bool)] = if cfg!(target_os = "linux") {
+        &[("shared memory", false), ("pipes", true)]
+    } else {
+        &[("pipes", true)]
+    };
+    let with_transport = |pipes: bool| {
+        if pipes {
+            std::env::set_var(PIPES_VARIABLE, "1");
+        } else {
+            std::env::remove_var(PIPES_VARIABLE);
+        }
+    };
+    // Interleaved, one run of each in turn: the load of this machine drifts within a
+    // minute, and the ratio is of runs that met the same load.
+    let mut in_process = Vec::new();
+    let mut isolated = vec![Vec::new(); transports.len()];
+    for _ in 0..plan.repetitions {
+        in_process.extend(run(&o));
+        for (runs, &(_, pipes)) in isolated.iter_mut().zip(transports) {
+            with_transport(pipes);
+            runs.extend(run(&isolated_options));
+        }
+    }
     let robot = spec
         .components
         .iter()
@@ -693,25 +717,33 @@ fn isolation(plan: Plan, report: &mut Report) {
         },
         |mut i| get(&mut i),
     );
-    let remote = time_runs(
-        plan.repetitions,
-        || {
-            initialized(
-                fmu.instantiate_isolated("robot", false, &isolation)
-                    .and_then(|i| i.into_fmi2())
-                    .unwrap(),
-            )
-        },
-        |mut i| get(&mut i),
-    );
+    let figures: Vec<(&str, Figure, Figure)> = transports
+        .iter()
+        .zip(isolated)
+        .map(|(&(name, pipes), runs)| {
+            with_transport(pipes);
+            let remote = time_runs(
+                plan.repetitions,
+                || {
+                    initialized(
+                        fmu.instantiate_isolated("robot", false, &isolation)
+                            .and_then(|i| i.into_fmi2())
+                            .unwrap(),
+                    )
+                },
+                |mut i| get(&mut i),
+            );
+            (name, Figure::new(runs), Figure::new(remote))
+        })
+        .collect();
+    with_transport(false);
     report.isolation(
         plan.stop_10ms,
         (plan.stop_10ms / 0.01).round(),
         Figure::new(in_process),
-        Figure::new(isolated),
         calls,
         Figure::new(local),
-        Figure::new(remote),
+        &figures,
     );
 }
 

@@ -206,33 +206,34 @@ impl Report {
     }
 
     /// Issue 13: the same run with every FMU in a child process (`--isolate`), and one
-    /// call's round trip to a host process against the same call in-process.
-    #[allow(clippy::too_many_arguments)]
+    /// call's round trip to a host process against the same call in-process, for each
+    /// transport: (its name, the isolated runs, the round trips).
     pub fn isolation(
         &mut self,
         stop: f64,
         steps: f64,
         in_process: Figure,
-        isolated: Figure,
         calls: usize,
         local_call: Figure,
-        remote_call: Figure,
+        transports: &[(&str, Figure, Figure)],
     ) {
         let rtf = |s: f64| stop / s;
         let us = |s: f64| s / calls as f64 * 1e6;
         let rows = self.section(
-            "7. Isolated FMUs (--isolate: one host process per instance, postcard frames over pipes): keypoints.ssp at 10 ms, real-time factor and µs, median (min–max)",
-            &["simulated", "in-process", "isolated", "isolated / in-process", "µs/step isolated", "fmi2GetReal in-process, µs", "fmi2GetReal round trip, µs"],
+            "7. Isolated FMUs (--isolate: one host process per instance, postcard frames through shared memory on Linux, over pipes elsewhere): keypoints.ssp at 10 ms, real-time factor and µs, median (min–max), in-process and each transport interleaved run by run",
+            &["transport", "simulated", "in-process", "isolated", "isolated / in-process", "µs/step isolated", "fmi2GetReal in-process, µs", "fmi2GetReal round trip, µs"],
         );
-        rows.push(format!(
-            "| {stop} s | {} | {} | {:.1}x | {:.1} | {} | {} |",
-            in_process.spread(rtf, 0),
-            isolated.spread(rtf, 0),
-            isolated.median() / in_process.median(),
-            isolated.median() / steps * 1e6,
-            local_call.spread(us, 3),
-            remote_call.spread(us, 1),
-        ));
+        for (transport, isolated, remote_call) in transports {
+            rows.push(format!(
+                "| {transport} | {stop} s | {} | {} | {:.1}x | {:.1} | {} | {} |",
+                in_process.spread(rtf, 0),
+                isolated.spread(rtf, 0),
+                isolated.median() / in_process.median(),
+                isolated.median() / steps * 1e6,
+                local_call.spread(us, 3),
+                remote_call.spread(us, 1),
+            ));
+        }
     }
 
     /// Issue 15: our master on two minimal C FMUs against a bare C loop of the same

@@ -10,10 +10,12 @@ use crate::fmi2::binding::{Binary, StatusKind, DISCARD, ERROR, OK};
 use crate::fmi2::instance::{Instance, InstantiateOptions};
 use crate::Error;
 
-/// `tunnel-cosim fmu-host [--check] LIBRARY`: serves one instance of `library` over
-/// stdin/stdout until fmi2FreeInstance or the end of stdin. With `check`, only loads the
-/// library and resolves its functions; the reason of a failure goes to stdout.
-pub fn serve(library: &Path, check: bool) -> i32 {
+/// `tunnel-cosim fmu-host [--check] [--shared-memory FD] LIBRARY`: serves one instance of
+/// `library` until fmi2FreeInstance or the end of stdin, its frames over stdin/stdout or,
+/// with `shared_memory`, through the region the master passed as that descriptor (stdin
+/// then only tells that the master is still there). With `check`, only loads the library
+/// and resolves its functions; the reason of a failure goes to stdout.
+pub fn serve(library: &Path, check: bool, shared_memory: Option<i32>) -> i32 {
     let binary = match Binary::load(library) {
         Ok(b) => Arc::new(b),
         Err(e) => {
@@ -23,6 +25,20 @@ pub fn serve(library: &Path, check: bool) -> i32 {
     };
     if check {
         return 0;
+    }
+    #[cfg(target_os = "linux")]
+    if let Some(fd) = shared_memory {
+        return match shared_streams(fd) {
+            Ok((requests, replies)) => serve_streams(binary, requests, replies),
+            Err(e) => {
+                eprintln!("fmu-host: the shared memory: {e}");
+                1
+            }
+        };
+    }
+    if shared_memory.is_some() {
+        eprintln!("fmu-host: shared memory is a Linux transport");
+        return 1;
     }
     let (input, output) = match protocol_streams() {
         Ok(s) => s,
@@ -139,6 +155,17 @@ fn protocol_streams() -> io::Result<(io::Stdin, std::fs::File)> {
     // SAFETY: `protocol` is an open descriptor dup just made, which nothing else knows
     // of: the File becomes its only owner and closes it once.
     Ok((io::stdin(), unsafe { std::fs::File::from_raw_fd(protocol) }))
+}
+
+/// The rings of the region inherited as `fd`, the pipes of [`protocol_streams`] their
+/// doorbells (stdin, and stdout with fd 1 pointed at stderr).
+#[cfg(target_os = "linux")]
+fn shared_streams(fd: i32) -> io::Result<(super::shm::RingEnd, super::shm::RingEnd)> {
+    use std::os::fd::{AsFd, OwnedFd};
+    let (stdin, stdout) = protocol_streams()?;
+    let stdin = stdin.as_fd().try_clone_to_owned()?;
+    let bells = super::shm::Doorbells::new(stdin, OwnedFd::from(stdout), None)?;
+    super::shm::host_ends(fd, &bells)
 }
 
 #[cfg(not(unix))]

@@ -1,6 +1,8 @@
 //! FMUs out of process (`--isolate`): each instance runs in a child process, the master
-//! re-executed as an FMU host (`tunnel-cosim fmu-host LIBRARY`), and its calls travel
-//! over the child's stdin and stdout as length-prefixed postcard frames.
+//! re-executed as an FMU host (`tunnel-cosim fmu-host LIBRARY`), and its calls travel as
+//! length-prefixed postcard frames through shared memory on Linux ([`shm`]: one region
+//! per host, the child's stdin and stdout then its doorbells and its end's signal), over
+//! the child's stdin and stdout elsewhere (or with [`PIPES_VARIABLE`] set).
 //!
 //! The parent side is an ordinary [`Binary`] whose function table holds proxies: the
 //! instance, the master and its checks (no call after fmi2Fatal, messages carried in
@@ -24,12 +26,19 @@ use serde::{Deserialize, Serialize};
 mod host;
 mod proxies;
 mod remote;
+#[cfg(target_os = "linux")]
+mod shm;
 
 pub use host::serve;
 pub use proxies::{begin_step, finish_step, instantiate_with, proxy_functions};
 
 use super::binding::Binary;
 use crate::Error;
+
+/// Set (to anything) in the master's environment, the frames of the host processes it
+/// starts go over the pipes on Linux too, as elsewhere (the bench's comparison, and a way
+/// out should shared memory misbehave somewhere).
+pub const PIPES_VARIABLE: &str = "TUNNEL_COSIM_ISOLATION_PIPES";
 
 /// How an isolated FMU's instances are run.
 #[derive(Clone, Debug)]

@@ -5,9 +5,8 @@
 
 use std::collections::VecDeque;
 use std::ffi::{c_char, c_void, CString};
-use std::io::{self, BufReader, BufWriter, Write};
-use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
-use std::time::Duration;
+use std::io::{self, BufReader, BufWriter, Read, Write};
+use std::process::{Child, Command, Stdio};
 
 use super::{describe, read_frame, Isolated, Reply, Request};
 use crate::fmi2::binding::{LoggerFn, Status, ERROR, FATAL, OK};
@@ -28,9 +27,11 @@ pub(super) struct Remote {
     logger: Option<LoggerFn>,
     environment: *mut c_void,
     child: Child,
-    to_host: BufWriter<ChildStdin>,
-    from_host: BufReader<ChildStdout>,
-    call_timeout: Option<Duration>,
+    to_host: BufWriter<Box<dyn Write>>,
+    /// Reads the host's replies, each wait at most the call timeout (then TimedOut).
+    from_host: BufReader<Box<dyn Read>>,
+    /// The call timeout in seconds, for its message.
+    call_timeout_s: f64,
     pending: VecDeque<Pending>,
     /// The gets seen since the last fmi2DoStep, before any other call: the next step's
     /// predictions.
@@ -66,6 +67,8 @@ impl Remote {
         // the instance, instead of killing the host under it.
         #[cfg(unix)]
         std::os::unix::process::CommandExt::process_group(&mut command, 0);
+        let timeout = isolated.isolation.call_timeout;
+        let shared = shared_memory(&mut command);
         let mut child = command.spawn().map_err(|e| {
             format!(
                 "cannot start the FMU's host process {}: {e}",
@@ -76,14 +79,40 @@ impl Remote {
             child.stdin.take().expect("piped stdin"),
             child.stdout.take().expect("piped stdout"),
         );
+        let (to_host, from_host): (Box<dyn Write>, Box<dyn Read>) = match shared {
+            #[cfg(target_os = "linux")]
+            Some((_file, region)) => {
+                use super::shm::{Doorbells, RingEnd};
+                let pid = child.id() as libc::pid_t;
+                let bells = match Doorbells::new(stdout.into(), stdin.into(), Some(pid)) {
+                    Ok(bells) => bells,
+                    Err(e) => {
+                        let _ = child.kill();
+                        let _ = child.wait();
+                        return Err(format!("cannot set up the FMU's host process: {e}"));
+                    }
+                };
+                (
+                    Box::new(RingEnd::new(&region, 0, &bells, timeout)),
+                    Box::new(RingEnd::new(&region, 1, &bells, timeout)),
+                )
+            }
+            _ => (
+                Box::new(stdin),
+                Box::new(TimedPipe {
+                    pipe: stdout,
+                    timeout,
+                }),
+            ),
+        };
         Ok(Remote {
             name: CString::new(name).unwrap_or_default(),
             logger,
             environment,
             child,
-            to_host: BufWriter::with_capacity(1 << 16, stdin),
-            from_host: BufReader::with_capacity(1 << 16, stdout),
-            call_timeout: isolated.isolation.call_timeout,
+            to_host: BufWriter::with_capacity(1 << 16, to_host),
+            from_host: BufReader::with_capacity(1 << 16, from_host),
+            call_timeout_s: timeout.unwrap_or_default().as_secs_f64(),
             pending: VecDeque::new(),
             recorded: Vec::new(),
             recording: false,
@@ -158,14 +187,14 @@ impl Remote {
             self.died(call);
             return None;
         }
-        if self.from_host.buffer().is_empty() && !self.wait_readable() {
-            self.kill();
-            let limit = self.call_timeout.unwrap_or_default().as_secs_f64();
-            self.log(FATAL, "logStatusFatal", &format!("{call} did not return within the call timeout of {limit} s; the FMU's host process was killed"));
-            return None;
-        }
         let frame = match read_frame(&mut self.from_host) {
             Ok(f) => f,
+            Err(e) if e.kind() == io::ErrorKind::TimedOut => {
+                self.kill();
+                let limit = self.call_timeout_s;
+                self.log(FATAL, "logStatusFatal", &format!("{call} did not return within the call timeout of {limit} s; the FMU's host process was killed"));
+                return None;
+            }
             Err(_) => {
                 self.died(call);
                 return None;
@@ -184,38 +213,6 @@ impl Remote {
                 None
             }
         }
-    }
-
-    /// Waits for the host's next bytes up to the call timeout.
-    #[cfg(unix)]
-    fn wait_readable(&self) -> bool {
-        use std::os::fd::AsRawFd;
-        let Some(limit) = self.call_timeout else {
-            return true;
-        };
-        let mut fd = libc::pollfd {
-            fd: self.from_host.get_ref().as_raw_fd(),
-            events: libc::POLLIN,
-            revents: 0,
-        };
-        let deadline = std::time::Instant::now() + limit;
-        loop {
-            let left = deadline.saturating_duration_since(std::time::Instant::now());
-            let ms = left.as_millis().min(i32::MAX as u128) as i32;
-            // SAFETY: `fd` is one initialised pollfd on the stack, the count passed; poll
-            // only writes its `revents`. The descriptor is the open pipe from the host.
-            match unsafe { libc::poll(&mut fd, 1, ms) } {
-                n if n > 0 => return true,
-                0 => return false,
-                _ if io::Error::last_os_error().kind() == io::ErrorKind::Interrupted => continue,
-                _ => return true, // the read reports the problem
-            }
-        }
-    }
-
-    #[cfg(not(unix))]
-    fn wait_readable(&self) -> bool {
-        true // no call timeout here: reads block
     }
 
     /// Reads the queued replies up to (not including) the answer to `request`, and that
@@ -368,6 +365,11 @@ impl Remote {
 
     fn died(&mut self, call: &str) {
         self.dead = true;
+        // A host still running answered what cannot be read (its FMU wrote over the
+        // shared memory or the frames): it is ended first, so the wait cannot hang.
+        if let Ok(None) = self.child.try_wait() {
+            let _ = self.child.kill();
+        }
         let how = match self.child.wait() {
             Ok(status) => describe(status),
             Err(e) => format!("it cannot be waited for: {e}"),
@@ -377,5 +379,69 @@ impl Remote {
             "logStatusFatal",
             &format!("the FMU's host process ended during {call}: {how}"),
         );
+    }
+}
+
+/// A new shared-memory region for the host `command` starts, passed to it as an inherited
+/// descriptor (`--shared-memory FD`); `None` (the frames then go over the pipes) where
+/// there is none: not Linux, or memfd_create refused (a sandbox).
+#[cfg(target_os = "linux")]
+fn shared_memory(
+    command: &mut Command,
+) -> Option<(std::fs::File, std::sync::Arc<super::shm::Region>)> {
+    use std::os::fd::AsRawFd;
+    if std::env::var_os(super::PIPES_VARIABLE).is_some() {
+        return None;
+    }
+    let (file, region) = super::shm::create().ok()?;
+    super::shm::inheritable(command, &file);
+    command
+        .arg("--shared-memory")
+        .arg(file.as_raw_fd().to_string());
+    Some((file, region))
+}
+
+#[cfg(not(target_os = "linux"))]
+fn shared_memory(_command: &mut Command) -> Option<((), ())> {
+    None
+}
+
+/// The host's stdout, each read waiting at most the call timeout (then TimedOut).
+struct TimedPipe {
+    pipe: std::process::ChildStdout,
+    timeout: Option<std::time::Duration>,
+}
+
+impl Read for TimedPipe {
+    #[cfg(unix)]
+    fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+        use std::os::fd::AsRawFd;
+        if let Some(limit) = self.timeout {
+            let mut fd = libc::pollfd {
+                fd: self.pipe.as_raw_fd(),
+                events: libc::POLLIN,
+                revents: 0,
+            };
+            let deadline = std::time::Instant::now() + limit;
+            loop {
+                let left = deadline.saturating_duration_since(std::time::Instant::now());
+                let ms = left.as_millis().min(i32::MAX as u128) as i32;
+                // SAFETY: `fd` is one initialised pollfd on the stack, the count passed;
+                // poll only writes its `revents`. The descriptor is the open pipe from the
+                // host.
+                match unsafe { libc::poll(&mut fd, 1, ms) } {
+                    n if n > 0 => break,
+                    0 => return Err(io::ErrorKind::TimedOut.into()),
+                    _ if io::Error::last_os_error().kind() == io::ErrorKind::Interrupted => {}
+                    _ => break, // the read reports the problem
+                }
+            }
+        }
+        self.pipe.read(buf)
+    }
+
+    #[cfg(not(unix))]
+    fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+        self.pipe.read(buf) // no call timeout here: reads block
     }
 }
