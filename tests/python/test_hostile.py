@@ -335,6 +335,7 @@ ISOLATED_FAULTS = [
     ("fmi2DoStep:exit:0.3", "fmi2DoStep", "exited with status 0"),
     ("fmi2DoStep:overflow:0.3", "fmi2DoStep", "SIG"),
     ("fmi2DoStep:hang:0.3", "fmi2DoStep", "call timeout"),
+    ("fmi2DoStep:heap:0.3", "fmi2DoStep", "SIG"),
     ("fmi2FreeInstance:segv", "fmi2FreeInstance", "SIGSEGV"),
 ]
 

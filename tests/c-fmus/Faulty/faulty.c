@@ -11,6 +11,8 @@
  *               first step whose communication point is >= t, default 0)
  *     fault:    segv (write through NULL), abort, exit (exit(0), a library that ends
  *               its host), overflow (unbounded recursion), hang (an endless loop),
+ *               heap (writes over the heap past a block of its own and frees it: the C
+ *               library finds its heap broken and aborts),
  *               fatal (returns fmi2Fatal), discard (fmi2DoStep returns fmi2Discard
  *               without terminating)
  *   TEST_FMU_TRACE = a file: every call is appended to it as "<instance> <function>",
@@ -81,6 +83,14 @@ static fmi2Status strike(const char *fault) {
     if (strcmp(fault, "exit") == 0) exit(0);
     if (strcmp(fault, "overflow") == 0) sink = recurse(0);
     if (strcmp(fault, "hang") == 0) for (;;) sink++;
+    if (strcmp(fault, "heap") == 0) {
+        /* Past the block's end lies the next chunk's size, which free() checks. */
+        volatile char *block = malloc(2048);
+        if (block) {
+            for (size_t i = 0; i < 2048 + 256; i++) block[i] = 0x5a;
+            free((void *)block);
+        }
+    }
     if (strcmp(fault, "fatal") == 0) return fmi2Fatal;
     if (strcmp(fault, "discard") == 0) return fmi2Discard;
     return fmi2Error;
