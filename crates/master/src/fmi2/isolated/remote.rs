@@ -195,6 +195,12 @@ impl Remote {
                 self.log(FATAL, "logStatusFatal", &format!("{call} did not return within the call timeout of {limit} s; the FMU's host process was killed"));
                 return None;
             }
+            Err(e) if e.kind() == io::ErrorKind::InvalidData => {
+                // The shared memory's counts lie: its FMU wrote over the host's memory.
+                self.kill();
+                self.log(FATAL, "logStatusFatal", &format!("{call}: the FMU's host process answered what is no reply ({e}); it was killed"));
+                return None;
+            }
             Err(_) => {
                 self.died(call);
                 return None;
