@@ -27,7 +27,7 @@ use nalgebra::{DMatrix, DVector};
 
 use super::schedule::SettleGroup;
 use super::{Algorithm, Simulation};
-use crate::instance::SavedState;
+use crate::instance::{Instance, SavedState};
 use crate::Error;
 
 /// How algebraic loops are solved.
@@ -207,6 +207,14 @@ impl Simulation {
 
     /// Before a Jacobi step: the state of every component of a loop solved on the step.
     pub(super) fn save_stepwise(&mut self) -> Result<(), Error> {
+        self.each_stepwise_state(Instance::save_state)
+    }
+
+    /// `f(instance, its saved state)` for each component of each loop solved on the step.
+    fn each_stepwise_state(
+        &mut self,
+        mut f: impl FnMut(&mut Instance, &mut SavedState) -> Result<(), Error>,
+    ) -> Result<(), Error> {
         for group in &mut self.settle {
             if let Settle::Loop(Loop {
                 units,
@@ -215,7 +223,7 @@ impl Simulation {
             }) = group
             {
                 for (&u, state) in units.iter().zip(states.iter_mut()) {
-                    self.units[u].instance.save_state(state)?;
+                    f(&mut self.units[u].instance, state)?;
                 }
             }
         }
@@ -239,19 +247,7 @@ impl Simulation {
 
     /// Frees the states [`Self::save_stepwise`] kept.
     pub(super) fn free_stepwise(&mut self) -> Result<(), Error> {
-        for group in &mut self.settle {
-            if let Settle::Loop(Loop {
-                units,
-                stepwise: Some(states),
-                ..
-            }) = group
-            {
-                for (&u, state) in units.iter().zip(states.iter_mut()) {
-                    self.units[u].instance.free_state(state)?;
-                }
-            }
-        }
-        Ok(())
+        self.each_stepwise_state(Instance::free_state)
     }
 
     /// The loop's unknown inputs as its components hold them.
