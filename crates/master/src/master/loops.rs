@@ -250,6 +250,17 @@ impl Simulation {
         self.each_stepwise_state(Instance::free_state)
     }
 
+    /// What the loop's unknown links carry: their sources' current outputs, converted.
+    fn carried(&self, lp: &Loop) -> DVector<f64> {
+        DVector::from_iterator(
+            lp.unknowns.len(),
+            lp.unknowns.iter().map(|k| {
+                let l = self.units[k.unit].real_links[k.link];
+                self.units[l.from].outputs.real[l.from_index] * l.factor + l.offset
+            }),
+        )
+    }
+
     /// The loop's unknown inputs as its components hold them.
     fn held_unknowns(&self, lp: &Loop) -> DVector<f64> {
         DVector::from_iterator(
@@ -318,13 +329,7 @@ impl Simulation {
             let unit = &mut self.units[v];
             unit.outputs.fetch(&mut unit.instance)?;
         }
-        Ok(DVector::from_iterator(
-            lp.unknowns.len(),
-            lp.unknowns.iter().map(|k| {
-                let l = self.units[k.unit].real_links[k.link];
-                self.units[l.from].outputs.real[l.from_index] * l.factor + l.offset
-            }),
-        ))
+        Ok(self.carried(lp))
     }
 
     fn solve(&mut self, lp: &mut Loop, t: f64) -> Result<(), Error> {
@@ -332,13 +337,7 @@ impl Simulation {
             return Ok(());
         }
         // The start: what the links carry now (the last point's solution).
-        let u = DVector::from_iterator(
-            lp.unknowns.len(),
-            lp.unknowns.iter().map(|k| {
-                let l = self.units[k.unit].real_links[k.link];
-                self.units[l.from].outputs.real[l.from_index] * l.factor + l.offset
-            }),
-        );
+        let u = self.carried(lp);
         if !lp.checked {
             // A system that cannot be solved is a broken input, not a failed run.
             let cycle = lp.cycle.clone();

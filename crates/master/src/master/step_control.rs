@@ -256,14 +256,14 @@ impl Simulation {
     }
 
     /// The sampled components whose instant is `t` (the point just reached): each steps
-    /// from its last instant by its period with the inputs it held. `Ok(Some(u))` when
-    /// unit `u` ended the simulation, else whether any stepped.
+    /// from its last instant by its period with the inputs it held. `Ok(Err(u))` when
+    /// unit `u` ended the simulation, else the units that stepped.
     fn step_sampled(
         &mut self,
         instants: &mut [Instant],
         t: f64,
-    ) -> Result<Result<bool, usize>, Error> {
-        let mut stepped = false;
+    ) -> Result<Result<Vec<usize>, usize>, Error> {
+        let mut stepped = Vec::new();
         for instant in instants.iter_mut() {
             let due = instant.time(self.start);
             if due > t + 1e-9 * instant.period {
@@ -278,7 +278,7 @@ impl Simulation {
             let unit = &mut self.units[instant.unit];
             unit.outputs.fetch(&mut unit.instance)?;
             instant.k += 1;
-            stepped = true;
+            stepped.push(instant.unit);
         }
         Ok(Ok(stepped))
     }
@@ -293,12 +293,10 @@ impl Simulation {
             Err(u) => return Ok(Some(u)),
         };
         self.scenario_point(self.grid_point(t), t)?;
-        if stepped {
+        if !stepped.is_empty() {
             self.settle(t)?;
-            for instant in instants.iter() {
-                if instant.time(self.start) - instant.period > t - 1e-9 * instant.period {
-                    self.gather(instant.unit);
-                }
+            for u in stepped {
+                self.gather(u);
             }
         }
         Ok(None)
