@@ -70,7 +70,8 @@ enum Command {
         #[arg(long)]
         output: Option<PathBuf>,
     },
-    /// Serve one isolated FMU instance over stdin/stdout (started by `simulate --isolate`).
+    /// Serve one isolated FMU instance over stdin/stdout (started by `simulate --isolate`),
+    /// or with --together a whole system's (`simulate --isolate=together`).
     #[command(hide = true)]
     FmuHost {
         /// Only load the library and resolve its functions.
@@ -79,7 +80,10 @@ enum Command {
         /// The frames go through the shared memory of this inherited descriptor (Linux).
         #[arg(long, value_name = "FD")]
         shared_memory: Option<i32>,
-        library: PathBuf,
+        /// Serve any number of instances, each loading the library its first frame names.
+        #[arg(long, conflicts_with = "library", required_unless_present = "library")]
+        together: bool,
+        library: Option<PathBuf>,
     },
     /// Show an FMU's model information, capabilities and variables (like `fmpy dump`), or a system's (.ssp/.ssd) components, connectors, connections and parameter bindings.
     Info {
@@ -169,10 +173,13 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::FmuHost {
             check,
             shared_memory,
+            together: _,
             library,
-        } => Ok(ExitCode::from(
-            tunnel_cosim::fmi2::isolated::serve(&library, check, shared_memory) as u8,
-        )),
+        } => Ok(ExitCode::from(tunnel_cosim::fmi2::isolated::serve(
+            library.as_deref(),
+            check,
+            shared_memory,
+        ) as u8)),
         Command::Info { fmu, fmu_folders } => inspect::info(&fmu, &fmu_folders),
         Command::Pack {
             system,

@@ -19,6 +19,15 @@ pub enum AlgorithmArg {
     GaussSeidel,
 }
 
+/// How `--isolate` runs the FMUs.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum IsolateArg {
+    /// One host process per instance.
+    Each,
+    /// One host process for the system's instances.
+    Together,
+}
+
 #[derive(Args)]
 pub struct SimulateArgs {
     /// The .ssp, .ssd or .fmu to simulate.
@@ -106,9 +115,9 @@ pub struct SimulateArgs {
     /// Refuse a run of more communication steps than this (a stop time of 1e300 s is a broken input).
     #[arg(long, default_value_t = master::MAX_STEPS)]
     pub max_steps: u64,
-    /// Run each FMU instance in a child process: a crash, exit or hang of an FMU's code ends the run with exit 4 instead of taking the master down.
-    #[arg(long)]
-    pub isolate: bool,
+    /// Run the FMUs in child processes: a crash, exit or hang of an FMU's code ends the run with exit 4 instead of taking the master down. `each` (the default): one process per FMU instance, apart from each other too; `together`: one process for all of them, apart from the master only, with far fewer process hand-overs a step.
+    #[arg(long, value_name = "HOW", num_args = 0..=1, require_equals = true, default_missing_value = "each")]
+    pub isolate: Option<IsolateArg>,
     /// With --isolate: kill an FMU's process when one call takes longer than this (the run ends with exit 4).
     #[arg(long, value_name = "SECONDS", requires = "isolate")]
     pub call_timeout: Option<f64>,
@@ -147,7 +156,12 @@ fn options(a: &SimulateArgs) -> Result<master::Options> {
         max_steps: Some(a.max_steps),
         max_unpacked_mib: Some(a.max_unpacked_mib),
         // The host of an isolated FMU is this executable (`tunnel-cosim fmu-host`).
-        isolate: a.isolate.then(std::env::current_exe).transpose()?,
+        isolate: a
+            .isolate
+            .is_some()
+            .then(std::env::current_exe)
+            .transpose()?,
+        isolate_together: a.isolate == Some(IsolateArg::Together),
         call_timeout: a.call_timeout,
         end_after: None,
         step_control: a.step_control.then_some(master::StepControlSettings {

@@ -627,11 +627,16 @@ fn isolation(plan: Plan, report: &mut Report) {
     let isolation = Isolation {
         host: PathBuf::from(env!("CARGO_BIN_EXE_tunnel-cosim")),
         call_timeout: None,
+        together: false,
     };
+    let isolation = &isolation;
     let spec = scenario("keypoints");
     let o = options(0.01, plan.stop_10ms);
-    let isolated_options = Options {
-        isolation: Some(isolation.clone()),
+    let isolated_options = |together: bool| Options {
+        isolation: Some(Isolation {
+            together,
+            ..isolation.clone()
+        }),
         ..o.clone()
     };
     let run = |options: &Options| {
@@ -648,11 +653,30 @@ fn isolation(plan: Plan, report: &mut Report) {
         )
     };
     // The transports: shared memory (Linux) and the pipes, chosen by the environment
-    // variable the host processes are started under.
-    let transports: &[(&str, bool)] = if cfg!(target_os = "linux") {
-        &[("shared memory", false), ("pipes", true)]
+    // variable the host processes are started under; one host process per instance
+    // (`--isolate`) or one for the system (`--isolate=together`).
+    struct Transport {
+        name: &'static str,
+        pipes: bool,
+        together: bool,
+    }
+    let transport = |name, pipes, together| Transport {
+        name,
+        pipes,
+        together,
+    };
+    let transports: Vec<Transport> = if cfg!(target_os = "linux") {
+        vec![
+            transport("shared memory, a host per instance", false, false),
+            transport("pipes, a host per instance", true, false),
+            transport("shared memory, one host (together)", false, true),
+            transport("pipes, one host (together)", true, true),
+        ]
     } else {
-        &[("pipes", true)]
+        vec![
+            transport("pipes, a host per instance", true, false),
+            transport("pipes, one host (together)", true, true),
+        ]
     };
     let with_transport = |pipes: bool| {
         if pipes {
@@ -667,9 +691,9 @@ fn isolation(plan: Plan, report: &mut Report) {
     let mut isolated = vec![Vec::new(); transports.len()];
     for _ in 0..plan.repetitions {
         in_process.extend(run(&o));
-        for (runs, &(_, pipes)) in isolated.iter_mut().zip(transports) {
-            with_transport(pipes);
-            runs.extend(run(&isolated_options));
+        for (runs, t) in isolated.iter_mut().zip(&transports) {
+            with_transport(t.pipes);
+            runs.extend(run(&isolated_options(t.together)));
         }
     }
     let robot = spec
@@ -720,20 +744,24 @@ fn isolation(plan: Plan, report: &mut Report) {
     let figures: Vec<(&str, Figure, Figure)> = transports
         .iter()
         .zip(isolated)
-        .map(|(&(name, pipes), runs)| {
-            with_transport(pipes);
+        .map(|(t, runs)| {
+            with_transport(t.pipes);
             let remote = time_runs(
                 plan.repetitions,
                 || {
-                    initialized(
-                        fmu.instantiate_isolated("robot", false, &isolation)
+                    let make = || {
+                        fmu.instantiate_isolated("robot", false, isolation)
                             .and_then(|i| i.into_fmi2())
-                            .unwrap(),
-                    )
+                            .unwrap()
+                    };
+                    initialized(match t.together {
+                        true => tunnel_cosim::fmi2::isolated::together(make),
+                        false => make(),
+                    })
                 },
                 |mut i| get(&mut i),
             );
-            (name, Figure::new(runs), Figure::new(remote))
+            (t.name, Figure::new(runs), Figure::new(remote))
         })
         .collect();
     with_transport(false);

@@ -220,7 +220,7 @@ impl Report {
         let rtf = |s: f64| stop / s;
         let us = |s: f64| s / calls as f64 * 1e6;
         let rows = self.section(
-            "7. Isolated FMUs (--isolate: one host process per instance, postcard frames through shared memory on Linux, over pipes elsewhere): keypoints.ssp at 10 ms, real-time factor and µs, median (min–max), in-process and each transport interleaved run by run",
+            "7. Isolated FMUs (--isolate: a host process per instance, or --isolate=together: one for the system; postcard frames through shared memory on Linux, over pipes elsewhere): keypoints.ssp at 10 ms, real-time factor and µs, median (min–max), in-process and each transport interleaved run by run",
             &["transport", "simulated", "in-process", "isolated", "isolated / in-process", "µs/step isolated", "fmi2GetReal in-process, µs", "fmi2GetReal round trip, µs"],
         );
         for (transport, isolated, remote_call) in transports {

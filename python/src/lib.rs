@@ -155,7 +155,7 @@ fn run_interruptible<T: Send + 'static>(
 /// of shape (rows, 1 + columns) with time first, the warning lines the run reported
 /// (captured, not printed), and who ended the run early, if anyone. Ctrl-C interrupts it.
 #[pyfunction]
-#[pyo3(signature = (path, *, start_time=None, stop_time=None, step=None, algorithm=None, parameters=None, columns=None, output_interval=None, fmpy_compatible=false, log=false, timeout=None, max_steps=None, cache=true, end_after=None, isolation_host=None, call_timeout=None, scenario=None, step_control=false, tolerance=None, step_error=None, min_step=None, max_step=None, record_steps=false, sample_periods=None, loop_solver=None, loop_tolerance=None, loop_iterations=None, loop_relaxation=None))]
+#[pyo3(signature = (path, *, start_time=None, stop_time=None, step=None, algorithm=None, parameters=None, columns=None, output_interval=None, fmpy_compatible=false, log=false, timeout=None, max_steps=None, cache=true, end_after=None, isolation_host=None, isolate_together=false, call_timeout=None, scenario=None, step_control=false, tolerance=None, step_error=None, min_step=None, max_step=None, record_steps=false, sample_periods=None, loop_solver=None, loop_tolerance=None, loop_iterations=None, loop_relaxation=None))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 fn simulate<'py>(
     py: Python<'py>,
@@ -174,6 +174,7 @@ fn simulate<'py>(
     cache: bool,
     end_after: Option<(String, f64)>,
     isolation_host: Option<PathBuf>,
+    isolate_together: bool,
     call_timeout: Option<f64>,
     scenario: Option<PathBuf>,
     step_control: bool,
@@ -269,6 +270,7 @@ fn simulate<'py>(
         timeout,
         max_steps,
         isolate: isolation_host,
+        isolate_together,
         call_timeout,
         end_after,
         step_control,

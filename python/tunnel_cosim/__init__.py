@@ -61,8 +61,8 @@ _DTYPES = {"Real": _np.float64, "Integer": _np.int32, "Boolean": _np.bool_}
 
 def simulate(path, *, start_time=None, stop_time=None, step=None, algorithm=None, parameters=None,
              columns=None, output_interval=None, fmpy_compatible=False, log=False,
-             timeout=None, max_steps=None, cache=True, end_after=None, isolate=False, call_timeout=None,
-             scenario=None, step_control=False, tolerance=None, step_error=None, min_step=None, max_step=None,
+             timeout=None, max_steps=None, cache=True, end_after=None, isolate=False, isolate_together=False,
+             call_timeout=None, scenario=None, step_control=False, tolerance=None, step_error=None, min_step=None, max_step=None,
              record_steps=False, sample_periods=None, loop_solver=None, loop_tolerance=None,
              loop_iterations=None, loop_relaxation=None):
     """Simulates an ``.fmu``, ``.ssp`` or ``.ssd`` with the master and returns its results.
@@ -99,8 +99,10 @@ def simulate(path, *, start_time=None, stop_time=None, step=None, algorithm=None
       (naming the call and the signal) instead of taking Python down. The host is the
       ``tunnel-cosim`` executable (its ``fmu-host`` command): ``True`` takes the one named
       by the environment variable ``TUNNEL_COSIM_HOST``, else the one on ``PATH``; a path
-      names it. ``call_timeout`` [s]: the CLI's ``--call-timeout``, a host whose call takes
-      longer is killed.
+      names it. ``isolate_together=True``: the CLI's ``--isolate=together``, the system's
+      instances share one host process (apart from Python, not from each other; far
+      fewer process hand-overs a step). ``call_timeout`` [s]: the CLI's
+      ``--call-timeout``, a host whose call takes longer is killed.
     - ``scenario``: the CLI's ``--scenario``, a YAML or JSON file of timed events
       (libcosim's scenario format, with ramps and durations): each overrides, biases,
       ramps or resets an input or tunable parameter at the first communication point at
@@ -124,7 +126,8 @@ def simulate(path, *, start_time=None, stop_time=None, step=None, algorithm=None
     result, warned = _run(path, start_time=start_time, stop_time=stop_time, step=step, algorithm=algorithm,
                           parameters=parameters, columns=columns, output_interval=output_interval,
                           fmpy_compatible=fmpy_compatible, log=log, timeout=timeout, max_steps=max_steps, cache=cache,
-                          end_after=end_after, isolate=isolate, call_timeout=call_timeout, scenario=scenario,
+                          end_after=end_after, isolate=isolate, isolate_together=isolate_together,
+                          call_timeout=call_timeout, scenario=scenario,
                           step_control=step_control, tolerance=tolerance, step_error=step_error,
                           min_step=min_step, max_step=max_step, record_steps=record_steps,
                           sample_periods=dict(sample_periods) if sample_periods is not None else None,

@@ -150,7 +150,7 @@ def sweep(path, runs, *, client=None, stop_time=None, metrics=None, results=None
       shared file system.
     - ``stop_time`` and ``simulate_options`` (``start_time``, ``step``, ``algorithm``,
       ``columns``, ``output_interval``, ``fmpy_compatible``, ``end_after``, ``isolate``,
-      ``call_timeout``, ``scenario``): as ``tunnel_cosim.simulate`` (``isolate=True`` finds
+      ``isolate_together``, ``call_timeout``, ``scenario``): as ``tunnel_cosim.simulate`` (``isolate=True`` finds
       the host executable on each worker; ``scenario``, one file for every run, is read on
       each worker at its absolute path, also with ``ship``).
     - ``metrics``: ``{name: f}`` (or a list of functions, named by ``__name__``), each

@@ -340,13 +340,15 @@ ISOLATED_FAULTS = [
 ]
 
 
+@pytest.mark.parametrize("isolate", ["--isolate", "--isolate=together"])
 @pytest.mark.parametrize("fault, call, how", ISOLATED_FAULTS, ids=[f[0] for f in ISOLATED_FAULTS])
-def test_isolated_faults_end_the_run_cleanly(run, faulty_fmu, tmp_path, fault, call, how):
+def test_isolated_faults_end_the_run_cleanly(run, faulty_fmu, tmp_path, fault, call, how, isolate):
     """With --isolate a crash, an exit or a hang of the FMU's own code is exit 4 with the
-    FMU, the call and the signal named, the previous result intact, no folder left."""
+    FMU, the call and the signal named, the previous result intact, no folder left; in a
+    host process of its own or in the one the system's FMUs share."""
     out = tmp_path / "out.csv"
     out.write_text("previous result\n")
-    done = run("simulate", faulty_fmu, "--isolate", "--call-timeout", "2", "--output", out, fault=fault, timeout=60)
+    done = run("simulate", faulty_fmu, isolate, "--call-timeout", "2", "--output", out, fault=fault, timeout=60)
     assert done.returncode == 4, done.stderr
     assert call in done.stderr and how in done.stderr and "Faulty" in done.stderr, done.stderr
     if call == "fmi2FreeInstance":
@@ -359,11 +361,12 @@ def test_isolated_faults_end_the_run_cleanly(run, faulty_fmu, tmp_path, fault, c
     assert not list(tmp_path.glob(".*.partial")) and run.leftovers() == []
 
 
-def test_isolated_runs_equal_in_process_runs(run, tmp_path):
+@pytest.mark.parametrize("isolate", ["--isolate", "--isolate=together"])
+def test_isolated_runs_equal_in_process_runs(run, tmp_path, isolate):
     system = pathlib.Path(fmu_path("TrackedRobot")).parents[1] / "scenarios" / "straight.ssp"
     inside, outside = tmp_path / "in.csv", tmp_path / "out.csv"
     assert run("simulate", system, "--stop-time", "10", "--output", inside).returncode == 0
-    isolated = run("simulate", system, "--stop-time", "10", "--isolate", "--output", outside)
+    isolated = run("simulate", system, "--stop-time", "10", isolate, "--output", outside)
     assert isolated.returncode == 0, isolated.stderr
     assert inside.read_bytes() == outside.read_bytes()
     assert run.leftovers() == []
@@ -380,3 +383,31 @@ def test_a_missing_binary_is_named_inside_the_fmu_not_in_a_gone_folder(run, faul
     assert done.returncode == 3, done.stderr
     assert "binaries/linux64/Faulty.so inside" in done.stderr and "NoBinary.fmu" in done.stderr, done.stderr
     assert str(run.tmp) not in done.stderr, "the unpacked folder is gone: it must not be named"
+
+
+@pytest.mark.parametrize("order", ["good first", "faulty first"])
+def test_together_names_the_fmu_that_crashed_not_the_others_in_its_host(run, faulty_fmu, tmp_path, order):
+    """--isolate=together: the system's FMUs share one host process, so one FMU's crash
+    ends them all; the run still exits 4 naming the FMU whose call crashed (and the call
+    and signal), whichever order they step in, and the other FMU is not blamed."""
+    folder = tmp_path / "system"
+    folder.mkdir()
+    (folder / "Faulty.fmu").write_bytes(faulty_fmu.read_bytes())
+    build("VanDerPol", folder)
+    components = [("good", "VanDerPol.fmu"), ("bad", "Faulty.fmu")]
+    if order == "faulty first":
+        components.reverse()
+    comps = "".join(f'<ssd:Component name="{n}" source="{s}"/>' for n, s in components)
+    ssd = folder / "mixed.ssd"
+    ssd.write_text('<?xml version="1.0" encoding="UTF-8"?><ssd:SystemStructureDescription version="1.0" name="mixed" '
+                   'xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"><ssd:System name="mixed">'
+                   f'<ssd:Elements>{comps}</ssd:Elements></ssd:System>'
+                   '<ssd:DefaultExperiment startTime="0" stopTime="1"/></ssd:SystemStructureDescription>')
+    out = tmp_path / "out.csv"
+    done = run("simulate", ssd, "--isolate=together", "--output", out, fault="fmi2DoStep:segv:0.3")
+    assert done.returncode == 4, done.stderr
+    crash = [line for line in done.stderr.splitlines() if "SIGSEGV" in line]
+    assert crash and all("bad" in line and "fmi2DoStep" in line for line in crash), done.stderr
+    assert not any(line.lstrip().startswith("good") and "ended during fmi2DoStep" in line
+                   for line in done.stderr.splitlines()), done.stderr
+    assert not out.exists() and run.leftovers() == []

@@ -277,8 +277,11 @@ def test_isolated_simulate_equals_in_process_and_survives_a_crashing_fmu(tmp_pat
     inside = tunnel_cosim.simulate(scenario(STRAIGHT), stop_time=5, cache=False)
     outside = tunnel_cosim.simulate(scenario(STRAIGHT), stop_time=5, cache=False, isolate=host)
     assert inside.dtype == outside.dtype and len(inside) == 501
+    together = tunnel_cosim.simulate(scenario(STRAIGHT), stop_time=5, cache=False, isolate=host,
+                                     isolate_together=True)
     for name in inside.dtype.names:
         assert inside[name].tobytes() == outside[name].tobytes(), name
+        assert inside[name].tobytes() == together[name].tobytes(), name
     # isolate=True finds the host through TUNNEL_COSIM_HOST (or PATH).
     monkeypatch.setenv("TUNNEL_COSIM_HOST", host)
     found = tunnel_cosim.simulate(scenario(STRAIGHT), stop_time=1, cache=False, isolate=True)
@@ -289,6 +292,8 @@ def test_isolated_simulate_equals_in_process_and_survives_a_crashing_fmu(tmp_pat
         tunnel_cosim.simulate(scenario(STRAIGHT), stop_time=1, isolate=True)
     with pytest.raises(ValueError, match="call_timeout needs isolate"):
         tunnel_cosim.simulate(scenario(STRAIGHT), stop_time=1, call_timeout=1.0)
+    with pytest.raises(ValueError, match="isolate_together needs isolate"):
+        tunnel_cosim.simulate(scenario(STRAIGHT), stop_time=1, isolate_together=True)
 
     monkeypatch.setenv("TEST_FMU_FAULT", "fmi2DoStep:segv:0.3")
     monkeypatch.setenv("TEST_FMU_TRACE", str(tmp_path / "trace.txt"))

@@ -41,6 +41,10 @@ pub struct Settings {
     /// Run every FMU instance in a host process of its own: the executable that serves
     /// `fmu-host` (`None`: in this process).
     pub isolate: Option<PathBuf>,
+    /// With `isolate`: the system's instances share one host process, apart from the
+    /// master but not from each other (`--isolate=together`), which costs far fewer
+    /// process hand-overs a step.
+    pub isolate_together: bool,
     /// With `isolate`: kill a host whose call takes longer than this [s].
     pub call_timeout: Option<f64>,
     /// `(column, seconds)`: [`Options::end_after`].
@@ -116,11 +120,15 @@ impl Settings {
             Some(host) => Some(Isolation {
                 host,
                 call_timeout: spelling.duration("call_timeout", self.call_timeout)?,
+                together: self.isolate_together,
             }),
-            None if self.call_timeout.is_some() => {
-                let (call_timeout, isolate) =
-                    (spelling.name("call_timeout"), spelling.name("isolate"));
-                return Err(format!("{call_timeout} needs {isolate}"));
+            None if self.call_timeout.is_some() || self.isolate_together => {
+                let option = match self.isolate_together {
+                    true => "isolate_together",
+                    false => "call_timeout",
+                };
+                let (option, isolate) = (spelling.name(option), spelling.name("isolate"));
+                return Err(format!("{option} needs {isolate}"));
             }
             None => None,
         };

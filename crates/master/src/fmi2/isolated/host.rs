@@ -1,27 +1,41 @@
-//! The host process of an isolated FMU: `tunnel-cosim fmu-host LIBRARY` loads the library
-//! into itself and serves one instance's calls from stdin, answering on stdout.
+//! The host process of isolated FMUs: `tunnel-cosim fmu-host LIBRARY` loads the library
+//! into itself and serves one instance's calls from stdin, answering on stdout;
+//! `fmu-host --together` serves a whole system's instances, each frame addressed to one.
 
+use std::collections::HashMap;
 use std::io::{self, BufReader, BufWriter, Read, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use super::{read_frame, write_frame, Reply, Request, INSTANTIATE_REFUSED};
+use super::{read_frame, write_frame, Addressed, Reply, Request, INSTANTIATE_REFUSED};
 use crate::fmi2::binding::{Binary, StatusKind, DISCARD, ERROR, OK};
 use crate::fmi2::instance::{Instance, InstantiateOptions};
 use crate::Error;
 
-/// `tunnel-cosim fmu-host [--check] [--shared-memory FD] LIBRARY`: serves one instance of
-/// `library` until fmi2FreeInstance or the end of stdin, its frames over stdin/stdout or,
-/// with `shared_memory`, through the region the master passed as that descriptor (stdin
-/// then only tells that the master is still there). With `check`, only loads the library
-/// and resolves its functions; the reason of a failure goes to stdout.
-pub fn serve(library: &Path, check: bool, shared_memory: Option<i32>) -> i32 {
-    let binary = match Binary::load(library) {
-        Ok(b) => Arc::new(b),
-        Err(e) => {
-            println!("{e}");
-            return 1;
-        }
+/// What a host process serves: one instance of the library it was started with, or
+/// (`--together`) the instances of a whole system, each of the library its first frame
+/// names ([`Request::Load`]), its frames addressed by number.
+pub enum Serving {
+    One(Arc<Binary>),
+    Together,
+}
+
+/// `tunnel-cosim fmu-host [--check] [--shared-memory FD] (LIBRARY | --together)`: serves
+/// one instance of `library` until fmi2FreeInstance or the end of stdin (with `None`,
+/// any number of instances until the end of stdin), its frames over stdin/stdout or, with
+/// `shared_memory`, through the region the master passed as that descriptor (stdin then
+/// only tells that the master is still there). With `check`, only loads the library and
+/// resolves its functions; the reason of a failure goes to stdout.
+pub fn serve(library: Option<&Path>, check: bool, shared_memory: Option<i32>) -> i32 {
+    let serving = match library {
+        Some(library) => match Binary::load(library) {
+            Ok(b) => Serving::One(Arc::new(b)),
+            Err(e) => {
+                println!("{e}");
+                return 1;
+            }
+        },
+        None => Serving::Together,
     };
     if check {
         return 0;
@@ -29,7 +43,7 @@ pub fn serve(library: &Path, check: bool, shared_memory: Option<i32>) -> i32 {
     #[cfg(target_os = "linux")]
     if let Some(fd) = shared_memory {
         return match shared_streams(fd) {
-            Ok((requests, replies)) => serve_streams(binary, requests, replies),
+            Ok((requests, replies)) => serve_streams(serving, requests, replies),
             Err(e) => {
                 eprintln!("fmu-host: the shared memory: {e}");
                 1
@@ -47,35 +61,110 @@ pub fn serve(library: &Path, check: bool, shared_memory: Option<i32>) -> i32 {
             return 1;
         }
     };
-    serve_streams(binary, input, output)
+    serve_streams(serving, input, output)
 }
 
-/// The host's loop: serves one instance of `binary` from the request frames of `input`,
-/// answering each with a reply frame on `output`, until fmi2FreeInstance or the end of
-/// `input`; the host's exit code.
-pub(super) fn serve_streams(binary: Arc<Binary>, input: impl Read, output: impl Write) -> i32 {
-    // Replies are flushed when no request is waiting: the sets, step and gets the
-    // master sends together are answered together.
+/// One instance the host serves: its library, once instantiated the instance, and how
+/// many of its messages have been passed on.
+struct Slot {
+    binary: Arc<Binary>,
+    instance: Option<Instance>,
+    seen: usize,
+}
+
+/// The host's loop: serves `serving` from the request frames of `input`, answering each
+/// with a reply frame on `output`, until fmi2FreeInstance of its one instance or the end
+/// of `input`; the host's exit code.
+pub(super) fn serve_streams(serving: Serving, input: impl Read, output: impl Write) -> i32 {
     let (mut input, mut output) = (
         BufReader::with_capacity(1 << 16, input),
         BufWriter::with_capacity(1 << 16, output),
     );
-    let mut instance: Option<Instance> = None;
-    let mut seen = 0;
+    let together = matches!(serving, Serving::Together);
+    let mut slots: HashMap<u32, Slot> = HashMap::new();
+    if let Serving::One(binary) = serving {
+        slots.insert(0, Slot::new(binary));
+    }
+    let mut libraries: HashMap<PathBuf, Arc<Binary>> = HashMap::new();
     loop {
-        if input.buffer().is_empty() && output.flush().is_err() {
+        // Replies are flushed when no request is waiting: the sets, step and gets the
+        // master sends together are answered together. A host of several instances
+        // answers each request before the next runs: the reply missing when it dies is
+        // the call it died in, whichever instance made it.
+        if (together || input.buffer().is_empty()) && output.flush().is_err() {
             return 0;
         }
         let Ok(frame) = read_frame(&mut input) else {
             return 0;
         };
-        let Ok(request) = postcard::from_bytes::<Request>(&frame) else {
+        let decoded = if together {
+            postcard::from_bytes::<Addressed<Request>>(&frame).map(|a| (a.number, a.request))
+        } else {
+            postcard::from_bytes::<Request>(&frame).map(|r| (0, r))
+        };
+        let Ok((number, request)) = decoded else {
             eprintln!("fmu-host: a request it cannot read");
             return 1;
         };
         let mut reply = Reply::default();
         let free = matches!(request, Request::FreeInstance);
-        match (request, instance.as_mut()) {
+        match (request, slots.get_mut(&number)) {
+            (Request::Load { library }, None) if together => match load(&mut libraries, &library) {
+                Ok(binary) => {
+                    slots.insert(number, Slot::new(binary));
+                }
+                Err(e) => refuse(&mut reply, e),
+            },
+            (Request::Load { .. }, _) => {
+                refuse(&mut reply, format!("instance {number} has its library"))
+            }
+            (request, Some(slot)) => slot.serve(request, &mut reply),
+            (request, None) => refuse(
+                &mut reply,
+                format!("{request:?}: no instance {number} in this host process"),
+            ),
+        }
+        if free {
+            // Frees the instance first: a crash there is a crash in fmi2FreeInstance.
+            if let Some(i) = slots.remove(&number).and_then(|s| s.instance) {
+                let _ = i.free();
+            }
+        }
+        if write_frame(&mut output, &reply).is_err() || (free && !together) {
+            let _ = output.flush();
+            return 0;
+        }
+    }
+}
+
+/// The library at `path`, loaded once for every instance of it (as in the master's own
+/// process: an FMU that can be instantiated only once per process is a copy each time).
+fn load(libraries: &mut HashMap<PathBuf, Arc<Binary>>, path: &Path) -> Result<Arc<Binary>, String> {
+    if let Some(binary) = libraries.get(path) {
+        return Ok(binary.clone());
+    }
+    let binary = Arc::new(Binary::load(path).map_err(|e| e.to_string())?);
+    libraries.insert(path.to_owned(), binary.clone());
+    Ok(binary)
+}
+
+fn refuse(reply: &mut Reply, message: String) {
+    reply.status = ERROR;
+    reply.logs.push((ERROR, "logStatusError".into(), message));
+}
+
+impl Slot {
+    fn new(binary: Arc<Binary>) -> Slot {
+        Slot {
+            binary,
+            instance: None,
+            seen: 0,
+        }
+    }
+
+    /// Runs `request`, answered in `reply` with the messages the instance logged.
+    fn serve(&mut self, request: Request, reply: &mut Reply) {
+        match (request, self.instance.as_mut()) {
             (
                 Request::Instantiate {
                     name,
@@ -91,8 +180,8 @@ pub(super) fn serve_streams(binary: Arc<Binary>, input: impl Read, output: impl 
                     silent: true,
                     ..InstantiateOptions::default()
                 };
-                match Instance::instantiate(binary.clone(), &name, &guid, &options) {
-                    Ok(i) => instance = Some(i),
+                match Instance::instantiate(self.binary.clone(), &name, &guid, &options) {
+                    Ok(i) => self.instance = Some(i),
                     Err(Error::Instantiate { messages, .. }) => {
                         reply.status = INSTANTIATE_REFUSED;
                         reply.logs = messages
@@ -108,34 +197,20 @@ pub(super) fn serve_streams(binary: Arc<Binary>, input: impl Read, output: impl 
                     }
                 }
             }
-            (request, Some(i)) => execute(i, request, &mut reply),
-            (request, None) => {
-                reply.status = ERROR;
-                reply.logs.push((
-                    ERROR,
-                    "logStatusError".into(),
-                    format!("{request:?}: no instance in this host process"),
-                ));
-            }
+            (request, Some(i)) => execute(i, request, reply),
+            (request, None) => refuse(
+                reply,
+                format!("{request:?}: no instance in this host process"),
+            ),
         }
-        if let Some(i) = &instance {
-            let (records, total) = i.messages_after(seen);
-            seen = total;
+        if let Some(i) = &self.instance {
+            let (records, total) = i.messages_after(self.seen);
+            self.seen = total;
             reply.logs.extend(
                 records
                     .into_iter()
                     .map(|r| (r.status, r.category, r.message)),
             );
-        }
-        if free {
-            // Frees the instance first: a crash there is a crash in fmi2FreeInstance.
-            if let Some(i) = instance.take() {
-                let _ = i.free();
-            }
-        }
-        if write_frame(&mut output, &reply).is_err() || free {
-            let _ = output.flush();
-            return 0;
         }
     }
 }
@@ -250,5 +325,6 @@ fn execute(i: &mut Instance, request: Request, reply: &mut Reply) {
             None => unknown_kind(reply, "fmi2GetBooleanStatus", kind),
         },
         Request::FreeInstance => OK,
+        Request::Load { .. } => ERROR,
     };
 }

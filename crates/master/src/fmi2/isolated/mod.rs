@@ -24,13 +24,14 @@ use std::time::Duration;
 use serde::{Deserialize, Serialize};
 
 mod host;
+mod process;
 mod proxies;
 mod remote;
 #[cfg(target_os = "linux")]
 mod shm;
 
 pub use host::serve;
-pub use proxies::{begin_step, finish_step, instantiate_with, proxy_functions};
+pub use proxies::{begin_step, finish_step, instantiate_with, proxy_functions, together};
 
 use super::binding::Binary;
 use crate::Error;
@@ -47,6 +48,8 @@ pub struct Isolation {
     pub host: PathBuf,
     /// Longest a call may take before its host process is killed; `None` waits.
     pub call_timeout: Option<Duration>,
+    /// A system's instances share one host process ([`together`]) instead of one each.
+    pub together: bool,
 }
 
 impl Isolation {
@@ -57,6 +60,7 @@ impl Isolation {
         Ok(Isolation {
             host: std::env::current_exe()?,
             call_timeout,
+            together: false,
         })
     }
 }
@@ -109,7 +113,7 @@ pub fn serve_bytes(
     requests: &[u8],
 ) -> (i32, Vec<Result<i32, String>>) {
     let mut written = Vec::new();
-    let code = host::serve_streams(binary, requests, &mut written);
+    let code = host::serve_streams(host::Serving::One(binary), requests, &mut written);
     let mut replies = Vec::new();
     let mut rest = written.as_slice();
     while !rest.is_empty() {
@@ -164,6 +168,18 @@ enum Request {
     GetRealStatus(i32),
     GetBooleanStatus(i32),
     FreeInstance,
+    /// A host of several instances (`fmu-host --together`) loads this library for the
+    /// instance the frame is addressed to, which its next request instantiates.
+    Load {
+        library: PathBuf,
+    },
+}
+
+/// A frame of a host of several instances: the request, and the instance it is for.
+#[derive(Debug, Serialize, Deserialize)]
+struct Addressed<R> {
+    number: u32,
+    request: R,
 }
 
 /// [`Reply::status`] of an fmi2Instantiate that returned NULL (no fmi2Status).

@@ -8,8 +8,10 @@
 //! string is NULL or NUL-terminated. NULL components and NULL arrays with a length are
 //! refused with fmi2Error. Each SAFETY note says which part of the contract it relies on.
 
+use std::cell::RefCell;
 use std::ffi::{c_char, c_int, c_uint, CString};
 
+use super::process::{HostProcess, Shared};
 use super::remote::Remote;
 use super::{Isolated, Reply, Request};
 use crate::calls::lossy;
@@ -38,7 +40,40 @@ pub fn instantiate_with(
 
 thread_local! {
     /// The library the next [`proxy_instantiate`] on this thread hosts.
-    static PENDING: std::cell::RefCell<Option<Isolated>> = const { std::cell::RefCell::new(None) };
+    static PENDING: RefCell<Option<Isolated>> = const { RefCell::new(None) };
+    /// Inside [`together`]: the host process the instances made there share, once the
+    /// first has started it.
+    static TOGETHER: RefCell<Option<Option<Shared>>> = const { RefCell::new(None) };
+}
+
+/// Runs `make`, inside which the isolated instances this thread makes share one host
+/// process (`--isolate=together`: the system's FMUs apart from the master, not from
+/// each other), started by the first of them and ended once the last is freed.
+pub fn together<T>(make: impl FnOnce() -> T) -> T {
+    struct Scope(Option<Option<Shared>>);
+    impl Drop for Scope {
+        fn drop(&mut self) {
+            let outer = self.0.take();
+            TOGETHER.with(|t| *t.borrow_mut() = outer);
+        }
+    }
+    let _scope = Scope(TOGETHER.with(|t| t.borrow_mut().replace(None)));
+    make()
+}
+
+/// The shared host the next instance joins inside [`together`] (started now for the
+/// first); `None` outside, where each instance has a host of its own.
+fn shared_host(isolated: &Isolated) -> Result<Option<Shared>, String> {
+    let current = TOGETHER.with(|t| t.borrow().clone());
+    match current {
+        None => Ok(None),
+        Some(Some(host)) if host.lock().ended().is_none() => Ok(Some(host)),
+        Some(_) => {
+            let host = HostProcess::start(&isolated.isolation, None)?;
+            TOGETHER.with(|t| *t.borrow_mut() = Some(Some(host.clone())));
+            Ok(Some(host))
+        }
+    }
 }
 
 /// Proxy of fmi2Instantiate (through [`instantiate_with`]): spawns the host process and
@@ -76,12 +111,16 @@ unsafe extern "C" fn proxy_instantiate(
             (!resources.is_null()).then(|| lossy(resources)),
         )
     };
-    let mut remote = match Remote::start(
-        &isolated,
-        &name,
-        callbacks.logger,
-        callbacks.component_environment,
-    ) {
+    let started = shared_host(&isolated).and_then(|host| {
+        Remote::start(
+            &isolated,
+            host,
+            &name,
+            callbacks.logger,
+            callbacks.component_environment,
+        )
+    });
+    let mut remote = match started {
         Ok(remote) => remote,
         Err(message) => {
             if let Some(logger) = callbacks.logger {
@@ -114,7 +153,7 @@ unsafe extern "C" fn proxy_instantiate(
     };
     let reply = remote.call("fmi2Instantiate", request);
     if reply.status != OK {
-        remote.kill();
+        remote.discard();
         return std::ptr::null_mut();
     }
     Box::into_raw(Box::new(remote)) as Component

@@ -1,14 +1,13 @@
-//! The master's side of an isolated FMU's instance: the host process, the requests sent
-//! to it and the replies read back, with the deferred sets and the predicted gets that
+//! The master's side of an isolated FMU's instance: the requests sent to its host process
+//! ([`super::process`]) and the replies read back, with the deferred sets and the predicted gets that
 //! save round trips. The C functions of the isolated function table are in
 //! [`super::proxies`].
 
 use std::collections::VecDeque;
 use std::ffi::{c_char, c_void, CString};
-use std::io::{self, BufReader, BufWriter, Read, Write};
-use std::process::{Child, Command, Stdio};
 
-use super::{describe, read_frame, Isolated, Reply, Request};
+use super::process::{Ended, HostProcess, Number, Shared};
+use super::{Isolated, Reply, Request};
 use crate::fmi2::binding::{LoggerFn, Status, ERROR, FATAL, OK};
 
 /// A reply the master has not read yet, in the order the host will send them.
@@ -26,12 +25,10 @@ pub(super) struct Remote {
     name: CString,
     logger: Option<LoggerFn>,
     environment: *mut c_void,
-    child: Child,
-    to_host: BufWriter<Box<dyn Write>>,
-    /// Reads the host's replies, each wait at most the call timeout (then TimedOut).
-    from_host: BufReader<Box<dyn Read>>,
-    /// The call timeout in seconds, for its message.
-    call_timeout_s: f64,
+    /// Its host process, its own or (`--isolate=together`) shared with the system's other
+    /// instances, and its number there.
+    host: Shared,
+    number: Number,
     pending: VecDeque<Pending>,
     /// The gets seen since the last fmi2DoStep, before any other call: the next step's
     /// predictions.
@@ -47,72 +44,29 @@ pub(super) struct Remote {
 }
 
 impl Remote {
-    /// Starts the host process of `isolated` for the instance `name`, whose messages go to
-    /// `logger` with `environment` (the master's, alive as long as the instance); the
-    /// reason when the process cannot be started.
+    /// The instance `name` of `isolated`, in `host` when given (a host running the
+    /// system's instances together, which then also loads `isolated`'s library), else in
+    /// a host process of its own; its messages go to `logger` with `environment` (the
+    /// master's, alive as long as the instance). The reason when there is no host.
     pub(super) fn start(
         isolated: &Isolated,
+        host: Option<Shared>,
         name: &str,
         logger: Option<LoggerFn>,
         environment: *mut c_void,
     ) -> Result<Remote, String> {
-        let mut command = Command::new(&isolated.isolation.host);
-        command
-            .arg("fmu-host")
-            .arg(&isolated.library)
-            .stdin(Stdio::piped())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::inherit());
-        // Its own process group: Ctrl-C goes to the master, which stops the run and frees
-        // the instance, instead of killing the host under it.
-        #[cfg(unix)]
-        std::os::unix::process::CommandExt::process_group(&mut command, 0);
-        let timeout = isolated.isolation.call_timeout;
-        let shared = shared_memory(&mut command);
-        let mut child = command.spawn().map_err(|e| {
-            format!(
-                "cannot start the FMU's host process {}: {e}",
-                isolated.isolation.host.display()
-            )
-        })?;
-        let (stdin, stdout) = (
-            child.stdin.take().expect("piped stdin"),
-            child.stdout.take().expect("piped stdout"),
-        );
-        let (to_host, from_host): (Box<dyn Write>, Box<dyn Read>) = match shared {
-            #[cfg(target_os = "linux")]
-            Some((_file, region)) => {
-                use super::shm::{Doorbells, RingEnd};
-                let pid = child.id() as libc::pid_t;
-                let bells = match Doorbells::new(stdout.into(), stdin.into(), Some(pid)) {
-                    Ok(bells) => bells,
-                    Err(e) => {
-                        let _ = child.kill();
-                        let _ = child.wait();
-                        return Err(format!("cannot set up the FMU's host process: {e}"));
-                    }
-                };
-                (
-                    Box::new(RingEnd::new(&region, 0, &bells, timeout)),
-                    Box::new(RingEnd::new(&region, 1, &bells, timeout)),
-                )
-            }
-            _ => (
-                Box::new(stdin),
-                Box::new(TimedPipe {
-                    pipe: stdout,
-                    timeout,
-                }),
-            ),
+        let together = host.is_some();
+        let host = match host {
+            Some(host) => host,
+            None => HostProcess::start(&isolated.isolation, Some(&isolated.library))?,
         };
-        Ok(Remote {
+        let number = host.lock().join(name);
+        let mut remote = Remote {
             name: CString::new(name).unwrap_or_default(),
             logger,
             environment,
-            child,
-            to_host: BufWriter::with_capacity(1 << 16, to_host),
-            from_host: BufReader::with_capacity(1 << 16, from_host),
-            call_timeout_s: timeout.unwrap_or_default().as_secs_f64(),
+            host,
+            number,
             pending: VecDeque::new(),
             recorded: Vec::new(),
             recording: false,
@@ -120,16 +74,33 @@ impl Remote {
             in_flight: None,
             strings: Vec::new(),
             dead: false,
-        })
+        };
+        if together {
+            let load = Request::Load {
+                library: isolated.library.clone(),
+            };
+            let reply = remote.call("fmi2Instantiate", load);
+            if reply.status != OK {
+                return Err(format!(
+                    "the host process of the system's isolated FMUs could not load {}",
+                    isolated.library.display()
+                ));
+            }
+        }
+        Ok(remote)
     }
 
-    /// fmi2FreeInstance: the host frees its instance and exits (unless it is dead).
+    /// fmi2FreeInstance: the host frees its instance (unless it is dead); a host of its
+    /// own then exits, a shared one when the last of its instances is freed.
     pub(super) fn free(mut self) {
         if !self.dead {
             self.call("fmi2FreeInstance", Request::FreeInstance);
-            let _ = self.child.wait();
         }
     }
+
+    /// An instance its FMU refused to instantiate: a host of its own ends as its pipes
+    /// close, a shared one goes on for the others.
+    pub(super) fn discard(self) {}
 
     /// Keeps the strings of an fmi2GetString reply until the next call, as FMI 2.0
     /// promises the caller, and returns pointers to them.
@@ -168,62 +139,49 @@ impl Remote {
         }
     }
 
-    /// Queues a request without waiting for its answer.
-    fn send(&mut self, request: &Request) -> bool {
-        let bytes = match postcard::to_allocvec(request) {
-            Ok(b) => b,
-            Err(_) => return false,
-        };
-        self.to_host
-            .write_all(&(bytes.len() as u32).to_le_bytes())
-            .and_then(|_| self.to_host.write_all(&bytes))
-            .is_ok()
+    /// Queues a request (of `call`) without waiting for its answer.
+    fn send(&mut self, call: &'static str, request: &Request) -> bool {
+        let sent = self.host.lock().send(self.number, call, request);
+        sent.map_err(|ended| self.lost(&ended)).is_ok()
     }
 
     /// The next reply, after flushing what is queued; `None` when the host died or timed
     /// out (then logged as fmi2Fatal and the instance is dead).
-    fn receive(&mut self, call: &str) -> Option<Reply> {
-        if self.to_host.flush().is_err() {
-            self.died(call);
-            return None;
-        }
-        let frame = match read_frame(&mut self.from_host) {
-            Ok(f) => f,
-            Err(e) if e.kind() == io::ErrorKind::TimedOut => {
-                self.kill();
-                let limit = self.call_timeout_s;
-                self.log(FATAL, "logStatusFatal", &format!("{call} did not return within the call timeout of {limit} s; the FMU's host process was killed"));
-                return None;
-            }
-            Err(e) if e.kind() == io::ErrorKind::InvalidData => {
-                // The shared memory's counts lie: its FMU wrote over the host's memory.
-                self.kill();
-                self.log(FATAL, "logStatusFatal", &format!("{call}: the FMU's host process answered what is no reply ({e}); it was killed"));
-                return None;
-            }
-            Err(_) => {
-                self.died(call);
-                return None;
-            }
-        };
-        match postcard::from_bytes::<Reply>(&frame) {
+    fn receive(&mut self, call: &'static str) -> Option<Reply> {
+        let received = self.host.lock().receive(self.number, call);
+        match received {
             Ok(reply) => {
                 for (status, category, message) in &reply.logs {
                     self.log(*status, category, message);
                 }
                 Some(reply)
             }
-            Err(e) => {
-                self.kill();
-                self.log(FATAL, "logStatusFatal", &format!("{call}: the FMU's host process answered what is no reply ({e}); it was killed"));
+            Err(ended) => {
+                self.lost(&ended);
                 None
             }
         }
     }
 
+    /// The host answers no more: said as fmi2Fatal, by the instance whose call it ended
+    /// in, or by another as the host it shared with that one.
+    fn lost(&mut self, ended: &Ended) {
+        self.dead = true;
+        let message = if ended.owner == self.number {
+            ended.message(None)
+        } else {
+            ended.message(Some(self.host.lock().name(ended.owner)))
+        };
+        self.log(FATAL, "logStatusFatal", &message);
+    }
+
     /// Reads the queued replies up to (not including) the answer to `request`, and that
     /// answer when it was predicted.
-    fn settle(&mut self, call: &str, request: Option<&Request>) -> Result<Option<Reply>, ()> {
+    fn settle(
+        &mut self,
+        call: &'static str,
+        request: Option<&Request>,
+    ) -> Result<Option<Reply>, ()> {
         while let Some(front) = self.pending.pop_front() {
             let reply = self.receive(call).ok_or(())?;
             match front {
@@ -287,8 +245,7 @@ impl Remote {
             Err(()) => return Self::fatal(),
             Ok(Some(reply)) => reply,
             Ok(None) => {
-                if !self.send(&request) {
-                    self.died(call);
+                if !self.send(call, &request) {
                     return Self::fatal();
                 }
                 match self.receive(call) {
@@ -308,8 +265,7 @@ impl Remote {
             return FATAL;
         }
         self.recording = false;
-        if !self.send(&request) {
-            self.died(call);
+        if !self.send(call, &request) {
             return FATAL;
         }
         self.pending.push_back(Pending::Set(call));
@@ -325,11 +281,15 @@ impl Remote {
         }
         let predictions = std::mem::take(&mut self.recorded);
         self.recording = false;
-        let sent = self.send(&Request::DoStep { t, h })
-            && predictions.iter().all(|p| self.send(p))
-            && self.to_host.flush().is_ok();
+        const CALL: &str = "fmi2DoStep";
+        let sent = self.send(CALL, &Request::DoStep { t, h })
+            && predictions.iter().all(|p| self.send(CALL, p));
         if !sent {
-            self.died("fmi2DoStep");
+            return false;
+        }
+        let flushed = self.host.lock().flush(self.number, CALL);
+        if let Err(ended) = flushed {
+            self.lost(&ended);
             return false;
         }
         self.in_flight = Some(predictions);
@@ -361,93 +321,5 @@ impl Remote {
         } else {
             FATAL
         }
-    }
-
-    pub(super) fn kill(&mut self) {
-        self.dead = true;
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-
-    fn died(&mut self, call: &str) {
-        self.dead = true;
-        // A host still running answered what cannot be read (its FMU wrote over the
-        // shared memory or the frames): it is ended first, so the wait cannot hang.
-        if let Ok(None) = self.child.try_wait() {
-            let _ = self.child.kill();
-        }
-        let how = match self.child.wait() {
-            Ok(status) => describe(status),
-            Err(e) => format!("it cannot be waited for: {e}"),
-        };
-        self.log(
-            FATAL,
-            "logStatusFatal",
-            &format!("the FMU's host process ended during {call}: {how}"),
-        );
-    }
-}
-
-/// A new shared-memory region for the host `command` starts, passed to it as an inherited
-/// descriptor (`--shared-memory FD`); `None` (the frames then go over the pipes) where
-/// there is none: not Linux, or memfd_create refused (a sandbox).
-#[cfg(target_os = "linux")]
-fn shared_memory(
-    command: &mut Command,
-) -> Option<(std::fs::File, std::sync::Arc<super::shm::Region>)> {
-    use std::os::fd::AsRawFd;
-    if std::env::var_os(super::PIPES_VARIABLE).is_some() {
-        return None;
-    }
-    let (file, region) = super::shm::create().ok()?;
-    super::shm::inheritable(command, &file);
-    command
-        .arg("--shared-memory")
-        .arg(file.as_raw_fd().to_string());
-    Some((file, region))
-}
-
-#[cfg(not(target_os = "linux"))]
-fn shared_memory(_command: &mut Command) -> Option<((), ())> {
-    None
-}
-
-/// The host's stdout, each read waiting at most the call timeout (then TimedOut).
-struct TimedPipe {
-    pipe: std::process::ChildStdout,
-    timeout: Option<std::time::Duration>,
-}
-
-impl Read for TimedPipe {
-    #[cfg(unix)]
-    fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
-        use std::os::fd::AsRawFd;
-        if let Some(limit) = self.timeout {
-            let mut fd = libc::pollfd {
-                fd: self.pipe.as_raw_fd(),
-                events: libc::POLLIN,
-                revents: 0,
-            };
-            let deadline = std::time::Instant::now() + limit;
-            loop {
-                let left = deadline.saturating_duration_since(std::time::Instant::now());
-                let ms = left.as_millis().min(i32::MAX as u128) as i32;
-                // SAFETY: `fd` is one initialised pollfd on the stack, the count passed;
-                // poll only writes its `revents`. The descriptor is the open pipe from the
-                // host.
-                match unsafe { libc::poll(&mut fd, 1, ms) } {
-                    n if n > 0 => break,
-                    0 => return Err(io::ErrorKind::TimedOut.into()),
-                    _ if io::Error::last_os_error().kind() == io::ErrorKind::Interrupted => {}
-                    _ => break, // the read reports the problem
-                }
-            }
-        }
-        self.pipe.read(buf)
-    }
-
-    #[cfg(not(unix))]
-    fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
-        self.pipe.read(buf) // no call timeout here: reads block
     }
 }

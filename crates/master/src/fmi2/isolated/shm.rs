@@ -38,15 +38,16 @@ pub(super) const REGION_BYTES: usize = 2 * RING_SPAN;
 
 /// The longest a waiting side spins (`spin_loop`) and then yields its core
 /// (`sched_yield`) before it sleeps: its patience, which doubles after a wait that ended
-/// in time and quarters after one that did not, down to none (then one wait in
-/// [`PROBE_EVERY`] spins [`PROBE`] to see whether things changed). On 2 cores shared by the
-/// master, four hosts and other work, a spin that does not end in time only takes the
-/// core the other side needs; on idle cores the two sides meet without a wake-up.
+/// in time and halves after one that did not, down to [`LEAST_PATIENCE`]. On idle cores
+/// the two sides then meet without a wake-up, which on this project's VM costs 20-30 µs
+/// (a halted virtual core); on cores shared with other work a wait that does not end in
+/// time costs at most the least patience before it sleeps. (Measured on keypoints, 300 s
+/// at 10 ms, `--isolate=together`: 0.54 s idle against 1.04 s when a wait stopped
+/// spinning altogether after two misses and never spun right after a wake-up.)
 const MOST_PATIENCE: Duration = Duration::from_micros(50);
+const LEAST_PATIENCE: Duration = Duration::from_micros(5);
 /// The spinning part of a wait; the rest of its patience yields.
 const MOST_SPIN: Duration = Duration::from_micros(10);
-const PROBE: Duration = Duration::from_micros(5);
-const PROBE_EVERY: u32 = 16;
 /// The longest a sleep of the master lasts before it asks whether the host has ended,
 /// where the kernel cannot tell it (no pidfd).
 const SLEEP_SLICE: Duration = Duration::from_millis(20);
@@ -109,8 +110,6 @@ pub(super) struct Doorbells {
     /// Whether this side rang since it last waited: the other side was asleep and is
     /// waking up, perhaps onto this very core, where a spin would only keep it waiting.
     rang: AtomicBool,
-    /// Waits since the last spin, for a probe now and then.
-    unspun: AtomicU32,
 }
 
 impl Doorbells {
@@ -143,7 +142,6 @@ impl Doorbells {
             host,
             host_exit,
             rang: false.into(),
-            unspun: AtomicU32::new(0),
         }))
     }
 
@@ -219,8 +217,7 @@ pub(super) struct RingEnd {
     bells: Arc<Doorbells>,
     /// The longest one wait may take (the call timeout, master side only).
     timeout: Option<Duration>,
-    /// How long this side spins and yields before it sleeps: it grows while waits end in
-    /// that time and halves when they do not.
+    /// How long this side spins and yields before it sleeps ([`MOST_PATIENCE`]).
     patience: Duration,
 }
 
@@ -237,7 +234,7 @@ impl RingEnd {
             count: 0,
             bells: bells.clone(),
             timeout,
-            patience: PROBE,
+            patience: MOST_PATIENCE,
         }
     }
 
@@ -255,43 +252,33 @@ impl RingEnd {
             return Ok(seen);
         }
         let start = Instant::now();
-        // No spin right after this side woke the other (it may be waking onto this very
-        // core, which a spin would hold), nor without patience, but for a probe now and
-        // then.
-        let woke_the_other = self.bells.rang.swap(false, Relaxed);
+        // Right after this side woke the other, it waits by yielding its core, not by
+        // spinning: the other may be waking onto this very core (a pipe's wake-up is a
+        // synchronous one), where a yield hands it over at once and a spin would hold it;
+        // on another core a yield returns at once and is just a slower spin.
+        let yield_only = self.bells.rang.swap(false, Relaxed);
         let mut patience = self.patience;
-        if woke_the_other || patience.is_zero() {
-            let unspun = self.bells.unspun.fetch_add(1, Relaxed).wrapping_add(1);
-            patience = if unspun.is_multiple_of(PROBE_EVERY) {
-                PROBE
-            } else {
-                Duration::ZERO
-            };
-        }
         let mut polls = 0u32;
-        while !patience.is_zero() {
+        loop {
             let seen = word.load(SeqCst);
             if ready(seen) {
-                self.patience = (patience * 2).clamp(PROBE, MOST_PATIENCE);
+                self.patience = (patience * 2).min(MOST_PATIENCE);
                 return Ok(seen);
             }
-            // The clock is read every 64 looks.
+            // The clock is read every 64 looks while spinning.
             polls = polls.wrapping_add(1);
-            let waited = if polls.is_multiple_of(64) {
+            let waited = if yield_only || polls.is_multiple_of(64) {
                 start.elapsed()
             } else {
                 Duration::ZERO
             };
-            if waited < patience.min(MOST_SPIN) {
+            if !yield_only && waited < patience.min(MOST_SPIN) {
                 std::hint::spin_loop();
             } else if waited < patience {
                 std::thread::yield_now();
             } else {
-                self.patience = if patience / 4 < PROBE {
-                    Duration::ZERO
-                } else {
-                    patience / 4
-                };
+                patience = (patience / 2).max(LEAST_PATIENCE);
+                self.patience = patience;
                 break;
             }
         }

@@ -12,9 +12,22 @@ use crate::ssp::{Parameter, SystemSpec};
 use crate::Error;
 
 /// Every component instantiated (in a host process of its own under
-/// [`Options::isolation`]) and set up for the span, with its FMU's DefaultExperiment
+/// [`Options::isolation`], or all in one host process when it says `together`) and set up for the span, with its FMU's DefaultExperiment
 /// tolerance (for FMUs with an internal solver).
 pub(in crate::master) fn instantiate(
+    options: &Options,
+    components: &Components,
+    span: Span,
+) -> Result<Vec<Unit>, Error> {
+    match &options.isolation {
+        Some(isolation) if isolation.together => {
+            crate::fmi2::isolated::together(|| instantiate_each(options, components, span))
+        }
+        _ => instantiate_each(options, components, span),
+    }
+}
+
+fn instantiate_each(
     options: &Options,
     components: &Components,
     span: Span,
