@@ -7,7 +7,8 @@ use std::io::{self, BufReader, BufWriter, Read, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use super::{read_frame, write_frame, Addressed, Reply, Request, INSTANTIATE_REFUSED};
+use super::{read_frame_into, write_frame, Addressed, Progress, Reply, Request};
+use super::INSTANTIATE_REFUSED;
 use crate::fmi2::binding::{Binary, StatusKind, DISCARD, ERROR, OK};
 use crate::fmi2::instance::{Instance, InstantiateOptions};
 use crate::Error;
@@ -43,7 +44,10 @@ pub fn serve(library: Option<&Path>, check: bool, shared_memory: Option<i32>) ->
     #[cfg(target_os = "linux")]
     if let Some(fd) = shared_memory {
         return match shared_streams(fd) {
-            Ok((requests, replies)) => serve_streams(serving, requests, replies),
+            Ok((requests, replies, begun)) => {
+                let progress = Progress { begun: Some(begun) };
+                serve_streams(serving, requests, replies, progress)
+            }
             Err(e) => {
                 eprintln!("fmu-host: the shared memory: {e}");
                 1
@@ -61,7 +65,7 @@ pub fn serve(library: Option<&Path>, check: bool, shared_memory: Option<i32>) ->
             return 1;
         }
     };
-    serve_streams(serving, input, output)
+    serve_streams(serving, input, output, Progress::default())
 }
 
 /// One instance the host serves: its library, once instantiated the instance, and how
@@ -75,28 +79,37 @@ struct Slot {
 /// The host's loop: serves `serving` from the request frames of `input`, answering each
 /// with a reply frame on `output`, until fmi2FreeInstance of its one instance or the end
 /// of `input`; the host's exit code.
-pub(super) fn serve_streams(serving: Serving, input: impl Read, output: impl Write) -> i32 {
+pub(super) fn serve_streams(
+    serving: Serving,
+    input: impl Read,
+    output: impl Write,
+    progress: Progress,
+) -> i32 {
     let (mut input, mut output) = (
         BufReader::with_capacity(1 << 16, input),
         BufWriter::with_capacity(1 << 16, output),
     );
     let together = matches!(serving, Serving::Together);
-    let mut slots: HashMap<u32, Slot> = HashMap::new();
+    // By number: the master numbers a system's instances from 0 as it makes them.
+    let mut slots: Vec<Option<Slot>> = Vec::new();
     if let Serving::One(binary) = serving {
-        slots.insert(0, Slot::new(binary));
+        slots.push(Some(Slot::new(binary)));
     }
     let mut libraries: HashMap<PathBuf, Arc<Binary>> = HashMap::new();
+    let mut frame = Vec::new();
     loop {
         // Replies are flushed when no request is waiting: the sets, step and gets the
-        // master sends together are answered together. A host of several instances
-        // answers each request before the next runs: the reply missing when it dies is
-        // the call it died in, whichever instance made it.
-        if (together || input.buffer().is_empty()) && output.flush().is_err() {
+        // master sends together are answered together. Where the master cannot see the
+        // host's progress, a host of several instances answers each request before the
+        // next runs: the reply missing when it dies is the call it died in, whichever
+        // instance made it.
+        let flush_each = together && progress.count().is_none();
+        if (flush_each || input.buffer().is_empty()) && output.flush().is_err() {
             return 0;
         }
-        let Ok(frame) = read_frame(&mut input) else {
+        if read_frame_into(&mut input, &mut frame).is_err() {
             return 0;
-        };
+        }
         let decoded = if together {
             postcard::from_bytes::<Addressed<Request>>(&frame).map(|a| (a.number, a.request))
         } else {
@@ -106,17 +119,24 @@ pub(super) fn serve_streams(serving: Serving, input: impl Read, output: impl Wri
             eprintln!("fmu-host: a request it cannot read");
             return 1;
         };
+        progress.begin();
         let mut reply = Reply::default();
         let free = matches!(request, Request::FreeInstance);
-        match (request, slots.get_mut(&number)) {
-            (Request::Load { library }, None) if together => match load(&mut libraries, &library) {
-                Ok(binary) => {
-                    slots.insert(number, Slot::new(binary));
+        let index = number as usize;
+        let free_slot = match slots.get(index) {
+            Some(slot) => slot.is_none(),
+            None => index == slots.len(),
+        };
+        match (request, slots.get_mut(index).and_then(Option::as_mut)) {
+            (Request::Load { library }, _) if together && free_slot => {
+                match load(&mut libraries, &library) {
+                    Ok(binary) if index == slots.len() => slots.push(Some(Slot::new(binary))),
+                    Ok(binary) => slots[index] = Some(Slot::new(binary)),
+                    Err(e) => refuse(&mut reply, e),
                 }
-                Err(e) => refuse(&mut reply, e),
-            },
+            }
             (Request::Load { .. }, _) => {
-                refuse(&mut reply, format!("instance {number} has its library"))
+                refuse(&mut reply, format!("instance {number} cannot load a library"))
             }
             (request, Some(slot)) => slot.serve(request, &mut reply),
             (request, None) => refuse(
@@ -126,7 +146,8 @@ pub(super) fn serve_streams(serving: Serving, input: impl Read, output: impl Wri
         }
         if free {
             // Frees the instance first: a crash there is a crash in fmi2FreeInstance.
-            if let Some(i) = slots.remove(&number).and_then(|s| s.instance) {
+            let slot = slots.get_mut(index).and_then(Option::take);
+            if let Some(i) = slot.and_then(|s| s.instance) {
                 let _ = i.free();
             }
         }
@@ -235,7 +256,9 @@ fn protocol_streams() -> io::Result<(io::Stdin, std::fs::File)> {
 /// The rings of the region inherited as `fd`, the pipes of [`protocol_streams`] their
 /// doorbells (stdin, and stdout with fd 1 pointed at stderr).
 #[cfg(target_os = "linux")]
-fn shared_streams(fd: i32) -> io::Result<(super::shm::RingEnd, super::shm::RingEnd)> {
+fn shared_streams(
+    fd: i32,
+) -> io::Result<(super::shm::RingEnd, super::shm::RingEnd, super::shm::Begun)> {
     use std::os::fd::{AsFd, OwnedFd};
     let (stdin, stdout) = protocol_streams()?;
     let stdin = stdin.as_fd().try_clone_to_owned()?;

@@ -113,7 +113,8 @@ pub fn serve_bytes(
     requests: &[u8],
 ) -> (i32, Vec<Result<i32, String>>) {
     let mut written = Vec::new();
-    let code = host::serve_streams(host::Serving::One(binary), requests, &mut written);
+    let serving = host::Serving::One(binary);
+    let code = host::serve_streams(serving, requests, &mut written, Progress::default());
     let mut replies = Vec::new();
     let mut rest = written.as_slice();
     while !rest.is_empty() {
@@ -182,6 +183,32 @@ struct Addressed<R> {
     request: R,
 }
 
+/// The host's count of the requests it has begun, where the master can see it (through
+/// shared memory): the call a host ended in, when it had not sent the replies before it.
+#[derive(Default)]
+struct Progress {
+    #[cfg(target_os = "linux")]
+    begun: Option<shm::Begun>,
+}
+
+impl Progress {
+    /// The host begins a request.
+    fn begin(&self) {
+        #[cfg(target_os = "linux")]
+        if let Some(begun) = &self.begun {
+            begun.begin();
+        }
+    }
+
+    /// The host's count, where it is seen.
+    fn count(&self) -> Option<u32> {
+        #[cfg(target_os = "linux")]
+        return self.begun.as_ref().map(shm::Begun::count);
+        #[cfg(not(target_os = "linux"))]
+        None
+    }
+}
+
 /// [`Reply::status`] of an fmi2Instantiate that returned NULL (no fmi2Status).
 const INSTANTIATE_REFUSED: i32 = -1;
 
@@ -199,32 +226,66 @@ struct Reply {
 
 const MAX_FRAME: usize = 1 << 30;
 
-/// Writes one frame into `w` (buffered: the caller flushes).
+/// A frame's bytes up to which one is read in place, at once.
+const SMALL_FRAME: usize = 1 << 16;
+
+/// Writes one frame into `w` (buffered: the caller flushes), encoded in this thread's
+/// scratch buffer (a step's dozen frames allocate nothing).
 fn write_frame(w: &mut impl Write, value: &impl Serialize) -> io::Result<()> {
-    let bytes = postcard::to_allocvec(value).map_err(io::Error::other)?;
-    w.write_all(&(bytes.len() as u32).to_le_bytes())?;
-    w.write_all(&bytes)
+    thread_local! {
+        static SCRATCH: std::cell::RefCell<Vec<u8>> = const { std::cell::RefCell::new(Vec::new()) };
+    }
+    SCRATCH.with_borrow_mut(|scratch| {
+        let mut bytes = std::mem::take(scratch);
+        bytes.clear();
+        bytes.extend_from_slice(&[0; 4]);
+        let mut bytes = postcard::to_extend(value, bytes).map_err(io::Error::other)?;
+        let n = (bytes.len() - 4) as u32;
+        bytes[..4].copy_from_slice(&n.to_le_bytes());
+        let written = w.write_all(&bytes);
+        if bytes.capacity() <= SMALL_FRAME {
+            *scratch = bytes;
+        }
+        written
+    })
 }
 
 fn read_frame(r: &mut impl Read) -> io::Result<Vec<u8>> {
+    let mut bytes = Vec::new();
+    read_frame_into(r, &mut bytes)?;
+    Ok(bytes)
+}
+
+/// Reads one frame into `bytes` (replacing what it held).
+fn read_frame_into(r: &mut impl Read, bytes: &mut Vec<u8>) -> io::Result<()> {
     let mut length = [0u8; 4];
     r.read_exact(&mut length)?;
     let n = u32::from_le_bytes(length) as usize;
     if n > MAX_FRAME {
         return Err(io::Error::other(format!("a frame of {n} bytes")));
     }
+    bytes.clear();
+    let cut = |got: usize| {
+        io::Error::new(
+            io::ErrorKind::UnexpectedEof,
+            format!("a frame cut after {got} of its {n} bytes"),
+        )
+    };
+    if n <= SMALL_FRAME {
+        bytes.resize(n, 0);
+        return r.read_exact(bytes).map_err(|e| match e.kind() {
+            io::ErrorKind::UnexpectedEof => cut(0),
+            _ => e,
+        });
+    }
     // Memory grows with the bytes that arrive, never ahead of them: a length that lies
     // (a host whose FMU wrote over its output) would otherwise cost up to MAX_FRAME
     // before the first byte, and abort a master that cannot have it.
-    let mut bytes = Vec::with_capacity(n.min(1 << 16));
-    r.take(n as u64).read_to_end(&mut bytes)?;
+    r.take(n as u64).read_to_end(bytes)?;
     if bytes.len() < n {
-        return Err(io::Error::new(
-            io::ErrorKind::UnexpectedEof,
-            format!("a frame cut after {} of its {n} bytes", bytes.len()),
-        ));
+        return Err(cut(bytes.len()));
     }
-    Ok(bytes)
+    Ok(())
 }
 
 /// How a process ended, signal named.

@@ -4,7 +4,7 @@
 //! running several instances answers each before it starts the next, so the reply that
 //! never came is the call that was running when the host died or hung.
 
-use std::collections::{HashMap, VecDeque};
+use std::collections::VecDeque;
 use std::io::{self, BufReader, BufWriter, Read, Write};
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
@@ -12,7 +12,7 @@ use std::sync::{Arc, Mutex, MutexGuard};
 
 use serde::Serialize;
 
-use super::{describe, read_frame, Addressed, Isolation, Reply, Request};
+use super::{describe, read_frame_into, Addressed, Isolation, Progress, Reply, Request};
 
 /// The number of an instance in its host process (0 in a host of its own).
 pub(super) type Number = u32;
@@ -81,11 +81,18 @@ pub(super) struct HostProcess {
     /// Runs several instances: each frame carries its instance's number.
     together: bool,
     /// The instances' names, by number (for what one says of another's call).
-    names: HashMap<Number, String>,
+    names: Vec<String>,
+    /// How many requests the host has begun, where it can be seen.
+    progress: Progress,
     /// Whose reply comes next, and for which call.
     owners: VecDeque<(Number, &'static str)>,
-    /// Replies read ahead of their instance's turn (another instance was waiting).
-    inboxes: HashMap<Number, VecDeque<Reply>>,
+    /// Replies read so far (the host's progress counts from the same start).
+    answered: u32,
+    /// Replies read ahead of their instance's turn (another instance was waiting), by
+    /// number.
+    inboxes: Vec<VecDeque<Reply>>,
+    /// The frame being read.
+    frame: Vec<u8>,
     ended: Option<Ended>,
 }
 
@@ -120,8 +127,8 @@ impl HostProcess {
             child.stdin.take().expect("piped stdin"),
             child.stdout.take().expect("piped stdout"),
         );
-        type Ways = (Box<dyn Write + Send>, Box<dyn Read + Send>);
-        let (to_host, from_host): Ways = match shared {
+        type Ways = (Box<dyn Write + Send>, Box<dyn Read + Send>, Progress);
+        let (to_host, from_host, progress): Ways = match shared {
             #[cfg(target_os = "linux")]
             Some((_file, region)) => {
                 use super::shm::{Doorbells, RingEnd};
@@ -137,6 +144,9 @@ impl HostProcess {
                 (
                     Box::new(RingEnd::new(&region, 0, &bells, timeout)),
                     Box::new(RingEnd::new(&region, 1, &bells, timeout)),
+                    Progress {
+                        begun: Some(super::shm::Begun::new(&region)),
+                    },
                 )
             }
             _ => (
@@ -145,6 +155,7 @@ impl HostProcess {
                     pipe: stdout,
                     timeout,
                 }),
+                Progress::default(),
             ),
         };
         Ok(Shared(Arc::new(Mutex::new(HostProcess {
@@ -153,27 +164,30 @@ impl HostProcess {
             from_host: BufReader::with_capacity(1 << 16, from_host),
             call_timeout_s: timeout.unwrap_or_default().as_secs_f64(),
             together: library.is_none(),
-            names: HashMap::new(),
+            progress,
+            names: Vec::new(),
             owners: VecDeque::new(),
-            inboxes: HashMap::new(),
+            answered: 0,
+            inboxes: Vec::new(),
+            frame: Vec::new(),
             ended: None,
         }))))
     }
 
     /// A number for the instance `name` (0 in a host of its own).
     pub(super) fn join(&mut self, name: &str) -> Number {
-        let number = if self.together {
-            self.names.len() as Number
-        } else {
-            0
-        };
-        self.names.insert(number, name.to_owned());
-        number
+        if !self.together {
+            self.names.clear();
+            self.inboxes.clear();
+        }
+        self.names.push(name.to_owned());
+        self.inboxes.push(VecDeque::new());
+        (self.names.len() - 1) as Number
     }
 
     /// The instance name of `number`.
     pub(super) fn name(&self, number: Number) -> &str {
-        self.names.get(&number).map_or("?", String::as_str)
+        self.names.get(number as usize).map_or("?", String::as_str)
     }
 
     /// Whether the host answers no more.
@@ -200,8 +214,18 @@ impl HostProcess {
         written.map_err(|_| self.died((number, call)))
     }
 
+    /// A step of instance `number` is queued: a host of its own gets it now, to step
+    /// while the master starts the others' hosts; a shared host, which steps them one
+    /// after another anyway, gets the system's steps together with the first wait.
+    pub(super) fn step_queued(&mut self, number: Number) -> Result<(), Ended> {
+        match self.together {
+            true => Ok(()),
+            false => self.flush(number, "fmi2DoStep"),
+        }
+    }
+
     /// Sends what is queued.
-    pub(super) fn flush(&mut self, number: Number, call: &'static str) -> Result<(), Ended> {
+    fn flush(&mut self, number: Number, call: &'static str) -> Result<(), Ended> {
         if let Some(ended) = &self.ended {
             return Err(ended.clone());
         }
@@ -212,53 +236,75 @@ impl HostProcess {
     /// the other instances' replies, which wait in their inboxes; after flushing what is
     /// queued.
     pub(super) fn receive(&mut self, number: Number, call: &'static str) -> Result<Reply, Ended> {
-        if let Some(reply) = self.inboxes.get_mut(&number).and_then(VecDeque::pop_front) {
+        let inbox = self.inboxes.get_mut(number as usize);
+        if let Some(reply) = inbox.and_then(VecDeque::pop_front) {
             return Ok(reply);
         }
         self.flush(number, call)?;
+        let ours = (number, call);
         loop {
-            let Some(&(owner, owner_call)) = self.owners.front() else {
+            let Some(&(owner, _)) = self.owners.front() else {
                 // Nothing of ours is due: a caller's bookkeeping went wrong; the host is
                 // fine, but there is nothing to wait for.
-                return Err(self.end(number, call, Why::Garbled("no reply was due".into())));
+                return Err(self.end(ours, Why::Garbled("no reply was due".into())));
             };
-            let frame = match read_frame(&mut self.from_host) {
-                Ok(frame) => frame,
+            match read_frame_into(&mut self.from_host, &mut self.frame) {
+                Ok(()) => {}
                 Err(e) if e.kind() == io::ErrorKind::TimedOut => {
                     let limit = self.call_timeout_s;
-                    return Err(self.end(owner, owner_call, Why::TimedOut(limit)));
+                    return Err(self.end(ours, Why::TimedOut(limit)));
                 }
                 Err(e) if e.kind() == io::ErrorKind::InvalidData => {
                     // The shared memory's counts lie: its FMU wrote over the host's memory.
-                    return Err(self.end(owner, owner_call, Why::Garbled(e.to_string())));
+                    return Err(self.end(ours, Why::Garbled(e.to_string())));
                 }
-                Err(_) => return Err(self.died((number, call))),
+                Err(_) => return Err(self.died(ours)),
             };
-            let reply = match postcard::from_bytes::<Reply>(&frame) {
+            let reply = match postcard::from_bytes::<Reply>(&self.frame) {
                 Ok(reply) => reply,
-                Err(e) => return Err(self.end(owner, owner_call, Why::Garbled(e.to_string()))),
+                Err(e) => return Err(self.end(ours, Why::Garbled(e.to_string()))),
             };
             self.owners.pop_front();
+            self.answered = self.answered.wrapping_add(1);
             if owner == number {
                 return Ok(reply);
             }
-            self.inboxes.entry(owner).or_default().push_back(reply);
+            if let Some(inbox) = self.inboxes.get_mut(owner as usize) {
+                inbox.push_back(reply);
+            }
         }
     }
 
-    /// The host ends for `why` (killed first unless it died by itself), the first reply
-    /// not read yet being the call it ended in.
-    fn end(&mut self, number: Number, call: &'static str, why: Why) -> Ended {
+    /// The host is killed for `why` (a call that went on past the call timeout, an
+    /// answer that is none), in the call [`HostProcess::culprit`] names.
+    fn end(&mut self, ours: (Number, &'static str), why: Why) -> Ended {
         if let Some(ended) = &self.ended {
             return ended.clone();
         }
         let _ = self.child.kill();
         let _ = self.child.wait();
-        self.finish((number, call), why)
+        let culprit = self.culprit(ours);
+        self.finish(culprit, why)
     }
 
-    /// The host died: its reply not read first is the call it died in (else `fallback`).
-    fn died(&mut self, fallback: (Number, &'static str)) -> Ended {
+    /// The call the host was in when it ended: the last it began, where its progress is
+    /// seen; else, in a host of several instances (which answers each request before the
+    /// next), the first not answered; else `ours`, the call whose reply was awaited.
+    fn culprit(&self, ours: (Number, &'static str)) -> (Number, &'static str) {
+        let last_begun = self.progress.count().and_then(|begun| {
+            let index = begun.wrapping_sub(self.answered).checked_sub(1)? as usize;
+            self.owners.get(index).copied()
+        });
+        match (last_begun, self.owners.front()) {
+            (Some(culprit), _) => culprit,
+            (None, Some(&front)) if self.together => front,
+            _ => ours,
+        }
+    }
+
+    /// The host died in the call [`HostProcess::culprit`] names (`ours` the call sent or
+    /// awaited).
+    fn died(&mut self, ours: (Number, &'static str)) -> Ended {
         if let Some(ended) = &self.ended {
             return ended.clone();
         }
@@ -271,8 +317,8 @@ impl HostProcess {
             Ok(status) => describe(status),
             Err(e) => format!("it cannot be waited for: {e}"),
         };
-        let owner = self.owners.front().copied().unwrap_or(fallback);
-        self.finish(owner, Why::Died(how))
+        let culprit = self.culprit(ours);
+        self.finish(culprit, Why::Died(how))
     }
 
     fn finish(&mut self, (owner, call): (Number, &'static str), why: Why) -> Ended {

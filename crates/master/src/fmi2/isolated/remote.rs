@@ -287,7 +287,7 @@ impl Remote {
         if !sent {
             return false;
         }
-        let flushed = self.host.lock().flush(self.number, CALL);
+        let flushed = self.host.lock().step_queued(self.number);
         if let Err(ended) = flushed {
             self.lost(&ended);
             return false;

@@ -22,7 +22,8 @@
 use std::fs::File;
 use std::io::{self, Read, Write};
 use std::os::fd::{AsRawFd, FromRawFd, OwnedFd, RawFd};
-use std::sync::atomic::{AtomicBool, AtomicU32, Ordering::Relaxed, Ordering::SeqCst};
+use std::sync::atomic::{AtomicBool, AtomicU32, Ordering::Acquire, Ordering::Relaxed};
+use std::sync::atomic::{Ordering::Release, Ordering::SeqCst};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -33,8 +34,17 @@ use memmap2::MmapMut;
 const RING_BYTES: usize = 1 << 18;
 /// One ring in the region: its header (each side's count on its own cache line) and data.
 const RING_SPAN: usize = std::mem::size_of::<RingHeader>() + RING_BYTES;
-/// The whole region: the requests' ring, then the replies'.
-pub(super) const REGION_BYTES: usize = 2 * RING_SPAN;
+/// The whole region: the requests' ring, then the replies', then the host's progress.
+pub(super) const REGION_BYTES: usize = 2 * RING_SPAN + std::mem::size_of::<Progress>();
+
+/// How many requests the host has begun, on a cache line of its own that only the host
+/// writes (a store per request that costs no hand-over) and the master reads only once the
+/// host has ended: which call it ended in, though the replies before it were never sent.
+#[repr(C, align(64))]
+struct Progress {
+    begun: AtomicU32,
+    _line: [u8; 60],
+}
 
 /// The longest a waiting side spins (`spin_loop`) and then yields its core
 /// (`sched_yield`) before it sleeps: its patience, which doubles after a wait that ended
@@ -84,6 +94,38 @@ impl Region {
         // SAFETY: in bounds as above: the data follows its header inside the mapping.
         let data = unsafe { base.add(index * RING_SPAN + std::mem::size_of::<RingHeader>()) };
         (header, data)
+    }
+}
+
+impl Region {
+    fn progress(&self) -> &AtomicU32 {
+        assert!(self.map.len() >= REGION_BYTES);
+        // SAFETY: in bounds (asserted) and 64-byte aligned (2 * RING_SPAN is a multiple of
+        // 64, the mapping page-aligned); an AtomicU32 is valid for any bytes and may be
+        // shared with another process; the borrow is tied to `self`, which keeps the
+        // mapping.
+        unsafe { &*(self.map.as_ptr().add(2 * RING_SPAN) as *const AtomicU32) }
+    }
+}
+
+/// The host's count of requests begun ([`Progress`]): the host counts, the master reads.
+pub(super) struct Begun(Arc<Region>);
+
+impl Begun {
+    pub(super) fn new(region: &Arc<Region>) -> Begun {
+        Begun(region.clone())
+    }
+
+    /// The host begins a request.
+    pub(super) fn begin(&self) {
+        let begun = self.0.progress();
+        begun.store(begun.load(Relaxed).wrapping_add(1), Release);
+    }
+
+    /// The host's count (what it wrote: the master trusts it no further than to pick a
+    /// name for a message).
+    pub(super) fn count(&self) -> u32 {
+        self.0.progress().load(Acquire)
     }
 }
 
@@ -427,7 +469,10 @@ fn map(file: &File) -> io::Result<Arc<Region>> {
 
 /// The host's ends of the region inherited as descriptor `fd`: the requests' reader and
 /// the replies' writer, woken through `bells`.
-pub(super) fn host_ends(fd: RawFd, bells: &Arc<Doorbells>) -> io::Result<(RingEnd, RingEnd)> {
+pub(super) fn host_ends(
+    fd: RawFd,
+    bells: &Arc<Doorbells>,
+) -> io::Result<(RingEnd, RingEnd, Begun)> {
     if fd <= 2 {
         return Err(io::Error::other(format!(
             "{fd} is no shared-memory descriptor"
@@ -441,6 +486,7 @@ pub(super) fn host_ends(fd: RawFd, bells: &Arc<Doorbells>) -> io::Result<(RingEn
     Ok((
         RingEnd::new(&region, 0, bells, None),
         RingEnd::new(&region, 1, bells, None),
+        Begun::new(&region),
     ))
 }
 
