@@ -411,3 +411,21 @@ def test_together_names_the_fmu_that_crashed_not_the_others_in_its_host(run, fau
     assert not any(line.lstrip().startswith("good") and "ended during fmi2DoStep" in line
                    for line in done.stderr.splitlines()), done.stderr
     assert not out.exists() and run.leftovers() == []
+
+
+def test_a_set_the_fmu_refuses_fails_the_run_alike_in_process_and_isolated(run, tmp_path):
+    """Isolated sets get no reply of their own: a set the FMU refuses (Faulty refuses
+    every value reference but u's) is said in the instance's next reply and fails that
+    call, so the run ends as it does in-process, the set named."""
+    md = (SOURCES / "Faulty" / "modelDescription.xml").read_text().replace("@DESCRIPTION@", "refuses k")
+    md = md.replace('<ScalarVariable name="y2"', '<ScalarVariable name="k" valueReference="7" causality="parameter" '
+                    'variability="fixed"><Real start="1"/></ScalarVariable><ScalarVariable name="y2"')
+    md = md.replace('index="3"', 'index="4"')
+    fmu = build("Faulty", tmp_path / "fmus", md)
+    codes = {}
+    for mode in ([], ["--isolate"], ["--isolate=together"]):
+        done = run("simulate", fmu, *mode, "--param", "k=2", "--output", tmp_path / "out.csv")
+        assert "fmi2SetReal" in done.stderr and "fmi2Error" in done.stderr, (mode, done.stderr)
+        codes[" ".join(mode)] = done.returncode
+    assert set(codes.values()) == {codes[""]} and codes[""] != 0, codes
+    assert not (tmp_path / "out.csv").exists() and run.leftovers() == []

@@ -7,8 +7,8 @@ use std::io::{self, BufReader, BufWriter, Read, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use super::{read_frame_into, write_frame, Addressed, Progress, Reply, Request};
 use super::INSTANTIATE_REFUSED;
+use super::{read_frame_into, write_frame, Addressed, Logs, Progress, Reply, Request};
 use crate::fmi2::binding::{Binary, StatusKind, DISCARD, ERROR, OK};
 use crate::fmi2::instance::{Instance, InstantiateOptions};
 use crate::Error;
@@ -74,6 +74,9 @@ struct Slot {
     binary: Arc<Binary>,
     instance: Option<Instance>,
     seen: usize,
+    /// What its sets since its last reply answered: the worst status not fmi2OK and
+    /// its call, and what the FMU logged meanwhile.
+    carried: (Option<(i32, String)>, Logs),
 }
 
 /// The host's loop: serves `serving` from the request frames of `input`, answering each
@@ -122,6 +125,7 @@ pub(super) fn serve_streams(
         progress.begin();
         let mut reply = Reply::default();
         let free = matches!(request, Request::FreeInstance);
+        let set = request.set_call();
         let index = number as usize;
         let free_slot = match slots.get(index) {
             Some(slot) => slot.is_none(),
@@ -135,14 +139,26 @@ pub(super) fn serve_streams(
                     Err(e) => refuse(&mut reply, e),
                 }
             }
-            (Request::Load { .. }, _) => {
-                refuse(&mut reply, format!("instance {number} cannot load a library"))
-            }
+            (Request::Load { .. }, _) => refuse(
+                &mut reply,
+                format!("instance {number} cannot load a library"),
+            ),
             (request, Some(slot)) => slot.serve(request, &mut reply),
             (request, None) => refuse(
                 &mut reply,
                 format!("{request:?}: no instance {number} in this host process"),
             ),
+        }
+        let slot = slots.get_mut(index).and_then(Option::as_mut);
+        match (set, slot) {
+            // A set's answer waits for the instance's next reply.
+            (Some(call), Some(slot)) => {
+                slot.carry(call, reply);
+                continue;
+            }
+            (Some(_), None) => continue, // said by its next call, which finds no instance
+            (None, Some(slot)) => slot.deliver(&mut reply),
+            (None, None) => {}
         }
         if free {
             // Frees the instance first: a crash there is a crash in fmi2FreeInstance.
@@ -180,6 +196,26 @@ impl Slot {
             binary,
             instance: None,
             seen: 0,
+            carried: (None, Vec::new()),
+        }
+    }
+
+    /// Keeps a set's answer for the next reply.
+    fn carry(&mut self, call: &str, answer: Reply) {
+        let (worst, logs) = &mut self.carried;
+        if answer.status != OK && worst.as_ref().is_none_or(|(s, _)| answer.status > *s) {
+            *worst = Some((answer.status, call.to_owned()));
+        }
+        logs.extend(answer.logs);
+    }
+
+    /// Puts the sets' answers into `reply`, their messages before its own.
+    fn deliver(&mut self, reply: &mut Reply) {
+        let (worst, mut logs) = std::mem::take(&mut self.carried);
+        reply.set = worst;
+        if !logs.is_empty() {
+            logs.append(&mut reply.logs);
+            reply.logs = logs;
         }
     }
 

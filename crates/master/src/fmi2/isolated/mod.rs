@@ -212,6 +212,9 @@ impl Progress {
 /// [`Reply::status`] of an fmi2Instantiate that returned NULL (no fmi2Status).
 const INSTANTIATE_REFUSED: i32 = -1;
 
+/// What an FMU logged: (status, category, message) each.
+type Logs = Vec<(i32, String, String)>;
+
 /// A call's answer: its status ([`INSTANTIATE_REFUSED`] or an fmi2Status), the values asked
 /// for, and what the FMU logged meanwhile as (status, category, message).
 #[derive(Debug, Default, Serialize, Deserialize)]
@@ -221,7 +224,23 @@ struct Reply {
     integers: Vec<i32>,
     booleans: Vec<bool>,
     strings: Vec<String>,
-    logs: Vec<(i32, String, String)>,
+    logs: Logs,
+    /// The worst status of the instance's sets since its last reply, where not
+    /// fmi2OK, and the call that returned it (sets get no reply of their own).
+    set: Option<(i32, String)>,
+}
+
+impl Request {
+    /// A set's name: sets are answered in the instance's next reply, not on their own.
+    fn set_call(&self) -> Option<&'static str> {
+        match self {
+            Request::SetReal(..) => Some("fmi2SetReal"),
+            Request::SetInteger(..) => Some("fmi2SetInteger"),
+            Request::SetBoolean(..) => Some("fmi2SetBoolean"),
+            Request::SetString(..) => Some("fmi2SetString"),
+            _ => None,
+        }
+    }
 }
 
 const MAX_FRAME: usize = 1 << 30;

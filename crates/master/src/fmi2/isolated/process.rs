@@ -84,9 +84,11 @@ pub(super) struct HostProcess {
     names: Vec<String>,
     /// How many requests the host has begun, where it can be seen.
     progress: Progress,
-    /// Whose reply comes next, and for which call.
-    owners: VecDeque<(Number, &'static str)>,
-    /// Replies read so far (the host's progress counts from the same start).
+    /// The requests sent whose reply has not been read, with whether one comes (sets get
+    /// none: see [`Request::set_call`]); the front is the oldest.
+    owners: VecDeque<(Number, &'static str, bool)>,
+    /// Requests sent and done with (their reply read, or a set followed by a reply):
+    /// the host's progress counts from the same start.
     answered: u32,
     /// Replies read ahead of their instance's turn (another instance was waiting), by
     /// number.
@@ -210,7 +212,8 @@ impl HostProcess {
         } else {
             write_frame(&mut self.to_host, request)
         };
-        self.owners.push_back((number, call));
+        let replied = request.set_call().is_none();
+        self.owners.push_back((number, call, replied));
         written.map_err(|_| self.died((number, call)))
     }
 
@@ -243,7 +246,7 @@ impl HostProcess {
         self.flush(number, call)?;
         let ours = (number, call);
         loop {
-            let Some(&(owner, _)) = self.owners.front() else {
+            let Some(&(owner, _, _)) = self.owners.iter().find(|o| o.2) else {
                 // Nothing of ours is due: a caller's bookkeeping went wrong; the host is
                 // fine, but there is nothing to wait for.
                 return Err(self.end(ours, Why::Garbled("no reply was due".into())));
@@ -264,8 +267,13 @@ impl HostProcess {
                 Ok(reply) => reply,
                 Err(e) => return Err(self.end(ours, Why::Garbled(e.to_string()))),
             };
-            self.owners.pop_front();
-            self.answered = self.answered.wrapping_add(1);
+            // The sets before it are done with too: the host ran them first.
+            while let Some((_, _, replied)) = self.owners.pop_front() {
+                self.answered = self.answered.wrapping_add(1);
+                if replied {
+                    break;
+                }
+            }
             if owner == number {
                 return Ok(reply);
             }
@@ -289,15 +297,21 @@ impl HostProcess {
 
     /// The call the host was in when it ended: the last it began, where its progress is
     /// seen; else, in a host of several instances (which answers each request before the
-    /// next), the first not answered; else `ours`, the call whose reply was awaited.
+    /// next), the first whose answer did not come; else `ours`, the call whose reply was
+    /// awaited.
     fn culprit(&self, ours: (Number, &'static str)) -> (Number, &'static str) {
         let last_begun = self.progress.count().and_then(|begun| {
             let index = begun.wrapping_sub(self.answered).checked_sub(1)? as usize;
-            self.owners.get(index).copied()
+            self.owners
+                .get(index)
+                .map(|&(number, call, _)| (number, call))
         });
-        match (last_begun, self.owners.front()) {
+        // Sets send no reply: a host without progress that crashed in one is taken to
+        // have crashed in the call answered next.
+        let first_answered = self.owners.iter().find(|o| o.2);
+        match (last_begun, first_answered) {
             (Some(culprit), _) => culprit,
-            (None, Some(&front)) if self.together => front,
+            (None, Some(&(number, call, _))) if self.together => (number, call),
             _ => ours,
         }
     }

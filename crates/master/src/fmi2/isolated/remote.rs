@@ -10,16 +10,6 @@ use super::process::{Ended, HostProcess, Number, Shared};
 use super::{Isolated, Reply, Request};
 use crate::fmi2::binding::{LoggerFn, Status, ERROR, FATAL, OK};
 
-/// A reply the master has not read yet, in the order the host will send them.
-enum Pending {
-    /// A set call, answered later: sets need no value back, so they travel with the
-    /// next call that does, and a failure is reported by that call.
-    Set(&'static str),
-    /// A get sent right behind fmi2DoStep because the same get followed the previous
-    /// step: the master's output fetch costs no round trip of its own.
-    Predicted(Request),
-}
-
 /// One isolated instance, behind the `Component` pointer the proxies receive.
 pub(super) struct Remote {
     name: CString,
@@ -29,13 +19,17 @@ pub(super) struct Remote {
     /// instances, and its number there.
     host: Shared,
     number: Number,
-    pending: VecDeque<Pending>,
+    /// The gets sent right behind fmi2DoStep because the same gets followed the previous
+    /// step (the master's output fetch costs no round trip of its own), whose replies
+    /// are not read yet. (Sets get no reply of their own: a set that failed is said in
+    /// the instance's next reply, and reported by that call.)
+    pending: VecDeque<Request>,
     /// The gets seen since the last fmi2DoStep, before any other call: the next step's
     /// predictions.
     recorded: Vec<Request>,
     recording: bool,
-    /// A deferred set that failed, reported by the next call.
-    failed: Option<(&'static str, Status)>,
+    /// A set that failed, reported by the next call.
+    failed: Option<(String, Status)>,
     /// The predictions sent behind a step whose reply is not read yet.
     in_flight: Option<Vec<Request>>,
     /// What the last fmi2GetString returned, valid until the next call.
@@ -150,9 +144,14 @@ impl Remote {
     fn receive(&mut self, call: &'static str) -> Option<Reply> {
         let received = self.host.lock().receive(self.number, call);
         match received {
-            Ok(reply) => {
+            Ok(mut reply) => {
                 for (status, category, message) in &reply.logs {
                     self.log(*status, category, message);
+                }
+                if let Some((status, set)) = reply.set.take() {
+                    if status >= ERROR && self.failed.is_none() {
+                        self.failed = Some((set, status));
+                    }
                 }
                 Some(reply)
             }
@@ -182,19 +181,10 @@ impl Remote {
         call: &'static str,
         request: Option<&Request>,
     ) -> Result<Option<Reply>, ()> {
-        while let Some(front) = self.pending.pop_front() {
+        while let Some(predicted) = self.pending.pop_front() {
             let reply = self.receive(call).ok_or(())?;
-            match front {
-                Pending::Set(set) => {
-                    if reply.status >= ERROR && self.failed.is_none() {
-                        self.failed = Some((set, reply.status));
-                    }
-                }
-                Pending::Predicted(predicted) => {
-                    if request.is_some_and(|r| *r == predicted) {
-                        return Ok(Some(reply));
-                    }
-                }
+            if request.is_some_and(|r| *r == predicted) {
+                return Ok(Some(reply));
             }
         }
         Ok(None)
@@ -258,7 +248,7 @@ impl Remote {
         reply
     }
 
-    /// A set: sent now, answered with the next call.
+    /// A set: sent now, answered in the next reply.
     pub(super) fn set(&mut self, call: &'static str, request: Request) -> Status {
         self.land();
         if self.dead {
@@ -268,7 +258,6 @@ impl Remote {
         if !self.send(call, &request) {
             return FATAL;
         }
-        self.pending.push_back(Pending::Set(call));
         OK
     }
 
@@ -308,8 +297,7 @@ impl Remote {
                 None => return FATAL,
             },
         };
-        self.pending
-            .extend(predictions.into_iter().map(Pending::Predicted));
+        self.pending.extend(predictions);
         self.recording = true;
         self.report_failed_set(&mut reply);
         reply.status
