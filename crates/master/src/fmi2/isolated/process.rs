@@ -217,14 +217,13 @@ impl HostProcess {
         written.map_err(|_| self.died((number, call)))
     }
 
-    /// A step of instance `number` is queued: a host of its own gets it now, to step
-    /// while the master starts the others' hosts; a shared host, which steps them one
-    /// after another anyway, gets the system's steps together with the first wait.
+    /// A step of instance `number` is queued: the host gets it now, to step while the
+    /// master queues the others' (their own hosts step at the same time; a shared host
+    /// steps this one while the master encodes the next: measured on keypoints 600 s,
+    /// 0.50-0.56 s against 0.52-0.69 s when a shared host got the system's steps with the
+    /// first wait).
     pub(super) fn step_queued(&mut self, number: Number) -> Result<(), Ended> {
-        match self.together {
-            true => Ok(()),
-            false => self.flush(number, "fmi2DoStep"),
-        }
+        self.flush(number, "fmi2DoStep")
     }
 
     /// Sends what is queued.
