@@ -391,6 +391,8 @@ fn shared_memory(_command: &mut Command) -> Option<((), ())> {
 /// The host's stdout, each read waiting at most the call timeout (then TimedOut).
 struct TimedPipe {
     pipe: std::process::ChildStdout,
+    /// Not kept to where reads cannot wait with a limit (Windows: reads block).
+    #[cfg_attr(not(unix), allow(dead_code))]
     timeout: Option<std::time::Duration>,
 }
 
