@@ -100,13 +100,12 @@ pub(super) fn serve_streams(
     }
     let mut libraries: HashMap<PathBuf, Arc<Binary>> = HashMap::new();
     let mut frame = Vec::new();
+    // Replies are flushed when no request is waiting: the sets, step and gets the master
+    // sends together are answered together. Where the master cannot see the host's
+    // progress, a host of several instances answers each request before the next runs:
+    // the reply missing when it dies is the call it died in, whichever instance made it.
+    let flush_each = together && progress.count().is_none();
     loop {
-        // Replies are flushed when no request is waiting: the sets, step and gets the
-        // master sends together are answered together. Where the master cannot see the
-        // host's progress, a host of several instances answers each request before the
-        // next runs: the reply missing when it dies is the call it died in, whichever
-        // instance made it.
-        let flush_each = together && progress.count().is_none();
         if (flush_each || input.buffer().is_empty()) && output.flush().is_err() {
             return 0;
         }

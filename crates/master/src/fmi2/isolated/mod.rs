@@ -284,7 +284,7 @@ fn read_frame_into(r: &mut impl Read, bytes: &mut Vec<u8>) -> io::Result<()> {
         return Err(io::Error::other(format!("a frame of {n} bytes")));
     }
     bytes.clear();
-    let cut = |got: usize| {
+    let cut = |got: &str| {
         io::Error::new(
             io::ErrorKind::UnexpectedEof,
             format!("a frame cut after {got} of its {n} bytes"),
@@ -293,7 +293,8 @@ fn read_frame_into(r: &mut impl Read, bytes: &mut Vec<u8>) -> io::Result<()> {
     if n <= SMALL_FRAME {
         bytes.resize(n, 0);
         return r.read_exact(bytes).map_err(|e| match e.kind() {
-            io::ErrorKind::UnexpectedEof => cut(0),
+            // read_exact does not say how many came.
+            io::ErrorKind::UnexpectedEof => cut("some"),
             _ => e,
         });
     }
@@ -302,7 +303,7 @@ fn read_frame_into(r: &mut impl Read, bytes: &mut Vec<u8>) -> io::Result<()> {
     // before the first byte, and abort a master that cannot have it.
     r.take(n as u64).read_to_end(bytes)?;
     if bytes.len() < n {
-        return Err(cut(bytes.len()));
+        return Err(cut(&bytes.len().to_string()));
     }
     Ok(())
 }

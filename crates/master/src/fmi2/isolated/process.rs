@@ -10,9 +10,8 @@ use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::sync::{Arc, Mutex, MutexGuard};
 
-use serde::Serialize;
-
-use super::{describe, read_frame_into, Addressed, Isolation, Progress, Reply, Request};
+use super::{describe, read_frame_into, write_frame, Addressed, Isolation, Progress};
+use super::{Reply, Request};
 
 /// The number of an instance in its host process (0 in a host of its own).
 pub(super) type Number = u32;
@@ -357,11 +356,6 @@ impl Drop for HostProcess {
             let _ = self.child.wait();
         }
     }
-}
-
-/// Writes one frame into `w` (buffered: the caller flushes).
-fn write_frame(w: &mut impl Write, value: &impl Serialize) -> io::Result<()> {
-    super::write_frame(w, value)
 }
 
 /// A new shared-memory region for the host `command` starts, passed to it as an inherited

@@ -95,9 +95,7 @@ impl Region {
         let data = unsafe { base.add(index * RING_SPAN + std::mem::size_of::<RingHeader>()) };
         (header, data)
     }
-}
 
-impl Region {
     fn progress(&self) -> &AtomicU32 {
         assert!(self.map.len() >= REGION_BYTES);
         // SAFETY: in bounds (asserted) and 64-byte aligned (2 * RING_SPAN is a multiple of
@@ -299,7 +297,7 @@ impl RingEnd {
         // synchronous one), where a yield hands it over at once and a spin would hold it;
         // on another core a yield returns at once and is just a slower spin.
         let yield_only = self.bells.rang.swap(false, Relaxed);
-        let mut patience = self.patience;
+        let patience = self.patience;
         let mut polls = 0u32;
         loop {
             let seen = word.load(SeqCst);
@@ -319,8 +317,7 @@ impl RingEnd {
             } else if waited < patience {
                 std::thread::yield_now();
             } else {
-                patience = (patience / 2).max(LEAST_PATIENCE);
-                self.patience = patience;
+                self.patience = (patience / 2).max(LEAST_PATIENCE);
                 break;
             }
         }
